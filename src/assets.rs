@@ -1,0 +1,56 @@
+//! Resolving files a scene names (density grids): relative to the scene file's
+//! folder, or among the assets embedded in the binary for presets.
+//!
+//! How it works: presets live in `assets/scenes/`, so an embedded preset's relative
+//! path is joined to that folder and normalised (`..` folded) before looking it up
+//! in [`EMBEDDED`].
+
+use crate::density::{Grid, vol_file};
+use crate::error::SceneError;
+use crate::render_scene::AssetSource;
+use std::path::{Component, Path, PathBuf};
+
+/// (path from the repository root, bytes) of every embedded asset.
+pub const EMBEDDED: &[(&str, &[u8])] = &[("assets/grids/cloud64.vol", include_bytes!("../assets/grids/cloud64.vol"))];
+
+fn normalize(p: &Path) -> String {
+    let mut parts: Vec<String> = Vec::new();
+    for c in p.components() {
+        match c {
+            Component::ParentDir => {
+                parts.pop();
+            }
+            Component::Normal(s) => parts.push(s.to_string_lossy().into_owned()),
+            _ => {}
+        }
+    }
+    parts.join("/")
+}
+
+/// Loads the grid at `path` (as written in the scene) from `source`.
+pub fn load_grid(source: &AssetSource, path: &str) -> Result<Grid, SceneError> {
+    match source {
+        AssetSource::Dir(dir) => {
+            let full = dir.join(path);
+            vol_file::read_vol(&full).map_err(|source| SceneError::Grid { path: full, source })
+        }
+        AssetSource::Embedded => {
+            let key = normalize(&Path::new("assets/scenes").join(path));
+            let bytes = EMBEDDED.iter().find(|(k, _)| *k == key).map(|(_, b)| *b).ok_or_else(|| SceneError::Grid {
+                path: PathBuf::from(&key),
+                source: crate::error::VolError::Io(std::io::Error::new(std::io::ErrorKind::NotFound, "not among the embedded assets")),
+            })?;
+            vol_file::read_vol_bytes(bytes).map_err(|source| SceneError::Grid { path: PathBuf::from(key), source })
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn normalizes_relative_paths() {
+        assert_eq!(normalize(Path::new("assets/scenes/../grids/cloud64.vol")), "assets/grids/cloud64.vol");
+    }
+}

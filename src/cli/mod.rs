@@ -1,0 +1,93 @@
+//! Command-line interface: argument definitions and dispatch.
+
+mod bake;
+mod bench;
+mod render;
+
+use anyhow::{Context, Result};
+use clap::{Args, Parser, Subcommand};
+use std::path::PathBuf;
+use volscope::scene::Scene;
+use volscope::RenderScene;
+
+/// volscope: physically based volume rendering of participating media.
+#[derive(Debug, Parser)]
+#[command(version, about, arg_required_else_help = true)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Render a scene headless to EXR (linear radiance) or PNG (display-referred).
+    Render(render::RenderArgs),
+    /// Bake a scene's density (procedural noise, or any density) into a .vol grid.
+    Bake(bake::BakeArgs),
+    /// Measure frame time and samples per second of presets or a scene.
+    Bench(bench::BenchArgs),
+    /// List the embedded presets, or print one as TOML.
+    Presets {
+        /// Print this preset's TOML instead of listing names.
+        #[arg(long, value_name = "NAME")]
+        show: Option<String>,
+    },
+}
+
+/// Which scene a command works on: a file or an embedded preset, plus overrides.
+#[derive(Debug, Args)]
+pub struct SceneArgs {
+    /// Scene file (TOML). Grid paths in it are relative to its folder.
+    #[arg(value_name = "SCENE.toml", conflicts_with = "preset", required_unless_present = "preset")]
+    scene: Option<PathBuf>,
+    /// An embedded preset instead of a file (see `volscope presets`).
+    #[arg(long, value_name = "NAME")]
+    preset: Option<String>,
+    /// Override any scene key, e.g. `--set medium.sigma_a=0.3 --set render.march=backward`.
+    /// VALUE is TOML (numbers, [r, g, b], true, { kind = "noise" }) or a bare word.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    overrides: Vec<String>,
+}
+
+impl SceneArgs {
+    /// Loads, overrides and builds the scene; prints its warnings.
+    fn load(&self, extra: &[String]) -> Result<(Scene, RenderScene)> {
+        let overrides: Vec<String> = self.overrides.iter().chain(extra).cloned().collect();
+        let loaded = match (&self.scene, &self.preset) {
+            (Some(path), _) => volscope::load_scene_file(path, &overrides)
+                .with_context(|| format!("loading scene {}", path.display()))?,
+            (None, Some(name)) => volscope::load_preset(name, &overrides).with_context(|| format!("loading preset {name}"))?,
+            (None, None) => anyhow::bail!("give a scene file or --preset NAME"),
+        };
+        for w in loaded.0.warnings() {
+            eprintln!("volscope: warning: {w}");
+        }
+        Ok(loaded)
+    }
+}
+
+/// Parses a finite f64 (clap's own parser accepts NaN and inf).
+pub fn finite_f64(s: &str) -> Result<f64, String> {
+    let v: f64 = s.trim().parse().map_err(|e| format!("{s:?} is not a number: {e}"))?;
+    if v.is_finite() { Ok(v) } else { Err(format!("{s} is not a finite number")) }
+}
+
+/// Runs a parsed command line.
+pub fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Render(a) => render::run(a),
+        Command::Bake(a) => bake::run(a),
+        Command::Bench(a) => bench::run(a),
+        Command::Presets { show: None } => {
+            for (name, text) in volscope::presets::PRESETS {
+                let about = text.lines().next().unwrap_or("").trim_start_matches('#').trim();
+                println!("{name:28} {about}");
+            }
+            Ok(())
+        }
+        Command::Presets { show: Some(name) } => {
+            print!("{}", volscope::presets::preset_text(&name)?);
+            Ok(())
+        }
+    }
+}

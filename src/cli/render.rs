@@ -1,0 +1,97 @@
+//! `volscope render`: progressive CPU rendering to a file, with a progress bar.
+
+use super::{finite_f64, SceneArgs};
+use anyhow::{bail, Context, Result};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::PathBuf;
+use std::sync::Arc;
+use volscope::output::{save_image, Format};
+use volscope::renderer::{KernelPath, Renderer};
+
+/// Arguments of `volscope render`.
+#[derive(Debug, Args)]
+pub struct RenderArgs {
+    #[command(flatten)]
+    scene: SceneArgs,
+    /// Output file: .exr (linear float radiance) or .png (exposure, tone map, sRGB, 8 bits).
+    #[arg(long, short, value_name = "FILE")]
+    out: PathBuf,
+    /// Image width in pixels.
+    #[arg(long, default_value_t = 512, value_parser = clap::value_parser!(u32).range(1..=16384))]
+    width: u32,
+    /// Image height in pixels.
+    #[arg(long, default_value_t = 512, value_parser = clap::value_parser!(u32).range(1..=16384))]
+    height: u32,
+    /// Samples (frames) per pixel.
+    #[arg(long, default_value_t = 64, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
+    spp: u32,
+    /// Random seed (overrides render.seed).
+    #[arg(long)]
+    seed: Option<u32>,
+    /// PNG exposure in stops, radiance * 2^E (overrides render.exposure).
+    #[arg(long, value_parser = finite_f64, allow_hyphen_values = true)]
+    exposure: Option<f64>,
+    /// Replace FILE if it exists (otherwise an existing file is never touched).
+    #[arg(long)]
+    force: bool,
+    /// No progress bar.
+    #[arg(long, short)]
+    quiet: bool,
+    /// Use the general (unspecialised) kernel; same image, slower. For comparisons.
+    #[arg(long, hide = true)]
+    general: bool,
+}
+
+pub fn run(a: RenderArgs) -> Result<()> {
+    // Refuse what would fail at the end before spending the render time.
+    Format::from_path(&a.out)?;
+    if a.out.exists() && !a.force {
+        bail!("{} already exists; choose another name or pass --force to replace it", a.out.display());
+    }
+    if let Some(dir) = a.out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        if !dir.is_dir() {
+            bail!("output folder {} does not exist", dir.display());
+        }
+    }
+    let mut extra = Vec::new();
+    if let Some(s) = a.seed {
+        extra.push(format!("render.seed={s}"));
+    }
+    if let Some(e) = a.exposure {
+        extra.push(format!("render.exposure={e}"));
+    }
+    let (scene, built) = a.scene.load(&extra)?;
+    let path = if a.general { KernelPath::General } else { KernelPath::Specialized };
+    let mut renderer = Renderer::new(Arc::new(built), a.width, a.height).with_path(path);
+
+    let bar = if a.quiet { ProgressBar::hidden() } else { ProgressBar::new(a.spp as u64) };
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} spp  {per_sec}  eta {eta}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let start = std::time::Instant::now();
+    for _ in 0..a.spp {
+        renderer.render_frame();
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    let secs = start.elapsed().as_secs_f64();
+    let image = renderer.image();
+    save_image(&image, &a.out, scene.render.exposure as f32, scene.render.tonemap, a.force)
+        .with_context(|| format!("saving {}", a.out.display()))?;
+    if !a.quiet {
+        let rays = a.width as f64 * a.height as f64 * a.spp as f64;
+        eprintln!(
+            "wrote {} ({}x{}, {} spp) in {:.2} s: {:.1} ms/frame, {:.2} M camera samples/s",
+            a.out.display(),
+            a.width,
+            a.height,
+            a.spp,
+            secs,
+            secs * 1e3 / a.spp as f64,
+            rays / secs / 1e6
+        );
+    }
+    Ok(())
+}

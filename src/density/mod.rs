@@ -1,0 +1,78 @@
+//! Density fields d(x) >= 0 that scale sigma_a and sigma_s at every point.
+//!
+//! How it works: each field is its own type implementing [`DensityField`], so the
+//! integrator is compiled once per field and a constant density costs no lookup at
+//! all. [`Density`] is the run-time choice a scene makes; it also implements the
+//! trait (by matching) and is what the deliberately unspecialised "general path"
+//! uses in benchmarks.
+
+mod grid;
+mod noise;
+pub mod vol_file;
+
+pub use grid::Grid;
+pub use noise::NoiseDensity;
+
+use glam::Vec3;
+use std::sync::Arc;
+
+/// A density field, evaluated at world positions inside the volume.
+pub trait DensityField: Sync {
+    /// Density at `p` (world); finite and >= 0.
+    fn density(&self, p: Vec3) -> f32;
+}
+
+/// A constant density: no lookup, the value is folded into the coefficients.
+#[derive(Clone, Copy, Debug)]
+pub struct ConstantDensity(pub f32);
+
+impl DensityField for ConstantDensity {
+    #[inline(always)]
+    fn density(&self, _p: Vec3) -> f32 {
+        self.0
+    }
+}
+
+impl DensityField for Grid {
+    #[inline]
+    fn density(&self, p: Vec3) -> f32 {
+        self.lookup(p)
+    }
+}
+
+/// The density a scene asks for.
+#[derive(Clone, Debug)]
+pub enum Density {
+    /// Homogeneous medium.
+    Constant(f32),
+    /// Procedural noise, evaluated directly.
+    Noise(Arc<NoiseDensity>),
+    /// A voxel grid (from a file, or baked from noise).
+    Grid(Arc<Grid>),
+}
+
+impl Density {
+    /// True for a homogeneous medium.
+    pub fn is_constant(&self) -> bool {
+        matches!(self, Density::Constant(_))
+    }
+}
+
+impl DensityField for Density {
+    #[inline]
+    fn density(&self, p: Vec3) -> f32 {
+        match self {
+            Density::Constant(d) => *d,
+            Density::Noise(n) => n.density(p),
+            Density::Grid(g) => g.lookup(p),
+        }
+    }
+}
+
+/// Samples `field` at the voxel centres of a grid over [`min`, `max`] with
+/// `res_longest` cells along the longest axis (at least 2 on every axis), in
+/// parallel. This is how a procedural density is baked.
+pub fn bake_grid(field: &(impl DensityField + ?Sized), min: Vec3, max: Vec3, res_longest: u32) -> Grid {
+    let res = grid::resolution_for(min, max, res_longest);
+    Grid::from_fn(res, min, max, |p| field.density(p))
+}

@@ -1,0 +1,192 @@
+//! Writing images and files: linear OpenEXR, display-referred PNG, and the
+//! atomic write both go through.
+//!
+//! How it works: bytes are encoded in memory, written to a hidden temporary file
+//! beside the destination, flushed to disk, then moved into place. Without
+//! `overwrite` the move is a hard link, which the OS refuses atomically if the
+//! destination exists, so nothing the user had is ever replaced (and no
+//! check-then-write race). A failure at any point removes the temporary file and
+//! leaves the destination as it was.
+//!
+//! PNG follows the conventions: radiance * 2^exposure, the tone map (default clamp),
+//! the sRGB transfer curve, 8 bits, rounded to nearest.
+
+use crate::error::OutputError;
+use crate::scene::Tonemap;
+use glam::Vec3;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU32, Ordering};
+
+/// An RGB float image in row-major order, rows top to bottom.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RgbImage {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// `width * height` linear radiance values.
+    pub pixels: Vec<Vec3>,
+}
+
+impl RgbImage {
+    /// Pixel at (x, y).
+    pub fn at(&self, x: u32, y: u32) -> Vec3 {
+        self.pixels[(y * self.width + x) as usize]
+    }
+}
+
+/// The sRGB transfer curve (linear [0, 1] to encoded [0, 1]).
+pub fn srgb_encode(linear: f32) -> f32 {
+    if linear <= 0.003_130_8 { 12.92 * linear } else { 1.055 * linear.powf(1.0 / 2.4) - 0.055 }
+}
+
+/// Display value of one channel: exposure, tone map, sRGB, 8 bits. NaN maps to 0.
+pub fn display_u8(radiance: f32, exposure_scale: f32, tonemap: Tonemap) -> u8 {
+    let x = radiance * exposure_scale;
+    let x = if x.is_nan() { 0.0 } else { x.max(0.0) };
+    let mapped = match tonemap {
+        Tonemap::Clamp => x.min(1.0),
+        Tonemap::Reinhard => if x.is_infinite() { 1.0 } else { x / (1.0 + x) },
+    };
+    (srgb_encode(mapped) * 255.0 + 0.5).clamp(0.0, 255.0) as u8
+}
+
+/// 8-bit sRGB RGB bytes of an image (row-major, 3 bytes a pixel).
+pub fn display_bytes(img: &RgbImage, exposure: f32, tonemap: Tonemap) -> Vec<u8> {
+    let scale = exposure.exp2();
+    img.pixels
+        .iter()
+        .flat_map(|p| [p.x, p.y, p.z].map(|c| display_u8(c, scale, tonemap)))
+        .collect()
+}
+
+/// Output formats by extension.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    /// OpenEXR, linear float radiance.
+    Exr,
+    /// PNG, display-referred 8-bit sRGB.
+    Png,
+}
+
+impl Format {
+    /// The format of a path's extension (case-insensitive).
+    pub fn from_path(path: &Path) -> Result<Self, OutputError> {
+        match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
+            Some("exr") => Ok(Self::Exr),
+            Some("png") => Ok(Self::Png),
+            _ => Err(OutputError::UnknownFormat(path.to_owned())),
+        }
+    }
+}
+
+/// Encodes `img` in `format` (exposure and tone map apply to PNG only).
+pub fn encode(img: &RgbImage, format: Format, exposure: f32, tonemap: Tonemap, path: &Path) -> Result<Vec<u8>, OutputError> {
+    let err = |e: image::ImageError| OutputError::Encode { path: path.to_owned(), message: e.to_string() };
+    let mut out = std::io::Cursor::new(Vec::new());
+    match format {
+        Format::Png => {
+            let buf = image::RgbImage::from_raw(img.width, img.height, display_bytes(img, exposure, tonemap))
+                .ok_or_else(|| OutputError::Encode { path: path.to_owned(), message: "buffer size".into() })?;
+            buf.write_to(&mut out, image::ImageFormat::Png).map_err(err)?;
+        }
+        Format::Exr => {
+            let floats: Vec<f32> = img.pixels.iter().flat_map(|p| p.to_array()).collect();
+            let buf = image::Rgb32FImage::from_raw(img.width, img.height, floats)
+                .ok_or_else(|| OutputError::Encode { path: path.to_owned(), message: "buffer size".into() })?;
+            buf.write_to(&mut out, image::ImageFormat::OpenExr).map_err(err)?;
+        }
+    }
+    Ok(out.into_inner())
+}
+
+/// Encodes by the path's extension and writes atomically.
+pub fn save_image(img: &RgbImage, path: &Path, exposure: f32, tonemap: Tonemap, overwrite: bool) -> Result<(), OutputError> {
+    let format = Format::from_path(path)?;
+    let bytes = encode(img, format, exposure, tonemap, path)?;
+    write_atomically(path, &bytes, overwrite)
+}
+
+static TEMP_COUNTER: AtomicU32 = AtomicU32::new(0);
+
+fn temp_path_for(path: &Path) -> PathBuf {
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let n = TEMP_COUNTER.fetch_add(1, Ordering::Relaxed);
+    path.with_file_name(format!(".{name}.{}.{n}.tmp", std::process::id()))
+}
+
+/// Writes `bytes` to `path` through a temporary file and a rename (or, without
+/// `overwrite`, a hard link that fails if `path` exists).
+pub fn write_atomically(path: &Path, bytes: &[u8], overwrite: bool) -> Result<(), OutputError> {
+    let io = |source| OutputError::Io { path: path.to_owned(), source };
+    if !overwrite && path.exists() {
+        return Err(OutputError::Exists(path.to_owned()));
+    }
+    let tmp = temp_path_for(path);
+    let result = (|| {
+        let mut f = std::fs::File::create_new(&tmp).map_err(io)?;
+        f.write_all(bytes).map_err(io)?;
+        f.sync_all().map_err(io)?;
+        drop(f);
+        if overwrite {
+            std::fs::rename(&tmp, path).map_err(io)
+        } else {
+            match std::fs::hard_link(&tmp, path) {
+                Ok(()) => Ok(()),
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => Err(OutputError::Exists(path.to_owned())),
+                Err(e) => Err(io(e)),
+            }
+        }
+    })();
+    // After a rename the temporary name is gone; after a link or a failure remove it.
+    let _ = std::fs::remove_file(&tmp);
+    result
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn srgb_curve_endpoints_and_known_values() {
+        assert_eq!(display_u8(0.0, 1.0, Tonemap::Clamp), 0);
+        assert_eq!(display_u8(1.0, 1.0, Tonemap::Clamp), 255);
+        assert_eq!(display_u8(7.0, 1.0, Tonemap::Clamp), 255);
+        // 18% grey encodes to about 118/255.
+        assert_eq!(display_u8(0.18, 1.0, Tonemap::Clamp), 118);
+        // One stop of exposure doubles the radiance.
+        assert_eq!(display_u8(0.09, 2.0, Tonemap::Clamp), 118);
+        assert_eq!(display_u8(f32::NAN, 1.0, Tonemap::Clamp), 0);
+        assert_eq!(display_u8(1.0, 1.0, Tonemap::Reinhard), display_u8(0.5, 1.0, Tonemap::Clamp));
+    }
+
+    #[test]
+    fn exr_round_trips_linear_values() {
+        let img = RgbImage { width: 3, height: 2, pixels: (0..6).map(|i| Vec3::new(i as f32 * 0.1, 10.5, 1e-4)).collect() };
+        let bytes = encode(&img, Format::Exr, 5.0, Tonemap::Clamp, Path::new("x.exr")).unwrap();
+        let back = image::load_from_memory(&bytes).unwrap().into_rgb32f();
+        for (a, b) in back.pixels().zip(&img.pixels) {
+            assert_eq!(a.0, b.to_array());
+        }
+    }
+
+    #[test]
+    fn atomic_writes_never_clobber() {
+        let dir = std::env::temp_dir().join(format!("volscope-out-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("a.png");
+        write_atomically(&p, b"first", false).unwrap();
+        assert!(matches!(write_atomically(&p, b"second", false), Err(OutputError::Exists(_))));
+        assert_eq!(std::fs::read(&p).unwrap(), b"first");
+        write_atomically(&p, b"third", true).unwrap();
+        assert_eq!(std::fs::read(&p).unwrap(), b"third");
+        // No temporary files are left behind.
+        let names: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
+        assert_eq!(names.len(), 1, "{names:?}");
+        // A missing directory fails cleanly.
+        assert!(write_atomically(&dir.join("no/such/dir.png"), b"x", false).is_err());
+        std::fs::remove_dir_all(&dir).unwrap();
+        assert!(matches!(Format::from_path(Path::new("a.jpg")), Err(OutputError::UnknownFormat(_))));
+    }
+}

@@ -1,0 +1,27 @@
+//! Scenes embedded in the binary, so `--preset NAME` and the viewer work from any
+//! folder. The files live in `assets/scenes/`; grids they name are embedded too
+//! (see [`crate::assets`]).
+
+use crate::error::SceneError;
+
+/// Name of the default preset.
+pub const DEFAULT_PRESET: &str = "homogeneous_sphere";
+
+/// (name, TOML text) of every preset, in display order.
+pub const PRESETS: &[(&str, &str)] = &[
+    ("homogeneous_sphere", include_str!("../assets/scenes/homogeneous_sphere.toml")),
+    ("scratchapixel_homogeneous", include_str!("../assets/scenes/scratchapixel_homogeneous.toml")),
+    ("scratchapixel_noise", include_str!("../assets/scenes/scratchapixel_noise.toml")),
+    ("dense_cloud", include_str!("../assets/scenes/dense_cloud.toml")),
+    ("backlit_anisotropic", include_str!("../assets/scenes/backlit_anisotropic.toml")),
+    ("emissive", include_str!("../assets/scenes/emissive.toml")),
+    ("baked_cloud", include_str!("../assets/scenes/baked_cloud.toml")),
+];
+
+/// The TOML text of a preset.
+pub fn preset_text(name: &str) -> Result<&'static str, SceneError> {
+    PRESETS.iter().find(|(n, _)| *n == name).map(|(_, t)| *t).ok_or_else(|| SceneError::UnknownPreset {
+        name: name.to_owned(),
+        known: PRESETS.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", "),
+    })
+}

@@ -1,0 +1,189 @@
+//! `medium.density` in a scene file: a number (constant density) or a table whose
+//! `kind` is `"noise"` (procedural fBm of Perlin noise) or `"grid"` (a `.vol` file).
+//!
+//! How it works: like [`super::Rgb`], a hand-written visitor tells a number from a
+//! table; the table goes to an internally tagged enum whose variants reject unknown
+//! keys, so `{ kind = "noise", octave = 3 }` fails naming `octave`.
+
+use serde::de::{self, MapAccess, Visitor};
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+use std::fmt;
+
+/// What `medium.density` says.
+#[derive(Clone, Debug, PartialEq)]
+pub enum DensityDesc {
+    /// The same density everywhere inside the volume (a homogeneous medium).
+    Constant(f64),
+    /// Procedural fBm of improved Perlin noise, see [`NoiseDesc`].
+    Noise(NoiseDesc),
+    /// A voxel grid read from a Mitsuba `.vol` file, see [`GridDesc`].
+    Grid(GridDesc),
+}
+
+impl Default for DensityDesc {
+    fn default() -> Self {
+        Self::Constant(1.0)
+    }
+}
+
+/// Parameters of the procedural density
+/// `d(p) = scale * max(0, fbm(p) + offset) * (1 - smoothstep(falloff_start, falloff_end, r(p)))`
+/// with `fbm(p) = sum_{k < octaves} gain^k * noise(frequency * lacunarity^k * p)` and
+/// `r(p)` the distance from the volume's centre normalised by its radius (a box uses
+/// the largest per-axis distance over the half extent).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct NoiseDesc {
+    /// Multiplies the remapped noise (density units).
+    pub scale: f64,
+    /// Spatial frequency of the first octave, cycles per scene unit.
+    pub frequency: f64,
+    /// Number of octaves summed (1 to 16).
+    pub octaves: u32,
+    /// Frequency ratio between successive octaves.
+    pub lacunarity: f64,
+    /// Amplitude ratio between successive octaves.
+    pub gain: f64,
+    /// Added to the fBm before clamping at zero (negative values thin the medium out).
+    pub offset: f64,
+    /// Normalised radius where the edge falloff starts.
+    pub falloff_start: f64,
+    /// Normalised radius where the density reaches zero.
+    pub falloff_end: f64,
+    /// Seed of the Perlin permutation table.
+    pub seed: u32,
+}
+
+impl Default for NoiseDesc {
+    /// The Scratchapixel noise of `scene-conventions.md`.
+    fn default() -> Self {
+        Self {
+            scale: 5.0,
+            frequency: 2.5,
+            octaves: 5,
+            lacunarity: 2.0,
+            // 2^-0.4, the conventions' per-octave amplitude ratio.
+            gain: 0.757_858_283_255_199,
+            offset: 0.0,
+            falloff_start: 0.8,
+            falloff_end: 1.0,
+            seed: 0,
+        }
+    }
+}
+
+/// A density grid file placed in the scene's box volume.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GridDesc {
+    /// Path of the `.vol` file, relative to the scene file.
+    pub path: String,
+    /// Multiplies every voxel value.
+    #[serde(default = "one")]
+    pub scale: f64,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+enum DensityTable {
+    Noise(NoiseDesc),
+    Grid(GridDesc),
+}
+
+impl Serialize for DensityDesc {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            Self::Constant(v) => s.serialize_f64(*v),
+            Self::Noise(n) => DensityTable::Noise(n.clone()).serialize(s),
+            Self::Grid(g) => DensityTable::Grid(g.clone()).serialize(s),
+        }
+    }
+}
+
+struct DensityVisitor;
+
+impl<'de> Visitor<'de> for DensityVisitor {
+    type Value = DensityDesc;
+
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str("a number or a table with kind = \"noise\" or kind = \"grid\"")
+    }
+
+    fn visit_f64<E: de::Error>(self, v: f64) -> Result<DensityDesc, E> {
+        Ok(DensityDesc::Constant(v))
+    }
+
+    fn visit_i64<E: de::Error>(self, v: i64) -> Result<DensityDesc, E> {
+        Ok(DensityDesc::Constant(v as f64))
+    }
+
+    fn visit_u64<E: de::Error>(self, v: u64) -> Result<DensityDesc, E> {
+        Ok(DensityDesc::Constant(v as f64))
+    }
+
+    fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<DensityDesc, A::Error> {
+        let table = DensityTable::deserialize(de::value::MapAccessDeserializer::new(map))?;
+        Ok(match table {
+            DensityTable::Noise(n) => DensityDesc::Noise(n),
+            DensityTable::Grid(g) => DensityDesc::Grid(g),
+        })
+    }
+}
+
+impl<'de> Deserialize<'de> for DensityDesc {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        d.deserialize_any(DensityVisitor)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(Deserialize, Serialize)]
+    struct W {
+        density: DensityDesc,
+    }
+
+    #[test]
+    fn reads_every_form() {
+        let w: W = toml::from_str("density = 1.25").unwrap();
+        assert_eq!(w.density, DensityDesc::Constant(1.25));
+        let w: W = toml::from_str("density = { kind = \"noise\", octaves = 3 }").unwrap();
+        let DensityDesc::Noise(n) = w.density else { panic!() };
+        assert_eq!(n.octaves, 3);
+        assert_eq!(n.frequency, 2.5);
+        let w: W = toml::from_str("density = { kind = \"grid\", path = \"a.vol\" }").unwrap();
+        assert_eq!(
+            w.density,
+            DensityDesc::Grid(GridDesc { path: "a.vol".into(), scale: 1.0 })
+        );
+    }
+
+    #[test]
+    fn rejects_unknown_keys_and_kinds() {
+        let e = toml::from_str::<W>("density = { kind = \"noise\", octave = 3 }").err().unwrap();
+        assert!(e.to_string().contains("octave"), "{e}");
+        let e = toml::from_str::<W>("density = { kind = \"smoke\" }").err().unwrap();
+        assert!(e.to_string().contains("smoke"), "{e}");
+        let e = toml::from_str::<W>("density = { kind = \"grid\" }").err().unwrap();
+        assert!(e.to_string().contains("path"), "{e}");
+    }
+
+    #[test]
+    fn round_trips() {
+        for d in [
+            DensityDesc::Constant(2.0),
+            DensityDesc::Noise(NoiseDesc::default()),
+            DensityDesc::Grid(GridDesc { path: "x.vol".into(), scale: 2.0 }),
+        ] {
+            let s = toml::to_string(&W { density: d.clone() }).unwrap();
+            let back: W = toml::from_str(&s).unwrap();
+            assert_eq!(back.density, d, "{s}");
+        }
+    }
+}

@@ -1,0 +1,281 @@
+//! The scene description: what a TOML scene file says, with a documented default
+//! for every key, following `scene-conventions.md`.
+//!
+//! How it works: these plain serde structs hold the file's values as written (f64,
+//! unvalidated). [`load`] parses text and applies `--set` overrides;
+//! [`crate::RenderScene::build`] validates everything and turns it into what the
+//! renderers consume. Unknown keys are rejected everywhere.
+
+mod density_desc;
+pub mod load;
+mod rgb;
+
+pub use density_desc::{DensityDesc, GridDesc, NoiseDesc};
+pub use rgb::Rgb;
+
+use serde::{Deserialize, Serialize};
+
+/// A whole scene file. Every field has a default: an empty file is the canonical
+/// homogeneous sphere of the conventions.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Scene {
+    /// Constant radiance behind the volume (RGB); default black.
+    pub background: Rgb,
+    /// The pinhole camera.
+    pub camera: CameraDesc,
+    /// The volume's boundary.
+    pub volume: VolumeDesc,
+    /// The participating medium inside it.
+    pub medium: MediumDesc,
+    /// The directional light.
+    pub light: LightDesc,
+    /// Integrator and output settings.
+    pub render: RenderSettings,
+}
+
+impl Default for Rgb {
+    fn default() -> Self {
+        Rgb::grey(0.0)
+    }
+}
+
+/// `[camera]`: a pinhole camera with a vertical field of view.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CameraDesc {
+    /// Camera position (world).
+    pub eye: [f64; 3],
+    /// Point looked at (world).
+    pub target: [f64; 3],
+    /// Up hint (world); need not be orthogonal to the view direction.
+    pub up: [f64; 3],
+    /// Vertical field of view in degrees, in (0, 180).
+    pub fov_y_deg: f64,
+}
+
+impl Default for CameraDesc {
+    /// The canonical camera of the conventions.
+    fn default() -> Self {
+        Self { eye: [0.0, 0.0, 4.0], target: [0.0; 3], up: [0.0, 1.0, 0.0], fov_y_deg: 40.0 }
+    }
+}
+
+/// Which boundary the volume has.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ShapeKind {
+    /// A sphere: `center`, `radius`.
+    #[default]
+    Sphere,
+    /// An axis-aligned box: `min`, `max`.
+    Box,
+}
+
+/// `[volume]`: the boundary outside which space is vacuum. Keys that the chosen
+/// shape does not use are refused when the scene is built.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct VolumeDesc {
+    /// `"sphere"` (default) or `"box"`.
+    pub shape: ShapeKind,
+    /// Sphere centre; default the origin.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub center: Option<[f64; 3]>,
+    /// Sphere radius; default 1.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub radius: Option<f64>,
+    /// Box minimum corner; default (-1, -1, -1).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub min: Option<[f64; 3]>,
+    /// Box maximum corner; default (1, 1, 1).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max: Option<[f64; 3]>,
+}
+
+/// `[medium]`: coefficients per unit length, scaled at each point by the density.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct MediumDesc {
+    /// Absorption coefficient sigma_a (scalar or RGB); default 0.5.
+    pub sigma_a: Rgb,
+    /// Scattering coefficient sigma_s (scalar or RGB); default 1.0.
+    pub sigma_s: Rgb,
+    /// Henyey-Greenstein asymmetry, |g| < 1; default 0 (isotropic).
+    pub g: f64,
+    /// Density field; default the constant 1.
+    pub density: DensityDesc,
+    /// Emitted radiance Le (RGB); absent means no emission.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub emission: Option<Rgb>,
+}
+
+impl Default for MediumDesc {
+    fn default() -> Self {
+        Self {
+            sigma_a: Rgb::grey(0.5),
+            sigma_s: Rgb::grey(1.0),
+            g: 0.0,
+            density: DensityDesc::default(),
+            emission: None,
+        }
+    }
+}
+
+/// `[light]`: one directional light.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LightDesc {
+    /// Direction from any point toward the light (normalised when loaded).
+    pub dir_to_light: [f64; 3],
+    /// Irradiance E on a plane perpendicular to the light (RGB).
+    pub irradiance: Rgb,
+}
+
+impl Default for LightDesc {
+    fn default() -> Self {
+        Self { dir_to_light: [1.0, 1.0, 1.0], irradiance: Rgb::grey(3.0) }
+    }
+}
+
+/// Marching direction along the camera ray.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum March {
+    /// From t0 (nearest the eye) to t1, carrying the transmittance.
+    #[default]
+    Forward,
+    /// From t1 back to t0, compositing over what lies behind; cannot terminate early.
+    Backward,
+}
+
+/// How each subsegment's in-scattered (and emitted) radiance is integrated.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Quadrature {
+    /// The lesson's sum: source * dx * transmittance to the subsegment's far end.
+    Riemann,
+    /// Source * (1 - exp(-sigma_t dx)) / sigma_t: exact for a source constant over the
+    /// subsegment, so a dense subsegment never returns more than its source.
+    #[default]
+    EnergyConserving,
+}
+
+/// What happens to a forward-marched ray once its transmittance is small.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Termination {
+    /// March to t1 always.
+    #[default]
+    None,
+    /// Stop below `roulette_threshold`: fast and biased (dark by what is left behind).
+    Cutoff,
+    /// Below `roulette_threshold`, survive with probability 1/d and multiply the
+    /// transmittance by d: unbiased.
+    Roulette,
+}
+
+/// How PNG output maps radiance (after exposure) into [0, 1].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Tonemap {
+    /// Clamp to [0, 1] (the conventions' default).
+    #[default]
+    Clamp,
+    /// x / (1 + x), per channel.
+    Reinhard,
+}
+
+/// `[render]`: integrator settings and display settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RenderSettings {
+    /// Subsegments per camera ray; default 64.
+    pub steps: u32,
+    /// If set, subsegments of at most this length (scene units) instead of `steps`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub step_length: Option<f64>,
+    /// Subsegments per light ray where the light transmittance is marched; default 16.
+    pub light_steps: u32,
+    /// Sample at a uniformly random point of each subsegment (else its middle); default true.
+    pub jitter: bool,
+    /// Send each frame's ray through a random point of the pixel (else its centre); default true.
+    pub pixel_jitter: bool,
+    /// `"forward"` (default) or `"backward"`.
+    pub march: March,
+    /// `"riemann"` or `"energy_conserving"` (default).
+    pub quadrature: Quadrature,
+    /// `"none"` (default), `"cutoff"` or `"roulette"`.
+    pub termination: Termination,
+    /// Transmittance below which termination acts, in [0, 1]; default 0.001.
+    pub roulette_threshold: f64,
+    /// Roulette survives with probability 1/d and scales by d, d >= 1; default 2.
+    pub roulette_d: f64,
+    /// Seed of the random numbers; default 0.
+    pub seed: u32,
+    /// Bake a procedural density into a grid of this many cells along the longest
+    /// axis of the volume's bounds before rendering (0: evaluate noise directly).
+    pub bake_density: u32,
+    /// Bake the optical depth toward the light into a grid of this resolution
+    /// (0: march `light_steps` per sample). Only for heterogeneous media.
+    pub bake_light: u32,
+    /// PNG exposure in stops: radiance is multiplied by 2^exposure; default 0.
+    pub exposure: f64,
+    /// PNG tone map; default `"clamp"`.
+    pub tonemap: Tonemap,
+}
+
+impl Default for RenderSettings {
+    fn default() -> Self {
+        Self {
+            steps: 64,
+            step_length: None,
+            light_steps: 16,
+            jitter: true,
+            pixel_jitter: true,
+            march: March::Forward,
+            quadrature: Quadrature::EnergyConserving,
+            termination: Termination::None,
+            roulette_threshold: 0.001,
+            roulette_d: 2.0,
+            seed: 0,
+            bake_density: 0,
+            bake_light: 0,
+            exposure: 0.0,
+            tonemap: Tonemap::Clamp,
+        }
+    }
+}
+
+impl Scene {
+    /// Things the scene asks for that the renderer cannot honour, said plainly
+    /// (the CLI prints them, the viewer shows them next to the control).
+    pub fn warnings(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        if self.render.march == March::Backward && self.render.termination != Termination::None {
+            out.push(format!(
+                "render.termination = {:?} has no effect with render.march = \"backward\": \
+                 backward marching starts at the far end and cannot stop early",
+                self.render.termination
+            ));
+        }
+        if matches!(self.medium.density, DensityDesc::Constant(_) | DensityDesc::Grid(_))
+            && self.render.bake_density != 0
+        {
+            out.push("render.bake_density only applies to a noise density; ignored".into());
+        }
+        if matches!(self.medium.density, DensityDesc::Constant(_)) && self.render.bake_light != 0 {
+            out.push(
+                "render.bake_light is not needed for a homogeneous medium (closed-form \
+                 transmittance); ignored"
+                    .into(),
+            );
+        }
+        out
+    }
+
+    /// The scene as TOML text that [`load::parse_scene`] reads back to the same scene.
+    pub fn to_toml(&self) -> Result<String, toml::ser::Error> {
+        toml::to_string_pretty(self)
+    }
+}

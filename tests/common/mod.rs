@@ -1,0 +1,51 @@
+//! Helpers shared by the integration tests.
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use volscope::output::{save_image, RgbImage};
+use volscope::scene::load::parse_scene_with_overrides;
+use volscope::scene::Tonemap;
+use volscope::{AssetSource, RenderScene};
+
+/// Builds a scene from TOML text plus overrides (grids relative to the temp dir).
+pub fn scene(text: &str, overrides: &[&str]) -> RenderScene {
+    let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    let s = parse_scene_with_overrides(text, "test", &o).unwrap();
+    RenderScene::build(&s, &AssetSource::Dir(std::env::temp_dir())).unwrap()
+}
+
+/// Builds an embedded preset with overrides.
+pub fn preset(name: &str, overrides: &[&str]) -> RenderScene {
+    let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    volscope::load_preset(name, &o).unwrap().1
+}
+
+/// Renders `frames` frames.
+pub fn render(scene: RenderScene, w: u32, h: u32, frames: u32) -> RgbImage {
+    volscope::renderer::render_image(Arc::new(scene), w, h, frames)
+}
+
+/// Where failing tests leave their images.
+pub fn output_dir() -> PathBuf {
+    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("test-output");
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Writes `actual`, `expected` and a 10x amplified |difference| as EXR and PNG
+/// under [`output_dir`] and returns the folder, for failure messages.
+pub fn write_failure_images(name: &str, actual: &RgbImage, expected: &RgbImage) -> PathBuf {
+    let dir = output_dir();
+    let diff = RgbImage {
+        width: actual.width,
+        height: actual.height,
+        pixels: actual.pixels.iter().zip(&expected.pixels).map(|(a, b)| (*a - *b).abs() * 10.0).collect(),
+    };
+    for (suffix, img) in [("actual", actual), ("expected", expected), ("diff_x10", &diff)] {
+        for ext in ["exr", "png"] {
+            let _ = save_image(img, &dir.join(format!("{name}-{suffix}.{ext}")), 0.0, Tonemap::Clamp, true);
+        }
+    }
+    dir
+}
