@@ -46,18 +46,29 @@ pub const MAX_DENSITY: f32 = 1e24;
 /// direct form's cancellation error is 6e-8 / 0.03 = 2e-6 relative.
 const SERIES_BELOW: f32 = 0.03;
 
-/// Per-channel `(1 - exp(-sigma_t dx)) / sigma_t`, finite for every sigma_t >= 0.
+/// `(1 - exp(-s dx)) / s`, finite for every s >= 0.
 #[inline]
-pub fn energy_conserving_weight(sigma_t: Vec3, dx: f32) -> Vec3 {
-    let w = |s: f32| {
-        let x = s * dx;
-        if x < SERIES_BELOW { dx * (1.0 - x * (0.5 - x * (1.0 / 6.0 - x * (1.0 / 24.0)))) } else { (1.0 - (-x).exp()) / s }
-    };
-    Vec3::new(w(sigma_t.x), w(sigma_t.y), w(sigma_t.z))
+fn ec_weight_1(s: f32, dx: f32) -> f32 {
+    let x = s * dx;
+    if x < SERIES_BELOW { dx * (1.0 - x * (0.5 - x * (1.0 / 6.0 - x * (1.0 / 24.0)))) } else { (1.0 - (-x).exp()) / s }
 }
 
+/// Per-channel `(1 - exp(-sigma_t dx)) / sigma_t`, finite for every sigma_t >= 0.
+/// A grey sigma_t (the common case) costs one evaluation instead of three.
+#[inline]
+pub fn energy_conserving_weight(sigma_t: Vec3, dx: f32) -> Vec3 {
+    if sigma_t.x == sigma_t.y && sigma_t.y == sigma_t.z {
+        return Vec3::splat(ec_weight_1(sigma_t.x, dx));
+    }
+    Vec3::new(ec_weight_1(sigma_t.x, dx), ec_weight_1(sigma_t.y, dx), ec_weight_1(sigma_t.z, dx))
+}
+
+/// Per-channel exp(-v); one exp for a grey v.
 #[inline]
 fn exp_neg(v: Vec3) -> Vec3 {
+    if v.x == v.y && v.y == v.z {
+        return Vec3::splat((-v.x).exp());
+    }
     Vec3::new((-v.x).exp(), (-v.y).exp(), (-v.z).exp())
 }
 
@@ -185,20 +196,41 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Kernel<'_, D, L> {
         let n = s.step_count(t1 - t0);
         let dx = (t1 - t0) / n as f32;
         let cam = sampler.stream(STREAM_CAMERA);
-        // Attenuation and weighted source w * S of subsegment i.
-        let step = |i: u32| -> (Vec3, Vec3) {
-            let u = if s.jitter { cam.get(i) } else { 0.5 };
-            let p = ray.at(t0 + (i as f32 + u) * dx);
-            let d = self.density.density(p).min(MAX_DENSITY);
-            if d <= 0.0 {
-                return (Vec3::ONE, Vec3::ZERO);
-            }
+        // Density, attenuation and quadrature weight at density d.
+        let factors = |d: f32| -> (Vec3, Vec3) {
             let sigma_t = self.sigma_t * d;
             let att = exp_neg(sigma_t * dx);
             let w = match s.quadrature {
                 Quadrature::Riemann => att * dx,
                 Quadrature::EnergyConserving => energy_conserving_weight(sigma_t, dx),
             };
+            (att, w)
+        };
+        // A constant density has the same factors on every subsegment: once per ray.
+        let (d0, att0, w0) = if D::CONSTANT {
+            let d = self.density.density(ray.origin).min(MAX_DENSITY);
+            let (a, w) = factors(d);
+            (d, a, w)
+        } else {
+            (0.0, Vec3::ONE, Vec3::ZERO)
+        };
+        // Attenuation and weighted source w * S of subsegment i.
+        let step = |i: u32| -> (Vec3, Vec3) {
+            let u = if s.jitter { cam.get(i) } else { 0.5 };
+            let p = ray.at(t0 + (i as f32 + u) * dx);
+            let (d, att, w) = if D::CONSTANT {
+                (d0, att0, w0)
+            } else {
+                let d = self.density.density(p).min(MAX_DENSITY);
+                if d <= 0.0 {
+                    return (Vec3::ONE, Vec3::ZERO);
+                }
+                let (a, w) = factors(d);
+                (d, a, w)
+            };
+            if D::CONSTANT && d <= 0.0 {
+                return (Vec3::ONE, Vec3::ZERO);
+            }
             let mut src = Vec3::ZERO;
             if SCATTER {
                 // (w * d sigma_s) <= 1 first, so huge coefficients never meet a
@@ -311,20 +343,23 @@ pub fn trace(scene: &RenderScene, ray: &Ray, sampler: &PixelSampler) -> Vec3 {
 }
 
 /// The unspecialised path: density looked up through the run-time enum, light
-/// transmittance always marched, HG always evaluated, emission always added
+/// transmittance marched (or the scene's baked cache) even where a closed form exists, HG always evaluated, emission always added
 /// (zero when absent). Same image as [`trace`] up to rounding; slower.
 pub fn trace_general(scene: &RenderScene, ray: &Ray, sampler: &PixelSampler) -> Vec3 {
     let Some((t0, t1)) = scene.shape.intersect(ray) else { return scene.background };
     let m = &scene.medium;
     let s = &scene.settings;
     let pe = henyey_greenstein(m.g, ray.dir.dot(scene.light.dir_to_light)) * scene.light.irradiance;
-    let light = MarchedLight {
-        density: &m.density,
-        sigma_t: m.sigma_t,
-        shape: scene.shape,
-        dir: scene.light.dir_to_light,
-        steps: s.light_steps,
-        jitter: s.jitter,
+    let light = GeneralLight {
+        cache: scene.light_cache.as_deref().map(|depth| CachedLight { depth, sigma_t: m.sigma_t }),
+        marched: MarchedLight {
+            density: &m.density,
+            sigma_t: m.sigma_t,
+            shape: scene.shape,
+            dir: scene.light.dir_to_light,
+            steps: s.light_steps,
+            jitter: s.jitter,
+        },
     };
     let k = Kernel {
         density: &m.density,
@@ -337,6 +372,22 @@ pub fn trace_general(scene: &RenderScene, ray: &Ray, sampler: &PixelSampler) -> 
     };
     let r = k.march::<true, true>(ray, t0, t1, pe, sampler);
     scene.background * r.transmittance + r.radiance
+}
+
+/// The general path's light: the scene's baked cache if it has one (a scene
+/// choice, not a specialisation), else marched, even through a homogeneous medium.
+struct GeneralLight<'a> {
+    cache: Option<CachedLight<'a>>,
+    marched: MarchedLight<'a, Density>,
+}
+
+impl LightTransmittance for GeneralLight<'_> {
+    fn transmittance(&self, p: Vec3, step: u32, sampler: &PixelSampler) -> Vec3 {
+        match &self.cache {
+            Some(c) => c.transmittance(p, step, sampler),
+            None => self.marched.transmittance(p, step, sampler),
+        }
+    }
 }
 
 #[cfg(test)]

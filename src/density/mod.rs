@@ -18,6 +18,10 @@ use std::sync::Arc;
 
 /// A density field, evaluated at world positions inside the volume.
 pub trait DensityField: Sync {
+    /// True when the density is the same everywhere inside the volume, so that
+    /// per-subsegment attenuation can be computed once per ray.
+    const CONSTANT: bool = false;
+
     /// Density at `p` (world); finite and >= 0.
     fn density(&self, p: Vec3) -> f32;
 }
@@ -27,6 +31,8 @@ pub trait DensityField: Sync {
 pub struct ConstantDensity(pub f32);
 
 impl DensityField for ConstantDensity {
+    const CONSTANT: bool = true;
+
     #[inline(always)]
     fn density(&self, _p: Vec3) -> f32 {
         self.0
