@@ -50,7 +50,11 @@ const SERIES_BELOW: f32 = 0.03;
 #[inline]
 fn ec_weight_1(s: f32, dx: f32) -> f32 {
     let x = s * dx;
-    if x < SERIES_BELOW { dx * (1.0 - x * (0.5 - x * (1.0 / 6.0 - x * (1.0 / 24.0)))) } else { (1.0 - (-x).exp()) / s }
+    if x < SERIES_BELOW {
+        dx * (1.0 - x * (0.5 - x * (1.0 / 6.0 - x * (1.0 / 24.0))))
+    } else {
+        (1.0 - (-x).exp()) / s
+    }
 }
 
 /// Per-channel `(1 - exp(-sigma_t dx)) / sigma_t`, finite for every sigma_t >= 0.
@@ -60,7 +64,11 @@ pub fn energy_conserving_weight(sigma_t: Vec3, dx: f32) -> Vec3 {
     if sigma_t.x == sigma_t.y && sigma_t.y == sigma_t.z {
         return Vec3::splat(ec_weight_1(sigma_t.x, dx));
     }
-    Vec3::new(ec_weight_1(sigma_t.x, dx), ec_weight_1(sigma_t.y, dx), ec_weight_1(sigma_t.z, dx))
+    Vec3::new(
+        ec_weight_1(sigma_t.x, dx),
+        ec_weight_1(sigma_t.y, dx),
+        ec_weight_1(sigma_t.z, dx),
+    )
 }
 
 /// Per-channel exp(-v); one exp for a grey v.
@@ -114,14 +122,22 @@ pub struct MarchedLight<'a, D: ?Sized> {
 impl<D: DensityField + ?Sized> LightTransmittance for MarchedLight<'_, D> {
     #[inline]
     fn transmittance(&self, p: Vec3, step: u32, sampler: &PixelSampler) -> Vec3 {
-        let ray = Ray { origin: p, dir: self.dir };
-        let Some((t0, t1)) = self.shape.intersect(&ray) else { return Vec3::ONE };
+        let ray = Ray {
+            origin: p,
+            dir: self.dir,
+        };
+        let Some((t0, t1)) = self.shape.intersect(&ray) else {
+            return Vec3::ONE;
+        };
         let dl = (t1 - t0) / self.steps as f32;
         let stream = sampler.stream(STREAM_LIGHT_BASE.wrapping_add(step));
         let mut depth = 0.0f32;
         for j in 0..self.steps {
             let u = if self.jitter { stream.get(j) } else { 0.5 };
-            depth += self.density.density(ray.at(t0 + (j as f32 + u) * dl)).min(MAX_DENSITY);
+            depth += self
+                .density
+                .density(ray.at(t0 + (j as f32 + u) * dl))
+                .min(MAX_DENSITY);
         }
         // depth * dl <= 1e6 steps * 1e24 * 1e6 units: finite; times sigma <= 1e12 may
         // overflow to +inf, which exp maps to 0. Clamping first keeps 0 * inf away.
@@ -235,7 +251,9 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Kernel<'_, D, L> {
             if SCATTER {
                 // (w * d sigma_s) <= 1 first, so huge coefficients never meet a
                 // huge phase value in one product.
-                src += (w * (self.sigma_s * d)) * phase_irradiance * self.light.transmittance(p, i, sampler);
+                src += (w * (self.sigma_s * d))
+                    * phase_irradiance
+                    * self.light.transmittance(p, i, sampler);
             }
             if EMIT {
                 src += (w * (self.sigma_a * d)) * self.emission;
@@ -252,7 +270,9 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Kernel<'_, D, L> {
                     let (att, src) = step(i);
                     radiance += transmittance * src;
                     transmittance *= att;
-                    if s.termination != Termination::None && transmittance.max_element() < s.roulette_threshold {
+                    if s.termination != Termination::None
+                        && transmittance.max_element() < s.roulette_threshold
+                    {
                         if s.termination == Termination::Cutoff {
                             // Treat the rest of the ray as opaque: what lies behind
                             // (medium and background) is dropped, the bias roulette removes.
@@ -277,12 +297,16 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Kernel<'_, D, L> {
                 }
             }
         }
-        MarchResult { radiance, transmittance }
+        MarchResult {
+            radiance,
+            transmittance,
+        }
     }
 }
 
 /// Dispatches on (scatters, emits) for a kernel.
 #[inline]
+#[allow(clippy::too_many_arguments)] // the ray's whole state, passed straight through
 fn run<D: DensityField + ?Sized, L: LightTransmittance>(
     k: &Kernel<D, L>,
     scatter: bool,
@@ -305,37 +329,87 @@ fn run<D: DensityField + ?Sized, L: LightTransmittance>(
 /// what the medium scatters and emits toward it. Runs the kernel specialised for
 /// the scene's medium.
 pub fn trace(scene: &RenderScene, ray: &Ray, sampler: &PixelSampler) -> Vec3 {
-    let Some((t0, t1)) = scene.shape.intersect(ray) else { return scene.background };
+    let Some((t0, t1)) = scene.shape.intersect(ray) else {
+        return scene.background;
+    };
     let m = &scene.medium;
     let scatter = m.scatters();
     let emission = m.emission.unwrap_or(Vec3::ZERO);
     let emit = m.emission.is_some();
-    let pe = if scatter { m.phase.eval(ray.dir.dot(scene.light.dir_to_light)) * scene.light.irradiance } else { Vec3::ZERO };
+    let pe = if scatter {
+        m.phase.eval(ray.dir.dot(scene.light.dir_to_light)) * scene.light.irradiance
+    } else {
+        Vec3::ZERO
+    };
     let dir = scene.light.dir_to_light;
     let s = &scene.settings;
     macro_rules! kernel {
         ($density:expr, $light:expr) => {
             run(
-                &Kernel { density: $density, light: $light, sigma_a: m.sigma_a, sigma_s: m.sigma_s, sigma_t: m.sigma_t, emission, settings: s },
-                scatter, emit, ray, t0, t1, pe, sampler,
+                &Kernel {
+                    density: $density,
+                    light: $light,
+                    sigma_a: m.sigma_a,
+                    sigma_s: m.sigma_s,
+                    sigma_t: m.sigma_t,
+                    emission,
+                    settings: s,
+                },
+                scatter,
+                emit,
+                ray,
+                t0,
+                t1,
+                pe,
+                sampler,
             )
         };
     }
     let r = match (&m.density, &scene.light_cache, scatter) {
         (Density::Constant(d), _, _) => {
-            let light = ClosedFormLight { sigma_t: m.sigma_t * *d, shape: scene.shape, dir };
+            let light = ClosedFormLight {
+                sigma_t: m.sigma_t * *d,
+                shape: scene.shape,
+                dir,
+            };
             kernel!(&ConstantDensity(*d), light)
         }
         (Density::Grid(g), _, false) => kernel!(g.as_ref(), NoLight),
         (Density::Noise(n), _, false) => kernel!(n.as_ref(), NoLight),
-        (Density::Grid(g), Some(c), true) => kernel!(g.as_ref(), CachedLight { depth: c, sigma_t: m.sigma_t }),
-        (Density::Noise(n), Some(c), true) => kernel!(n.as_ref(), CachedLight { depth: c, sigma_t: m.sigma_t }),
+        (Density::Grid(g), Some(c), true) => kernel!(
+            g.as_ref(),
+            CachedLight {
+                depth: c,
+                sigma_t: m.sigma_t
+            }
+        ),
+        (Density::Noise(n), Some(c), true) => kernel!(
+            n.as_ref(),
+            CachedLight {
+                depth: c,
+                sigma_t: m.sigma_t
+            }
+        ),
         (Density::Grid(g), None, true) => {
-            let light = MarchedLight { density: g.as_ref(), sigma_t: m.sigma_t, shape: scene.shape, dir, steps: s.light_steps, jitter: s.jitter };
+            let light = MarchedLight {
+                density: g.as_ref(),
+                sigma_t: m.sigma_t,
+                shape: scene.shape,
+                dir,
+                steps: s.light_steps,
+                jitter: s.jitter,
+            };
             kernel!(g.as_ref(), light)
         }
         (Density::Noise(n), None, true) => {
-            let light = MarchedLight { density: n.as_ref(), sigma_t: m.sigma_t, shape: scene.shape, dir, steps: s.light_steps, jitter: s.jitter };
+            let light = MarchedLight {
+                density: n.as_ref(),
+                sigma_t: m.sigma_t,
+                shape: scene.shape,
+                dir,
+                steps: s.light_steps,
+                jitter: s.jitter,
+            };
             kernel!(n.as_ref(), light)
         }
     };
@@ -346,12 +420,17 @@ pub fn trace(scene: &RenderScene, ray: &Ray, sampler: &PixelSampler) -> Vec3 {
 /// transmittance marched (or the scene's baked cache) even where a closed form exists, HG always evaluated, emission always added
 /// (zero when absent). Same image as [`trace`] up to rounding; slower.
 pub fn trace_general(scene: &RenderScene, ray: &Ray, sampler: &PixelSampler) -> Vec3 {
-    let Some((t0, t1)) = scene.shape.intersect(ray) else { return scene.background };
+    let Some((t0, t1)) = scene.shape.intersect(ray) else {
+        return scene.background;
+    };
     let m = &scene.medium;
     let s = &scene.settings;
     let pe = henyey_greenstein(m.g, ray.dir.dot(scene.light.dir_to_light)) * scene.light.irradiance;
     let light = GeneralLight {
-        cache: scene.light_cache.as_deref().map(|depth| CachedLight { depth, sigma_t: m.sigma_t }),
+        cache: scene.light_cache.as_deref().map(|depth| CachedLight {
+            depth,
+            sigma_t: m.sigma_t,
+        }),
         marched: MarchedLight {
             density: &m.density,
             sigma_t: m.sigma_t,
@@ -406,7 +485,10 @@ mod tests {
         for sig in [1e-8f32, 1e-3, 1.0, 10.0, 1e6, 1e30] {
             let exact = (-(-(sig as f64) * dx as f64).exp_m1()) / sig as f64;
             let got = energy_conserving_weight(Vec3::splat(sig), dx).x as f64;
-            assert!((got - exact).abs() / exact < 1e-5, "sigma {sig}: {got} vs {exact}");
+            assert!(
+                (got - exact).abs() / exact < 1e-5,
+                "sigma {sig}: {got} vs {exact}"
+            );
         }
     }
 }

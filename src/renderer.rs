@@ -28,7 +28,15 @@ pub enum KernelPath {
 
 /// The sample for pixel (`x`, `y`) of frame `frame`.
 #[inline]
-pub fn render_pixel(scene: &RenderScene, x: u32, y: u32, width: u32, height: u32, frame: u32, path: KernelPath) -> Vec3 {
+pub fn render_pixel(
+    scene: &RenderScene,
+    x: u32,
+    y: u32,
+    width: u32,
+    height: u32,
+    frame: u32,
+    path: KernelPath,
+) -> Vec3 {
     let sampler = PixelSampler::new(y * width + x, frame, scene.settings.seed);
     let (u, v) = if scene.settings.pixel_jitter {
         let s = sampler.stream(STREAM_PIXEL);
@@ -53,7 +61,11 @@ pub struct Renderer {
 impl Renderer {
     /// A renderer with nothing accumulated.
     pub fn new(scene: Arc<RenderScene>, width: u32, height: u32) -> Self {
-        Self { scene, accum: Accumulator::new(width, height), path: KernelPath::Specialized }
+        Self {
+            scene,
+            accum: Accumulator::new(width, height),
+            path: KernelPath::Specialized,
+        }
     }
 
     /// Chooses the kernel (and restarts accumulation).
@@ -80,13 +92,16 @@ impl Renderer {
         let (w, h) = (self.accum.width(), self.accum.height());
         let frame = self.accum.frames();
         let (scene, path) = (&*self.scene, self.path);
-        self.accum.rows_mut().enumerate().for_each(|(y, (sum, sum_sq))| {
-            for x in 0..w {
-                let v = render_pixel(scene, x, y as u32, w, h, frame, path).as_dvec3();
-                sum[x as usize] += v;
-                sum_sq[x as usize] += v * v;
-            }
-        });
+        self.accum
+            .rows_mut()
+            .enumerate()
+            .for_each(|(y, (sum, sum_sq))| {
+                for x in 0..w {
+                    let v = render_pixel(scene, x, y as u32, w, h, frame, path).as_dvec3();
+                    sum[x as usize] += v;
+                    sum_sq[x as usize] += v * v;
+                }
+            });
         self.accum.finish_frame();
         start.elapsed()
     }

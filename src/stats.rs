@@ -18,14 +18,39 @@ pub fn normal_upper_quantile(alpha: f64) -> f64 {
     let p = alpha.clamp(1e-300, 0.5);
     if p < 0.02425 {
         let q = (-2.0 * p.ln()).sqrt();
-        let c = [-7.784_894_002_430_293e-3, -3.223_964_580_411_365e-1, -2.400_758_277_161_838, -2.549_732_539_343_734, 4.374_664_141_464_968, 2.938_163_982_698_783];
-        let d = [7.784_695_709_041_462e-3, 3.224_671_290_700_398e-1, 2.445_134_137_142_996, 3.754_408_661_907_416];
+        let c = [
+            -7.784_894_002_430_293e-3,
+            -3.223_964_580_411_365e-1,
+            -2.400_758_277_161_838,
+            -2.549_732_539_343_734,
+            4.374_664_141_464_968,
+            2.938_163_982_698_783,
+        ];
+        let d = [
+            7.784_695_709_041_462e-3,
+            3.224_671_290_700_398e-1,
+            2.445_134_137_142_996,
+            3.754_408_661_907_416,
+        ];
         -(((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5])
             / ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1.0)
     } else {
         // Central region of the same approximation: x is the lower quantile of p.
-        let a = [-3.969_683_028_665_376e1, 2.209_460_984_245_205e2, -2.759_285_104_469_687e2, 1.383_577_518_672_69e2, -3.066_479_806_614_716e1, 2.506_628_277_459_239];
-        let b = [-5.447_609_879_822_406e1, 1.615_858_368_580_409e2, -1.556_989_798_598_866e2, 6.680_131_188_771_972e1, -1.328_068_155_288_572e1];
+        let a = [
+            -3.969_683_028_665_376e1,
+            2.209_460_984_245_205e2,
+            -2.759_285_104_469_687e2,
+            1.383_577_518_672_69e2,
+            -3.066_479_806_614_716e1,
+            2.506_628_277_459_239,
+        ];
+        let b = [
+            -5.447_609_879_822_406e1,
+            1.615_858_368_580_409e2,
+            -1.556_989_798_598_866e2,
+            6.680_131_188_771_972e1,
+            -1.328_068_155_288_572e1,
+        ];
         let q = p - 0.5;
         let r = q * q;
         let x = (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) * q
@@ -63,7 +88,11 @@ impl RunningStats {
 
     /// Unbiased sample variance (0 for fewer than two observations).
     pub fn variance(&self) -> f64 {
-        if self.n < 2 { 0.0 } else { self.m2 / (self.n - 1) as f64 }
+        if self.n < 2 {
+            0.0
+        } else {
+            self.m2 / (self.n - 1) as f64
+        }
     }
 
     /// Standard error of the mean.
@@ -79,9 +108,21 @@ mod tests {
     #[test]
     fn critical_values_match_tables() {
         // Tabulated upper chi-square quantiles.
-        assert!((chi_square_critical(10, 0.001) - 29.588).abs() < 0.5, "{}", chi_square_critical(10, 0.001));
-        assert!((chi_square_critical(50, 0.01) - 76.154).abs() < 0.2, "{}", chi_square_critical(50, 0.01));
-        assert!((chi_square_critical(100, 0.05) - 124.34).abs() < 1.5, "{}", chi_square_critical(100, 0.05));
+        assert!(
+            (chi_square_critical(10, 0.001) - 29.588).abs() < 0.5,
+            "{}",
+            chi_square_critical(10, 0.001)
+        );
+        assert!(
+            (chi_square_critical(50, 0.01) - 76.154).abs() < 0.2,
+            "{}",
+            chi_square_critical(50, 0.01)
+        );
+        assert!(
+            (chi_square_critical(100, 0.05) - 124.34).abs() < 1.5,
+            "{}",
+            chi_square_critical(100, 0.05)
+        );
         assert!((normal_upper_quantile(1e-4) - 3.719).abs() < 0.01);
         assert!((normal_upper_quantile(0.001) - 3.090).abs() < 0.01);
         assert!((normal_upper_quantile(0.05) - 1.6449).abs() < 1e-3);

@@ -7,8 +7,8 @@ mod render;
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
-use volscope::scene::Scene;
 use volscope::RenderScene;
+use volscope::scene::Scene;
 
 /// volscope: physically based volume rendering of participating media.
 #[derive(Debug, Parser)]
@@ -38,7 +38,11 @@ enum Command {
 #[derive(Debug, Args)]
 pub struct SceneArgs {
     /// Scene file (TOML). Grid paths in it are relative to its folder.
-    #[arg(value_name = "SCENE.toml", conflicts_with = "preset", required_unless_present = "preset")]
+    #[arg(
+        value_name = "SCENE.toml",
+        conflicts_with = "preset",
+        required_unless_present = "preset"
+    )]
     scene: Option<PathBuf>,
     /// An embedded preset instead of a file (see `volscope presets`).
     #[arg(long, value_name = "NAME")]
@@ -56,7 +60,8 @@ impl SceneArgs {
         let loaded = match (&self.scene, &self.preset) {
             (Some(path), _) => volscope::load_scene_file(path, &overrides)
                 .with_context(|| format!("loading scene {}", path.display()))?,
-            (None, Some(name)) => volscope::load_preset(name, &overrides).with_context(|| format!("loading preset {name}"))?,
+            (None, Some(name)) => volscope::load_preset(name, &overrides)
+                .with_context(|| format!("loading preset {name}"))?,
             (None, None) => anyhow::bail!("give a scene file or --preset NAME"),
         };
         for w in loaded.0.warnings() {
@@ -68,8 +73,15 @@ impl SceneArgs {
 
 /// Parses a finite f64 (clap's own parser accepts NaN and inf).
 pub fn finite_f64(s: &str) -> Result<f64, String> {
-    let v: f64 = s.trim().parse().map_err(|e| format!("{s:?} is not a number: {e}"))?;
-    if v.is_finite() { Ok(v) } else { Err(format!("{s} is not a finite number")) }
+    let v: f64 = s
+        .trim()
+        .parse()
+        .map_err(|e| format!("{s:?} is not a number: {e}"))?;
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(format!("{s} is not a finite number"))
+    }
 }
 
 /// Runs a parsed command line.
@@ -80,7 +92,12 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Bench(a) => bench::run(a),
         Command::Presets { show: None } => {
             for (name, text) in volscope::presets::PRESETS {
-                let about = text.lines().next().unwrap_or("").trim_start_matches('#').trim();
+                let about = text
+                    .lines()
+                    .next()
+                    .unwrap_or("")
+                    .trim_start_matches('#')
+                    .trim();
                 println!("{name:28} {about}");
             }
             Ok(())

@@ -107,7 +107,12 @@ mod tests {
 
     #[test]
     fn rejects_wrong_lengths_and_types() {
-        for bad in ["v = [1, 2]", "v = [1, 2, 3, 4]", "v = \"red\"", "v = [1, \"x\", 3]"] {
+        for bad in [
+            "v = [1, 2]",
+            "v = [1, 2, 3, 4]",
+            "v = \"red\"",
+            "v = [1, \"x\", 3]",
+        ] {
             let err = toml::from_str::<W>(bad).err().expect(bad).to_string();
             assert!(err.contains("line 1"), "{bad}: {err}");
         }
@@ -117,7 +122,10 @@ mod tests {
     fn grey_round_trips_as_a_number() {
         let s = toml::to_string(&W { v: Rgb::grey(3.0) }).unwrap();
         assert_eq!(s.trim(), "v = 3.0");
-        let s = toml::to_string(&W { v: Rgb([1.0, 2.0, 3.0]) }).unwrap();
+        let s = toml::to_string(&W {
+            v: Rgb([1.0, 2.0, 3.0]),
+        })
+        .unwrap();
         let back: W = toml::from_str(&s).unwrap();
         assert_eq!(back.v, Rgb([1.0, 2.0, 3.0]));
     }
