@@ -23,13 +23,7 @@ impl Accumulator {
     /// An empty accumulator.
     pub fn new(width: u32, height: u32) -> Self {
         let n = width as usize * height as usize;
-        Self {
-            width,
-            height,
-            sum: vec![DVec3::ZERO; n],
-            sum_sq: vec![DVec3::ZERO; n],
-            frames: 0,
-        }
+        Self { width, height, sum: vec![DVec3::ZERO; n], sum_sq: vec![DVec3::ZERO; n], frames: 0 }
     }
 
     /// Width in pixels.
@@ -55,14 +49,10 @@ impl Accumulator {
     }
 
     /// Rows of (sum, sum of squares) for parallel writers; call [`Self::finish_frame`] after.
-    pub fn rows_mut(
-        &mut self,
-    ) -> impl rayon::iter::IndexedParallelIterator<Item = (&mut [DVec3], &mut [DVec3])> {
+    pub fn rows_mut(&mut self) -> impl rayon::iter::IndexedParallelIterator<Item = (&mut [DVec3], &mut [DVec3])> {
         use rayon::prelude::*;
         let w = self.width as usize;
-        self.sum
-            .par_chunks_mut(w)
-            .zip(self.sum_sq.par_chunks_mut(w))
+        self.sum.par_chunks_mut(w).zip(self.sum_sq.par_chunks_mut(w))
     }
 
     /// Counts one more frame after its samples were added through [`Self::rows_mut`].
@@ -82,11 +72,7 @@ impl Accumulator {
 
     /// The running mean as an f32 image (black before the first frame).
     pub fn mean(&self) -> RgbImage {
-        let inv = if self.frames == 0 {
-            0.0
-        } else {
-            1.0 / self.frames as f64
-        };
+        let inv = if self.frames == 0 { 0.0 } else { 1.0 / self.frames as f64 };
         RgbImage {
             width: self.width,
             height: self.height,
@@ -110,11 +96,7 @@ impl Accumulator {
                 (var / n).map(f64::sqrt).as_vec3()
             })
             .collect();
-        RgbImage {
-            width: self.width,
-            height: self.height,
-            pixels,
-        }
+        RgbImage { width: self.width, height: self.height, pixels }
     }
 }
 

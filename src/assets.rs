@@ -11,10 +11,7 @@ use crate::render_scene::AssetSource;
 use std::path::{Component, Path, PathBuf};
 
 /// (path from the repository root, bytes) of every embedded asset.
-pub const EMBEDDED: &[(&str, &[u8])] = &[(
-    "assets/grids/cloud64.vol",
-    include_bytes!("../assets/grids/cloud64.vol"),
-)];
+pub const EMBEDDED: &[(&str, &[u8])] = &[("assets/grids/cloud64.vol", include_bytes!("../assets/grids/cloud64.vol"))];
 
 fn normalize(p: &Path) -> String {
     let mut parts: Vec<String> = Vec::new();
@@ -39,21 +36,14 @@ pub fn load_grid(source: &AssetSource, path: &str) -> Result<Grid, SceneError> {
         }
         AssetSource::Embedded => {
             let key = normalize(&Path::new("assets/scenes").join(path));
-            let bytes = EMBEDDED
-                .iter()
-                .find(|(k, _)| *k == key)
-                .map(|(_, b)| *b)
-                .ok_or_else(|| SceneError::Grid {
-                    path: PathBuf::from(&key),
-                    source: crate::error::VolError::Io(std::io::Error::new(
-                        std::io::ErrorKind::NotFound,
-                        "not among the embedded assets",
-                    )),
-                })?;
-            vol_file::read_vol_bytes(bytes).map_err(|source| SceneError::Grid {
-                path: PathBuf::from(key),
-                source,
-            })
+            let bytes = EMBEDDED.iter().find(|(k, _)| *k == key).map(|(_, b)| *b).ok_or_else(|| SceneError::Grid {
+                path: PathBuf::from(&key),
+                source: crate::error::VolError::Io(std::io::Error::new(
+                    std::io::ErrorKind::NotFound,
+                    "not among the embedded assets",
+                )),
+            })?;
+            vol_file::read_vol_bytes(bytes).map_err(|source| SceneError::Grid { path: PathBuf::from(key), source })
         }
     }
 }
@@ -64,9 +54,6 @@ mod tests {
 
     #[test]
     fn normalizes_relative_paths() {
-        assert_eq!(
-            normalize(Path::new("assets/scenes/../grids/cloud64.vol")),
-            "assets/grids/cloud64.vol"
-        );
+        assert_eq!(normalize(Path::new("assets/scenes/../grids/cloud64.vol")), "assets/grids/cloud64.vol");
     }
 }

@@ -24,13 +24,7 @@ pub struct FrameTiming {
 }
 
 /// Renders one warm-up frame, then times `frames` frames.
-pub fn time_frames(
-    scene: Arc<RenderScene>,
-    width: u32,
-    height: u32,
-    frames: u32,
-    path: KernelPath,
-) -> FrameTiming {
+pub fn time_frames(scene: Arc<RenderScene>, width: u32, height: u32, frames: u32, path: KernelPath) -> FrameTiming {
     let mut r = Renderer::new(scene, width, height).with_path(path);
     r.render_frame();
     let mut timed = Renderer::new(r.scene().clone(), width, height).with_path(path);
@@ -39,11 +33,7 @@ pub fn time_frames(
         timed.render_frame();
     }
     let secs = start.elapsed().as_secs_f64() / frames.max(1) as f64;
-    FrameTiming {
-        ms_per_frame: secs * 1e3,
-        samples_per_sec: (width * height) as f64 / secs,
-        image: timed.image(),
-    }
+    FrameTiming { ms_per_frame: secs * 1e3, samples_per_sec: (width * height) as f64 / secs, image: timed.image() }
 }
 
 /// Differences between two images of the same size.

@@ -55,15 +55,8 @@ impl Camera {
         let aspect = width as f32 / height as f32;
         let ndc_x = 2.0 * x_px / width as f32 - 1.0;
         let ndc_y = 1.0 - 2.0 * y_px / height as f32;
-        let local = Vec3::new(
-            ndc_x * self.tan_half_fov_y * aspect,
-            ndc_y * self.tan_half_fov_y,
-            1.0,
-        );
-        Ray {
-            origin: self.eye,
-            dir: (self.world_from_camera * local).normalize(),
-        }
+        let local = Vec3::new(ndc_x * self.tan_half_fov_y * aspect, ndc_y * self.tan_half_fov_y, 1.0);
+        Ray { origin: self.eye, dir: (self.world_from_camera * local).normalize() }
     }
 }
 

@@ -51,16 +51,8 @@ pub enum SceneError {
 }
 
 impl SceneError {
-    pub(crate) fn invalid(
-        key: &str,
-        value: impl std::fmt::Debug,
-        reason: impl Into<String>,
-    ) -> Self {
-        Self::Invalid {
-            key: key.to_owned(),
-            value: format!("{value:?}"),
-            reason: reason.into(),
-        }
+    pub(crate) fn invalid(key: &str, value: impl std::fmt::Debug, reason: impl Into<String>) -> Self {
+        Self::Invalid { key: key.to_owned(), value: format!("{value:?}"), reason: reason.into() }
     }
 }
 
@@ -112,9 +104,7 @@ pub enum VolError {
         limit: u64,
     },
     /// The data section's size disagrees with the header.
-    #[error(
-        "header says {x} x {y} x {z} float32 voxels ({expected} bytes in all) but the file has {actual} bytes"
-    )]
+    #[error("header says {x} x {y} x {z} float32 voxels ({expected} bytes in all) but the file has {actual} bytes")]
     SizeMismatch {
         /// x resolution.
         x: u32,

@@ -50,11 +50,7 @@ const SERIES_BELOW: f32 = 0.03;
 #[inline]
 fn ec_weight_1(s: f32, dx: f32) -> f32 {
     let x = s * dx;
-    if x < SERIES_BELOW {
-        dx * (1.0 - x * (0.5 - x * (1.0 / 6.0 - x * (1.0 / 24.0))))
-    } else {
-        (1.0 - (-x).exp()) / s
-    }
+    if x < SERIES_BELOW { dx * (1.0 - x * (0.5 - x * (1.0 / 6.0 - x * (1.0 / 24.0)))) } else { (1.0 - (-x).exp()) / s }
 }
 
 /// Per-channel `(1 - exp(-sigma_t dx)) / sigma_t`, finite for every sigma_t >= 0.
@@ -64,11 +60,7 @@ pub fn energy_conserving_weight(sigma_t: Vec3, dx: f32) -> Vec3 {
     if sigma_t.x == sigma_t.y && sigma_t.y == sigma_t.z {
         return Vec3::splat(ec_weight_1(sigma_t.x, dx));
     }
-    Vec3::new(
-        ec_weight_1(sigma_t.x, dx),
-        ec_weight_1(sigma_t.y, dx),
-        ec_weight_1(sigma_t.z, dx),
-    )
+    Vec3::new(ec_weight_1(sigma_t.x, dx), ec_weight_1(sigma_t.y, dx), ec_weight_1(sigma_t.z, dx))
 }
 
 /// Per-channel exp(-v); one exp for a grey v.
@@ -122,10 +114,7 @@ pub struct MarchedLight<'a, D: ?Sized> {
 impl<D: DensityField + ?Sized> LightTransmittance for MarchedLight<'_, D> {
     #[inline]
     fn transmittance(&self, p: Vec3, step: u32, sampler: &PixelSampler) -> Vec3 {
-        let ray = Ray {
-            origin: p,
-            dir: self.dir,
-        };
+        let ray = Ray { origin: p, dir: self.dir };
         let Some((t0, t1)) = self.shape.intersect(&ray) else {
             return Vec3::ONE;
         };
@@ -134,10 +123,7 @@ impl<D: DensityField + ?Sized> LightTransmittance for MarchedLight<'_, D> {
         let mut depth = 0.0f32;
         for j in 0..self.steps {
             let u = if self.jitter { stream.get(j) } else { 0.5 };
-            depth += self
-                .density
-                .density(ray.at(t0 + (j as f32 + u) * dl))
-                .min(MAX_DENSITY);
+            depth += self.density.density(ray.at(t0 + (j as f32 + u) * dl)).min(MAX_DENSITY);
         }
         // depth * dl <= 1e6 steps * 1e24 * 1e6 units: finite; times sigma <= 1e12 may
         // overflow to +inf, which exp maps to 0. Clamping first keeps 0 * inf away.
@@ -167,6 +153,40 @@ impl LightTransmittance for NoLight {
     #[inline]
     fn transmittance(&self, _p: Vec3, _step: u32, _s: &PixelSampler) -> Vec3 {
         Vec3::ONE
+    }
+}
+
+/// One camera-ray sample as the marcher computed it, for the ray probe.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SampleRecord {
+    /// Subsegment index (0 nearest the eye).
+    pub index: u32,
+    /// Ray parameter of the sample.
+    pub t: f32,
+    /// Density at the sample.
+    pub density: f32,
+    /// exp(-sigma_t dx) of the subsegment.
+    pub attenuation: Vec3,
+    /// w * S: the subsegment's source times its quadrature weight.
+    pub weighted_source: Vec3,
+    /// Transmittance toward the light (1 where nothing scatters).
+    pub light_transmittance: Vec3,
+}
+
+/// Receives each sample of a march; `()` receives nothing and costs nothing.
+pub trait MarchObserver {
+    /// Called once per sample, in marching order.
+    fn sample(&mut self, record: &SampleRecord);
+}
+
+impl MarchObserver for () {
+    #[inline(always)]
+    fn sample(&mut self, _record: &SampleRecord) {}
+}
+
+impl MarchObserver for Vec<SampleRecord> {
+    fn sample(&mut self, record: &SampleRecord) {
+        self.push(*record);
     }
 }
 
@@ -208,6 +228,20 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Kernel<'_, D, L> {
         phase_irradiance: Vec3,
         sampler: &PixelSampler,
     ) -> MarchResult {
+        self.march_observed::<SCATTER, EMIT, ()>(ray, t0, t1, phase_irradiance, sampler, &mut ())
+    }
+
+    /// [`Self::march`], reporting every sample to `observer`.
+    #[inline]
+    pub fn march_observed<const SCATTER: bool, const EMIT: bool, O: MarchObserver>(
+        &self,
+        ray: &Ray,
+        t0: f32,
+        t1: f32,
+        phase_irradiance: Vec3,
+        sampler: &PixelSampler,
+        observer: &mut O,
+    ) -> MarchResult {
         let s = self.settings;
         let n = s.step_count(t1 - t0);
         let dx = (t1 - t0) / n as f32;
@@ -231,34 +265,50 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Kernel<'_, D, L> {
             (0.0, Vec3::ONE, Vec3::ZERO)
         };
         // Attenuation and weighted source w * S of subsegment i.
-        let step = |i: u32| -> (Vec3, Vec3) {
+        let step = |i: u32| -> SampleRecord {
             let u = if s.jitter { cam.get(i) } else { 0.5 };
-            let p = ray.at(t0 + (i as f32 + u) * dx);
+            let t = t0 + (i as f32 + u) * dx;
+            let p = ray.at(t);
+            let empty = SampleRecord {
+                index: i,
+                t,
+                density: 0.0,
+                attenuation: Vec3::ONE,
+                weighted_source: Vec3::ZERO,
+                light_transmittance: Vec3::ONE,
+            };
             let (d, att, w) = if D::CONSTANT {
                 (d0, att0, w0)
             } else {
                 let d = self.density.density(p).min(MAX_DENSITY);
                 if d <= 0.0 {
-                    return (Vec3::ONE, Vec3::ZERO);
+                    return empty;
                 }
                 let (a, w) = factors(d);
                 (d, a, w)
             };
             if D::CONSTANT && d <= 0.0 {
-                return (Vec3::ONE, Vec3::ZERO);
+                return empty;
             }
             let mut src = Vec3::ZERO;
+            let mut light_t = Vec3::ONE;
             if SCATTER {
+                light_t = self.light.transmittance(p, i, sampler);
                 // (w * d sigma_s) <= 1 first, so huge coefficients never meet a
                 // huge phase value in one product.
-                src += (w * (self.sigma_s * d))
-                    * phase_irradiance
-                    * self.light.transmittance(p, i, sampler);
+                src += (w * (self.sigma_s * d)) * phase_irradiance * light_t;
             }
             if EMIT {
                 src += (w * (self.sigma_a * d)) * self.emission;
             }
-            (att, src)
+            SampleRecord {
+                index: i,
+                t,
+                density: d,
+                attenuation: att,
+                weighted_source: src,
+                light_transmittance: light_t,
+            }
         };
 
         let mut radiance = Vec3::ZERO;
@@ -267,12 +317,11 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Kernel<'_, D, L> {
             March::Forward => {
                 let roulette = sampler.stream(STREAM_ROULETTE);
                 for i in 0..n {
-                    let (att, src) = step(i);
-                    radiance += transmittance * src;
-                    transmittance *= att;
-                    if s.termination != Termination::None
-                        && transmittance.max_element() < s.roulette_threshold
-                    {
+                    let r = step(i);
+                    observer.sample(&r);
+                    radiance += transmittance * r.weighted_source;
+                    transmittance *= r.attenuation;
+                    if s.termination != Termination::None && transmittance.max_element() < s.roulette_threshold {
                         if s.termination == Termination::Cutoff {
                             // Treat the rest of the ray as opaque: what lies behind
                             // (medium and background) is dropped, the bias roulette removes.
@@ -291,16 +340,14 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Kernel<'_, D, L> {
             }
             March::Backward => {
                 for i in (0..n).rev() {
-                    let (att, src) = step(i);
-                    radiance = radiance * att + src;
-                    transmittance *= att;
+                    let r = step(i);
+                    observer.sample(&r);
+                    radiance = radiance * r.attenuation + r.weighted_source;
+                    transmittance *= r.attenuation;
                 }
             }
         }
-        MarchResult {
-            radiance,
-            transmittance,
-        }
+        MarchResult { radiance, transmittance }
     }
 }
 
@@ -336,11 +383,8 @@ pub fn trace(scene: &RenderScene, ray: &Ray, sampler: &PixelSampler) -> Vec3 {
     let scatter = m.scatters();
     let emission = m.emission.unwrap_or(Vec3::ZERO);
     let emit = m.emission.is_some();
-    let pe = if scatter {
-        m.phase.eval(ray.dir.dot(scene.light.dir_to_light)) * scene.light.irradiance
-    } else {
-        Vec3::ZERO
-    };
+    let pe =
+        if scatter { m.phase.eval(ray.dir.dot(scene.light.dir_to_light)) * scene.light.irradiance } else { Vec3::ZERO };
     let dir = scene.light.dir_to_light;
     let s = &scene.settings;
     macro_rules! kernel {
@@ -367,29 +411,13 @@ pub fn trace(scene: &RenderScene, ray: &Ray, sampler: &PixelSampler) -> Vec3 {
     }
     let r = match (&m.density, &scene.light_cache, scatter) {
         (Density::Constant(d), _, _) => {
-            let light = ClosedFormLight {
-                sigma_t: m.sigma_t * *d,
-                shape: scene.shape,
-                dir,
-            };
+            let light = ClosedFormLight { sigma_t: m.sigma_t * *d, shape: scene.shape, dir };
             kernel!(&ConstantDensity(*d), light)
         }
         (Density::Grid(g), _, false) => kernel!(g.as_ref(), NoLight),
         (Density::Noise(n), _, false) => kernel!(n.as_ref(), NoLight),
-        (Density::Grid(g), Some(c), true) => kernel!(
-            g.as_ref(),
-            CachedLight {
-                depth: c,
-                sigma_t: m.sigma_t
-            }
-        ),
-        (Density::Noise(n), Some(c), true) => kernel!(
-            n.as_ref(),
-            CachedLight {
-                depth: c,
-                sigma_t: m.sigma_t
-            }
-        ),
+        (Density::Grid(g), Some(c), true) => kernel!(g.as_ref(), CachedLight { depth: c, sigma_t: m.sigma_t }),
+        (Density::Noise(n), Some(c), true) => kernel!(n.as_ref(), CachedLight { depth: c, sigma_t: m.sigma_t }),
         (Density::Grid(g), None, true) => {
             let light = MarchedLight {
                 density: g.as_ref(),
@@ -420,17 +448,22 @@ pub fn trace(scene: &RenderScene, ray: &Ray, sampler: &PixelSampler) -> Vec3 {
 /// transmittance marched (or the scene's baked cache) even where a closed form exists, HG always evaluated, emission always added
 /// (zero when absent). Same image as [`trace`] up to rounding; slower.
 pub fn trace_general(scene: &RenderScene, ray: &Ray, sampler: &PixelSampler) -> Vec3 {
-    let Some((t0, t1)) = scene.shape.intersect(ray) else {
-        return scene.background;
-    };
+    trace_general_observed(scene, ray, sampler, &mut ())
+}
+
+/// [`trace_general`], reporting every camera-ray sample to `observer` (the ray probe).
+pub fn trace_general_observed<O: MarchObserver>(
+    scene: &RenderScene,
+    ray: &Ray,
+    sampler: &PixelSampler,
+    observer: &mut O,
+) -> Vec3 {
+    let Some((t0, t1)) = scene.shape.intersect(ray) else { return scene.background };
     let m = &scene.medium;
     let s = &scene.settings;
     let pe = henyey_greenstein(m.g, ray.dir.dot(scene.light.dir_to_light)) * scene.light.irradiance;
     let light = GeneralLight {
-        cache: scene.light_cache.as_deref().map(|depth| CachedLight {
-            depth,
-            sigma_t: m.sigma_t,
-        }),
+        cache: scene.light_cache.as_deref().map(|depth| CachedLight { depth, sigma_t: m.sigma_t }),
         marched: MarchedLight {
             density: &m.density,
             sigma_t: m.sigma_t,
@@ -449,7 +482,7 @@ pub fn trace_general(scene: &RenderScene, ray: &Ray, sampler: &PixelSampler) -> 
         emission: m.emission.unwrap_or(Vec3::ZERO),
         settings: s,
     };
-    let r = k.march::<true, true>(ray, t0, t1, pe, sampler);
+    let r = k.march_observed::<true, true, O>(ray, t0, t1, pe, sampler, observer);
     scene.background * r.transmittance + r.radiance
 }
 
@@ -485,10 +518,7 @@ mod tests {
         for sig in [1e-8f32, 1e-3, 1.0, 10.0, 1e6, 1e30] {
             let exact = (-(-(sig as f64) * dx as f64).exp_m1()) / sig as f64;
             let got = energy_conserving_weight(Vec3::splat(sig), dx).x as f64;
-            assert!(
-                (got - exact).abs() / exact < 1e-5,
-                "sigma {sig}: {got} vs {exact}"
-            );
+            assert!((got - exact).abs() / exact < 1e-5, "sigma {sig}: {got} vs {exact}");
         }
     }
 }

@@ -18,41 +18,32 @@ pub mod integrator;
 pub mod output;
 pub mod phase;
 pub mod presets;
+pub mod probe;
 pub mod render_scene;
 pub mod renderer;
 pub mod rng;
 pub mod scene;
 pub mod shape;
 pub mod stats;
+pub mod viewer;
 
 pub use render_scene::{AssetSource, RenderScene};
 
 use std::path::Path;
 
 /// Loads a scene file, applies `overrides` and builds it (grids relative to the file).
-pub fn load_scene_file(
-    path: &Path,
-    overrides: &[String],
-) -> Result<(scene::Scene, RenderScene), LoadError> {
-    let text = std::fs::read_to_string(path).map_err(|source| LoadError::Read {
-        path: path.to_owned(),
-        source,
-    })?;
-    let scene =
-        scene::load::parse_scene_with_overrides(&text, &path.display().to_string(), overrides)?;
+pub fn load_scene_file(path: &Path, overrides: &[String]) -> Result<(scene::Scene, RenderScene), LoadError> {
+    let text = std::fs::read_to_string(path).map_err(|source| LoadError::Read { path: path.to_owned(), source })?;
+    let scene = scene::load::parse_scene_with_overrides(&text, &path.display().to_string(), overrides)?;
     let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
     let built = RenderScene::build(&scene, &AssetSource::Dir(dir))?;
     Ok((scene, built))
 }
 
 /// Loads an embedded preset, applies `overrides` and builds it.
-pub fn load_preset(
-    name: &str,
-    overrides: &[String],
-) -> Result<(scene::Scene, RenderScene), LoadError> {
+pub fn load_preset(name: &str, overrides: &[String]) -> Result<(scene::Scene, RenderScene), LoadError> {
     let text = presets::preset_text(name)?;
-    let scene =
-        scene::load::parse_scene_with_overrides(text, &format!("preset {name}"), overrides)?;
+    let scene = scene::load::parse_scene_with_overrides(text, &format!("preset {name}"), overrides)?;
     let built = RenderScene::build(&scene, &AssetSource::Embedded)?;
     Ok((scene, built))
 }

@@ -38,11 +38,7 @@ impl RgbImage {
 
 /// The sRGB transfer curve (linear [0, 1] to encoded [0, 1]).
 pub fn srgb_encode(linear: f32) -> f32 {
-    if linear <= 0.003_130_8 {
-        12.92 * linear
-    } else {
-        1.055 * linear.powf(1.0 / 2.4) - 0.055
-    }
+    if linear <= 0.003_130_8 { 12.92 * linear } else { 1.055 * linear.powf(1.0 / 2.4) - 0.055 }
 }
 
 /// Display value of one channel: exposure, tone map, sRGB, 8 bits. NaN maps to 0.
@@ -65,10 +61,7 @@ pub fn display_u8(radiance: f32, exposure_scale: f32, tonemap: Tonemap) -> u8 {
 /// 8-bit sRGB RGB bytes of an image (row-major, 3 bytes a pixel).
 pub fn display_bytes(img: &RgbImage, exposure: f32, tonemap: Tonemap) -> Vec<u8> {
     let scale = exposure.exp2();
-    img.pixels
-        .iter()
-        .flat_map(|p| [p.x, p.y, p.z].map(|c| display_u8(c, scale, tonemap)))
-        .collect()
+    img.pixels.iter().flat_map(|p| [p.x, p.y, p.z].map(|c| display_u8(c, scale, tonemap))).collect()
 }
 
 /// Output formats by extension.
@@ -83,12 +76,7 @@ pub enum Format {
 impl Format {
     /// The format of a path's extension (case-insensitive).
     pub fn from_path(path: &Path) -> Result<Self, OutputError> {
-        match path
-            .extension()
-            .and_then(|e| e.to_str())
-            .map(str::to_ascii_lowercase)
-            .as_deref()
-        {
+        match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
             Some("exr") => Ok(Self::Exr),
             Some("png") => Ok(Self::Png),
             _ => Err(OutputError::UnknownFormat(path.to_owned())),
@@ -104,36 +92,19 @@ pub fn encode(
     tonemap: Tonemap,
     path: &Path,
 ) -> Result<Vec<u8>, OutputError> {
-    let err = |e: image::ImageError| OutputError::Encode {
-        path: path.to_owned(),
-        message: e.to_string(),
-    };
+    let err = |e: image::ImageError| OutputError::Encode { path: path.to_owned(), message: e.to_string() };
     let mut out = std::io::Cursor::new(Vec::new());
     match format {
         Format::Png => {
-            let buf = image::RgbImage::from_raw(
-                img.width,
-                img.height,
-                display_bytes(img, exposure, tonemap),
-            )
-            .ok_or_else(|| OutputError::Encode {
-                path: path.to_owned(),
-                message: "buffer size".into(),
-            })?;
-            buf.write_to(&mut out, image::ImageFormat::Png)
-                .map_err(err)?;
+            let buf = image::RgbImage::from_raw(img.width, img.height, display_bytes(img, exposure, tonemap))
+                .ok_or_else(|| OutputError::Encode { path: path.to_owned(), message: "buffer size".into() })?;
+            buf.write_to(&mut out, image::ImageFormat::Png).map_err(err)?;
         }
         Format::Exr => {
             let floats: Vec<f32> = img.pixels.iter().flat_map(|p| p.to_array()).collect();
-            let buf =
-                image::Rgb32FImage::from_raw(img.width, img.height, floats).ok_or_else(|| {
-                    OutputError::Encode {
-                        path: path.to_owned(),
-                        message: "buffer size".into(),
-                    }
-                })?;
-            buf.write_to(&mut out, image::ImageFormat::OpenExr)
-                .map_err(err)?;
+            let buf = image::Rgb32FImage::from_raw(img.width, img.height, floats)
+                .ok_or_else(|| OutputError::Encode { path: path.to_owned(), message: "buffer size".into() })?;
+            buf.write_to(&mut out, image::ImageFormat::OpenExr).map_err(err)?;
         }
     }
     Ok(out.into_inner())
@@ -155,10 +126,7 @@ pub fn save_image(
 static TEMP_COUNTER: AtomicU32 = AtomicU32::new(0);
 
 fn temp_path_for(path: &Path) -> PathBuf {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     let n = TEMP_COUNTER.fetch_add(1, Ordering::Relaxed);
     path.with_file_name(format!(".{name}.{}.{n}.tmp", std::process::id()))
 }
@@ -166,10 +134,7 @@ fn temp_path_for(path: &Path) -> PathBuf {
 /// Writes `bytes` to `path` through a temporary file and a rename (or, without
 /// `overwrite`, a hard link that fails if `path` exists).
 pub fn write_atomically(path: &Path, bytes: &[u8], overwrite: bool) -> Result<(), OutputError> {
-    let io = |source| OutputError::Io {
-        path: path.to_owned(),
-        source,
-    };
+    let io = |source| OutputError::Io { path: path.to_owned(), source };
     if !overwrite && path.exists() {
         return Err(OutputError::Exists(path.to_owned()));
     }
@@ -184,9 +149,7 @@ pub fn write_atomically(path: &Path, bytes: &[u8], overwrite: bool) -> Result<()
         } else {
             match std::fs::hard_link(&tmp, path) {
                 Ok(()) => Ok(()),
-                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
-                    Err(OutputError::Exists(path.to_owned()))
-                }
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => Err(OutputError::Exists(path.to_owned())),
                 Err(e) => Err(io(e)),
             }
         }
@@ -210,21 +173,13 @@ mod tests {
         // One stop of exposure doubles the radiance.
         assert_eq!(display_u8(0.09, 2.0, Tonemap::Clamp), 118);
         assert_eq!(display_u8(f32::NAN, 1.0, Tonemap::Clamp), 0);
-        assert_eq!(
-            display_u8(1.0, 1.0, Tonemap::Reinhard),
-            display_u8(0.5, 1.0, Tonemap::Clamp)
-        );
+        assert_eq!(display_u8(1.0, 1.0, Tonemap::Reinhard), display_u8(0.5, 1.0, Tonemap::Clamp));
     }
 
     #[test]
     fn exr_round_trips_linear_values() {
-        let img = RgbImage {
-            width: 3,
-            height: 2,
-            pixels: (0..6)
-                .map(|i| Vec3::new(i as f32 * 0.1, 10.5, 1e-4))
-                .collect(),
-        };
+        let img =
+            RgbImage { width: 3, height: 2, pixels: (0..6).map(|i| Vec3::new(i as f32 * 0.1, 10.5, 1e-4)).collect() };
         let bytes = encode(&img, Format::Exr, 5.0, Tonemap::Clamp, Path::new("x.exr")).unwrap();
         let back = image::load_from_memory(&bytes).unwrap().into_rgb32f();
         for (a, b) in back.pixels().zip(&img.pixels) {
@@ -238,25 +193,16 @@ mod tests {
         std::fs::create_dir_all(&dir).unwrap();
         let p = dir.join("a.png");
         write_atomically(&p, b"first", false).unwrap();
-        assert!(matches!(
-            write_atomically(&p, b"second", false),
-            Err(OutputError::Exists(_))
-        ));
+        assert!(matches!(write_atomically(&p, b"second", false), Err(OutputError::Exists(_))));
         assert_eq!(std::fs::read(&p).unwrap(), b"first");
         write_atomically(&p, b"third", true).unwrap();
         assert_eq!(std::fs::read(&p).unwrap(), b"third");
         // No temporary files are left behind.
-        let names: Vec<_> = std::fs::read_dir(&dir)
-            .unwrap()
-            .map(|e| e.unwrap().file_name())
-            .collect();
+        let names: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
         assert_eq!(names.len(), 1, "{names:?}");
         // A missing directory fails cleanly.
         assert!(write_atomically(&dir.join("no/such/dir.png"), b"x", false).is_err());
         std::fs::remove_dir_all(&dir).unwrap();
-        assert!(matches!(
-            Format::from_path(Path::new("a.jpg")),
-            Err(OutputError::UnknownFormat(_))
-        ));
+        assert!(matches!(Format::from_path(Path::new("a.jpg")), Err(OutputError::UnknownFormat(_))));
     }
 }

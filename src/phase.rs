@@ -30,11 +30,7 @@ pub enum PhaseFunction {
 impl PhaseFunction {
     /// The cheapest function equal to HG with this g (isotropic for g = 0).
     pub fn from_g(g: f32) -> Self {
-        if g == 0.0 {
-            Self::Isotropic
-        } else {
-            Self::HenyeyGreenstein { g }
-        }
+        if g == 0.0 { Self::Isotropic } else { Self::HenyeyGreenstein { g } }
     }
 
     /// Value for `cos_theta = dot(ray_dir, dir_to_light)`, per steradian.
@@ -125,14 +121,8 @@ mod tests {
         let b = Vec3::new(-0.5, 0.7, 0.1).normalize();
         for g in GS {
             // p(a -> b) = p(b -> a), and reversing both directions changes nothing.
-            assert_eq!(
-                henyey_greenstein(g, a.dot(b)),
-                henyey_greenstein(g, b.dot(a))
-            );
-            assert_eq!(
-                henyey_greenstein(g, a.dot(b)),
-                henyey_greenstein(g, (-b).dot(-a))
-            );
+            assert_eq!(henyey_greenstein(g, a.dot(b)), henyey_greenstein(g, b.dot(a)));
+            assert_eq!(henyey_greenstein(g, a.dot(b)), henyey_greenstein(g, (-b).dot(-a)));
         }
     }
 
@@ -163,9 +153,7 @@ mod tests {
             let s = PixelSampler::new(0, 0, 1).stream(STREAM_CAMERA);
             let n = 200_000;
             let m: f64 = (0..n)
-                .map(|i| {
-                    sample_henyey_greenstein(d, g, s.get(2 * i), s.get(2 * i + 1)).dot(d) as f64
-                })
+                .map(|i| sample_henyey_greenstein(d, g, s.get(2 * i), s.get(2 * i + 1)).dot(d) as f64)
                 .sum::<f64>()
                 / n as f64;
             // Standard error of the mean cosine is at most 1/sqrt(n) = 0.0022.
@@ -196,10 +184,7 @@ mod tests {
             let mut dof = 0;
             for ic in 0..nc {
                 // Expected mass in this cos band (Simpson over the band), split evenly in phi.
-                let (c0, c1) = (
-                    -1.0 + 2.0 * ic as f64 / nc as f64,
-                    -1.0 + 2.0 * (ic + 1) as f64 / nc as f64,
-                );
+                let (c0, c1) = (-1.0 + 2.0 * ic as f64 / nc as f64, -1.0 + 2.0 * (ic + 1) as f64 / nc as f64);
                 let m = 64;
                 let mut mass = 0.0;
                 for k in 0..m {

@@ -9,45 +9,19 @@ pub const DEFAULT_PRESET: &str = "homogeneous_sphere";
 
 /// (name, TOML text) of every preset, in display order.
 pub const PRESETS: &[(&str, &str)] = &[
-    (
-        "homogeneous_sphere",
-        include_str!("../assets/scenes/homogeneous_sphere.toml"),
-    ),
-    (
-        "scratchapixel_homogeneous",
-        include_str!("../assets/scenes/scratchapixel_homogeneous.toml"),
-    ),
-    (
-        "scratchapixel_noise",
-        include_str!("../assets/scenes/scratchapixel_noise.toml"),
-    ),
-    (
-        "dense_cloud",
-        include_str!("../assets/scenes/dense_cloud.toml"),
-    ),
-    (
-        "backlit_anisotropic",
-        include_str!("../assets/scenes/backlit_anisotropic.toml"),
-    ),
+    ("homogeneous_sphere", include_str!("../assets/scenes/homogeneous_sphere.toml")),
+    ("scratchapixel_homogeneous", include_str!("../assets/scenes/scratchapixel_homogeneous.toml")),
+    ("scratchapixel_noise", include_str!("../assets/scenes/scratchapixel_noise.toml")),
+    ("dense_cloud", include_str!("../assets/scenes/dense_cloud.toml")),
+    ("backlit_anisotropic", include_str!("../assets/scenes/backlit_anisotropic.toml")),
     ("emissive", include_str!("../assets/scenes/emissive.toml")),
-    (
-        "baked_cloud",
-        include_str!("../assets/scenes/baked_cloud.toml"),
-    ),
+    ("baked_cloud", include_str!("../assets/scenes/baked_cloud.toml")),
 ];
 
 /// The TOML text of a preset.
 pub fn preset_text(name: &str) -> Result<&'static str, SceneError> {
-    PRESETS
-        .iter()
-        .find(|(n, _)| *n == name)
-        .map(|(_, t)| *t)
-        .ok_or_else(|| SceneError::UnknownPreset {
-            name: name.to_owned(),
-            known: PRESETS
-                .iter()
-                .map(|(n, _)| *n)
-                .collect::<Vec<_>>()
-                .join(", "),
-        })
+    PRESETS.iter().find(|(n, _)| *n == name).map(|(_, t)| *t).ok_or_else(|| SceneError::UnknownPreset {
+        name: name.to_owned(),
+        known: PRESETS.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", "),
+    })
 }

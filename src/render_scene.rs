@@ -135,21 +135,13 @@ pub struct RenderScene {
 }
 
 fn finite(key: &str, v: f64) -> Result<f64, SceneError> {
-    if v.is_finite() {
-        Ok(v)
-    } else {
-        Err(SceneError::invalid(key, v, "must be a finite number"))
-    }
+    if v.is_finite() { Ok(v) } else { Err(SceneError::invalid(key, v, "must be a finite number")) }
 }
 
 fn in_range(key: &str, v: f64, lo: f64, hi: f64) -> Result<f32, SceneError> {
     finite(key, v)?;
     if v < lo || v > hi {
-        return Err(SceneError::invalid(
-            key,
-            v,
-            format!("must lie in [{lo}, {hi}]"),
-        ));
+        return Err(SceneError::invalid(key, v, format!("must lie in [{lo}, {hi}]")));
     }
     Ok(v as f32)
 }
@@ -161,11 +153,7 @@ fn non_negative(key: &str, v: f64) -> Result<f32, SceneError> {
 fn rgb(key: &str, v: &crate::scene::Rgb) -> Result<Vec3, SceneError> {
     for c in v.0 {
         if !c.is_finite() || !(0.0..=MAX_VALUE).contains(&c) {
-            return Err(SceneError::invalid(
-                key,
-                v.0,
-                format!("every channel must be finite and in [0, {MAX_VALUE}]"),
-            ));
+            return Err(SceneError::invalid(key, v.0, format!("every channel must be finite and in [0, {MAX_VALUE}]")));
         }
     }
     Ok(v.to_vec3())
@@ -174,11 +162,7 @@ fn rgb(key: &str, v: &crate::scene::Rgb) -> Result<Vec3, SceneError> {
 fn point(key: &str, v: [f64; 3]) -> Result<Vec3, SceneError> {
     for c in v {
         if !c.is_finite() || c.abs() > MAX_COORD {
-            return Err(SceneError::invalid(
-                key,
-                v,
-                format!("coordinates must be finite with |x| <= {MAX_COORD}"),
-            ));
+            return Err(SceneError::invalid(key, v, format!("coordinates must be finite with |x| <= {MAX_COORD}")));
         }
     }
     Ok(Vec3::new(v[0] as f32, v[1] as f32, v[2] as f32))
@@ -186,22 +170,14 @@ fn point(key: &str, v: [f64; 3]) -> Result<Vec3, SceneError> {
 
 fn steps(key: &str, v: u32) -> Result<u32, SceneError> {
     if v == 0 || v > MAX_STEPS {
-        return Err(SceneError::invalid(
-            key,
-            v,
-            format!("must be an integer in [1, {MAX_STEPS}]"),
-        ));
+        return Err(SceneError::invalid(key, v, format!("must be an integer in [1, {MAX_STEPS}]")));
     }
     Ok(v)
 }
 
 fn bake_res(key: &str, v: u32) -> Result<u32, SceneError> {
     if v == 1 || v > MAX_BAKE_RES {
-        return Err(SceneError::invalid(
-            key,
-            v,
-            format!("must be 0 (off) or in [2, {MAX_BAKE_RES}]"),
-        ));
+        return Err(SceneError::invalid(key, v, format!("must be 0 (off) or in [2, {MAX_BAKE_RES}]")));
     }
     Ok(v)
 }
@@ -222,11 +198,7 @@ pub fn build_shape(scene: &Scene) -> Result<Shape, SceneError> {
             let radius = v.radius.unwrap_or(1.0);
             let radius = in_range("volume.radius", radius, 0.0, MAX_COORD)?;
             if radius <= 0.0 {
-                return Err(SceneError::invalid(
-                    "volume.radius",
-                    v.radius,
-                    "must be > 0",
-                ));
+                return Err(SceneError::invalid("volume.radius", v.radius, "must be > 0"));
             }
             Ok(Shape::Sphere { center, radius })
         }
@@ -260,11 +232,7 @@ fn build_density(scene: &Scene, shape: Shape, assets: &AssetSource) -> Result<De
             non_negative("medium.density.scale", n.scale)?;
             in_range("medium.density.frequency", n.frequency, 1e-6, 1e6)?;
             if !(1..=16).contains(&n.octaves) {
-                return Err(SceneError::invalid(
-                    "medium.density.octaves",
-                    n.octaves,
-                    "must be in [1, 16]",
-                ));
+                return Err(SceneError::invalid("medium.density.octaves", n.octaves, "must be in [1, 16]"));
             }
             in_range("medium.density.lacunarity", n.lacunarity, 1e-3, 16.0)?;
             in_range("medium.density.gain", n.gain, 0.0, 4.0)?;
@@ -278,10 +246,7 @@ fn build_density(scene: &Scene, shape: Shape, assets: &AssetSource) -> Result<De
                     format!("must exceed falloff_start = {}", n.falloff_start),
                 ));
             }
-            Ok(Density::Noise(Arc::new(NoiseDensity::new(
-                n.clone(),
-                shape,
-            ))))
+            Ok(Density::Noise(Arc::new(NoiseDensity::new(n.clone(), shape))))
         }
         DensityDesc::Grid(g) => {
             let scale = non_negative("medium.density.scale", g.scale)?;
@@ -319,12 +284,7 @@ pub fn bake_light_depth(
     res: u32,
 ) -> Grid {
     let (lo, hi) = shape.bounds();
-    let field = LightDepth {
-        density,
-        shape,
-        dir_to_light,
-        light_steps,
-    };
+    let field = LightDepth { density, shape, dir_to_light, light_steps };
     density::bake_grid(&field, lo, hi, res)
 }
 
@@ -337,10 +297,7 @@ struct LightDepth<'a, D: ?Sized> {
 
 impl<D: DensityField + ?Sized> DensityField for LightDepth<'_, D> {
     fn density(&self, p: Vec3) -> f32 {
-        let ray = crate::camera::Ray {
-            origin: p,
-            dir: self.dir_to_light,
-        };
+        let ray = crate::camera::Ray { origin: p, dir: self.dir_to_light };
         // From outside the shape the ray may still cross it: integrate the crossing.
         let Some((t0, t1)) = self.shape.intersect(&ray) else {
             return 0.0;
@@ -348,10 +305,7 @@ impl<D: DensityField + ?Sized> DensityField for LightDepth<'_, D> {
         let dl = (t1 - t0) / self.light_steps as f32;
         let mut sum = 0.0f32;
         for j in 0..self.light_steps {
-            sum += self
-                .density
-                .density(ray.at(t0 + (j as f32 + 0.5) * dl))
-                .min(crate::integrator::MAX_DENSITY);
+            sum += self.density.density(ray.at(t0 + (j as f32 + 0.5) * dl)).min(crate::integrator::MAX_DENSITY);
         }
         (sum * dl).min(crate::integrator::MAX_DENSITY)
     }
@@ -385,30 +339,19 @@ impl RenderScene {
                 "|g| must be < 1: at |g| = 1 Henyey-Greenstein is a delta distribution with no finite value (use e.g. 0.9999)",
             ));
         }
-        let emission = m
-            .emission
-            .as_ref()
-            .map(|e| rgb("medium.emission", e))
-            .transpose()?;
+        let emission = m.emission.as_ref().map(|e| rgb("medium.emission", e)).transpose()?;
         let mut density = build_density(scene, shape, assets)?;
 
         let l = &scene.light;
         let dir = point("light.dir_to_light", l.dir_to_light)?;
-        let dir_to_light = dir.try_normalize().ok_or_else(|| {
-            SceneError::invalid(
-                "light.dir_to_light",
-                l.dir_to_light,
-                "must not be the zero vector",
-            )
-        })?;
+        let dir_to_light = dir
+            .try_normalize()
+            .ok_or_else(|| SceneError::invalid("light.dir_to_light", l.dir_to_light, "must not be the zero vector"))?;
         let irradiance = rgb("light.irradiance", &l.irradiance)?;
         let background = rgb("background", &scene.background)?;
 
         let r = &scene.render;
-        let step_length = r
-            .step_length
-            .map(|len| in_range("render.step_length", len, 1e-9, MAX_COORD))
-            .transpose()?;
+        let step_length = r.step_length.map(|len| in_range("render.step_length", len, 1e-9, MAX_COORD)).transpose()?;
         let settings = IntegratorSettings {
             steps: steps("render.steps", r.steps)?,
             step_length,
@@ -418,12 +361,7 @@ impl RenderScene {
             march: r.march,
             quadrature: r.quadrature,
             termination: r.termination,
-            roulette_threshold: in_range(
-                "render.roulette_threshold",
-                r.roulette_threshold,
-                0.0,
-                1.0,
-            )?,
+            roulette_threshold: in_range("render.roulette_threshold", r.roulette_threshold, 0.0, 1.0)?,
             roulette_d: in_range("render.roulette_d", r.roulette_d, 1.0, MAX_VALUE)?,
             seed: r.seed,
         };
@@ -433,23 +371,10 @@ impl RenderScene {
 
         if let (Density::Noise(n), true) = (&density, bake_density > 0) {
             let (lo, hi) = shape.bounds();
-            density = Density::Grid(Arc::new(density::bake_grid(
-                n.as_ref(),
-                lo,
-                hi,
-                bake_density,
-            )));
+            density = Density::Grid(Arc::new(density::bake_grid(n.as_ref(), lo, hi, bake_density)));
         }
         let light_cache = (bake_light > 0 && !density.is_constant() && sigma_s.max_element() > 0.0)
-            .then(|| {
-                Arc::new(bake_light_depth(
-                    &density,
-                    shape,
-                    dir_to_light,
-                    settings.light_steps,
-                    bake_light,
-                ))
-            });
+            .then(|| Arc::new(bake_light_depth(&density, shape, dir_to_light, settings.light_steps, bake_light)));
 
         Ok(Self {
             scene: scene.clone(),
@@ -464,10 +389,7 @@ impl RenderScene {
                 emission,
                 density,
             },
-            light: DirectionalLight {
-                dir_to_light,
-                irradiance,
-            },
+            light: DirectionalLight { dir_to_light, irradiance },
             background,
             settings,
             light_cache,

@@ -61,11 +61,7 @@ pub struct Renderer {
 impl Renderer {
     /// A renderer with nothing accumulated.
     pub fn new(scene: Arc<RenderScene>, width: u32, height: u32) -> Self {
-        Self {
-            scene,
-            accum: Accumulator::new(width, height),
-            path: KernelPath::Specialized,
-        }
+        Self { scene, accum: Accumulator::new(width, height), path: KernelPath::Specialized }
     }
 
     /// Chooses the kernel (and restarts accumulation).
@@ -92,16 +88,13 @@ impl Renderer {
         let (w, h) = (self.accum.width(), self.accum.height());
         let frame = self.accum.frames();
         let (scene, path) = (&*self.scene, self.path);
-        self.accum
-            .rows_mut()
-            .enumerate()
-            .for_each(|(y, (sum, sum_sq))| {
-                for x in 0..w {
-                    let v = render_pixel(scene, x, y as u32, w, h, frame, path).as_dvec3();
-                    sum[x as usize] += v;
-                    sum_sq[x as usize] += v * v;
-                }
-            });
+        self.accum.rows_mut().enumerate().for_each(|(y, (sum, sum_sq))| {
+            for x in 0..w {
+                let v = render_pixel(scene, x, y as u32, w, h, frame, path).as_dvec3();
+                sum[x as usize] += v;
+                sum_sq[x as usize] += v * v;
+            }
+        });
         self.accum.finish_frame();
         start.elapsed()
     }

@@ -44,17 +44,13 @@ impl PixelSampler {
     /// Key for `pixel_index` (row-major), `frame` and the scene's `seed`.
     #[inline]
     pub fn new(pixel_index: u32, frame: u32, seed: u32) -> Self {
-        Self {
-            key: pcg_hash(pixel_index ^ pcg_hash(frame ^ pcg_hash(seed))),
-        }
+        Self { key: pcg_hash(pixel_index ^ pcg_hash(frame ^ pcg_hash(seed))) }
     }
 
     /// One independent stream of numbers.
     #[inline]
     pub fn stream(&self, id: u32) -> Stream {
-        Stream {
-            key: pcg_hash(self.key ^ pcg_hash(id)),
-        }
+        Stream { key: pcg_hash(self.key ^ pcg_hash(id)) }
     }
 }
 
@@ -68,9 +64,7 @@ impl Stream {
     /// The `index`-th number of the stream.
     #[inline]
     pub fn get(&self, index: u32) -> f32 {
-        unit_f32(pcg_hash(
-            self.key.wrapping_add(index.wrapping_mul(0x9E37_79B9)),
-        ))
+        unit_f32(pcg_hash(self.key.wrapping_add(index.wrapping_mul(0x9E37_79B9))))
     }
 }
 
@@ -102,10 +96,7 @@ mod tests {
             n += 1;
         }
         let expected = n as f64 / bins as f64;
-        let chi2 = counts
-            .iter()
-            .map(|&c| (c as f64 - expected).powi(2) / expected)
-            .sum();
+        let chi2 = counts.iter().map(|&c| (c as f64 - expected).powi(2) / expected).sum();
         (chi2, chi_square_critical(bins - 1, 1e-4))
     }
 
@@ -150,9 +141,6 @@ mod tests {
         let b = PixelSampler::new(1, 1, 0);
         assert_ne!(a.stream(1).get(0), b.stream(1).get(0));
         assert_ne!(a.stream(1).get(0), a.stream(2).get(0));
-        assert_eq!(
-            a.stream(1).get(5),
-            PixelSampler::new(1, 0, 0).stream(1).get(5)
-        );
+        assert_eq!(a.stream(1).get(5), PixelSampler::new(1, 0, 0).stream(1).get(5));
     }
 }

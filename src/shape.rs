@@ -61,9 +61,7 @@ impl Shape {
     /// The axis-aligned bounds of the shape.
     pub fn bounds(&self) -> (Vec3, Vec3) {
         match *self {
-            Shape::Sphere { center, radius } => {
-                (center - Vec3::splat(radius), center + Vec3::splat(radius))
-            }
+            Shape::Sphere { center, radius } => (center - Vec3::splat(radius), center + Vec3::splat(radius)),
             Shape::Box { min, max } => (min, max),
         }
     }
@@ -104,27 +102,15 @@ mod tests {
     use super::*;
 
     fn ray(o: [f32; 3], d: [f32; 3]) -> Ray {
-        Ray {
-            origin: Vec3::from(o),
-            dir: Vec3::from(d).normalize(),
-        }
+        Ray { origin: Vec3::from(o), dir: Vec3::from(d).normalize() }
     }
 
     #[test]
     fn sphere_chords() {
-        let s = Shape::Sphere {
-            center: Vec3::ZERO,
-            radius: 1.0,
-        };
-        assert_eq!(
-            s.intersect(&ray([0.0, 0.0, 4.0], [0.0, 0.0, -1.0])),
-            Some((3.0, 5.0))
-        );
+        let s = Shape::Sphere { center: Vec3::ZERO, radius: 1.0 };
+        assert_eq!(s.intersect(&ray([0.0, 0.0, 4.0], [0.0, 0.0, -1.0])), Some((3.0, 5.0)));
         // Camera inside: marching starts at the eye.
-        assert_eq!(
-            s.intersect(&ray([0.0, 0.0, 0.5], [0.0, 0.0, -1.0])),
-            Some((0.0, 1.5))
-        );
+        assert_eq!(s.intersect(&ray([0.0, 0.0, 0.5], [0.0, 0.0, -1.0])), Some((0.0, 1.5)));
         assert_eq!(s.intersect(&ray([0.0, 2.0, 4.0], [0.0, 0.0, -1.0])), None);
         // Behind the ray.
         assert_eq!(s.intersect(&ray([0.0, 0.0, 4.0], [0.0, 0.0, 1.0])), None);
@@ -136,43 +122,22 @@ mod tests {
 
     #[test]
     fn box_chords_including_axis_parallel_rays() {
-        let b = Shape::Box {
-            min: Vec3::splat(-1.0),
-            max: Vec3::splat(1.0),
-        };
-        assert_eq!(
-            b.intersect(&ray([0.0, 0.0, 4.0], [0.0, 0.0, -1.0])),
-            Some((3.0, 5.0))
-        );
+        let b = Shape::Box { min: Vec3::splat(-1.0), max: Vec3::splat(1.0) };
+        assert_eq!(b.intersect(&ray([0.0, 0.0, 4.0], [0.0, 0.0, -1.0])), Some((3.0, 5.0)));
         // Origin on a slab plane with a zero direction component: 0 * inf must not poison.
-        assert_eq!(
-            b.intersect(&ray([1.0, 0.0, 4.0], [0.0, 0.0, -1.0]))
-                .map(|(a, c)| c - a),
-            Some(2.0)
-        );
-        assert_eq!(
-            b.intersect(&ray([0.0, 0.0, 0.0], [1.0, 0.0, 0.0])),
-            Some((0.0, 1.0))
-        );
+        assert_eq!(b.intersect(&ray([1.0, 0.0, 4.0], [0.0, 0.0, -1.0])).map(|(a, c)| c - a), Some(2.0));
+        assert_eq!(b.intersect(&ray([0.0, 0.0, 0.0], [1.0, 0.0, 0.0])), Some((0.0, 1.0)));
         assert_eq!(b.intersect(&ray([2.0, 0.0, 4.0], [0.0, 0.0, -1.0])), None);
-        let (_, t1) = b
-            .intersect(&ray([0.0, 0.0, 4.0], [1.0, 1.0, -4.0]))
-            .unwrap();
+        let (_, t1) = b.intersect(&ray([0.0, 0.0, 4.0], [1.0, 1.0, -4.0])).unwrap();
         assert!(t1.is_finite());
     }
 
     #[test]
     fn exit_distance_and_radius() {
-        let s = Shape::Sphere {
-            center: Vec3::ZERO,
-            radius: 2.0,
-        };
+        let s = Shape::Sphere { center: Vec3::ZERO, radius: 2.0 };
         assert!((s.exit_distance(Vec3::ZERO, Vec3::X) - 2.0).abs() < 1e-6);
         assert!((s.normalized_radius(Vec3::new(0.0, 1.0, 0.0)) - 0.5).abs() < 1e-6);
-        let b = Shape::Box {
-            min: Vec3::ZERO,
-            max: Vec3::new(2.0, 4.0, 2.0),
-        };
+        let b = Shape::Box { min: Vec3::ZERO, max: Vec3::new(2.0, 4.0, 2.0) };
         assert!((b.normalized_radius(Vec3::new(1.0, 4.0, 1.0)) - 1.0).abs() < 1e-6);
         assert!((b.exit_distance(Vec3::new(1.0, 1.0, 1.0), Vec3::Y) - 3.0).abs() < 1e-6);
     }

@@ -26,12 +26,7 @@ pub fn normal_upper_quantile(alpha: f64) -> f64 {
             4.374_664_141_464_968,
             2.938_163_982_698_783,
         ];
-        let d = [
-            7.784_695_709_041_462e-3,
-            3.224_671_290_700_398e-1,
-            2.445_134_137_142_996,
-            3.754_408_661_907_416,
-        ];
+        let d = [7.784_695_709_041_462e-3, 3.224_671_290_700_398e-1, 2.445_134_137_142_996, 3.754_408_661_907_416];
         -(((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5])
             / ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1.0)
     } else {
@@ -88,11 +83,7 @@ impl RunningStats {
 
     /// Unbiased sample variance (0 for fewer than two observations).
     pub fn variance(&self) -> f64 {
-        if self.n < 2 {
-            0.0
-        } else {
-            self.m2 / (self.n - 1) as f64
-        }
+        if self.n < 2 { 0.0 } else { self.m2 / (self.n - 1) as f64 }
     }
 
     /// Standard error of the mean.
@@ -108,21 +99,9 @@ mod tests {
     #[test]
     fn critical_values_match_tables() {
         // Tabulated upper chi-square quantiles.
-        assert!(
-            (chi_square_critical(10, 0.001) - 29.588).abs() < 0.5,
-            "{}",
-            chi_square_critical(10, 0.001)
-        );
-        assert!(
-            (chi_square_critical(50, 0.01) - 76.154).abs() < 0.2,
-            "{}",
-            chi_square_critical(50, 0.01)
-        );
-        assert!(
-            (chi_square_critical(100, 0.05) - 124.34).abs() < 1.5,
-            "{}",
-            chi_square_critical(100, 0.05)
-        );
+        assert!((chi_square_critical(10, 0.001) - 29.588).abs() < 0.5, "{}", chi_square_critical(10, 0.001));
+        assert!((chi_square_critical(50, 0.01) - 76.154).abs() < 0.2, "{}", chi_square_critical(50, 0.01));
+        assert!((chi_square_critical(100, 0.05) - 124.34).abs() < 1.5, "{}", chi_square_critical(100, 0.05));
         assert!((normal_upper_quantile(1e-4) - 3.719).abs() < 0.01);
         assert!((normal_upper_quantile(0.001) - 3.090).abs() < 0.01);
         assert!((normal_upper_quantile(0.05) - 1.6449).abs() < 1e-3);

@@ -5,10 +5,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 fn volscope(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_volscope"))
-        .args(args)
-        .output()
-        .unwrap()
+    Command::new(env!("CARGO_BIN_EXE_volscope")).args(args).output().unwrap()
 }
 
 fn temp_dir(name: &str) -> PathBuf {
@@ -23,31 +20,16 @@ fn refuses(args: &[&str], needle: &str) {
     let out = volscope(args);
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success(), "{args:?} should fail; stderr: {err}");
-    assert!(
-        err.contains(needle),
-        "{args:?}: stderr lacks {needle:?}:\n{err}"
-    );
+    assert!(err.contains(needle), "{args:?}: stderr lacks {needle:?}:\n{err}");
     assert!(!err.contains("panicked"), "{args:?} panicked:\n{err}");
 }
 
 fn small(out: &Path) -> Vec<String> {
-    [
-        "render",
-        "--preset",
-        "homogeneous_sphere",
-        "--width",
-        "8",
-        "--height",
-        "6",
-        "--spp",
-        "2",
-        "-q",
-        "--out",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .chain([out.display().to_string()])
-    .collect()
+    ["render", "--preset", "homogeneous_sphere", "--width", "8", "--height", "6", "--spp", "2", "-q", "--out"]
+        .iter()
+        .map(|s| s.to_string())
+        .chain([out.display().to_string()])
+        .collect()
 }
 
 fn run_small(out: &Path, extra: &[&str]) -> Output {
@@ -67,11 +49,7 @@ fn renders_png_and_exr_and_overrides_reach_the_scene() {
     // The top-left corner misses the sphere: black background, exactly.
     assert_eq!(img.get_pixel(0, 0).0, [0.0, 0.0, 0.0]);
     let bright = d.join("b.exr");
-    assert!(
-        run_small(&bright, &["--set", "background=[1, 0.5, 0.25]"])
-            .status
-            .success()
-    );
+    assert!(run_small(&bright, &["--set", "background=[1, 0.5, 0.25]"]).status.success());
     let img = image::open(&bright).unwrap().into_rgb32f();
     assert_eq!(img.get_pixel(0, 0).0, [1.0, 0.5, 0.25]);
     let png = d.join("a.png");
@@ -87,10 +65,7 @@ fn never_overwrites_without_force() {
     let out = d.join("keep.png");
     std::fs::write(&out, b"precious").unwrap();
     let out_s = out.display().to_string();
-    refuses(
-        &small(&out).iter().map(String::as_str).collect::<Vec<_>>(),
-        "already exists",
-    );
+    refuses(&small(&out).iter().map(String::as_str).collect::<Vec<_>>(), "already exists");
     assert_eq!(std::fs::read(&out).unwrap(), b"precious");
     let _ = out_s;
     assert!(run_small(&out, &["--force"]).status.success());
@@ -110,10 +85,7 @@ fn refuses_invalid_values_with_the_key_in_the_message() {
         ("render.steps=0", "render.steps"),
         ("render.light_steps=0", "render.light_steps"),
         ("render.roulette_threshold=1.5", "render.roulette_threshold"),
-        (
-            "render.roulette_threshold=-0.1",
-            "render.roulette_threshold",
-        ),
+        ("render.roulette_threshold=-0.1", "render.roulette_threshold"),
         ("render.roulette_d=0.5", "render.roulette_d"),
         ("render.step_length=0", "render.step_length"),
         ("camera.fov_y_deg=0", "camera.fov_y_deg"),
@@ -122,10 +94,7 @@ fn refuses_invalid_values_with_the_key_in_the_message() {
         ("volume.radius=-2", "volume.radius"),
         ("medium.sigma_q=1", "sigma_q"),
         ("render.march=sideways", "sideways"),
-        (
-            "medium.density={ kind = \"grid\", path = \"x.vol\" }",
-            "box",
-        ),
+        ("medium.density={ kind = \"grid\", path = \"x.vol\" }", "box"),
     ] {
         refuses(&run_args(&out, &["--set", set]), needle);
         assert!(!out.exists());
@@ -135,10 +104,7 @@ fn refuses_invalid_values_with_the_key_in_the_message() {
     refuses(&run_args(&out, &["--spp", "-3"]), "-3");
     refuses(&run_args(&out, &["--spp", "0"]), "spp");
     refuses(&run_args(&out, &["--set", "novalue"]), "KEY=VALUE");
-    refuses(
-        &["render", "--preset", "nope", "--out", "y.png"],
-        "no preset named",
-    );
+    refuses(&["render", "--preset", "nope", "--out", "y.png"], "no preset named");
     refuses(&run_args(&d.join("x.jpg"), &[]), "unknown output format");
     refuses(&run_args(&d.join("missing/x.png"), &[]), "does not exist");
 }
@@ -146,9 +112,7 @@ fn refuses_invalid_values_with_the_key_in_the_message() {
 fn run_args(out: &Path, extra: &[&str]) -> Vec<&'static str> {
     let mut a: Vec<String> = small(out);
     a.extend(extra.iter().map(|s| s.to_string()));
-    a.into_iter()
-        .map(|s| &*Box::leak(s.into_boxed_str()))
-        .collect()
+    a.into_iter().map(|s| &*Box::leak(s.into_boxed_str())).collect()
 }
 
 #[test]
@@ -159,16 +123,10 @@ fn refuses_missing_and_malformed_scene_files() {
     refuses(&["render", &missing, "--out", &out], "missing.toml");
     let bad = d.join("bad.toml");
     std::fs::write(&bad, "[medium]\nsigma_a = 0.5\nsigma_s = [1, 2\n").unwrap();
-    refuses(
-        &["render", &bad.display().to_string(), "--out", &out],
-        "line 3",
-    );
+    refuses(&["render", &bad.display().to_string(), "--out", &out], "line 3");
     let typo = d.join("typo.toml");
     std::fs::write(&typo, "[camera]\nfov = 30\n").unwrap();
-    refuses(
-        &["render", &typo.display().to_string(), "--out", &out],
-        "fov",
-    );
+    refuses(&["render", &typo.display().to_string(), "--out", &out], "fov");
 }
 
 #[test]
@@ -176,48 +134,17 @@ fn refuses_truncated_and_inconsistent_grids() {
     let d = temp_dir("grids");
     let out = d.join("o.exr").display().to_string();
     let good = d.join("good.vol");
-    let st = volscope(&[
-        "bake",
-        "--preset",
-        "scratchapixel_noise",
-        "--res",
-        "8",
-        "--out",
-        &good.display().to_string(),
-    ]);
-    assert!(
-        st.status.success(),
-        "{}",
-        String::from_utf8_lossy(&st.stderr)
-    );
+    let st = volscope(&["bake", "--preset", "scratchapixel_noise", "--res", "8", "--out", &good.display().to_string()]);
+    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
     let bytes = std::fs::read(&good).unwrap();
     let scene = d.join("grid.toml");
-    std::fs::write(
-        &scene,
-        "[volume]\nshape = \"box\"\n[medium]\ndensity = { kind = \"grid\", path = \"g.vol\" }\n",
-    )
-    .unwrap();
+    std::fs::write(&scene, "[volume]\nshape = \"box\"\n[medium]\ndensity = { kind = \"grid\", path = \"g.vol\" }\n")
+        .unwrap();
     let sc = scene.display().to_string();
-    let args = [
-        "render",
-        sc.as_str(),
-        "--out",
-        out.as_str(),
-        "--width",
-        "4",
-        "--height",
-        "4",
-        "--spp",
-        "1",
-        "-q",
-    ];
+    let args = ["render", sc.as_str(), "--out", out.as_str(), "--width", "4", "--height", "4", "--spp", "1", "-q"];
     std::fs::write(d.join("g.vol"), &bytes).unwrap();
     let ok = volscope(&args);
-    assert!(
-        ok.status.success(),
-        "{}",
-        String::from_utf8_lossy(&ok.stderr)
-    );
+    assert!(ok.status.success(), "{}", String::from_utf8_lossy(&ok.stderr));
     std::fs::remove_file(&out).unwrap();
     let mut cases: Vec<(Vec<u8>, &str)> = vec![
         (bytes[..bytes.len() - 7].to_vec(), "file has"),
@@ -236,14 +163,7 @@ fn refuses_truncated_and_inconsistent_grids() {
         refuses(&args, needle);
     }
     refuses(
-        &[
-            "render",
-            sc.as_str(),
-            "--out",
-            out.as_str(),
-            "--set",
-            "medium.density.path=\"nothere.vol\"",
-        ],
+        &["render", sc.as_str(), "--out", out.as_str(), "--set", "medium.density.path=\"nothere.vol\""],
         "nothere.vol",
     );
 }
@@ -252,63 +172,19 @@ fn refuses_truncated_and_inconsistent_grids() {
 fn bake_writes_a_grid_that_renders_and_refuses_to_overwrite() {
     let d = temp_dir("bake");
     let g = d.join("c.vol").display().to_string();
-    assert!(
-        volscope(&[
-            "bake",
-            "--preset",
-            "scratchapixel_noise",
-            "--res",
-            "16",
-            "--out",
-            &g
-        ])
-        .status
-        .success()
-    );
+    assert!(volscope(&["bake", "--preset", "scratchapixel_noise", "--res", "16", "--out", &g]).status.success());
     let grid = volscope::density::vol_file::read_vol(Path::new(&g)).unwrap();
     assert_eq!(grid.resolution(), glam::UVec3::splat(16));
     assert!(grid.max_value() > 1.0);
-    refuses(
-        &[
-            "bake",
-            "--preset",
-            "scratchapixel_noise",
-            "--res",
-            "16",
-            "--out",
-            &g,
-        ],
-        "already exists",
-    );
-    refuses(
-        &[
-            "bake",
-            "--preset",
-            "scratchapixel_noise",
-            "--res",
-            "1",
-            "--out",
-            &g,
-        ],
-        "res",
-    );
+    refuses(&["bake", "--preset", "scratchapixel_noise", "--res", "16", "--out", &g], "already exists");
+    refuses(&["bake", "--preset", "scratchapixel_noise", "--res", "1", "--out", &g], "res");
 }
 
 #[test]
 fn help_and_presets_list() {
     let out = volscope(&["render", "--help"]);
     let text = String::from_utf8_lossy(&out.stdout);
-    for flag in [
-        "--out",
-        "--width",
-        "--height",
-        "--spp",
-        "--seed",
-        "--exposure",
-        "--set",
-        "--preset",
-        "--force",
-    ] {
+    for flag in ["--out", "--width", "--height", "--spp", "--seed", "--exposure", "--set", "--preset", "--force"] {
         assert!(text.contains(flag), "help lacks {flag}");
     }
     let list = String::from_utf8_lossy(&volscope(&["presets"]).stdout).into_owned();

@@ -87,10 +87,7 @@ fn check_beer_lambert(name: &str, toml: &str, chord: impl Fn(DVec3, DVec3) -> f6
                 let expected = RgbImage {
                     width: w,
                     height: h,
-                    pixels: reference
-                        .iter()
-                        .map(|(m, _)| Vec3::splat(*m as f32))
-                        .collect(),
+                    pixels: reference.iter().map(|(m, _)| Vec3::splat(*m as f32)).collect(),
                 };
                 let dir = write_failure_images(name, &img, &expected);
                 panic!(
@@ -120,40 +117,21 @@ fn beer_lambert_box_matches_the_pixel_averaged_analytic_transmittance() {
     let eye = DVec3::new(2.0, 1.5, 3.0);
     let toml = "background = 1.0\n[camera]\neye = [2.0, 1.5, 3.0]\n[volume]\nshape = \"box\"\nmin = [-0.9, -0.6, -1.0]\nmax = [0.9, 0.6, 1.0]\n[medium]\nsigma_a = 0.7\nsigma_s = 0.0\n";
     let (lo, hi) = (DVec3::new(-0.9, -0.6, -1.0), DVec3::new(0.9, 0.6, 1.0));
-    check_beer_lambert(
-        "beer_lambert_box",
-        toml,
-        move |o, d| box_chord(o, d, lo, hi),
-        eye,
-    );
+    check_beer_lambert("beer_lambert_box", toml, move |o, d| box_chord(o, d, lo, hi), eye);
 }
 
 #[test]
 fn beer_lambert_through_pixel_centres_is_exact_to_rounding() {
     let toml = "background = [1.0, 0.5, 2.0]\n[medium]\nsigma_a = [0.2, 0.7, 3.0]\nsigma_s = 0.0\n[render]\npixel_jitter = false\nsteps = 13\n";
     let img = render(scene(toml, &[]), 16, 16, 1);
-    let reference = analytic_transmittance(
-        16,
-        16,
-        DVec3::new(0.0, 0.0, 4.0),
-        DVec3::ZERO,
-        40.0,
-        |_, _| 0.0,
-        0.0,
-    );
+    let reference = analytic_transmittance(16, 16, DVec3::new(0.0, 0.0, 4.0), DVec3::ZERO, 40.0, |_, _| 0.0, 0.0);
     assert_eq!(reference.len(), 256);
-    let cam =
-        volscope::camera::Camera::look_at(Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO, Vec3::Y, 40.0)
-            .unwrap();
+    let cam = volscope::camera::Camera::look_at(Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO, Vec3::Y, 40.0).unwrap();
     for y in 0..16 {
         for x in 0..16 {
-            let d = cam
-                .ray(x as f32 + 0.5, y as f32 + 0.5, 16, 16)
-                .dir
-                .as_dvec3();
+            let d = cam.ray(x as f32 + 0.5, y as f32 + 0.5, 16, 16).dir.as_dvec3();
             let chord = sphere_chord(DVec3::new(0.0, 0.0, 4.0), d, DVec3::ZERO, 1.0);
-            let expected = DVec3::new(1.0, 0.5, 2.0)
-                * DVec3::new(-0.2 * chord, -0.7 * chord, -3.0 * chord).exp();
+            let expected = DVec3::new(1.0, 0.5, 2.0) * DVec3::new(-0.2 * chord, -0.7 * chord, -3.0 * chord).exp();
             let got = img.at(x, y).as_dvec3();
             assert!(
                 (got - expected).abs().max_element() < 2e-6 + 1e-5 * expected.max_element(),
@@ -195,19 +173,14 @@ fn analytic_single_scatter(o: DVec3, d: DVec3) -> f64 {
 fn fitted_order(points: &[(u32, f64)]) -> f64 {
     let xs: Vec<f64> = points.iter().map(|(n, _)| -(*n as f64).ln()).collect();
     let ys: Vec<f64> = points.iter().map(|(_, e)| e.ln()).collect();
-    let (mx, my) = (
-        xs.iter().sum::<f64>() / xs.len() as f64,
-        ys.iter().sum::<f64>() / ys.len() as f64,
-    );
+    let (mx, my) = (xs.iter().sum::<f64>() / xs.len() as f64, ys.iter().sum::<f64>() / ys.len() as f64);
     let num: f64 = xs.iter().zip(&ys).map(|(x, y)| (x - mx) * (y - my)).sum();
     let den: f64 = xs.iter().map(|x| (x - mx).powi(2)).sum();
     num / den
 }
 
 fn errors_for(quadrature: &str, steps: &[u32]) -> Vec<(u32, f64)> {
-    let cam =
-        volscope::camera::Camera::look_at(Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO, Vec3::Y, 40.0)
-            .unwrap();
+    let cam = volscope::camera::Camera::look_at(Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO, Vec3::Y, 40.0).unwrap();
     // A few rays through the sphere, off-centre so the light path length varies.
     let rays: Vec<_> = [(0.5f32, 0.5f32), (0.3, 0.6), (0.62, 0.4), (0.45, 0.3)]
         .iter()
@@ -216,13 +189,7 @@ fn errors_for(quadrature: &str, steps: &[u32]) -> Vec<(u32, f64)> {
     steps
         .iter()
         .map(|&n| {
-            let s = scene(
-                HOMOGENEOUS,
-                &[
-                    &format!("render.quadrature={quadrature}"),
-                    &format!("render.steps={n}"),
-                ],
-            );
+            let s = scene(HOMOGENEOUS, &[&format!("render.quadrature={quadrature}"), &format!("render.steps={n}")]);
             let err: f64 = rays
                 .iter()
                 .map(|r| {
@@ -249,17 +216,10 @@ fn energy_conserving_quadrature_converges_at_second_order_to_the_analytic_integr
     // Past the first few (optically thick, dx * sigma_t ~ 0.75) step counts.
     let e = errors_for("energy_conserving", &[16, 32, 64, 128, 256]);
     let order = fitted_order(&e);
-    assert!(
-        (1.8..=2.2).contains(&order),
-        "energy-conserving order {order}: {e:?}"
-    );
+    assert!((1.8..=2.2).contains(&order), "energy-conserving order {order}: {e:?}");
     // And it converges to the analytic value itself (not merely to something).
     let fine = errors_for("energy_conserving", &[1024]);
-    assert!(
-        fine[0].1 < 2e-5,
-        "relative error at 1024 steps: {}",
-        fine[0].1
-    );
+    assert!(fine[0].1 < 2e-5, "relative error at 1024 steps: {}", fine[0].1);
 }
 
 // ------------------------------------------------------ marching and sampling
@@ -277,10 +237,7 @@ fn forward_and_backward_marching_give_the_same_image_for_the_same_samples() {
             let tol = 1e-6 + 2e-5 * x.max_element();
             if (*x - *y).abs().max_element() > tol {
                 let dir = write_failure_images(&format!("march_{quadrature}"), &b, &f);
-                panic!(
-                    "{quadrature} pixel {i}: forward {x} backward {y}; images in {}",
-                    dir.display()
-                );
+                panic!("{quadrature} pixel {i}: forward {x} backward {y}; images in {}", dir.display());
             }
         }
     }
@@ -301,14 +258,7 @@ fn jittered_marching_converges_to_the_integral_where_midpoints_alias() {
     // midpoints land on arbitrary bumps of the noise (a fixed, aliased error);
     // jittered samples average to the integral.
     let thin = "[medium]\nsigma_a = 0.0\nsigma_s = 0.01\ndensity = { kind = \"noise\", frequency = 9.0, octaves = 3 }\n[light]\nirradiance = 10.0\n[render]\npixel_jitter = false\nsteps = 3\nlight_steps = 2\n";
-    let reference = scene(
-        thin,
-        &[
-            "render.jitter=false",
-            "render.steps=20000",
-            "render.light_steps=64",
-        ],
-    );
+    let reference = scene(thin, &["render.jitter=false", "render.steps=20000", "render.light_steps=64"]);
     let midpoint = scene(thin, &["render.jitter=false"]);
     let jittered = scene(thin, &["render.jitter=true"]);
     let (mut mid_err, mut jit_err, mut jit_bound, mut total) = (0.0, 0.0, 0.0, 0.0);
@@ -323,14 +273,8 @@ fn jittered_marching_converges_to_the_integral_where_midpoints_alias() {
         jit_bound += 4.0 * j.std_error() + 0.01 * r;
         total += r;
     }
-    assert!(
-        jit_err < jit_bound,
-        "jittered error {jit_err} above bound {jit_bound} (sum of values {total})"
-    );
-    assert!(
-        mid_err > 3.0 * jit_bound,
-        "midpoint error {mid_err} should be far above the jittered bound {jit_bound}"
-    );
+    assert!(jit_err < jit_bound, "jittered error {jit_err} above bound {jit_bound} (sum of values {total})");
+    assert!(mid_err > 3.0 * jit_bound, "midpoint error {mid_err} should be far above the jittered bound {jit_bound}");
 }
 
 #[test]
@@ -340,40 +284,18 @@ fn russian_roulette_is_unbiased_and_the_cut_off_is_not() {
     let dense = "background = 1.0\n[medium]\nsigma_a = 1.0\nsigma_s = 2.0\n[light]\ndir_to_light = [0.0, 0.0, 1.0]\nirradiance = 5.0\n[render]\njitter = false\npixel_jitter = false\nsteps = 64\n";
     let exact = pixel_stats(&scene(dense, &[]), 8, 8, 1).mean();
     let roulette = pixel_stats(
-        &scene(
-            dense,
-            &[
-                "render.termination=roulette",
-                "render.roulette_threshold=0.2",
-                "render.roulette_d=3",
-            ],
-        ),
+        &scene(dense, &["render.termination=roulette", "render.roulette_threshold=0.2", "render.roulette_d=3"]),
         8,
         8,
         40_000,
     );
-    let cutoff = pixel_stats(
-        &scene(
-            dense,
-            &["render.termination=cutoff", "render.roulette_threshold=0.2"],
-        ),
-        8,
-        8,
-        1,
-    )
-    .mean();
+    let cutoff =
+        pixel_stats(&scene(dense, &["render.termination=cutoff", "render.roulette_threshold=0.2"]), 8, 8, 1).mean();
     let z = (roulette.mean() - exact) / roulette.std_error();
-    assert!(
-        z.abs() < 4.0,
-        "roulette mean {} vs exact {exact}: {z} standard errors",
-        roulette.mean()
-    );
+    assert!(z.abs() < 4.0, "roulette mean {} vs exact {exact}: {z} standard errors", roulette.mean());
     assert!(roulette.std_error() > 0.0);
     let bias = (cutoff - exact) / exact;
-    assert!(
-        bias < -0.05,
-        "cut-off should lose radiance: relative bias {bias}"
-    );
+    assert!(bias < -0.05, "cut-off should lose radiance: relative bias {bias}");
     assert!(bias.abs() > 50.0 * roulette.std_error() / exact);
 }
 
@@ -384,15 +306,12 @@ fn specialised_kernels_match_the_general_path() {
         let fast = volscope::renderer::Renderer::new(s.clone(), 12, 12);
         let mut fast = fast;
         fast.render_frame();
-        let mut general = volscope::renderer::Renderer::new(s, 12, 12)
-            .with_path(volscope::renderer::KernelPath::General);
+        let mut general =
+            volscope::renderer::Renderer::new(s, 12, 12).with_path(volscope::renderer::KernelPath::General);
         general.render_frame();
         let (a, b) = (fast.image(), general.image());
         for (x, y) in a.pixels.iter().zip(&b.pixels) {
-            assert!(
-                (*x - *y).abs().max_element() <= 1e-5 * (1.0 + x.max_element()),
-                "{name}: {x} vs {y}"
-            );
+            assert!((*x - *y).abs().max_element() <= 1e-5 * (1.0 + x.max_element()), "{name}: {x} vs {y}");
         }
     }
 }

@@ -13,22 +13,10 @@ use volscope::density::{Grid, vol_file};
 fn every_preset_builds_and_renders_finite_images() {
     for (name, _) in volscope::presets::PRESETS {
         // Smaller bakes keep the test quick; the presets' own sizes are benchmarked.
-        let s = preset(
-            name,
-            &[
-                "render.bake_density=0",
-                "render.bake_light=0",
-                "render.steps=16",
-                "render.light_steps=4",
-            ],
-        );
+        let s =
+            preset(name, &["render.bake_density=0", "render.bake_light=0", "render.steps=16", "render.light_steps=4"]);
         let img = render(s, 12, 12, 1);
-        assert!(
-            img.pixels
-                .iter()
-                .all(|p| p.is_finite() && p.min_element() >= 0.0),
-            "{name}"
-        );
+        assert!(img.pixels.iter().all(|p| p.is_finite() && p.min_element() >= 0.0), "{name}");
         let centre = img.at(6, 6);
         let corner = img.at(0, 0);
         assert_ne!(centre, corner, "{name}: the volume should be visible");
@@ -59,17 +47,8 @@ fn a_constant_grid_renders_like_the_homogeneous_medium() {
     vol_file::write_vol(&std::env::temp_dir().join(&name), &grid, true).unwrap();
     let base = "[camera]\neye = [2.0, 1.0, 3.0]\n[volume]\nshape = \"box\"\nmin = [-1.0, -0.8, -1.0]\nmax = [1.0, 0.8, 1.0]\n[medium]\nsigma_a = 0.3\nsigma_s = 0.9\n[light]\ndir_to_light = [0.2, 1.0, 0.4]\n[render]\nlight_steps = 8\n";
     let homogeneous = render(scene(base, &["medium.density=1.5"]), 16, 16, 2);
-    let gridded = render(
-        scene(
-            base,
-            &[&format!(
-                "medium.density={{ kind = \"grid\", path = \"{name}\" }}"
-            )],
-        ),
-        16,
-        16,
-        2,
-    );
+    let gridded =
+        render(scene(base, &[&format!("medium.density={{ kind = \"grid\", path = \"{name}\" }}")]), 16, 16, 2);
     let d = compare(&gridded, &homogeneous);
     if d.max_abs > 1e-5 {
         let dir = write_failure_images("constant_grid", &gridded, &homogeneous);
@@ -80,12 +59,7 @@ fn a_constant_grid_renders_like_the_homogeneous_medium() {
 #[test]
 fn baking_the_noise_costs_a_bounded_error() {
     // Deterministic samples, so the difference is the bake alone.
-    let fixed = [
-        "render.jitter=false",
-        "render.pixel_jitter=false",
-        "render.steps=32",
-        "render.light_steps=8",
-    ];
+    let fixed = ["render.jitter=false", "render.pixel_jitter=false", "render.steps=32", "render.light_steps=8"];
     let mut direct_o = fixed.to_vec();
     direct_o.extend(["render.bake_density=0", "render.bake_light=0"]);
     let direct = render(preset("scratchapixel_noise", &direct_o), 32, 32, 1);

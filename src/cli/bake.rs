@@ -24,18 +24,14 @@ pub struct BakeArgs {
 
 pub fn run(a: BakeArgs) -> Result<()> {
     if a.out.exists() && !a.force {
-        bail!(
-            "{} already exists; choose another name or pass --force to replace it",
-            a.out.display()
-        );
+        bail!("{} already exists; choose another name or pass --force to replace it", a.out.display());
     }
     // Bake the procedural density itself, not a grid the scene may already bake to.
     let (_, built) = a.scene.load(&["render.bake_density=0".into()])?;
     let (lo, hi) = built.shape.bounds();
     let start = std::time::Instant::now();
     let grid = bake_grid(&built.medium.density, lo, hi, a.res);
-    vol_file::write_vol(&a.out, &grid, a.force)
-        .with_context(|| format!("writing {}", a.out.display()))?;
+    vol_file::write_vol(&a.out, &grid, a.force).with_context(|| format!("writing {}", a.out.display()))?;
     let r = grid.resolution();
     eprintln!(
         "wrote {} ({} x {} x {} voxels over {lo} .. {hi}, max density {:.3}) in {:.2} s",

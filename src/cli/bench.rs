@@ -33,10 +33,7 @@ pub struct BenchArgs {
 
 pub fn run(a: BenchArgs) -> Result<()> {
     let names: Vec<String> = if a.presets.is_empty() {
-        volscope::presets::PRESETS
-            .iter()
-            .map(|(n, _)| n.to_string())
-            .collect()
+        volscope::presets::PRESETS.iter().map(|(n, _)| n.to_string()).collect()
     } else {
         a.presets.clone()
     };
@@ -47,40 +44,20 @@ pub fn run(a: BenchArgs) -> Result<()> {
         a.height,
         a.frames
     );
-    println!(
-        "| preset | prepare (ms) | ms/frame | M samples/s | general ms/frame | speed-up | max abs diff |"
-    );
+    println!("| preset | prepare (ms) | ms/frame | M samples/s | general ms/frame | speed-up | max abs diff |");
     println!("|---|---:|---:|---:|---:|---:|---:|");
     for name in &names {
         let start = Instant::now();
-        let (_, built) =
-            volscope::load_preset(name, &[]).with_context(|| format!("preset {name}"))?;
+        let (_, built) = volscope::load_preset(name, &[]).with_context(|| format!("preset {name}"))?;
         let prepare_ms = start.elapsed().as_secs_f64() * 1e3;
         let scene = Arc::new(built);
-        let fast = time_frames(
-            scene.clone(),
-            a.width,
-            a.height,
-            a.frames,
-            KernelPath::Specialized,
-        );
+        let fast = time_frames(scene.clone(), a.width, a.height, a.frames, KernelPath::Specialized);
         let general = if a.no_general {
             "-".to_owned()
         } else {
-            let g = time_frames(
-                scene.clone(),
-                a.width,
-                a.height,
-                a.frames,
-                KernelPath::General,
-            );
+            let g = time_frames(scene.clone(), a.width, a.height, a.frames, KernelPath::General);
             let d = compare(&fast.image, &g.image);
-            format!(
-                "{:.1} | {:.2}x | {:.1e}",
-                g.ms_per_frame,
-                g.ms_per_frame / fast.ms_per_frame,
-                d.max_abs
-            )
+            format!("{:.1} | {:.2}x | {:.1e}", g.ms_per_frame, g.ms_per_frame / fast.ms_per_frame, d.max_abs)
         };
         println!(
             "| {name} | {prepare_ms:.0} | {:.1} | {:.2} | {general} |",
@@ -100,20 +77,14 @@ fn bake_accuracy(names: &[String], width: u32, height: u32) -> Result<()> {
     println!("\nBaking against direct evaluation ({width}x{height}, pixel centres, no jitter):\n");
     println!("| preset | bake | ms/frame | direct ms/frame | RMSE | max abs | mean radiance |");
     println!("|---|---|---:|---:|---:|---:|---:|");
-    let fixed = [
-        "render.jitter=false".to_owned(),
-        "render.pixel_jitter=false".to_owned(),
-    ];
+    let fixed = ["render.jitter=false".to_owned(), "render.pixel_jitter=false".to_owned()];
     for name in names {
         let (scene, _) = volscope::load_preset(name, &[])?;
         if scene.render.bake_density == 0 && scene.render.bake_light == 0 {
             continue;
         }
-        let direct_o: Vec<String> = fixed
-            .iter()
-            .cloned()
-            .chain(["render.bake_density=0".into(), "render.bake_light=0".into()])
-            .collect();
+        let direct_o: Vec<String> =
+            fixed.iter().cloned().chain(["render.bake_density=0".into(), "render.bake_light=0".into()]).collect();
         let (_, direct) = volscope::load_preset(name, &direct_o)?;
         let (_, baked) = volscope::load_preset(name, &fixed)?;
         let time = |s: volscope::RenderScene| {

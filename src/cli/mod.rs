@@ -3,6 +3,7 @@
 mod bake;
 mod bench;
 mod render;
+mod view;
 
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
@@ -12,14 +13,17 @@ use volscope::scene::Scene;
 
 /// volscope: physically based volume rendering of participating media.
 #[derive(Debug, Parser)]
-#[command(version, about, arg_required_else_help = true)]
+#[command(version, about)]
 pub struct Cli {
+    /// Without a command, the viewer opens on the default preset.
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
 }
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Open the interactive viewer (the default without a command).
+    View(view::ViewArgs),
     /// Render a scene headless to EXR (linear radiance) or PNG (display-referred).
     Render(render::RenderArgs),
     /// Bake a scene's density (procedural noise, or any density) into a .vol grid.
@@ -38,11 +42,7 @@ enum Command {
 #[derive(Debug, Args)]
 pub struct SceneArgs {
     /// Scene file (TOML). Grid paths in it are relative to its folder.
-    #[arg(
-        value_name = "SCENE.toml",
-        conflicts_with = "preset",
-        required_unless_present = "preset"
-    )]
+    #[arg(value_name = "SCENE.toml", conflicts_with = "preset", required_unless_present = "preset")]
     scene: Option<PathBuf>,
     /// An embedded preset instead of a file (see `volscope presets`).
     #[arg(long, value_name = "NAME")]
@@ -60,8 +60,9 @@ impl SceneArgs {
         let loaded = match (&self.scene, &self.preset) {
             (Some(path), _) => volscope::load_scene_file(path, &overrides)
                 .with_context(|| format!("loading scene {}", path.display()))?,
-            (None, Some(name)) => volscope::load_preset(name, &overrides)
-                .with_context(|| format!("loading preset {name}"))?,
+            (None, Some(name)) => {
+                volscope::load_preset(name, &overrides).with_context(|| format!("loading preset {name}"))?
+            }
             (None, None) => anyhow::bail!("give a scene file or --preset NAME"),
         };
         for w in loaded.0.warnings() {
@@ -73,31 +74,20 @@ impl SceneArgs {
 
 /// Parses a finite f64 (clap's own parser accepts NaN and inf).
 pub fn finite_f64(s: &str) -> Result<f64, String> {
-    let v: f64 = s
-        .trim()
-        .parse()
-        .map_err(|e| format!("{s:?} is not a number: {e}"))?;
-    if v.is_finite() {
-        Ok(v)
-    } else {
-        Err(format!("{s} is not a finite number"))
-    }
+    let v: f64 = s.trim().parse().map_err(|e| format!("{s:?} is not a number: {e}"))?;
+    if v.is_finite() { Ok(v) } else { Err(format!("{s} is not a finite number")) }
 }
 
 /// Runs a parsed command line.
 pub fn run(cli: Cli) -> Result<()> {
-    match cli.command {
+    match cli.command.unwrap_or(Command::View(view::ViewArgs::default())) {
+        Command::View(a) => view::run(a),
         Command::Render(a) => render::run(a),
         Command::Bake(a) => bake::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Presets { show: None } => {
             for (name, text) in volscope::presets::PRESETS {
-                let about = text
-                    .lines()
-                    .next()
-                    .unwrap_or("")
-                    .trim_start_matches('#')
-                    .trim();
+                let about = text.lines().next().unwrap_or("").trim_start_matches('#').trim();
                 println!("{name:28} {about}");
             }
             Ok(())

@@ -47,16 +47,9 @@ pub fn run(a: RenderArgs) -> Result<()> {
     // Refuse what would fail at the end before spending the render time.
     Format::from_path(&a.out)?;
     if a.out.exists() && !a.force {
-        bail!(
-            "{} already exists; choose another name or pass --force to replace it",
-            a.out.display()
-        );
+        bail!("{} already exists; choose another name or pass --force to replace it", a.out.display());
     }
-    if let Some(dir) = a
-        .out
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty() && !d.is_dir())
-    {
+    if let Some(dir) = a.out.parent().filter(|d| !d.as_os_str().is_empty() && !d.is_dir()) {
         bail!("output folder {} does not exist", dir.display());
     }
     let mut extra = Vec::new();
@@ -67,23 +60,13 @@ pub fn run(a: RenderArgs) -> Result<()> {
         extra.push(format!("render.exposure={e}"));
     }
     let (scene, built) = a.scene.load(&extra)?;
-    let path = if a.general {
-        KernelPath::General
-    } else {
-        KernelPath::Specialized
-    };
+    let path = if a.general { KernelPath::General } else { KernelPath::Specialized };
     let mut renderer = Renderer::new(Arc::new(built), a.width, a.height).with_path(path);
 
-    let bar = if a.quiet {
-        ProgressBar::hidden()
-    } else {
-        ProgressBar::new(a.spp as u64)
-    };
+    let bar = if a.quiet { ProgressBar::hidden() } else { ProgressBar::new(a.spp as u64) };
     bar.set_style(
-        ProgressStyle::with_template(
-            "{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} spp  {per_sec}  eta {eta}",
-        )
-        .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} spp  {per_sec}  eta {eta}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     let start = std::time::Instant::now();
     for _ in 0..a.spp {
@@ -93,14 +76,8 @@ pub fn run(a: RenderArgs) -> Result<()> {
     bar.finish_and_clear();
     let secs = start.elapsed().as_secs_f64();
     let image = renderer.image();
-    save_image(
-        &image,
-        &a.out,
-        scene.render.exposure as f32,
-        scene.render.tonemap,
-        a.force,
-    )
-    .with_context(|| format!("saving {}", a.out.display()))?;
+    save_image(&image, &a.out, scene.render.exposure as f32, scene.render.tonemap, a.force)
+        .with_context(|| format!("saving {}", a.out.display()))?;
     if !a.quiet {
         let rays = a.width as f64 * a.height as f64 * a.spp as f64;
         eprintln!(

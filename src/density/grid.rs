@@ -36,13 +36,7 @@ impl Grid {
         if count == 0 || data.len() != count || !(max.cmpgt(min).all()) {
             return None;
         }
-        Some(Self {
-            res,
-            data,
-            min,
-            max,
-            voxels_per_unit: res.as_vec3() / (max - min),
-        })
+        Some(Self { res, data, min, max, voxels_per_unit: res.as_vec3() / (max - min) })
     }
 
     /// A grid whose voxel values are `f(voxel centre)`, computed in parallel over z slices.
@@ -58,13 +52,7 @@ impl Grid {
                 }
             }
         });
-        Self {
-            res,
-            data,
-            min,
-            max,
-            voxels_per_unit: res.as_vec3() / (max - min),
-        }
+        Self { res, data, min, max, voxels_per_unit: res.as_vec3() / (max - min) }
     }
 
     /// Voxels per axis.
@@ -123,32 +111,13 @@ impl Grid {
         let base = g.floor().as_uvec3().min(self.res - 1);
         let f = g - base.as_vec3();
         let next = (base + 1).min(self.res - 1);
-        let (rx, rxy) = (
-            self.res.x as usize,
-            self.res.x as usize * self.res.y as usize,
-        );
+        let (rx, rxy) = (self.res.x as usize, self.res.x as usize * self.res.y as usize);
         let idx = |x: u32, y: u32, z: u32| z as usize * rxy + y as usize * rx + x as usize;
         let d = &self.data;
-        let c00 = lerp(
-            d[idx(base.x, base.y, base.z)],
-            d[idx(next.x, base.y, base.z)],
-            f.x,
-        );
-        let c10 = lerp(
-            d[idx(base.x, next.y, base.z)],
-            d[idx(next.x, next.y, base.z)],
-            f.x,
-        );
-        let c01 = lerp(
-            d[idx(base.x, base.y, next.z)],
-            d[idx(next.x, base.y, next.z)],
-            f.x,
-        );
-        let c11 = lerp(
-            d[idx(base.x, next.y, next.z)],
-            d[idx(next.x, next.y, next.z)],
-            f.x,
-        );
+        let c00 = lerp(d[idx(base.x, base.y, base.z)], d[idx(next.x, base.y, base.z)], f.x);
+        let c10 = lerp(d[idx(base.x, next.y, base.z)], d[idx(next.x, next.y, base.z)], f.x);
+        let c01 = lerp(d[idx(base.x, base.y, next.z)], d[idx(next.x, base.y, next.z)], f.x);
+        let c11 = lerp(d[idx(base.x, next.y, next.z)], d[idx(next.x, next.y, next.z)], f.x);
         lerp(lerp(c00, c10, f.y), lerp(c01, c11, f.y), f.z)
     }
 }

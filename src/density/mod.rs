@@ -78,12 +78,7 @@ impl DensityField for Density {
 /// Samples `field` at the voxel centres of a grid over [`min`, `max`] with
 /// `res_longest` cells along the longest axis (at least 2 on every axis), in
 /// parallel. This is how a procedural density is baked.
-pub fn bake_grid(
-    field: &(impl DensityField + ?Sized),
-    min: Vec3,
-    max: Vec3,
-    res_longest: u32,
-) -> Grid {
+pub fn bake_grid(field: &(impl DensityField + ?Sized), min: Vec3, max: Vec3, res_longest: u32) -> Grid {
     let res = grid::resolution_for(min, max, res_longest);
     Grid::from_fn(res, min, max, |p| field.density(p))
 }

@@ -25,11 +25,7 @@ impl NoiseDensity {
     /// A validated noise description placed in `shape` (whose centre and radius
     /// drive the falloff).
     pub fn new(desc: NoiseDesc, shape: Shape) -> Self {
-        Self {
-            perlin: Perlin::new(desc.seed),
-            desc,
-            shape,
-        }
+        Self { perlin: Perlin::new(desc.seed), desc, shape }
     }
 
     /// The parameters.
@@ -78,21 +74,14 @@ mod tests {
     use super::*;
 
     fn unit_sphere() -> Shape {
-        Shape::Sphere {
-            center: Vec3::ZERO,
-            radius: 1.0,
-        }
+        Shape::Sphere { center: Vec3::ZERO, radius: 1.0 }
     }
 
     #[test]
     fn matches_the_conventions_formula() {
         let n = NoiseDensity::new(NoiseDesc::default(), unit_sphere());
         let perlin = Perlin::new(0);
-        for p in [
-            Vec3::new(0.1, 0.2, 0.3),
-            Vec3::new(-0.5, 0.4, 0.1),
-            Vec3::new(0.0, 0.85, 0.0),
-        ] {
+        for p in [Vec3::new(0.1, 0.2, 0.3), Vec3::new(-0.5, 0.4, 0.1), Vec3::new(0.0, 0.85, 0.0)] {
             let q = p.as_dvec3();
             let fbm: f64 = (0..5)
                 .map(|k| {
@@ -101,11 +90,7 @@ mod tests {
                 })
                 .sum();
             let expected = 5.0 * fbm.max(0.0) * (1.0 - smoothstep(0.8, 1.0, q.length()));
-            assert!(
-                (n.density(p) as f64 - expected).abs() < 1e-5,
-                "{p}: {} vs {expected}",
-                n.density(p)
-            );
+            assert!((n.density(p) as f64 - expected).abs() < 1e-5, "{p}: {} vs {expected}", n.density(p));
         }
     }
 

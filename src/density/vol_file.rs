@@ -42,14 +42,10 @@ fn f32_at(b: &[u8], at: usize) -> f32 {
 /// Parses and checks the 48-byte header against the total file length.
 pub fn parse_header(head: &[u8], file_len: u64) -> Result<VolHeader, VolError> {
     if head.len() < HEADER_BYTES as usize || file_len < HEADER_BYTES {
-        return Err(VolError::TruncatedHeader {
-            len: file_len.min(head.len() as u64),
-        });
+        return Err(VolError::TruncatedHeader { len: file_len.min(head.len() as u64) });
     }
     if &head[0..3] != b"VOL" {
-        return Err(VolError::BadMagic {
-            found: [head[0], head[1], head[2]],
-        });
+        return Err(VolError::BadMagic { found: [head[0], head[1], head[2]] });
     }
     if head[3] != 3 {
         return Err(VolError::BadVersion(head[3]));
@@ -68,21 +64,11 @@ pub fn parse_header(head: &[u8], file_len: u64) -> Result<VolHeader, VolError> {
     }
     let voxels = x as u64 * y as u64 * z as u64;
     if voxels > MAX_VOXELS {
-        return Err(VolError::TooLarge {
-            voxels,
-            bytes: voxels * 4,
-            limit: MAX_VOXELS,
-        });
+        return Err(VolError::TooLarge { voxels, bytes: voxels * 4, limit: MAX_VOXELS });
     }
     let expected = HEADER_BYTES + voxels * 4;
     if file_len != expected {
-        return Err(VolError::SizeMismatch {
-            x: x as u32,
-            y: y as u32,
-            z: z as u32,
-            expected,
-            actual: file_len,
-        });
+        return Err(VolError::SizeMismatch { x: x as u32, y: y as u32, z: z as u32, expected, actual: file_len });
     }
     let b = |i: usize| f32_at(head, 24 + 4 * i);
     Ok(VolHeader {
@@ -93,10 +79,7 @@ pub fn parse_header(head: &[u8], file_len: u64) -> Result<VolHeader, VolError> {
 }
 
 fn decode(header: &VolHeader, data: &[u8]) -> Result<Grid, VolError> {
-    let values: Vec<f32> = data
-        .chunks_exact(4)
-        .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
-        .collect();
+    let values: Vec<f32> = data.chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect();
     if let Some(i) = values.iter().position(|v| !(v.is_finite() && *v >= 0.0)) {
         let (rx, ry) = (header.res.x as usize, header.res.y as usize);
         return Err(VolError::BadValue {
@@ -107,12 +90,11 @@ fn decode(header: &VolHeader, data: &[u8]) -> Result<Grid, VolError> {
         });
     }
     // The file's box is informative; keep it when it is usable, else the unit cube.
-    let (min, max) =
-        if header.max.cmpgt(header.min).all() && header.min.is_finite() && header.max.is_finite() {
-            (header.min, header.max)
-        } else {
-            (Vec3::ZERO, Vec3::ONE)
-        };
+    let (min, max) = if header.max.cmpgt(header.min).all() && header.min.is_finite() && header.max.is_finite() {
+        (header.min, header.max)
+    } else {
+        (Vec3::ZERO, Vec3::ONE)
+    };
     Grid::new(header.res, values, min, max).ok_or(VolError::BadResolution {
         x: header.res.x as i32,
         y: header.res.y as i32,
@@ -177,12 +159,7 @@ mod tests {
     use super::*;
 
     fn sample() -> Grid {
-        Grid::from_fn(
-            UVec3::new(5, 3, 2),
-            Vec3::new(-1.0, 0.0, 2.0),
-            Vec3::new(1.0, 1.5, 3.0),
-            |p| p.x * p.x + p.y,
-        )
+        Grid::from_fn(UVec3::new(5, 3, 2), Vec3::new(-1.0, 0.0, 2.0), Vec3::new(1.0, 1.5, 3.0), |p| p.x * p.x + p.y)
     }
 
     #[test]
@@ -195,10 +172,7 @@ mod tests {
         let path = dir.join("g.vol");
         write_vol(&path, &g, true).unwrap();
         assert_eq!(read_vol(&path).unwrap(), g);
-        assert!(matches!(
-            write_vol(&path, &g, false),
-            Err(OutputError::Exists(_))
-        ));
+        assert!(matches!(write_vol(&path, &g, false), Err(OutputError::Exists(_))));
         std::fs::remove_dir_all(&dir).unwrap();
     }
 
@@ -229,14 +203,8 @@ mod tests {
         let mut v = good.clone();
         v[20] = 3;
         assert!(matches!(read_vol_bytes(&v), Err(VolError::BadChannels(3))));
-        assert!(matches!(
-            read_vol_bytes(&good[..good.len() - 4]),
-            Err(VolError::SizeMismatch { .. })
-        ));
-        assert!(matches!(
-            read_vol_bytes(&good[..20]),
-            Err(VolError::TruncatedHeader { len: 20 })
-        ));
+        assert!(matches!(read_vol_bytes(&good[..good.len() - 4]), Err(VolError::SizeMismatch { .. })));
+        assert!(matches!(read_vol_bytes(&good[..20]), Err(VolError::TruncatedHeader { len: 20 })));
         let mut v = good.clone();
         v[8..12].copy_from_slice(&100_000i32.to_le_bytes());
         v[12..16].copy_from_slice(&100_000i32.to_le_bytes());
@@ -244,10 +212,7 @@ mod tests {
         assert!(matches!(e, VolError::TooLarge { .. }), "{e}");
         let mut v = good.clone();
         v[12..16].copy_from_slice(&(-3i32).to_le_bytes());
-        assert!(matches!(
-            read_vol_bytes(&v),
-            Err(VolError::BadResolution { .. })
-        ));
+        assert!(matches!(read_vol_bytes(&v), Err(VolError::BadResolution { .. })));
         let mut v = good.clone();
         let at = 48 + 4 * 7;
         v[at..at + 4].copy_from_slice(&f32::NAN.to_le_bytes());

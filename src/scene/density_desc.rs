@@ -154,34 +154,20 @@ mod tests {
         let w: W = toml::from_str("density = 1.25").unwrap();
         assert_eq!(w.density, DensityDesc::Constant(1.25));
         let w: W = toml::from_str("density = { kind = \"noise\", octaves = 3 }").unwrap();
-        let DensityDesc::Noise(n) = w.density else {
-            panic!()
-        };
+        let DensityDesc::Noise(n) = w.density else { panic!() };
         assert_eq!(n.octaves, 3);
         assert_eq!(n.frequency, 2.5);
         let w: W = toml::from_str("density = { kind = \"grid\", path = \"a.vol\" }").unwrap();
-        assert_eq!(
-            w.density,
-            DensityDesc::Grid(GridDesc {
-                path: "a.vol".into(),
-                scale: 1.0
-            })
-        );
+        assert_eq!(w.density, DensityDesc::Grid(GridDesc { path: "a.vol".into(), scale: 1.0 }));
     }
 
     #[test]
     fn rejects_unknown_keys_and_kinds() {
-        let e = toml::from_str::<W>("density = { kind = \"noise\", octave = 3 }")
-            .err()
-            .unwrap();
+        let e = toml::from_str::<W>("density = { kind = \"noise\", octave = 3 }").err().unwrap();
         assert!(e.to_string().contains("octave"), "{e}");
-        let e = toml::from_str::<W>("density = { kind = \"smoke\" }")
-            .err()
-            .unwrap();
+        let e = toml::from_str::<W>("density = { kind = \"smoke\" }").err().unwrap();
         assert!(e.to_string().contains("smoke"), "{e}");
-        let e = toml::from_str::<W>("density = { kind = \"grid\" }")
-            .err()
-            .unwrap();
+        let e = toml::from_str::<W>("density = { kind = \"grid\" }").err().unwrap();
         assert!(e.to_string().contains("path"), "{e}");
     }
 
@@ -190,10 +176,7 @@ mod tests {
         for d in [
             DensityDesc::Constant(2.0),
             DensityDesc::Noise(NoiseDesc::default()),
-            DensityDesc::Grid(GridDesc {
-                path: "x.vol".into(),
-                scale: 2.0,
-            }),
+            DensityDesc::Grid(GridDesc { path: "x.vol".into(), scale: 2.0 }),
         ] {
             let s = toml::to_string(&W { density: d.clone() }).unwrap();
             let back: W = toml::from_str(&s).unwrap();

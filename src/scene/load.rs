@@ -11,56 +11,38 @@ use crate::error::SceneError;
 
 /// Parses scene TOML. `origin` names the text in messages (a path or a preset name).
 pub fn parse_scene(text: &str, origin: &str) -> Result<Scene, SceneError> {
-    toml::from_str(text).map_err(|e| SceneError::Parse {
-        origin: origin.to_owned(),
-        message: e.to_string(),
-    })
+    toml::from_str(text).map_err(|e| SceneError::Parse { origin: origin.to_owned(), message: e.to_string() })
 }
 
 /// Parses scene TOML and applies `overrides`, each `key.path=value` where value is
 /// TOML (`0.3`, `[1, 0, 0]`, `true`, `{ kind = "noise" }`) or a bare word taken as a
 /// string (`render.march=backward`).
-pub fn parse_scene_with_overrides(
-    text: &str,
-    origin: &str,
-    overrides: &[String],
-) -> Result<Scene, SceneError> {
+pub fn parse_scene_with_overrides(text: &str, origin: &str, overrides: &[String]) -> Result<Scene, SceneError> {
     let scene = parse_scene(text, origin)?;
     if overrides.is_empty() {
         return Ok(scene);
     }
-    let mut table: toml::Table = toml::from_str(text).map_err(|e| SceneError::Parse {
-        origin: origin.to_owned(),
-        message: e.to_string(),
-    })?;
+    let mut table: toml::Table =
+        toml::from_str(text).map_err(|e| SceneError::Parse { origin: origin.to_owned(), message: e.to_string() })?;
     for o in overrides {
         apply_override(&mut table, o)?;
     }
-    toml::Value::Table(table)
-        .try_into()
-        .map_err(|e: toml::de::Error| SceneError::Override {
-            setting: overrides.join(" "),
-            message: e.message().to_owned(),
-        })
+    toml::Value::Table(table).try_into().map_err(|e: toml::de::Error| SceneError::Override {
+        setting: overrides.join(" "),
+        message: e.message().to_owned(),
+    })
 }
 
 /// Applies one override to a scene already in memory (the viewer uses this too).
 pub fn apply_overrides(scene: &Scene, overrides: &[String]) -> Result<Scene, SceneError> {
-    let text = scene.to_toml().map_err(|e| SceneError::Override {
-        setting: overrides.join(" "),
-        message: e.to_string(),
-    })?;
+    let text =
+        scene.to_toml().map_err(|e| SceneError::Override { setting: overrides.join(" "), message: e.to_string() })?;
     parse_scene_with_overrides(&text, "current scene", overrides)
 }
 
 fn apply_override(table: &mut toml::Table, setting: &str) -> Result<(), SceneError> {
-    let bad = |message: &str| SceneError::Override {
-        setting: setting.to_owned(),
-        message: message.to_owned(),
-    };
-    let (path, raw) = setting
-        .split_once('=')
-        .ok_or_else(|| bad("expected KEY=VALUE"))?;
+    let bad = |message: &str| SceneError::Override { setting: setting.to_owned(), message: message.to_owned() };
+    let (path, raw) = setting.split_once('=').ok_or_else(|| bad("expected KEY=VALUE"))?;
     let keys: Vec<&str> = path.trim().split('.').map(str::trim).collect();
     if keys.iter().any(|k| k.is_empty()) {
         return Err(bad("empty key in the path"));
@@ -69,9 +51,7 @@ fn apply_override(table: &mut toml::Table, setting: &str) -> Result<(), SceneErr
     let (last, parents) = keys.split_last().ok_or_else(|| bad("empty key"))?;
     let mut node = table;
     for k in parents {
-        let entry = node
-            .entry(k.to_string())
-            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        let entry = node.entry(k.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
         if !entry.is_table() {
             // `medium.density.frequency=3` on a constant density: start a table.
             *entry = toml::Value::Table(toml::Table::new());
@@ -85,9 +65,7 @@ fn apply_override(table: &mut toml::Table, setting: &str) -> Result<(), SceneErr
 fn parse_value(raw: &str) -> toml::Value {
     let doc = format!("v = {raw}");
     match toml::from_str::<toml::Table>(&doc) {
-        Ok(mut t) => t
-            .remove("v")
-            .unwrap_or_else(|| toml::Value::String(raw.to_owned())),
+        Ok(mut t) => t.remove("v").unwrap_or_else(|| toml::Value::String(raw.to_owned())),
         Err(_) => toml::Value::String(raw.to_owned()),
     }
 }
@@ -104,13 +82,8 @@ mod tests {
 
     #[test]
     fn parse_errors_name_line_and_column() {
-        let e = parse_scene("[medium]\nsigma_a = 0.5\nsigma_z = 1\n", "x.toml")
-            .unwrap_err()
-            .to_string();
-        assert!(
-            e.contains("x.toml") && e.contains("line 3") && e.contains("sigma_z"),
-            "{e}"
-        );
+        let e = parse_scene("[medium]\nsigma_a = 0.5\nsigma_z = 1\n", "x.toml").unwrap_err().to_string();
+        assert!(e.contains("x.toml") && e.contains("line 3") && e.contains("sigma_z"), "{e}");
         let e = parse_scene("[camera\n", "y.toml").unwrap_err().to_string();
         assert!(e.contains("line 1"), "{e}");
     }
@@ -134,25 +107,14 @@ mod tests {
         assert_eq!(s.medium.sigma_s, Rgb([1.0, 2.0, 3.0]));
         assert_eq!(s.render.march, March::Backward);
         assert_eq!(s.camera.fov_y_deg, 30.0);
-        let DensityDesc::Noise(n) = s.medium.density else {
-            panic!("{:?}", s.medium.density)
-        };
+        let DensityDesc::Noise(n) = s.medium.density else { panic!("{:?}", s.medium.density) };
         assert_eq!(n.frequency, 4.0);
     }
 
     #[test]
     fn overrides_are_checked_like_files() {
-        for bad in [
-            "medium.sigma_q=1",
-            "render.steps=-3",
-            "render=3",
-            "nokey",
-            "render..steps=1",
-        ] {
-            assert!(
-                parse_scene_with_overrides("", "t", &[bad.into()]).is_err(),
-                "{bad}"
-            );
+        for bad in ["medium.sigma_q=1", "render.steps=-3", "render=3", "nokey", "render..steps=1"] {
+            assert!(parse_scene_with_overrides("", "t", &[bad.into()]).is_err(), "{bad}");
         }
     }
 
@@ -161,10 +123,7 @@ mod tests {
         let s = parse_scene_with_overrides(
             "",
             "t",
-            &[
-                "medium.emission=[1, 0.5, 0]".into(),
-                "medium.density={ kind = \"noise\", seed = 7 }".into(),
-            ],
+            &["medium.emission=[1, 0.5, 0]".into(), "medium.density={ kind = \"noise\", seed = 7 }".into()],
         )
         .unwrap();
         let back = parse_scene(&s.to_toml().unwrap(), "saved").unwrap();

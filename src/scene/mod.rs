@@ -57,12 +57,7 @@ pub struct CameraDesc {
 impl Default for CameraDesc {
     /// The canonical camera of the conventions.
     fn default() -> Self {
-        Self {
-            eye: [0.0, 0.0, 4.0],
-            target: [0.0; 3],
-            up: [0.0, 1.0, 0.0],
-            fov_y_deg: 40.0,
-        }
+        Self { eye: [0.0, 0.0, 4.0], target: [0.0; 3], up: [0.0, 1.0, 0.0], fov_y_deg: 40.0 }
     }
 }
 
@@ -139,10 +134,7 @@ pub struct LightDesc {
 
 impl Default for LightDesc {
     fn default() -> Self {
-        Self {
-            dir_to_light: [1.0, 1.0, 1.0],
-            irradiance: Rgb::grey(3.0),
-        }
+        Self { dir_to_light: [1.0, 1.0, 1.0], irradiance: Rgb::grey(3.0) }
     }
 }
 
@@ -267,10 +259,8 @@ impl Scene {
                 self.render.termination
             ));
         }
-        if matches!(
-            self.medium.density,
-            DensityDesc::Constant(_) | DensityDesc::Grid(_)
-        ) && self.render.bake_density != 0
+        if matches!(self.medium.density, DensityDesc::Constant(_) | DensityDesc::Grid(_))
+            && self.render.bake_density != 0
         {
             out.push("render.bake_density only applies to a noise density; ignored".into());
         }

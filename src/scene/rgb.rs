@@ -37,11 +37,7 @@ impl Rgb {
 
 impl Serialize for Rgb {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        if self.is_grey() {
-            s.serialize_f64(self.0[0])
-        } else {
-            self.0.serialize(s)
-        }
+        if self.is_grey() { s.serialize_f64(self.0[0]) } else { self.0.serialize(s) }
     }
 }
 
@@ -69,9 +65,7 @@ impl<'de> Visitor<'de> for RgbVisitor {
     fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Rgb, A::Error> {
         let mut out = [0.0; 3];
         for (i, slot) in out.iter_mut().enumerate() {
-            *slot = seq
-                .next_element::<f64>()?
-                .ok_or_else(|| de::Error::invalid_length(i, &self))?;
+            *slot = seq.next_element::<f64>()?.ok_or_else(|| de::Error::invalid_length(i, &self))?;
         }
         if seq.next_element::<de::IgnoredAny>()?.is_some() {
             return Err(de::Error::invalid_length(4, &self));
@@ -107,12 +101,7 @@ mod tests {
 
     #[test]
     fn rejects_wrong_lengths_and_types() {
-        for bad in [
-            "v = [1, 2]",
-            "v = [1, 2, 3, 4]",
-            "v = \"red\"",
-            "v = [1, \"x\", 3]",
-        ] {
+        for bad in ["v = [1, 2]", "v = [1, 2, 3, 4]", "v = \"red\"", "v = [1, \"x\", 3]"] {
             let err = toml::from_str::<W>(bad).err().expect(bad).to_string();
             assert!(err.contains("line 1"), "{bad}: {err}");
         }
@@ -122,10 +111,7 @@ mod tests {
     fn grey_round_trips_as_a_number() {
         let s = toml::to_string(&W { v: Rgb::grey(3.0) }).unwrap();
         assert_eq!(s.trim(), "v = 3.0");
-        let s = toml::to_string(&W {
-            v: Rgb([1.0, 2.0, 3.0]),
-        })
-        .unwrap();
+        let s = toml::to_string(&W { v: Rgb([1.0, 2.0, 3.0]) }).unwrap();
         let back: W = toml::from_str(&s).unwrap();
         assert_eq!(back.v, Rgb([1.0, 2.0, 3.0]));
     }

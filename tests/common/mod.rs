@@ -40,26 +40,11 @@ pub fn write_failure_images(name: &str, actual: &RgbImage, expected: &RgbImage) 
     let diff = RgbImage {
         width: actual.width,
         height: actual.height,
-        pixels: actual
-            .pixels
-            .iter()
-            .zip(&expected.pixels)
-            .map(|(a, b)| (*a - *b).abs() * 10.0)
-            .collect(),
+        pixels: actual.pixels.iter().zip(&expected.pixels).map(|(a, b)| (*a - *b).abs() * 10.0).collect(),
     };
-    for (suffix, img) in [
-        ("actual", actual),
-        ("expected", expected),
-        ("diff_x10", &diff),
-    ] {
+    for (suffix, img) in [("actual", actual), ("expected", expected), ("diff_x10", &diff)] {
         for ext in ["exr", "png"] {
-            let _ = save_image(
-                img,
-                &dir.join(format!("{name}-{suffix}.{ext}")),
-                0.0,
-                Tonemap::Clamp,
-                true,
-            );
+            let _ = save_image(img, &dir.join(format!("{name}-{suffix}.{ext}")), 0.0, Tonemap::Clamp, true);
         }
     }
     dir

@@ -1,0 +1,67 @@
+//! `volscope view` (and `volscope` with no arguments): the interactive viewer.
+
+use anyhow::{Context, Result};
+use clap::Args;
+use std::path::PathBuf;
+use volscope::AssetSource;
+use volscope::viewer::{self, ViewerOptions};
+
+/// Arguments of `volscope view`.
+#[derive(Debug, Args)]
+pub struct ViewArgs {
+    /// Scene file (TOML) to open.
+    #[arg(value_name = "SCENE.toml", conflicts_with = "preset")]
+    scene: Option<PathBuf>,
+    /// An embedded preset instead of a file (default: homogeneous_sphere).
+    #[arg(long, value_name = "NAME")]
+    preset: Option<String>,
+    /// Render width in pixels.
+    #[arg(long, default_value_t = 512, value_parser = clap::value_parser!(u32).range(16..=4096))]
+    width: u32,
+    /// Render height in pixels.
+    #[arg(long, default_value_t = 512, value_parser = clap::value_parser!(u32).range(16..=4096))]
+    height: u32,
+    /// Folder for screenshots (default: the current folder).
+    #[arg(long, value_name = "DIR")]
+    screenshot_dir: Option<PathBuf>,
+    /// Measure UI frame time and change-to-image latency over N parameter changes,
+    /// print the figures and exit.
+    #[arg(long, value_name = "N")]
+    measure: Option<u32>,
+}
+
+impl Default for ViewArgs {
+    /// The same values as the flags' defaults.
+    fn default() -> Self {
+        Self { scene: None, preset: None, width: 512, height: 512, screenshot_dir: None, measure: None }
+    }
+}
+
+pub fn run(a: ViewArgs) -> Result<()> {
+    let mut o = match (&a.scene, &a.preset) {
+        (Some(path), _) => {
+            let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+            let scene = volscope::scene::load::parse_scene(&text, &path.display().to_string())?;
+            let dir = path.parent().map(|p| p.to_path_buf()).unwrap_or_default();
+            // Refuse a scene that cannot render before opening a window for it.
+            volscope::RenderScene::build(&scene, &AssetSource::Dir(dir.clone()))?;
+            ViewerOptions {
+                scene,
+                assets: AssetSource::Dir(dir),
+                source_label: path.display().to_string(),
+                width: 512,
+                height: 512,
+                screenshot_dir: PathBuf::from("."),
+                measure_changes: None,
+            }
+        }
+        (None, name) => ViewerOptions::preset(name.as_deref().unwrap_or(volscope::presets::DEFAULT_PRESET))?,
+    };
+    o.width = a.width;
+    o.height = a.height;
+    o.measure_changes = a.measure;
+    if let Some(d) = a.screenshot_dir {
+        o.screenshot_dir = d;
+    }
+    viewer::run(o).map_err(|e| anyhow::anyhow!("the viewer window could not be opened: {e}"))
+}

@@ -1,0 +1,145 @@
+//! The ray probe: everything the marcher computes along one camera ray, for
+//! teaching. Density, transmittance, light transmittance and each sample's
+//! contribution with the running sum, plus a finely sampled density and
+//! transmittance curve to compare the samples against.
+//!
+//! How it works: the ray through the pixel's centre is marched by the general
+//! kernel (which tests hold equal to the specialised ones) with an observer that
+//! records every sample. The samples are then put in order from the eye, and the
+//! transmittance before each sample and its contribution `T_before * w * S` are
+//! accumulated, so forward and backward marching show the same numbers. Frame 0's
+//! random numbers place the jittered samples, so toggling jitter, the seed or the
+//! step count visibly moves them.
+
+use crate::density::DensityField;
+use crate::integrator::{SampleRecord, trace_general_observed};
+use crate::render_scene::RenderScene;
+use crate::rng::PixelSampler;
+use glam::Vec3;
+
+/// One marched sample, in order from the eye.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ProbeSample {
+    /// Ray parameter.
+    pub t: f32,
+    /// Density d(x).
+    pub density: f32,
+    /// Transmittance from t0 to the start of this subsegment.
+    pub transmittance: Vec3,
+    /// Transmittance toward the light.
+    pub light_transmittance: Vec3,
+    /// This subsegment's contribution to the pixel.
+    pub contribution: Vec3,
+    /// Sum of contributions up to and including this one.
+    pub running_sum: Vec3,
+}
+
+/// A probed camera ray.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Probe {
+    /// The pixel probed.
+    pub pixel: (u32, u32),
+    /// Entry parameter.
+    pub t0: f32,
+    /// Exit parameter.
+    pub t1: f32,
+    /// The marcher's samples.
+    pub samples: Vec<ProbeSample>,
+    /// (t, density, transmittance) at 256 evenly spaced points, the transmittance
+    /// from a fine midpoint sum of the density: the "truth" the samples estimate.
+    pub curve: Vec<(f32, f32, Vec3)>,
+    /// The pixel value this ray gives (background through the volume included).
+    pub radiance: Vec3,
+    /// cos theta between the ray and the light.
+    pub cos_theta: f32,
+}
+
+/// Probes the centre ray of pixel (`x`, `y`) of a `width` x `height` image, or
+/// `None` when the ray misses the volume.
+pub fn probe_pixel(scene: &RenderScene, x: u32, y: u32, width: u32, height: u32) -> Option<Probe> {
+    let ray = scene.camera.ray(x as f32 + 0.5, y as f32 + 0.5, width, height);
+    let (t0, t1) = scene.shape.intersect(&ray)?;
+    let sampler = PixelSampler::new(y * width + x, 0, scene.settings.seed);
+    let mut records: Vec<SampleRecord> = Vec::new();
+    let radiance = trace_general_observed(scene, &ray, &sampler, &mut records);
+    records.sort_by_key(|r| r.index);
+
+    let mut t = Vec3::ONE;
+    let mut sum = Vec3::ZERO;
+    let samples = records
+        .iter()
+        .map(|r| {
+            let contribution = t * r.weighted_source;
+            sum += contribution;
+            let s = ProbeSample {
+                t: r.t,
+                density: r.density,
+                transmittance: t,
+                light_transmittance: r.light_transmittance,
+                contribution,
+                running_sum: sum,
+            };
+            t *= r.attenuation;
+            s
+        })
+        .collect();
+
+    let n = 256;
+    let dt = (t1 - t0) / n as f32;
+    let mut depth = 0.0f32;
+    let curve = (0..=n)
+        .map(|i| {
+            let ti = t0 + i as f32 * dt;
+            let d = scene.medium.density.density(ray.at(ti));
+            let point = (ti, d, (-(scene.medium.sigma_t * depth)).exp());
+            // Midpoint rule for the next interval's optical depth.
+            depth += scene.medium.density.density(ray.at(ti + 0.5 * dt)) * dt;
+            point
+        })
+        .collect();
+    Some(Probe { pixel: (x, y), t0, t1, samples, curve, radiance, cos_theta: ray.dir.dot(scene.light.dir_to_light) })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::load::parse_scene_with_overrides;
+    use crate::{AssetSource, RenderScene};
+
+    fn scene(o: &[&str]) -> RenderScene {
+        let o: Vec<String> = o.iter().map(|s| s.to_string()).collect();
+        let s = parse_scene_with_overrides("[render]\nsteps = 16\n", "t", &o).unwrap();
+        RenderScene::build(&s, &AssetSource::Embedded).unwrap()
+    }
+
+    #[test]
+    fn contributions_sum_to_the_pixel_value() {
+        for march in ["forward", "backward"] {
+            let s = scene(&[&format!("render.march={march}"), "medium.density={ kind = \"noise\" }"]);
+            let p = probe_pixel(&s, 32, 30, 64, 64).unwrap();
+            assert_eq!(p.samples.len(), 16);
+            let last = p.samples.last().unwrap();
+            // radiance = background * T + sum of contributions; background is black.
+            assert!(
+                (p.radiance - last.running_sum).abs().max_element() < 1e-5,
+                "{march}: {:?} vs {:?}",
+                p.radiance,
+                last.running_sum
+            );
+            assert!(p.samples.windows(2).all(|w| w[0].t < w[1].t));
+        }
+    }
+
+    #[test]
+    fn jitter_and_steps_move_the_samples() {
+        let mid = probe_pixel(&scene(&["render.jitter=false"]), 32, 32, 64, 64).unwrap();
+        let jit = probe_pixel(&scene(&["render.jitter=true"]), 32, 32, 64, 64).unwrap();
+        assert_ne!(mid.samples[3].t, jit.samples[3].t);
+        let more = probe_pixel(&scene(&["render.steps=40"]), 32, 32, 64, 64).unwrap();
+        assert_eq!(more.samples.len(), 40);
+        assert!(probe_pixel(&scene(&[]), 0, 0, 64, 64).is_none());
+        // The fine transmittance curve starts at 1 and falls.
+        assert_eq!(mid.curve[0].2, Vec3::ONE);
+        assert!(mid.curve.last().unwrap().2.x < 0.5);
+    }
+}

@@ -1,0 +1,39 @@
+//! The interactive viewer: an eframe window with a parameter panel, the
+//! progressive image, a status bar and the ray probe. The renderer knows nothing
+//! of it; it drives the library through [`worker::RenderWorker`].
+
+mod app;
+pub mod orbit;
+mod panel;
+mod probe_ui;
+pub mod screenshot;
+pub mod worker;
+
+pub use app::{ViewerApp, ViewerOptions};
+
+/// Opens the window and runs until it is closed. Tries the wgpu renderer first
+/// and falls back to OpenGL (glow) if no wgpu adapter or surface is available.
+pub fn run(options: ViewerOptions) -> Result<(), eframe::Error> {
+    let native = |renderer| eframe::NativeOptions {
+        viewport: egui::ViewportBuilder::default().with_inner_size([1280.0, 820.0]).with_title("volscope"),
+        renderer,
+        ..Default::default()
+    };
+    let o = options.clone();
+    let first = eframe::run_native(
+        "volscope",
+        native(eframe::Renderer::Wgpu),
+        Box::new(move |cc| Ok(Box::new(ViewerApp::new(cc, o)))),
+    );
+    match first {
+        Err(e) if !matches!(e, eframe::Error::AppCreation(_)) => {
+            eprintln!("volscope: wgpu renderer unavailable ({e}); trying OpenGL");
+            eframe::run_native(
+                "volscope",
+                native(eframe::Renderer::Glow),
+                Box::new(move |cc| Ok(Box::new(ViewerApp::new(cc, options)))),
+            )
+        }
+        other => other,
+    }
+}

@@ -1,0 +1,52 @@
+//! Plots of the pinned ray probe along t from t0 to t1: density, transmittance
+//! T(t), light transmittance at each sample, and each sample's contribution with
+//! the running sum. The fine curves show what the samples estimate; the markers
+//! show where the current settings put the samples.
+
+use crate::probe::Probe;
+use egui::Ui;
+use egui_plot::{Legend, Line, Plot, PlotPoints, Points};
+
+fn plot(ui: &mut Ui, id: &str, title: &str, build: impl FnOnce(&mut egui_plot::PlotUi) + 'static) {
+    ui.label(title);
+    Plot::new(id).height(120.0).legend(Legend::default()).allow_scroll(false).show(ui, build);
+}
+
+/// All probe plots (green channel, the middle of RGB, where coefficients are coloured).
+pub fn probe_ui(ui: &mut Ui, p: &Probe) {
+    ui.label(format!(
+        "pixel ({}, {}): t0 = {:.3}, t1 = {:.3}, {} samples, value {:.4} {:.4} {:.4}, cos theta {:.3}",
+        p.pixel.0,
+        p.pixel.1,
+        p.t0,
+        p.t1,
+        p.samples.len(),
+        p.radiance.x,
+        p.radiance.y,
+        p.radiance.z,
+        p.cos_theta
+    ));
+    let curve_d: Vec<[f64; 2]> = p.curve.iter().map(|(t, d, _)| [*t as f64, *d as f64]).collect();
+    let samp_d: Vec<[f64; 2]> = p.samples.iter().map(|s| [s.t as f64, s.density as f64]).collect();
+    plot(ui, "probe_density", "density d(t)", move |pu| {
+        pu.line(Line::new("d(t)", PlotPoints::from(curve_d)));
+        pu.points(Points::new("samples", PlotPoints::from(samp_d)).radius(3.0));
+    });
+    let curve_t: Vec<[f64; 2]> = p.curve.iter().map(|(t, _, tr)| [*t as f64, tr.y as f64]).collect();
+    let samp_t: Vec<[f64; 2]> = p.samples.iter().map(|s| [s.t as f64, s.transmittance.y as f64]).collect();
+    plot(ui, "probe_transmittance", "transmittance T(t) from t0", move |pu| {
+        pu.line(Line::new("T(t)", PlotPoints::from(curve_t)));
+        pu.points(Points::new("T before sample", PlotPoints::from(samp_t)).radius(3.0));
+    });
+    let light: Vec<[f64; 2]> = p.samples.iter().map(|s| [s.t as f64, s.light_transmittance.y as f64]).collect();
+    plot(ui, "probe_light", "light transmittance at each sample", move |pu| {
+        pu.points(Points::new("T_light", PlotPoints::from(light.clone())).radius(3.0));
+        pu.line(Line::new("", PlotPoints::from(light)));
+    });
+    let contrib: Vec<[f64; 2]> = p.samples.iter().map(|s| [s.t as f64, s.contribution.y as f64]).collect();
+    let sum: Vec<[f64; 2]> = p.samples.iter().map(|s| [s.t as f64, s.running_sum.y as f64]).collect();
+    plot(ui, "probe_contribution", "contribution per sample and running sum", move |pu| {
+        pu.points(Points::new("contribution", PlotPoints::from(contrib)).radius(3.0));
+        pu.line(Line::new("running sum", PlotPoints::from(sum)));
+    });
+}
