@@ -318,9 +318,8 @@ impl ViewerApp {
 
     fn scene_file_ui(&mut self, ui: &mut Ui) {
         ui.horizontal(|ui| {
-            ui.label("preset");
             let current = self.source_label.clone();
-            egui::ComboBox::from_id_salt("preset").selected_text(current).show_ui(ui, |ui| {
+            egui::ComboBox::from_label("preset").selected_text(current).show_ui(ui, |ui| {
                 for (name, _) in crate::presets::PRESETS {
                     if ui.selectable_label(false, *name).clicked() {
                         match ViewerOptions::preset(name) {
@@ -390,8 +389,7 @@ impl ViewerApp {
         ui.add(egui::Slider::new(&mut self.max_spp, 1..=65536).logarithmic(true).text("max spp"))
             .on_hover_text("Stop accumulating after this many samples per pixel");
         ui.horizontal(|ui| {
-            ui.label("backend");
-            egui::ComboBox::from_id_salt("backend").selected_text("CPU (rayon)").show_ui(ui, |ui| {
+            egui::ComboBox::from_label("backend").selected_text("CPU (rayon)").show_ui(ui, |ui| {
                 ui.selectable_value(&mut self.backend, Backend::Cpu, "CPU (rayon)");
             });
         });
@@ -411,7 +409,7 @@ impl ViewerApp {
 
     fn image_ui(&mut self, ui: &mut Ui) {
         let Some(tex) = &self.texture else {
-            ui.centered_and_justified(|ui| ui.label(self.error.clone().unwrap_or_else(|| "Rendering…".into())));
+            ui.centered_and_justified(|ui| ui.label(self.error.clone().unwrap_or_else(|| "Rendering...".into())));
             return;
         };
         let aspect = self.width as f32 / self.height as f32;
@@ -483,7 +481,7 @@ impl ViewerApp {
             ui.label(format!("UI {:.1} ms", self.ui_ms)).on_hover_text("Time spent building this UI frame");
             if let Some(l) = self.last_latency_ms {
                 ui.separator();
-                ui.label(format!("change→image {l:.0} ms"))
+                ui.label(format!("change to image {l:.0} ms"))
                     .on_hover_text("From the last parameter change to its first image on screen");
             }
             ui.separator();

@@ -1,0 +1,136 @@
+//! The viewer driven headlessly through egui_kittest: the real `ViewerApp` with
+//! its real render worker, on a small image so frames come quickly.
+
+use egui::Role;
+use egui_kittest::kittest::Queryable;
+use egui_kittest::Harness;
+use std::time::{Duration, Instant};
+use volscope::viewer::{ViewerApp, ViewerOptions};
+
+fn harness(preset: &str) -> Harness<'static, ViewerApp> {
+    harness_sized(preset, 48)
+}
+
+fn harness_sized(preset: &str, size: u32) -> Harness<'static, ViewerApp> {
+    let mut o = ViewerOptions::preset(preset).unwrap();
+    o.width = size;
+    o.height = size;
+    // Small bakes keep noise scenes quick to (re)build in tests.
+    o.scene.render.bake_density = o.scene.render.bake_density.min(48);
+    o.scene.render.bake_light = o.scene.render.bake_light.min(32);
+    Harness::builder().with_size(egui::vec2(1300.0, 1000.0)).build_eframe(move |cc| ViewerApp::new(cc, o))
+}
+
+/// Steps the UI until `cond` holds (the worker renders in the background).
+fn wait_for(h: &mut Harness<'static, ViewerApp>, what: &str, cond: impl Fn(&ViewerApp) -> bool) {
+    let start = Instant::now();
+    while start.elapsed() < Duration::from_secs(60) {
+        h.step();
+        if cond(h.state()) {
+            return;
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    panic!("timed out waiting for {what}; shown = {:?}", h.state().shown());
+}
+
+#[test]
+fn moving_a_slider_restarts_accumulation() {
+    // Large enough that 30 frames take far longer than one UI step.
+    let mut h = harness_sized("homogeneous_sphere", 128);
+    wait_for(&mut h, "30 accumulated frames", |a| a.shown().1 >= 30);
+    let before = h.state().generation();
+    h.get_by_role_and_label(Role::Slider, "sigma_s").set_value_accesskit(2.5);
+    h.step();
+    assert_eq!(h.state().scene().medium.sigma_s, volscope::scene::Rgb::grey(2.5));
+    assert!(h.state().generation() > before, "a new job is sent at once");
+    let g = h.state().generation();
+    wait_for(&mut h, "an image of the new parameters", |a| a.shown().0 == g);
+    assert!(h.state().shown().1 < 30, "accumulation restarted: {:?}", h.state().shown());
+    wait_for(&mut h, "refinement after the change", |a| a.shown().0 == g && a.shown().1 >= 3);
+}
+
+#[test]
+fn exposure_changes_the_display_without_restarting() {
+    let mut h = harness("homogeneous_sphere");
+    wait_for(&mut h, "4 frames", |a| a.shown().1 >= 4);
+    let g = h.state().generation();
+    h.get_by_role_and_label(Role::Slider, "exposure (stops)").set_value_accesskit(1.0);
+    h.step();
+    assert_eq!(h.state().generation(), g);
+}
+
+#[test]
+fn noise_controls_appear_only_for_noise_scenes() {
+    let mut h = harness("homogeneous_sphere");
+    h.step();
+    assert!(h.query_by_role_and_label(Role::Slider, "frequency").is_none());
+    assert!(h.query_by_role_and_label(Role::Slider, "light steps").is_none(), "homogeneous media need no light steps");
+    assert!(h.query_by_role_and_label(Role::Slider, "density").is_some());
+    let mut h = harness("scratchapixel_noise");
+    h.step();
+    for label in ["frequency", "octaves", "lacunarity", "gain", "offset", "light steps", "bake density"] {
+        assert!(h.query_by_role_and_label(Role::Slider, label).is_some(), "{label}");
+    }
+    // Termination parameters only when termination is on; d only for roulette.
+    assert!(h.query_by_role_and_label(Role::Slider, "threshold").is_none());
+    h.state_mut().scene_mut().render.termination = volscope::scene::Termination::Cutoff;
+    h.step();
+    assert!(h.query_by_role_and_label(Role::Slider, "threshold").is_some());
+    assert!(h.query_by_role_and_label(Role::Slider, "d").is_none());
+    h.state_mut().scene_mut().render.termination = volscope::scene::Termination::Roulette;
+    h.step();
+    assert!(h.query_by_role_and_label(Role::Slider, "d").is_some());
+}
+
+#[test]
+fn screenshots_write_three_files_and_never_overwrite() {
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("viewer-shots");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut h = harness("homogeneous_sphere");
+    h.state_mut().set_screenshot_dir(&dir);
+    wait_for(&mut h, "2 frames", |a| a.shown().1 >= 2);
+    for _ in 0..2 {
+        h.get_by_label("Save screenshot (Ctrl+S)").click();
+        h.step();
+        h.step();
+        assert_eq!(h.state().notice().map(|n| n.1), Some(false), "{:?}", h.state().notice());
+    }
+    let mut names: Vec<String> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+    names.sort();
+    assert_eq!(names.len(), 6, "{names:?}");
+    for ext in ["png", "exr", "toml"] {
+        assert_eq!(names.iter().filter(|n| n.ends_with(ext)).count(), 2, "{names:?}");
+    }
+    // The saved scene re-renders through the CLI's loader.
+    let toml = names.iter().find(|n| n.ends_with(".toml")).unwrap();
+    volscope::load_scene_file(&dir.join(toml), &[]).unwrap();
+    let png = image::open(dir.join(names.iter().find(|n| n.ends_with(".png")).unwrap())).unwrap();
+    assert_eq!(png.width(), 48);
+    // A missing folder is reported, not a panic.
+    h.state_mut().set_screenshot_dir(&dir.join("nope"));
+    h.get_by_label("Save screenshot (Ctrl+S)").click();
+    h.step();
+    h.step();
+    assert_eq!(h.state().notice().map(|n| n.1), Some(true));
+}
+
+#[test]
+fn clicking_the_image_pins_a_probe_with_its_plots() {
+    let mut h = harness("scratchapixel_noise");
+    wait_for(&mut h, "a full frame", |a| a.shown().1 >= 1 && !a.shown().2);
+    assert!(h.query_by_label("Ray probe").is_none());
+    h.get_by_role(Role::Image).click();
+    wait_for(&mut h, "the probe", |a| a.probe().is_some());
+    h.step();
+    let p = h.state().probe().unwrap();
+    assert_eq!(p.samples.len(), 64);
+    assert!(h.query_by_label("Ray probe").is_some());
+    for title in ["density d(t)", "transmittance T(t) from t0", "light transmittance at each sample", "contribution per sample and running sum"] {
+        assert!(h.query_by_label(title).is_some(), "{title}");
+    }
+    // It follows the parameters: more steps, more samples.
+    h.state_mut().scene_mut().render.steps = 20;
+    wait_for(&mut h, "the probe to update", |a| a.probe().is_some_and(|p| p.samples.len() == 20));
+}

@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# Starts the real volscope viewer window under Xvfb, lets it accumulate frames,
+# and takes a screenshot of the whole screen with ImageMagick's `import`.
+#
+#   tests/window-screenshot.sh VOLSCOPE_BINARY OUT.png [PRESET] [SECONDS]
+#
+# Needs: xvfb, imagemagick, and a Vulkan (mesa-vulkan-drivers) or OpenGL driver.
+set -euo pipefail
+bin=$1
+out=$2
+preset=${3:-scratchapixel_homogeneous}
+wait_secs=${4:-12}
+
+display=":$((100 + $$ % 400))"
+runtime=$(mktemp -d)
+chmod 700 "$runtime"
+export XDG_RUNTIME_DIR=$runtime
+vpid=""
+cleanup() {
+  [ -n "$vpid" ] && kill "$vpid" 2>/dev/null || true
+  kill "$xpid" 2>/dev/null || true
+  rm -rf "$runtime"
+}
+Xvfb "$display" -screen 0 1400x900x24 -nolisten tcp >/dev/null 2>&1 &
+xpid=$!
+trap cleanup EXIT
+for _ in $(seq 50); do
+  DISPLAY=$display xdpyinfo >/dev/null 2>&1 && break || sleep 0.1
+done
+DISPLAY=$display "$bin" view --preset "$preset" --screenshot-dir "$runtime" >"$runtime/viewer.log" 2>&1 &
+vpid=$!
+sleep "$wait_secs"
+if ! kill -0 "$vpid" 2>/dev/null; then
+  echo "the viewer exited early:" >&2
+  cat "$runtime/viewer.log" >&2
+  exit 1
+fi
+DISPLAY=$display import -window root "$out"
+echo "screenshot written to $out"

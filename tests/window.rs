@@ -1,0 +1,64 @@
+//! The real window: `tests/window-screenshot.sh` starts the viewer under Xvfb,
+//! waits for accumulated frames and screenshots the screen; this test checks that
+//! the rendered volume is visible in it. Without Xvfb and ImageMagick it is
+//! skipped with a printed reason, unless VOLSCOPE_REQUIRE_DISPLAY=1 (as in CI).
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn have(tool: &str) -> bool {
+    Command::new("sh").arg("-c").arg(format!("command -v {tool}")).output().map(|o| o.status.success()).unwrap_or(false)
+}
+
+#[test]
+fn the_viewer_window_shows_the_volume() {
+    let required = std::env::var("VOLSCOPE_REQUIRE_DISPLAY").is_ok_and(|v| v == "1");
+    let missing: Vec<&str> = ["Xvfb", "import", "xdpyinfo"].into_iter().filter(|t| !have(t)).collect();
+    if !missing.is_empty() {
+        assert!(!required, "VOLSCOPE_REQUIRE_DISPLAY=1 but {missing:?} are not installed");
+        eprintln!("skipping the window test: {missing:?} not installed (apt-get install xvfb imagemagick x11-utils)");
+        return;
+    }
+    let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("window-test.png");
+    let _ = std::fs::remove_file(&out);
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/window-screenshot.sh");
+    let st = Command::new("bash")
+        .args([script, env!("CARGO_BIN_EXE_volscope"), out.to_str().unwrap(), "scratchapixel_homogeneous", "15"])
+        .output()
+        .unwrap();
+    assert!(st.status.success(), "{}\n{}", String::from_utf8_lossy(&st.stdout), String::from_utf8_lossy(&st.stderr));
+    let shot = image::open(&out).unwrap().into_rgb8();
+    // The preset's sky-blue background (0.572, 0.772, 0.921) is sRGB (199, 228, 245).
+    let sky = [199i32, 228, 245];
+    let is_sky = |p: &image::Rgb<u8>| p.0.iter().zip(sky).all(|(c, s)| (*c as i32 - s).abs() <= 6);
+    // The render's extent: rows and columns with many sky pixels (a small colour
+    // swatch of the background in the panel does not count).
+    let (w, h) = shot.dimensions();
+    let mut cols = vec![0u32; w as usize];
+    let mut rows = vec![0u32; h as usize];
+    let mut count = 0u64;
+    for (x, y, p) in shot.enumerate_pixels() {
+        if is_sky(p) {
+            cols[x as usize] += 1;
+            rows[y as usize] += 1;
+            count += 1;
+        }
+    }
+    let span = |v: &[u32]| {
+        let first = v.iter().position(|&c| c >= 200).unwrap_or(0) as u32;
+        let last = v.iter().rposition(|&c| c >= 200).unwrap_or(0) as u32;
+        (first, last)
+    };
+    let ((x0, x1), (y0, y1)) = (span(&cols), span(&rows));
+    assert!(count > 50_000, "the rendered background should fill a large area of the window; {count} sky pixels in {}", out.display());
+    // The sphere sits in the middle of the render: its centre region is not sky.
+    let (cx, cy, r) = ((x0 + x1) / 2, (y0 + y1) / 2, ((x1 - x0) / 8).max(4));
+    let (mut inside, mut volume) = (0u32, 0u32);
+    for y in cy - r..cy + r {
+        for x in cx - r..cx + r {
+            inside += 1;
+            volume += !is_sky(shot.get_pixel(x, y)) as u32;
+        }
+    }
+    assert!(volume as f64 > 0.95 * inside as f64, "the volume should cover the render's centre: {volume}/{inside} in {}", out.display());
+}
