@@ -31,6 +31,33 @@ pub const MAX_STEPS: u32 = 1_000_000;
 /// Largest bake resolution along the longest axis.
 pub const MAX_BAKE_RES: u32 = 1024;
 
+/// What a baked density grid depends on.
+#[derive(Clone, Debug, PartialEq)]
+struct DensityKey {
+    noise: crate::scene::NoiseDesc,
+    shape: Shape,
+    res: u32,
+}
+
+/// What a baked light-depth grid depends on (not sigma: it stores optical depth
+/// per unit extinction).
+#[derive(Clone, Debug, PartialEq)]
+struct LightKey {
+    density: DensityDesc,
+    bake_density: u32,
+    shape: Shape,
+    dir_to_light: [f32; 3],
+    light_steps: u32,
+    res: u32,
+}
+
+/// Grids baked by earlier builds, reused by [`RenderScene::build_cached`].
+#[derive(Clone, Debug, Default)]
+pub struct BakeCache {
+    density: Option<(DensityKey, Arc<Grid>)>,
+    light: Option<(LightKey, Arc<Grid>)>,
+}
+
 /// Where relative paths in a scene (grid files) are resolved.
 #[derive(Clone, Debug)]
 pub enum AssetSource {
@@ -314,6 +341,13 @@ impl<D: DensityField + ?Sized> DensityField for LightDepth<'_, D> {
 impl RenderScene {
     /// Validates `scene` and prepares it; grid paths resolve against `assets`.
     pub fn build(scene: &Scene, assets: &AssetSource) -> Result<Self, SceneError> {
+        Self::build_cached(scene, assets, &mut BakeCache::default())
+    }
+
+    /// [`Self::build`], reusing grids baked by an earlier build when what they
+    /// depend on is unchanged (the viewer rebuilds on every edit: a change of
+    /// sigma or g must not rebake a 256^3 grid).
+    pub fn build_cached(scene: &Scene, assets: &AssetSource, cache: &mut BakeCache) -> Result<Self, SceneError> {
         let c = &scene.camera;
         let eye = point("camera.eye", c.eye)?;
         let target = point("camera.target", c.target)?;
@@ -370,11 +404,38 @@ impl RenderScene {
         let bake_light = bake_res("render.bake_light", r.bake_light)?;
 
         if let (Density::Noise(n), true) = (&density, bake_density > 0) {
-            let (lo, hi) = shape.bounds();
-            density = Density::Grid(Arc::new(density::bake_grid(n.as_ref(), lo, hi, bake_density)));
+            let key = DensityKey { noise: n.desc().clone(), shape, res: bake_density };
+            let grid = match &cache.density {
+                Some((k, g)) if *k == key => g.clone(),
+                _ => {
+                    let (lo, hi) = shape.bounds();
+                    let g = Arc::new(density::bake_grid(n.as_ref(), lo, hi, bake_density));
+                    cache.density = Some((key, g.clone()));
+                    g
+                }
+            };
+            density = Density::Grid(grid);
         }
-        let light_cache = (bake_light > 0 && !density.is_constant() && sigma_s.max_element() > 0.0)
-            .then(|| Arc::new(bake_light_depth(&density, shape, dir_to_light, settings.light_steps, bake_light)));
+        let light_cache = if bake_light > 0 && !density.is_constant() && sigma_s.max_element() > 0.0 {
+            let key = LightKey {
+                density: scene.medium.density.clone(),
+                bake_density,
+                shape,
+                dir_to_light: dir_to_light.to_array(),
+                light_steps: settings.light_steps,
+                res: bake_light,
+            };
+            Some(match &cache.light {
+                Some((k, g)) if *k == key => g.clone(),
+                _ => {
+                    let g = Arc::new(bake_light_depth(&density, shape, dir_to_light, settings.light_steps, bake_light));
+                    cache.light = Some((key, g.clone()));
+                    g
+                }
+            })
+        } else {
+            None
+        };
 
         Ok(Self {
             scene: scene.clone(),

@@ -84,19 +84,36 @@ impl Renderer {
 
     /// Renders and accumulates one frame; returns how long it took.
     pub fn render_frame(&mut self) -> Duration {
+        self.render_frame_unless(&|| false).unwrap_or_default()
+    }
+
+    /// Renders one frame, checking `cancel` before each row. If it returns true
+    /// the frame is abandoned, the accumulation cleared (a half-added frame would
+    /// bias it) and `None` returned. The viewer uses this to drop a frame as soon
+    /// as the parameters change.
+    pub fn render_frame_unless(&mut self, cancel: &(dyn Fn() -> bool + Sync)) -> Option<Duration> {
         let start = Instant::now();
         let (w, h) = (self.accum.width(), self.accum.height());
         let frame = self.accum.frames();
         let (scene, path) = (&*self.scene, self.path);
+        let cancelled = std::sync::atomic::AtomicBool::new(false);
         self.accum.rows_mut().enumerate().for_each(|(y, (sum, sum_sq))| {
+            if cancelled.load(std::sync::atomic::Ordering::Relaxed) || cancel() {
+                cancelled.store(true, std::sync::atomic::Ordering::Relaxed);
+                return;
+            }
             for x in 0..w {
                 let v = render_pixel(scene, x, y as u32, w, h, frame, path).as_dvec3();
                 sum[x as usize] += v;
                 sum_sq[x as usize] += v * v;
             }
         });
+        if cancelled.into_inner() {
+            self.accum.clear();
+            return None;
+        }
         self.accum.finish_frame();
-        start.elapsed()
+        Some(start.elapsed())
     }
 
     /// The accumulation so far.

@@ -2,8 +2,8 @@
 //! its real render worker, on a small image so frames come quickly.
 
 use egui::Role;
-use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
 use std::time::{Duration, Instant};
 use volscope::viewer::{ViewerApp, ViewerOptions};
 
@@ -97,7 +97,8 @@ fn screenshots_write_three_files_and_never_overwrite() {
         h.step();
         assert_eq!(h.state().notice().map(|n| n.1), Some(false), "{:?}", h.state().notice());
     }
-    let mut names: Vec<String> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+    let mut names: Vec<String> =
+        std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
     names.sort();
     assert_eq!(names.len(), 6, "{names:?}");
     for ext in ["png", "exr", "toml"] {
@@ -127,7 +128,12 @@ fn clicking_the_image_pins_a_probe_with_its_plots() {
     let p = h.state().probe().unwrap();
     assert_eq!(p.samples.len(), 64);
     assert!(h.query_by_label("Ray probe").is_some());
-    for title in ["density d(t)", "transmittance T(t) from t0", "light transmittance at each sample", "contribution per sample and running sum"] {
+    for title in [
+        "density d(t)",
+        "transmittance T(t) from t0",
+        "light transmittance at each sample",
+        "contribution per sample and running sum",
+    ] {
         assert!(h.query_by_label(title).is_some(), "{title}");
     }
     // It follows the parameters: more steps, more samples.

@@ -50,7 +50,11 @@ fn the_viewer_window_shows_the_volume() {
         (first, last)
     };
     let ((x0, x1), (y0, y1)) = (span(&cols), span(&rows));
-    assert!(count > 50_000, "the rendered background should fill a large area of the window; {count} sky pixels in {}", out.display());
+    assert!(
+        count > 50_000,
+        "the rendered background should fill a large area of the window; {count} sky pixels in {}",
+        out.display()
+    );
     // The sphere sits in the middle of the render: its centre region is not sky.
     let (cx, cy, r) = ((x0 + x1) / 2, (y0 + y1) / 2, ((x1 - x0) / 8).max(4));
     let (mut inside, mut volume) = (0u32, 0u32);
@@ -60,5 +64,9 @@ fn the_viewer_window_shows_the_volume() {
             volume += !is_sky(shot.get_pixel(x, y)) as u32;
         }
     }
-    assert!(volume as f64 > 0.95 * inside as f64, "the volume should cover the render's centre: {volume}/{inside} in {}", out.display());
+    assert!(
+        volume as f64 > 0.95 * inside as f64,
+        "the volume should cover the render's centre: {volume}/{inside} in {}",
+        out.display()
+    );
 }

@@ -595,7 +595,9 @@ impl eframe::App for ViewerApp {
         }
         egui::CentralPanel::default().show(ui, |ui| self.image_ui(ui));
 
-        let pointer_down = ui.input(|i| i.pointer.any_down());
+        // A measured "drag" holds the pointer down until its preview arrives.
+        let measuring_drag = self.measure.as_ref().is_some_and(|m| m.pending.is_some_and(|p| p.2));
+        let pointer_down = ui.input(|i| i.pointer.any_down()) || measuring_drag;
         self.sync_worker(pointer_down);
         self.measure_step(&ctx);
         let ms = start.elapsed().as_secs_f64() * 1e3;

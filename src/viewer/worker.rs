@@ -11,9 +11,10 @@
 //! until the next job.
 
 use crate::output::{RgbImage, display_u8};
-use crate::render_scene::{AssetSource, RenderScene};
+use crate::render_scene::{AssetSource, BakeCache, RenderScene};
 use crate::renderer::Renderer;
 use crate::scene::{Scene, Tonemap};
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::mpsc::{Receiver, Sender, channel};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
@@ -85,6 +86,7 @@ pub struct Shared {
 /// Handle to the worker thread; dropping it stops the thread.
 pub struct RenderWorker {
     tx: Option<Sender<Command>>,
+    latest: Arc<AtomicU64>,
     shared: Arc<Mutex<Shared>>,
     thread: Option<std::thread::JoinHandle<()>>,
 }
@@ -95,15 +97,19 @@ impl RenderWorker {
         let (tx, rx) = channel();
         let shared = Arc::new(Mutex::new(Shared::default()));
         let s = shared.clone();
+        let latest = Arc::new(AtomicU64::new(0));
+        let l = latest.clone();
         let thread = std::thread::Builder::new()
             .name("volscope-render".into())
-            .spawn(move || worker_loop(rx, s, display, repaint))
+            .spawn(move || worker_loop(rx, s, l, display, repaint))
             .ok();
-        Self { tx: Some(tx), shared, thread }
+        Self { tx: Some(tx), latest, shared, thread }
     }
 
     /// Asks for a new render (the previous one is abandoned).
     pub fn submit(&self, job: Job) {
+        // Lets a frame in flight notice at its next row that it is out of date.
+        self.latest.fetch_max(job.generation, Ordering::Relaxed);
         if let Some(tx) = &self.tx {
             let _ = tx.send(Command::Render(Box::new(job)));
         }
@@ -150,7 +156,7 @@ struct Active {
     job: Job,
 }
 
-fn build(job: &Job) -> Result<(RenderScene, f64), String> {
+fn build(job: &Job, cache: &mut BakeCache) -> Result<(RenderScene, f64), String> {
     let mut scene = job.scene.clone();
     if job.preview {
         let r = &mut scene.render;
@@ -158,12 +164,20 @@ fn build(job: &Job) -> Result<(RenderScene, f64), String> {
         r.bake_light = if r.bake_light == 0 { 0 } else { r.bake_light.min(PREVIEW_BAKE_LIGHT) };
     }
     let start = Instant::now();
-    let built = RenderScene::build(&scene, &job.assets).map_err(|e| e.to_string())?;
+    let built = RenderScene::build_cached(&scene, &job.assets, cache).map_err(|e| e.to_string())?;
     Ok((built, start.elapsed().as_secs_f64() * 1e3))
 }
 
-fn worker_loop(rx: Receiver<Command>, shared: Arc<Mutex<Shared>>, mut display: Display, repaint: impl Fn()) {
+fn worker_loop(
+    rx: Receiver<Command>,
+    shared: Arc<Mutex<Shared>>,
+    latest: Arc<AtomicU64>,
+    mut display: Display,
+    repaint: impl Fn(),
+) {
     let mut active: Option<Active> = None;
+    // Full-size and preview bakes are kept apart so a drag does not evict the full one.
+    let (mut cache_full, mut cache_preview) = (BakeCache::default(), BakeCache::default());
     let publish = |a: &Active, display: Display, frame_ms: f64| {
         let img = a.renderer.image();
         let rgba = to_rgba(&img, display);
@@ -210,7 +224,8 @@ fn worker_loop(rx: Receiver<Command>, shared: Arc<Mutex<Shared>>, mut display: D
             }
         }
         if let Some(job) = next_job {
-            match build(&job) {
+            let cache = if job.preview { &mut cache_preview } else { &mut cache_full };
+            match build(&job, cache) {
                 Ok((scene, build_ms)) => {
                     let (w, h) = if job.preview {
                         ((job.width / PREVIEW_DIVISOR).max(1), (job.height / PREVIEW_DIVISOR).max(1))
@@ -245,8 +260,11 @@ fn worker_loop(rx: Receiver<Command>, shared: Arc<Mutex<Shared>>, mut display: D
         }
         if let Some(a) = &mut active {
             if a.renderer.frames() < a.job.max_spp && (!a.job.preview || a.renderer.frames() == 0) {
-                let ms = a.renderer.render_frame().as_secs_f64() * 1e3;
-                publish(a, display, ms);
+                let generation = a.job.generation;
+                let stale = || latest.load(Ordering::Relaxed) > generation;
+                if let Some(t) = a.renderer.render_frame_unless(&stale) {
+                    publish(a, display, t.as_secs_f64() * 1e3);
+                }
             }
         }
     }
