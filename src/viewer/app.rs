@@ -104,6 +104,7 @@ pub struct ViewerApp {
     samples_per_sec: f64,
     build_ms: f64,
     error: Option<String>,
+    grid_resolution: Option<[u32; 3]>,
     probe_pixel: Option<(u32, u32)>,
     probe: Option<Probe>,
     probe_key: Option<(u64, (u32, u32))>,
@@ -151,6 +152,7 @@ impl ViewerApp {
             samples_per_sec: 0.0,
             build_ms: 0.0,
             error: None,
+            grid_resolution: None,
             probe_pixel: None,
             probe: None,
             probe_key: None,
@@ -285,6 +287,10 @@ impl ViewerApp {
         self.frame_ms = s.frame_ms;
         self.samples_per_sec = s.samples_per_sec;
         self.build_ms = s.build_ms;
+        self.grid_resolution = s.scene.as_ref().and_then(|sc| match (&sc.scene.medium.density, &sc.medium.density) {
+            (crate::scene::DensityDesc::Grid(_), crate::density::Density::Grid(g)) => Some(g.resolution().to_array()),
+            _ => None,
+        });
         // Recompute the probe when the pixel or the rendered scene changed.
         if let (Some(px), Some(scene)) = (self.probe_pixel, s.scene.clone()) {
             if self.probe_key != Some((s.generation, px)) && !s.preview {

@@ -42,7 +42,7 @@ pub struct Saved {
 
 /// The scene as saved beside a screenshot: a grid path made absolute so the file
 /// renders from anywhere (an embedded grid is written out beside it once).
-fn portable_scene(scene: &Scene, assets: &crate::AssetSource, dir: &Path) -> Result<Scene, OutputError> {
+pub(crate) fn portable_scene(scene: &Scene, assets: &crate::AssetSource, dir: &Path) -> Result<Scene, OutputError> {
     let mut s = scene.clone();
     if let DensityDesc::Grid(g) = &mut s.medium.density {
         match assets {
