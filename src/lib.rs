@@ -25,6 +25,7 @@ pub mod rng;
 pub mod scene;
 pub mod shape;
 pub mod stats;
+pub mod study;
 pub mod viewer;
 
 pub use render_scene::{AssetSource, RenderScene};

@@ -147,3 +147,24 @@ fn empty_grid_is_vacuum_and_huge_grid_values_stay_finite() {
     check("huge grid", grid_scene("huge", 1e30), 6, 6, 2);
     check("max grid", grid_scene("max", f32::MAX), 6, 6, 1);
 }
+
+#[test]
+fn every_preset_passes_the_extremes_report() {
+    // The cases `volscope study --extremes` reports, asserted for every preset
+    // (with small bakes so the test stays quick).
+    for (name, text) in volscope::presets::PRESETS {
+        let scene = volscope::scene::load::parse_scene_with_overrides(
+            text,
+            name,
+            &["render.bake_density=32".into(), "render.bake_light=16".into()],
+        )
+        .unwrap();
+        let mut cache = volscope::render_scene::BakeCache::default();
+        for case in volscope::study::extremes::cases() {
+            let r =
+                volscope::study::extremes::run_case(&scene, &volscope::AssetSource::Embedded, &case, 6, 6, &mut cache)
+                    .unwrap();
+            assert!(r.passes(), "{name}: {r:?}");
+        }
+    }
+}

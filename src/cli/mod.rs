@@ -3,6 +3,7 @@
 mod bake;
 mod bench;
 mod render;
+mod study;
 mod view;
 
 use anyhow::{Context, Result};
@@ -30,6 +31,8 @@ enum Command {
     Bake(bake::BakeArgs),
     /// Measure frame time and samples per second of presets or a scene.
     Bench(bench::BenchArgs),
+    /// Measure speed against accuracy (or, with --extremes, stability) of a scene.
+    Study(study::StudyArgs),
     /// List the embedded presets, or print one as TOML.
     Presets {
         /// Print this preset's TOML instead of listing names.
@@ -54,6 +57,23 @@ pub struct SceneArgs {
 }
 
 impl SceneArgs {
+    /// Where the scene's relative paths resolve.
+    fn assets(&self) -> volscope::AssetSource {
+        match &self.scene {
+            Some(p) => volscope::AssetSource::Dir(p.parent().map(|d| d.to_path_buf()).unwrap_or_default()),
+            None => volscope::AssetSource::Embedded,
+        }
+    }
+
+    /// A short name: the preset's, or the file's stem.
+    fn name(&self) -> String {
+        match (&self.scene, &self.preset) {
+            (Some(p), _) => p.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "scene".into()),
+            (None, Some(n)) => n.clone(),
+            (None, None) => "scene".into(),
+        }
+    }
+
     /// Loads, overrides and builds the scene; prints its warnings.
     fn load(&self, extra: &[String]) -> Result<(Scene, RenderScene)> {
         let overrides: Vec<String> = self.overrides.iter().chain(extra).cloned().collect();
@@ -85,6 +105,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Render(a) => render::run(a),
         Command::Bake(a) => bake::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::Study(a) => study::run(a),
         Command::Presets { show: None } => {
             for (name, text) in volscope::presets::PRESETS {
                 let about = text.lines().next().unwrap_or("").trim_start_matches('#').trim();

@@ -1,0 +1,152 @@
+//! `volscope study`: the speed-against-accuracy sweep, or (`--extremes`) the
+//! stability report.
+
+use super::SceneArgs;
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::{Path, PathBuf};
+use volscope::output::write_atomically;
+use volscope::render_scene::BakeCache;
+use volscope::study::{self, StudyOptions, extremes, plots};
+
+/// Arguments of `volscope study`.
+#[derive(Debug, Args)]
+pub struct StudyArgs {
+    #[command(flatten)]
+    scene: SceneArgs,
+    /// Folder for study.csv, study.md and the plots (default: study-NAME).
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// A reduced sweep at lower resolution.
+    #[arg(long)]
+    quick: bool,
+    /// Report stability at the extreme settings instead of sweeping.
+    #[arg(long)]
+    extremes: bool,
+    /// Replace files a previous study left in DIR.
+    #[arg(long)]
+    force: bool,
+    /// Image width (default 96, or 64 with --quick).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(4..=4096))]
+    width: Option<u32>,
+    /// Image height (default 96, or 64 with --quick).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(4..=4096))]
+    height: Option<u32>,
+    /// Frames of the reference (default 256, or 64 with --quick).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
+    reference_frames: Option<u32>,
+}
+
+const FILES: [&str; 5] = ["study.csv", "study.md", "error_vs_time.png", "error_vs_steps.png", "termination_bias.png"];
+
+fn plot_atomically(path: &Path, draw: impl FnOnce(&Path) -> Result<(), plots::PlotError>) -> Result<()> {
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let tmp = path.with_file_name(format!(".{name}.{}.tmp.png", std::process::id()));
+    let r = draw(&tmp).map_err(anyhow::Error::from).and_then(|()| std::fs::rename(&tmp, path).map_err(Into::into));
+    let _ = std::fs::remove_file(&tmp);
+    r.with_context(|| format!("writing {}", path.display()))
+}
+
+pub fn run(a: StudyArgs) -> Result<()> {
+    let (scene, _) = a.scene.load(&[])?;
+    let assets = a.scene.assets();
+    let name = a.scene.name();
+    if a.extremes {
+        return run_extremes(&scene, &assets, &name, a.width.unwrap_or(24), a.height.unwrap_or(24));
+    }
+    let mut o = StudyOptions::new(a.quick);
+    o.width = a.width.unwrap_or(o.width);
+    o.height = a.height.unwrap_or(o.height);
+    o.reference_frames = a.reference_frames.unwrap_or(o.reference_frames);
+    let dir = a.out.clone().unwrap_or_else(|| PathBuf::from(format!("study-{name}")));
+    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    if !a.force {
+        if let Some(f) = FILES.iter().map(|f| dir.join(f)).find(|p| p.exists()) {
+            bail!("{} already exists; choose another --out or pass --force", f.display());
+        }
+    }
+    let configs = study::configs(&scene, o.quick);
+    let bar = ProgressBar::new(configs.len() as u64 + 2);
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let mut cache = BakeCache::default();
+    bar.set_message("reference");
+    let reference = study::reference(&scene, &assets, &o, &mut cache)?;
+    bar.inc(1);
+    bar.set_message("convergence");
+    let convergence = study::convergence(&scene, &assets, &o, &mut cache)?;
+    bar.inc(1);
+    let mut rows = Vec::new();
+    for c in &configs {
+        bar.set_message(c.label.clone());
+        rows.push(study::run(&scene, &assets, c, &o, &reference, &mut cache)?);
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+
+    let mut md = format!(
+        "## {name}\n\n{}x{}, {} frames or {} s per configuration.\n\n",
+        o.width, o.height, o.frames, o.budget_secs
+    );
+    md += &study::markdown(&rows, &reference, &o);
+    md += "\nDeterministic convergence (pixel centres, no jitter):\n\n| quadrature | fitted order | steps: RMSE |\n|---|---:|---|\n";
+    for c in &convergence {
+        let pts: Vec<String> = c.points.iter().map(|(n, e)| format!("{n}: {e:.2e}")).collect();
+        md += &format!("| {} | {:.2} | {} |\n", c.quadrature, c.order, pts.join(", "));
+    }
+    let front: Vec<String> = study::pareto_front(&rows).iter().map(|&i| rows[i].config.label.clone()).collect();
+    md += &format!("\nPareto front (fastest for its error, after {} frames): {}.\n", o.frames, front.join("; "));
+    let overwrite = a.force;
+    write_atomically(&dir.join("study.md"), md.as_bytes(), overwrite)?;
+    write_atomically(&dir.join("study.csv"), study::csv(&rows).as_bytes(), overwrite)?;
+    plot_atomically(&dir.join("error_vs_time.png"), |p| plots::error_vs_time(p, &rows, &reference, &name, o.frames))?;
+    plot_atomically(&dir.join("error_vs_steps.png"), |p| plots::error_vs_steps(p, &convergence, &name))?;
+    plot_atomically(&dir.join("termination_bias.png"), |p| {
+        plots::termination_bias(p, &rows, &reference, &name, o.frames)
+    })?;
+    println!("{md}");
+    eprintln!("wrote {} in {}", FILES.join(", "), dir.display());
+    Ok(())
+}
+
+fn run_extremes(
+    scene: &volscope::scene::Scene,
+    assets: &volscope::AssetSource,
+    name: &str,
+    w: u32,
+    h: u32,
+) -> Result<()> {
+    println!("## Extremes: {name} ({w}x{h}, pixel centres)\n");
+    println!("| case | NaN/Inf | negative | above bound | analytic deviation | max value | result |");
+    println!("|---|---:|---:|---:|---:|---:|---|");
+    let mut cache = BakeCache::default();
+    let mut failed = 0;
+    for c in extremes::cases() {
+        match extremes::run_case(scene, assets, &c, w, h, &mut cache) {
+            Ok(r) => {
+                let ok = r.passes();
+                failed += !ok as u32;
+                println!(
+                    "| {} | {} | {} | {} | {} | {:.3e} | {} |",
+                    r.label,
+                    r.non_finite,
+                    r.negative,
+                    r.above_bound.map_or("n/a".into(), |n| n.to_string()),
+                    r.analytic_deviation.map_or("n/a".into(), |d| format!("{d:.1e}")),
+                    r.max_value,
+                    if ok { "ok" } else { "FAIL" }
+                );
+            }
+            Err(e) => {
+                println!("| {} | refused: {e} | | | | | ok |", c.label);
+            }
+        }
+    }
+    if failed > 0 {
+        bail!("{failed} extreme case(s) failed");
+    }
+    Ok(())
+}
