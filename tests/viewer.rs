@@ -140,3 +140,29 @@ fn clicking_the_image_pins_a_probe_with_its_plots() {
     h.state_mut().scene_mut().render.steps = 20;
     wait_for(&mut h, "the probe to update", |a| a.probe().is_some_and(|p| p.samples.len() == 20));
 }
+
+#[test]
+fn convergence_panel_plots_the_error_and_compares_against_a_reference() {
+    let mut h = harness("homogeneous_sphere");
+    wait_for(&mut h, "16 frames", |a| a.shown().1 >= 16);
+    h.get_by_label("Convergence").click();
+    h.step();
+    assert!(h.query_by_label("log10 error against log10 frames").is_some());
+    assert!(h.query_by_label("log10 error against seconds").is_some());
+    // The estimated noise falls as frames accumulate (1/sqrt(frames) for an unbiased setting).
+    let hist = h.state().history().to_vec();
+    let (first, last) = (hist.iter().find(|p| p.frames == 2).unwrap(), hist.last().unwrap());
+    assert!(last.noise_rms < 0.6 * first.noise_rms, "{first:?} -> {last:?}");
+    // Below the panel's fold: click through accessibility rather than the pointer.
+    h.get_by_label("Store current image as reference").click_accesskit();
+    h.step();
+    h.step();
+    assert!(h.query_by_role_and_label(Role::ComboBox, "compare").is_some());
+    // A different setting now reports its error against the stored image.
+    h.state_mut().scene_mut().render.steps = 2;
+    h.step();
+    let g = h.state().generation();
+    wait_for(&mut h, "an RMSE against the reference", |a| {
+        a.shown().0 == g && a.history().last().is_some_and(|p| p.reference_rmse.is_some_and(|e| e > 0.0))
+    });
+}

@@ -12,7 +12,7 @@
 //! the background at most B * T). Roulette may exceed it on one sample (it
 //! reweights), so it is exempt. Pure absorption in a homogeneous medium has the
 //! closed form `B exp(-sigma_a d chord)`; an optically thin medium (sigma 1e-8)
-//! returns B to 1e-6.
+//! returns B to 1e-6 (sigma_t <= 1e-7).
 
 use crate::error::SceneError;
 use crate::phase::henyey_greenstein;
@@ -135,7 +135,7 @@ pub fn run_case(
     let bounded = m.emission.is_none() && built.settings.termination != Termination::Roulette;
     let homogeneous = matches!(s.medium.density, DensityDesc::Constant(_));
     let absorbing_only = m.sigma_s == Vec3::ZERO && m.emission.is_none();
-    let thin = m.sigma_t.max_element() <= 1e-8 && m.emission.is_none();
+    let thin = m.sigma_t.max_element() <= 1e-7 && m.emission.is_none();
     let (mut non_finite, mut negative, mut above, mut dev, mut max_value) = (0, 0, 0, None::<f64>, 0.0f32);
     for y in 0..height {
         for x in 0..width {

@@ -5,11 +5,12 @@
 //! Finished frames are picked up from the worker without waiting and uploaded to
 //! one texture.
 
+use super::convergence_ui::{compare_ui, convergence_plots_ui};
 use super::orbit::orbit;
 use super::panel::{camera_ui, integrator_ui, light_ui, medium_ui};
 use super::probe_ui::probe_ui;
 use super::screenshot::save_screenshot;
-use super::worker::{Display, Job, RenderWorker};
+use super::worker::{CompareMode, ConvergencePoint, Display, Job, RenderWorker};
 use crate::probe::{Probe, probe_pixel};
 use crate::render_scene::AssetSource;
 use crate::scene::Scene;
@@ -115,23 +116,31 @@ pub struct ViewerApp {
     changed_at: Option<(u64, Instant)>,
     last_latency_ms: Option<f64>,
     measure: Option<Measure>,
+    compare: CompareMode,
+    difference_gain: f32,
+    reference_label: Option<String>,
+    history: Vec<ConvergencePoint>,
 }
 
-fn display_of(scene: &Scene) -> Display {
-    Display { exposure: scene.render.exposure as f32, tonemap: scene.render.tonemap }
+fn display_of(scene: &Scene, compare: CompareMode, difference_gain: f32) -> Display {
+    Display { exposure: scene.render.exposure as f32, tonemap: scene.render.tonemap, compare, difference_gain }
 }
 
 impl ViewerApp {
     /// Creates the app and starts its render worker.
     pub fn new(cc: &eframe::CreationContext<'_>, o: ViewerOptions) -> Self {
         let ctx = cc.egui_ctx.clone();
-        let worker = RenderWorker::start(display_of(&o.scene), move || ctx.request_repaint());
+        let worker = RenderWorker::start(display_of(&o.scene, CompareMode::Off, 10.0), move || ctx.request_repaint());
         let rgb = |v: &crate::scene::Rgb| !v.is_grey();
         Self {
             rgb_a: rgb(&o.scene.medium.sigma_a),
             rgb_s: rgb(&o.scene.medium.sigma_s),
             initial_scene: o.scene.clone(),
-            sent_display: display_of(&o.scene),
+            sent_display: display_of(&o.scene, CompareMode::Off, 10.0),
+            compare: CompareMode::Off,
+            difference_gain: 10.0,
+            reference_label: None,
+            history: Vec::new(),
             scene: o.scene,
             assets: o.assets,
             source_label: o.source_label,
@@ -193,6 +202,11 @@ impl ViewerApp {
         (self.shown_generation, self.frames, self.shown_preview)
     }
 
+    /// The convergence history of the accumulation on screen.
+    pub fn history(&self) -> &[ConvergencePoint] {
+        &self.history
+    }
+
     /// The pinned probe, if any.
     pub fn probe(&self) -> Option<&Probe> {
         self.probe.as_ref()
@@ -215,7 +229,7 @@ impl ViewerApp {
     /// Sends a job if the scene or resolution changed since the last one.
     fn sync_worker(&mut self, pointer_down: bool) {
         let key = (self.scene.clone(), self.width, self.height, self.max_spp);
-        let display = display_of(&self.scene);
+        let display = display_of(&self.scene, self.compare, self.difference_gain);
         if display != self.sent_display {
             self.worker.set_display(display);
             self.sent_display = display;
@@ -283,6 +297,9 @@ impl ViewerApp {
             self.shown_generation = s.generation;
             self.shown_preview = s.preview;
         }
+        if self.history.len() != s.history.len() {
+            self.history = s.history.clone();
+        }
         self.frames = s.frames;
         self.frame_ms = s.frame_ms;
         self.samples_per_sec = s.samples_per_sec;
@@ -307,7 +324,7 @@ impl ViewerApp {
             return;
         };
         let now = SystemTime::now().duration_since(UNIX_EPOCH).map(|d| d.as_secs()).unwrap_or(0);
-        let d = display_of(&self.scene);
+        let d = display_of(&self.scene, CompareMode::Off, 1.0);
         match save_screenshot(
             std::path::Path::new(&self.screenshot_dir),
             &img,
@@ -410,6 +427,29 @@ impl ViewerApp {
             .clicked()
         {
             self.screenshot();
+        }
+    }
+
+    fn convergence_ui(&mut self, ui: &mut Ui) {
+        convergence_plots_ui(ui, &self.history);
+        ui.separator();
+        let mut clear = false;
+        let store =
+            compare_ui(ui, &mut self.compare, &mut self.difference_gain, self.reference_label.as_deref(), &mut clear);
+        if store {
+            let linear = self.worker.shared().lock().ok().and_then(|s| if s.preview { None } else { s.linear.clone() });
+            match linear {
+                Some(img) => {
+                    self.reference_label = Some(format!("{} spp of generation {}", self.frames, self.shown_generation));
+                    self.worker.set_reference(Some(img));
+                }
+                None => self.notify("No full-resolution image to store yet", true),
+            }
+        }
+        if clear {
+            self.reference_label = None;
+            self.compare = CompareMode::Off;
+            self.worker.set_reference(None);
         }
     }
 
@@ -585,6 +625,7 @@ impl eframe::App for ViewerApp {
                     }
                 });
                 egui::CollapsingHeader::new("Output").default_open(true).show(ui, |ui| self.output_ui(ui));
+                egui::CollapsingHeader::new("Convergence").default_open(false).show(ui, |ui| self.convergence_ui(ui));
             });
         });
         if let Some(p) = self.probe.clone() {

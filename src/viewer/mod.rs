@@ -3,6 +3,7 @@
 //! of it; it drives the library through [`worker::RenderWorker`].
 
 mod app;
+mod convergence_ui;
 pub mod orbit;
 mod panel;
 mod probe_ui;

@@ -51,11 +51,42 @@ pub struct Display {
     pub exposure: f32,
     /// Tone map.
     pub tonemap: Tonemap,
+    /// What to show against the stored reference.
+    pub compare: CompareMode,
+    /// Multiplies |image - reference| in [`CompareMode::Difference`].
+    pub difference_gain: f32,
+}
+
+/// How the image is shown against a stored reference.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum CompareMode {
+    /// The image alone.
+    #[default]
+    Off,
+    /// |image - reference| times the gain.
+    Difference,
+    /// Reference on the left half, the image on the right.
+    Split,
+}
+
+/// A point of the convergence history of the current accumulation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ConvergencePoint {
+    /// Frames accumulated.
+    pub frames: u32,
+    /// Seconds since the job started.
+    pub secs: f64,
+    /// RMS over pixels and channels of the per-pixel standard error of the mean:
+    /// the estimated noise of the image.
+    pub noise_rms: f64,
+    /// RMSE against the stored reference, if one is stored and the sizes match.
+    pub reference_rmse: Option<f64>,
 }
 
 enum Command {
     Render(Box<Job>),
     Redisplay(Display),
+    SetReference(Option<Arc<RgbImage>>),
 }
 
 /// What the worker has to show; the UI takes `display_rgba` when it is new.
@@ -81,6 +112,8 @@ pub struct Shared {
     pub build_ms: f64,
     /// Why the job failed, if it did.
     pub error: Option<String>,
+    /// Estimated error of the accumulation against frames and seconds.
+    pub history: Vec<ConvergencePoint>,
 }
 
 /// Handle to the worker thread; dropping it stops the thread.
@@ -122,6 +155,13 @@ impl RenderWorker {
         }
     }
 
+    /// Stores (or clears) the reference image that compare modes show against.
+    pub fn set_reference(&self, reference: Option<Arc<RgbImage>>) {
+        if let Some(tx) = &self.tx {
+            let _ = tx.send(Command::SetReference(reference));
+        }
+    }
+
     /// The published state.
     pub fn shared(&self) -> &Arc<Mutex<Shared>> {
         &self.shared
@@ -137,10 +177,16 @@ impl Drop for RenderWorker {
     }
 }
 
-fn to_rgba(img: &RgbImage, d: Display) -> Vec<u8> {
+fn to_rgba(img: &RgbImage, d: Display, reference: Option<&RgbImage>) -> Vec<u8> {
     let scale = d.exposure.exp2();
     let mut out = Vec::with_capacity(img.pixels.len() * 4);
-    for p in &img.pixels {
+    let reference = reference.filter(|r| r.width == img.width && r.height == img.height);
+    for (i, p) in img.pixels.iter().enumerate() {
+        let p = match (d.compare, reference) {
+            (CompareMode::Difference, Some(r)) => (*p - r.pixels[i]).abs() * d.difference_gain,
+            (CompareMode::Split, Some(r)) if (i as u32 % img.width) < img.width / 2 => r.pixels[i],
+            _ => *p,
+        };
         out.extend_from_slice(&[
             display_u8(p.x, scale, d.tonemap),
             display_u8(p.y, scale, d.tonemap),
@@ -176,12 +222,28 @@ fn worker_loop(
     repaint: impl Fn(),
 ) {
     let mut active: Option<Active> = None;
+    let mut reference: Option<Arc<RgbImage>> = None;
+    let mut job_start = Instant::now();
     // Full-size and preview bakes are kept apart so a drag does not evict the full one.
     let (mut cache_full, mut cache_preview) = (BakeCache::default(), BakeCache::default());
-    let publish = |a: &Active, display: Display, frame_ms: f64| {
+    let publish = |a: &Active, display: Display, frame_ms: f64, reference: Option<&RgbImage>, job_start: Instant| {
         let img = a.renderer.image();
-        let rgba = to_rgba(&img, display);
+        let rgba = to_rgba(&img, display, reference);
+        let se = a.renderer.accumulator().std_error();
+        let n = (se.pixels.len() * 3).max(1) as f64;
+        let noise_rms = (se.pixels.iter().map(|p| p.as_dvec3().length_squared()).sum::<f64>() / n).sqrt();
+        let reference_rmse = reference
+            .filter(|r| r.width == img.width && r.height == img.height)
+            .map(|r| crate::bench::compare(&img, r).rmse);
         if let Ok(mut s) = shared.lock() {
+            if frame_ms > 0.0 {
+                s.history.push(ConvergencePoint {
+                    frames: a.renderer.frames(),
+                    secs: job_start.elapsed().as_secs_f64(),
+                    noise_rms,
+                    reference_rmse,
+                });
+            }
             s.display_rgba = Some((img.width as usize, img.height as usize, rgba));
             s.linear = Some(Arc::new(img));
             s.frames = a.renderer.frames();
@@ -203,6 +265,10 @@ fn worker_loop(
             Command::Render(j) => next_job = Some(j),
             Command::Redisplay(d) => {
                 display = d;
+                redisplay = true;
+            }
+            Command::SetReference(r) => {
+                reference = r;
                 redisplay = true;
             }
         };
@@ -240,7 +306,9 @@ fn worker_loop(
                         s.frames = 0;
                         s.build_ms = build_ms;
                         s.error = None;
+                        s.history.clear();
                     }
+                    job_start = Instant::now();
                     active = Some(Active { renderer: Renderer::new(scene, w, h), job: *job });
                 }
                 Err(e) => {
@@ -255,7 +323,7 @@ fn worker_loop(
             }
         } else if redisplay {
             if let Some(a) = &active {
-                publish(a, display, 0.0);
+                publish(a, display, 0.0, reference.as_deref(), job_start);
             }
         }
         if let Some(a) = &mut active {
@@ -263,7 +331,7 @@ fn worker_loop(
                 let generation = a.job.generation;
                 let stale = || latest.load(Ordering::Relaxed) > generation;
                 if let Some(t) = a.renderer.render_frame_unless(&stale) {
-                    publish(a, display, t.as_secs_f64() * 1e3);
+                    publish(a, display, t.as_secs_f64() * 1e3, reference.as_deref(), job_start);
                 }
             }
         }

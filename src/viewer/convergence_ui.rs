@@ -1,0 +1,92 @@
+//! The convergence panel: how fast the accumulation's error falls, against frames
+//! and seconds, and a compare mode against a stored reference image, so a user
+//! sees what a setting costs and buys.
+//!
+//! The plotted "noise" is the RMS over pixels and channels of each pixel's
+//! standard error of the mean (from the accumulator's sums of squares): it falls
+//! as 1/sqrt(frames) for an unbiased setting. The RMSE against a stored reference
+//! also shows bias: it levels off where the setting's bias is.
+
+use super::worker::{CompareMode, ConvergencePoint};
+use egui::Ui;
+use egui_plot::{Legend, Line, Plot, PlotPoints};
+
+/// The two plots (log10 axes).
+pub fn convergence_plots_ui(ui: &mut Ui, history: &[ConvergencePoint]) {
+    let log = |v: f64| v.max(1e-12).log10();
+    let series = |x: &dyn Fn(&ConvergencePoint) -> f64| -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
+        let noise = history.iter().map(|p| [x(p), log(p.noise_rms)]).collect();
+        let refe = history.iter().filter_map(|p| p.reference_rmse.map(|e| [x(p), log(e)])).collect();
+        (noise, refe)
+    };
+    for (id, title, x) in [
+        (
+            "conv_frames",
+            "log10 error against log10 frames",
+            &(|p: &ConvergencePoint| (p.frames as f64).log10()) as &dyn Fn(&ConvergencePoint) -> f64,
+        ),
+        ("conv_secs", "log10 error against seconds", &|p: &ConvergencePoint| p.secs),
+    ] {
+        let (noise, refe) = series(x);
+        ui.label(title);
+        Plot::new(id).height(110.0).legend(Legend::default()).allow_scroll(false).show(ui, move |p| {
+            p.line(Line::new("noise (RMS std. error)", PlotPoints::from(noise)));
+            if !refe.is_empty() {
+                p.line(Line::new("RMSE vs reference", PlotPoints::from(refe)));
+            }
+        });
+    }
+    if let Some(last) = history.last() {
+        ui.label(format!(
+            "{} frames, {:.1} s: noise {:.2e}{}",
+            last.frames,
+            last.secs,
+            last.noise_rms,
+            last.reference_rmse.map_or(String::new(), |e| format!(", RMSE vs reference {e:.2e}"))
+        ));
+    }
+}
+
+/// Compare-mode controls; returns true when "store reference" was clicked and
+/// false/true for "clear" through `clear`.
+pub fn compare_ui(
+    ui: &mut Ui,
+    mode: &mut CompareMode,
+    gain: &mut f32,
+    reference: Option<&str>,
+    clear: &mut bool,
+) -> bool {
+    let store = ui
+        .button("Store current image as reference")
+        .on_hover_text("Keep this image to compare later settings against (same resolution)")
+        .clicked();
+    match reference {
+        Some(label) => {
+            ui.horizontal(|ui| {
+                ui.label(format!("reference: {label}"));
+                *clear = ui.button("Clear").clicked();
+            });
+            egui::ComboBox::from_label("compare")
+                .selected_text(match mode {
+                    CompareMode::Off => "off",
+                    CompareMode::Difference => "difference",
+                    CompareMode::Split => "split screen",
+                })
+                .show_ui(ui, |ui| {
+                    ui.selectable_value(mode, CompareMode::Off, "off");
+                    ui.selectable_value(mode, CompareMode::Difference, "difference")
+                        .on_hover_text("|image - reference| times the gain");
+                    ui.selectable_value(mode, CompareMode::Split, "split screen")
+                        .on_hover_text("Reference on the left half, current image on the right");
+                });
+            if *mode == CompareMode::Difference {
+                ui.add(egui::Slider::new(gain, 1.0..=1000.0).logarithmic(true).text("difference gain"))
+                    .on_hover_text("Multiplies the difference before display");
+            }
+        }
+        None => {
+            ui.label("No reference stored.");
+        }
+    }
+    store
+}
