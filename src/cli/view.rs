@@ -43,8 +43,11 @@ pub fn run(a: ViewArgs) -> Result<()> {
             let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
             let scene = volscope::scene::load::parse_scene(&text, &path.display().to_string())?;
             let dir = path.parent().map(|p| p.to_path_buf()).unwrap_or_default();
-            // Refuse a scene that cannot render before opening a window for it.
-            volscope::RenderScene::build(&scene, &AssetSource::Dir(dir.clone()))?;
+            // Refuse a scene that cannot render before opening a window for it
+            // (without its bakes: the worker does those in the background).
+            let mut check = scene.clone();
+            (check.render.bake_density, check.render.bake_light) = (0, 0);
+            volscope::RenderScene::build(&check, &AssetSource::Dir(dir.clone()))?;
             ViewerOptions {
                 scene,
                 assets: AssetSource::Dir(dir),

@@ -1,5 +1,9 @@
 //! `volscope study`: measuring what each speed-for-accuracy setting costs and buys.
 //!
+//! Rays go through pixel centres (`pixel_jitter = false`) in the reference and in
+//! every configuration: the study measures the ray integrator, not anti-aliasing,
+//! whose sampling noise at the silhouette would otherwise hide every other error.
+//!
 //! How it works: a reference image is rendered with the most accurate settings
 //! volscope affords for the scene (energy-conserving quadrature, many jittered
 //! steps, many frames, marched light, no termination); its per-pixel standard
@@ -274,7 +278,7 @@ pub fn reference_overrides(scene: &Scene, o: &StudyOptions) -> Vec<String> {
         "render.quadrature=energy_conserving".to_string(),
         format!("render.steps={}", o.reference_steps),
         "render.jitter=true".into(),
-        "render.pixel_jitter=true".into(),
+        "render.pixel_jitter=false".into(),
         "render.termination=none".into(),
     ];
     if !matches!(scene.medium.density, DensityDesc::Constant(_)) {
@@ -319,6 +323,7 @@ pub fn run(
     let mut scene = scene.clone();
     scene.render.step_length = None;
     scene.render.seed = scene.render.seed.wrapping_add(1);
+    scene.render.pixel_jitter = false;
     let built = build(&scene, assets, &config.overrides, cache)?;
     let mut r = Renderer::new(built.clone(), o.width, o.height);
     r.render_frame(); // warm-up, discarded below

@@ -40,9 +40,8 @@ pub struct ViewerOptions {
 impl ViewerOptions {
     /// Options for an embedded preset at 512x512, screenshots in the current folder.
     pub fn preset(name: &str) -> Result<Self, crate::LoadError> {
-        let (scene, _) = crate::load_preset(name, &["render.bake_density=0".into(), "render.bake_light=0".into()])?;
         let text = crate::presets::preset_text(name)?;
-        let scene = crate::scene::load::parse_scene(text, name).unwrap_or(scene);
+        let scene = crate::scene::load::parse_scene(text, name)?;
         Ok(Self {
             scene,
             assets: AssetSource::Embedded,
