@@ -61,10 +61,10 @@ pub fn run(a: StudyArgs) -> Result<()> {
     o.reference_frames = a.reference_frames.unwrap_or(o.reference_frames);
     let dir = a.out.clone().unwrap_or_else(|| PathBuf::from(format!("study-{name}")));
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
-    if !a.force {
-        if let Some(f) = FILES.iter().map(|f| dir.join(f)).find(|p| p.exists()) {
-            bail!("{} already exists; choose another --out or pass --force", f.display());
-        }
+    if !a.force
+        && let Some(f) = FILES.iter().map(|f| dir.join(f)).find(|p| p.exists())
+    {
+        bail!("{} already exists; choose another --out or pass --force", f.display());
     }
     let configs = study::configs(&scene, o.quick);
     let bar = ProgressBar::new(configs.len() as u64 + 2);

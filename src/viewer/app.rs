@@ -273,25 +273,24 @@ impl ViewerApp {
                 Some(t) => t.set(image, TextureOptions::NEAREST),
                 None => self.texture = Some(ctx.load_texture("volscope-render", image, TextureOptions::NEAREST)),
             }
-            if let Some((g, at)) = self.changed_at {
-                if g == s.generation {
-                    self.last_latency_ms = Some(at.elapsed().as_secs_f64() * 1e3);
-                    self.changed_at = None;
-                }
+            if let Some((g, at)) = self.changed_at
+                && g == s.generation
+            {
+                self.last_latency_ms = Some(at.elapsed().as_secs_f64() * 1e3);
+                self.changed_at = None;
             }
-            if let Some(m) = &mut self.measure {
-                if let Some((g, at, preview)) = m.pending {
-                    if g == s.generation {
-                        let ms = at.elapsed().as_secs_f64() * 1e3;
-                        if preview {
-                            m.latencies_preview_ms.push(ms)
-                        } else {
-                            m.latencies_full_ms.push(ms)
-                        }
-                        m.pending = None;
-                        m.next_change_at = Instant::now() + std::time::Duration::from_millis(700);
-                    }
+            if let Some(m) = &mut self.measure
+                && let Some((g, at, preview)) = m.pending
+                && g == s.generation
+            {
+                let ms = at.elapsed().as_secs_f64() * 1e3;
+                if preview {
+                    m.latencies_preview_ms.push(ms)
+                } else {
+                    m.latencies_full_ms.push(ms)
                 }
+                m.pending = None;
+                m.next_change_at = Instant::now() + std::time::Duration::from_millis(700);
             }
             self.shown_generation = s.generation;
             self.shown_preview = s.preview;
@@ -308,11 +307,12 @@ impl ViewerApp {
             _ => None,
         });
         // Recompute the probe when the pixel or the rendered scene changed.
-        if let (Some(px), Some(scene)) = (self.probe_pixel, s.scene.clone()) {
-            if self.probe_key != Some((s.generation, px)) && !s.preview {
-                self.probe = probe_pixel(&scene, px.0, px.1, self.width, self.height);
-                self.probe_key = Some((s.generation, px));
-            }
+        if let (Some(px), Some(scene)) = (self.probe_pixel, s.scene.clone())
+            && self.probe_key != Some((s.generation, px))
+            && !s.preview
+        {
+            self.probe = probe_pixel(&scene, px.0, px.1, self.width, self.height);
+            self.probe_key = Some((s.generation, px));
         }
     }
 
@@ -482,14 +482,14 @@ impl ViewerApp {
                 c.eye = orbit(c.eye, c.target, 0.0, 0.0, (-scroll as f64 * 0.002).exp());
             }
         }
-        if resp.clicked() {
-            if let Some(p) = resp.interact_pointer_pos() {
-                let rel = (p - resp.rect.min) / resp.rect.size();
-                let x = ((rel.x * self.width as f32) as u32).min(self.width - 1);
-                let y = ((rel.y * self.height as f32) as u32).min(self.height - 1);
-                self.probe_pixel = Some((x, y));
-                self.probe_key = None;
-            }
+        if resp.clicked()
+            && let Some(p) = resp.interact_pointer_pos()
+        {
+            let rel = (p - resp.rect.min) / resp.rect.size();
+            let x = ((rel.x * self.width as f32) as u32).min(self.width - 1);
+            let y = ((rel.y * self.height as f32) as u32).min(self.height - 1);
+            self.probe_pixel = Some((x, y));
+            self.probe_key = None;
         }
         if let Some((x, y)) = self.probe_pixel {
             let r = resp.rect;
@@ -541,11 +541,11 @@ impl ViewerApp {
         for w in self.scene.warnings() {
             ui.colored_label(ui.visuals().warn_fg_color, w);
         }
-        if let Some(n) = &self.notice {
-            if n.at.elapsed().as_secs() < 10 {
-                let c = if n.error { ui.visuals().error_fg_color } else { ui.visuals().text_color() };
-                ui.colored_label(c, &n.text);
-            }
+        if let Some(n) = &self.notice
+            && n.at.elapsed().as_secs() < 10
+        {
+            let c = if n.error { ui.visuals().error_fg_color } else { ui.visuals().text_color() };
+            ui.colored_label(c, &n.text);
         }
     }
 

@@ -321,18 +321,17 @@ fn worker_loop(
                     continue;
                 }
             }
-        } else if redisplay {
-            if let Some(a) = &active {
-                publish(a, display, 0.0, reference.as_deref(), job_start);
-            }
+        } else if redisplay && let Some(a) = &active {
+            publish(a, display, 0.0, reference.as_deref(), job_start);
         }
-        if let Some(a) = &mut active {
-            if a.renderer.frames() < a.job.max_spp && (!a.job.preview || a.renderer.frames() == 0) {
-                let generation = a.job.generation;
-                let stale = || latest.load(Ordering::Relaxed) > generation;
-                if let Some(t) = a.renderer.render_frame_unless(&stale) {
-                    publish(a, display, t.as_secs_f64() * 1e3, reference.as_deref(), job_start);
-                }
+        if let Some(a) = &mut active
+            && a.renderer.frames() < a.job.max_spp
+            && (!a.job.preview || a.renderer.frames() == 0)
+        {
+            let generation = a.job.generation;
+            let stale = || latest.load(Ordering::Relaxed) > generation;
+            if let Some(t) = a.renderer.render_frame_unless(&stale) {
+                publish(a, display, t.as_secs_f64() * 1e3, reference.as_deref(), job_start);
             }
         }
     }
