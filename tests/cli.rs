@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-fn volscope(args: &[&str]) -> Output {
+fn volscope<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_volscope")).args(args).output().unwrap()
 }
 
@@ -16,7 +16,7 @@ fn temp_dir(name: &str) -> PathBuf {
 }
 
 /// Runs and expects failure with `needle` in stderr.
-fn refuses(args: &[&str], needle: &str) {
+fn refuses<S: AsRef<std::ffi::OsStr> + std::fmt::Debug>(args: &[S], needle: &str) {
     let out = volscope(args);
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success(), "{args:?} should fail; stderr: {err}");
@@ -33,10 +33,7 @@ fn small(out: &Path) -> Vec<String> {
 }
 
 fn run_small(out: &Path, extra: &[&str]) -> Output {
-    let mut a = small(out);
-    a.extend(extra.iter().map(|s| s.to_string()));
-    let refs: Vec<&str> = a.iter().map(String::as_str).collect();
-    volscope(&refs)
+    volscope(&run_args(out, extra))
 }
 
 #[test]
@@ -64,10 +61,8 @@ fn never_overwrites_without_force() {
     let d = temp_dir("overwrite");
     let out = d.join("keep.png");
     std::fs::write(&out, b"precious").unwrap();
-    let out_s = out.display().to_string();
-    refuses(&small(&out).iter().map(String::as_str).collect::<Vec<_>>(), "already exists");
+    refuses(&small(&out), "already exists");
     assert_eq!(std::fs::read(&out).unwrap(), b"precious");
-    let _ = out_s;
     assert!(run_small(&out, &["--force"]).status.success());
     assert_ne!(std::fs::read(&out).unwrap(), b"precious");
 }
@@ -109,10 +104,10 @@ fn refuses_invalid_values_with_the_key_in_the_message() {
     refuses(&run_args(&d.join("missing/x.png"), &[]), "does not exist");
 }
 
-fn run_args(out: &Path, extra: &[&str]) -> Vec<&'static str> {
+fn run_args(out: &Path, extra: &[&str]) -> Vec<String> {
     let mut a: Vec<String> = small(out);
     a.extend(extra.iter().map(|s| s.to_string()));
-    a.into_iter().map(|s| &*Box::leak(s.into_boxed_str())).collect()
+    a
 }
 
 #[test]
