@@ -31,6 +31,14 @@ fn err(path: &Path) -> impl Fn(String) -> PlotError + '_ {
     move |message| PlotError { path: path.display().to_string(), message }
 }
 
+/// A white 900 x 600 bitmap at `path`, with the font registered.
+fn canvas(path: &Path) -> Result<DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>, PlotError> {
+    register_font();
+    let root = BitMapBackend::new(path, (900, 600)).into_drawing_area();
+    root.fill(&WHITE).map_err(|x| err(path)(x.to_string()))?;
+    Ok(root)
+}
+
 fn colour(g: Group) -> RGBColor {
     match g {
         Group::Steps => RGBColor(31, 119, 180),
@@ -61,10 +69,8 @@ pub fn error_vs_time(
     title: &str,
     frames: u32,
 ) -> Result<(), PlotError> {
-    register_font();
     let e = err(path);
-    let root = BitMapBackend::new(path, (900, 600)).into_drawing_area();
-    root.fill(&WHITE).map_err(|x| e(x.to_string()))?;
+    let root = canvas(path)?;
     let xr = log_range(rows.iter().map(|r| r.ms_per_frame));
     let yr = log_range(rows.iter().map(|r| r.fixed_frames.rmse).chain([reference.noise_rms]));
     let mut chart = ChartBuilder::on(&root)
@@ -122,10 +128,8 @@ pub fn error_vs_time(
 
 /// Deterministic error against step count with fitted orders.
 pub fn error_vs_steps(path: &Path, series: &[Convergence], title: &str) -> Result<(), PlotError> {
-    register_font();
     let e = err(path);
-    let root = BitMapBackend::new(path, (900, 600)).into_drawing_area();
-    root.fill(&WHITE).map_err(|x| e(x.to_string()))?;
+    let root = canvas(path)?;
     let xr = log_range(series.iter().flat_map(|s| s.points.iter().map(|p| p.0 as f64)));
     let yr = log_range(series.iter().flat_map(|s| s.points.iter().map(|p| p.1)));
     let mut chart = ChartBuilder::on(&root)
@@ -169,10 +173,8 @@ pub fn termination_bias(
     title: &str,
     frames: u32,
 ) -> Result<(), PlotError> {
-    register_font();
     let e = err(path);
-    let root = BitMapBackend::new(path, (900, 600)).into_drawing_area();
-    root.fill(&WHITE).map_err(|x| e(x.to_string()))?;
+    let root = canvas(path)?;
     let parse = |label: &str| {
         label.split("below ").nth(1).and_then(|s| s.split(',').next()).and_then(|s| s.trim().parse::<f64>().ok())
     };
