@@ -80,6 +80,14 @@ impl Accumulator {
         }
     }
 
+    /// RMS over pixels and channels of the per-pixel standard error of the mean:
+    /// one number for the noise of the image so far.
+    pub fn noise_rms(&self) -> f64 {
+        let se = self.std_error();
+        let n = (se.pixels.len() * 3).max(1) as f64;
+        (se.pixels.iter().map(|p| p.as_dvec3().length_squared()).sum::<f64>() / n).sqrt()
+    }
+
     /// Per-pixel standard error of the mean (per channel); zero below two frames.
     pub fn std_error(&self) -> RgbImage {
         let n = self.frames as f64;
@@ -131,6 +139,7 @@ mod tests {
         // sample std = sqrt(100/99), standard error = that / 10.
         let se = acc.std_error().pixels[0].x as f64;
         assert!((se - (100.0f64 / 99.0).sqrt() / 10.0).abs() < 1e-6, "{se}");
+        assert!((acc.noise_rms() - (100.0f64 / 99.0).sqrt() / 10.0).abs() < 1e-6);
         acc.clear();
         assert_eq!(acc.frames(), 0);
     }

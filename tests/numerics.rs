@@ -169,15 +169,7 @@ fn analytic_single_scatter(o: DVec3, d: DVec3) -> f64 {
     s * h / 3.0
 }
 
-/// Least-squares slope of log(error) against log(1/steps).
-fn fitted_order(points: &[(u32, f64)]) -> f64 {
-    let xs: Vec<f64> = points.iter().map(|(n, _)| -(*n as f64).ln()).collect();
-    let ys: Vec<f64> = points.iter().map(|(_, e)| e.ln()).collect();
-    let (mx, my) = (xs.iter().sum::<f64>() / xs.len() as f64, ys.iter().sum::<f64>() / ys.len() as f64);
-    let num: f64 = xs.iter().zip(&ys).map(|(x, y)| (x - mx) * (y - my)).sum();
-    let den: f64 = xs.iter().map(|x| (x - mx).powi(2)).sum();
-    num / den
-}
+use volscope::study::fitted_order;
 
 fn errors_for(quadrature: &str, steps: &[u32]) -> Vec<(u32, f64)> {
     let cam = volscope::camera::Camera::look_at(Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO, Vec3::Y, 40.0).unwrap();

@@ -304,9 +304,8 @@ pub fn reference(
         r.render_frame();
     }
     let image = r.image();
-    let se = r.accumulator().std_error();
-    let n = (se.pixels.len() * 3).max(1) as f64;
-    let noise_rms = (se.pixels.iter().map(|p| p.as_dvec3().length_squared()).sum::<f64>() / n).sqrt();
+    let noise_rms = r.accumulator().noise_rms();
+    let n = (image.pixels.len() * 3).max(1) as f64;
     let mean = image.pixels.iter().map(|p| (p.x + p.y + p.z) as f64).sum::<f64>() / n;
     Ok(Reference { image, noise_rms, mean, secs: start.elapsed().as_secs_f64(), frames: o.reference_frames })
 }

@@ -229,9 +229,7 @@ fn worker_loop(
     let publish = |a: &Active, display: Display, frame_ms: f64, reference: Option<&RgbImage>, job_start: Instant| {
         let img = a.renderer.image();
         let rgba = to_rgba(&img, display, reference);
-        let se = a.renderer.accumulator().std_error();
-        let n = (se.pixels.len() * 3).max(1) as f64;
-        let noise_rms = (se.pixels.iter().map(|p| p.as_dvec3().length_squared()).sum::<f64>() / n).sqrt();
+        let noise_rms = a.renderer.accumulator().noise_rms();
         let reference_rmse = reference
             .filter(|r| r.width == img.width && r.height == img.height)
             .map(|r| crate::bench::compare(&img, r).rmse);
