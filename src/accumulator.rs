@@ -42,6 +42,11 @@ impl Accumulator {
     }
 
     /// Forgets every frame.
+    /// An accumulator holding sums computed elsewhere (the GPU's), `frames` samples per pixel.
+    pub fn from_sums(width: u32, height: u32, sum: Vec<DVec3>, sum_sq: Vec<DVec3>, frames: u32) -> Self {
+        Self { width, height, sum, sum_sq, frames }
+    }
+
     pub fn clear(&mut self) {
         self.sum.fill(DVec3::ZERO);
         self.sum_sq.fill(DVec3::ZERO);

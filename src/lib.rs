@@ -14,6 +14,7 @@ pub mod bench;
 pub mod camera;
 pub mod density;
 pub mod error;
+pub mod gpu;
 pub mod integrator;
 pub mod output;
 pub mod phase;

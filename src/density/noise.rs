@@ -11,6 +11,7 @@ use super::DensityField;
 use crate::scene::NoiseDesc;
 use crate::shape::Shape;
 use glam::Vec3;
+use noise::permutationtable::{NoiseHasher, PermutationTable};
 use noise::{NoiseFn, Perlin};
 
 /// The procedural density of a scene.
@@ -31,6 +32,18 @@ impl NoiseDensity {
     /// The parameters.
     pub fn desc(&self) -> &NoiseDesc {
         &self.desc
+    }
+
+    /// The 256 entries of the permutation table the Perlin noise hashes with: what
+    /// the GPU backend uploads to compute the same noise.
+    pub fn permutation(&self) -> [u32; 256] {
+        let table = PermutationTable::new(self.desc.seed);
+        std::array::from_fn(|i| table.hash(&[i as isize]) as u32)
+    }
+
+    /// The shape whose centre and radius drive the falloff.
+    pub fn shape(&self) -> Shape {
+        self.shape
     }
 
     /// fBm at `p`, before remapping.

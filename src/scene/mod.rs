@@ -162,7 +162,7 @@ pub enum Quadrature {
 }
 
 /// What happens to a forward-marched ray once its transmittance is small.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Termination {
     /// March to t1 always.

@@ -118,7 +118,7 @@ impl ExtremeReport {
 }
 
 /// Renders `scene` with the case applied at `width` x `height` (pixel centres,
-/// no jitter) and reports. `cache` keeps bakes across cases.
+/// no jitter) on the CPU and reports. `cache` keeps bakes across cases.
 pub fn run_case(
     scene: &Scene,
     assets: &AssetSource,
@@ -127,10 +127,31 @@ pub fn run_case(
     height: u32,
     cache: &mut BakeCache,
 ) -> Result<ExtremeReport, SceneError> {
+    run_case_with(scene, assets, case, width, height, cache, &mut |built| {
+        let pixels = (0..height)
+            .flat_map(|y| (0..width).map(move |x| (x, y)))
+            .map(|(x, y)| render_pixel(built, x, y, width, height, 0, Default::default()))
+            .collect();
+        Ok(crate::output::RgbImage { width, height, pixels })
+    })
+}
+
+/// [`run_case`] with the image (one frame, pixel centres, no jitter) made by
+/// `render`: the GPU backend's tests report through this.
+pub fn run_case_with(
+    scene: &Scene,
+    assets: &AssetSource,
+    case: &ExtremeCase,
+    width: u32,
+    height: u32,
+    cache: &mut BakeCache,
+    render: &mut dyn FnMut(&RenderScene) -> Result<crate::output::RgbImage, String>,
+) -> Result<ExtremeReport, SceneError> {
     let mut o = case.overrides.clone();
     o.extend(["render.jitter=false".into(), "render.pixel_jitter=false".into()]);
     let s = crate::scene::load::apply_overrides(scene, &o)?;
     let built = RenderScene::build_cached(&s, assets, cache)?;
+    let image = render(&built).map_err(|e| SceneError::invalid("render", case.label.clone(), e))?;
     let m = &built.medium;
     let bounded = m.emission.is_none() && built.settings.termination != Termination::Roulette;
     let homogeneous = matches!(s.medium.density, DensityDesc::Constant(_));
@@ -139,7 +160,7 @@ pub fn run_case(
     let (mut non_finite, mut negative, mut above, mut dev, mut max_value) = (0, 0, 0, None::<f64>, 0.0f32);
     for y in 0..height {
         for x in 0..width {
-            let v = render_pixel(&built, x, y, width, height, 0, Default::default());
+            let v = image.pixels[(y * width + x) as usize];
             if !v.is_finite() {
                 non_finite += 1;
                 continue;

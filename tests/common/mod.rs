@@ -49,3 +49,21 @@ pub fn write_failure_images(name: &str, actual: &RgbImage, expected: &RgbImage) 
     }
     dir
 }
+
+/// A headless GPU context, or `None` (with the reason printed) when this machine
+/// has no adapter. With `VOLSCOPE_REQUIRE_GPU=1` (as CI sets) a missing adapter
+/// fails the test instead.
+pub fn gpu() -> Option<volscope::gpu::GpuContext> {
+    use std::sync::OnceLock;
+    static CTX: OnceLock<Result<volscope::gpu::GpuContext, String>> = OnceLock::new();
+    match CTX.get_or_init(|| volscope::gpu::GpuContext::new_headless().map_err(|e| e.to_string())) {
+        Ok(c) => Some(c.clone()),
+        Err(e) => {
+            if std::env::var("VOLSCOPE_REQUIRE_GPU").is_ok_and(|v| v == "1") {
+                panic!("VOLSCOPE_REQUIRE_GPU=1 but no GPU adapter: {e}");
+            }
+            eprintln!("skipping GPU test: {e} (install mesa-vulkan-drivers for lavapipe)");
+            None
+        }
+    }
+}

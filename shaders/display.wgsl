@@ -1,0 +1,57 @@
+// The accumulated mean as display colours, written straight into the texture
+// that egui shows (no copy to the CPU): exposure, tone map and sRGB encoding as
+// src/output.rs `display_u8`, and the compare modes of the viewer's worker. The
+// structs are in gpu_types.wgsl (see src/gpu/gpu_types.rs).
+
+@group(0) @binding(0) var<uniform> display: DisplayParams;
+@group(0) @binding(1) var<storage, read> accum: array<AccumPixel>;
+@group(0) @binding(2) var<storage, read> reference: array<vec4<f32>>;
+@group(0) @binding(3) var output: texture_storage_2d<rgba8unorm, write>;
+
+fn is_nan(x: f32) -> bool {
+    // By bits: a compiler may fold `x != x` to false.
+    return (bitcast<u32>(x) & 0x7fffffffu) > 0x7f800000u;
+}
+
+fn srgb_encode(linear: f32) -> f32 {
+    if linear <= 0.0031308 {
+        return 12.92 * linear;
+    }
+    return 1.055 * pow(linear, 1.0 / 2.4) - 0.055;
+}
+
+fn display_channel(radiance: f32) -> f32 {
+    var x = radiance * display.exposure_scale;
+    x = select(max(x, 0.0), 0.0, is_nan(x));
+    var mapped: f32;
+    if display.tonemap == 1u {
+        mapped = select(x / (1.0 + x), 1.0, x > 3.4e38);
+    } else {
+        mapped = min(x, 1.0);
+    }
+    return srgb_encode(mapped);
+}
+
+@compute @workgroup_size(8, 8, 1)
+fn resolve_display(@builtin(global_invocation_id) id: vec3<u32>) {
+    if id.x >= display.width || id.y >= display.height {
+        return;
+    }
+    let index = id.y * display.width + id.x;
+    let a = accum[index];
+    var mean = vec3<f32>(0.0);
+    if display.frames > 0u {
+        mean = (a.sum.xyz - a.compensation.xyz) / f32(display.frames);
+    }
+    var shown = mean;
+    if display.has_reference == 1u {
+        let r = reference[index].xyz;
+        if display.compare == 1u {
+            shown = abs(mean - r) * display.difference_gain;
+        } else if display.compare == 2u && id.x < display.width / 2u {
+            shown = r;
+        }
+    }
+    let c = vec3<f32>(display_channel(shown.x), display_channel(shown.y), display_channel(shown.z));
+    textureStore(output, vec2<i32>(id.xy), vec4<f32>(c, 1.0));
+}

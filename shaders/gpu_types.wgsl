@@ -1,0 +1,80 @@
+// Structs shared with the CPU side: see src/gpu/gpu_types.rs, which pins their
+// sizes and field offsets. Same names, same fields, same order.
+
+// Placement and resolution of a voxel grid (see gpu_types.rs).
+struct GridParams {
+    min: vec3<f32>,
+    res_x: u32,
+    max: vec3<f32>,
+    res_y: u32,
+    voxels_per_unit: vec3<f32>,
+    res_z: u32,
+}
+
+// The scene, fixed while frames accumulate (see gpu_types.rs).
+struct SceneParams {
+    eye: vec3<f32>,
+    tan_half_fov_y: f32,
+    cam_right: vec3<f32>,
+    width: u32,
+    cam_up: vec3<f32>,
+    height: u32,
+    cam_forward: vec3<f32>,
+    seed: u32,
+    shape_a: vec3<f32>,
+    shape_radius: f32,
+    shape_b: vec3<f32>,
+    steps: u32,
+    sigma_a: vec3<f32>,
+    step_length: f32,
+    sigma_s: vec3<f32>,
+    light_steps: u32,
+    sigma_t: vec3<f32>,
+    g: f32,
+    emission: vec3<f32>,
+    density: f32,
+    dir_to_light: vec3<f32>,
+    roulette_threshold: f32,
+    irradiance: vec3<f32>,
+    roulette_d: f32,
+    background: vec3<f32>,
+    noise_octaves: u32,
+    noise_frequency: f32,
+    noise_lacunarity: f32,
+    noise_gain: f32,
+    noise_offset: f32,
+    noise_scale: f32,
+    noise_falloff_start: f32,
+    noise_falloff_end: f32,
+    _pad0: u32,
+    density_grid: GridParams,
+    light_grid: GridParams,
+}
+
+// What changes every frame (see gpu_types.rs).
+struct FrameParams {
+    frame: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
+}
+
+// Display mapping of the accumulated mean (see gpu_types.rs).
+struct DisplayParams {
+    exposure_scale: f32,
+    tonemap: u32,
+    compare: u32,
+    difference_gain: f32,
+    width: u32,
+    height: u32,
+    frames: u32,
+    has_reference: u32,
+}
+
+// One pixel of the accumulation: Kahan-compensated sum and sum of squares
+// (see gpu_types.rs).
+struct AccumPixel {
+    sum: vec4<f32>,
+    compensation: vec4<f32>,
+    sum_sq: vec4<f32>,
+}

@@ -1,0 +1,41 @@
+// Small kernels that evaluate the WGSL random numbers, phase function and noise
+// on input buffers, so tests can compare them with the Rust versions value by
+// value. The structs are in gpu_types.wgsl (see src/gpu/gpu_types.rs).
+
+@group(0) @binding(0) var<storage, read> kernel_in: array<vec4<u32>>;
+@group(0) @binding(1) var<storage, read_write> kernel_out: array<vec4<f32>>;
+@group(0) @binding(2) var<storage, read> perm_table: array<u32, 256>;
+@group(0) @binding(3) var<uniform> scene: SceneParams;
+
+// in: (pixel index, frame, seed, stream id); out: numbers 0, 1, 7 and 123456 of
+// that stream.
+@compute @workgroup_size(64, 1, 1)
+fn rng_kernel(@builtin(global_invocation_id) id: vec3<u32>) {
+    if id.x >= arrayLength(&kernel_in) {
+        return;
+    }
+    let q = kernel_in[id.x];
+    let s = stream_key(pixel_key(q.x, q.y, q.z), q.w);
+    kernel_out[id.x] = vec4<f32>(stream_get(s, 0u), stream_get(s, 1u), stream_get(s, 7u), stream_get(s, 123456u));
+}
+
+// in: (g, cos theta) as f32 bits; out.x: HG(g, cos theta).
+@compute @workgroup_size(64, 1, 1)
+fn phase_kernel(@builtin(global_invocation_id) id: vec3<u32>) {
+    if id.x >= arrayLength(&kernel_in) {
+        return;
+    }
+    let q = bitcast<vec4<f32>>(kernel_in[id.x]);
+    kernel_out[id.x] = vec4<f32>(henyey_greenstein(q.x, q.y), 0.0, 0.0, 0.0);
+}
+
+// in: a point as f32 bits; out: (Perlin, fBm, noise density in a sphere, 0).
+@compute @workgroup_size(64, 1, 1)
+fn noise_kernel(@builtin(global_invocation_id) id: vec3<u32>) {
+    if id.x >= arrayLength(&kernel_in) {
+        return;
+    }
+    let p = bitcast<vec4<f32>>(kernel_in[id.x]).xyz;
+    kernel_out[id.x] = vec4<f32>(perlin_3d(p), fbm(scene, p), noise_density(scene, false, p), 0.0);
+}
+

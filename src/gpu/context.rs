@@ -1,0 +1,115 @@
+//! A wgpu device and queue, headless or handed in.
+//!
+//! How it works: [`GpuContext::new_headless`] asks wgpu for the highest-performance
+//! adapter on any backend (a real GPU, or Mesa's lavapipe, a CPU Vulkan driver),
+//! and a device with the adapter's storage-buffer limits (voxel grids and 1080p
+//! accumulation buffers exceed WebGPU's defaults) and timestamp queries where the
+//! adapter has them. It installs an uncaptured-error handler that records instead
+//! of panicking (wgpu's default panics) and a device-lost callback, both read by
+//! [`GpuContext::check_lost`].
+
+use super::GpuError;
+use std::sync::{Arc, Mutex};
+
+/// A device and queue to render with.
+#[derive(Clone, Debug)]
+pub struct GpuContext {
+    /// The device.
+    pub device: wgpu::Device,
+    /// Its queue.
+    pub queue: wgpu::Queue,
+    /// What the adapter is, when known (a device handed in may come without it).
+    pub adapter_info: Option<wgpu::AdapterInfo>,
+    lost: Arc<Mutex<Option<String>>>,
+}
+
+impl GpuContext {
+    /// Creates a device on the best adapter, without a window.
+    pub fn new_headless() -> Result<Self, GpuError> {
+        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+            power_preference: wgpu::PowerPreference::HighPerformance,
+            force_fallback_adapter: false,
+            compatible_surface: None,
+            apply_limit_buckets: false,
+        }))
+        .map_err(|e| GpuError::NoAdapter(e.to_string()))?;
+        let info = adapter.get_info();
+        let available = adapter.limits();
+        let limits = wgpu::Limits {
+            max_storage_buffer_binding_size: available.max_storage_buffer_binding_size,
+            max_buffer_size: available.max_buffer_size,
+            ..wgpu::Limits::default()
+        };
+        let required_features = adapter.features() & wgpu::Features::TIMESTAMP_QUERY;
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("volscope"),
+            required_features,
+            required_limits: limits,
+            experimental_features: wgpu::ExperimentalFeatures::disabled(),
+            memory_hints: wgpu::MemoryHints::Performance,
+            trace: wgpu::Trace::Off,
+        }))
+        .map_err(|e| GpuError::RequestDevice { adapter: info.name.clone(), message: e.to_string() })?;
+        Ok(Self::from_device(device, queue, Some(info)))
+    }
+
+    /// Wraps a device created elsewhere (eframe's, in the viewer).
+    pub fn from_device(device: wgpu::Device, queue: wgpu::Queue, adapter_info: Option<wgpu::AdapterInfo>) -> Self {
+        let lost = Arc::new(Mutex::new(None));
+        let l = lost.clone();
+        device.set_device_lost_callback(move |reason, message| {
+            if let Ok(mut slot) = l.lock() {
+                *slot = Some(format!("{reason:?}: {message}"));
+            }
+        });
+        // wgpu panics on errors outside an error scope by default; every call of
+        // ours is scoped, so anything that lands here is logged, not fatal.
+        device.on_uncaptured_error(Arc::new(|e| eprintln!("volscope: uncaptured GPU error: {e}")));
+        Self { device, queue, adapter_info, lost }
+    }
+
+    /// A one-line description of the adapter.
+    pub fn describe(&self) -> String {
+        match &self.adapter_info {
+            Some(i) => format!("{} ({:?}, {:?})", i.name, i.backend, i.device_type),
+            None => "a GPU device handed in by the caller".to_string(),
+        }
+    }
+
+    /// True when timestamp queries are available.
+    pub fn has_timestamps(&self) -> bool {
+        self.device.features().contains(wgpu::Features::TIMESTAMP_QUERY)
+    }
+
+    /// An error if the device has been lost.
+    pub fn check_lost(&self) -> Result<(), GpuError> {
+        match self.lost.lock().ok().and_then(|s| s.clone()) {
+            Some(m) => Err(GpuError::DeviceLost(m)),
+            None => Ok(()),
+        }
+    }
+
+    /// Waits for all submitted work.
+    pub fn wait(&self) -> Result<(), GpuError> {
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| GpuError::Operation { operation: "wait", message: e.to_string() })?;
+        self.check_lost()
+    }
+
+    /// Runs `f` inside a validation and out-of-memory error scope and reports what
+    /// it raised.
+    pub fn scoped<T>(&self, operation: &'static str, f: impl FnOnce() -> T) -> Result<T, GpuError> {
+        let oom = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let validation = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let value = f();
+        let v = pollster::block_on(validation.pop());
+        let o = pollster::block_on(oom.pop());
+        if let Some(e) = v.or(o) {
+            self.check_lost()?;
+            return Err(GpuError::Operation { operation, message: e.to_string() });
+        }
+        Ok(value)
+    }
+}

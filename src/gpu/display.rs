@@ -1,0 +1,254 @@
+//! The display pass: the accumulated mean as sRGB colours in a texture that stays
+//! on the GPU, for egui to show without a copy to the CPU.
+//!
+//! How it works: the texture is `Rgba8Unorm` with storage and sampling usage, and
+//! lists `Rgba8UnormSrgb` as a view format. The compute shader
+//! (`shaders/display.wgsl`) applies exposure, the tone map and the sRGB curve, as
+//! `output::display_u8` does, and stores the encoded values; egui samples the
+//! texture through its sRGB view, so it reads back linear values exactly as it
+//! does for its own textures. Compare modes read a reference image uploaded once.
+
+use super::gpu_types::DisplayParams;
+use super::renderer::{GpuRenderer, WORKGROUP, create_module, read_buffer};
+use super::{GpuContext, GpuError, shaders};
+use crate::output::RgbImage;
+use crate::scene::Tonemap;
+use std::num::NonZeroU64;
+
+/// A display texture and the pass that fills it.
+pub struct DisplayTarget {
+    ctx: GpuContext,
+    width: u32,
+    height: u32,
+    texture: wgpu::Texture,
+    storage_view: wgpu::TextureView,
+    srgb_view: wgpu::TextureView,
+    params_buf: wgpu::Buffer,
+    reference_buf: wgpu::Buffer,
+    has_reference: bool,
+    layout: wgpu::BindGroupLayout,
+    pipeline: wgpu::ComputePipeline,
+}
+
+/// How to show the image: the GPU side of the viewer's display settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DisplaySettings {
+    /// Stops of exposure.
+    pub exposure: f32,
+    /// Tone map.
+    pub tonemap: Tonemap,
+    /// 0: off, 1: difference, 2: split.
+    pub compare: u32,
+    /// Gain of the difference view.
+    pub difference_gain: f32,
+}
+
+impl DisplayTarget {
+    /// A `width` x `height` target.
+    pub fn new(ctx: &GpuContext, width: u32, height: u32) -> Result<Self, GpuError> {
+        let device = &ctx.device;
+        let module = create_module(ctx, "display", shaders::DISPLAY)?;
+        let texture = ctx.scoped("creating the display texture", || {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("volscope display"),
+                size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: wgpu::TextureFormat::Rgba8Unorm,
+                usage: wgpu::TextureUsages::STORAGE_BINDING
+                    | wgpu::TextureUsages::TEXTURE_BINDING
+                    | wgpu::TextureUsages::COPY_SRC,
+                view_formats: &[wgpu::TextureFormat::Rgba8UnormSrgb],
+            })
+        })?;
+        let storage_view = texture.create_view(&Default::default());
+        let srgb_view = texture.create_view(&wgpu::TextureViewDescriptor {
+            format: Some(wgpu::TextureFormat::Rgba8UnormSrgb),
+            ..Default::default()
+        });
+        let buffer = |binding, ty| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Buffer { ty, has_dynamic_offset: false, min_binding_size: None },
+            count: None,
+        };
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("display"),
+            entries: &[
+                buffer(0, wgpu::BufferBindingType::Uniform),
+                buffer(1, wgpu::BufferBindingType::Storage { read_only: true }),
+                buffer(2, wgpu::BufferBindingType::Storage { read_only: true }),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 3,
+                    visibility: wgpu::ShaderStages::COMPUTE,
+                    ty: wgpu::BindingType::StorageTexture {
+                        access: wgpu::StorageTextureAccess::WriteOnly,
+                        format: wgpu::TextureFormat::Rgba8Unorm,
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                    },
+                    count: None,
+                },
+            ],
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("display"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let pipeline = ctx
+            .scoped("creating the display pipeline", || {
+                device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some("resolve_display"),
+                    layout: Some(&pipeline_layout),
+                    module: &module,
+                    entry_point: Some("resolve_display"),
+                    compilation_options: Default::default(),
+                    cache: None,
+                })
+            })
+            .map_err(|e| GpuError::Shader { module: "display", features: "display".into(), message: e.to_string() })?;
+        let params_buf = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("display params"),
+            size: size_of::<DisplayParams>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let reference_buf = Self::reference_buffer(ctx, None);
+        Ok(Self {
+            ctx: ctx.clone(),
+            width,
+            height,
+            texture,
+            storage_view,
+            srgb_view,
+            params_buf,
+            reference_buf,
+            has_reference: false,
+            layout,
+            pipeline,
+        })
+    }
+
+    fn reference_buffer(ctx: &GpuContext, img: Option<&RgbImage>) -> wgpu::Buffer {
+        use wgpu::util::DeviceExt;
+        let data: Vec<[f32; 4]> = match img {
+            Some(r) => r.pixels.iter().map(|p| [p.x, p.y, p.z, 0.0]).collect(),
+            None => vec![[0.0; 4]],
+        };
+        ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("reference image"),
+            contents: bytemuck::cast_slice(&data),
+            usage: wgpu::BufferUsages::STORAGE,
+        })
+    }
+
+    /// Texture size.
+    pub fn size(&self) -> (u32, u32) {
+        (self.width, self.height)
+    }
+
+    /// The sRGB view to register with egui's renderer.
+    pub fn view(&self) -> &wgpu::TextureView {
+        &self.srgb_view
+    }
+
+    /// Uploads the reference of the compare modes (ignored unless its size matches).
+    pub fn set_reference(&mut self, reference: Option<&RgbImage>) {
+        let r = reference.filter(|r| r.width == self.width && r.height == self.height);
+        self.has_reference = r.is_some();
+        self.reference_buf = Self::reference_buffer(&self.ctx, r);
+    }
+
+    /// Writes `renderer`'s current mean into the texture.
+    pub fn resolve(&self, renderer: &GpuRenderer, settings: DisplaySettings) -> Result<(), GpuError> {
+        if (renderer.width(), renderer.height()) != (self.width, self.height) {
+            return Err(GpuError::Operation {
+                operation: "display",
+                message: format!(
+                    "image {} x {} does not fit the {} x {} display texture",
+                    renderer.width(),
+                    renderer.height(),
+                    self.width,
+                    self.height
+                ),
+            });
+        }
+        let params = DisplayParams {
+            exposure_scale: settings.exposure.exp2(),
+            tonemap: match settings.tonemap {
+                Tonemap::Clamp => 0,
+                Tonemap::Reinhard => 1,
+            },
+            compare: settings.compare,
+            difference_gain: settings.difference_gain,
+            width: self.width,
+            height: self.height,
+            frames: renderer.frames(),
+            has_reference: self.has_reference as u32,
+        };
+        self.ctx.queue.write_buffer(&self.params_buf, 0, bytemuck::bytes_of(&params));
+        self.ctx.scoped("showing the image", || {
+            let bind_group = self.ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("display"),
+                layout: &self.layout,
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                            buffer: &self.params_buf,
+                            offset: 0,
+                            size: NonZeroU64::new(size_of::<DisplayParams>() as u64),
+                        }),
+                    },
+                    wgpu::BindGroupEntry { binding: 1, resource: renderer.accum_buffer().as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 2, resource: self.reference_buf.as_entire_binding() },
+                    wgpu::BindGroupEntry {
+                        binding: 3,
+                        resource: wgpu::BindingResource::TextureView(&self.storage_view),
+                    },
+                ],
+            });
+            let mut enc = self.ctx.device.create_command_encoder(&Default::default());
+            {
+                let mut pass = enc.begin_compute_pass(&Default::default());
+                pass.set_pipeline(&self.pipeline);
+                pass.set_bind_group(0, &bind_group, &[]);
+                pass.dispatch_workgroups(self.width.div_ceil(WORKGROUP), self.height.div_ceil(WORKGROUP), 1);
+            }
+            self.ctx.queue.submit([enc.finish()]);
+        })
+    }
+
+    /// Copies the texture back as RGBA8 rows (tests and checks only: the viewer
+    /// never calls this).
+    pub fn read_rgba(&self) -> Result<Vec<u8>, GpuError> {
+        let row = self.width * 4;
+        let padded = row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+        let bytes = padded as u64 * self.height as u64;
+        let staging = self.ctx.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("display readback"),
+            size: bytes,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        self.ctx.scoped("copying the display back", || {
+            let mut enc = self.ctx.device.create_command_encoder(&Default::default());
+            enc.copy_texture_to_buffer(
+                self.texture.as_image_copy(),
+                wgpu::TexelCopyBufferInfo {
+                    buffer: &staging,
+                    layout: wgpu::TexelCopyBufferLayout {
+                        offset: 0,
+                        bytes_per_row: Some(padded),
+                        rows_per_image: Some(self.height),
+                    },
+                },
+                wgpu::Extent3d { width: self.width, height: self.height, depth_or_array_layers: 1 },
+            );
+            self.ctx.queue.submit([enc.finish()]);
+        })?;
+        let data = read_buffer(&self.ctx, &staging, bytes)?;
+        Ok(data.chunks(padded as usize).flat_map(|r| r[..row as usize].to_vec()).collect())
+    }
+}

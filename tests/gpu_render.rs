@@ -1,0 +1,167 @@
+//! CPU and GPU backends render the same image: every preset, and every extreme
+//! case of the core issue, at the same settings and with the same random numbers.
+//!
+//! The metric: per channel d = |GPU - CPU|, relative to the CPU image's mean
+//! radiance m. Both backends draw the same random numbers and march the same
+//! samples, so they differ only by f32 rounding (different operation order,
+//! fused multiply-adds, the GPU's exp and the f32 noise against the CPU's f64 one),
+//! which is ~1e-6 relative per operation and ~1e-4 over a march of hundreds of
+//! subsegments. A sample whose rounding moves it across a discrete decision (the
+//! roulette's `u * d < 1`, the cut-off threshold, a grazing ray's hit) changes a
+//! whole pixel, so the tail is tested with a percentile rather than the maximum.
+//! Measured on lavapipe: mean <= 1.5e-6 m and 99th percentile <= 1.1e-5 m on every
+//! preset and variant. The thresholds, ten times that: mean d below 2e-5 m, and
+//! the 99th percentile below 2e-4 m.
+//! On failure the actual (GPU), expected (CPU) and difference images are written.
+
+mod common;
+
+use std::sync::Arc;
+use volscope::RenderScene;
+use volscope::gpu::GpuRenderer;
+use volscope::output::RgbImage;
+
+/// Largest mean |GPU - CPU| relative to the mean radiance.
+const MEAN_LIMIT: f64 = 2e-5;
+/// Largest 99th percentile of |GPU - CPU| relative to the mean radiance.
+const P99_LIMIT: f64 = 2e-4;
+
+struct Agreement {
+    mean_rel: f64,
+    p99_rel: f64,
+    max_rel: f64,
+}
+
+fn agreement(gpu: &RgbImage, cpu: &RgbImage) -> Agreement {
+    let m = cpu.pixels.iter().map(|p| p.as_dvec3().element_sum()).sum::<f64>() / (cpu.pixels.len() * 3) as f64;
+    let m = m.max(1e-6);
+    let mut d: Vec<f64> = gpu
+        .pixels
+        .iter()
+        .zip(&cpu.pixels)
+        .flat_map(|(g, c)| {
+            let e = (*g - *c).abs().as_dvec3();
+            [e.x, e.y, e.z]
+        })
+        .map(|e| if e.is_finite() { e / m } else { f64::INFINITY })
+        .collect();
+    d.sort_by(f64::total_cmp);
+    let mean_rel = d.iter().sum::<f64>() / d.len() as f64;
+    Agreement { mean_rel, p99_rel: d[(d.len() * 99) / 100], max_rel: d[d.len() - 1] }
+}
+
+fn check(name: &str, scene: RenderScene, w: u32, h: u32, frames: u32) {
+    let Some(ctx) = common::gpu() else { return };
+    let scene = Arc::new(scene);
+    let mut g = GpuRenderer::new(&ctx, scene.clone(), w, h).unwrap();
+    g.render_frames(frames).unwrap();
+    let gpu = g.image().unwrap();
+    let cpu = volscope::renderer::render_image(scene, w, h, frames);
+    assert!(gpu.pixels.iter().all(|p| p.is_finite()), "{name}: non-finite GPU pixels");
+    let a = agreement(&gpu, &cpu);
+    eprintln!("{name}: mean {:.2e}, p99 {:.2e}, max {:.2e} ({})", a.mean_rel, a.p99_rel, a.max_rel, g.features());
+    if a.mean_rel >= MEAN_LIMIT || a.p99_rel >= P99_LIMIT {
+        let dir = common::write_failure_images(&format!("gpu-{name}"), &gpu, &cpu);
+        panic!(
+            "{name}: GPU and CPU differ: mean {:.2e} p99 {:.2e} (limits {MEAN_LIMIT:e}, {P99_LIMIT:e}) of the mean radiance; images in {}",
+            a.mean_rel,
+            a.p99_rel,
+            dir.display()
+        );
+    }
+}
+
+#[test]
+fn every_preset_renders_the_same_on_both_backends() {
+    for (name, _) in volscope::presets::PRESETS {
+        let scene = common::preset(name, &[]);
+        check(name, scene, 48, 36, 2);
+    }
+}
+
+#[test]
+fn integrator_variants_render_the_same_on_both_backends() {
+    let variants: &[(&str, &[&str])] = &[
+        ("backward", &["render.march=backward"]),
+        ("energy-conserving", &["render.quadrature=energy_conserving"]),
+        ("midpoints", &["render.jitter=false", "render.pixel_jitter=false"]),
+        ("step length", &["render.step_length=0.05"]),
+        ("cut-off", &["render.termination=cutoff", "render.roulette_threshold=0.3"]),
+        ("roulette", &["render.termination=roulette", "render.roulette_threshold=0.3", "render.roulette_d=4"]),
+        ("marched light", &["render.bake_light=0", "render.bake_density=0", "render.light_steps=8", "render.steps=32"]),
+    ];
+    for (label, o) in variants {
+        for preset in ["homogeneous_sphere", "scratchapixel_noise"] {
+            check(&format!("{preset}, {label}"), common::preset(preset, o), 40, 30, 2);
+        }
+    }
+    // Box volumes: the grid preset, and a homogeneous box (closed-form light
+    // through slabs, and axis-parallel light rays).
+    check("box, homogeneous", common::preset("baked_cloud", &["medium.density=1.5"]), 40, 30, 2);
+    check(
+        "box, homogeneous, axis-parallel light",
+        common::preset("baked_cloud", &["medium.density=1.5", "light.dir_to_light=[0.0, 1.0, 0.0]"]),
+        40,
+        30,
+        2,
+    );
+}
+
+#[test]
+fn general_and_specialised_gpu_kernels_agree() {
+    let Some(ctx) = common::gpu() else { return };
+    for name in ["homogeneous_sphere", "scratchapixel_noise", "emissive"] {
+        let scene = Arc::new(common::preset(name, &[]));
+        let mut g = GpuRenderer::new(&ctx, scene.clone(), 32, 24).unwrap();
+        g.render_frames(1).unwrap();
+        let special = g.image().unwrap();
+        g.set_path(volscope::renderer::KernelPath::General).unwrap();
+        g.render_frames(1).unwrap();
+        let general = g.image().unwrap();
+        let a = agreement(&general, &special);
+        assert!(a.mean_rel < MEAN_LIMIT && a.p99_rel < P99_LIMIT, "{name}: {:.2e} {:.2e}", a.mean_rel, a.p99_rel);
+    }
+}
+
+#[test]
+fn every_extreme_case_is_stable_on_the_gpu_and_matches_the_cpu() {
+    let Some(ctx) = common::gpu() else { return };
+    for name in ["homogeneous_sphere", "scratchapixel_noise", "emissive", "baked_cloud"] {
+        let text = volscope::presets::preset_text(name).unwrap();
+        let scene = volscope::scene::load::parse_scene_with_overrides(
+            text,
+            name,
+            &["render.bake_density=32".into(), "render.bake_light=16".into()],
+        )
+        .unwrap();
+        let mut cache = volscope::render_scene::BakeCache::default();
+        for case in volscope::study::extremes::cases() {
+            let (w, h) = (6, 6);
+            let mut images = None;
+            let r = volscope::study::extremes::run_case_with(
+                &scene,
+                &volscope::AssetSource::Embedded,
+                &case,
+                w,
+                h,
+                &mut cache,
+                &mut |built| {
+                    let s = Arc::new(built.clone());
+                    let mut g = GpuRenderer::new(&ctx, s.clone(), w, h).map_err(|e| e.to_string())?;
+                    g.render_frames(1).map_err(|e| e.to_string())?;
+                    let gpu = g.image().map_err(|e| e.to_string())?;
+                    images = Some((gpu.clone(), volscope::renderer::render_image(s, w, h, 1)));
+                    Ok(gpu)
+                },
+            )
+            .unwrap();
+            assert!(r.passes(), "{name}, {}: GPU {r:?}", case.label);
+            let (gpu, cpu) = images.unwrap();
+            let a = agreement(&gpu, &cpu);
+            if a.mean_rel >= MEAN_LIMIT || a.p99_rel >= P99_LIMIT {
+                let dir = common::write_failure_images(&format!("gpu-extreme-{name}"), &gpu, &cpu);
+                panic!("{name}, {}: mean {:.2e} p99 {:.2e}; images in {}", case.label, a.mean_rel, a.p99_rel, dir.display());
+            }
+        }
+    }
+}
