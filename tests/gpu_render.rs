@@ -135,8 +135,11 @@ fn every_extreme_case_is_stable_on_the_gpu_and_matches_the_cpu() {
         )
         .unwrap();
         let mut cache = volscope::render_scene::BakeCache::default();
+        let (w, h) = (6, 6);
+        // One renderer for all cases: its pipelines are kept per specialisation.
+        let first = Arc::new(volscope::RenderScene::build(&scene, &volscope::AssetSource::Embedded).unwrap());
+        let mut g = GpuRenderer::new(&ctx, first, w, h).unwrap();
         for case in volscope::study::extremes::cases() {
-            let (w, h) = (6, 6);
             let mut images = None;
             let r = volscope::study::extremes::run_case_with(
                 &scene,
@@ -147,7 +150,7 @@ fn every_extreme_case_is_stable_on_the_gpu_and_matches_the_cpu() {
                 &mut cache,
                 &mut |built| {
                     let s = Arc::new(built.clone());
-                    let mut g = GpuRenderer::new(&ctx, s.clone(), w, h).map_err(|e| e.to_string())?;
+                    g.set_scene(s.clone()).map_err(|e| e.to_string())?;
                     g.render_frames(1).map_err(|e| e.to_string())?;
                     let gpu = g.image().map_err(|e| e.to_string())?;
                     images = Some((gpu.clone(), volscope::renderer::render_image(s, w, h, 1)));
@@ -160,7 +163,13 @@ fn every_extreme_case_is_stable_on_the_gpu_and_matches_the_cpu() {
             let a = agreement(&gpu, &cpu);
             if a.mean_rel >= MEAN_LIMIT || a.p99_rel >= P99_LIMIT {
                 let dir = common::write_failure_images(&format!("gpu-extreme-{name}"), &gpu, &cpu);
-                panic!("{name}, {}: mean {:.2e} p99 {:.2e}; images in {}", case.label, a.mean_rel, a.p99_rel, dir.display());
+                panic!(
+                    "{name}, {}: mean {:.2e} p99 {:.2e}; images in {}",
+                    case.label,
+                    a.mean_rel,
+                    a.p99_rel,
+                    dir.display()
+                );
             }
         }
     }

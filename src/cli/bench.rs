@@ -1,5 +1,11 @@
 //! `volscope bench`: frame times of presets, specialised against general kernels,
-//! and the accuracy that baking costs. Prints markdown tables for README.
+//! and the accuracy that baking costs, on the CPU or the GPU. Prints markdown
+//! tables for README.
+//!
+//! On the GPU each configuration renders one warm-up frame (which compiles its
+//! pipeline) and then `--frames` frames, one submission each, waited for; the
+//! frame time is the median of the compute pass's timestamp queries where the
+//! adapter has them, and the wall time (submit to completion) is shown beside it.
 
 use anyhow::{Context, Result};
 use clap::Args;
@@ -14,12 +20,15 @@ pub struct BenchArgs {
     /// Presets to measure (default: all).
     #[arg(long = "preset", value_name = "NAME")]
     presets: Vec<String>,
-    /// Image width.
-    #[arg(long, default_value_t = 512, value_parser = clap::value_parser!(u32).range(1..=16384))]
-    width: u32,
-    /// Image height.
-    #[arg(long, default_value_t = 512, value_parser = clap::value_parser!(u32).range(1..=16384))]
-    height: u32,
+    /// Image width (default 512; the GPU default measures 512x512 and 1920x1080).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=16384))]
+    width: Option<u32>,
+    /// Image height (default 512).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=16384))]
+    height: Option<u32>,
+    /// Renderer to measure.
+    #[arg(long, value_enum, default_value_t = super::Backend::Cpu)]
+    backend: super::Backend,
     /// Timed frames per configuration (after one warm-up frame).
     #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(1..=100_000))]
     frames: u32,
@@ -37,13 +46,16 @@ pub fn run(a: BenchArgs) -> Result<()> {
     } else {
         a.presets.clone()
     };
-    println!(
-        "CPU: {} threads, {}x{}, {} timed frames each\n",
-        rayon::current_num_threads(),
-        a.width,
-        a.height,
-        a.frames
-    );
+    if a.backend == super::Backend::Gpu {
+        let sizes = match (a.width, a.height) {
+            (None, None) => vec![(512, 512), (1920, 1080)],
+            (w, h) => vec![(w.unwrap_or(512), h.unwrap_or(512))],
+        };
+        return gpu_bench(&names, &sizes, a.frames, !a.no_general);
+    }
+    let (width, height) = (a.width.unwrap_or(512), a.height.unwrap_or(512));
+    let a = BenchArgs { width: Some(width), height: Some(height), ..a };
+    println!("CPU: {} threads, {}x{}, {} timed frames each\n", rayon::current_num_threads(), width, height, a.frames);
     println!("| preset | prepare (ms) | ms/frame | M samples/s | general ms/frame | speed-up | max abs diff |");
     println!("|---|---:|---:|---:|---:|---:|---:|");
     for name in &names {
@@ -51,11 +63,11 @@ pub fn run(a: BenchArgs) -> Result<()> {
         let (_, built) = volscope::load_preset(name, &[]).with_context(|| format!("preset {name}"))?;
         let prepare_ms = start.elapsed().as_secs_f64() * 1e3;
         let scene = Arc::new(built);
-        let fast = time_frames(scene.clone(), a.width, a.height, a.frames, KernelPath::Specialized);
+        let fast = time_frames(scene.clone(), width, height, a.frames, KernelPath::Specialized);
         let general = if a.no_general {
             "-".to_owned()
         } else {
-            let g = time_frames(scene.clone(), a.width, a.height, a.frames, KernelPath::General);
+            let g = time_frames(scene.clone(), width, height, a.frames, KernelPath::General);
             let d = compare(&fast.image, &g.image);
             format!("{:.1} | {:.2}x | {:.1e}", g.ms_per_frame, g.ms_per_frame / fast.ms_per_frame, d.max_abs)
         };
@@ -66,7 +78,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
         );
     }
     if a.bake_accuracy {
-        bake_accuracy(&names, a.width.min(256), a.height.min(256))?;
+        bake_accuracy(&names, width.min(256), height.min(256))?;
     }
     Ok(())
 }
@@ -100,6 +112,79 @@ fn bake_accuracy(names: &[String], width: u32, height: u32) -> Result<()> {
             "| {name} | density {}, light {} | {ms_b:.1} | {ms_d:.1} | {:.2e} | {:.2e} | {:.3} |",
             scene.render.bake_density, scene.render.bake_light, d.rmse, d.max_abs, d.reference_mean
         );
+    }
+    Ok(())
+}
+
+/// Median of `v` (sorted in place); 0 for none.
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    if v.is_empty() { 0.0 } else { v[v.len() / 2] }
+}
+
+/// Frame times of one configuration on the GPU: (compile + first frame ms,
+/// median GPU ms or None, median wall ms).
+fn gpu_time(r: &mut volscope::gpu::GpuRenderer, path: KernelPath, frames: u32) -> Result<(f64, Option<f64>, f64)> {
+    let start = Instant::now();
+    r.set_path(path)?;
+    r.time_frame()?;
+    let first_ms = start.elapsed().as_secs_f64() * 1e3;
+    let (mut gpu, mut wall) = (Vec::new(), Vec::new());
+    for _ in 0..frames {
+        let t = r.time_frame()?;
+        wall.push(t.wall.as_secs_f64() * 1e3);
+        if let Some(g) = t.gpu {
+            gpu.push(g.as_secs_f64() * 1e3);
+        }
+    }
+    let gpu_ms = (!gpu.is_empty()).then(|| median(&mut gpu));
+    Ok((first_ms, gpu_ms, median(&mut wall)))
+}
+
+/// The GPU table: every preset at every size, plus the goal configuration.
+fn gpu_bench(names: &[String], sizes: &[(u32, u32)], frames: u32, general: bool) -> Result<()> {
+    let ctx = super::gpu_context(true)?;
+    println!(
+        "GPU: {}, timestamps: {}, {frames} timed frames each (median)\n",
+        ctx.describe(),
+        if ctx.has_timestamps() { "yes" } else { "no (wall time only)" }
+    );
+    println!(
+        "| scene | size | set-up incl. compile (ms) | first frame (ms) | GPU ms/frame | wall ms/frame | fps | general ms/frame | specialised speed-up |"
+    );
+    println!("|---|---|---:|---:|---:|---:|---:|---:|---:|");
+    let mut rows: Vec<(String, Vec<String>)> = names.iter().map(|n| (n.clone(), Vec::new())).collect();
+    // The goal: the Scratchapixel noise scene, 128 steps, 32 marched light steps.
+    let goal = ["render.steps=128", "render.light_steps=32", "render.bake_light=0"];
+    rows.push(("scratchapixel_noise".into(), goal.iter().map(|s| s.to_string()).collect()));
+    rows.push((
+        "scratchapixel_noise".into(),
+        goal.iter().map(|s| s.to_string()).chain(["render.bake_density=0".to_string()]).collect(),
+    ));
+    for (name, overrides) in &rows {
+        let (_, built) = volscope::load_preset(name, overrides).with_context(|| format!("preset {name}"))?;
+        let scene = Arc::new(built);
+        let label = if overrides.is_empty() { name.clone() } else { format!("{name} ({})", overrides.join(", ")) };
+        for &(w, h) in sizes {
+            let t = Instant::now();
+            let mut r = volscope::gpu::GpuRenderer::new(&ctx, scene.clone(), w, h)
+                .with_context(|| format!("{label} at {w}x{h}"))?;
+            let setup = t.elapsed().as_secs_f64() * 1e3;
+            let (first, gpu, wall) = gpu_time(&mut r, KernelPath::Specialized, frames)?;
+            let ms = gpu.unwrap_or(wall);
+            let gpu_s = gpu.map_or("-".to_string(), |g| format!("{g:.2}"));
+            let general_s = if general {
+                let (_, g_gpu, g_wall) = gpu_time(&mut r, KernelPath::General, frames)?;
+                let g = g_gpu.unwrap_or(g_wall);
+                format!("{g:.2} | {:.2}x", g / ms)
+            } else {
+                "- | -".to_string()
+            };
+            println!(
+                "| {label} | {w}x{h} | {setup:.0} | {first:.0} | {gpu_s} | {wall:.2} | {:.1} | {general_s} |",
+                1e3 / ms
+            );
+        }
     }
     Ok(())
 }

@@ -92,6 +92,25 @@ impl SceneArgs {
     }
 }
 
+/// Which renderer a command uses.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum Backend {
+    /// The rayon CPU renderer (the reference).
+    #[default]
+    Cpu,
+    /// The wgpu compute renderer on the first high-performance adapter.
+    Gpu,
+}
+
+/// A headless GPU context, with the adapter named on stderr.
+pub fn gpu_context(quiet: bool) -> Result<volscope::gpu::GpuContext> {
+    let ctx = volscope::gpu::GpuContext::new_headless().context("--backend gpu")?;
+    if !quiet {
+        eprintln!("volscope: GPU backend on {}", ctx.describe());
+    }
+    Ok(ctx)
+}
+
 /// Parses a finite f64 (clap's own parser accepts NaN and inf).
 pub fn finite_f64(s: &str) -> Result<f64, String> {
     let v: f64 = s.trim().parse().map_err(|e| format!("{s:?} is not a number: {e}"))?;

@@ -1,6 +1,7 @@
-//! `volscope render`: progressive CPU rendering to a file, with a progress bar.
+//! `volscope render`: progressive rendering to a file on the CPU or the GPU, with a
+//! progress bar.
 
-use super::{SceneArgs, finite_f64};
+use super::{Backend, SceneArgs, finite_f64};
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -38,6 +39,9 @@ pub struct RenderArgs {
     /// No progress bar.
     #[arg(long, short)]
     quiet: bool,
+    /// Renderer: cpu (the reference) or gpu (wgpu compute; an error if no adapter).
+    #[arg(long, value_enum, default_value_t = Backend::Cpu)]
+    backend: Backend,
     /// Use the general (unspecialised) kernel; same image, slower. For comparisons.
     #[arg(long, hide = true)]
     general: bool,
@@ -61,21 +65,40 @@ pub fn run(a: RenderArgs) -> Result<()> {
     }
     let (scene, built) = a.scene.load(&extra)?;
     let path = if a.general { KernelPath::General } else { KernelPath::Specialized };
-    let mut renderer = Renderer::new(Arc::new(built), a.width, a.height).with_path(path);
-
     let bar = if a.quiet { ProgressBar::hidden() } else { ProgressBar::new(a.spp as u64) };
     bar.set_style(
         ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} spp  {per_sec}  eta {eta}")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     let start = std::time::Instant::now();
-    for _ in 0..a.spp {
-        renderer.render_frame();
-        bar.inc(1);
-    }
+    let image = match a.backend {
+        Backend::Cpu => {
+            let mut renderer = Renderer::new(Arc::new(built), a.width, a.height).with_path(path);
+            for _ in 0..a.spp {
+                renderer.render_frame();
+                bar.inc(1);
+            }
+            renderer.image()
+        }
+        Backend::Gpu => {
+            let ctx = super::gpu_context(a.quiet)?;
+            let mut renderer = volscope::gpu::GpuRenderer::new(&ctx, Arc::new(built), a.width, a.height)
+                .context("preparing the GPU render")?;
+            renderer.set_path(path)?;
+            let mut left = a.spp;
+            while left > 0 {
+                // Batches of frames per submission, waited for so the bar moves.
+                let k = left.min(volscope::gpu::FRAME_SLOTS);
+                renderer.render_frames(k)?;
+                ctx.wait()?;
+                left -= k;
+                bar.inc(k as u64);
+            }
+            renderer.image().context("reading the GPU image back")?
+        }
+    };
     bar.finish_and_clear();
     let secs = start.elapsed().as_secs_f64();
-    let image = renderer.image();
     save_image(&image, &a.out, scene.render.exposure as f32, scene.render.tonemap, a.force)
         .with_context(|| format!("saving {}", a.out.display()))?;
     if !a.quiet {

@@ -54,7 +54,11 @@ pub fn run_kernel(
                 cache: None,
             })
         })
-        .map_err(|e| GpuError::Shader { module: "kernels", features: kernel.entry_point().into(), message: e.to_string() })?;
+        .map_err(|e| GpuError::Shader {
+            module: "kernels",
+            features: kernel.entry_point().into(),
+            message: e.to_string(),
+        })?;
     let n = inputs.len().max(1);
     let bytes = (n * 16) as u64;
     let mut padded = inputs.to_vec();
@@ -80,12 +84,7 @@ pub fn run_kernel(
     ctx.scoped("running a test kernel", || {
         // The automatic layout keeps only the bindings this entry point uses.
         let layout = pipeline.get_bind_group_layout(0);
-        let all = [
-            (0, &input),
-            (1, &output),
-            (2, &perm_buf),
-            (3, &scene_buf),
-        ];
+        let all = [(0, &input), (1, &output), (2, &perm_buf), (3, &scene_buf)];
         let used: &[u32] = match kernel {
             Kernel::Rng | Kernel::Phase => &[0, 1],
             Kernel::Noise => &[0, 1, 2, 3],
@@ -95,7 +94,8 @@ pub fn run_kernel(
             .filter(|(b, _)| used.contains(b))
             .map(|(b, buf)| wgpu::BindGroupEntry { binding: *b, resource: buf.as_entire_binding() })
             .collect();
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor { label: None, layout: &layout, entries: &entries });
+        let bind_group =
+            device.create_bind_group(&wgpu::BindGroupDescriptor { label: None, layout: &layout, entries: &entries });
         let mut enc = device.create_command_encoder(&Default::default());
         {
             let mut pass = enc.begin_compute_pass(&Default::default());

@@ -36,7 +36,9 @@ pub use renderer::{FRAME_SLOTS, FrameTiming, GpuRenderer, RunInputs, run, scene_
 #[derive(Debug, thiserror::Error)]
 pub enum GpuError {
     /// No adapter (no GPU, no Vulkan/GL driver).
-    #[error("no GPU adapter found ({0}); install a Vulkan driver (on Debian: mesa-vulkan-drivers) or use --backend cpu")]
+    #[error(
+        "no GPU adapter found ({0}); install a Vulkan driver (on Debian: mesa-vulkan-drivers) or use --backend cpu"
+    )]
     NoAdapter(String),
     /// The adapter refused to create a device.
     #[error("the GPU adapter {adapter:?} could not create a device: {message}")]
@@ -57,7 +59,9 @@ pub enum GpuError {
         message: String,
     },
     /// A buffer would exceed what the device allows.
-    #[error("{what} needs {bytes} bytes, above this GPU's limit of {limit} bytes per storage buffer; lower the resolution or use --backend cpu")]
+    #[error(
+        "{what} needs {bytes} bytes, above this GPU's limit of {limit} bytes per storage buffer; lower the resolution or use --backend cpu"
+    )]
     TooLarge {
         /// The resource.
         what: String,

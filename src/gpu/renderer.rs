@@ -248,7 +248,11 @@ impl GpuRenderer {
     pub fn new(ctx: &GpuContext, scene: Arc<RenderScene>, width: u32, height: u32) -> Result<Self, GpuError> {
         ctx.check_lost()?;
         let pixels = width as u64 * height as u64;
-        check_size(ctx, format!("the {width} x {height} accumulation buffer"), pixels * size_of::<AccumPixel>() as u64)?;
+        check_size(
+            ctx,
+            format!("the {width} x {height} accumulation buffer"),
+            pixels * size_of::<AccumPixel>() as u64,
+        )?;
         let groups = width.div_ceil(WORKGROUP).max(height.div_ceil(WORKGROUP));
         if width == 0 || height == 0 || groups > ctx.device.limits().max_compute_workgroups_per_dimension {
             return Err(GpuError::TooLarge {
@@ -362,8 +366,13 @@ impl GpuRenderer {
         Ok(r)
     }
 
-    fn make_bind_group(device: &wgpu::Device, layout: &wgpu::BindGroupLayout, b: [&wgpu::Buffer; 6]) -> wgpu::BindGroup {
-        let frame = wgpu::BufferBinding { buffer: b[1], offset: 0, size: NonZeroU64::new(size_of::<FrameParams>() as u64) };
+    fn make_bind_group(
+        device: &wgpu::Device,
+        layout: &wgpu::BindGroupLayout,
+        b: [&wgpu::Buffer; 6],
+    ) -> wgpu::BindGroup {
+        let frame =
+            wgpu::BufferBinding { buffer: b[1], offset: 0, size: NonZeroU64::new(size_of::<FrameParams>() as u64) };
         device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("render"),
             layout,
@@ -405,10 +414,16 @@ impl GpuRenderer {
                         cache: None,
                     })
                 })
-                .map_err(|e| GpuError::Shader { module: "render", features: features.to_string(), message: e.to_string() })?;
+                .map_err(|e| GpuError::Shader {
+                    module: "render",
+                    features: features.to_string(),
+                    message: e.to_string(),
+                })?;
             self.pipelines.insert(features, p);
         }
-        self.pipelines.get(&features).ok_or(GpuError::Operation { operation: "pipeline cache", message: "missing".into() })
+        self.pipelines
+            .get(&features)
+            .ok_or(GpuError::Operation { operation: "pipeline cache", message: "missing".into() })
     }
 
     /// The context this renders with.
@@ -614,7 +629,9 @@ pub(crate) fn read_buffer(ctx: &GpuContext, buffer: &wgpu::Buffer, bytes: u64) -
     match rx.recv() {
         Ok(Ok(())) => {}
         Ok(Err(e)) => return Err(GpuError::Operation { operation: "reading back", message: e.to_string() }),
-        Err(_) => return Err(GpuError::Operation { operation: "reading back", message: "map callback dropped".into() }),
+        Err(_) => {
+            return Err(GpuError::Operation { operation: "reading back", message: "map callback dropped".into() });
+        }
     }
     let out = {
         let view = buffer
