@@ -28,12 +28,24 @@ pub struct ViewArgs {
     /// print the figures and exit.
     #[arg(long, value_name = "N")]
     measure: Option<u32>,
+    /// Backend to start on: gpu (the default; the CPU when the window has no wgpu
+    /// device) or cpu. Switchable live in the panel.
+    #[arg(long, value_enum, default_value_t = super::Backend::Gpu)]
+    backend: super::Backend,
 }
 
 impl Default for ViewArgs {
     /// The same values as the flags' defaults.
     fn default() -> Self {
-        Self { scene: None, preset: None, width: 512, height: 512, screenshot_dir: None, measure: None }
+        Self {
+            scene: None,
+            preset: None,
+            width: 512,
+            height: 512,
+            screenshot_dir: None,
+            measure: None,
+            backend: super::Backend::Gpu,
+        }
     }
 }
 
@@ -56,6 +68,7 @@ pub fn run(a: ViewArgs) -> Result<()> {
                 height: 512,
                 screenshot_dir: PathBuf::from("."),
                 measure_changes: None,
+                backend: viewer::Backend::Gpu,
             }
         }
         (None, name) => ViewerOptions::preset(name.as_deref().unwrap_or(volscope::presets::DEFAULT_PRESET))?,
@@ -63,6 +76,10 @@ pub fn run(a: ViewArgs) -> Result<()> {
     o.width = a.width;
     o.height = a.height;
     o.measure_changes = a.measure;
+    o.backend = match a.backend {
+        super::Backend::Cpu => viewer::Backend::Cpu,
+        super::Backend::Gpu => viewer::Backend::Gpu,
+    };
     if let Some(d) = a.screenshot_dir {
         o.screenshot_dir = d;
     }

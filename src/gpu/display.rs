@@ -62,11 +62,19 @@ impl DisplayTarget {
                 view_formats: &[wgpu::TextureFormat::Rgba8UnormSrgb],
             })
         })?;
-        let storage_view = texture.create_view(&Default::default());
-        let srgb_view = texture.create_view(&wgpu::TextureViewDescriptor {
-            format: Some(wgpu::TextureFormat::Rgba8UnormSrgb),
-            ..Default::default()
-        });
+        let (storage_view, srgb_view) = ctx.scoped("creating the display texture views", || {
+            let storage = texture.create_view(&wgpu::TextureViewDescriptor {
+                usage: Some(wgpu::TextureUsages::STORAGE_BINDING),
+                ..Default::default()
+            });
+            // sRGB formats cannot be storage-bound: the sRGB view is for sampling only.
+            let srgb = texture.create_view(&wgpu::TextureViewDescriptor {
+                format: Some(wgpu::TextureFormat::Rgba8UnormSrgb),
+                usage: Some(wgpu::TextureUsages::TEXTURE_BINDING),
+                ..Default::default()
+            });
+            (storage, srgb)
+        })?;
         let buffer = |binding, ty| wgpu::BindGroupLayoutEntry {
             binding,
             visibility: wgpu::ShaderStages::COMPUTE,

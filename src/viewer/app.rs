@@ -2,15 +2,17 @@
 //! image and the status bar, compares the edited scene with the one last sent to
 //! the worker and, if anything changed, submits a new job at once (a preview job
 //! while the pointer is held down on a control, the full job when it is released).
-//! Finished frames are picked up from the worker without waiting and uploaded to
-//! one texture.
+//! Finished frames are picked up from the worker without waiting: CPU frames are
+//! uploaded to one egui texture; GPU frames are already in a wgpu texture that
+//! the worker registered with egui's renderer, and only its id crosses over.
 
 use super::convergence_ui::{compare_ui, convergence_plots_ui};
 use super::orbit::orbit;
 use super::panel::{camera_ui, integrator_ui, light_ui, medium_ui};
 use super::probe_ui::probe_ui;
 use super::screenshot::save_screenshot;
-use super::worker::{CompareMode, ConvergencePoint, Display, Job, RenderWorker};
+pub use super::worker::Backend;
+use super::worker::{CompareMode, ConvergencePoint, Display, GpuTarget, Job, RenderWorker};
 use crate::probe::{Probe, probe_pixel};
 use crate::render_scene::AssetSource;
 use crate::scene::Scene;
@@ -35,6 +37,9 @@ pub struct ViewerOptions {
     pub screenshot_dir: PathBuf,
     /// Run the built-in timing measurement with this many changes, print it, exit.
     pub measure_changes: Option<u32>,
+    /// The backend to start on; [`Backend::Gpu`] (the default) falls back to the
+    /// CPU when the window has no wgpu device.
+    pub backend: Backend,
 }
 
 impl ViewerOptions {
@@ -50,15 +55,9 @@ impl ViewerOptions {
             height: 512,
             screenshot_dir: PathBuf::from("."),
             measure_changes: None,
+            backend: Backend::Gpu,
         })
     }
-}
-
-/// Which renderer runs.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Backend {
-    /// The rayon CPU renderer.
-    Cpu,
 }
 
 /// A message under the status bar.
@@ -89,11 +88,15 @@ pub struct ViewerApp {
     fit: bool,
     max_spp: u32,
     backend: Backend,
+    /// Why the GPU backend cannot be chosen, when it cannot.
+    gpu_unavailable: Option<String>,
+    shown_backend: Backend,
+    gpu_texture: Option<(egui::TextureId, [usize; 2])>,
     rgb_a: bool,
     rgb_s: bool,
     worker: RenderWorker,
     generation: u64,
-    sent: Option<(Scene, u32, u32, u32)>,
+    sent: Option<(Scene, u32, u32, u32, Backend)>,
     sent_preview: bool,
     sent_display: Display,
     texture: Option<TextureHandle>,
@@ -129,7 +132,11 @@ impl ViewerApp {
     /// Creates the app and starts its render worker.
     pub fn new(cc: &eframe::CreationContext<'_>, o: ViewerOptions) -> Self {
         let ctx = cc.egui_ctx.clone();
-        let worker = RenderWorker::start(display_of(&o.scene, CompareMode::Off, 10.0), move || ctx.request_repaint());
+        let gpu = cc.wgpu_render_state.as_ref().map(GpuTarget::from_render_state);
+        let gpu_unavailable = gpu.is_none().then(|| "needs the wgpu renderer; this window runs on OpenGL".to_string());
+        let backend = if gpu.is_some() { o.backend } else { Backend::Cpu };
+        let worker =
+            RenderWorker::start(display_of(&o.scene, CompareMode::Off, 10.0), gpu, move || ctx.request_repaint());
         let rgb = |v: &crate::scene::Rgb| !v.is_grey();
         Self {
             rgb_a: rgb(&o.scene.medium.sigma_a),
@@ -147,7 +154,10 @@ impl ViewerApp {
             height: o.height,
             fit: true,
             max_spp: 4096,
-            backend: Backend::Cpu,
+            backend,
+            gpu_unavailable,
+            shown_backend: Backend::Cpu,
+            gpu_texture: None,
             worker,
             generation: 0,
             sent: None,
@@ -227,7 +237,7 @@ impl ViewerApp {
 
     /// Sends a job if the scene or resolution changed since the last one.
     fn sync_worker(&mut self, pointer_down: bool) {
-        let key = (self.scene.clone(), self.width, self.height, self.max_spp);
+        let key = (self.scene.clone(), self.width, self.height, self.max_spp, self.backend);
         let display = display_of(&self.scene, self.compare, self.difference_gain);
         if display != self.sent_display {
             self.worker.set_display(display);
@@ -242,13 +252,14 @@ impl ViewerApp {
         };
         let changed = match &self.sent {
             None => true,
-            Some((s, w, h, m)) => strip(s) != strip(&key.0) || (*w, *h, *m) != (key.1, key.2, key.3),
+            Some((s, w, h, m, b)) => strip(s) != strip(&key.0) || (*w, *h, *m, *b) != (key.1, key.2, key.3, key.4),
         };
         let preview = changed && pointer_down && self.sent.is_some();
         let release = !pointer_down && self.sent_preview;
         if changed || release {
             self.generation += 1;
             self.worker.submit(Job {
+                backend: self.backend,
                 scene: self.scene.clone(),
                 assets: self.assets.clone(),
                 width: self.width,
@@ -267,12 +278,30 @@ impl ViewerApp {
     fn receive(&mut self, ctx: &egui::Context) {
         let Ok(mut s) = self.worker.shared().lock() else { return };
         self.error = s.error.clone();
-        if let Some((w, h, rgba)) = s.display_rgba.take() {
+        if let Some(why) = s.fallback.take() {
+            self.backend = Backend::Cpu;
+            self.sent = None;
+            drop(s);
+            self.notify(format!("GPU backend unavailable, rendering on the CPU: {why}"), true);
+            return;
+        }
+        let gpu_frame = std::mem::take(&mut s.gpu_frame_ready);
+        let fresh = if let Some((w, h, rgba)) = s.display_rgba.take() {
             let image = egui::ColorImage::from_rgba_unmultiplied([w, h], &rgba);
             match &mut self.texture {
                 Some(t) => t.set(image, TextureOptions::NEAREST),
                 None => self.texture = Some(ctx.load_texture("volscope-render", image, TextureOptions::NEAREST)),
             }
+            self.gpu_texture = None;
+            true
+        } else if gpu_frame {
+            self.gpu_texture = s.gpu_texture;
+            true
+        } else {
+            false
+        };
+        self.shown_backend = s.backend;
+        if fresh {
             if let Some((g, at)) = self.changed_at
                 && g == s.generation
             {
@@ -411,10 +440,26 @@ impl ViewerApp {
         ui.add(egui::Slider::new(&mut self.max_spp, 1..=65536).logarithmic(true).text("max spp"))
             .on_hover_text("Stop accumulating after this many samples per pixel");
         ui.horizontal(|ui| {
-            egui::ComboBox::from_label("backend").selected_text("CPU (rayon)").show_ui(ui, |ui| {
-                ui.selectable_value(&mut self.backend, Backend::Cpu, "CPU (rayon)");
+            let name = |b: Backend| match b {
+                Backend::Cpu => "CPU (rayon)",
+                Backend::Gpu => "GPU (wgpu compute)",
+            };
+            egui::ComboBox::from_label("backend").selected_text(name(self.backend)).show_ui(ui, |ui| {
+                ui.selectable_value(&mut self.backend, Backend::Cpu, name(Backend::Cpu))
+                    .on_hover_text("The reference renderer, on all cores");
+                let gpu_ok = self.gpu_unavailable.is_none();
+                let r = ui.add_enabled(gpu_ok, egui::Button::selectable(self.backend == Backend::Gpu, name(Backend::Gpu)));
+                let r = match &self.gpu_unavailable {
+                    Some(why) => r.on_disabled_hover_text(format!("The GPU backend {why}")),
+                    None => r.on_hover_text("Compute shaders on the window's GPU; the image stays on the GPU"),
+                };
+                if r.clicked() {
+                    self.backend = Backend::Gpu;
+                }
             });
-        });
+        })
+        .response
+        .on_hover_text("Which renderer accumulates the image; both give the same image");
         ui.separator();
         ui.horizontal(|ui| {
             let l = ui.label("screenshots to");
@@ -453,9 +498,13 @@ impl ViewerApp {
     }
 
     fn image_ui(&mut self, ui: &mut Ui) {
-        let Some(tex) = &self.texture else {
-            ui.centered_and_justified(|ui| ui.label(self.error.clone().unwrap_or_else(|| "Rendering...".into())));
-            return;
+        let id = match (self.gpu_texture, &self.texture) {
+            (Some((id, _)), _) => id,
+            (None, Some(t)) => t.id(),
+            (None, None) => {
+                ui.centered_and_justified(|ui| ui.label(self.error.clone().unwrap_or_else(|| "Rendering...".into())));
+                return;
+            }
         };
         let aspect = self.width as f32 / self.height as f32;
         let avail = ui.available_size();
@@ -465,7 +514,6 @@ impl ViewerApp {
         } else {
             egui::vec2(self.width as f32, self.height as f32) / ui.ctx().pixels_per_point()
         };
-        let id = tex.id();
         let resp = egui::ScrollArea::both()
             .show(ui, |ui| ui.add(egui::Image::new((id, size)).sense(Sense::click_and_drag())))
             .inner
@@ -513,6 +561,12 @@ impl ViewerApp {
             } else {
                 format!("{}x{}", self.width, self.height)
             };
+            ui.label(match self.shown_backend {
+                Backend::Cpu => "CPU",
+                Backend::Gpu => "GPU",
+            })
+            .on_hover_text("The backend that rendered the image on screen");
+            ui.separator();
             ui.label(format!("{} / {} spp", self.frames, self.max_spp));
             ui.separator();
             ui.label(format!("{:.1} ms/frame", self.frame_ms));

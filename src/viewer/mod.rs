@@ -10,7 +10,7 @@ mod probe_ui;
 pub mod screenshot;
 pub mod worker;
 
-pub use app::{ViewerApp, ViewerOptions};
+pub use app::{Backend, ViewerApp, ViewerOptions};
 
 /// Opens the window and runs until it is closed. Tries the wgpu renderer first
 /// and falls back to OpenGL (glow) if no wgpu adapter or surface is available.

@@ -1,5 +1,6 @@
-//! The render worker: a background thread that owns the CPU [`Renderer`] and
-//! keeps accumulating frames, so the UI never waits for one.
+//! The render worker: a background thread that owns the renderer (the CPU
+//! [`Renderer`] or the [`GpuRenderer`]) and keeps accumulating frames, so the UI
+//! never waits for one.
 //!
 //! How it works: the UI sends [`Job`]s (the whole scene description plus the
 //! resolution) over a channel whenever anything changes. The worker always takes
@@ -9,7 +10,17 @@
 //! then asks egui for a repaint. A preview job (sent while a slider is being
 //! dragged) renders a quarter-resolution image with small bakes and stops there
 //! until the next job.
+//!
+//! On the GPU backend the worker renders batches of frames on eframe's own wgpu
+//! device and runs the display pass into a texture registered with egui's
+//! renderer, so a frame reaches the screen without leaving the GPU; it publishes
+//! only the texture's id. The mean is copied back at most once a second (and when
+//! the accumulation stops), for screenshots, compare modes and the convergence
+//! plot. If the GPU fails (a pipeline that does not build, a buffer above the
+//! device's limits, a lost device), the job falls back to the CPU renderer and
+//! [`Shared::fallback`] says why.
 
+use crate::gpu::{DisplaySettings, DisplayTarget, GpuContext, GpuError, GpuRenderer};
 use crate::output::{RgbImage, display_u8};
 use crate::render_scene::{AssetSource, BakeCache, RenderScene};
 use crate::renderer::Renderer;
@@ -25,9 +36,40 @@ pub const PREVIEW_DIVISOR: u32 = 4;
 const PREVIEW_BAKE_DENSITY: u32 = 64;
 const PREVIEW_BAKE_LIGHT: u32 = 32;
 
+/// Which renderer runs a job.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Backend {
+    /// The rayon CPU renderer.
+    #[default]
+    Cpu,
+    /// The wgpu compute renderer, on the window's own device.
+    Gpu,
+}
+
+/// The window's wgpu state, which the GPU backend renders with.
+#[derive(Clone)]
+pub struct GpuTarget {
+    /// eframe's device and queue, wrapped.
+    pub ctx: GpuContext,
+    /// egui's wgpu renderer, to register the display texture with.
+    pub egui_renderer: Arc<egui::mutex::RwLock<eframe::egui_wgpu::Renderer>>,
+}
+
+impl GpuTarget {
+    /// From eframe's render state.
+    pub fn from_render_state(rs: &eframe::egui_wgpu::RenderState) -> Self {
+        Self {
+            ctx: GpuContext::from_device(rs.device.clone(), rs.queue.clone(), Some(rs.adapter.get_info())),
+            egui_renderer: rs.renderer.clone(),
+        }
+    }
+}
+
 /// What to render.
 #[derive(Clone, Debug)]
 pub struct Job {
+    /// Which renderer.
+    pub backend: Backend,
     /// Scene description.
     pub scene: Scene,
     /// Where its grid paths resolve.
@@ -112,6 +154,15 @@ pub struct Shared {
     pub build_ms: f64,
     /// Why the job failed, if it did.
     pub error: Option<String>,
+    /// The backend of the image on screen.
+    pub backend: Backend,
+    /// On the GPU backend: the egui texture holding the display image, and its
+    /// size. Valid while `backend` is [`Backend::Gpu`].
+    pub gpu_texture: Option<(egui::TextureId, [usize; 2])>,
+    /// Set when a new GPU frame was written to `gpu_texture` (taken by the UI).
+    pub gpu_frame_ready: bool,
+    /// Why the GPU backend gave way to the CPU one (taken by the UI).
+    pub fallback: Option<String>,
     /// Estimated error of the accumulation against frames and seconds.
     pub history: Vec<ConvergencePoint>,
 }
@@ -125,8 +176,9 @@ pub struct RenderWorker {
 }
 
 impl RenderWorker {
-    /// Starts the worker; `repaint` is called after each published frame.
-    pub fn start(display: Display, repaint: impl Fn() + Send + 'static) -> Self {
+    /// Starts the worker; `repaint` is called after each published frame. `gpu`
+    /// is the window's wgpu device, if it has one (the GPU backend needs it).
+    pub fn start(display: Display, gpu: Option<GpuTarget>, repaint: impl Fn() + Send + 'static) -> Self {
         let (tx, rx) = channel();
         let shared = Arc::new(Mutex::new(Shared::default()));
         let s = shared.clone();
@@ -134,7 +186,7 @@ impl RenderWorker {
         let l = latest.clone();
         let thread = std::thread::Builder::new()
             .name("volscope-render".into())
-            .spawn(move || worker_loop(rx, s, l, display, repaint))
+            .spawn(move || worker_loop(rx, s, l, display, gpu, repaint))
             .ok();
         Self { tx: Some(tx), latest, shared, thread }
     }
@@ -197,9 +249,95 @@ fn to_rgba(img: &RgbImage, d: Display, reference: Option<&RgbImage>) -> Vec<u8> 
     out
 }
 
+/// The renderer of the current job.
+enum Engine {
+    Cpu(Renderer),
+    Gpu { size: (u32, u32), last_readback: Option<Instant>, batch: u32 },
+}
+
 struct Active {
-    renderer: Renderer,
+    engine: Engine,
     job: Job,
+    scene: Arc<RenderScene>,
+}
+
+impl Active {
+    fn frames(&self, gpu: &GpuState) -> u32 {
+        match &self.engine {
+            Engine::Cpu(r) => r.frames(),
+            Engine::Gpu { size, .. } => gpu.renderers.get(size).map_or(0, |r| r.frames()),
+        }
+    }
+}
+
+/// The GPU side of the worker: renderers per image size (full and preview, so a
+/// drag does not recompile the full one's pipelines), the display texture and its
+/// egui id.
+struct GpuState {
+    target: Option<GpuTarget>,
+    renderers: std::collections::HashMap<(u32, u32), GpuRenderer>,
+    display: Option<DisplayTarget>,
+    texture_id: Option<egui::TextureId>,
+    reference_sent: bool,
+}
+
+impl GpuState {
+    /// The renderer for `size`, given `scene` (created or re-used).
+    fn prepare(&mut self, scene: Arc<RenderScene>, size: (u32, u32)) -> Result<(), GpuError> {
+        let Some(t) = &self.target else {
+            return Err(GpuError::NoAdapter("this window runs on OpenGL, not wgpu".into()));
+        };
+        if let Some(r) = self.renderers.get_mut(&size) {
+            return r.set_scene(scene);
+        }
+        if self.renderers.len() >= 2 {
+            self.renderers.clear();
+        }
+        let r = GpuRenderer::new(&t.ctx, scene, size.0, size.1)?;
+        self.renderers.insert(size, r);
+        Ok(())
+    }
+
+    /// Runs the display pass for `size` into the registered texture.
+    fn show(&mut self, size: (u32, u32), d: Display, reference: Option<&RgbImage>) -> Result<egui::TextureId, GpuError> {
+        let Some(t) = &self.target else {
+            return Err(GpuError::NoAdapter("no wgpu device".into()));
+        };
+        let resized = self.display.as_ref().is_none_or(|disp| disp.size() != size);
+        if resized {
+            let disp = DisplayTarget::new(&t.ctx, size.0, size.1)?;
+            let mut egui_renderer = t.egui_renderer.write();
+            let filter = eframe::egui_wgpu::wgpu::FilterMode::Nearest;
+            let id = match self.texture_id {
+                Some(id) => {
+                    egui_renderer.update_egui_texture_from_wgpu_texture(&t.ctx.device, disp.view(), filter, id);
+                    id
+                }
+                None => egui_renderer.register_native_texture(&t.ctx.device, disp.view(), filter),
+            };
+            self.texture_id = Some(id);
+            self.display = Some(disp);
+            self.reference_sent = false;
+        }
+        let (Some(disp), Some(r), Some(id)) = (self.display.as_mut(), self.renderers.get(&size), self.texture_id)
+        else {
+            return Err(GpuError::Operation { operation: "display", message: "no renderer for this size".into() });
+        };
+        if !self.reference_sent {
+            disp.set_reference(reference);
+            self.reference_sent = true;
+        }
+        let compare = match (d.compare, reference.is_some()) {
+            (CompareMode::Difference, true) => 1,
+            (CompareMode::Split, true) => 2,
+            _ => 0,
+        };
+        disp.resolve(
+            r,
+            DisplaySettings { exposure: d.exposure, tonemap: d.tonemap, compare, difference_gain: d.difference_gain },
+        )?;
+        Ok(id)
+    }
 }
 
 fn build(job: &Job, cache: &mut BakeCache) -> Result<(RenderScene, f64), String> {
@@ -214,88 +352,242 @@ fn build(job: &Job, cache: &mut BakeCache) -> Result<(RenderScene, f64), String>
     Ok((built, start.elapsed().as_secs_f64() * 1e3))
 }
 
-fn worker_loop(
-    rx: Receiver<Command>,
+/// Milliseconds one GPU batch aims at: long enough that submission overhead is
+/// small, short enough that a change of parameters is picked up quickly.
+const GPU_BATCH_TARGET_MS: f64 = 30.0;
+/// The GPU mean is copied back for statistics at most this often.
+const GPU_READBACK_EVERY: std::time::Duration = std::time::Duration::from_secs(1);
+
+struct Worker<'a> {
     shared: Arc<Mutex<Shared>>,
-    latest: Arc<AtomicU64>,
-    mut display: Display,
-    repaint: impl Fn(),
-) {
-    let mut active: Option<Active> = None;
-    let mut reference: Option<Arc<RgbImage>> = None;
-    let mut job_start = Instant::now();
-    // Full-size and preview bakes are kept apart so a drag does not evict the full one.
-    let (mut cache_full, mut cache_preview) = (BakeCache::default(), BakeCache::default());
-    let publish = |a: &Active, display: Display, frame_ms: f64, reference: Option<&RgbImage>, job_start: Instant| {
-        let img = a.renderer.image();
-        let rgba = to_rgba(&img, display, reference);
-        let noise_rms = a.renderer.accumulator().noise_rms();
+    display: Display,
+    reference: Option<Arc<RgbImage>>,
+    job_start: Instant,
+    gpu: GpuState,
+    repaint: &'a dyn Fn(),
+}
+
+impl Worker<'_> {
+    fn record(&self, frames: u32, img: &RgbImage, noise_rms: f64, frame_ms: f64) {
+        let reference = self.reference.as_deref();
         let reference_rmse = reference
             .filter(|r| r.width == img.width && r.height == img.height)
-            .map(|r| crate::bench::compare(&img, r).rmse);
-        if let Ok(mut s) = shared.lock() {
+            .map(|r| crate::bench::compare(img, r).rmse);
+        if let Ok(mut s) = self.shared.lock() {
             if frame_ms > 0.0 {
                 s.history.push(ConvergencePoint {
-                    frames: a.renderer.frames(),
-                    secs: job_start.elapsed().as_secs_f64(),
+                    frames,
+                    secs: self.job_start.elapsed().as_secs_f64(),
                     noise_rms,
                     reference_rmse,
                 });
             }
-            s.display_rgba = Some((img.width as usize, img.height as usize, rgba));
-            s.linear = Some(Arc::new(img));
-            s.frames = a.renderer.frames();
-            if frame_ms > 0.0 {
-                s.frame_ms = frame_ms;
-                let px = a.renderer.accumulator().width() as f64 * a.renderer.accumulator().height() as f64;
-                s.samples_per_sec = px / (frame_ms / 1e3);
+        }
+    }
+
+    /// Publishes the current image of `a`; `frame_ms` is 0 for a re-display.
+    fn publish(&mut self, a: &mut Active, frame_ms: f64, frames_rendered: u32) {
+        let display = self.display;
+        match &mut a.engine {
+            Engine::Cpu(r) => {
+                let img = r.image();
+                let rgba = to_rgba(&img, display, self.reference.as_deref());
+                self.record(r.frames(), &img, r.accumulator().noise_rms(), frame_ms);
+                let px = r.accumulator().width() as f64 * r.accumulator().height() as f64;
+                if let Ok(mut s) = self.shared.lock() {
+                    s.display_rgba = Some((img.width as usize, img.height as usize, rgba));
+                    s.linear = Some(Arc::new(img));
+                    s.frames = r.frames();
+                    s.backend = Backend::Cpu;
+                    if frame_ms > 0.0 {
+                        s.frame_ms = frame_ms;
+                        s.samples_per_sec = px / (frame_ms / 1e3);
+                    }
+                }
+            }
+            Engine::Gpu { size, last_readback, .. } => {
+                let size = *size;
+                let id = match self.gpu.show(size, display, self.reference.as_deref()) {
+                    Ok(id) => id,
+                    Err(e) => return self.fall_back(a, e),
+                };
+                let Some(r) = self.gpu.renderers.get(&size) else { return };
+                let frames = r.frames();
+                let finished = frames >= a.job.max_spp;
+                let due = last_readback.is_none_or(|t| t.elapsed() >= GPU_READBACK_EVERY);
+                let mut linear = None;
+                if frame_ms > 0.0 && (due || finished) {
+                    match r.read_accumulator() {
+                        Ok(acc) => {
+                            let img = acc.mean();
+                            self.record(frames, &img, acc.noise_rms(), frame_ms);
+                            linear = Some(Arc::new(img));
+                            *last_readback = Some(Instant::now());
+                        }
+                        Err(e) => return self.fall_back(a, e),
+                    }
+                }
+                if let Ok(mut s) = self.shared.lock() {
+                    s.display_rgba = None;
+                    s.gpu_texture = Some((id, [size.0 as usize, size.1 as usize]));
+                    s.gpu_frame_ready = true;
+                    s.backend = Backend::Gpu;
+                    if let Some(l) = linear {
+                        s.linear = Some(l);
+                    }
+                    s.frames = frames;
+                    if frame_ms > 0.0 {
+                        s.frame_ms = frame_ms / frames_rendered.max(1) as f64;
+                        s.samples_per_sec = size.0 as f64 * size.1 as f64 / (s.frame_ms / 1e3);
+                    }
+                }
             }
         }
-        repaint();
+        (self.repaint)();
+    }
+
+    /// Replaces a failed GPU engine by the CPU renderer for the same job.
+    fn fall_back(&mut self, a: &mut Active, e: GpuError) {
+        let (w, h) = match &a.engine {
+            Engine::Gpu { size, .. } => *size,
+            Engine::Cpu(r) => (r.accumulator().width(), r.accumulator().height()),
+        };
+        if matches!(e, GpuError::DeviceLost(_)) {
+            self.gpu.target = None;
+            self.gpu.renderers.clear();
+        }
+        a.engine = Engine::Cpu(Renderer::new(a.scene.clone(), w, h));
+        if let Ok(mut s) = self.shared.lock() {
+            s.fallback = Some(e.to_string());
+            s.backend = Backend::Cpu;
+            s.history.clear();
+        }
+        (self.repaint)();
+    }
+
+    fn start(&mut self, job: Job, scene: Arc<RenderScene>) -> Active {
+        let size = if job.preview {
+            ((job.width / PREVIEW_DIVISOR).max(1), (job.height / PREVIEW_DIVISOR).max(1))
+        } else {
+            (job.width, job.height)
+        };
+        let cpu = |scene: &Arc<RenderScene>| Engine::Cpu(Renderer::new(scene.clone(), size.0, size.1));
+        let engine = match job.backend {
+            Backend::Cpu => cpu(&scene),
+            Backend::Gpu => match self.gpu.prepare(scene.clone(), size) {
+                Ok(()) => Engine::Gpu { size, last_readback: None, batch: 1 },
+                Err(e) => {
+                    if let Ok(mut s) = self.shared.lock() {
+                        s.fallback = Some(e.to_string());
+                    }
+                    cpu(&scene)
+                }
+            },
+        };
+        Active { engine, job, scene }
+    }
+
+    /// Renders the next frame (CPU) or batch of frames (GPU) of `a`.
+    fn step(&mut self, a: &mut Active, latest: &AtomicU64) {
+        let generation = a.job.generation;
+        match &mut a.engine {
+            Engine::Cpu(r) => {
+                let stale = || latest.load(Ordering::Relaxed) > generation;
+                if let Some(t) = r.render_frame_unless(&stale) {
+                    self.publish(a, t.as_secs_f64() * 1e3, 1);
+                }
+            }
+            Engine::Gpu { size, batch, .. } => {
+                let size = *size;
+                let Some(r) = self.gpu.renderers.get_mut(&size) else { return };
+                let k = (*batch).min(a.job.max_spp.saturating_sub(r.frames())).max(1);
+                let t = Instant::now();
+                let result = r.render_frames(k).and_then(|_| r.context().wait());
+                let ms = t.elapsed().as_secs_f64() * 1e3;
+                match result {
+                    Ok(()) => {
+                        // Grow or shrink the batch toward the target time.
+                        if ms < GPU_BATCH_TARGET_MS * 0.5 {
+                            *batch = (*batch * 2).min(crate::gpu::FRAME_SLOTS);
+                        } else if ms > GPU_BATCH_TARGET_MS * 2.0 {
+                            *batch = (*batch / 2).max(1);
+                        }
+                        self.publish(a, ms, k);
+                    }
+                    Err(e) => self.fall_back(a, e),
+                }
+            }
+        }
+    }
+}
+
+fn worker_loop(
+    rx: Receiver<Command>,
+    shared: Arc<Mutex<Shared>>,
+    latest: Arc<AtomicU64>,
+    display: Display,
+    gpu: Option<GpuTarget>,
+    repaint: impl Fn(),
+) {
+    let mut w = Worker {
+        shared: shared.clone(),
+        display,
+        reference: None,
+        job_start: Instant::now(),
+        gpu: GpuState {
+            target: gpu,
+            renderers: Default::default(),
+            display: None,
+            texture_id: None,
+            reference_sent: false,
+        },
+        repaint: &repaint,
     };
+    let mut active: Option<Active> = None;
+    // Full-size and preview bakes are kept apart so a drag does not evict the full one.
+    let (mut cache_full, mut cache_preview) = (BakeCache::default(), BakeCache::default());
     loop {
-        let busy = active.as_ref().is_some_and(|a| !a.job.preview || a.renderer.frames() == 0);
-        let busy = busy && active.as_ref().is_some_and(|a| a.renderer.frames() < a.job.max_spp);
+        let wants_frames = |a: &Active, g: &GpuState| {
+            let f = a.frames(g);
+            f < a.job.max_spp && (!a.job.preview || f == 0)
+        };
+        let busy = active.as_ref().is_some_and(|a| wants_frames(a, &w.gpu));
         // Newest command wins; block only when there is nothing to render.
         let mut next_job = None;
         let mut redisplay = false;
-        let mut take = |cmd: Command| match cmd {
+        let mut take = |cmd: Command, w: &mut Worker| match cmd {
             Command::Render(j) => next_job = Some(j),
             Command::Redisplay(d) => {
-                display = d;
+                w.display = d;
                 redisplay = true;
             }
             Command::SetReference(r) => {
-                reference = r;
+                w.reference = r;
+                w.gpu.reference_sent = false;
                 redisplay = true;
             }
         };
         if busy {
             loop {
                 match rx.try_recv() {
-                    Ok(c) => take(c),
+                    Ok(c) => take(c, &mut w),
                     Err(std::sync::mpsc::TryRecvError::Empty) => break,
                     Err(std::sync::mpsc::TryRecvError::Disconnected) => return,
                 }
             }
         } else {
             match rx.recv() {
-                Ok(c) => take(c),
+                Ok(c) => take(c, &mut w),
                 Err(_) => return,
             }
             while let Ok(c) = rx.try_recv() {
-                take(c);
+                take(c, &mut w);
             }
         }
         if let Some(job) = next_job {
             let cache = if job.preview { &mut cache_preview } else { &mut cache_full };
             match build(&job, cache) {
                 Ok((scene, build_ms)) => {
-                    let (w, h) = if job.preview {
-                        ((job.width / PREVIEW_DIVISOR).max(1), (job.height / PREVIEW_DIVISOR).max(1))
-                    } else {
-                        (job.width, job.height)
-                    };
                     let scene = Arc::new(scene);
                     if let Ok(mut s) = shared.lock() {
                         s.generation = job.generation;
@@ -306,8 +598,8 @@ fn worker_loop(
                         s.error = None;
                         s.history.clear();
                     }
-                    job_start = Instant::now();
-                    active = Some(Active { renderer: Renderer::new(scene, w, h), job: *job });
+                    w.job_start = Instant::now();
+                    active = Some(w.start(*job, scene));
                 }
                 Err(e) => {
                     if let Ok(mut s) = shared.lock() {
@@ -319,18 +611,13 @@ fn worker_loop(
                     continue;
                 }
             }
-        } else if redisplay && let Some(a) = &active {
-            publish(a, display, 0.0, reference.as_deref(), job_start);
+        } else if redisplay && let Some(a) = &mut active {
+            w.publish(a, 0.0, 0);
         }
         if let Some(a) = &mut active
-            && a.renderer.frames() < a.job.max_spp
-            && (!a.job.preview || a.renderer.frames() == 0)
+            && wants_frames(a, &w.gpu)
         {
-            let generation = a.job.generation;
-            let stale = || latest.load(Ordering::Relaxed) > generation;
-            if let Some(t) = a.renderer.render_frame_unless(&stale) {
-                publish(a, display, t.as_secs_f64() * 1e3, reference.as_deref(), job_start);
-            }
+            w.step(a, &latest);
         }
     }
 }
