@@ -1,12 +1,13 @@
 //! The display pass: the accumulated mean as sRGB colours in a texture that stays
 //! on the GPU, for egui to show without a copy to the CPU.
 //!
-//! How it works: the texture is `Rgba8Unorm` with storage and sampling usage, and
-//! lists `Rgba8UnormSrgb` as a view format. The compute shader
-//! (`shaders/display.wgsl`) applies exposure, the tone map and the sRGB curve, as
-//! `output::display_u8` does, and stores the encoded values; egui samples the
-//! texture through its sRGB view, so it reads back linear values exactly as it
-//! does for its own textures. Compare modes read a reference image uploaded once.
+//! How it works: the texture is `Rgba8Unorm` with storage and sampling usage. The
+//! compute shader (`shaders/display.wgsl`) applies exposure, the tone map and the
+//! sRGB curve, as `output::display_u8` does, and stores the encoded values. egui
+//! keeps its own textures the same way (sRGB-encoded bytes in `Rgba8Unorm`, as
+//! its renderer requires of native textures), so the image looks exactly as the
+//! CPU backend's uploaded bytes do. Compare modes read a reference image uploaded
+//! once.
 
 use super::gpu_types::DisplayParams;
 use super::renderer::{GpuRenderer, WORKGROUP, create_module, read_buffer};
@@ -22,7 +23,7 @@ pub struct DisplayTarget {
     height: u32,
     texture: wgpu::Texture,
     storage_view: wgpu::TextureView,
-    srgb_view: wgpu::TextureView,
+    sampled_view: wgpu::TextureView,
     params_buf: wgpu::Buffer,
     reference_buf: wgpu::Buffer,
     has_reference: bool,
@@ -59,21 +60,19 @@ impl DisplayTarget {
                 usage: wgpu::TextureUsages::STORAGE_BINDING
                     | wgpu::TextureUsages::TEXTURE_BINDING
                     | wgpu::TextureUsages::COPY_SRC,
-                view_formats: &[wgpu::TextureFormat::Rgba8UnormSrgb],
+                view_formats: &[],
             })
         })?;
-        let (storage_view, srgb_view) = ctx.scoped("creating the display texture views", || {
+        let (storage_view, sampled_view) = ctx.scoped("creating the display texture views", || {
             let storage = texture.create_view(&wgpu::TextureViewDescriptor {
                 usage: Some(wgpu::TextureUsages::STORAGE_BINDING),
                 ..Default::default()
             });
-            // sRGB formats cannot be storage-bound: the sRGB view is for sampling only.
-            let srgb = texture.create_view(&wgpu::TextureViewDescriptor {
-                format: Some(wgpu::TextureFormat::Rgba8UnormSrgb),
+            let sampled = texture.create_view(&wgpu::TextureViewDescriptor {
                 usage: Some(wgpu::TextureUsages::TEXTURE_BINDING),
                 ..Default::default()
             });
-            (storage, srgb)
+            (storage, sampled)
         })?;
         let buffer = |binding, ty| wgpu::BindGroupLayoutEntry {
             binding,
@@ -129,7 +128,7 @@ impl DisplayTarget {
             height,
             texture,
             storage_view,
-            srgb_view,
+            sampled_view,
             params_buf,
             reference_buf,
             has_reference: false,
@@ -156,9 +155,9 @@ impl DisplayTarget {
         (self.width, self.height)
     }
 
-    /// The sRGB view to register with egui's renderer.
+    /// The view to register with egui's renderer (sampling only).
     pub fn view(&self) -> &wgpu::TextureView {
-        &self.srgb_view
+        &self.sampled_view
     }
 
     /// Uploads the reference of the compare modes (ignored unless its size matches).

@@ -27,7 +27,7 @@ pub mod kernels;
 mod renderer;
 pub mod shaders;
 
-pub use context::GpuContext;
+pub use context::{GpuContext, device_descriptor};
 pub use display::{DisplaySettings, DisplayTarget};
 pub use features::{DensityKind, KernelFeatures, LightKind};
 pub use renderer::{FRAME_SLOTS, FrameTiming, GpuRenderer, RunInputs, run, scene_params};

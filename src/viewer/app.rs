@@ -211,6 +211,17 @@ impl ViewerApp {
         (self.shown_generation, self.frames, self.shown_preview)
     }
 
+    /// The backend chosen in the panel.
+    pub fn backend(&self) -> Backend {
+        self.backend
+    }
+
+    /// The backend that rendered the image on screen, and whether it is shown
+    /// straight from the GPU's texture.
+    pub fn shown_backend(&self) -> (Backend, bool) {
+        (self.shown_backend, self.gpu_texture.is_some())
+    }
+
     /// The convergence history of the accumulation on screen.
     pub fn history(&self) -> &[ConvergencePoint] {
         &self.history
@@ -448,7 +459,8 @@ impl ViewerApp {
                 ui.selectable_value(&mut self.backend, Backend::Cpu, name(Backend::Cpu))
                     .on_hover_text("The reference renderer, on all cores");
                 let gpu_ok = self.gpu_unavailable.is_none();
-                let r = ui.add_enabled(gpu_ok, egui::Button::selectable(self.backend == Backend::Gpu, name(Backend::Gpu)));
+                let r =
+                    ui.add_enabled(gpu_ok, egui::Button::selectable(self.backend == Backend::Gpu, name(Backend::Gpu)));
                 let r = match &self.gpu_unavailable {
                     Some(why) => r.on_disabled_hover_text(format!("The GPU backend {why}")),
                     None => r.on_hover_text("Compute shaders on the window's GPU; the image stays on the GPU"),

@@ -15,10 +15,18 @@ pub use app::{Backend, ViewerApp, ViewerOptions};
 /// Opens the window and runs until it is closed. Tries the wgpu renderer first
 /// and falls back to OpenGL (glow) if no wgpu adapter or surface is available.
 pub fn run(options: ViewerOptions) -> Result<(), eframe::Error> {
-    let native = |renderer| eframe::NativeOptions {
-        viewport: egui::ViewportBuilder::default().with_inner_size([1280.0, 820.0]).with_title("volscope"),
-        renderer,
-        ..Default::default()
+    let native = |renderer| {
+        let mut wgpu_options = eframe::egui_wgpu::WgpuConfiguration::default();
+        if let eframe::egui_wgpu::WgpuSetup::CreateNew(setup) = &mut wgpu_options.wgpu_setup {
+            // The GPU backend renders on the window's device: ask for its limits.
+            setup.device_descriptor = std::sync::Arc::new(crate::gpu::device_descriptor);
+        }
+        eframe::NativeOptions {
+            viewport: egui::ViewportBuilder::default().with_inner_size([1280.0, 820.0]).with_title("volscope"),
+            renderer,
+            wgpu_options,
+            ..Default::default()
+        }
     };
     let o = options.clone();
     let first = eframe::run_native(

@@ -299,7 +299,12 @@ impl GpuState {
     }
 
     /// Runs the display pass for `size` into the registered texture.
-    fn show(&mut self, size: (u32, u32), d: Display, reference: Option<&RgbImage>) -> Result<egui::TextureId, GpuError> {
+    fn show(
+        &mut self,
+        size: (u32, u32),
+        d: Display,
+        reference: Option<&RgbImage>,
+    ) -> Result<egui::TextureId, GpuError> {
         let Some(t) = &self.target else {
             return Err(GpuError::NoAdapter("no wgpu device".into()));
         };

@@ -1,0 +1,88 @@
+//! The viewer's GPU backend driven headlessly through egui_kittest with a wgpu
+//! renderer (lavapipe in CI): the image comes straight from the GPU's texture, the
+//! backend switches live, and a GPU failure falls back to the CPU with a notice.
+
+mod common;
+
+use egui::Role;
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use std::time::{Duration, Instant};
+use volscope::viewer::{Backend, ViewerApp, ViewerOptions};
+
+fn harness(preset: &str, w: u32, h: u32, overrides: &[&str]) -> Option<Harness<'static, ViewerApp>> {
+    common::gpu()?;
+    let mut o = ViewerOptions::preset(preset).unwrap();
+    o.width = w;
+    o.height = h;
+    let set: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    o.scene = volscope::scene::load::apply_overrides(&o.scene, &set).unwrap();
+    Some(Harness::builder().with_size(egui::vec2(1300.0, 1000.0)).wgpu().build_eframe(move |cc| ViewerApp::new(cc, o)))
+}
+
+fn wait_for(h: &mut Harness<'static, ViewerApp>, what: &str, cond: impl Fn(&ViewerApp) -> bool) {
+    let start = Instant::now();
+    while start.elapsed() < Duration::from_secs(90) {
+        h.step();
+        if cond(h.state()) {
+            return;
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    panic!("timed out waiting for {what}; shown = {:?} {:?}", h.state().shown(), h.state().shown_backend());
+}
+
+#[test]
+fn the_gpu_image_is_shown_from_its_texture() {
+    let Some(mut h) = harness("scratchapixel_homogeneous", 64, 64, &[]) else { return };
+    assert_eq!(h.state().backend(), Backend::Gpu, "the viewer starts on the GPU when the window has wgpu");
+    wait_for(&mut h, "GPU frames", |a| a.shown_backend() == (Backend::Gpu, true) && a.shown().1 >= 4);
+    // The background of the scene, as the display pass encodes it, covers a good
+    // part of the window: the texture the compute shader wrote is what egui drew.
+    let scene = h.state().scene().clone();
+    let bg = scene.background.to_vec3();
+    let scale = (scene.render.exposure as f32).exp2();
+    let expected = [bg.x, bg.y, bg.z].map(|c| volscope::output::display_u8(c, scale, scene.render.tonemap));
+    let shot = h.render().expect("render the UI");
+    let matching = shot.pixels().filter(|p| (0..3).all(|i| (p.0[i] as i32 - expected[i] as i32).abs() <= 2)).count();
+    let area = shot.width() as usize * shot.height() as usize;
+    if matching < area / 20 {
+        let dir = common::output_dir();
+        let _ = shot.save(dir.join("viewer-gpu-actual.png"));
+        panic!("only {matching} of {area} pixels show the background {expected:?}; see {}", dir.display());
+    }
+}
+
+#[test]
+fn the_backend_switches_live_in_the_panel() {
+    let Some(mut h) = harness("homogeneous_sphere", 48, 48, &[]) else { return };
+    wait_for(&mut h, "GPU frames", |a| a.shown_backend().0 == Backend::Gpu && a.shown().1 >= 2);
+    let g = h.state().generation();
+    h.get_by_role_and_label(Role::ComboBox, "backend").click_accesskit();
+    h.run_steps(2);
+    h.get_by_role_and_label(Role::Button, "CPU (rayon)").click_accesskit();
+    h.step();
+    assert_eq!(h.state().backend(), Backend::Cpu);
+    assert!(h.state().generation() > g, "switching restarts the accumulation");
+    wait_for(&mut h, "CPU frames", |a| a.shown_backend() == (Backend::Cpu, false) && a.shown().1 >= 2);
+    // The popup may still be open from the first choice; open it only if not.
+    if h.query_by_label("GPU (wgpu compute)").is_none() {
+        h.get_by_role_and_label(Role::ComboBox, "backend").click_accesskit();
+        h.run_steps(2);
+    }
+    h.get_by_label("GPU (wgpu compute)").click_accesskit();
+    h.step();
+    wait_for(&mut h, "GPU frames again", |a| a.shown_backend() == (Backend::Gpu, true) && a.shown().1 >= 2);
+}
+
+#[test]
+fn a_gpu_failure_falls_back_to_the_cpu_with_a_notice() {
+    // 2048 x 1400 pixels need a 138 MB accumulation buffer, above the 128 MiB
+    // storage-buffer limit of the test renderer's device: the GPU refuses it.
+    let Some(mut h) = harness("homogeneous_sphere", 2048, 1400, &["render.steps=1"]) else { return };
+    wait_for(&mut h, "the fallback", |a| a.notice().is_some_and(|(t, e)| e && t.contains("GPU backend unavailable")));
+    let (text, _) = h.state().notice().unwrap();
+    assert!(text.contains("bytes"), "the notice says what did not fit: {text}");
+    assert_eq!(h.state().backend(), Backend::Cpu);
+    wait_for(&mut h, "a CPU frame", |a| a.shown_backend().0 == Backend::Cpu && a.shown().1 >= 1);
+}
