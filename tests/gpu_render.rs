@@ -174,3 +174,27 @@ fn every_extreme_case_is_stable_on_the_gpu_and_matches_the_cpu() {
         }
     }
 }
+
+#[test]
+fn a_shader_that_does_not_build_is_an_error_naming_it() {
+    let Some(ctx) = common::gpu() else { return };
+    let e = volscope::gpu::create_module(&ctx, "broken", "fn broken( -> f32 { return 1.0; }").expect_err("must fail");
+    let m = e.to_string();
+    assert!(matches!(e, volscope::gpu::GpuError::Shader { module: "broken", .. }), "{m}");
+    assert!(m.contains("broken") && m.contains("failed to build"), "{m}");
+}
+
+#[test]
+fn a_lost_device_is_an_error_not_a_panic() {
+    // A device of its own: destroying it must not disturb the other tests.
+    let Some(_) = common::gpu() else { return };
+    let ctx = volscope::gpu::GpuContext::new_headless().unwrap();
+    let scene = Arc::new(common::preset("homogeneous_sphere", &[]));
+    let mut g = GpuRenderer::new(&ctx, scene.clone(), 16, 16).unwrap();
+    g.render_frames(1).unwrap();
+    ctx.device.destroy();
+    let r = g.render_frames(1).and_then(|_| ctx.wait()).and_then(|_| g.image().map(|_| ()));
+    let e = r.expect_err("rendering on a destroyed device must fail");
+    eprintln!("after destroy: {e}");
+    assert!(GpuRenderer::new(&ctx, scene, 16, 16).is_err(), "a new renderer on it is refused too");
+}

@@ -26,6 +26,11 @@ pub struct BenchArgs {
     /// Image height (default 512).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=16384))]
     height: Option<u32>,
+    /// GPU: also measure the goal configuration (scratchapixel_noise with 128
+    /// steps and 32 marched light steps, with the density baked and evaluated
+    /// directly).
+    #[arg(long)]
+    goal: bool,
     /// Renderer to measure.
     #[arg(long, value_enum, default_value_t = super::Backend::Cpu)]
     backend: super::Backend,
@@ -51,7 +56,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
             (None, None) => vec![(512, 512), (1920, 1080)],
             (w, h) => vec![(w.unwrap_or(512), h.unwrap_or(512))],
         };
-        return gpu_bench(&names, &sizes, a.frames, !a.no_general);
+        return gpu_bench(&names, &sizes, a.frames, !a.no_general, a.goal);
     }
     let (width, height) = (a.width.unwrap_or(512), a.height.unwrap_or(512));
     let a = BenchArgs { width: Some(width), height: Some(height), ..a };
@@ -142,7 +147,7 @@ fn gpu_time(r: &mut volscope::gpu::GpuRenderer, path: KernelPath, frames: u32) -
 }
 
 /// The GPU table: every preset at every size, plus the goal configuration.
-fn gpu_bench(names: &[String], sizes: &[(u32, u32)], frames: u32, general: bool) -> Result<()> {
+fn gpu_bench(names: &[String], sizes: &[(u32, u32)], frames: u32, general: bool, goal_rows: bool) -> Result<()> {
     let ctx = super::gpu_context(true)?;
     println!(
         "GPU: {}, timestamps: {}, {frames} timed frames each (median)\n",
@@ -156,11 +161,13 @@ fn gpu_bench(names: &[String], sizes: &[(u32, u32)], frames: u32, general: bool)
     let mut rows: Vec<(String, Vec<String>)> = names.iter().map(|n| (n.clone(), Vec::new())).collect();
     // The goal: the Scratchapixel noise scene, 128 steps, 32 marched light steps.
     let goal = ["render.steps=128", "render.light_steps=32", "render.bake_light=0"];
-    rows.push(("scratchapixel_noise".into(), goal.iter().map(|s| s.to_string()).collect()));
-    rows.push((
-        "scratchapixel_noise".into(),
-        goal.iter().map(|s| s.to_string()).chain(["render.bake_density=0".to_string()]).collect(),
-    ));
+    if goal_rows {
+        rows.push(("scratchapixel_noise".into(), goal.iter().map(|s| s.to_string()).collect()));
+        rows.push((
+            "scratchapixel_noise".into(),
+            goal.iter().map(|s| s.to_string()).chain(["render.bake_density=0".to_string()]).collect(),
+        ));
+    }
     for (name, overrides) in &rows {
         let (_, built) = volscope::load_preset(name, overrides).with_context(|| format!("preset {name}"))?;
         let scene = Arc::new(built);

@@ -229,7 +229,7 @@ fn uniform_entry(binding: u32, dynamic: bool, size: u64) -> wgpu::BindGroupLayou
 }
 
 /// Creates a shader module, reporting compile errors as [`GpuError::Shader`].
-pub(crate) fn create_module(
+pub fn create_module(
     ctx: &GpuContext,
     name: &'static str,
     source: &'static str,

@@ -378,15 +378,15 @@ impl Worker<'_> {
         let reference_rmse = reference
             .filter(|r| r.width == img.width && r.height == img.height)
             .map(|r| crate::bench::compare(img, r).rmse);
-        if let Ok(mut s) = self.shared.lock() {
-            if frame_ms > 0.0 {
-                s.history.push(ConvergencePoint {
-                    frames,
-                    secs: self.job_start.elapsed().as_secs_f64(),
-                    noise_rms,
-                    reference_rmse,
-                });
-            }
+        if frame_ms > 0.0
+            && let Ok(mut s) = self.shared.lock()
+        {
+            s.history.push(ConvergencePoint {
+                frames,
+                secs: self.job_start.elapsed().as_secs_f64(),
+                noise_rms,
+                reference_rmse,
+            });
         }
     }
 
