@@ -336,10 +336,14 @@ fn render_frame(@builtin(global_invocation_id) id: vec3<u32>) {
         v = stream_get(s, 1u);
     }
     let radiance = trace(camera_ray(f32(id.x) + u, f32(id.y) + v), pixel);
-    // Kahan summation: `compensation` carries what the f32 sum rounded away.
+    // Kahan summation: `compensation` carries what the f32 sum rounded away. A
+    // compiler that reassociates floats (lavapipe's LLVM does) folds
+    // (t - sum) - y to 0, since t = sum + y; routing t through a select on a
+    // uniform it cannot know (`_pad0` is always 0) keeps the subtraction real.
     let a = accum[index];
     let sample = vec4<f32>(radiance, 0.0);
     let y = sample - a.compensation;
     let t = a.sum + y;
-    accum[index] = AccumPixel(t, (t - a.sum) - y, a.sum_sq + sample * sample);
+    let t_opaque = select(t, y, frame_params._pad0 != 0u);
+    accum[index] = AccumPixel(t, (t_opaque - a.sum) - y, a.sum_sq + sample * sample);
 }

@@ -198,3 +198,36 @@ fn a_lost_device_is_an_error_not_a_panic() {
     eprintln!("after destroy: {e}");
     assert!(GpuRenderer::new(&ctx, scene, 16, 16).is_err(), "a new renderer on it is refused too");
 }
+
+#[test]
+fn gpu_accumulation_of_many_frames_keeps_a_constant_exact() {
+    // Every ray misses the volume: each sample is exactly the background.
+    let Some(ctx) = common::gpu() else { return };
+    let c = 0.1f32;
+    let scene = Arc::new(common::preset(
+        "homogeneous_sphere",
+        &[
+            "background=[0.1, 0.1, 0.1]",
+            "camera.eye=[0.0, 5.0, 0.0]",
+            "camera.target=[0.0, 10.0, 0.0]",
+            "camera.up=[0.0, 0.0, 1.0]",
+        ],
+    ));
+    let mut g = GpuRenderer::new(&ctx, scene, 4, 4).unwrap();
+    let frames = 20_000u32;
+    let mut left = frames;
+    while left > 0 {
+        let k = left.min(volscope::gpu::FRAME_SLOTS);
+        g.render_frames(k).unwrap();
+        left -= k;
+    }
+    let acc = g.read_accumulator().unwrap();
+    assert_eq!(acc.frames(), frames);
+    let mean = acc.mean();
+    // A plain f32 running sum of the same samples drifts by many ulps.
+    let naive = (0..frames).fold(0.0f32, |s, _| s + c) / frames as f32;
+    assert!((naive - c).abs() > 1e-6, "the naive sum should drift: {naive}");
+    for p in &mean.pixels {
+        assert_eq!(*p, glam::Vec3::splat(c), "the compensated GPU sum keeps the constant");
+    }
+}

@@ -30,7 +30,7 @@ pub mod shaders;
 pub use context::{GpuContext, device_descriptor};
 pub use display::{DisplaySettings, DisplayTarget};
 pub use features::{DensityKind, KernelFeatures, LightKind};
-pub use renderer::{FRAME_SLOTS, create_module, FrameTiming, GpuRenderer, RunInputs, run, scene_params};
+pub use renderer::{FRAME_SLOTS, FrameTiming, GpuRenderer, RunInputs, create_module, run, scene_params};
 
 /// What can go wrong on the GPU.
 #[derive(Debug, thiserror::Error)]
