@@ -152,13 +152,8 @@ fn empty_grid_is_vacuum_and_huge_grid_values_stay_finite() {
 fn every_preset_passes_the_extremes_report() {
     // The cases `volscope study --extremes` reports, asserted for every preset
     // (with small bakes so the test stays quick).
-    for (name, text) in volscope::presets::PRESETS {
-        let scene = volscope::scene::load::parse_scene_with_overrides(
-            text,
-            name,
-            &["render.bake_density=32".into(), "render.bake_light=16".into()],
-        )
-        .unwrap();
+    for (name, _) in volscope::presets::PRESETS {
+        let scene = common::preset_with_small_bakes(name);
         let mut cache = volscope::render_scene::BakeCache::default();
         for case in volscope::study::extremes::cases() {
             let r =

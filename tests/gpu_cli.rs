@@ -99,6 +99,7 @@ fn gpu_bench_prints_its_table() {
             "32",
             "--frames",
             "2",
+            "--goal",
         ],
         &[],
     );

@@ -127,13 +127,7 @@ fn general_and_specialised_gpu_kernels_agree() {
 fn every_extreme_case_is_stable_on_the_gpu_and_matches_the_cpu() {
     let Some(ctx) = common::gpu() else { return };
     for name in ["homogeneous_sphere", "scratchapixel_noise", "emissive", "baked_cloud"] {
-        let text = volscope::presets::preset_text(name).unwrap();
-        let scene = volscope::scene::load::parse_scene_with_overrides(
-            text,
-            name,
-            &["render.bake_density=32".into(), "render.bake_light=16".into()],
-        )
-        .unwrap();
+        let scene = common::preset_with_small_bakes(name);
         let mut cache = volscope::render_scene::BakeCache::default();
         let (w, h) = (6, 6);
         // One renderer for all cases: its pipelines are kept per specialisation.

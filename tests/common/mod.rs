@@ -21,6 +21,14 @@ pub fn preset(name: &str, overrides: &[&str]) -> RenderScene {
     volscope::load_preset(name, &o).unwrap().1
 }
 
+/// A preset's scene description with small bakes (32-cell density, 16-cell light),
+/// which keep the many renders of the extremes tests quick.
+pub fn preset_with_small_bakes(name: &str) -> volscope::scene::Scene {
+    let text = volscope::presets::preset_text(name).unwrap();
+    let o = ["render.bake_density=32".to_string(), "render.bake_light=16".to_string()];
+    parse_scene_with_overrides(text, name, &o).unwrap()
+}
+
 /// Renders `frames` frames.
 pub fn render(scene: RenderScene, w: u32, h: u32, frames: u32) -> RgbImage {
     volscope::renderer::render_image(Arc::new(scene), w, h, frames)
