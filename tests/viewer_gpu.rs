@@ -86,3 +86,26 @@ fn a_gpu_failure_falls_back_to_the_cpu_with_a_notice() {
     assert_eq!(h.state().backend(), Backend::Cpu);
     wait_for(&mut h, "a CPU frame", |a| a.shown_backend().0 == Backend::Cpu && a.shown().1 >= 1);
 }
+
+#[test]
+fn a_gpu_screenshot_saves_the_image_on_screen() {
+    let Some(mut h) = harness("scratchapixel_homogeneous", 40, 32, &[]) else { return };
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("viewer-gpu-shots");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    h.state_mut().set_screenshot_dir(&dir);
+    wait_for(&mut h, "GPU frames", |a| a.shown_backend() == (Backend::Gpu, true) && a.shown().1 >= 3);
+    h.get_by_label("Save screenshot (Ctrl+S)").click();
+    // The worker copies the current GPU image back first; the files follow.
+    wait_for(&mut h, "the saved notice", |a| a.notice().is_some_and(|(t, e)| !e && t.starts_with("Saved")));
+    let names: Vec<String> =
+        std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+    assert_eq!(names.len(), 3, "{names:?}");
+    let exr = names.iter().find(|n| n.ends_with(".exr")).unwrap();
+    let img = image::open(dir.join(exr)).unwrap().into_rgb32f();
+    assert_eq!((img.width(), img.height()), (40, 32));
+    // The top-left corner misses the volume: the background, as the GPU summed it.
+    let bg = h.state().scene().background.to_vec3();
+    let p = img.get_pixel(0, 0).0;
+    assert!((p[0] - bg.x).abs() < 1e-6 && (p[2] - bg.z).abs() < 1e-6, "{p:?} vs {bg}");
+}

@@ -92,6 +92,8 @@ pub struct ViewerApp {
     gpu_unavailable: Option<String>,
     shown_backend: Backend,
     gpu_texture: Option<(egui::TextureId, [usize; 2])>,
+    /// A screenshot waiting for the GPU image: the readback count when asked.
+    pending_screenshot: Option<u64>,
     rgb_a: bool,
     rgb_s: bool,
     worker: RenderWorker,
@@ -158,6 +160,7 @@ impl ViewerApp {
             gpu_unavailable,
             shown_backend: Backend::Cpu,
             gpu_texture: None,
+            pending_screenshot: None,
             worker,
             generation: 0,
             sent: None,
@@ -296,6 +299,14 @@ impl ViewerApp {
             self.notify(format!("GPU backend unavailable, rendering on the CPU: {why}"), true);
             return;
         }
+        if let Some(asked) = self.pending_screenshot
+            && s.readbacks > asked
+        {
+            self.pending_screenshot = None;
+            drop(s);
+            self.write_screenshot();
+            return;
+        }
         let gpu_frame = std::mem::take(&mut s.gpu_frame_ready);
         let fresh = if let Some((w, h, rgba)) = s.display_rgba.take() {
             let image = egui::ColorImage::from_rgba_unmultiplied([w, h], &rgba);
@@ -356,7 +367,19 @@ impl ViewerApp {
         }
     }
 
+    /// Saves a screenshot; on the GPU backend it first asks the worker for the
+    /// current image and saves when the answer arrives (see `receive`).
     fn screenshot(&mut self) {
+        if self.shown_backend == Backend::Gpu {
+            let asked = self.worker.shared().lock().map(|s| s.readbacks).unwrap_or(0);
+            self.pending_screenshot = Some(asked);
+            self.worker.request_readback();
+            return;
+        }
+        self.write_screenshot();
+    }
+
+    fn write_screenshot(&mut self) {
         let linear = self.worker.shared().lock().ok().and_then(|s| s.linear.clone());
         let Some(img) = linear else {
             self.notify("Nothing rendered yet to save", true);

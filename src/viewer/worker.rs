@@ -127,6 +127,7 @@ pub struct ConvergencePoint {
 
 enum Command {
     Render(Box<Job>),
+    Readback,
     Redisplay(Display),
     SetReference(Option<Arc<RgbImage>>),
 }
@@ -163,6 +164,9 @@ pub struct Shared {
     pub gpu_frame_ready: bool,
     /// Why the GPU backend gave way to the CPU one (taken by the UI).
     pub fallback: Option<String>,
+    /// Answers to [`RenderWorker::request_readback`] so far: `linear` is the
+    /// image on screen once this has grown past the count at the request.
+    pub readbacks: u64,
     /// Estimated error of the accumulation against frames and seconds.
     pub history: Vec<ConvergencePoint>,
 }
@@ -211,6 +215,15 @@ impl RenderWorker {
     pub fn set_reference(&self, reference: Option<Arc<RgbImage>>) {
         if let Some(tx) = &self.tx {
             let _ = tx.send(Command::SetReference(reference));
+        }
+    }
+
+    /// Asks for the current mean in [`Shared::linear`] now (the GPU backend
+    /// otherwise copies it back at most once a second); [`Shared::readbacks`]
+    /// counts the answers.
+    pub fn request_readback(&self) {
+        if let Some(tx) = &self.tx {
+            let _ = tx.send(Command::Readback);
         }
     }
 
@@ -451,6 +464,28 @@ impl Worker<'_> {
         (self.repaint)();
     }
 
+    /// Puts the current mean into `linear` and counts the answer.
+    fn read_back(&mut self, a: Option<&mut Active>) {
+        let mut linear = None;
+        if let Some(a) = a
+            && let Engine::Gpu { size, .. } = &a.engine
+        {
+            match self.gpu.renderers.get(size).map(|r| r.image()) {
+                Some(Ok(img)) => linear = Some(Arc::new(img)),
+                Some(Err(e)) => return self.fall_back(a, e),
+                None => {}
+            }
+        }
+        // The CPU engine publishes its mean with every frame: nothing to copy.
+        if let Ok(mut s) = self.shared.lock() {
+            if let Some(l) = linear {
+                s.linear = Some(l);
+            }
+            s.readbacks += 1;
+        }
+        (self.repaint)();
+    }
+
     /// Replaces a failed GPU engine by the CPU renderer for the same job.
     fn fall_back(&mut self, a: &mut Active, e: GpuError) {
         let (w, h) = match &a.engine {
@@ -560,8 +595,10 @@ fn worker_loop(
         // Newest command wins; block only when there is nothing to render.
         let mut next_job = None;
         let mut redisplay = false;
+        let mut readback = false;
         let mut take = |cmd: Command, w: &mut Worker| match cmd {
             Command::Render(j) => next_job = Some(j),
+            Command::Readback => readback = true,
             Command::Redisplay(d) => {
                 w.display = d;
                 redisplay = true;
@@ -618,6 +655,9 @@ fn worker_loop(
             }
         } else if redisplay && let Some(a) = &mut active {
             w.publish(a, 0.0, 0);
+        }
+        if readback {
+            w.read_back(active.as_mut());
         }
         if let Some(a) = &mut active
             && wants_frames(a, &w.gpu)
