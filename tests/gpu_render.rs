@@ -225,3 +225,27 @@ fn gpu_accumulation_of_many_frames_keeps_a_constant_exact() {
         assert_eq!(*p, glam::Vec3::splat(c), "the compensated GPU sum keeps the constant");
     }
 }
+
+#[test]
+fn study_rows_timed_on_the_gpu_give_the_cpu_errors() {
+    let Some(ctx) = common::gpu() else { return };
+    use volscope::study::{self, StudyOptions};
+    for name in ["homogeneous_sphere", "scratchapixel_noise"] {
+        let scene = common::preset_with_small_bakes(name);
+        let assets = volscope::AssetSource::Embedded;
+        let mut o = StudyOptions::new(true);
+        (o.width, o.height, o.frames, o.budget_secs, o.reference_frames) = (24, 24, 4, 0.05, 8);
+        let mut cache = volscope::render_scene::BakeCache::default();
+        let reference = study::reference(&scene, &assets, &o, &mut cache).unwrap();
+        for config in study::configs(&scene, true).iter().take(6) {
+            let cpu = study::run(&scene, &assets, config, &o, &reference, &mut cache).unwrap();
+            let gpu_o = StudyOptions { gpu: Some(ctx.clone()), ..o.clone() };
+            let gpu = study::run(&scene, &assets, config, &gpu_o, &reference, &mut cache).unwrap();
+            // Same samples, so the same error against the reference, to rounding.
+            let (c, g) = (cpu.fixed_frames.rmse, gpu.fixed_frames.rmse);
+            assert!((c - g).abs() <= 1e-3 * c + 1e-7, "{name}, {}: RMSE CPU {c:.4e} GPU {g:.4e}", config.label);
+            assert_eq!(gpu.fixed_frames.non_finite, 0);
+            assert!(gpu.ms_per_frame > 0.0 && gpu.budget_frames >= 1);
+        }
+    }
+}

@@ -36,6 +36,10 @@ pub struct StudyArgs {
     /// Frames of the reference (default 256, or 64 with --quick).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
     reference_frames: Option<u32>,
+    /// Backend the configurations are timed on (the reference always renders on
+    /// the CPU).
+    #[arg(long, value_enum, default_value_t = super::Backend::Cpu)]
+    backend: super::Backend,
 }
 
 const FILES: [&str; 5] = ["study.csv", "study.md", "error_vs_time.png", "error_vs_steps.png", "termination_bias.png"];
@@ -59,6 +63,9 @@ pub fn run(a: StudyArgs) -> Result<()> {
     o.width = a.width.unwrap_or(o.width);
     o.height = a.height.unwrap_or(o.height);
     o.reference_frames = a.reference_frames.unwrap_or(o.reference_frames);
+    if a.backend == super::Backend::Gpu {
+        o.gpu = Some(super::gpu_context(false)?);
+    }
     let dir = a.out.clone().unwrap_or_else(|| PathBuf::from(format!("study-{name}")));
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
     if !a.force
@@ -87,8 +94,12 @@ pub fn run(a: StudyArgs) -> Result<()> {
     }
     bar.finish_and_clear();
 
+    let backend = match &o.gpu {
+        Some(ctx) => format!("GPU backend ({})", ctx.describe()),
+        None => format!("CPU backend ({} threads)", rayon::current_num_threads()),
+    };
     let mut md = format!(
-        "## {name}\n\n{}x{}, {} frames or {} s per configuration.\n\n",
+        "## {name}\n\n{}x{}, {} frames or {} s per configuration, timed on the {backend}.\n\n",
         o.width, o.height, o.frames, o.budget_secs
     );
     md += &study::markdown(&rows, &reference, &o);

@@ -14,6 +14,11 @@
 //! for a fixed time budget, and compared with the reference. Separately, a
 //! deterministic sweep (pixel centres, no jitter) against a deterministic
 //! reference measures the convergence order of each quadrature.
+//!
+//! With [`StudyOptions::gpu`] set, the configurations are timed on the GPU
+//! backend (the reference and the order fit stay on the CPU, the reference
+//! renderer): the rows then give the GPU's frame times and, since both backends
+//! draw the same samples, the same errors.
 
 pub mod extremes;
 pub mod plots;
@@ -46,6 +51,72 @@ pub struct StudyOptions {
     pub reference_light_steps: u32,
     /// A reduced sweep.
     pub quick: bool,
+    /// Time the configurations on this GPU instead of the CPU.
+    pub gpu: Option<crate::gpu::GpuContext>,
+}
+
+/// Why a study could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum StudyError {
+    /// A configuration is not a valid scene.
+    #[error(transparent)]
+    Scene(#[from] SceneError),
+    /// The GPU backend failed.
+    #[error(transparent)]
+    Gpu(#[from] crate::gpu::GpuError),
+}
+
+/// The renderer a configuration is timed on.
+enum Engine {
+    Cpu(Renderer),
+    Gpu(crate::gpu::GpuRenderer),
+}
+
+impl Engine {
+    fn new(o: &StudyOptions, scene: Arc<RenderScene>) -> Result<Self, StudyError> {
+        Ok(match &o.gpu {
+            None => Engine::Cpu(Renderer::new(scene, o.width, o.height)),
+            Some(ctx) => Engine::Gpu(crate::gpu::GpuRenderer::new(ctx, scene, o.width, o.height)?),
+        })
+    }
+
+    /// Renders one frame and waits for it.
+    fn frame(&mut self) -> Result<(), StudyError> {
+        match self {
+            Engine::Cpu(r) => {
+                r.render_frame();
+            }
+            Engine::Gpu(r) => {
+                r.render_frame()?;
+            }
+        }
+        Ok(())
+    }
+
+    fn clear(&mut self) -> Result<(), StudyError> {
+        match self {
+            Engine::Cpu(r) => {
+                let scene = r.scene().clone();
+                r.set_scene(scene);
+            }
+            Engine::Gpu(r) => r.clear()?,
+        }
+        Ok(())
+    }
+
+    fn frames(&self) -> u32 {
+        match self {
+            Engine::Cpu(r) => r.frames(),
+            Engine::Gpu(r) => r.frames(),
+        }
+    }
+
+    fn image(&self) -> Result<RgbImage, StudyError> {
+        Ok(match self {
+            Engine::Cpu(r) => r.image(),
+            Engine::Gpu(r) => r.image()?,
+        })
+    }
 }
 
 impl StudyOptions {
@@ -61,6 +132,7 @@ impl StudyOptions {
                 reference_steps: 1024,
                 reference_light_steps: 64,
                 quick,
+                gpu: None,
             }
         } else {
             Self {
@@ -72,6 +144,7 @@ impl StudyOptions {
                 reference_steps: 1024,
                 reference_light_steps: 64,
                 quick,
+                gpu: None,
             }
         }
     }
@@ -310,7 +383,8 @@ pub fn reference(
     Ok(Reference { image, noise_rms, mean, secs: start.elapsed().as_secs_f64(), frames: o.reference_frames })
 }
 
-/// Measures one configuration (a different seed from the reference's).
+/// Measures one configuration (a different seed from the reference's), on the
+/// CPU or, with [`StudyOptions::gpu`], the GPU.
 pub fn run(
     scene: &Scene,
     assets: &AssetSource,
@@ -318,33 +392,33 @@ pub fn run(
     o: &StudyOptions,
     reference: &Reference,
     cache: &mut BakeCache,
-) -> Result<Row, SceneError> {
+) -> Result<Row, StudyError> {
     let mut scene = scene.clone();
     scene.render.step_length = None;
     scene.render.seed = scene.render.seed.wrapping_add(1);
     scene.render.pixel_jitter = false;
     let built = build(&scene, assets, &config.overrides, cache)?;
-    let mut r = Renderer::new(built.clone(), o.width, o.height);
-    r.render_frame(); // warm-up, discarded below
-    let mut r = Renderer::new(built.clone(), o.width, o.height);
+    let mut r = Engine::new(o, built)?;
+    r.frame()?; // warm-up (and, on the GPU, pipeline compilation), discarded below
+    r.clear()?;
     let start = Instant::now();
     for _ in 0..o.frames {
-        r.render_frame();
+        r.frame()?;
     }
     let secs = start.elapsed().as_secs_f64() / o.frames.max(1) as f64;
-    let fixed_frames = compare(&r.image(), &reference.image);
-    let mut b = Renderer::new(built, o.width, o.height);
+    let fixed_frames = compare(&r.image()?, &reference.image);
+    r.clear()?;
     let start = Instant::now();
-    while b.frames() == 0 || start.elapsed().as_secs_f64() < o.budget_secs {
-        b.render_frame();
+    while r.frames() == 0 || start.elapsed().as_secs_f64() < o.budget_secs {
+        r.frame()?;
     }
     Ok(Row {
         config: config.clone(),
         ms_per_frame: secs * 1e3,
         samples_per_sec: (o.width * o.height) as f64 / secs,
         fixed_frames,
-        budget_frames: b.frames(),
-        fixed_time: compare(&b.image(), &reference.image),
+        budget_frames: r.frames(),
+        fixed_time: compare(&r.image()?, &reference.image),
     })
 }
 
