@@ -69,14 +69,14 @@ pub enum StudyError {
 /// The renderer a configuration is timed on.
 enum Engine {
     Cpu(Renderer),
-    Gpu(crate::gpu::GpuRenderer),
+    Gpu(Box<crate::gpu::GpuRenderer>),
 }
 
 impl Engine {
     fn new(o: &StudyOptions, scene: Arc<RenderScene>) -> Result<Self, StudyError> {
         Ok(match &o.gpu {
             None => Engine::Cpu(Renderer::new(scene, o.width, o.height)),
-            Some(ctx) => Engine::Gpu(crate::gpu::GpuRenderer::new(ctx, scene, o.width, o.height)?),
+            Some(ctx) => Engine::Gpu(Box::new(crate::gpu::GpuRenderer::new(ctx, scene, o.width, o.height)?)),
         })
     }
 
