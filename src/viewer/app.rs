@@ -596,12 +596,6 @@ impl ViewerApp {
             } else {
                 format!("{}x{}", self.width, self.height)
             };
-            ui.label(match self.shown_backend {
-                Backend::Cpu => "CPU",
-                Backend::Gpu => "GPU",
-            })
-            .on_hover_text("The backend that rendered the image on screen");
-            ui.separator();
             ui.label(format!("{} / {} spp", self.frames, self.max_spp));
             ui.separator();
             ui.label(format!("{:.1} ms/frame", self.frame_ms));
@@ -610,7 +604,11 @@ impl ViewerApp {
             ui.separator();
             ui.label(res);
             ui.separator();
-            ui.label("CPU");
+            ui.label(match self.shown_backend {
+                Backend::Cpu => "CPU",
+                Backend::Gpu => "GPU",
+            })
+            .on_hover_text("The backend that rendered the image on screen");
             ui.separator();
             ui.label(format!("UI {:.1} ms", self.ui_ms)).on_hover_text("Time spent building this UI frame");
             if let Some(l) = self.last_latency_ms {
