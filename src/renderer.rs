@@ -77,6 +77,11 @@ impl Renderer {
     }
 
     /// Replaces the scene and restarts accumulation.
+    /// Drops the accumulated frames.
+    pub fn clear(&mut self) {
+        self.accum.clear();
+    }
+
     pub fn set_scene(&mut self, scene: Arc<RenderScene>) {
         self.scene = scene;
         self.accum.clear();

@@ -65,6 +65,12 @@ impl Grid {
         (self.min, self.max)
     }
 
+    /// Voxels per unit length on each axis, res / (max - min): what the lookup
+    /// scales by (the GPU backend uploads this same value).
+    pub fn voxels_per_unit(&self) -> Vec3 {
+        self.voxels_per_unit
+    }
+
     /// The voxel values, x fastest.
     pub fn data(&self) -> &[f32] {
         &self.data

@@ -10,7 +10,7 @@
 //! once.
 
 use super::gpu_types::DisplayParams;
-use super::renderer::{GpuRenderer, WORKGROUP, create_module, read_buffer};
+use super::renderer::{GpuRenderer, WORKGROUP, copy_back, create_module};
 use super::{GpuContext, GpuError, shaders};
 use crate::output::RgbImage;
 use crate::scene::Tonemap;
@@ -233,18 +233,11 @@ impl DisplayTarget {
         let row = self.width * 4;
         let padded = row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
         let bytes = padded as u64 * self.height as u64;
-        let staging = self.ctx.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("display readback"),
-            size: bytes,
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        self.ctx.scoped("copying the display back", || {
-            let mut enc = self.ctx.device.create_command_encoder(&Default::default());
+        let data = copy_back(&self.ctx, "copying the display back", bytes, |enc, staging| {
             enc.copy_texture_to_buffer(
                 self.texture.as_image_copy(),
                 wgpu::TexelCopyBufferInfo {
-                    buffer: &staging,
+                    buffer: staging,
                     layout: wgpu::TexelCopyBufferLayout {
                         offset: 0,
                         bytes_per_row: Some(padded),
@@ -252,10 +245,8 @@ impl DisplayTarget {
                     },
                 },
                 wgpu::Extent3d { width: self.width, height: self.height, depth_or_array_layers: 1 },
-            );
-            self.ctx.queue.submit([enc.finish()]);
+            )
         })?;
-        let data = read_buffer(&self.ctx, &staging, bytes)?;
         Ok(data.chunks(padded as usize).flat_map(|r| r[..row as usize].to_vec()).collect())
     }
 }

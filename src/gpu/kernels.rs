@@ -7,7 +7,7 @@
 //! back. The scene uniform supplies the noise parameters.
 
 use super::gpu_types::SceneParams;
-use super::renderer::{create_module, read_buffer};
+use super::renderer::{copy_back, create_module};
 use super::{GpuContext, GpuError};
 use wgpu::util::DeviceExt;
 
@@ -75,12 +75,6 @@ pub fn run_kernel(
     });
     let perm_buf = init("perm", bytemuck::cast_slice(perm), wgpu::BufferUsages::STORAGE);
     let scene_buf = init("scene", bytemuck::bytes_of(scene), wgpu::BufferUsages::UNIFORM);
-    let staging = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("kernel readback"),
-        size: bytes,
-        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    });
     ctx.scoped("running a test kernel", || {
         // The automatic layout keeps only the bindings this entry point uses.
         let layout = pipeline.get_bind_group_layout(0);
@@ -103,10 +97,11 @@ pub fn run_kernel(
             pass.set_bind_group(0, &bind_group, &[]);
             pass.dispatch_workgroups((n as u32).div_ceil(64), 1, 1);
         }
-        enc.copy_buffer_to_buffer(&output, 0, &staging, 0, bytes);
         ctx.queue.submit([enc.finish()]);
     })?;
-    let data = read_buffer(ctx, &staging, bytes)?;
+    let data = copy_back(ctx, "reading a test kernel's output", bytes, |enc, staging| {
+        enc.copy_buffer_to_buffer(&output, 0, staging, 0, bytes)
+    })?;
     let mut out: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&data);
     out.truncate(inputs.len());
     Ok(out)

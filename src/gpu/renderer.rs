@@ -112,8 +112,7 @@ fn grid_params(g: &Grid) -> GridParams {
         res_x: res.x,
         max: max.to_array(),
         res_y: res.y,
-        // The same f32 expression as Grid::new, so both lookups see the same value.
-        voxels_per_unit: (res.as_vec3() / (max - min)).to_array(),
+        voxels_per_unit: g.voxels_per_unit().to_array(),
         res_z: res.z,
     }
 }
@@ -588,18 +587,9 @@ impl GpuRenderer {
     /// Copies the sums back: the same statistics as the CPU's accumulator.
     pub fn read_accumulator(&self) -> Result<Accumulator, GpuError> {
         let bytes = self.width as u64 * self.height as u64 * size_of::<AccumPixel>() as u64;
-        let staging = self.ctx.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("accumulation readback"),
-            size: bytes,
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        self.ctx.scoped("copying the image back", || {
-            let mut enc = self.ctx.device.create_command_encoder(&Default::default());
-            enc.copy_buffer_to_buffer(&self.accum_buf, 0, &staging, 0, bytes);
-            self.ctx.queue.submit([enc.finish()]);
+        let data = copy_back(&self.ctx, "copying the image back", bytes, |enc, staging| {
+            enc.copy_buffer_to_buffer(&self.accum_buf, 0, staging, 0, bytes)
         })?;
-        let data = read_buffer(&self.ctx, &staging, bytes)?;
         let pixels: Vec<AccumPixel> = bytemuck::pod_collect_to_vec(&data);
         let sum = pixels
             .iter()
@@ -617,6 +607,28 @@ impl GpuRenderer {
     pub fn image(&self) -> Result<RgbImage, GpuError> {
         Ok(self.read_accumulator()?.mean())
     }
+}
+
+/// Copies `bytes` from the GPU to the CPU: `record` writes them into a fresh
+/// MAP_READ staging buffer, which is then submitted, waited for and read.
+pub(crate) fn copy_back(
+    ctx: &GpuContext,
+    operation: &'static str,
+    bytes: u64,
+    record: impl FnOnce(&mut wgpu::CommandEncoder, &wgpu::Buffer),
+) -> Result<Vec<u8>, GpuError> {
+    let staging = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("readback"),
+        size: bytes,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    ctx.scoped(operation, || {
+        let mut enc = ctx.device.create_command_encoder(&Default::default());
+        record(&mut enc, &staging);
+        ctx.queue.submit([enc.finish()]);
+    })?;
+    read_buffer(ctx, &staging, bytes)
 }
 
 /// Maps `buffer` (MAP_READ, with completed writes) and copies `bytes` out.

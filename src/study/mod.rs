@@ -95,10 +95,7 @@ impl Engine {
 
     fn clear(&mut self) -> Result<(), StudyError> {
         match self {
-            Engine::Cpu(r) => {
-                let scene = r.scene().clone();
-                r.set_scene(scene);
-            }
+            Engine::Cpu(r) => r.clear(),
             Engine::Gpu(r) => r.clear()?,
         }
         Ok(())
