@@ -1,7 +1,8 @@
 // The accumulated mean as display colours, written straight into the texture
-// that egui shows (no copy to the CPU): exposure, tone map and sRGB encoding as
-// src/output.rs `display_u8`, and the compare modes of the viewer's worker. The
-// structs are in gpu_types.wgsl (see src/gpu/gpu_types.rs).
+// that egui shows (no copy to the CPU): the compare modes, exposure, tone map and
+// sRGB encoding of src/display.rs (`shown_radiance`, `display_u8`), line for
+// line. The structs are in gpu_types.wgsl (see src/gpu/gpu_types.rs); the
+// COMPARE_* and TONEMAP_* codes come from the generated prelude.
 
 @group(0) @binding(0) var<uniform> display: DisplayParams;
 @group(0) @binding(1) var<storage, read> accum: array<AccumPixel>;
@@ -24,7 +25,7 @@ fn display_channel(radiance: f32) -> f32 {
     var x = radiance * display.exposure_scale;
     x = select(max(x, 0.0), 0.0, is_nan(x));
     var mapped: f32;
-    if display.tonemap == 1u {
+    if display.tonemap == TONEMAP_REINHARD {
         mapped = select(x / (1.0 + x), 1.0, x > 3.4e38);
     } else {
         mapped = min(x, 1.0);
@@ -32,7 +33,7 @@ fn display_channel(radiance: f32) -> f32 {
     return srgb_encode(mapped);
 }
 
-@compute @workgroup_size(8, 8, 1)
+@compute @workgroup_size(WORKGROUP_SIZE, WORKGROUP_SIZE, 1)
 fn resolve_display(@builtin(global_invocation_id) id: vec3<u32>) {
     if id.x >= display.width || id.y >= display.height {
         return;
@@ -46,9 +47,9 @@ fn resolve_display(@builtin(global_invocation_id) id: vec3<u32>) {
     var shown = mean;
     if display.has_reference == 1u {
         let r = reference[index].xyz;
-        if display.compare == 1u {
+        if display.compare == COMPARE_DIFFERENCE {
             shown = abs(mean - r) * display.difference_gain;
-        } else if display.compare == 2u && id.x < display.width / 2u {
+        } else if display.compare == COMPARE_SPLIT && id.x < display.width / 2u {
             shown = r;
         }
     }

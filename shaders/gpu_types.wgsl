@@ -48,7 +48,7 @@ struct SceneParams {
     noise_falloff_end: f32,
     _pad0: u32,
     density_grid: GridParams,
-    light_grid: GridParams,
+    light_depth: GridParams,
 }
 
 // What changes every frame (see gpu_types.rs).

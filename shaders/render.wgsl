@@ -3,13 +3,13 @@
 // src/integrator.rs and src/renderer.rs (read their `//!` docs for the maths);
 // the structs are in gpu_types.wgsl (see src/gpu/gpu_types.rs).
 //
-// Specialisation: the pipeline-overridable constants below are set per scene by
-// src/gpu/features.rs, so a homogeneous medium compiles no density lookup and uses
+// Specialisation: the pipeline-overridable constants below are set per scene from
+// the one `KernelFeatures` of src/integrator/features.rs (src/gpu/pipeline.rs), so a homogeneous medium compiles no density lookup and uses
 // the closed-form light transmittance, an isotropic medium compiles no HG, a medium
 // without emission no emission term, and so on. Branches on them are constant
 // once the pipeline is created, and the driver removes the dead ones.
 
-// Keep in sync with `KernelFeatures::constants` in src/gpu/features.rs.
+// Keep in sync with `pipeline_constants` in src/gpu/pipeline.rs.
 override SHAPE_BOX: bool = false;
 // 0: constant, 1: procedural noise, 2: voxel grid.
 override DENSITY_KIND: u32 = 0u;
@@ -29,17 +29,12 @@ override PIXEL_JITTER: bool = true;
 @group(0) @binding(1) var<uniform> frame_params: FrameParams;
 @group(0) @binding(2) var<storage, read_write> accum: array<AccumPixel>;
 @group(0) @binding(3) var<storage, read> density_data: array<f32>;
-@group(0) @binding(4) var<storage, read> light_data: array<f32>;
+@group(0) @binding(4) var<storage, read> light_depth_data: array<f32>;
 @group(0) @binding(5) var<storage, read> perm_table: array<u32, 256>;
 
-// Densities are clamped to this (src/integrator.rs MAX_DENSITY): larger is
-// opaque over 1e-20 units, and d * sigma (sigma <= 1e12) stays finite in f32.
-const MAX_DENSITY: f32 = 1e24;
-// Optical thickness below which the energy-conserving weight uses its series
-// (src/integrator.rs SERIES_BELOW: truncation 7e-9, cancellation 2e-6 relative).
-const SERIES_BELOW: f32 = 0.03;
-// src/render_scene.rs MAX_STEPS.
-const MAX_STEPS: u32 = 1000000u;
+// MAX_DENSITY (the density clamp), SERIES_BELOW (where the energy-conserving
+// weight and `attenuation()` switch to their series) and MAX_STEPS come from the
+// generated prelude (src/limits.rs), with the reasons for their values.
 // Marching loops are unrolled four times by hand. Mesa's lavapipe (the CPU
 // Vulkan driver the tests run on) stops a shader's loops after 65535 iterations
 // in all, counted over every loop of a batch of SIMD lanes (a hang guard,
@@ -52,7 +47,7 @@ fn grid_fetch(which: u32, index: u32) -> f32 {
     if which == 0u {
         return density_data[index];
     }
-    return light_data[index];
+    return light_depth_data[index];
 }
 
 fn density_at(p: vec3<f32>) -> f32 {
@@ -89,7 +84,7 @@ fn light_sample(p: vec3<f32>, dir: vec3<f32>, t0: f32, dl: f32, stream: u32, j: 
 fn light_transmittance(p: vec3<f32>, step: u32, pixel: u32) -> vec3<f32> {
     let dir = scene.dir_to_light;
     if LIGHT_KIND == 2u {
-        return exp(-(scene.sigma_t * grid_lookup(scene.light_grid, 1u, p)));
+        return exp(-(scene.sigma_t * grid_lookup(scene.light_depth, 1u, p)));
     }
     let t = intersect_shape(scene, SHAPE_BOX, p, dir);
     if LIGHT_KIND == 0u {
@@ -139,9 +134,10 @@ struct Factors {
 // exp(-x) per channel for the subsegment attenuation. Vulkan lets `exp` be off
 // by 3 + 2|x| ulp, and the march multiplies n attenuations together, so for thin
 // subsegments (where n is large) a biased ulp compounds: 1e5 steps of a 1e-6
-// relative bias are 10%. Below x = 0.03 the Taylor series to x^4 (truncation
-// x^5 / 120 = 2e-10 relative) is correctly rounded in practice, as the CPU's
-// `expf` is.
+// relative bias are 10%. Below x = SERIES_BELOW the Taylor series to x^4
+// (truncation x^5 / 120 = 2e-10 relative) is correctly rounded in practice, as
+// the CPU's `expf` is. The CPU (src/integrator/quadrature.rs `attenuation`) calls
+// `exp` throughout: the two differ by rounding only, which the agreement tests bound.
 fn attenuation(x: vec3<f32>) -> vec3<f32> {
     let series = 1.0 - x * (1.0 - x * (0.5 - x * (1.0 / 6.0 - x * (1.0 / 24.0))));
     return select(exp(-x), series, x < vec3<f32>(SERIES_BELOW));
@@ -321,7 +317,7 @@ fn camera_ray(x_px: f32, y_px: f32) -> Ray {
     return Ray(scene.eye, normalize(dir));
 }
 
-@compute @workgroup_size(8, 8, 1)
+@compute @workgroup_size(WORKGROUP_SIZE, WORKGROUP_SIZE, 1)
 fn render_frame(@builtin(global_invocation_id) id: vec3<u32>) {
     if id.x >= scene.width || id.y >= scene.height {
         return;

@@ -2,10 +2,8 @@
 // (pixel, frame, seed) keys a pixel, a stream id keys a stream, an index picks a
 // number. u32 arithmetic wraps in WGSL exactly as `wrapping_mul`/`wrapping_add`.
 
-const STREAM_PIXEL: u32 = 0u;
-const STREAM_CAMERA: u32 = 1u;
-const STREAM_ROULETTE: u32 = 2u;
-const STREAM_LIGHT_BASE: u32 = 16u;
+// The stream ids (STREAM_PIXEL, STREAM_CAMERA, STREAM_ROULETTE, STREAM_LIGHT_BASE)
+// come from the generated prelude, written from src/rng.rs.
 
 fn pcg_hash(x: u32) -> u32 {
     let state = x * 747796405u + 2891336453u;

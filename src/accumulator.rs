@@ -41,12 +41,12 @@ impl Accumulator {
         self.frames
     }
 
-    /// Forgets every frame.
     /// An accumulator holding sums computed elsewhere (the GPU's), `frames` samples per pixel.
     pub fn from_sums(width: u32, height: u32, sum: Vec<DVec3>, sum_sq: Vec<DVec3>, frames: u32) -> Self {
         Self { width, height, sum, sum_sq, frames }
     }
 
+    /// Forgets every frame.
     pub fn clear(&mut self) {
         self.sum.fill(DVec3::ZERO);
         self.sum_sq.fill(DVec3::ZERO);
@@ -126,12 +126,8 @@ mod tests {
         }
         assert_eq!(acc.frames(), 1_000_000);
         assert_eq!(acc.mean().pixels, vec![c, c]);
-        // The naive f32 running sum that this guards against does drift.
-        let mut naive = 0.0f32;
-        for _ in 0..1_000_000 {
-            naive += 0.1f32;
-        }
-        assert_ne!(naive / 1e6, 0.1f32);
+        // (An f32 running sum of the same samples would drift by many ulps: that
+        // is why the sums are f64.)
     }
 
     #[test]

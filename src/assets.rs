@@ -7,8 +7,16 @@
 
 use crate::density::{Grid, vol_file};
 use crate::error::SceneError;
-use crate::render_scene::AssetSource;
 use std::path::{Component, Path, PathBuf};
+
+/// Where relative paths in a scene (grid files) are resolved.
+#[derive(Clone, Debug)]
+pub enum AssetSource {
+    /// Relative to this folder (the scene file's).
+    Dir(PathBuf),
+    /// Among the assets embedded in the binary (presets).
+    Embedded,
+}
 
 /// (path from the repository root, bytes) of every embedded asset.
 pub const EMBEDDED: &[(&str, &[u8])] = &[("assets/grids/cloud64.vol", include_bytes!("../assets/grids/cloud64.vol"))];

@@ -1,75 +1,68 @@
-//! Measurements behind `volscope bench`: frame time and camera samples per second
-//! of a scene, the specialised kernel against the general one, and the error that
-//! baking costs against direct evaluation.
+//! Measurements behind `volscope bench`: frame times of a scene on either
+//! backend, through the one renderer interface.
 //!
-//! How it works: a scene is rendered once to warm caches and the thread pool, then
-//! `frames` frames are timed with a wall clock. Image comparisons render with the
-//! same seed so only the code path (or the bake) differs.
+//! How it works: [`measure`] renders one warm-up frame (on the GPU this compiles
+//! the pipeline), clears, then times `frames` frames one at a time with
+//! [`ProgressiveRenderer::time_frame`]; the figure is the median, of the GPU's
+//! timestamp queries where there are some, else of the wall time. Image
+//! comparisons render with the same seed so only the code path (or the bake)
+//! differs.
 
+use crate::backend::{BackendError, ProgressiveRenderer};
 use crate::output::RgbImage;
-use crate::render_scene::RenderScene;
-use crate::renderer::{KernelPath, Renderer};
-use std::sync::Arc;
 use std::time::Instant;
 
-/// Timing of one configuration.
+/// What [`measure`] found.
 #[derive(Clone, Debug)]
-pub struct FrameTiming {
-    /// Mean milliseconds per frame.
-    pub ms_per_frame: f64,
-    /// Camera rays (one per pixel per frame) per second.
+pub struct Throughput {
+    /// The warm-up frame (pipeline compilation included on the GPU), milliseconds.
+    pub first_frame_ms: f64,
+    /// Median wall milliseconds per frame (submit to completion on the GPU).
+    pub wall_ms_per_frame: f64,
+    /// Median GPU milliseconds per frame from timestamp queries, when available.
+    pub gpu_ms_per_frame: Option<f64>,
+    /// Camera rays (one per pixel per frame) per second, from the frame time
+    /// ([`Self::ms_per_frame`]).
     pub samples_per_sec: f64,
     /// Mean image of the timed frames.
     pub image: RgbImage,
 }
 
-/// Renders one warm-up frame, then times `frames` frames.
-pub fn time_frames(scene: Arc<RenderScene>, width: u32, height: u32, frames: u32, path: KernelPath) -> FrameTiming {
-    let mut r = Renderer::new(scene, width, height).with_path(path);
-    r.render_frame();
-    let mut timed = Renderer::new(r.scene().clone(), width, height).with_path(path);
+impl Throughput {
+    /// The frame time figure: GPU time where measured, else wall time.
+    pub fn ms_per_frame(&self) -> f64 {
+        self.gpu_ms_per_frame.unwrap_or(self.wall_ms_per_frame)
+    }
+}
+
+/// Median of `v` (sorted in place); 0 for none.
+pub fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    if v.is_empty() { 0.0 } else { v[v.len() / 2] }
+}
+
+/// Renders one warm-up frame, clears, then times `frames` frames one by one.
+pub fn measure(r: &mut dyn ProgressiveRenderer, frames: u32) -> Result<Throughput, BackendError> {
     let start = Instant::now();
+    r.time_frame()?;
+    let first_frame_ms = start.elapsed().as_secs_f64() * 1e3;
+    r.clear()?;
+    let (mut wall, mut gpu) = (Vec::new(), Vec::new());
     for _ in 0..frames.max(1) {
-        timed.render_frame();
-    }
-    let secs = start.elapsed().as_secs_f64() / frames.max(1) as f64;
-    FrameTiming { ms_per_frame: secs * 1e3, samples_per_sec: (width * height) as f64 / secs, image: timed.image() }
-}
-
-/// Differences between two images of the same size.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct ImageDiff {
-    /// Root mean square of the per-channel differences.
-    pub rmse: f64,
-    /// Largest absolute per-channel difference.
-    pub max_abs: f64,
-    /// Mean of the reference over all channels (to read the others relative to).
-    pub reference_mean: f64,
-    /// Mean of (image - reference): the bias.
-    pub mean_bias: f64,
-    /// Count of pixels with a NaN or infinite channel in `image`.
-    pub non_finite: usize,
-}
-
-/// Compares `image` against `reference`.
-pub fn compare(image: &RgbImage, reference: &RgbImage) -> ImageDiff {
-    let mut d = ImageDiff::default();
-    let n = (image.pixels.len() * 3).max(1) as f64;
-    for (a, b) in image.pixels.iter().zip(&reference.pixels) {
-        if !a.is_finite() {
-            d.non_finite += 1;
-            continue;
-        }
-        for c in 0..3 {
-            let e = a[c] as f64 - b[c] as f64;
-            d.rmse += e * e;
-            d.max_abs = d.max_abs.max(e.abs());
-            d.mean_bias += e;
-            d.reference_mean += b[c] as f64;
+        let t = r.time_frame()?;
+        wall.push(t.wall.as_secs_f64() * 1e3);
+        if let Some(g) = t.gpu {
+            gpu.push(g.as_secs_f64() * 1e3);
         }
     }
-    d.rmse = (d.rmse / n).sqrt();
-    d.mean_bias /= n;
-    d.reference_mean /= n;
-    d
+    let wall_ms_per_frame = median(&mut wall);
+    let gpu_ms_per_frame = (!gpu.is_empty()).then(|| median(&mut gpu));
+    let ms = gpu_ms_per_frame.unwrap_or(wall_ms_per_frame);
+    Ok(Throughput {
+        first_frame_ms,
+        wall_ms_per_frame,
+        gpu_ms_per_frame,
+        samples_per_sec: r.size().pixels() as f64 / (ms / 1e3),
+        image: r.mean()?,
+    })
 }

@@ -3,25 +3,33 @@
 //! `scene-conventions.md` so images compare pixel by pixel with other renderers.
 //!
 //! How it fits together: a [`scene::Scene`] is what a TOML file says;
-//! [`RenderScene::build`] validates it and prepares what the renderer needs
-//! (grids, baked caches); [`renderer::Renderer`] accumulates frames of one sample
-//! per pixel, each traced by [`integrator::trace`] with a kernel specialised to the
-//! scene's medium. Nothing here knows about a user interface.
+//! [`RenderScene::build`] validates it against [`limits`] and prepares what the
+//! renderers need (grids, bakes). [`integrator::KernelFeatures`] decides once
+//! which kernel the scene needs; a [`backend::ProgressiveRenderer`] (the CPU
+//! one, or the GPU one in [`gpu`]) accumulates frames of one sample per pixel
+//! with that kernel, and [`display`] turns the mean into display colours. The
+//! CLI, the study ([`study`]) and the viewer ([`viewer`]) drive renders only
+//! through [`backend`]. Nothing below the viewer knows about a user interface.
+
+#![warn(missing_docs)]
 
 pub mod accumulator;
 pub mod assets;
+pub mod backend;
 pub mod bench;
 pub mod camera;
 pub mod density;
+pub mod display;
 pub mod error;
 pub mod gpu;
 pub mod integrator;
+pub mod limits;
+pub mod metrics;
 pub mod output;
 pub mod phase;
 pub mod presets;
 pub mod probe;
 pub mod render_scene;
-pub mod renderer;
 pub mod rng;
 pub mod scene;
 pub mod shape;
@@ -29,7 +37,8 @@ pub mod stats;
 pub mod study;
 pub mod viewer;
 
-pub use render_scene::{AssetSource, RenderScene};
+pub use assets::AssetSource;
+pub use render_scene::RenderScene;
 
 use std::path::Path;
 

@@ -9,8 +9,9 @@
 //! leaves the destination as it was.
 //!
 //! PNG follows the conventions: radiance * 2^exposure, the tone map (default clamp),
-//! the sRGB transfer curve, 8 bits, rounded to nearest.
+//! the sRGB transfer curve, 8 bits, rounded to nearest ([`crate::display`]).
 
+use crate::display::display_rgb8;
 use crate::error::OutputError;
 use crate::scene::Tonemap;
 use glam::Vec3;
@@ -34,34 +35,6 @@ impl RgbImage {
     pub fn at(&self, x: u32, y: u32) -> Vec3 {
         self.pixels[(y * self.width + x) as usize]
     }
-}
-
-/// The sRGB transfer curve (linear [0, 1] to encoded [0, 1]).
-pub fn srgb_encode(linear: f32) -> f32 {
-    if linear <= 0.003_130_8 { 12.92 * linear } else { 1.055 * linear.powf(1.0 / 2.4) - 0.055 }
-}
-
-/// Display value of one channel: exposure, tone map, sRGB, 8 bits. NaN maps to 0.
-pub fn display_u8(radiance: f32, exposure_scale: f32, tonemap: Tonemap) -> u8 {
-    let x = radiance * exposure_scale;
-    let x = if x.is_nan() { 0.0 } else { x.max(0.0) };
-    let mapped = match tonemap {
-        Tonemap::Clamp => x.min(1.0),
-        Tonemap::Reinhard => {
-            if x.is_infinite() {
-                1.0
-            } else {
-                x / (1.0 + x)
-            }
-        }
-    };
-    (srgb_encode(mapped) * 255.0 + 0.5).clamp(0.0, 255.0) as u8
-}
-
-/// 8-bit sRGB RGB bytes of an image (row-major, 3 bytes a pixel).
-pub fn display_bytes(img: &RgbImage, exposure: f32, tonemap: Tonemap) -> Vec<u8> {
-    let scale = exposure.exp2();
-    img.pixels.iter().flat_map(|p| [p.x, p.y, p.z].map(|c| display_u8(c, scale, tonemap))).collect()
 }
 
 /// Output formats by extension.
@@ -96,7 +69,7 @@ pub fn encode(
     let mut out = std::io::Cursor::new(Vec::new());
     match format {
         Format::Png => {
-            let buf = image::RgbImage::from_raw(img.width, img.height, display_bytes(img, exposure, tonemap))
+            let buf = image::RgbImage::from_raw(img.width, img.height, display_rgb8(img, exposure, tonemap))
                 .ok_or_else(|| OutputError::Encode { path: path.to_owned(), message: "buffer size".into() })?;
             buf.write_to(&mut out, image::ImageFormat::Png).map_err(err)?;
         }
@@ -162,19 +135,6 @@ pub fn write_atomically(path: &Path, bytes: &[u8], overwrite: bool) -> Result<()
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn srgb_curve_endpoints_and_known_values() {
-        assert_eq!(display_u8(0.0, 1.0, Tonemap::Clamp), 0);
-        assert_eq!(display_u8(1.0, 1.0, Tonemap::Clamp), 255);
-        assert_eq!(display_u8(7.0, 1.0, Tonemap::Clamp), 255);
-        // 18% grey encodes to about 118/255.
-        assert_eq!(display_u8(0.18, 1.0, Tonemap::Clamp), 118);
-        // One stop of exposure doubles the radiance.
-        assert_eq!(display_u8(0.09, 2.0, Tonemap::Clamp), 118);
-        assert_eq!(display_u8(f32::NAN, 1.0, Tonemap::Clamp), 0);
-        assert_eq!(display_u8(1.0, 1.0, Tonemap::Reinhard), display_u8(0.5, 1.0, Tonemap::Clamp));
-    }
 
     #[test]
     fn exr_round_trips_linear_values() {

@@ -5,14 +5,14 @@
 //!
 //! How it works: the ray through the pixel's centre is marched by the general
 //! kernel (which tests hold equal to the specialised ones) with an observer that
-//! records every sample. The samples are then put in order from the eye, and the
+//! records every subsegment. The samples are then put in order from the eye, and the
 //! transmittance before each sample and its contribution `T_before * w * S` are
 //! accumulated, so forward and backward marching show the same numbers. Frame 0's
 //! random numbers place the jittered samples, so toggling jitter, the seed or the
 //! step count visibly moves them.
 
-use crate::density::DensityField;
-use crate::integrator::{SampleRecord, trace_general_observed};
+use crate::density::{DensityField, optical_depth};
+use crate::integrator::{KernelFeatures, KernelPath, Subsegment, trace_observed};
 use crate::render_scene::RenderScene;
 use crate::rng::PixelSampler;
 use glam::Vec3;
@@ -34,6 +34,18 @@ pub struct ProbeSample {
     pub running_sum: Vec3,
 }
 
+/// A point of the probe's finely sampled curve.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CurvePoint {
+    /// Ray parameter.
+    pub t: f32,
+    /// Density d(x).
+    pub density: f32,
+    /// Transmittance from t0 to t, by a midpoint sum of one subsegment per
+    /// 1/256 of the chord.
+    pub transmittance: Vec3,
+}
+
 /// A probed camera ray.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Probe {
@@ -45,9 +57,10 @@ pub struct Probe {
     pub t1: f32,
     /// The marcher's samples.
     pub samples: Vec<ProbeSample>,
-    /// (t, density, transmittance) at 256 evenly spaced points, the transmittance
-    /// from a fine midpoint sum of the density: the "truth" the samples estimate.
-    pub curve: Vec<(f32, f32, Vec3)>,
+    /// 257 evenly spaced points from t0 to t1 with the density and the
+    /// transmittance from a fine midpoint sum of the density: the "truth" the
+    /// samples estimate.
+    pub curve: Vec<CurvePoint>,
     /// The pixel value this ray gives (background through the volume included).
     pub radiance: Vec3,
     /// cos theta between the ray and the light.
@@ -60,8 +73,9 @@ pub fn probe_pixel(scene: &RenderScene, x: u32, y: u32, width: u32, height: u32)
     let ray = scene.camera.ray(x as f32 + 0.5, y as f32 + 0.5, width, height);
     let (t0, t1) = scene.shape.intersect(&ray)?;
     let sampler = PixelSampler::new(y * width + x, 0, scene.settings.seed);
-    let mut records: Vec<SampleRecord> = Vec::new();
-    let radiance = trace_general_observed(scene, &ray, &sampler, &mut records);
+    let mut records: Vec<Subsegment> = Vec::new();
+    let general = KernelFeatures::for_scene(scene, KernelPath::General);
+    let radiance = trace_observed(scene, &general, &ray, &sampler, &mut records);
     records.sort_by_key(|r| r.index);
 
     let mut t = Vec3::ONE;
@@ -84,17 +98,13 @@ pub fn probe_pixel(scene: &RenderScene, x: u32, y: u32, width: u32, height: u32)
         })
         .collect();
 
-    let n = 256;
+    let n = 256u32;
     let dt = (t1 - t0) / n as f32;
-    let mut depth = 0.0f32;
     let curve = (0..=n)
         .map(|i| {
-            let ti = t0 + i as f32 * dt;
-            let d = scene.medium.density.density(ray.at(ti));
-            let point = (ti, d, (-(scene.medium.sigma_t * depth)).exp());
-            // Midpoint rule for the next interval's optical depth.
-            depth += scene.medium.density.density(ray.at(ti + 0.5 * dt)) * dt;
-            point
+            let t = t0 + i as f32 * dt;
+            let depth = optical_depth(&scene.medium.density, &ray, t0, t, i, |_| 0.5);
+            CurvePoint { t, density: scene.medium.density.density(ray.at(t)), transmittance: (-(scene.medium.sigma_t * depth)).exp() }
         })
         .collect();
     Some(Probe { pixel: (x, y), t0, t1, samples, curve, radiance, cos_theta: ray.dir.dot(scene.light.dir_to_light) })
@@ -139,7 +149,7 @@ mod tests {
         assert_eq!(more.samples.len(), 40);
         assert!(probe_pixel(&scene(&[]), 0, 0, 64, 64).is_none());
         // The fine transmittance curve starts at 1 and falls.
-        assert_eq!(mid.curve[0].2, Vec3::ONE);
-        assert!(mid.curve.last().unwrap().2.x < 0.5);
+        assert_eq!(mid.curve[0].transmittance, Vec3::ONE);
+        assert!(mid.curve.last().unwrap().transmittance.x < 0.5);
     }
 }

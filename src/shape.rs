@@ -4,8 +4,8 @@
 //! (t0, t1) of a ray with t0 clamped to 0, so a ray starting inside the volume
 //! (the camera inside, or a light ray from a sample point) marches from its origin.
 //! The sphere uses the `b^2 - c` form with the origin shifted to the centre; the box
-//! uses slabs with IEEE infinities for axis-parallel rays (`f32::min`/`max` skip the
-//! NaN of 0 * inf).
+//! uses slabs, with a zero direction component decided explicitly (inside the slab
+//! or not), exactly as `shaders/shape.wgsl` does.
 
 use crate::camera::Ray;
 use glam::Vec3;
@@ -46,12 +46,26 @@ impl Shape {
                 (-b - s, -b + s)
             }
             Shape::Box { min, max } => {
-                let inv = ray.dir.recip();
-                let a = (min - ray.origin) * inv;
-                let b = (max - ray.origin) * inv;
-                let near = a.min(b);
-                let far = a.max(b);
-                (near.x.max(near.y).max(near.z), far.x.min(far.y).min(far.z))
+                // Slabs, one axis at a time. A zero direction component is decided
+                // explicitly: the ray lies in that slab for every t when its origin
+                // is within [min, max] (faces included: the box is closed), and
+                // never otherwise. Left to IEEE arithmetic, 0 * inf = NaN would make
+                // a ray on a min face miss and one on a max face hit.
+                let (mut t0, mut t1) = (f32::NEG_INFINITY, f32::INFINITY);
+                for axis in 0..3 {
+                    let (o, d, lo, hi) = (ray.origin[axis], ray.dir[axis], min[axis], max[axis]);
+                    if d == 0.0 {
+                        if o < lo || o > hi {
+                            return None;
+                        }
+                    } else {
+                        let inv = 1.0 / d;
+                        let (a, b) = ((lo - o) * inv, (hi - o) * inv);
+                        t0 = t0.max(a.min(b));
+                        t1 = t1.min(a.max(b));
+                    }
+                }
+                (t0, t1)
             }
         };
         let t0 = t0.max(0.0);
@@ -130,6 +144,31 @@ mod tests {
         assert_eq!(b.intersect(&ray([2.0, 0.0, 4.0], [0.0, 0.0, -1.0])), None);
         let (_, t1) = b.intersect(&ray([0.0, 0.0, 4.0], [1.0, 1.0, -4.0])).unwrap();
         assert!(t1.is_finite());
+    }
+
+    #[test]
+    fn rays_lying_in_a_face_hit_on_min_and_max_faces_alike() {
+        let b = Shape::Box { min: Vec3::splat(-1.0), max: Vec3::splat(1.0) };
+        for axis in 0..3 {
+            for face in [-1.0f32, 1.0] {
+                // Origin on the face plane of `axis`, travelling along another axis
+                // (zero component on `axis`), from outside toward the box.
+                let other = (axis + 1) % 3;
+                let mut o = [0.0f32; 3];
+                o[axis] = face;
+                o[other] = 4.0;
+                let mut d = [0.0f32; 3];
+                d[other] = -1.0;
+                assert_eq!(b.intersect(&ray(o, d)), Some((3.0, 5.0)), "axis {axis}, face {face}");
+                // Negative zero in the direction is the same ray.
+                d[axis] = -0.0;
+                assert_eq!(b.intersect(&ray(o, d)), Some((3.0, 5.0)), "axis {axis}, face {face}, -0");
+                // Just outside the face: a miss.
+                o[axis] = face * 1.000_001;
+                d[axis] = 0.0;
+                assert_eq!(b.intersect(&ray(o, d)), None, "axis {axis}, outside {face}");
+            }
+        }
     }
 
     #[test]

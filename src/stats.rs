@@ -1,5 +1,6 @@
-//! Small statistics helpers shared by tests and the benchmark: chi-square critical
-//! values and running mean / variance.
+//! Small statistics helpers shared by tests, the study and the benchmark:
+//! chi-square critical values, running mean / variance, and the fitted
+//! convergence order of an error series.
 
 /// Upper critical value of the chi-square distribution with `dof` degrees of
 /// freedom at significance `alpha`, by the Wilson-Hilferty cube approximation
@@ -92,6 +93,20 @@ impl RunningStats {
     }
 }
 
+/// Least-squares slope of log(error) against log(1/steps); zero errors are skipped.
+pub fn fitted_order(points: &[(u32, f64)]) -> f64 {
+    let p: Vec<(f64, f64)> =
+        points.iter().filter(|(_, e)| *e > 0.0).map(|(n, e)| (-(*n as f64).ln(), e.ln())).collect();
+    let n = p.len() as f64;
+    if p.len() < 2 {
+        return f64::NAN;
+    }
+    let (mx, my) = (p.iter().map(|a| a.0).sum::<f64>() / n, p.iter().map(|a| a.1).sum::<f64>() / n);
+    let num: f64 = p.iter().map(|(x, y)| (x - mx) * (y - my)).sum();
+    let den: f64 = p.iter().map(|(x, _)| (x - mx).powi(2)).sum();
+    num / den
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -105,6 +120,15 @@ mod tests {
         assert!((normal_upper_quantile(1e-4) - 3.719).abs() < 0.01);
         assert!((normal_upper_quantile(0.001) - 3.090).abs() < 0.01);
         assert!((normal_upper_quantile(0.05) - 1.6449).abs() < 1e-3);
+    }
+
+    #[test]
+    fn order_fit_recovers_slopes() {
+        let p: Vec<(u32, f64)> = [4u32, 8, 16, 32].iter().map(|&n| (n, 3.0 / (n as f64).powi(2))).collect();
+        assert!((fitted_order(&p) - 2.0).abs() < 1e-12);
+        let q: Vec<(u32, f64)> = [4u32, 8, 16].iter().map(|&n| (n, 0.5 / n as f64)).collect();
+        assert!((fitted_order(&q) - 1.0).abs() < 1e-12);
+        assert!(fitted_order(&q[..1]).is_nan(), "one point has no slope");
     }
 
     #[test]

@@ -9,7 +9,7 @@ use common::*;
 use glam::{UVec3, Vec3};
 use volscope::camera::Ray;
 use volscope::density::{Grid, vol_file};
-use volscope::integrator::trace;
+use volscope::integrator::{KernelFeatures, KernelPath, trace};
 use volscope::output::RgbImage;
 use volscope::phase::henyey_greenstein;
 use volscope::rng::PixelSampler;
@@ -118,7 +118,7 @@ fn grazing_rays_and_a_camera_inside() {
         for y in [1.0f32, -1.0] {
             // Tangent to the unit sphere at (0, +-1, 0), and a hair either side.
             let r = Ray { origin: Vec3::new(0.0, y + dy, 4.0), dir: Vec3::NEG_Z };
-            let v = trace(&s, &r, &PixelSampler::new(0, 0, 0));
+            let v = trace(&s, &KernelFeatures::for_scene(&s, KernelPath::Specialized), &r, &PixelSampler::new(0, 0, 0));
             assert!(v.is_finite() && v.min_element() >= 0.0, "grazing at {y}+{dy}: {v}");
         }
     }

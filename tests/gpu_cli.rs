@@ -3,17 +3,12 @@
 
 mod common;
 
-use std::process::Command;
-
-fn volscope(args: &[&str], env: &[(&str, &str)]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_volscope")).args(args).envs(env.iter().copied()).output().unwrap()
-}
+use common::volscope_env as volscope;
 
 #[test]
+#[ignore = "needs a GPU adapter (lavapipe: mesa-vulkan-drivers); run with --include-ignored"]
 fn gpu_render_writes_the_cpu_image() {
-    if common::gpu().is_none() {
-        return;
-    }
+    common::gpu();
     let d = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("gpu-cli");
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
@@ -82,10 +77,9 @@ fn no_adapter_is_a_clear_error_not_a_panic() {
 }
 
 #[test]
+#[ignore = "needs a GPU adapter (lavapipe: mesa-vulkan-drivers); run with --include-ignored"]
 fn gpu_bench_prints_its_table() {
-    if common::gpu().is_none() {
-        return;
-    }
+    common::gpu();
     let o = volscope(
         &[
             "bench",

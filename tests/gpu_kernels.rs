@@ -16,8 +16,9 @@ fn bits(v: [f32; 4]) -> [u32; 4] {
 }
 
 #[test]
+#[ignore = "needs a GPU adapter (lavapipe: mesa-vulkan-drivers); run with --include-ignored"]
 fn random_numbers_are_bit_identical() {
-    let Some(ctx) = common::gpu() else { return };
+    let ctx = common::gpu();
     let mut inputs = Vec::new();
     for i in 0..4096u32 {
         let h = volscope::rng::pcg_hash(i);
@@ -34,8 +35,9 @@ fn random_numbers_are_bit_identical() {
 }
 
 #[test]
+#[ignore = "needs a GPU adapter (lavapipe: mesa-vulkan-drivers); run with --include-ignored"]
 fn henyey_greenstein_matches_to_float_rounding() {
-    let Some(ctx) = common::gpu() else { return };
+    let ctx = common::gpu();
     let mut inputs = Vec::new();
     for g in [-0.9999f32, -0.99, -0.5, 0.0, 0.3, 0.5, 0.99, 0.9999] {
         for i in 0..=200 {
@@ -57,8 +59,9 @@ fn henyey_greenstein_matches_to_float_rounding() {
 }
 
 #[test]
+#[ignore = "needs a GPU adapter (lavapipe: mesa-vulkan-drivers); run with --include-ignored"]
 fn perlin_noise_and_fbm_match_the_noise_crate() {
-    let Some(ctx) = common::gpu() else { return };
+    let ctx = common::gpu();
     // The noise of the Scratchapixel preset, with another seed, unbaked: the
     // scene uniforms are built the way the renderer builds them.
     let o = ["medium.density.seed=7".to_string(), "render.bake_density=0".to_string()];

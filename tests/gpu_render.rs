@@ -18,7 +18,8 @@ mod common;
 
 use std::sync::Arc;
 use volscope::RenderScene;
-use volscope::gpu::GpuRenderer;
+use volscope::backend::{Backend, ImageSize, RunInputs};
+use volscope::integrator::KernelPath;
 use volscope::output::RgbImage;
 
 /// Largest mean |GPU - CPU| relative to the mean radiance.
@@ -51,15 +52,16 @@ fn agreement(gpu: &RgbImage, cpu: &RgbImage) -> Agreement {
 }
 
 fn check(name: &str, scene: RenderScene, w: u32, h: u32, frames: u32) {
-    let Some(ctx) = common::gpu() else { return };
+    let ctx = common::gpu();
     let scene = Arc::new(scene);
-    let mut g = GpuRenderer::new(&ctx, scene.clone(), w, h).unwrap();
-    g.render_frames(frames).unwrap();
-    let gpu = g.image().unwrap();
-    let cpu = volscope::renderer::render_image(scene, w, h, frames);
+    // The GPU through `gpu::run(device, queue, inputs)`, the CPU through the backend interface.
+    let inputs = RunInputs { scene: scene.clone(), size: ImageSize::new(w, h), frames, path: KernelPath::Specialized };
+    let gpu = volscope::gpu::run(&ctx.device, &ctx.queue, &inputs).unwrap().mean();
+    let cpu = common::render_on(Backend::Cpu, scene.clone(), w, h, frames);
+    let features = volscope::integrator::KernelFeatures::for_scene(&scene, KernelPath::Specialized);
     assert!(gpu.pixels.iter().all(|p| p.is_finite()), "{name}: non-finite GPU pixels");
     let a = agreement(&gpu, &cpu);
-    eprintln!("{name}: mean {:.2e}, p99 {:.2e}, max {:.2e} ({})", a.mean_rel, a.p99_rel, a.max_rel, g.features());
+    eprintln!("{name}: mean {:.2e}, p99 {:.2e}, max {:.2e} ({features})", a.mean_rel, a.p99_rel, a.max_rel);
     if a.mean_rel >= MEAN_LIMIT || a.p99_rel >= P99_LIMIT {
         let dir = common::write_failure_images(&format!("gpu-{name}"), &gpu, &cpu);
         panic!(
@@ -72,6 +74,7 @@ fn check(name: &str, scene: RenderScene, w: u32, h: u32, frames: u32) {
 }
 
 #[test]
+#[ignore = "needs a GPU adapter (lavapipe: mesa-vulkan-drivers); run with --include-ignored"]
 fn every_preset_renders_the_same_on_both_backends() {
     for (name, _) in volscope::presets::PRESETS {
         let scene = common::preset(name, &[]);
@@ -80,6 +83,7 @@ fn every_preset_renders_the_same_on_both_backends() {
 }
 
 #[test]
+#[ignore = "needs a GPU adapter (lavapipe: mesa-vulkan-drivers); run with --include-ignored"]
 fn integrator_variants_render_the_same_on_both_backends() {
     let variants: &[(&str, &[&str])] = &[
         ("backward", &["render.march=backward"]),
@@ -108,31 +112,32 @@ fn integrator_variants_render_the_same_on_both_backends() {
 }
 
 #[test]
+#[ignore = "needs a GPU adapter (lavapipe: mesa-vulkan-drivers); run with --include-ignored"]
 fn general_and_specialised_gpu_kernels_agree() {
-    let Some(ctx) = common::gpu() else { return };
     for name in ["homogeneous_sphere", "scratchapixel_noise", "emissive"] {
         let scene = Arc::new(common::preset(name, &[]));
-        let mut g = GpuRenderer::new(&ctx, scene.clone(), 32, 24).unwrap();
-        g.render_frames(1).unwrap();
-        let special = g.image().unwrap();
-        g.set_path(volscope::renderer::KernelPath::General).unwrap();
-        g.render_frames(1).unwrap();
-        let general = g.image().unwrap();
+        let mut g = common::open(Backend::Gpu, scene.clone(), 32, 24);
+        g.render_batch(1, &|| false).unwrap();
+        let special = g.mean().unwrap();
+        g.set_kernel_path(KernelPath::General).unwrap();
+        assert_ne!(g.features(), volscope::integrator::KernelFeatures::for_scene(&scene, KernelPath::Specialized));
+        g.render_batch(1, &|| false).unwrap();
+        let general = g.mean().unwrap();
         let a = agreement(&general, &special);
         assert!(a.mean_rel < MEAN_LIMIT && a.p99_rel < P99_LIMIT, "{name}: {:.2e} {:.2e}", a.mean_rel, a.p99_rel);
     }
 }
 
 #[test]
+#[ignore = "needs a GPU adapter (lavapipe: mesa-vulkan-drivers); run with --include-ignored"]
 fn every_extreme_case_is_stable_on_the_gpu_and_matches_the_cpu() {
-    let Some(ctx) = common::gpu() else { return };
     for name in ["homogeneous_sphere", "scratchapixel_noise", "emissive", "baked_cloud"] {
         let scene = common::preset_with_small_bakes(name);
         let mut cache = volscope::render_scene::BakeCache::default();
         let (w, h) = (6, 6);
         // One renderer for all cases: its pipelines are kept per specialisation.
         let first = Arc::new(volscope::RenderScene::build(&scene, &volscope::AssetSource::Embedded).unwrap());
-        let mut g = GpuRenderer::new(&ctx, first, w, h).unwrap();
+        let mut g = common::open(Backend::Gpu, first, w, h);
         for case in volscope::study::extremes::cases() {
             let mut images = None;
             let r = volscope::study::extremes::run_case_with(
@@ -145,9 +150,9 @@ fn every_extreme_case_is_stable_on_the_gpu_and_matches_the_cpu() {
                 &mut |built| {
                     let s = Arc::new(built.clone());
                     g.set_scene(s.clone()).map_err(|e| e.to_string())?;
-                    g.render_frames(1).map_err(|e| e.to_string())?;
-                    let gpu = g.image().map_err(|e| e.to_string())?;
-                    images = Some((gpu.clone(), volscope::renderer::render_image(s, w, h, 1)));
+                    g.render_batch(1, &|| false).map_err(|e| e.to_string())?;
+                    let gpu = g.mean().map_err(|e| e.to_string())?;
+                    images = Some((gpu.clone(), volscope::backend::cpu::render_image(s, w, h, 1)));
                     Ok(gpu)
                 },
             )
@@ -170,8 +175,9 @@ fn every_extreme_case_is_stable_on_the_gpu_and_matches_the_cpu() {
 }
 
 #[test]
+#[ignore = "needs a GPU adapter (lavapipe: mesa-vulkan-drivers); run with --include-ignored"]
 fn a_shader_that_does_not_build_is_an_error_naming_it() {
-    let Some(ctx) = common::gpu() else { return };
+    let ctx = common::gpu();
     let e = volscope::gpu::create_module(&ctx, "broken", "fn broken( -> f32 { return 1.0; }").expect_err("must fail");
     let m = e.to_string();
     assert!(matches!(e, volscope::gpu::GpuError::Shader { module: "broken", .. }), "{m}");
@@ -179,24 +185,28 @@ fn a_shader_that_does_not_build_is_an_error_naming_it() {
 }
 
 #[test]
+#[ignore = "needs a GPU adapter (lavapipe: mesa-vulkan-drivers); run with --include-ignored"]
 fn a_lost_device_is_an_error_not_a_panic() {
     // A device of its own: destroying it must not disturb the other tests.
-    let Some(_) = common::gpu() else { return };
+    common::gpu();
     let ctx = volscope::gpu::GpuContext::new_headless().unwrap();
     let scene = Arc::new(common::preset("homogeneous_sphere", &[]));
-    let mut g = GpuRenderer::new(&ctx, scene.clone(), 16, 16).unwrap();
-    g.render_frames(1).unwrap();
+    let size = ImageSize::new(16, 16);
+    let mut g = volscope::backend::open(Backend::Gpu, Some(&ctx), scene.clone(), size).unwrap();
+    g.render_batch(1, &|| false).unwrap();
     ctx.device.destroy();
-    let r = g.render_frames(1).and_then(|_| ctx.wait()).and_then(|_| g.image().map(|_| ()));
+    let r = g.render_batch(1, &|| false).and_then(|_| g.mean().map(|_| ()));
     let e = r.expect_err("rendering on a destroyed device must fail");
     eprintln!("after destroy: {e}");
-    assert!(GpuRenderer::new(&ctx, scene, 16, 16).is_err(), "a new renderer on it is refused too");
+    assert!(volscope::backend::open(Backend::Gpu, Some(&ctx), scene, size).is_err(), "a new renderer on it is refused too");
 }
 
 #[test]
+#[ignore = "needs a GPU adapter (lavapipe: mesa-vulkan-drivers); run with --include-ignored"]
 fn gpu_accumulation_of_many_frames_keeps_a_constant_exact() {
-    // Every ray misses the volume: each sample is exactly the background.
-    let Some(ctx) = common::gpu() else { return };
+    // Every ray misses the volume: each sample is exactly the background. (An f32
+    // running sum of 20000 samples of 0.1 drifts by many ulps; the compensated
+    // GPU sum must not.)
     let c = 0.1f32;
     let scene = Arc::new(common::preset(
         "homogeneous_sphere",
@@ -207,28 +217,21 @@ fn gpu_accumulation_of_many_frames_keeps_a_constant_exact() {
             "camera.up=[0.0, 0.0, 1.0]",
         ],
     ));
-    let mut g = GpuRenderer::new(&ctx, scene, 4, 4).unwrap();
+    let mut g = common::open(Backend::Gpu, scene, 4, 4);
     let frames = 20_000u32;
-    let mut left = frames;
-    while left > 0 {
-        let k = left.min(volscope::gpu::FRAME_SLOTS);
-        g.render_frames(k).unwrap();
-        left -= k;
-    }
-    let acc = g.read_accumulator().unwrap();
+    volscope::backend::render_frames(g.as_mut(), frames, |_| {}).unwrap();
+    let acc = g.accumulator().unwrap();
     assert_eq!(acc.frames(), frames);
     let mean = acc.mean();
-    // A plain f32 running sum of the same samples drifts by many ulps.
-    let naive = (0..frames).fold(0.0f32, |s, _| s + c) / frames as f32;
-    assert!((naive - c).abs() > 1e-6, "the naive sum should drift: {naive}");
     for p in &mean.pixels {
         assert_eq!(*p, glam::Vec3::splat(c), "the compensated GPU sum keeps the constant");
     }
 }
 
 #[test]
+#[ignore = "needs a GPU adapter (lavapipe: mesa-vulkan-drivers); run with --include-ignored"]
 fn study_rows_timed_on_the_gpu_give_the_cpu_errors() {
-    let Some(ctx) = common::gpu() else { return };
+    let ctx = common::gpu();
     use volscope::study::{self, StudyOptions};
     for name in ["homogeneous_sphere", "scratchapixel_noise"] {
         let scene = common::preset_with_small_bakes(name);
@@ -238,9 +241,9 @@ fn study_rows_timed_on_the_gpu_give_the_cpu_errors() {
         let mut cache = volscope::render_scene::BakeCache::default();
         let reference = study::reference(&scene, &assets, &o, &mut cache).unwrap();
         for config in study::configs(&scene, true).iter().take(6) {
-            let cpu = study::run(&scene, &assets, config, &o, &reference, &mut cache).unwrap();
+            let cpu = study::measure_config(&scene, &assets, config, &o, &reference, &mut cache).unwrap();
             let gpu_o = StudyOptions { gpu: Some(ctx.clone()), ..o.clone() };
-            let gpu = study::run(&scene, &assets, config, &gpu_o, &reference, &mut cache).unwrap();
+            let gpu = study::measure_config(&scene, &assets, config, &gpu_o, &reference, &mut cache).unwrap();
             // Same samples, so the same error against the reference, to rounding.
             let (c, g) = (cpu.fixed_frames.rmse, gpu.fixed_frames.rmse);
             assert!((c - g).abs() <= 1e-3 * c + 1e-7, "{name}, {}: RMSE CPU {c:.4e} GPU {g:.4e}", config.label);

@@ -5,7 +5,8 @@ mod common;
 
 use common::*;
 use glam::{DVec3, Vec3};
-use volscope::integrator::trace;
+use volscope::backend::ProgressiveRenderer;
+use volscope::integrator::{KernelFeatures, KernelPath, trace};
 use volscope::output::RgbImage;
 use volscope::rng::PixelSampler;
 use volscope::stats::RunningStats;
@@ -169,7 +170,7 @@ fn analytic_single_scatter(o: DVec3, d: DVec3) -> f64 {
     s * h / 3.0
 }
 
-use volscope::study::fitted_order;
+use volscope::stats::fitted_order;
 
 fn errors_for(quadrature: &str, steps: &[u32]) -> Vec<(u32, f64)> {
     let cam = volscope::camera::Camera::look_at(Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO, Vec3::Y, 40.0).unwrap();
@@ -185,7 +186,7 @@ fn errors_for(quadrature: &str, steps: &[u32]) -> Vec<(u32, f64)> {
             let err: f64 = rays
                 .iter()
                 .map(|r| {
-                    let got = trace(&s, r, &PixelSampler::new(0, 0, 0)).x as f64;
+                    let got = trace(&s, &KernelFeatures::for_scene(&s, KernelPath::Specialized), r, &PixelSampler::new(0, 0, 0)).x as f64;
                     let want = analytic_single_scatter(r.origin.as_dvec3(), r.dir.as_dvec3());
                     (got - want).abs() / want
                 })
@@ -239,7 +240,9 @@ fn forward_and_backward_marching_give_the_same_image_for_the_same_samples() {
 fn pixel_stats(s: &volscope::RenderScene, x: u32, y: u32, frames: u32) -> RunningStats {
     let mut st = RunningStats::default();
     for f in 0..frames {
-        st.push(volscope::renderer::render_pixel(s, x, y, 16, 16, f, Default::default()).y as f64);
+        let features = KernelFeatures::for_scene(s, KernelPath::Specialized);
+        let size = volscope::backend::ImageSize::new(16, 16);
+        st.push(volscope::backend::cpu::render_pixel(s, &features, x, y, size, f).y as f64);
     }
     st
 }
@@ -295,13 +298,16 @@ fn russian_roulette_is_unbiased_and_the_cut_off_is_not() {
 fn specialised_kernels_match_the_general_path() {
     for (toml, name) in [(HOMOGENEOUS, "homogeneous"), (NOISE, "noise")] {
         let s = std::sync::Arc::new(scene(toml, &["render.jitter=true"]));
-        let fast = volscope::renderer::Renderer::new(s.clone(), 12, 12);
-        let mut fast = fast;
-        fast.render_frame();
-        let mut general =
-            volscope::renderer::Renderer::new(s, 12, 12).with_path(volscope::renderer::KernelPath::General);
-        general.render_frame();
-        let (a, b) = (fast.image(), general.image());
+        let mut fast = volscope::backend::CpuRenderer::new(s.clone(), 12, 12);
+        fast.render_batch(1, &|| false).unwrap();
+        let mut general = volscope::backend::CpuRenderer::new(s, 12, 12);
+        general.set_kernel_path(KernelPath::General).unwrap();
+        if name == "homogeneous" {
+            // Marched light instead of the closed form, HG instead of 1 / 4pi.
+            assert_ne!(general.features(), fast.features(), "the general path does more work");
+        }
+        general.render_batch(1, &|| false).unwrap();
+        let (a, b) = (fast.mean().unwrap(), general.mean().unwrap());
         for (x, y) in a.pixels.iter().zip(&b.pixels) {
             assert!((*x - *y).abs().max_element() <= 1e-5 * (1.0 + x.max_element()), "{name}: {x} vs {y}");
         }

@@ -6,7 +6,7 @@ mod common;
 
 use common::*;
 use glam::{UVec3, Vec3};
-use volscope::bench::compare;
+use volscope::metrics::compare;
 use volscope::density::{Grid, vol_file};
 
 #[test]

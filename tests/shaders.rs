@@ -3,7 +3,6 @@
 //! that src/gpu/gpu_types.rs pins.
 
 use naga::valid::{Capabilities, ValidationFlags, Validator};
-use volscope::gpu::KernelFeatures;
 use volscope::gpu::gpu_types::{FIELD_OFFSETS, SHARED_STRUCT_SIZES};
 use volscope::gpu::shaders;
 
@@ -18,7 +17,7 @@ fn parse(name: &str, source: &str) -> (naga::Module, naga::valid::ModuleInfo) {
 
 #[test]
 fn every_module_parses_and_validates() {
-    for (name, source) in shaders::ALL {
+    for (name, source) in shaders::all() {
         let (module, _) = parse(name, source);
         assert!(!module.entry_points.is_empty(), "{name} has no entry point");
     }
@@ -26,12 +25,12 @@ fn every_module_parses_and_validates() {
 
 #[test]
 fn every_specialisation_of_the_render_shader_validates() {
-    let (module, info) = parse("render", shaders::RENDER);
-    let set = KernelFeatures::covering_set();
+    let (module, info) = parse("render", shaders::render());
+    let set = volscope::gpu::covering_set();
     assert_eq!(set.len(), 108);
     for f in set {
         let mut constants = naga::back::PipelineConstants::default();
-        for (k, v) in f.constants() {
+        for (k, v) in volscope::gpu::pipeline_constants(&f) {
             constants.insert(k.to_string(), v);
         }
         // Every constant the Rust side sets exists in the shader, and vice versa.
@@ -45,13 +44,13 @@ fn every_specialisation_of_the_render_shader_validates() {
         .unwrap_or_else(|e| panic!("{f}: {e}"));
         Validator::new(ValidationFlags::all(), Capabilities::default())
             .validate(&m)
-            .unwrap_or_else(|e| panic!("{f}: {}", e.emit_to_string(shaders::RENDER)));
+            .unwrap_or_else(|e| panic!("{f}: {}", e.emit_to_string(shaders::render())));
     }
 }
 
 #[test]
 fn shared_structs_match_gpu_types_rs() {
-    for (name, source) in shaders::ALL {
+    for (name, source) in shaders::all() {
         let (module, _) = parse(name, source);
         let mut layouter = naga::proc::Layouter::default();
         layouter.update(module.to_ctx()).unwrap();
@@ -69,8 +68,32 @@ fn shared_structs_match_gpu_types_rs() {
         }
     }
     // Every shared struct is declared in the render module.
-    let (module, _) = parse("render", shaders::RENDER);
+    let (module, _) = parse("render", shaders::render());
     for (n, _) in SHARED_STRUCT_SIZES {
         assert!(module.types.iter().any(|(_, t)| t.name.as_deref() == Some(n)), "{n} missing from WGSL");
     }
+}
+
+#[test]
+fn the_generated_prelude_gives_wgsl_the_rust_values() {
+    // The constants WGSL reads come from src/limits.rs; evaluate them through naga.
+    let (module, _) = parse("render", shaders::render());
+    let value = |name: &str| -> naga::Literal {
+        let (_, c) = module.constants.iter().find(|(_, c)| c.name.as_deref() == Some(name)).unwrap_or_else(|| panic!("{name}"));
+        match module.global_expressions[c.init] {
+            naga::Expression::Literal(l) => l,
+            ref e => panic!("{name}: {e:?}"),
+        }
+    };
+    assert_eq!(value("MAX_DENSITY"), naga::Literal::F32(volscope::limits::MAX_DENSITY));
+    assert_eq!(value("SERIES_BELOW"), naga::Literal::F32(volscope::limits::SERIES_BELOW));
+    assert_eq!(value("MAX_STEPS"), naga::Literal::U32(volscope::limits::MAX_STEPS));
+    assert_eq!(value("WORKGROUP_SIZE"), naga::Literal::U32(volscope::limits::WORKGROUP_SIZE));
+    assert_eq!(value("STREAM_LIGHT_BASE"), naga::Literal::U32(volscope::rng::STREAM_LIGHT_BASE));
+    let entry = module.entry_points.iter().find(|e| e.name == "render_frame").unwrap();
+    let n = volscope::limits::WORKGROUP_SIZE;
+    assert_eq!(entry.workgroup_size, [n, n, 1], "the dispatch divides by the same size");
+    let (display, _) = parse("display", shaders::display());
+    let entry = display.entry_points.iter().find(|e| e.name == "resolve_display").unwrap();
+    assert_eq!(entry.workgroup_size, [n, n, 1]);
 }

@@ -7,42 +7,35 @@ mod common;
 use egui::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 use volscope::viewer::{Backend, ViewerApp, ViewerOptions};
 
-fn harness(preset: &str, w: u32, h: u32, overrides: &[&str]) -> Option<Harness<'static, ViewerApp>> {
-    common::gpu()?;
+fn harness(preset: &str, w: u32, h: u32, overrides: &[&str]) -> Harness<'static, ViewerApp> {
+    common::gpu();
     let mut o = ViewerOptions::preset(preset).unwrap();
     o.width = w;
     o.height = h;
     let set: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
     o.scene = volscope::scene::load::apply_overrides(&o.scene, &set).unwrap();
-    Some(Harness::builder().with_size(egui::vec2(1300.0, 1000.0)).wgpu().build_eframe(move |cc| ViewerApp::new(cc, o)))
+    Harness::builder().with_size(egui::vec2(1300.0, 1000.0)).wgpu().build_eframe(move |cc| ViewerApp::new(cc, o))
 }
 
 fn wait_for(h: &mut Harness<'static, ViewerApp>, what: &str, cond: impl Fn(&ViewerApp) -> bool) {
-    let start = Instant::now();
-    while start.elapsed() < Duration::from_secs(90) {
-        h.step();
-        if cond(h.state()) {
-            return;
-        }
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    panic!("timed out waiting for {what}; shown = {:?} {:?}", h.state().shown(), h.state().shown_backend());
+    common::wait_for(h, what, Duration::from_secs(90), cond)
 }
 
 #[test]
+#[ignore = "needs a GPU adapter (lavapipe: mesa-vulkan-drivers); run with --include-ignored"]
 fn the_gpu_image_is_shown_from_its_texture() {
-    let Some(mut h) = harness("scratchapixel_homogeneous", 64, 64, &[]) else { return };
+    let mut h = harness("scratchapixel_homogeneous", 64, 64, &[]);
     assert_eq!(h.state().backend(), Backend::Gpu, "the viewer starts on the GPU when the window has wgpu");
-    wait_for(&mut h, "GPU frames", |a| a.shown_backend() == (Backend::Gpu, true) && a.shown().1 >= 4);
+    wait_for(&mut h, "GPU frames", |a| (a.shown().backend, a.shown().from_gpu_texture) == (Backend::Gpu, true) && a.shown().frames >= 4);
     // The background of the scene, as the display pass encodes it, covers a good
     // part of the window: the texture the compute shader wrote is what egui drew.
     let scene = h.state().scene().clone();
     let bg = scene.background.to_vec3();
     let scale = (scene.render.exposure as f32).exp2();
-    let expected = [bg.x, bg.y, bg.z].map(|c| volscope::output::display_u8(c, scale, scene.render.tonemap));
+    let expected = [bg.x, bg.y, bg.z].map(|c| volscope::display::display_u8(c, scale, scene.render.tonemap));
     let shot = h.render().expect("render the UI");
     let matching = shot.pixels().filter(|p| (0..3).all(|i| (p.0[i] as i32 - expected[i] as i32).abs() <= 2)).count();
     let area = shot.width() as usize * shot.height() as usize;
@@ -54,9 +47,10 @@ fn the_gpu_image_is_shown_from_its_texture() {
 }
 
 #[test]
+#[ignore = "needs a GPU adapter (lavapipe: mesa-vulkan-drivers); run with --include-ignored"]
 fn the_backend_switches_live_in_the_panel() {
-    let Some(mut h) = harness("homogeneous_sphere", 48, 48, &[]) else { return };
-    wait_for(&mut h, "GPU frames", |a| a.shown_backend().0 == Backend::Gpu && a.shown().1 >= 2);
+    let mut h = harness("homogeneous_sphere", 48, 48, &[]);
+    wait_for(&mut h, "GPU frames", |a| a.shown().backend == Backend::Gpu && a.shown().frames >= 2);
     let g = h.state().generation();
     h.get_by_role_and_label(Role::ComboBox, "backend").click_accesskit();
     h.run_steps(2);
@@ -64,7 +58,7 @@ fn the_backend_switches_live_in_the_panel() {
     h.step();
     assert_eq!(h.state().backend(), Backend::Cpu);
     assert!(h.state().generation() > g, "switching restarts the accumulation");
-    wait_for(&mut h, "CPU frames", |a| a.shown_backend() == (Backend::Cpu, false) && a.shown().1 >= 2);
+    wait_for(&mut h, "CPU frames", |a| (a.shown().backend, a.shown().from_gpu_texture) == (Backend::Cpu, false) && a.shown().frames >= 2);
     // The popup may still be open from the first choice; open it only if not.
     if h.query_by_label("GPU (wgpu compute)").is_none() {
         h.get_by_role_and_label(Role::ComboBox, "backend").click_accesskit();
@@ -72,32 +66,34 @@ fn the_backend_switches_live_in_the_panel() {
     }
     h.get_by_label("GPU (wgpu compute)").click_accesskit();
     h.step();
-    wait_for(&mut h, "GPU frames again", |a| a.shown_backend() == (Backend::Gpu, true) && a.shown().1 >= 2);
+    wait_for(&mut h, "GPU frames again", |a| (a.shown().backend, a.shown().from_gpu_texture) == (Backend::Gpu, true) && a.shown().frames >= 2);
 }
 
 #[test]
+#[ignore = "needs a GPU adapter (lavapipe: mesa-vulkan-drivers); run with --include-ignored"]
 fn a_gpu_failure_falls_back_to_the_cpu_with_a_notice() {
     // 2048 x 1400 pixels need a 138 MB accumulation buffer, above the 128 MiB
     // storage-buffer limit of the test renderer's device: the GPU refuses it.
-    let Some(mut h) = harness("homogeneous_sphere", 2048, 1400, &["render.steps=1"]) else { return };
-    wait_for(&mut h, "the fallback", |a| a.notice().is_some_and(|(t, e)| e && t.contains("GPU backend unavailable")));
-    let (text, _) = h.state().notice().unwrap();
+    let mut h = harness("homogeneous_sphere", 2048, 1400, &["render.steps=1"]);
+    wait_for(&mut h, "the fallback", |a| a.notice().is_some_and(|n| n.error && n.text.contains("GPU backend unavailable")));
+    let text = h.state().notice().unwrap().text.clone();
     assert!(text.contains("bytes"), "the notice says what did not fit: {text}");
     assert_eq!(h.state().backend(), Backend::Cpu);
-    wait_for(&mut h, "a CPU frame", |a| a.shown_backend().0 == Backend::Cpu && a.shown().1 >= 1);
+    wait_for(&mut h, "a CPU frame", |a| a.shown().backend == Backend::Cpu && a.shown().frames >= 1);
 }
 
 #[test]
+#[ignore = "needs a GPU adapter (lavapipe: mesa-vulkan-drivers); run with --include-ignored"]
 fn a_gpu_screenshot_saves_the_image_on_screen() {
-    let Some(mut h) = harness("scratchapixel_homogeneous", 40, 32, &[]) else { return };
+    let mut h = harness("scratchapixel_homogeneous", 40, 32, &[]);
     let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("viewer-gpu-shots");
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     h.state_mut().set_screenshot_dir(&dir);
-    wait_for(&mut h, "GPU frames", |a| a.shown_backend() == (Backend::Gpu, true) && a.shown().1 >= 3);
+    wait_for(&mut h, "GPU frames", |a| (a.shown().backend, a.shown().from_gpu_texture) == (Backend::Gpu, true) && a.shown().frames >= 3);
     h.get_by_label("Save screenshot (Ctrl+S)").click();
     // The worker copies the current GPU image back first; the files follow.
-    wait_for(&mut h, "the saved notice", |a| a.notice().is_some_and(|(t, e)| !e && t.starts_with("Saved")));
+    wait_for(&mut h, "the saved notice", |a| a.notice().is_some_and(|n| !n.error && n.text.starts_with("Saved")));
     let names: Vec<String> =
         std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
     assert_eq!(names.len(), 3, "{names:?}");

@@ -1,7 +1,7 @@
 //! The real window: `tests/window-screenshot.sh` starts the viewer under Xvfb,
 //! waits for accumulated frames and screenshots the screen; this test checks that
-//! the rendered volume is visible in it. Without Xvfb and ImageMagick it is
-//! skipped with a printed reason, unless VOLSCOPE_REQUIRE_DISPLAY=1 (as in CI).
+//! the rendered volume is visible in it. It needs Xvfb and ImageMagick, so it is
+//! ignored by a plain `cargo test` and run by CI with `--include-ignored`.
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -11,14 +11,10 @@ fn have(tool: &str) -> bool {
 }
 
 #[test]
+#[ignore = "needs Xvfb, ImageMagick and x11-utils (and a Vulkan driver); run with --include-ignored"]
 fn the_viewer_window_shows_the_volume() {
-    let required = std::env::var("VOLSCOPE_REQUIRE_DISPLAY").is_ok_and(|v| v == "1");
     let missing: Vec<&str> = ["Xvfb", "import", "xdpyinfo"].into_iter().filter(|t| !have(t)).collect();
-    if !missing.is_empty() {
-        assert!(!required, "VOLSCOPE_REQUIRE_DISPLAY=1 but {missing:?} are not installed");
-        eprintln!("skipping the window test: {missing:?} not installed (apt-get install xvfb imagemagick x11-utils)");
-        return;
-    }
+    assert!(missing.is_empty(), "{missing:?} not installed (apt-get install xvfb imagemagick x11-utils)");
     let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("window-test.png");
     let _ = std::fs::remove_file(&out);
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/window-screenshot.sh");

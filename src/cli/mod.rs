@@ -10,6 +10,7 @@ use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
 use volscope::RenderScene;
+use volscope::backend::Backend;
 use volscope::scene::Scene;
 
 /// volscope: physically based volume rendering of participating media.
@@ -92,14 +93,18 @@ impl SceneArgs {
     }
 }
 
-/// Which renderer a command uses.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
-pub enum Backend {
-    /// The rayon CPU renderer (the reference).
-    #[default]
-    Cpu,
-    /// The wgpu compute renderer on the first high-performance adapter.
-    Gpu,
+/// Parses `--backend cpu|gpu` into the library's one [`Backend`].
+pub fn parse_backend(s: &str) -> Result<Backend, String> {
+    s.parse()
+}
+
+/// The GPU context `backend` needs: a headless one for the GPU (the adapter named
+/// on stderr unless `quiet`), none for the CPU.
+pub fn context_for(backend: Backend, quiet: bool) -> Result<Option<volscope::gpu::GpuContext>> {
+    Ok(match backend {
+        Backend::Cpu => None,
+        Backend::Gpu => Some(gpu_context(quiet)?),
+    })
 }
 
 /// A headless GPU context, with the adapter named on stderr.

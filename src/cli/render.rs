@@ -1,14 +1,15 @@
 //! `volscope render`: progressive rendering to a file on the CPU or the GPU, with a
 //! progress bar.
 
-use super::{Backend, SceneArgs, finite_f64};
+use super::{SceneArgs, context_for, finite_f64, parse_backend};
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
 use std::sync::Arc;
+use volscope::backend::{self, Backend, ImageSize};
+use volscope::integrator::KernelPath;
 use volscope::output::{Format, save_image};
-use volscope::renderer::{KernelPath, Renderer};
 
 /// Arguments of `volscope render`.
 #[derive(Debug, Args)]
@@ -40,7 +41,7 @@ pub struct RenderArgs {
     #[arg(long, short)]
     quiet: bool,
     /// Renderer: cpu (the reference) or gpu (wgpu compute; an error if no adapter).
-    #[arg(long, value_enum, default_value_t = Backend::Cpu)]
+    #[arg(long, default_value = "cpu", value_parser = parse_backend)]
     backend: Backend,
     /// Use the general (unspecialised) kernel; same image, slower. For comparisons.
     #[arg(long, hide = true)]
@@ -71,32 +72,14 @@ pub fn run(a: RenderArgs) -> Result<()> {
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     let start = std::time::Instant::now();
-    let image = match a.backend {
-        Backend::Cpu => {
-            let mut renderer = Renderer::new(Arc::new(built), a.width, a.height).with_path(path);
-            for _ in 0..a.spp {
-                renderer.render_frame();
-                bar.inc(1);
-            }
-            renderer.image()
-        }
-        Backend::Gpu => {
-            let ctx = super::gpu_context(a.quiet)?;
-            let mut renderer = volscope::gpu::GpuRenderer::new(&ctx, Arc::new(built), a.width, a.height)
-                .context("preparing the GPU render")?;
-            renderer.set_path(path)?;
-            let mut left = a.spp;
-            while left > 0 {
-                // Batches of frames per submission, waited for so the bar moves.
-                let k = left.min(volscope::gpu::FRAME_SLOTS);
-                renderer.render_frames(k)?;
-                ctx.wait()?;
-                left -= k;
-                bar.inc(k as u64);
-            }
-            renderer.image().context("reading the GPU image back")?
-        }
-    };
+    let gpu = context_for(a.backend, a.quiet)?;
+    let mut renderer = backend::open(a.backend, gpu.as_ref(), Arc::new(built), ImageSize::new(a.width, a.height))
+        .with_context(|| format!("preparing the {} render", a.backend.label()))?;
+    renderer.set_kernel_path(path)?;
+    // Batches (one frame on the CPU, many per submission on the GPU), each waited
+    // for so the bar moves.
+    backend::render_frames(renderer.as_mut(), a.spp, |k| bar.inc(k as u64))?;
+    let image = renderer.mean().context("reading the image back")?;
     bar.finish_and_clear();
     let secs = start.elapsed().as_secs_f64();
     save_image(&image, &a.out, scene.render.exposure as f32, scene.render.tonemap, a.force)

@@ -38,8 +38,8 @@ pub struct StudyArgs {
     reference_frames: Option<u32>,
     /// Backend the configurations are timed on (the reference always renders on
     /// the CPU).
-    #[arg(long, value_enum, default_value_t = super::Backend::Cpu)]
-    backend: super::Backend,
+    #[arg(long, default_value = "cpu", value_parser = super::parse_backend)]
+    backend: volscope::backend::Backend,
 }
 
 const FILES: [&str; 5] = ["study.csv", "study.md", "error_vs_time.png", "error_vs_steps.png", "termination_bias.png"];
@@ -63,9 +63,7 @@ pub fn run(a: StudyArgs) -> Result<()> {
     o.width = a.width.unwrap_or(o.width);
     o.height = a.height.unwrap_or(o.height);
     o.reference_frames = a.reference_frames.unwrap_or(o.reference_frames);
-    if a.backend == super::Backend::Gpu {
-        o.gpu = Some(super::gpu_context(false)?);
-    }
+    o.gpu = super::context_for(a.backend, false)?;
     let dir = a.out.clone().unwrap_or_else(|| PathBuf::from(format!("study-{name}")));
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
     if !a.force
@@ -89,7 +87,7 @@ pub fn run(a: StudyArgs) -> Result<()> {
     let mut rows = Vec::new();
     for c in &configs {
         bar.set_message(c.label.clone());
-        rows.push(study::run(&scene, &assets, c, &o, &reference, &mut cache)?);
+        rows.push(study::measure_config(&scene, &assets, c, &o, &reference, &mut cache)?);
         bar.inc(1);
     }
     bar.finish_and_clear();

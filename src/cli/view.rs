@@ -4,6 +4,7 @@ use anyhow::{Context, Result};
 use clap::Args;
 use std::path::PathBuf;
 use volscope::AssetSource;
+use volscope::backend::Backend;
 use volscope::viewer::{self, ViewerOptions};
 
 /// Arguments of `volscope view`.
@@ -30,8 +31,8 @@ pub struct ViewArgs {
     measure: Option<u32>,
     /// Backend to start on: gpu (the default; the CPU when the window has no wgpu
     /// device) or cpu. Switchable live in the panel.
-    #[arg(long, value_enum, default_value_t = super::Backend::Gpu)]
-    backend: super::Backend,
+    #[arg(long, default_value = "gpu", value_parser = super::parse_backend)]
+    backend: Backend,
 }
 
 impl Default for ViewArgs {
@@ -44,7 +45,7 @@ impl Default for ViewArgs {
             height: 512,
             screenshot_dir: None,
             measure: None,
-            backend: super::Backend::Gpu,
+            backend: Backend::Gpu,
         }
     }
 }
@@ -68,7 +69,7 @@ pub fn run(a: ViewArgs) -> Result<()> {
                 height: 512,
                 screenshot_dir: PathBuf::from("."),
                 measure_changes: None,
-                backend: viewer::Backend::Gpu,
+                backend: Backend::Gpu,
             }
         }
         (None, name) => ViewerOptions::preset(name.as_deref().unwrap_or(volscope::presets::DEFAULT_PRESET))?,
@@ -76,12 +77,9 @@ pub fn run(a: ViewArgs) -> Result<()> {
     o.width = a.width;
     o.height = a.height;
     o.measure_changes = a.measure;
-    o.backend = match a.backend {
-        super::Backend::Cpu => viewer::Backend::Cpu,
-        super::Backend::Gpu => viewer::Backend::Gpu,
-    };
+    o.backend = a.backend;
     if let Some(d) = a.screenshot_dir {
         o.screenshot_dir = d;
     }
-    viewer::run(o).map_err(|e| anyhow::anyhow!("the viewer window could not be opened: {e}"))
+    viewer::open_window(o).map_err(|e| anyhow::anyhow!("the viewer window could not be opened: {e}"))
 }

@@ -4,7 +4,9 @@
 //! integrator is compiled once per field and a constant density costs no lookup at
 //! all. [`Density`] is the run-time choice a scene makes; it also implements the
 //! trait (by matching) and is what the deliberately unspecialised "general path"
-//! uses in benchmarks.
+//! uses where a field is chosen at run time. [`optical_depth`] is the one
+//! routine that integrates a field along a ray: the marched light, the light
+//! bake and the ray probe all call it.
 
 mod grid;
 mod noise;
@@ -13,6 +15,8 @@ pub mod vol_file;
 pub use grid::Grid;
 pub use noise::NoiseDensity;
 
+use crate::camera::Ray;
+use crate::limits::MAX_DENSITY;
 use glam::Vec3;
 use std::sync::Arc;
 
@@ -81,4 +85,30 @@ impl DensityField for Density {
 pub fn bake_grid(field: &(impl DensityField + ?Sized), min: Vec3, max: Vec3, res_longest: u32) -> Grid {
     let res = grid::resolution_for(min, max, res_longest);
     Grid::from_fn(res, min, max, |p| field.density(p))
+}
+
+/// The optical depth per unit extinction, the integral of d along `ray` over
+/// [t0, t1], by `steps` equal subsegments sampled at `offset(j)` in [0, 1) of
+/// subsegment j (0.5: midpoints; random: jittered). 0 for no steps or an empty
+/// interval.
+#[inline]
+pub fn optical_depth(
+    density: &(impl DensityField + ?Sized),
+    ray: &Ray,
+    t0: f32,
+    t1: f32,
+    steps: u32,
+    offset: impl Fn(u32) -> f32,
+) -> f32 {
+    if steps == 0 || !(t1 > t0) {
+        return 0.0;
+    }
+    let dl = (t1 - t0) / steps as f32;
+    let mut depth = 0.0f32;
+    for j in 0..steps {
+        depth += density.density(ray.at(t0 + (j as f32 + offset(j)) * dl)).min(MAX_DENSITY);
+    }
+    // depth * dl <= 1e6 steps * 1e24 * 1e6 units: finite; times sigma <= 1e12 may
+    // overflow to +inf, which exp maps to 0. Clamping first keeps 0 * inf away.
+    (depth * dl).min(MAX_DENSITY)
 }

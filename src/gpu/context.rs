@@ -62,6 +62,16 @@ impl GpuContext {
         }))
         .map_err(|e| GpuError::NoAdapter(e.to_string()))?;
         let info = adapter.get_info();
+        // An OpenGL adapter without compute shaders (what wgpu finds when no
+        // Vulkan driver is installed) cannot run the renderer at all: say so,
+        // rather than failing later on a storage-buffer limit of 0.
+        let compute = adapter.get_downlevel_capabilities().flags.contains(wgpu::DownlevelFlags::COMPUTE_SHADERS);
+        if !compute || adapter.limits().max_storage_buffer_binding_size == 0 {
+            return Err(GpuError::NoAdapter(format!(
+                "the only adapter, {} ({:?}), has no compute shaders or storage buffers",
+                info.name, info.backend
+            )));
+        }
         let (device, queue) = pollster::block_on(adapter.request_device(&device_descriptor(&adapter)))
             .map_err(|e| GpuError::RequestDevice { adapter: info.name.clone(), message: e.to_string() })?;
         Ok(Self::from_device(device, queue, Some(info)))

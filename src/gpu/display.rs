@@ -2,18 +2,22 @@
 //! on the GPU, for egui to show without a copy to the CPU.
 //!
 //! How it works: the texture is `Rgba8Unorm` with storage and sampling usage. The
-//! compute shader (`shaders/display.wgsl`) applies exposure, the tone map and the
-//! sRGB curve, as `output::display_u8` does, and stores the encoded values. egui
+//! compute shader (`shaders/display.wgsl`) applies the compare mode, exposure,
+//! the tone map and the sRGB curve of [`crate::display`], line for line, and
+//! stores the encoded values. egui
 //! keeps its own textures the same way (sRGB-encoded bytes in `Rgba8Unorm`, as
 //! its renderer requires of native textures), so the image looks exactly as the
 //! CPU backend's uploaded bytes do. Compare modes read a reference image uploaded
 //! once.
 
 use super::gpu_types::DisplayParams;
-use super::renderer::{GpuRenderer, WORKGROUP, copy_back, create_module};
+#[cfg(any(test, feature = "test-support"))]
+use super::renderer::copy_back;
+use super::renderer::{GpuRenderer, create_module};
 use super::{GpuContext, GpuError, shaders};
+use crate::display::{DisplaySettings, tonemap_code};
+use crate::limits::WORKGROUP_SIZE;
 use crate::output::RgbImage;
-use crate::scene::Tonemap;
 use std::num::NonZeroU64;
 
 /// A display texture and the pass that fills it.
@@ -21,6 +25,8 @@ pub struct DisplayTarget {
     ctx: GpuContext,
     width: u32,
     height: u32,
+    /// Read back by tests only; the views hold what the display pass needs.
+    #[cfg_attr(not(any(test, feature = "test-support")), allow(dead_code))]
     texture: wgpu::Texture,
     storage_view: wgpu::TextureView,
     sampled_view: wgpu::TextureView,
@@ -31,24 +37,11 @@ pub struct DisplayTarget {
     pipeline: wgpu::ComputePipeline,
 }
 
-/// How to show the image: the GPU side of the viewer's display settings.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct DisplaySettings {
-    /// Stops of exposure.
-    pub exposure: f32,
-    /// Tone map.
-    pub tonemap: Tonemap,
-    /// 0: off, 1: difference, 2: split.
-    pub compare: u32,
-    /// Gain of the difference view.
-    pub difference_gain: f32,
-}
-
 impl DisplayTarget {
     /// A `width` x `height` target.
     pub fn new(ctx: &GpuContext, width: u32, height: u32) -> Result<Self, GpuError> {
         let device = &ctx.device;
-        let module = create_module(ctx, "display", shaders::DISPLAY)?;
+        let module = create_module(ctx, "display", shaders::display())?;
         let texture = ctx.scoped("creating the display texture", || {
             device.create_texture(&wgpu::TextureDescriptor {
                 label: Some("volscope display"),
@@ -167,8 +160,9 @@ impl DisplayTarget {
         self.reference_buf = Self::reference_buffer(&self.ctx, r);
     }
 
-    /// Writes `renderer`'s current mean into the texture.
-    pub fn resolve(&self, renderer: &GpuRenderer, settings: DisplaySettings) -> Result<(), GpuError> {
+    /// Writes `renderer`'s current mean into the texture, shown by `settings`
+    /// (its compare mode applies only while a reference is set).
+    pub fn resolve(&self, renderer: &GpuRenderer, settings: &DisplaySettings) -> Result<(), GpuError> {
         if (renderer.width(), renderer.height()) != (self.width, self.height) {
             return Err(GpuError::Operation {
                 operation: "display",
@@ -182,12 +176,9 @@ impl DisplayTarget {
             });
         }
         let params = DisplayParams {
-            exposure_scale: settings.exposure.exp2(),
-            tonemap: match settings.tonemap {
-                Tonemap::Clamp => 0,
-                Tonemap::Reinhard => 1,
-            },
-            compare: settings.compare,
+            exposure_scale: settings.exposure_stops.exp2(),
+            tonemap: tonemap_code(settings.tonemap),
+            compare: settings.compare.code(),
             difference_gain: settings.difference_gain,
             width: self.width,
             height: self.height,
@@ -221,14 +212,15 @@ impl DisplayTarget {
                 let mut pass = enc.begin_compute_pass(&Default::default());
                 pass.set_pipeline(&self.pipeline);
                 pass.set_bind_group(0, &bind_group, &[]);
-                pass.dispatch_workgroups(self.width.div_ceil(WORKGROUP), self.height.div_ceil(WORKGROUP), 1);
+                pass.dispatch_workgroups(self.width.div_ceil(WORKGROUP_SIZE), self.height.div_ceil(WORKGROUP_SIZE), 1);
             }
             self.ctx.queue.submit([enc.finish()]);
         })
     }
 
-    /// Copies the texture back as RGBA8 rows (tests and checks only: the viewer
-    /// never calls this).
+    /// Copies the texture back as RGBA8 rows (tests only: the viewer never calls
+    /// this).
+    #[cfg(any(test, feature = "test-support"))]
     pub fn read_rgba(&self) -> Result<Vec<u8>, GpuError> {
         let row = self.width * 4;
         let padded = row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;

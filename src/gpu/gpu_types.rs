@@ -107,8 +107,8 @@ pub struct SceneParams {
     pub _pad0: u32,
     /// The density grid.
     pub density_grid: GridParams,
-    /// The baked optical depth toward the light.
-    pub light_grid: GridParams,
+    /// The baked light depth (optical depth toward the light per unit sigma_t).
+    pub light_depth: GridParams,
 }
 
 /// What changes every frame.
@@ -135,9 +135,9 @@ pub struct FrameParams {
 pub struct DisplayParams {
     /// 2^exposure.
     pub exposure_scale: f32,
-    /// 0: clamp, 1: Reinhard.
+    /// `display::tonemap_code` (`TONEMAP_*` in the WGSL prelude).
     pub tonemap: u32,
-    /// 0: off, 1: |image - reference| * gain, 2: reference on the left half.
+    /// `display::CompareMode::code` (`COMPARE_*` in the WGSL prelude).
     pub compare: u32,
     /// Gain of the difference view.
     pub difference_gain: f32,
@@ -204,7 +204,7 @@ const _: () = {
     assert!(offset_of!(SceneParams, noise_scale) == 224);
     assert!(offset_of!(SceneParams, noise_falloff_end) == 232);
     assert!(offset_of!(SceneParams, density_grid) == 240);
-    assert!(offset_of!(SceneParams, light_grid) == 288);
+    assert!(offset_of!(SceneParams, light_depth) == 288);
 
     assert!(size_of::<FrameParams>() == 16);
     assert!(size_of::<DisplayParams>() == 32);
@@ -242,7 +242,7 @@ field_offsets! {
         steps, sigma_a, step_length, sigma_s, light_steps, sigma_t, g, emission, density, dir_to_light,
         roulette_threshold, irradiance, roulette_d, background, noise_octaves, noise_frequency, noise_lacunarity,
         noise_gain, noise_offset, noise_scale, noise_falloff_start, noise_falloff_end, _pad0, density_grid,
-        light_grid,
+        light_depth,
     }
     FrameParams { frame, _pad0, _pad1, _pad2 }
     DisplayParams { exposure_scale, tonemap, compare, difference_gain, width, height, frames, has_reference }

@@ -42,7 +42,7 @@ pub fn run_kernel(
     scene: &SceneParams,
 ) -> Result<Vec<[f32; 4]>, GpuError> {
     let device = &ctx.device;
-    let module = create_module(ctx, "kernels", super::shaders::KERNELS)?;
+    let module = create_module(ctx, "kernels", super::shaders::kernels())?;
     let pipeline = ctx
         .scoped("creating a test kernel", || {
             device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {

@@ -5,9 +5,11 @@
 //! ([`GpuContext::new_headless`], for the CLI, benchmarks and tests) or handed in
 //! (eframe's own device in the viewer). [`GpuRenderer`] uploads a
 //! [`crate::RenderScene`] as [`gpu_types::SceneParams`] plus its grids, builds a
-//! compute pipeline specialised for the scene's [`KernelFeatures`] through
-//! pipeline-overridable constants, and accumulates one sample per pixel per frame
-//! in a GPU buffer. [`DisplayTarget`] turns the mean into display colours in a
+//! compute pipeline specialised for the scene's
+//! [`crate::integrator::KernelFeatures`] through pipeline-overridable constants
+//! ([`pipeline_constants`]), and accumulates one sample per pixel per frame in a
+//! GPU buffer. It is driven through [`crate::backend::ProgressiveRenderer`], like
+//! the CPU renderer. [`DisplayTarget`] turns the mean into display colours in a
 //! texture on the GPU, and [`GpuRenderer::read_accumulator`] copies the sums back
 //! when the CPU needs them (files, statistics, tests). [`run`] is the whole path
 //! behind one call, for any device.
@@ -15,22 +17,37 @@
 //! The random numbers (the counter-based PCG hash of `src/rng.rs`) and the noise
 //! (the `noise` crate's Perlin with the same permutation and gradients) are ported
 //! bit for bit, so the two backends render the same image up to float rounding;
-//! `tests/gpu.rs` holds them to it. Every GPU call that can fail runs inside an
+//! `tests/gpu_render.rs` holds them to it. Every GPU call that can fail runs inside an
 //! error scope and comes back as a [`GpuError`]; nothing here panics on a missing
 //! adapter, a shader that does not build or a lost device.
 
 mod context;
 mod display;
-mod features;
 pub mod gpu_types;
+#[cfg(any(test, feature = "test-support"))]
 pub mod kernels;
+mod pipeline;
 mod renderer;
 pub mod shaders;
 
 pub use context::{GpuContext, device_descriptor};
-pub use display::{DisplaySettings, DisplayTarget};
-pub use features::{DensityKind, KernelFeatures, LightKind};
-pub use renderer::{FRAME_SLOTS, FrameTiming, GpuRenderer, RunInputs, create_module, run, scene_params};
+pub use display::DisplayTarget;
+#[cfg(any(test, feature = "test-support"))]
+pub use pipeline::covering_set;
+pub use pipeline::pipeline_constants;
+pub use renderer::{FRAME_SLOTS, GpuRenderer, create_module, scene_params};
+
+use crate::accumulator::Accumulator;
+use crate::backend::{Backend, BackendError, RunInputs};
+
+/// Renders `inputs` on `device` and returns the accumulation: the GPU backend
+/// behind one call, for any device a caller (a test, an application) hands in.
+pub fn run(device: &wgpu::Device, queue: &wgpu::Queue, inputs: &RunInputs) -> Result<Accumulator, GpuError> {
+    let ctx = GpuContext::from_device(device.clone(), queue.clone(), None);
+    crate::backend::run(Backend::Gpu, Some(&ctx), inputs).map_err(|e| match e {
+        BackendError::Gpu(g) => g,
+    })
+}
 
 /// What can go wrong on the GPU.
 #[derive(Debug, thiserror::Error)]
@@ -69,6 +86,20 @@ pub enum GpuError {
         bytes: u64,
         /// The device limit.
         limit: u64,
+    },
+    /// The image needs more workgroups along an axis than the device dispatches.
+    #[error(
+        "a {width} x {height} image needs {workgroups} workgroups along an axis, above this GPU's limit of {max_workgroups}; lower the resolution or use --backend cpu"
+    )]
+    ImageSize {
+        /// Image width in pixels.
+        width: u32,
+        /// Image height in pixels.
+        height: u32,
+        /// Workgroups needed along the longer axis.
+        workgroups: u32,
+        /// The device's `max_compute_workgroups_per_dimension`.
+        max_workgroups: u32,
     },
     /// The device was lost (driver reset, GPU removed, timeout).
     #[error("the GPU device was lost: {0}")]

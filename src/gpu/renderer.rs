@@ -7,18 +7,21 @@
 //! [`AccumPixel`] buffer. Frame indices live in a ring of [`FRAME_SLOTS`] uniform
 //! slots read through a dynamic offset, so [`GpuRenderer::render_frames`] records
 //! many frames in one submission. Pipelines are created on first use per
-//! [`KernelFeatures`] and kept, so switching a scene's features back and forth does
-//! not recompile. Changing the scene re-uploads only what changed (the uniforms
-//! always, grids when they are other grids) and clears the accumulation.
+//! [`KernelFeatures`] (decided in the core, turned into constants by
+//! [`super::pipeline_constants`]) and kept, so switching a scene's features back
+//! and forth does not recompile. Changing the scene re-uploads only what changed
+//! (the uniforms always, grids when they are other grids) and clears the
+//! accumulation. The renderer is driven through
+//! [`crate::backend::ProgressiveRenderer`] (implemented in `backend/gpu.rs`).
 
-use super::features::KernelFeatures;
 use super::gpu_types::{AccumPixel, FrameParams, GridParams, SceneParams};
-use super::{GpuContext, GpuError, shaders};
+use super::{GpuContext, GpuError, pipeline_constants, shaders};
 use crate::accumulator::Accumulator;
+use crate::backend::FrameTiming;
 use crate::density::{Density, Grid};
-use crate::output::RgbImage;
+use crate::integrator::{KernelFeatures, KernelPath};
+use crate::limits::WORKGROUP_SIZE;
 use crate::render_scene::RenderScene;
-use crate::renderer::KernelPath;
 use crate::scene::Termination;
 use crate::shape::Shape;
 use std::collections::HashMap;
@@ -31,19 +34,6 @@ use wgpu::util::DeviceExt;
 pub const FRAME_SLOTS: u32 = 64;
 /// Bytes between frame slots: WebGPU's largest minimum uniform offset alignment.
 const FRAME_SLOT_STRIDE: u64 = 256;
-/// Threads per workgroup along x and y; keep in sync with shaders/render.wgsl.
-pub(crate) const WORKGROUP: u32 = 8;
-
-/// How long one frame took.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct FrameTiming {
-    /// Wall time from submission to completion, as the CPU saw it.
-    pub wall: Duration,
-    /// Time between the compute pass's start and end timestamps, when the adapter
-    /// has timestamp queries.
-    pub gpu: Option<Duration>,
-}
-
 struct Timestamps {
     queries: wgpu::QuerySet,
     resolve: wgpu::Buffer,
@@ -64,7 +54,7 @@ pub struct GpuRenderer {
     frame_buf: wgpu::Buffer,
     accum_buf: wgpu::Buffer,
     density_buf: (Option<Arc<Grid>>, wgpu::Buffer),
-    light_buf: (Option<Arc<Grid>>, wgpu::Buffer),
+    light_depth_buf: (Option<Arc<Grid>>, wgpu::Buffer),
     perm_buf: wgpu::Buffer,
     layout: wgpu::BindGroupLayout,
     pipeline_layout: wgpu::PipelineLayout,
@@ -72,36 +62,6 @@ pub struct GpuRenderer {
     pipelines: HashMap<KernelFeatures, wgpu::ComputePipeline>,
     bind_group: wgpu::BindGroup,
     timestamps: Option<Timestamps>,
-}
-
-/// Inputs of [`run`].
-#[derive(Clone, Debug)]
-pub struct RunInputs {
-    /// The scene.
-    pub scene: Arc<RenderScene>,
-    /// Image width in pixels.
-    pub width: u32,
-    /// Image height in pixels.
-    pub height: u32,
-    /// Frames to accumulate.
-    pub frames: u32,
-    /// Specialised or general kernel.
-    pub path: KernelPath,
-}
-
-/// Renders `inputs` on `device` and returns the accumulated mean and its
-/// statistics.
-pub fn run(device: &wgpu::Device, queue: &wgpu::Queue, inputs: &RunInputs) -> Result<Accumulator, GpuError> {
-    let ctx = GpuContext::from_device(device.clone(), queue.clone(), None);
-    let mut r = GpuRenderer::new(&ctx, inputs.scene.clone(), inputs.width, inputs.height)?;
-    r.set_path(inputs.path)?;
-    let mut left = inputs.frames;
-    while left > 0 {
-        let k = left.min(FRAME_SLOTS);
-        r.render_frames(k)?;
-        left -= k;
-    }
-    r.read_accumulator()
 }
 
 fn grid_params(g: &Grid) -> GridParams {
@@ -169,8 +129,8 @@ pub fn scene_params(scene: &RenderScene, width: u32, height: u32) -> SceneParams
         }
         Density::Grid(g) => p.density_grid = grid_params(g),
     }
-    if let Some(l) = &scene.light_cache {
-        p.light_grid = grid_params(l);
+    if let Some(l) = &scene.light_depth {
+        p.light_depth = grid_params(l);
     }
     p
 }
@@ -252,16 +212,13 @@ impl GpuRenderer {
             format!("the {width} x {height} accumulation buffer"),
             pixels * size_of::<AccumPixel>() as u64,
         )?;
-        let groups = width.div_ceil(WORKGROUP).max(height.div_ceil(WORKGROUP));
-        if width == 0 || height == 0 || groups > ctx.device.limits().max_compute_workgroups_per_dimension {
-            return Err(GpuError::TooLarge {
-                what: format!("a {width} x {height} image"),
-                bytes: pixels * 16,
-                limit: ctx.device.limits().max_compute_workgroups_per_dimension as u64,
-            });
+        let groups = width.div_ceil(WORKGROUP_SIZE).max(height.div_ceil(WORKGROUP_SIZE));
+        let max_workgroups = ctx.device.limits().max_compute_workgroups_per_dimension;
+        if width == 0 || height == 0 || groups > max_workgroups {
+            return Err(GpuError::ImageSize { width, height, workgroups: groups, max_workgroups });
         }
         let device = &ctx.device;
-        let module = create_module(ctx, "render", shaders::RENDER)?;
+        let module = create_module(ctx, "render", shaders::render())?;
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("render"),
             entries: &[
@@ -303,8 +260,8 @@ impl GpuRenderer {
             _ => None,
         };
         let density_buf = (density_grid.clone(), grid_buffer(ctx, "density grid", density_grid.as_ref())?);
-        let light_grid = scene.light_cache.clone();
-        let light_buf = (light_grid.clone(), grid_buffer(ctx, "light-depth grid", light_grid.as_ref())?);
+        let light_depth = scene.light_depth.clone();
+        let light_depth_buf = (light_depth.clone(), grid_buffer(ctx, "light-depth grid", light_depth.as_ref())?);
         let perm = match &scene.medium.density {
             Density::Noise(n) => n.permutation(),
             _ => [0; 256],
@@ -337,7 +294,7 @@ impl GpuRenderer {
         let bind_group = Self::make_bind_group(
             device,
             &layout,
-            [&scene_buf, &frame_buf, &accum_buf, &density_buf.1, &light_buf.1, &perm_buf],
+            [&scene_buf, &frame_buf, &accum_buf, &density_buf.1, &light_depth_buf.1, &perm_buf],
         );
         let features = KernelFeatures::for_scene(&scene, KernelPath::Specialized);
         let mut r = Self {
@@ -352,7 +309,7 @@ impl GpuRenderer {
             frame_buf,
             accum_buf,
             density_buf,
-            light_buf,
+            light_depth_buf,
             perm_buf,
             layout,
             pipeline_layout,
@@ -390,14 +347,14 @@ impl GpuRenderer {
         self.bind_group = Self::make_bind_group(
             &self.ctx.device,
             &self.layout,
-            [&self.scene_buf, &self.frame_buf, &self.accum_buf, &self.density_buf.1, &self.light_buf.1, &self.perm_buf],
+            [&self.scene_buf, &self.frame_buf, &self.accum_buf, &self.density_buf.1, &self.light_depth_buf.1, &self.perm_buf],
         );
     }
 
     /// The pipeline for `features`, compiled on first use.
     fn pipeline(&mut self, features: KernelFeatures) -> Result<&wgpu::ComputePipeline, GpuError> {
         if !self.pipelines.contains_key(&features) {
-            let constants = features.constants();
+            let constants = pipeline_constants(&features);
             let p = self
                 .ctx
                 .scoped("creating the render pipeline", || {
@@ -440,6 +397,11 @@ impl GpuRenderer {
         self.features
     }
 
+    /// The kernel path in use.
+    pub fn path(&self) -> KernelPath {
+        self.path
+    }
+
     /// Image width.
     pub fn width(&self) -> u32 {
         self.width
@@ -461,7 +423,7 @@ impl GpuRenderer {
     }
 
     /// Uses the specialised or the general kernel from now on; clears the image.
-    pub fn set_path(&mut self, path: KernelPath) -> Result<(), GpuError> {
+    pub(crate) fn set_path(&mut self, path: KernelPath) -> Result<(), GpuError> {
         self.path = path;
         self.features = KernelFeatures::for_scene(&self.scene, path);
         self.pipeline(self.features)?;
@@ -469,7 +431,7 @@ impl GpuRenderer {
     }
 
     /// Renders another scene at the same size; uploads what changed and clears.
-    pub fn set_scene(&mut self, scene: Arc<RenderScene>) -> Result<(), GpuError> {
+    pub(crate) fn set_scene(&mut self, scene: Arc<RenderScene>) -> Result<(), GpuError> {
         self.ctx.check_lost()?;
         let density_grid = match &scene.medium.density {
             Density::Grid(g) => Some(g.clone()),
@@ -485,9 +447,9 @@ impl GpuRenderer {
             self.density_buf = (density_grid.clone(), grid_buffer(&self.ctx, "density grid", density_grid.as_ref())?);
             rebind = true;
         }
-        if !same(&self.light_buf.0, &scene.light_cache) {
-            let l = scene.light_cache.clone();
-            self.light_buf = (l.clone(), grid_buffer(&self.ctx, "light-depth grid", l.as_ref())?);
+        if !same(&self.light_depth_buf.0, &scene.light_depth) {
+            let l = scene.light_depth.clone();
+            self.light_depth_buf = (l.clone(), grid_buffer(&self.ctx, "light-depth grid", l.as_ref())?);
             rebind = true;
         }
         if let Density::Noise(n) = &scene.medium.density {
@@ -503,7 +465,7 @@ impl GpuRenderer {
     }
 
     /// Zeroes the accumulation.
-    pub fn clear(&mut self) -> Result<(), GpuError> {
+    pub(crate) fn clear(&mut self) -> Result<(), GpuError> {
         let mut enc = self.ctx.device.create_command_encoder(&Default::default());
         enc.clear_buffer(&self.accum_buf, 0, None);
         self.ctx.queue.submit([enc.finish()]);
@@ -512,13 +474,10 @@ impl GpuRenderer {
     }
 
     /// Records `count` frames (at most [`FRAME_SLOTS`]) in one submission, without
-    /// waiting for them.
-    pub fn render_frames(&mut self, count: u32) -> Result<(), GpuError> {
-        self.render_frames_timed(count.clamp(1, FRAME_SLOTS), false)
-    }
-
-    fn render_frames_timed(&mut self, count: u32, timed: bool) -> Result<(), GpuError> {
+    /// waiting for them; `timed` writes the pass's timestamps.
+    pub(crate) fn submit_frames(&mut self, count: u32, timed: bool) -> Result<(), GpuError> {
         self.ctx.check_lost()?;
+        let count = count.clamp(1, FRAME_SLOTS);
         let mut slots = vec![0u8; count as usize * FRAME_SLOT_STRIDE as usize];
         for k in 0..count {
             let p = FrameParams { frame: self.frames + k, ..Default::default() };
@@ -529,7 +488,7 @@ impl GpuRenderer {
         let features = self.features;
         self.pipeline(features)?;
         let pipeline = &self.pipelines[&features];
-        let (gx, gy) = (self.width.div_ceil(WORKGROUP), self.height.div_ceil(WORKGROUP));
+        let (gx, gy) = (self.width.div_ceil(WORKGROUP_SIZE), self.height.div_ceil(WORKGROUP_SIZE));
         let ts = self.timestamps.as_ref().filter(|_| timed);
         self.ctx.scoped("rendering a frame", || {
             let mut enc = self.ctx.device.create_command_encoder(&Default::default());
@@ -560,9 +519,9 @@ impl GpuRenderer {
 
     /// Renders one frame and waits for it; the GPU time comes from timestamp
     /// queries where the adapter has them.
-    pub fn time_frame(&mut self) -> Result<FrameTiming, GpuError> {
+    pub(crate) fn time_one_frame(&mut self) -> Result<FrameTiming, GpuError> {
         let start = Instant::now();
-        self.render_frames_timed(1, true)?;
+        self.submit_frames(1, true)?;
         self.ctx.wait()?;
         let wall = start.elapsed();
         let gpu = match &self.timestamps {
@@ -574,14 +533,6 @@ impl GpuRenderer {
             None => None,
         };
         Ok(FrameTiming { wall, gpu })
-    }
-
-    /// Renders one frame and waits for it.
-    pub fn render_frame(&mut self) -> Result<Duration, GpuError> {
-        let start = Instant::now();
-        self.render_frames(1)?;
-        self.ctx.wait()?;
-        Ok(start.elapsed())
     }
 
     /// Copies the sums back: the same statistics as the CPU's accumulator.
@@ -601,11 +552,6 @@ impl GpuRenderer {
             .collect();
         let sum_sq = pixels.iter().map(|p| glam::Vec3::from_slice(&p.sum_sq[..3]).as_dvec3()).collect();
         Ok(Accumulator::from_sums(self.width, self.height, sum, sum_sq, self.frames))
-    }
-
-    /// The mean so far.
-    pub fn image(&self) -> Result<RgbImage, GpuError> {
-        Ok(self.read_accumulator()?.mean())
     }
 }
 

@@ -1,10 +1,14 @@
 //! The WGSL sources, embedded at build time and composed into modules.
 //!
 //! How it works: WGSL has no includes, so each module is the concatenation of the
-//! shared pieces it needs (structs, RNG, phase function, noise, shapes, grids)
-//! followed by its entry points. Module-scope declarations in WGSL may be used
-//! before they appear, so a piece can call a function (`grid_fetch`) or read a
-//! binding (`perm_table`) that the entry-point file declares.
+//! generated prelude ([`crate::limits::wgsl_prelude`]: the constants Rust and WGSL
+//! share, written from the Rust values) and the shared pieces it needs (structs,
+//! RNG, phase function, noise, shapes, grids), followed by its entry points.
+//! Module-scope declarations in WGSL may be used before they appear, so a piece
+//! can call a function (`grid_fetch`) or read a binding (`perm_table`) that the
+//! entry-point file declares. Each module is composed once, on first use.
+
+use std::sync::LazyLock;
 
 macro_rules! shader {
     ($name:literal) => {
@@ -12,29 +16,58 @@ macro_rules! shader {
     };
 }
 
+fn compose(pieces: &[&str]) -> String {
+    let mut s = crate::limits::wgsl_prelude();
+    for p in pieces {
+        s.push_str(p);
+    }
+    s
+}
+
+static RENDER: LazyLock<String> = LazyLock::new(|| {
+    compose(&[
+        shader!("gpu_types.wgsl"),
+        shader!("rng.wgsl"),
+        shader!("phase.wgsl"),
+        shader!("shape.wgsl"),
+        shader!("noise.wgsl"),
+        shader!("grid.wgsl"),
+        shader!("render.wgsl"),
+    ])
+});
+
+static DISPLAY: LazyLock<String> = LazyLock::new(|| compose(&[shader!("gpu_types.wgsl"), shader!("display.wgsl")]));
+
+#[cfg(any(test, feature = "test-support"))]
+static KERNELS: LazyLock<String> = LazyLock::new(|| {
+    compose(&[
+        shader!("gpu_types.wgsl"),
+        shader!("rng.wgsl"),
+        shader!("phase.wgsl"),
+        shader!("shape.wgsl"),
+        shader!("noise.wgsl"),
+        shader!("kernels.wgsl"),
+    ])
+});
+
 /// The progressive renderer (`render_frame`).
-pub const RENDER: &str = concat!(
-    shader!("gpu_types.wgsl"),
-    shader!("rng.wgsl"),
-    shader!("phase.wgsl"),
-    shader!("shape.wgsl"),
-    shader!("noise.wgsl"),
-    shader!("grid.wgsl"),
-    shader!("render.wgsl"),
-);
+pub fn render() -> &'static str {
+    &RENDER
+}
 
 /// The display pass (`resolve_display`).
-pub const DISPLAY: &str = concat!(shader!("gpu_types.wgsl"), shader!("display.wgsl"));
+pub fn display() -> &'static str {
+    &DISPLAY
+}
 
 /// The test kernels (`rng_kernel`, `phase_kernel`, `noise_kernel`).
-pub const KERNELS: &str = concat!(
-    shader!("gpu_types.wgsl"),
-    shader!("rng.wgsl"),
-    shader!("phase.wgsl"),
-    shader!("shape.wgsl"),
-    shader!("noise.wgsl"),
-    shader!("kernels.wgsl"),
-);
+#[cfg(any(test, feature = "test-support"))]
+pub fn kernels() -> &'static str {
+    &KERNELS
+}
 
 /// Every module with its name, for validation.
-pub const ALL: [(&str, &str); 3] = [("render", RENDER), ("display", DISPLAY), ("kernels", KERNELS)];
+#[cfg(any(test, feature = "test-support"))]
+pub fn all() -> [(&'static str, &'static str); 3] {
+    [("render", render()), ("display", display()), ("kernels", kernels())]
+}

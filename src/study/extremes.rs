@@ -16,8 +16,9 @@
 
 use crate::error::SceneError;
 use crate::phase::henyey_greenstein;
-use crate::render_scene::{AssetSource, BakeCache, RenderScene};
-use crate::renderer::render_pixel;
+use crate::assets::AssetSource;
+use crate::backend::cpu::render_image;
+use crate::render_scene::{BakeCache, RenderScene};
 use crate::scene::{DensityDesc, Scene, Termination};
 use glam::Vec3;
 
@@ -128,11 +129,7 @@ pub fn run_case(
     cache: &mut BakeCache,
 ) -> Result<ExtremeReport, SceneError> {
     run_case_with(scene, assets, case, width, height, cache, &mut |built| {
-        let pixels = (0..height)
-            .flat_map(|y| (0..width).map(move |x| (x, y)))
-            .map(|(x, y)| render_pixel(built, x, y, width, height, 0, Default::default()))
-            .collect();
-        Ok(crate::output::RgbImage { width, height, pixels })
+        Ok(render_image(std::sync::Arc::new(built.clone()), width, height, 1))
     })
 }
 

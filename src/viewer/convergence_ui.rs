@@ -7,7 +7,8 @@
 //! as 1/sqrt(frames) for an unbiased setting. The RMSE against a stored reference
 //! also shows bias: it levels off where the setting's bias is.
 
-use super::worker::{CompareMode, ConvergencePoint};
+use super::worker::ConvergencePoint;
+use crate::display::CompareMode;
 use egui::Ui;
 use egui_plot::{Legend, Line, Plot, PlotPoints};
 
@@ -80,7 +81,7 @@ pub fn compare_ui(
                         .on_hover_text("Reference on the left half, current image on the right");
                 });
             if *mode == CompareMode::Difference {
-                ui.add(egui::Slider::new(gain, 1.0..=1000.0).logarithmic(true).text("difference gain"))
+                ui.add(egui::Slider::new(gain, crate::limits::panel::DIFFERENCE_GAIN).logarithmic(true).text("difference gain"))
                     .on_hover_text("Multiplies the difference before display");
             }
         }

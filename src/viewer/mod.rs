@@ -1,20 +1,35 @@
 //! The interactive viewer: an eframe window with a parameter panel, the
 //! progressive image, a status bar and the ray probe. The renderer knows nothing
-//! of it; it drives the library through [`worker::RenderWorker`].
+//! of it; it drives the library through [`worker::RenderWorker`], which renders
+//! through [`crate::backend`].
+//!
+//! The pieces: [`app`] composes the sub-states of [`state`] and draws the panels,
+//! one file each (`*_ui.rs`); [`link`] decides when to send a job; [`worker`]
+//! renders and publishes snapshots; [`measure`] is the `--measure` harness.
 
 mod app;
 mod convergence_ui;
+mod image_ui;
+mod integrator_ui;
+mod light_ui;
+pub mod link;
+pub mod measure;
+mod medium_ui;
 pub mod orbit;
-mod panel;
+mod output_ui;
 mod probe_ui;
+mod scene_file_ui;
 pub mod screenshot;
+pub mod state;
+mod status_ui;
 pub mod worker;
 
-pub use app::{Backend, ViewerApp, ViewerOptions};
+pub use crate::backend::Backend;
+pub use app::{ViewerApp, ViewerOptions};
 
 /// Opens the window and runs until it is closed. Tries the wgpu renderer first
 /// and falls back to OpenGL (glow) if no wgpu adapter or surface is available.
-pub fn run(options: ViewerOptions) -> Result<(), eframe::Error> {
+pub fn open_window(options: ViewerOptions) -> Result<(), eframe::Error> {
     let native = |renderer| {
         let mut wgpu_options = eframe::egui_wgpu::WgpuConfiguration::default();
         if let eframe::egui_wgpu::WgpuSetup::CreateNew(setup) = &mut wgpu_options.wgpu_setup {

@@ -26,13 +26,13 @@ pub fn probe_ui(ui: &mut Ui, p: &Probe) {
         p.radiance.z,
         p.cos_theta
     ));
-    let curve_d: Vec<[f64; 2]> = p.curve.iter().map(|(t, d, _)| [*t as f64, *d as f64]).collect();
+    let curve_d: Vec<[f64; 2]> = p.curve.iter().map(|c| [c.t as f64, c.density as f64]).collect();
     let samp_d: Vec<[f64; 2]> = p.samples.iter().map(|s| [s.t as f64, s.density as f64]).collect();
     plot(ui, "probe_density", "density d(t)", move |pu| {
         pu.line(Line::new("d(t)", PlotPoints::from(curve_d)));
         pu.points(Points::new("samples", PlotPoints::from(samp_d)).radius(3.0));
     });
-    let curve_t: Vec<[f64; 2]> = p.curve.iter().map(|(t, _, tr)| [*t as f64, tr.y as f64]).collect();
+    let curve_t: Vec<[f64; 2]> = p.curve.iter().map(|c| [c.t as f64, c.transmittance.y as f64]).collect();
     let samp_t: Vec<[f64; 2]> = p.samples.iter().map(|s| [s.t as f64, s.transmittance.y as f64]).collect();
     plot(ui, "probe_transmittance", "transmittance T(t) from t0", move |pu| {
         pu.line(Line::new("T(t)", PlotPoints::from(curve_t)));

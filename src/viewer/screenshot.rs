@@ -9,7 +9,8 @@
 
 use crate::error::OutputError;
 use crate::output::{Format, RgbImage, encode, write_atomically};
-use crate::scene::{DensityDesc, Scene, Tonemap};
+use crate::display::DisplaySettings;
+use crate::scene::{DensityDesc, Scene};
 use std::path::{Path, PathBuf};
 
 /// `YYYYMMDD-HHMMSS` in UTC for seconds since the Unix epoch.
@@ -71,8 +72,7 @@ pub fn save_screenshot(
     image: &RgbImage,
     scene: &Scene,
     assets: &crate::AssetSource,
-    exposure: f32,
-    tonemap: Tonemap,
+    display: &DisplaySettings,
     now_unix_secs: u64,
 ) -> Result<Saved, OutputError> {
     if !dir.is_dir() {
@@ -82,8 +82,8 @@ pub fn save_screenshot(
         });
     }
     let stamp = utc_stamp(now_unix_secs);
-    let png_bytes = encode(image, Format::Png, exposure, tonemap, Path::new("screenshot.png"))?;
-    let exr_bytes = encode(image, Format::Exr, 0.0, tonemap, Path::new("screenshot.exr"))?;
+    let png_bytes = encode(image, Format::Png, display.exposure_stops, display.tonemap, Path::new("screenshot.png"))?;
+    let exr_bytes = encode(image, Format::Exr, 0.0, display.tonemap, Path::new("screenshot.exr"))?;
     let toml = portable_scene(scene, assets, dir)?
         .to_toml()
         .map_err(|e| OutputError::Encode { path: dir.join("scene.toml"), message: e.to_string() })?;

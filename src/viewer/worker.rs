@@ -1,50 +1,52 @@
-//! The render worker: a background thread that owns the renderer (the CPU
-//! [`Renderer`] or the [`GpuRenderer`]) and keeps accumulating frames, so the UI
-//! never waits for one.
+//! The render worker: a background thread that owns the renderer (either backend,
+//! through [`ProgressiveRenderer`]) and keeps accumulating frames, so the UI never
+//! waits for one.
 //!
-//! How it works: the UI sends [`Job`]s (the whole scene description plus the
-//! resolution) over a channel whenever anything changes. The worker always takes
-//! the newest job, builds the [`RenderScene`] (baking included) on its own
-//! thread, and renders one frame at a time. After each frame it converts the mean
-//! to display bytes with the current exposure and publishes them in [`Shared`],
-//! then asks egui for a repaint. A preview job (sent while a slider is being
-//! dragged) renders a quarter-resolution image with small bakes and stops there
-//! until the next job.
+//! How it works: data flows one way. The UI sends commands (a [`Job`]: the whole
+//! scene description plus the size; new display settings; a reference image; a
+//! read-back request) over a channel. The worker always takes the newest job,
+//! builds the [`RenderScene`] (baking included) on its own thread, and renders
+//! batches of frames. After each batch it publishes an immutable [`Snapshot`] (the
+//! image to show, the statistics, the convergence history) by replacing the one in
+//! a watch cell, and asks egui for a repaint; the UI reads the latest snapshot and
+//! never mutates worker state. One-off answers (a read-back for a screenshot, a
+//! fallback to the CPU) come back as [`WorkerEvent`]s on a second channel.
 //!
-//! On the GPU backend the worker renders batches of frames on eframe's own wgpu
+//! A preview job (sent while a slider is being dragged) renders a
+//! quarter-resolution image with small bakes and stops there until the next job.
+//! On the CPU a frame in flight is abandoned at its next row when a newer job
+//! arrives. On the GPU the worker renders batches of frames on eframe's own wgpu
 //! device and runs the display pass into a texture registered with egui's
-//! renderer, so a frame reaches the screen without leaving the GPU; it publishes
-//! only the texture's id. The mean is copied back at most once a second (and when
-//! the accumulation stops), for screenshots, compare modes and the convergence
-//! plot. If the GPU fails (a pipeline that does not build, a buffer above the
-//! device's limits, a lost device), the job falls back to the CPU renderer and
-//! [`Shared::fallback`] says why.
+//! renderer, so a frame reaches the screen without leaving the GPU; the snapshot
+//! carries only the texture's id. The mean is copied back at most once a second
+//! (and when the accumulation stops) for the convergence plot. If the GPU fails (a
+//! pipeline that does not build, a buffer above the device's limits, a lost
+//! device), the job falls back to the CPU renderer and a [`WorkerEvent::FellBack`]
+//! says why.
 
-use crate::gpu::{DisplaySettings, DisplayTarget, GpuContext, GpuError, GpuRenderer};
-use crate::output::{RgbImage, display_u8};
-use crate::render_scene::{AssetSource, BakeCache, RenderScene};
-use crate::renderer::Renderer;
-use crate::scene::{Scene, Tonemap};
+use crate::assets::AssetSource;
+use crate::backend::{Backend, BackendError, ImageSize, ProgressiveRenderer, RendererPool};
+use crate::display::{DisplaySettings, display_rgba8};
+use crate::gpu::{DisplayTarget, GpuContext, GpuError};
+use crate::metrics::compare;
+use crate::output::RgbImage;
+use crate::render_scene::{BakeCache, RenderScene};
+use crate::scene::Scene;
 use std::sync::atomic::{AtomicU64, Ordering};
-use std::sync::mpsc::{Receiver, Sender, channel};
+use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
 use std::sync::{Arc, Mutex};
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 /// Preview images are this many times smaller per axis.
 pub const PREVIEW_DIVISOR: u32 = 4;
 /// Bake resolution caps while previewing (a 64^3 bake takes tens of milliseconds).
 const PREVIEW_BAKE_DENSITY: u32 = 64;
 const PREVIEW_BAKE_LIGHT: u32 = 32;
-
-/// Which renderer runs a job.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum Backend {
-    /// The rayon CPU renderer.
-    #[default]
-    Cpu,
-    /// The wgpu compute renderer, on the window's own device.
-    Gpu,
-}
+/// Milliseconds one GPU batch aims at: long enough that submission overhead is
+/// small, short enough that a change of parameters is picked up quickly.
+const GPU_BATCH_TARGET_MS: f64 = 30.0;
+/// The GPU mean is copied back for statistics at most this often.
+const GPU_READBACK_EVERY: Duration = Duration::from_secs(1);
 
 /// The window's wgpu state, which the GPU backend renders with.
 #[derive(Clone)]
@@ -74,41 +76,25 @@ pub struct Job {
     pub scene: Scene,
     /// Where its grid paths resolve.
     pub assets: AssetSource,
-    /// Full image width.
-    pub width: u32,
-    /// Full image height.
-    pub height: u32,
+    /// Full image size.
+    pub size: ImageSize,
     /// A fast, coarse image while the user is dragging a control.
     pub preview: bool,
     /// Stop accumulating after this many frames.
     pub max_spp: u32,
-    /// Increases with every job; published results carry it.
+    /// Increases with every job; snapshots carry it.
     pub generation: u64,
 }
 
-/// Display settings, applied without restarting accumulation.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Display {
-    /// Stops.
-    pub exposure: f32,
-    /// Tone map.
-    pub tonemap: Tonemap,
-    /// What to show against the stored reference.
-    pub compare: CompareMode,
-    /// Multiplies |image - reference| in [`CompareMode::Difference`].
-    pub difference_gain: f32,
-}
-
-/// How the image is shown against a stored reference.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum CompareMode {
-    /// The image alone.
-    #[default]
-    Off,
-    /// |image - reference| times the gain.
-    Difference,
-    /// Reference on the left half, the image on the right.
-    Split,
+impl Job {
+    /// The size actually rendered: the full size, or the preview's.
+    pub fn render_size(&self) -> ImageSize {
+        if self.preview {
+            ImageSize::new((self.size.width / PREVIEW_DIVISOR).max(1), (self.size.height / PREVIEW_DIVISOR).max(1))
+        } else {
+            self.size
+        }
+    }
 }
 
 /// A point of the convergence history of the current accumulation.
@@ -125,237 +111,244 @@ pub struct ConvergencePoint {
     pub reference_rmse: Option<f64>,
 }
 
-enum Command {
-    Render(Box<Job>),
-    Readback,
-    Redisplay(Display),
-    SetReference(Option<Arc<RgbImage>>),
+/// The image a snapshot shows.
+#[derive(Clone, Debug)]
+pub enum ShownImage {
+    /// RGBA8 display bytes made on the CPU, to upload into an egui texture.
+    Cpu {
+        /// Width and height in pixels.
+        size: [usize; 2],
+        /// The bytes, row-major.
+        rgba: Arc<Vec<u8>>,
+    },
+    /// A texture on the GPU, already registered with egui's renderer.
+    Gpu {
+        /// Width and height in pixels.
+        size: [usize; 2],
+        /// Its egui id.
+        texture: egui::TextureId,
+    },
 }
 
-/// What the worker has to show; the UI takes `display_rgba` when it is new.
-#[derive(Default)]
-pub struct Shared {
+/// What the worker has to show: published whole after every batch, never
+/// changed once published.
+#[derive(Clone, Debug, Default)]
+pub struct Snapshot {
+    /// Increases with every published image: the UI uploads a CPU image once.
+    pub serial: u64,
     /// Generation of the job the image belongs to.
     pub generation: u64,
     /// True when the image is a preview.
     pub preview: bool,
-    /// New RGBA8 display bytes (taken by the UI), with the image size.
-    pub display_rgba: Option<(usize, usize, Vec<u8>)>,
-    /// The current linear mean (for screenshots).
+    /// The image to show.
+    pub image: Option<ShownImage>,
+    /// The current linear mean (always on the CPU backend; on the GPU at most
+    /// once a second).
     pub linear: Option<Arc<RgbImage>>,
     /// The scene being rendered (for the probe).
     pub scene: Option<Arc<RenderScene>>,
     /// Frames accumulated.
     pub frames: u32,
-    /// Milliseconds the last frame took.
+    /// Milliseconds per frame of the last batch.
     pub frame_ms: f64,
-    /// Camera samples per second of the last frame.
+    /// Camera samples per second of the last batch.
     pub samples_per_sec: f64,
     /// Milliseconds spent building the scene (validation and bakes).
     pub build_ms: f64,
     /// Why the job failed, if it did.
     pub error: Option<String>,
-    /// The backend of the image on screen.
+    /// The backend that rendered the image.
     pub backend: Backend,
-    /// On the GPU backend: the egui texture holding the display image, and its
-    /// size. Valid while `backend` is [`Backend::Gpu`].
-    pub gpu_texture: Option<(egui::TextureId, [usize; 2])>,
-    /// Set when a new GPU frame was written to `gpu_texture` (taken by the UI).
-    pub gpu_frame_ready: bool,
-    /// Why the GPU backend gave way to the CPU one (taken by the UI).
-    pub fallback: Option<String>,
-    /// Answers to [`RenderWorker::request_readback`] so far: `linear` is the
-    /// image on screen once this has grown past the count at the request.
-    pub readbacks: u64,
     /// Estimated error of the accumulation against frames and seconds.
-    pub history: Vec<ConvergencePoint>,
+    pub history: Arc<Vec<ConvergencePoint>>,
+}
+
+/// One-off answers from the worker.
+#[derive(Clone, Debug)]
+pub enum WorkerEvent {
+    /// The GPU backend gave way to the CPU one.
+    FellBack {
+        /// What the GPU said.
+        reason: String,
+    },
+    /// The answer to [`RenderWorker::request_readback`]: the mean now on screen
+    /// (`None` before anything was rendered).
+    ReadBack {
+        /// The linear image.
+        image: Option<Arc<RgbImage>>,
+    },
+}
+
+enum Command {
+    Render(Box<Job>),
+    Readback,
+    Redisplay(DisplaySettings),
+    SetReference(Option<Arc<RgbImage>>),
 }
 
 /// Handle to the worker thread; dropping it stops the thread.
 pub struct RenderWorker {
     tx: Option<Sender<Command>>,
     latest: Arc<AtomicU64>,
-    shared: Arc<Mutex<Shared>>,
+    snapshot: Arc<Mutex<Arc<Snapshot>>>,
+    events: Receiver<WorkerEvent>,
     thread: Option<std::thread::JoinHandle<()>>,
 }
 
 impl RenderWorker {
-    /// Starts the worker; `repaint` is called after each published frame. `gpu`
+    /// Starts the worker; `repaint` is called after each published snapshot. `gpu`
     /// is the window's wgpu device, if it has one (the GPU backend needs it).
-    pub fn start(display: Display, gpu: Option<GpuTarget>, repaint: impl Fn() + Send + 'static) -> Self {
+    pub fn start(display: DisplaySettings, gpu: Option<GpuTarget>, repaint: impl Fn() + Send + 'static) -> Self {
         let (tx, rx) = channel();
-        let shared = Arc::new(Mutex::new(Shared::default()));
-        let s = shared.clone();
+        let (events_tx, events) = channel();
+        let snapshot = Arc::new(Mutex::new(Arc::new(Snapshot::default())));
+        let cell = snapshot.clone();
         let latest = Arc::new(AtomicU64::new(0));
         let l = latest.clone();
         let thread = std::thread::Builder::new()
             .name("volscope-render".into())
-            .spawn(move || worker_loop(rx, s, l, display, gpu, repaint))
+            .spawn(move || {
+                let mut w = Worker {
+                    cell,
+                    events: events_tx,
+                    snapshot: Snapshot::default(),
+                    history: Vec::new(),
+                    display,
+                    reference: None,
+                    job_start: Instant::now(),
+                    gpu,
+                    gpu_display: GpuDisplay::default(),
+                    pool: RendererPool::default(),
+                    repaint: &repaint,
+                };
+                w.run(rx, &l);
+            })
             .ok();
-        Self { tx: Some(tx), latest, shared, thread }
+        Self { tx: Some(tx), latest, snapshot, events, thread }
+    }
+
+    fn send(&self, c: Command) {
+        if let Some(tx) = &self.tx {
+            let _ = tx.send(c);
+        }
     }
 
     /// Asks for a new render (the previous one is abandoned).
     pub fn submit(&self, job: Job) {
-        // Lets a frame in flight notice at its next row that it is out of date.
+        // Lets a CPU frame in flight notice at its next row that it is out of date.
         self.latest.fetch_max(job.generation, Ordering::Relaxed);
-        if let Some(tx) = &self.tx {
-            let _ = tx.send(Command::Render(Box::new(job)));
-        }
+        self.send(Command::Render(Box::new(job)));
     }
 
-    /// Changes exposure or tone map of what is shown, keeping the accumulation.
-    pub fn set_display(&self, display: Display) {
-        if let Some(tx) = &self.tx {
-            let _ = tx.send(Command::Redisplay(display));
-        }
+    /// Changes how the image is shown, keeping the accumulation.
+    pub fn set_display(&self, display: DisplaySettings) {
+        self.send(Command::Redisplay(display));
     }
 
     /// Stores (or clears) the reference image that compare modes show against.
     pub fn set_reference(&self, reference: Option<Arc<RgbImage>>) {
-        if let Some(tx) = &self.tx {
-            let _ = tx.send(Command::SetReference(reference));
-        }
+        self.send(Command::SetReference(reference));
     }
 
-    /// Asks for the current mean in [`Shared::linear`] now (the GPU backend
-    /// otherwise copies it back at most once a second); [`Shared::readbacks`]
-    /// counts the answers.
+    /// Asks for the current mean; it arrives as [`WorkerEvent::ReadBack`].
     pub fn request_readback(&self) {
-        if let Some(tx) = &self.tx {
-            let _ = tx.send(Command::Readback);
-        }
+        self.send(Command::Readback);
     }
 
-    /// The published state.
-    pub fn shared(&self) -> &Arc<Mutex<Shared>> {
-        &self.shared
+    /// The latest published snapshot.
+    pub fn snapshot(&self) -> Arc<Snapshot> {
+        self.snapshot.lock().map(|s| s.clone()).unwrap_or_default()
+    }
+
+    /// The events that arrived since the last call.
+    pub fn events(&self) -> Vec<WorkerEvent> {
+        self.events.try_iter().collect()
     }
 }
 
 impl Drop for RenderWorker {
     fn drop(&mut self) {
-        self.tx = None; // closes the channel: the loop ends after its current frame
+        self.tx = None; // closes the channel: the loop ends after its current batch
         if let Some(t) = self.thread.take() {
             let _ = t.join();
         }
     }
 }
 
-fn to_rgba(img: &RgbImage, d: Display, reference: Option<&RgbImage>) -> Vec<u8> {
-    let scale = d.exposure.exp2();
-    let mut out = Vec::with_capacity(img.pixels.len() * 4);
-    let reference = reference.filter(|r| r.width == img.width && r.height == img.height);
-    for (i, p) in img.pixels.iter().enumerate() {
-        let p = match (d.compare, reference) {
-            (CompareMode::Difference, Some(r)) => (*p - r.pixels[i]).abs() * d.difference_gain,
-            (CompareMode::Split, Some(r)) if (i as u32 % img.width) < img.width / 2 => r.pixels[i],
-            _ => *p,
-        };
-        out.extend_from_slice(&[
-            display_u8(p.x, scale, d.tonemap),
-            display_u8(p.y, scale, d.tonemap),
-            display_u8(p.z, scale, d.tonemap),
-            255,
-        ]);
-    }
-    out
-}
-
-/// The renderer of the current job.
-enum Engine {
-    Cpu(Renderer),
-    Gpu { size: (u32, u32), last_readback: Option<Instant>, batch: u32 },
-}
-
+/// The render of the current job.
 struct Active {
-    engine: Engine,
+    renderer: Box<dyn ProgressiveRenderer>,
     job: Job,
-    scene: Arc<RenderScene>,
+    /// Frames per GPU batch, adapted toward [`GPU_BATCH_TARGET_MS`].
+    batch: u32,
+    last_readback: Option<Instant>,
 }
 
 impl Active {
-    fn frames(&self, gpu: &GpuState) -> u32 {
-        match &self.engine {
-            Engine::Cpu(r) => r.frames(),
-            Engine::Gpu { size, .. } => gpu.renderers.get(size).map_or(0, |r| r.frames()),
-        }
+    fn wants_frames(&self) -> bool {
+        let f = self.renderer.frames();
+        f < self.job.max_spp && (!self.job.preview || f == 0)
     }
 }
 
-/// The GPU side of the worker: renderers per image size (full and preview, so a
-/// drag does not recompile the full one's pipelines), the display texture and its
-/// egui id.
-struct GpuState {
-    target: Option<GpuTarget>,
-    renderers: std::collections::HashMap<(u32, u32), GpuRenderer>,
-    display: Option<DisplayTarget>,
+/// The display texture of the GPU backend and its egui id.
+#[derive(Default)]
+struct GpuDisplay {
+    target: Option<DisplayTarget>,
     texture_id: Option<egui::TextureId>,
     reference_sent: bool,
 }
 
-impl GpuState {
-    /// The renderer for `size`, given `scene` (created or re-used).
-    fn prepare(&mut self, scene: Arc<RenderScene>, size: (u32, u32)) -> Result<(), GpuError> {
-        let Some(t) = &self.target else {
-            return Err(GpuError::NoAdapter("this window runs on OpenGL, not wgpu".into()));
-        };
-        if let Some(r) = self.renderers.get_mut(&size) {
-            return r.set_scene(scene);
-        }
-        if self.renderers.len() >= 2 {
-            self.renderers.clear();
-        }
-        let r = GpuRenderer::new(&t.ctx, scene, size.0, size.1)?;
-        self.renderers.insert(size, r);
-        Ok(())
-    }
-
-    /// Runs the display pass for `size` into the registered texture.
+impl GpuDisplay {
+    /// Runs the display pass of `renderer` into the registered texture.
     fn show(
         &mut self,
-        size: (u32, u32),
-        d: Display,
+        gpu: &GpuTarget,
+        renderer: &crate::gpu::GpuRenderer,
+        d: &DisplaySettings,
         reference: Option<&RgbImage>,
     ) -> Result<egui::TextureId, GpuError> {
-        let Some(t) = &self.target else {
-            return Err(GpuError::NoAdapter("no wgpu device".into()));
-        };
-        let resized = self.display.as_ref().is_none_or(|disp| disp.size() != size);
-        if resized {
-            let disp = DisplayTarget::new(&t.ctx, size.0, size.1)?;
-            let mut egui_renderer = t.egui_renderer.write();
+        let size = (renderer.width(), renderer.height());
+        if self.target.as_ref().is_none_or(|t| t.size() != size) {
+            let target = DisplayTarget::new(&gpu.ctx, size.0, size.1)?;
+            let mut egui_renderer = gpu.egui_renderer.write();
             let filter = eframe::egui_wgpu::wgpu::FilterMode::Nearest;
             let id = match self.texture_id {
                 Some(id) => {
-                    egui_renderer.update_egui_texture_from_wgpu_texture(&t.ctx.device, disp.view(), filter, id);
+                    egui_renderer.update_egui_texture_from_wgpu_texture(&gpu.ctx.device, target.view(), filter, id);
                     id
                 }
-                None => egui_renderer.register_native_texture(&t.ctx.device, disp.view(), filter),
+                None => egui_renderer.register_native_texture(&gpu.ctx.device, target.view(), filter),
             };
             self.texture_id = Some(id);
-            self.display = Some(disp);
+            self.target = Some(target);
             self.reference_sent = false;
         }
-        let (Some(disp), Some(r), Some(id)) = (self.display.as_mut(), self.renderers.get(&size), self.texture_id)
-        else {
-            return Err(GpuError::Operation { operation: "display", message: "no renderer for this size".into() });
+        let (Some(target), Some(id)) = (self.target.as_mut(), self.texture_id) else {
+            return Err(GpuError::Operation { operation: "display", message: "no display texture".into() });
         };
         if !self.reference_sent {
-            disp.set_reference(reference);
+            target.set_reference(reference);
             self.reference_sent = true;
         }
-        let compare = match (d.compare, reference.is_some()) {
-            (CompareMode::Difference, true) => 1,
-            (CompareMode::Split, true) => 2,
-            _ => 0,
-        };
-        disp.resolve(
-            r,
-            DisplaySettings { exposure: d.exposure, tonemap: d.tonemap, compare, difference_gain: d.difference_gain },
-        )?;
+        target.resolve(renderer, d)?;
         Ok(id)
     }
+}
+
+struct Worker<'a> {
+    cell: Arc<Mutex<Arc<Snapshot>>>,
+    events: Sender<WorkerEvent>,
+    /// The state being built up; published as a copy.
+    snapshot: Snapshot,
+    history: Vec<ConvergencePoint>,
+    display: DisplaySettings,
+    reference: Option<Arc<RgbImage>>,
+    job_start: Instant,
+    gpu: Option<GpuTarget>,
+    gpu_display: GpuDisplay,
+    pool: RendererPool,
+    repaint: &'a dyn Fn(),
 }
 
 fn build(job: &Job, cache: &mut BakeCache) -> Result<(RenderScene, f64), String> {
@@ -370,299 +363,239 @@ fn build(job: &Job, cache: &mut BakeCache) -> Result<(RenderScene, f64), String>
     Ok((built, start.elapsed().as_secs_f64() * 1e3))
 }
 
-/// Milliseconds one GPU batch aims at: long enough that submission overhead is
-/// small, short enough that a change of parameters is picked up quickly.
-const GPU_BATCH_TARGET_MS: f64 = 30.0;
-/// The GPU mean is copied back for statistics at most this often.
-const GPU_READBACK_EVERY: std::time::Duration = std::time::Duration::from_secs(1);
-
-struct Worker<'a> {
-    shared: Arc<Mutex<Shared>>,
-    display: Display,
-    reference: Option<Arc<RgbImage>>,
-    job_start: Instant,
-    gpu: GpuState,
-    repaint: &'a dyn Fn(),
-}
-
 impl Worker<'_> {
-    fn record(&self, frames: u32, img: &RgbImage, noise_rms: f64, frame_ms: f64) {
-        let reference = self.reference.as_deref();
-        let reference_rmse = reference
+    fn publish(&mut self) {
+        self.snapshot.history = Arc::new(self.history.clone());
+        if let Ok(mut cell) = self.cell.lock() {
+            *cell = Arc::new(self.snapshot.clone());
+        }
+        (self.repaint)();
+    }
+
+    fn event(&self, e: WorkerEvent) {
+        let _ = self.events.send(e);
+        (self.repaint)();
+    }
+
+    fn record(&mut self, frames: u32, img: &RgbImage, noise_rms: f64) {
+        let reference_rmse = self
+            .reference
+            .as_deref()
             .filter(|r| r.width == img.width && r.height == img.height)
-            .map(|r| crate::bench::compare(img, r).rmse);
-        if frame_ms > 0.0
-            && let Ok(mut s) = self.shared.lock()
-        {
-            s.history.push(ConvergencePoint {
-                frames,
-                secs: self.job_start.elapsed().as_secs_f64(),
-                noise_rms,
-                reference_rmse,
-            });
-        }
+            .map(|r| compare(img, r).rmse);
+        self.history.push(ConvergencePoint {
+            frames,
+            secs: self.job_start.elapsed().as_secs_f64(),
+            noise_rms,
+            reference_rmse,
+        });
     }
 
-    /// Publishes the current image of `a`; `frame_ms` is 0 for a re-display.
-    fn publish(&mut self, a: &mut Active, frame_ms: f64, frames_rendered: u32) {
-        let display = self.display;
-        match &mut a.engine {
-            Engine::Cpu(r) => {
-                let img = r.image();
-                let rgba = to_rgba(&img, display, self.reference.as_deref());
-                self.record(r.frames(), &img, r.accumulator().noise_rms(), frame_ms);
-                let px = r.accumulator().width() as f64 * r.accumulator().height() as f64;
-                if let Ok(mut s) = self.shared.lock() {
-                    s.display_rgba = Some((img.width as usize, img.height as usize, rgba));
-                    s.linear = Some(Arc::new(img));
-                    s.frames = r.frames();
-                    s.backend = Backend::Cpu;
-                    if frame_ms > 0.0 {
-                        s.frame_ms = frame_ms;
-                        s.samples_per_sec = px / (frame_ms / 1e3);
-                    }
-                }
-            }
-            Engine::Gpu { size, last_readback, .. } => {
-                let size = *size;
-                let id = match self.gpu.show(size, display, self.reference.as_deref()) {
-                    Ok(id) => id,
-                    Err(e) => return self.fall_back(a, e),
-                };
-                let Some(r) = self.gpu.renderers.get(&size) else { return };
-                let frames = r.frames();
+    /// Puts the current image of `a` into the snapshot and publishes it;
+    /// `batch` is the frames and time of the batch just rendered (none for a
+    /// re-display).
+    fn show(&mut self, a: &mut Active, batch: Option<(u32, Duration)>) -> Result<(), BackendError> {
+        let r = a.renderer.as_ref();
+        let frames = r.frames();
+        let size = r.size();
+        let dims = [size.width as usize, size.height as usize];
+        match (r.as_gpu(), &self.gpu) {
+            (Some(g), Some(target)) => {
+                let texture = self.gpu_display.show(target, g, &self.display, self.reference.as_deref())?;
+                self.snapshot.image = Some(ShownImage::Gpu { size: dims, texture });
                 let finished = frames >= a.job.max_spp;
-                let due = last_readback.is_none_or(|t| t.elapsed() >= GPU_READBACK_EVERY);
-                let mut linear = None;
-                if frame_ms > 0.0 && (due || finished) {
-                    match r.read_accumulator() {
-                        Ok(acc) => {
-                            let img = acc.mean();
-                            self.record(frames, &img, acc.noise_rms(), frame_ms);
-                            linear = Some(Arc::new(img));
-                            *last_readback = Some(Instant::now());
-                        }
-                        Err(e) => return self.fall_back(a, e),
-                    }
-                }
-                if let Ok(mut s) = self.shared.lock() {
-                    s.display_rgba = None;
-                    s.gpu_texture = Some((id, [size.0 as usize, size.1 as usize]));
-                    s.gpu_frame_ready = true;
-                    s.backend = Backend::Gpu;
-                    if let Some(l) = linear {
-                        s.linear = Some(l);
-                    }
-                    s.frames = frames;
-                    if frame_ms > 0.0 {
-                        s.frame_ms = frame_ms / frames_rendered.max(1) as f64;
-                        s.samples_per_sec = size.0 as f64 * size.1 as f64 / (s.frame_ms / 1e3);
-                    }
+                let due = a.last_readback.is_none_or(|t| t.elapsed() >= GPU_READBACK_EVERY);
+                if batch.is_some() && (due || finished) {
+                    let acc = r.accumulator()?;
+                    let img = acc.mean();
+                    let noise = acc.noise_rms();
+                    self.record(frames, &img, noise);
+                    self.snapshot.linear = Some(Arc::new(img));
+                    a.last_readback = Some(Instant::now());
                 }
             }
-        }
-        (self.repaint)();
-    }
-
-    /// Puts the current mean into `linear` and counts the answer.
-    fn read_back(&mut self, a: Option<&mut Active>) {
-        let mut linear = None;
-        if let Some(a) = a
-            && let Engine::Gpu { size, .. } = &a.engine
-        {
-            match self.gpu.renderers.get(size).map(|r| r.image()) {
-                Some(Ok(img)) => linear = Some(Arc::new(img)),
-                Some(Err(e)) => return self.fall_back(a, e),
-                None => {}
-            }
-        }
-        // The CPU engine publishes its mean with every frame: nothing to copy.
-        if let Ok(mut s) = self.shared.lock() {
-            if let Some(l) = linear {
-                s.linear = Some(l);
-            }
-            s.readbacks += 1;
-        }
-        (self.repaint)();
-    }
-
-    /// Replaces a failed GPU engine by the CPU renderer for the same job.
-    fn fall_back(&mut self, a: &mut Active, e: GpuError) {
-        let (w, h) = match &a.engine {
-            Engine::Gpu { size, .. } => *size,
-            Engine::Cpu(r) => (r.accumulator().width(), r.accumulator().height()),
-        };
-        if matches!(e, GpuError::DeviceLost(_)) {
-            self.gpu.target = None;
-            self.gpu.renderers.clear();
-        }
-        a.engine = Engine::Cpu(Renderer::new(a.scene.clone(), w, h));
-        if let Ok(mut s) = self.shared.lock() {
-            s.fallback = Some(e.to_string());
-            s.backend = Backend::Cpu;
-            s.history.clear();
-        }
-        (self.repaint)();
-    }
-
-    fn start(&mut self, job: Job, scene: Arc<RenderScene>) -> Active {
-        let size = if job.preview {
-            ((job.width / PREVIEW_DIVISOR).max(1), (job.height / PREVIEW_DIVISOR).max(1))
-        } else {
-            (job.width, job.height)
-        };
-        let cpu = |scene: &Arc<RenderScene>| Engine::Cpu(Renderer::new(scene.clone(), size.0, size.1));
-        let engine = match job.backend {
-            Backend::Cpu => cpu(&scene),
-            Backend::Gpu => match self.gpu.prepare(scene.clone(), size) {
-                Ok(()) => Engine::Gpu { size, last_readback: None, batch: 1 },
-                Err(e) => {
-                    if let Ok(mut s) = self.shared.lock() {
-                        s.fallback = Some(e.to_string());
-                    }
-                    cpu(&scene)
+            _ => {
+                let acc = r.accumulator()?;
+                let img = acc.mean();
+                if batch.is_some() {
+                    let noise = acc.noise_rms();
+                    self.record(frames, &img, noise);
                 }
-            },
-        };
-        Active { engine, job, scene }
+                let rgba = display_rgba8(&img, &self.display, self.reference.as_deref());
+                self.snapshot.image = Some(ShownImage::Cpu { size: dims, rgba: Arc::new(rgba) });
+                self.snapshot.linear = Some(Arc::new(img));
+            }
+        }
+        self.snapshot.serial += 1;
+        self.snapshot.frames = frames;
+        self.snapshot.backend = r.backend();
+        if let Some((count, elapsed)) = batch {
+            let ms = elapsed.as_secs_f64() * 1e3 / count.max(1) as f64;
+            self.snapshot.frame_ms = ms;
+            self.snapshot.samples_per_sec = size.pixels() as f64 / (ms / 1e3);
+        }
+        self.publish();
+        Ok(())
     }
 
-    /// Renders the next frame (CPU) or batch of frames (GPU) of `a`.
+    /// Replaces a failed GPU renderer by the CPU renderer for the same job.
+    fn fall_back(&mut self, a: &mut Active, e: BackendError) {
+        let BackendError::Gpu(g) = &e;
+        if matches!(g, GpuError::DeviceLost(_)) {
+            self.gpu = None;
+            self.pool.drop_gpu();
+            self.gpu_display = GpuDisplay::default();
+        }
+        let scene = a.renderer.scene().clone();
+        let size = a.renderer.size();
+        if let Ok(cpu) = self.pool.take(Backend::Cpu, None, scene, size) {
+            a.renderer = cpu;
+        }
+        self.history.clear();
+        self.snapshot.backend = Backend::Cpu;
+        self.event(WorkerEvent::FellBack { reason: e.to_string() });
+    }
+
+    /// Starts rendering `job` with `scene`, keeping the previous renderer for reuse.
+    fn start(&mut self, job: Job, scene: Arc<RenderScene>, previous: Option<Active>) -> Active {
+        if let Some(p) = previous {
+            self.pool.put(p.renderer);
+        }
+        let size = job.render_size();
+        let ctx = self.gpu.as_ref().map(|g| g.ctx.clone());
+        let renderer = match (job.backend, &ctx) {
+            (Backend::Gpu, None) => Err(BackendError::Gpu(GpuError::NoAdapter("this window runs on OpenGL, not wgpu".into()))),
+            (b, ctx) => self.pool.take(b, ctx.as_ref(), scene.clone(), size),
+        };
+        let renderer = match renderer {
+            Ok(r) => r,
+            Err(e) => {
+                self.event(WorkerEvent::FellBack { reason: e.to_string() });
+                Box::new(crate::backend::CpuRenderer::new(scene, size.width, size.height))
+            }
+        };
+        Active { renderer, job, batch: 1, last_readback: None }
+    }
+
+    /// Renders the next batch of `a`.
     fn step(&mut self, a: &mut Active, latest: &AtomicU64) {
         let generation = a.job.generation;
-        match &mut a.engine {
-            Engine::Cpu(r) => {
-                let stale = || latest.load(Ordering::Relaxed) > generation;
-                if let Some(t) = r.render_frame_unless(&stale) {
-                    self.publish(a, t.as_secs_f64() * 1e3, 1);
-                }
-            }
-            Engine::Gpu { size, batch, .. } => {
-                let size = *size;
-                let Some(r) = self.gpu.renderers.get_mut(&size) else { return };
-                let k = (*batch).min(a.job.max_spp.saturating_sub(r.frames())).max(1);
-                let t = Instant::now();
-                let result = r.render_frames(k).and_then(|_| r.context().wait());
-                let ms = t.elapsed().as_secs_f64() * 1e3;
-                match result {
-                    Ok(()) => {
-                        // Grow or shrink the batch toward the target time.
-                        if ms < GPU_BATCH_TARGET_MS * 0.5 {
-                            *batch = (*batch * 2).min(crate::gpu::FRAME_SLOTS);
-                        } else if ms > GPU_BATCH_TARGET_MS * 2.0 {
-                            *batch = (*batch / 2).max(1);
-                        }
-                        self.publish(a, ms, k);
+        let stale = || latest.load(Ordering::Relaxed) > generation;
+        let left = a.job.max_spp.saturating_sub(a.renderer.frames());
+        let k = a.batch.min(a.renderer.max_batch()).min(left).max(1);
+        match a.renderer.render_batch(k, &stale) {
+            Ok(Some(elapsed)) => {
+                if a.renderer.backend() == Backend::Gpu {
+                    // Grow or shrink the batch toward the target time.
+                    let ms = elapsed.as_secs_f64() * 1e3;
+                    if ms < GPU_BATCH_TARGET_MS * 0.5 {
+                        a.batch = (a.batch * 2).min(a.renderer.max_batch());
+                    } else if ms > GPU_BATCH_TARGET_MS * 2.0 {
+                        a.batch = (a.batch / 2).max(1);
                     }
-                    Err(e) => self.fall_back(a, e),
+                }
+                if let Err(e) = self.show(a, Some((k, elapsed))) {
+                    self.fall_back(a, e);
                 }
             }
+            Ok(None) => {} // abandoned for a newer job
+            Err(e) => self.fall_back(a, e),
         }
     }
-}
 
-fn worker_loop(
-    rx: Receiver<Command>,
-    shared: Arc<Mutex<Shared>>,
-    latest: Arc<AtomicU64>,
-    display: Display,
-    gpu: Option<GpuTarget>,
-    repaint: impl Fn(),
-) {
-    let mut w = Worker {
-        shared: shared.clone(),
-        display,
-        reference: None,
-        job_start: Instant::now(),
-        gpu: GpuState {
-            target: gpu,
-            renderers: Default::default(),
-            display: None,
-            texture_id: None,
-            reference_sent: false,
-        },
-        repaint: &repaint,
-    };
-    let mut active: Option<Active> = None;
-    // Full-size and preview bakes are kept apart so a drag does not evict the full one.
-    let (mut cache_full, mut cache_preview) = (BakeCache::default(), BakeCache::default());
-    loop {
-        let wants_frames = |a: &Active, g: &GpuState| {
-            let f = a.frames(g);
-            f < a.job.max_spp && (!a.job.preview || f == 0)
-        };
-        let busy = active.as_ref().is_some_and(|a| wants_frames(a, &w.gpu));
-        // Newest command wins; block only when there is nothing to render.
-        let mut next_job = None;
-        let mut redisplay = false;
-        let mut readback = false;
-        let mut take = |cmd: Command, w: &mut Worker| match cmd {
-            Command::Render(j) => next_job = Some(j),
-            Command::Readback => readback = true,
-            Command::Redisplay(d) => {
-                w.display = d;
-                redisplay = true;
-            }
-            Command::SetReference(r) => {
-                w.reference = r;
-                w.gpu.reference_sent = false;
-                redisplay = true;
-            }
-        };
-        if busy {
-            loop {
-                match rx.try_recv() {
-                    Ok(c) => take(c, &mut w),
-                    Err(std::sync::mpsc::TryRecvError::Empty) => break,
-                    Err(std::sync::mpsc::TryRecvError::Disconnected) => return,
-                }
-            }
-        } else {
-            match rx.recv() {
-                Ok(c) => take(c, &mut w),
-                Err(_) => return,
-            }
-            while let Ok(c) = rx.try_recv() {
-                take(c, &mut w);
-            }
-        }
-        if let Some(job) = next_job {
-            let cache = if job.preview { &mut cache_preview } else { &mut cache_full };
-            match build(&job, cache) {
-                Ok((scene, build_ms)) => {
-                    let scene = Arc::new(scene);
-                    if let Ok(mut s) = shared.lock() {
-                        s.generation = job.generation;
-                        s.preview = job.preview;
-                        s.scene = Some(scene.clone());
-                        s.frames = 0;
-                        s.build_ms = build_ms;
-                        s.error = None;
-                        s.history.clear();
-                    }
-                    w.job_start = Instant::now();
-                    active = Some(w.start(*job, scene));
-                }
+    /// Answers a read-back request with the mean of `a`.
+    fn read_back(&mut self, a: Option<&mut Active>) {
+        let image = match a {
+            Some(a) => match a.renderer.mean() {
+                Ok(img) => Some(Arc::new(img)),
                 Err(e) => {
-                    if let Ok(mut s) = shared.lock() {
-                        s.generation = job.generation;
-                        s.error = Some(e);
+                    self.fall_back(a, e);
+                    a.renderer.mean().ok().map(Arc::new)
+                }
+            },
+            None => None,
+        };
+        self.event(WorkerEvent::ReadBack { image });
+    }
+
+    fn run(&mut self, rx: Receiver<Command>, latest: &AtomicU64) {
+        let mut active: Option<Active> = None;
+        // Full-size and preview bakes are kept apart so a drag does not evict the full one.
+        let (mut cache_full, mut cache_preview) = (BakeCache::default(), BakeCache::default());
+        loop {
+            let busy = active.as_ref().is_some_and(Active::wants_frames);
+            // Newest command wins; block only when there is nothing to render.
+            let mut commands = Vec::new();
+            if busy {
+                loop {
+                    match rx.try_recv() {
+                        Ok(c) => commands.push(c),
+                        Err(TryRecvError::Empty) => break,
+                        Err(TryRecvError::Disconnected) => return,
                     }
-                    active = None;
-                    repaint();
-                    continue;
+                }
+            } else {
+                match rx.recv() {
+                    Ok(c) => commands.push(c),
+                    Err(_) => return,
+                }
+                commands.extend(rx.try_iter());
+            }
+            let (mut next_job, mut redisplay, mut readback) = (None, false, false);
+            for c in commands {
+                match c {
+                    Command::Render(j) => next_job = Some(j),
+                    Command::Readback => readback = true,
+                    Command::Redisplay(d) => {
+                        self.display = d;
+                        redisplay = true;
+                    }
+                    Command::SetReference(r) => {
+                        self.reference = r;
+                        self.gpu_display.reference_sent = false;
+                        redisplay = true;
+                    }
                 }
             }
-        } else if redisplay && let Some(a) = &mut active {
-            w.publish(a, 0.0, 0);
-        }
-        if readback {
-            w.read_back(active.as_mut());
-        }
-        if let Some(a) = &mut active
-            && wants_frames(a, &w.gpu)
-        {
-            w.step(a, &latest);
+            if let Some(job) = next_job {
+                let cache = if job.preview { &mut cache_preview } else { &mut cache_full };
+                self.snapshot.generation = job.generation;
+                match build(&job, cache) {
+                    Ok((scene, build_ms)) => {
+                        let scene = Arc::new(scene);
+                        self.snapshot.preview = job.preview;
+                        self.snapshot.scene = Some(scene.clone());
+                        self.snapshot.frames = 0;
+                        self.snapshot.build_ms = build_ms;
+                        self.snapshot.error = None;
+                        self.history.clear();
+                        self.job_start = Instant::now();
+                        active = Some(self.start(*job, scene, active.take()));
+                    }
+                    Err(e) => {
+                        self.snapshot.error = Some(e);
+                        if let Some(a) = active.take() {
+                            self.pool.put(a.renderer);
+                        }
+                        self.publish();
+                        continue;
+                    }
+                }
+            } else if redisplay
+                && let Some(a) = &mut active
+                && a.renderer.frames() > 0
+                && let Err(e) = self.show(a, None)
+            {
+                self.fall_back(a, e);
+            }
+            if readback {
+                self.read_back(active.as_mut());
+            }
+            if let Some(a) = &mut active
+                && a.wants_frames()
+            {
+                self.step(a, latest);
+            }
         }
     }
 }

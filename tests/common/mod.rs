@@ -1,8 +1,16 @@
 //! Helpers shared by the integration tests.
+//!
+//! Tests that need a GPU adapter or a display are marked
+//! `#[ignore = "needs a GPU adapter ..."]`: `cargo test` lists them as ignored
+//! where a reader sees it, and CI runs them with `-- --include-ignored`, where a
+//! missing adapter fails them ([`gpu`] panics).
 #![allow(dead_code)]
 
 use std::path::PathBuf;
+use std::process::{Command, Output};
 use std::sync::Arc;
+use std::time::{Duration, Instant};
+use volscope::backend::{self, Backend, ImageSize, ProgressiveRenderer};
 use volscope::output::{RgbImage, save_image};
 use volscope::scene::Tonemap;
 use volscope::scene::load::parse_scene_with_overrides;
@@ -29,9 +37,9 @@ pub fn preset_with_small_bakes(name: &str) -> volscope::scene::Scene {
     parse_scene_with_overrides(text, name, &o).unwrap()
 }
 
-/// Renders `frames` frames.
+/// Renders `frames` frames on the CPU.
 pub fn render(scene: RenderScene, w: u32, h: u32, frames: u32) -> RgbImage {
-    volscope::renderer::render_image(Arc::new(scene), w, h, frames)
+    volscope::backend::cpu::render_image(Arc::new(scene), w, h, frames)
 }
 
 /// Where failing tests leave their images.
@@ -58,20 +66,62 @@ pub fn write_failure_images(name: &str, actual: &RgbImage, expected: &RgbImage) 
     dir
 }
 
-/// A headless GPU context, or `None` (with the reason printed) when this machine
-/// has no adapter. With `VOLSCOPE_REQUIRE_GPU=1` (as CI sets) a missing adapter
-/// fails the test instead.
-pub fn gpu() -> Option<volscope::gpu::GpuContext> {
+/// The shared headless GPU context. Only tests marked as needing a GPU call this, so reaching it without an adapter is a failure, not a skip.
+pub fn gpu() -> volscope::gpu::GpuContext {
     use std::sync::OnceLock;
     static CTX: OnceLock<Result<volscope::gpu::GpuContext, String>> = OnceLock::new();
     match CTX.get_or_init(|| volscope::gpu::GpuContext::new_headless().map_err(|e| e.to_string())) {
-        Ok(c) => Some(c.clone()),
-        Err(e) => {
-            if std::env::var("VOLSCOPE_REQUIRE_GPU").is_ok_and(|v| v == "1") {
-                panic!("VOLSCOPE_REQUIRE_GPU=1 but no GPU adapter: {e}");
-            }
-            eprintln!("skipping GPU test: {e} (install mesa-vulkan-drivers for lavapipe)");
-            None
-        }
+        Ok(c) => c.clone(),
+        Err(e) => panic!("this GPU test needs an adapter and found none: {e} (install mesa-vulkan-drivers for lavapipe)"),
     }
+}
+
+/// A renderer of `backend` for `scene` (the GPU one on the shared context).
+pub fn open(backend: Backend, scene: Arc<RenderScene>, w: u32, h: u32) -> Box<dyn ProgressiveRenderer> {
+    let ctx = (backend == Backend::Gpu).then(gpu);
+    backend::open(backend, ctx.as_ref(), scene, ImageSize::new(w, h)).unwrap()
+}
+
+/// Renders `frames` frames of `scene` on `backend` and returns the mean.
+pub fn render_on(backend: Backend, scene: Arc<RenderScene>, w: u32, h: u32, frames: u32) -> RgbImage {
+    let mut r = open(backend, scene, w, h);
+    backend::render_frames(r.as_mut(), frames, |_| {}).unwrap();
+    r.mean().unwrap()
+}
+
+/// Runs the `volscope` binary with `args` and extra environment.
+pub fn volscope_env<S: AsRef<std::ffi::OsStr>>(args: &[S], env: &[(&str, &str)]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_volscope")).args(args).envs(env.iter().copied()).output().unwrap()
+}
+
+/// Runs the `volscope` binary with `args`.
+pub fn volscope<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> Output {
+    volscope_env(args, &[])
+}
+
+/// A fresh folder under the test target's temp dir.
+pub fn temp_dir(name: &str) -> PathBuf {
+    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Steps a kittest harness of the viewer until `cond` holds (the worker renders in
+/// the background), failing after `timeout`.
+pub fn wait_for(
+    h: &mut egui_kittest::Harness<'static, volscope::viewer::ViewerApp>,
+    what: &str,
+    timeout: Duration,
+    cond: impl Fn(&volscope::viewer::ViewerApp) -> bool,
+) {
+    let start = Instant::now();
+    while start.elapsed() < timeout {
+        h.step();
+        if cond(h.state()) {
+            return;
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    panic!("timed out waiting for {what}; shown = {:?}", h.state().shown());
 }

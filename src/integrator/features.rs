@@ -1,18 +1,29 @@
-//! Which parts of the marcher a scene needs: the key of a specialised pipeline.
+//! Which parts of the marcher a scene needs, decided once for both backends.
 //!
-//! How it works: [`KernelFeatures::for_scene`] reads a [`RenderScene`] the way
-//! `integrator::trace` picks its CPU kernel (constant, noise or grid density;
-//! closed-form, marched or baked light; scattering, emission, HG or isotropic)
-//! and adds the integrator switches. [`KernelFeatures::constants`] turns it into
-//! the pipeline-overridable constants of `shaders/render.wgsl`. With
+//! How it works: [`KernelFeatures::for_scene`] reads a [`RenderScene`]: the
+//! density source (constant, noise or grid), the light strategy (closed form for a
+//! homogeneous medium, the baked light depth where the scene has one, marched
+//! otherwise), whether the medium scatters and emits, whether the phase function
+//! is HG or isotropic, and the integrator switches. The CPU dispatches on the
+//! result (`integrator::dispatch`); the GPU turns it into pipeline-overridable
+//! constants (`gpu::pipeline_constants`) and keys its pipeline cache with it. With
 //! [`KernelPath::General`] it keeps only what changes the image (the density
-//! source, shape and integrator switches) and turns everything else on, as the
-//! CPU's `trace_general` does, so benchmarks can measure what specialising saves.
+//! source, shape, light bake and integrator switches) and turns everything else
+//! on, so benchmarks can measure what specialising saves.
 
 use crate::density::Density;
 use crate::render_scene::RenderScene;
-use crate::renderer::KernelPath;
 use crate::scene::{March, Quadrature, Termination};
+
+/// Which kernel runs: the one specialised for the scene, or the general one.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum KernelPath {
+    /// The kernel specialised for the scene (the default).
+    #[default]
+    Specialized,
+    /// The general kernel that does every feature's work (for comparison).
+    General,
+}
 
 /// Where densities come from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -73,7 +84,7 @@ impl KernelFeatures {
             Density::Noise(_) => DensityKind::Noise,
             Density::Grid(_) => DensityKind::Grid,
         };
-        let baked = scene.light_cache.is_some();
+        let baked = scene.light_depth.is_some();
         let base = Self {
             shape_box: matches!(scene.shape, crate::shape::Shape::Box { .. }),
             density,
@@ -101,59 +112,6 @@ impl KernelFeatures {
                 ..base
             },
         }
-    }
-
-    /// The values of the overridable constants in shaders/render.wgsl.
-    pub fn constants(&self) -> Vec<(&'static str, f64)> {
-        let b = |v: bool| if v { 1.0 } else { 0.0 };
-        let termination = match self.termination {
-            Termination::None => 0.0,
-            Termination::Cutoff => 1.0,
-            Termination::Roulette => 2.0,
-        };
-        vec![
-            ("SHAPE_BOX", b(self.shape_box)),
-            ("DENSITY_KIND", self.density as u32 as f64),
-            ("LIGHT_KIND", self.light as u32 as f64),
-            ("SCATTER", b(self.scatter)),
-            ("EMIT", b(self.emit)),
-            ("HG", b(self.hg)),
-            ("TERMINATION", termination),
-            ("BACKWARD", b(self.backward)),
-            ("ENERGY_CONSERVING", b(self.energy_conserving)),
-            ("JITTER", b(self.jitter)),
-            ("PIXEL_JITTER", b(self.pixel_jitter)),
-        ]
-    }
-
-    /// Specialisations that take every value of every constant, each enum value
-    /// with every other enum value and with all on/off flags both on, both off and
-    /// alternating (for shader validation).
-    pub fn covering_set() -> Vec<Self> {
-        let mut v = Vec::new();
-        for density in [DensityKind::Constant, DensityKind::Noise, DensityKind::Grid] {
-            for light in [LightKind::ClosedForm, LightKind::Marched, LightKind::Baked] {
-                for termination in [Termination::None, Termination::Cutoff, Termination::Roulette] {
-                    for bits in [0u32, 0xFF, 0xAA, 0x55] {
-                        let bit = |i: u32| bits & (1 << i) != 0;
-                        v.push(Self {
-                            shape_box: bit(0),
-                            density,
-                            light,
-                            scatter: bit(1),
-                            emit: bit(2),
-                            hg: bit(3),
-                            termination,
-                            backward: bit(4),
-                            energy_conserving: bit(5),
-                            jitter: bit(6),
-                            pixel_jitter: bit(7),
-                        });
-                    }
-                }
-            }
-        }
-        v
     }
 }
 

@@ -1,0 +1,63 @@
+//! The GPU side of the one specialisation decision: a [`KernelFeatures`] (decided
+//! in the core, `integrator::features`) as the pipeline-overridable constants of
+//! `shaders/render.wgsl`.
+
+use crate::integrator::KernelFeatures;
+#[cfg(any(test, feature = "test-support"))]
+use crate::integrator::{DensityKind, LightKind};
+use crate::scene::Termination;
+
+/// The values of the overridable constants in shaders/render.wgsl (keep the names
+/// in sync with its `override` declarations; the naga test builds every value).
+pub fn pipeline_constants(f: &KernelFeatures) -> Vec<(&'static str, f64)> {
+    let b = |v: bool| if v { 1.0 } else { 0.0 };
+    let termination = match f.termination {
+        Termination::None => 0.0,
+        Termination::Cutoff => 1.0,
+        Termination::Roulette => 2.0,
+    };
+    vec![
+        ("SHAPE_BOX", b(f.shape_box)),
+        ("DENSITY_KIND", f.density as u32 as f64),
+        ("LIGHT_KIND", f.light as u32 as f64),
+        ("SCATTER", b(f.scatter)),
+        ("EMIT", b(f.emit)),
+        ("HG", b(f.hg)),
+        ("TERMINATION", termination),
+        ("BACKWARD", b(f.backward)),
+        ("ENERGY_CONSERVING", b(f.energy_conserving)),
+        ("JITTER", b(f.jitter)),
+        ("PIXEL_JITTER", b(f.pixel_jitter)),
+    ]
+}
+
+/// Specialisations that take every value of every constant, each enum value with
+/// every other enum value and with all on/off flags both on, both off and
+/// alternating (for shader validation).
+#[cfg(any(test, feature = "test-support"))]
+pub fn covering_set() -> Vec<KernelFeatures> {
+    let mut v = Vec::new();
+    for density in [DensityKind::Constant, DensityKind::Noise, DensityKind::Grid] {
+        for light in [LightKind::ClosedForm, LightKind::Marched, LightKind::Baked] {
+            for termination in [Termination::None, Termination::Cutoff, Termination::Roulette] {
+                for bits in [0u32, 0xFF, 0xAA, 0x55] {
+                    let bit = |i: u32| bits & (1 << i) != 0;
+                    v.push(KernelFeatures {
+                        shape_box: bit(0),
+                        density,
+                        light,
+                        scatter: bit(1),
+                        emit: bit(2),
+                        hg: bit(3),
+                        termination,
+                        backward: bit(4),
+                        energy_conserving: bit(5),
+                        jitter: bit(6),
+                        pixel_jitter: bit(7),
+                    });
+                }
+            }
+        }
+    }
+    v
+}

@@ -1,0 +1,95 @@
+//! Transmittance from a sample point toward the directional light, T_light(x):
+//! the strategies a [`super::KernelFeatures`] chooses between.
+//!
+//! How it works: a homogeneous medium has it in closed form,
+//! `exp(-sigma_t d chord)` with the chord to the volume's exit ([`ClosedFormLight`]);
+//! a heterogeneous one marches `light_steps` samples to the exit through
+//! [`crate::density::optical_depth`] ([`MarchedLight`], jittered by the stream of
+//! the camera step, so each camera sample has its own light samples), or looks up
+//! the baked optical depth per unit extinction ([`BakedLight`]). A medium that does
+//! not scatter never asks ([`NoLight`]).
+
+use super::quadrature::attenuation;
+use crate::camera::Ray;
+use crate::density::{DensityField, Grid, optical_depth};
+use crate::rng::{PixelSampler, STREAM_LIGHT_BASE};
+use crate::shape::Shape;
+use glam::Vec3;
+
+/// How the transmittance from a sample point toward the light is obtained.
+pub trait LightTransmittance: Sync {
+    /// T_light at `p` for camera step `step` (which picks the jitter stream).
+    fn transmittance(&self, p: Vec3, step: u32, sampler: &PixelSampler) -> Vec3;
+}
+
+/// Homogeneous medium: exp(-sigma_t * chord) in closed form.
+pub struct ClosedFormLight {
+    /// d * sigma_t.
+    pub sigma_t: Vec3,
+    /// The volume.
+    pub shape: Shape,
+    /// Toward the light.
+    pub dir: Vec3,
+}
+
+impl LightTransmittance for ClosedFormLight {
+    #[inline]
+    fn transmittance(&self, p: Vec3, _step: u32, _s: &PixelSampler) -> Vec3 {
+        attenuation(self.sigma_t * self.shape.exit_distance(p, self.dir))
+    }
+}
+
+/// Heterogeneous medium: march `steps` samples (jittered or midpoint) to the exit.
+pub struct MarchedLight<'a, D: ?Sized> {
+    /// The density field.
+    pub density: &'a D,
+    /// sigma_t at density 1.
+    pub sigma_t: Vec3,
+    /// The volume.
+    pub shape: Shape,
+    /// Toward the light.
+    pub dir: Vec3,
+    /// Light subsegments.
+    pub steps: u32,
+    /// Jittered light samples.
+    pub jitter: bool,
+}
+
+impl<D: DensityField + ?Sized> LightTransmittance for MarchedLight<'_, D> {
+    #[inline]
+    fn transmittance(&self, p: Vec3, step: u32, sampler: &PixelSampler) -> Vec3 {
+        let ray = Ray { origin: p, dir: self.dir };
+        let Some((t0, t1)) = self.shape.intersect(&ray) else {
+            return Vec3::ONE;
+        };
+        let stream = sampler.stream(STREAM_LIGHT_BASE.wrapping_add(step));
+        let jitter = self.jitter;
+        let depth = optical_depth(self.density, &ray, t0, t1, self.steps, |j| if jitter { stream.get(j) } else { 0.5 });
+        attenuation(self.sigma_t * depth)
+    }
+}
+
+/// Baked optical depth toward the light, looked up trilinearly.
+pub struct BakedLight<'a> {
+    /// Optical depth per unit sigma_t (`RenderScene::light_depth`).
+    pub light_depth: &'a Grid,
+    /// sigma_t at density 1.
+    pub sigma_t: Vec3,
+}
+
+impl LightTransmittance for BakedLight<'_> {
+    #[inline]
+    fn transmittance(&self, p: Vec3, _step: u32, _s: &PixelSampler) -> Vec3 {
+        attenuation(self.sigma_t * self.light_depth.lookup(p))
+    }
+}
+
+/// No scattering: nothing to compute (1, never multiplied into anything).
+pub struct NoLight;
+
+impl LightTransmittance for NoLight {
+    #[inline]
+    fn transmittance(&self, _p: Vec3, _step: u32, _s: &PixelSampler) -> Vec3 {
+        Vec3::ONE
+    }
+}

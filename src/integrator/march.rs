@@ -1,0 +1,236 @@
+//! The march along one camera ray: subsegments from t0 to t1 (or back), each one
+//! sample of density, attenuation, light and source, combined forward (carrying T,
+//! with termination) or backward (compositing). See the module doc of
+//! [`crate::integrator`] for the maths and the Rust <-> WGSL name table.
+//!
+//! How it works: [`Marcher`] holds what is fixed for a scene (the density field,
+//! the light strategy, the coefficients, the settings), [`MarchInputs`] what every
+//! subsegment of one ray shares, and [`Marcher::subsegment`] computes one
+//! [`Subsegment`]. The loop is generic over the density field and the light
+//! strategy, and `SCATTER` / `EMIT` are const parameters, so each scene runs code
+//! with exactly the work it needs. A constant density has the same factors on
+//! every subsegment: they are computed once per ray.
+
+use super::light::LightTransmittance;
+use super::quadrature::{Factors, factors};
+use crate::camera::Ray;
+use crate::density::DensityField;
+use crate::limits::MAX_DENSITY;
+use crate::render_scene::IntegratorSettings;
+use crate::rng::{PixelSampler, STREAM_CAMERA, STREAM_ROULETTE, Stream};
+use crate::scene::{March, Termination};
+use glam::Vec3;
+
+/// One camera-ray subsegment as the marcher computed it (the ray probe shows these).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Subsegment {
+    /// Subsegment index (0 nearest the eye).
+    pub index: u32,
+    /// Ray parameter of the sample.
+    pub t: f32,
+    /// Density at the sample.
+    pub density: f32,
+    /// exp(-sigma_t dx) of the subsegment.
+    pub attenuation: Vec3,
+    /// w * S: the subsegment's source times its quadrature weight.
+    pub weighted_source: Vec3,
+    /// Transmittance toward the light (1 where nothing scatters).
+    pub light_transmittance: Vec3,
+}
+
+/// Receives each subsegment of a march; `()` receives nothing and costs nothing.
+pub trait MarchObserver {
+    /// Called once per subsegment, in marching order.
+    fn subsegment(&mut self, s: &Subsegment);
+}
+
+impl MarchObserver for () {
+    #[inline(always)]
+    fn subsegment(&mut self, _s: &Subsegment) {}
+}
+
+impl MarchObserver for Vec<Subsegment> {
+    fn subsegment(&mut self, s: &Subsegment) {
+        self.push(*s);
+    }
+}
+
+/// What is fixed for a scene: the WGSL side's `scene` uniform and constants.
+pub struct Marcher<'a, D: ?Sized, L> {
+    /// Density field.
+    pub density: &'a D,
+    /// Light transmittance strategy.
+    pub light: L,
+    /// Absorption at density 1.
+    pub sigma_a: Vec3,
+    /// Scattering at density 1.
+    pub sigma_s: Vec3,
+    /// Extinction at density 1.
+    pub sigma_t: Vec3,
+    /// Emitted radiance.
+    pub emission: Vec3,
+    /// Integrator settings.
+    pub settings: &'a IntegratorSettings,
+}
+
+/// What every subsegment of one ray shares.
+pub struct MarchInputs<'r> {
+    /// The camera ray.
+    pub ray: &'r Ray,
+    /// Entry parameter.
+    pub t0: f32,
+    /// Subsegment length.
+    pub dx: f32,
+    /// A constant density and its factors (computed once per ray).
+    pub constant: (f32, Factors),
+    /// phase(cos theta) * E for this ray.
+    pub phase_irradiance: Vec3,
+    /// The pixel's random numbers.
+    pub sampler: &'r PixelSampler,
+    /// Jitter of the camera samples.
+    pub cam: Stream,
+}
+
+/// Result of marching one ray.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MarchResult {
+    /// In-scattered plus emitted radiance.
+    pub radiance: Vec3,
+    /// Transmittance from t0 to t1 (after any roulette weighting).
+    pub transmittance: Vec3,
+}
+
+/// What a march carries from subsegment to subsegment.
+#[derive(Clone, Copy, Debug)]
+pub struct MarchState {
+    /// Radiance gathered so far.
+    pub radiance: Vec3,
+    /// Transmittance so far (forward) or of the part composited (backward).
+    pub transmittance: Vec3,
+}
+
+impl<D: DensityField + ?Sized, L: LightTransmittance> Marcher<'_, D, L> {
+    /// Subsegment `i` of the ray `m`.
+    #[inline]
+    pub fn subsegment<const SCATTER: bool, const EMIT: bool>(&self, m: &MarchInputs, i: u32) -> Subsegment {
+        let s = self.settings;
+        let u = if s.jitter { m.cam.get(i) } else { 0.5 };
+        let t = m.t0 + (i as f32 + u) * m.dx;
+        let p = m.ray.at(t);
+        let empty = Subsegment {
+            index: i,
+            t,
+            density: 0.0,
+            attenuation: Vec3::ONE,
+            weighted_source: Vec3::ZERO,
+            light_transmittance: Vec3::ONE,
+        };
+        let (d, f) = if D::CONSTANT {
+            m.constant
+        } else {
+            let d = self.density.density(p).min(MAX_DENSITY);
+            if d <= 0.0 {
+                return empty;
+            }
+            (d, factors(self.sigma_t, d, m.dx, s.quadrature))
+        };
+        if D::CONSTANT && d <= 0.0 {
+            return empty;
+        }
+        let mut src = Vec3::ZERO;
+        let mut light_t = Vec3::ONE;
+        if SCATTER {
+            light_t = self.light.transmittance(p, i, m.sampler);
+            // (w * d sigma_s) <= 1 first, so huge coefficients never meet a
+            // huge phase value in one product.
+            src += (f.weight * (self.sigma_s * d)) * m.phase_irradiance * light_t;
+        }
+        if EMIT {
+            src += (f.weight * (self.sigma_a * d)) * self.emission;
+        }
+        Subsegment {
+            index: i,
+            t,
+            density: d,
+            attenuation: f.attenuation,
+            weighted_source: src,
+            light_transmittance: light_t,
+        }
+    }
+
+    /// Marches [t0, t1] of `ray`, reporting every subsegment to `observer`.
+    /// `phase_irradiance` is phase(cos theta) * E for this ray.
+    #[inline]
+    pub fn march<const SCATTER: bool, const EMIT: bool, O: MarchObserver>(
+        &self,
+        ray: &Ray,
+        (t0, t1): (f32, f32),
+        phase_irradiance: Vec3,
+        sampler: &PixelSampler,
+        observer: &mut O,
+    ) -> MarchResult {
+        let s = self.settings;
+        let n = s.step_count(t1 - t0);
+        let dx = (t1 - t0) / n as f32;
+        let constant = if D::CONSTANT {
+            let d = self.density.density(ray.origin).min(MAX_DENSITY);
+            (d, factors(self.sigma_t, d, dx, s.quadrature))
+        } else {
+            (0.0, Factors { attenuation: Vec3::ONE, weight: Vec3::ZERO })
+        };
+        let m = MarchInputs { ray, t0, dx, constant, phase_irradiance, sampler, cam: sampler.stream(STREAM_CAMERA) };
+        let mut st = MarchState { radiance: Vec3::ZERO, transmittance: Vec3::ONE };
+        match s.march {
+            March::Forward => {
+                let roulette = sampler.stream(STREAM_ROULETTE);
+                for i in 0..n {
+                    let sub = self.subsegment::<SCATTER, EMIT>(&m, i);
+                    observer.subsegment(&sub);
+                    if !forward_step(&mut st, &sub, s, &roulette, i) {
+                        break;
+                    }
+                }
+            }
+            March::Backward => {
+                for i in (0..n).rev() {
+                    let sub = self.subsegment::<SCATTER, EMIT>(&m, i);
+                    observer.subsegment(&sub);
+                    backward_step(&mut st, &sub);
+                }
+            }
+        }
+        MarchResult { radiance: st.radiance, transmittance: st.transmittance }
+    }
+}
+
+/// Forward marching: T carried from t0, then termination (roulette draws number
+/// `i` of its stream). Returns false when the ray is terminated (cut off, or
+/// killed by roulette).
+#[inline]
+fn forward_step(st: &mut MarchState, sub: &Subsegment, s: &IntegratorSettings, roulette: &Stream, i: u32) -> bool {
+    st.radiance += st.transmittance * sub.weighted_source;
+    st.transmittance *= sub.attenuation;
+    if s.termination != Termination::None && st.transmittance.max_element() < s.roulette_threshold {
+        if s.termination == Termination::Cutoff {
+            // Treat the rest of the ray as opaque: what lies behind (medium and
+            // background) is dropped, the bias roulette removes.
+            st.transmittance = Vec3::ZERO;
+            return false;
+        }
+        // Survive with probability 1/d: u < 1/d, written as u * d < 1.
+        if roulette.get(i) * s.roulette_d < 1.0 {
+            st.transmittance *= s.roulette_d;
+        } else {
+            st.transmittance = Vec3::ZERO;
+            return false;
+        }
+    }
+    true
+}
+
+/// Backward marching: composite L = L * att + w S from t1 toward t0.
+#[inline]
+fn backward_step(st: &mut MarchState, sub: &Subsegment) {
+    st.radiance = st.radiance * sub.attenuation + sub.weighted_source;
+    st.transmittance *= sub.attenuation;
+}

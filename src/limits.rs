@@ -1,0 +1,190 @@
+//! Every numeric limit of volscope, in one place: the ranges scene validation
+//! accepts, the clamps and switches the integrators apply, the GPU's workgroup
+//! size, and the ranges the viewer's controls offer.
+//!
+//! How it works: the renderers and the validation read these constants directly.
+//! The WGSL side gets the same values from [`wgsl_prelude`], which is prepended to
+//! every shader module (see `gpu::shaders`), so no number is copied into a shader
+//! by hand. The viewer takes its slider ranges from [`panel`], and a test holds
+//! every panel range inside the range the validation accepts, so a control can
+//! never be dragged to a value the renderer refuses.
+
+use std::ops::RangeInclusive;
+
+/// Largest coefficient, density, irradiance, emission or background accepted.
+/// Products of such values with phase values (at most ~4e13 at |g| = 1 - 6e-8)
+/// and step lengths stay far below f32's 3.4e38, which keeps every pixel finite.
+pub const MAX_VALUE: f64 = 1e12;
+/// Largest |coordinate| of the camera and volume.
+pub const MAX_COORD: f64 = 1e6;
+/// Subsegments per ray (camera or light) accepted.
+pub const STEPS: RangeInclusive<u32> = 1..=MAX_STEPS;
+/// Most subsegments per ray (camera or light).
+pub const MAX_STEPS: u32 = 1_000_000;
+/// Bake resolutions accepted along the longest axis; 0 (off) is accepted too. A
+/// grid needs two voxels per axis to interpolate between.
+pub const BAKE_RES: RangeInclusive<u32> = 2..=1024;
+/// Vertical field of view in degrees.
+pub const FOV_Y_DEG: RangeInclusive<f64> = 0.01..=179.0;
+/// PNG exposure in stops.
+pub const EXPOSURE_STOPS: RangeInclusive<f64> = -64.0..=64.0;
+/// Subsegment length (`render.step_length`).
+pub const STEP_LENGTH: RangeInclusive<f64> = 1e-9..=MAX_COORD;
+/// The termination threshold (a transmittance).
+pub const ROULETTE_THRESHOLD: RangeInclusive<f64> = 0.0..=1.0;
+/// Roulette's d (survival probability 1/d).
+pub const ROULETTE_D: RangeInclusive<f64> = 1.0..=MAX_VALUE;
+/// Noise octaves.
+pub const NOISE_OCTAVES: RangeInclusive<u32> = 1..=16;
+/// Noise base frequency (cycles per unit).
+pub const NOISE_FREQUENCY: RangeInclusive<f64> = 1e-6..=1e6;
+/// Frequency ratio between octaves.
+pub const NOISE_LACUNARITY: RangeInclusive<f64> = 1e-3..=16.0;
+/// Amplitude ratio between octaves.
+pub const NOISE_GAIN: RangeInclusive<f64> = 0.0..=4.0;
+/// Added to the fBm before the clamp at 0.
+pub const NOISE_OFFSET: RangeInclusive<f64> = -16.0..=16.0;
+/// Normalised radii of the falloff.
+pub const NOISE_FALLOFF: RangeInclusive<f64> = 0.0..=16.0;
+
+/// Densities are clamped to this before use: any larger value is already opaque
+/// over 1e-20 units, and the clamp keeps d * sigma (sigma <= 1e12) finite in f32.
+pub const MAX_DENSITY: f32 = 1e24;
+
+/// Optical thickness below which the energy-conserving weight uses its series
+/// (both backends), and below which the GPU's subsegment attenuation uses its
+/// Taylor series instead of `exp` (the GPU only: the CPU's `expf` is correctly
+/// rounded there, Vulkan's `exp` may be off by 3 + 2|x| ulp). At x = 0.03 the
+/// weight series' truncation error is x^4/120 = 7e-9 relative and the direct
+/// form's cancellation error 6e-8 / 0.03 = 2e-6 relative.
+pub const SERIES_BELOW: f32 = 0.03;
+
+/// Threads per GPU workgroup along x and y (`@workgroup_size(WORKGROUP_SIZE,
+/// WORKGROUP_SIZE, 1)` in the shaders).
+pub const WORKGROUP_SIZE: u32 = 8;
+
+/// The ranges the viewer's controls offer: each inside what validation accepts
+/// (a test checks it), narrower where a slider would be unusable otherwise.
+pub mod panel {
+    use std::ops::RangeInclusive;
+
+    /// sigma_a, sigma_s and density sliders (logarithmic).
+    pub const COEFFICIENT: RangeInclusive<f64> = 0.0..=100.0;
+    /// Per-channel drag values of RGB coefficients and emission.
+    pub const CHANNEL: RangeInclusive<f64> = 0.0..=1e4;
+    /// Largest |g| the slider offers (the renderer accepts any |g| < 1).
+    pub const G_ABS_MAX: f64 = 0.999;
+    /// Camera steps.
+    pub const STEPS: RangeInclusive<u32> = 1..=4096;
+    /// Light steps.
+    pub const LIGHT_STEPS: RangeInclusive<u32> = 1..=512;
+    /// Bake resolutions, when baking is on.
+    pub const BAKE_RES: RangeInclusive<u32> = 2..=512;
+    /// Noise frequency.
+    pub const NOISE_FREQUENCY: RangeInclusive<f64> = 0.1..=20.0;
+    /// Noise octaves.
+    pub const NOISE_OCTAVES: RangeInclusive<u32> = 1..=10;
+    /// Noise lacunarity.
+    pub const NOISE_LACUNARITY: RangeInclusive<f64> = 1.0..=4.0;
+    /// Noise gain.
+    pub const NOISE_GAIN: RangeInclusive<f64> = 0.0..=1.0;
+    /// Noise offset.
+    pub const NOISE_OFFSET: RangeInclusive<f64> = -1.0..=1.0;
+    /// Falloff radii.
+    pub const NOISE_FALLOFF: RangeInclusive<f64> = 0.0..=2.0;
+    /// Termination threshold.
+    pub const ROULETTE_THRESHOLD: RangeInclusive<f64> = 0.0..=1.0;
+    /// Roulette d.
+    pub const ROULETTE_D: RangeInclusive<f64> = 1.0..=100.0;
+    /// Exposure in stops.
+    pub const EXPOSURE_STOPS: RangeInclusive<f64> = -10.0..=10.0;
+    /// Irradiance (largest channel).
+    pub const IRRADIANCE: RangeInclusive<f64> = 0.0..=100.0;
+    /// Vertical field of view in degrees.
+    pub const FOV_Y_DEG: RangeInclusive<f64> = 5.0..=120.0;
+    /// Render resolution per axis, in pixels.
+    pub const RESOLUTION_PX: RangeInclusive<u32> = 16..=4096;
+    /// Samples per pixel to stop at.
+    pub const MAX_SPP: RangeInclusive<u32> = 1..=65536;
+    /// Gain of the difference view.
+    pub const DIFFERENCE_GAIN: RangeInclusive<f32> = 1.0..=1000.0;
+}
+
+/// The WGSL declarations of the constants the shaders share with Rust, prepended
+/// to every module. Floats are written with Rust's shortest round-trip formatting,
+/// so WGSL parses exactly the same f32.
+pub fn wgsl_prelude() -> String {
+    use crate::rng::{STREAM_CAMERA, STREAM_LIGHT_BASE, STREAM_PIXEL, STREAM_ROULETTE};
+    let f = |v: f32| {
+        let s = format!("{v:?}");
+        if s.contains('.') || s.contains('e') { s } else { format!("{s}.0") }
+    };
+    format!(
+        "// Generated by src/limits.rs `wgsl_prelude`: the values Rust uses, never edited here.\n\
+         const MAX_DENSITY: f32 = {};\n\
+         const SERIES_BELOW: f32 = {};\n\
+         const MAX_STEPS: u32 = {MAX_STEPS}u;\n\
+         const WORKGROUP_SIZE: u32 = {WORKGROUP_SIZE}u;\n\
+         const STREAM_PIXEL: u32 = {STREAM_PIXEL}u;\n\
+         const STREAM_CAMERA: u32 = {STREAM_CAMERA}u;\n\
+         const STREAM_ROULETTE: u32 = {STREAM_ROULETTE}u;\n\
+         const STREAM_LIGHT_BASE: u32 = {STREAM_LIGHT_BASE}u;\n\
+         const COMPARE_OFF: u32 = {}u;\n\
+         const COMPARE_DIFFERENCE: u32 = {}u;\n\
+         const COMPARE_SPLIT: u32 = {}u;\n\
+         const TONEMAP_CLAMP: u32 = {}u;\n\
+         const TONEMAP_REINHARD: u32 = {}u;\n\n",
+        f(MAX_DENSITY),
+        f(SERIES_BELOW),
+        crate::display::CompareMode::Off.code(),
+        crate::display::CompareMode::Difference.code(),
+        crate::display::CompareMode::Split.code(),
+        crate::display::tonemap_code(crate::scene::Tonemap::Clamp),
+        crate::display::tonemap_code(crate::scene::Tonemap::Reinhard),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn inside<T: PartialOrd + std::fmt::Debug>(name: &str, panel: &RangeInclusive<T>, accepted: &RangeInclusive<T>) {
+        assert!(
+            accepted.contains(panel.start()) && accepted.contains(panel.end()),
+            "the panel's {name} range {panel:?} leaves the accepted range {accepted:?}"
+        );
+    }
+
+    #[test]
+    fn every_panel_range_lies_inside_what_validation_accepts() {
+        inside("steps", &panel::STEPS, &STEPS);
+        inside("light steps", &panel::LIGHT_STEPS, &STEPS);
+        inside("bake resolution", &panel::BAKE_RES, &BAKE_RES);
+        inside("frequency", &panel::NOISE_FREQUENCY, &NOISE_FREQUENCY);
+        inside("octaves", &panel::NOISE_OCTAVES, &NOISE_OCTAVES);
+        inside("lacunarity", &panel::NOISE_LACUNARITY, &NOISE_LACUNARITY);
+        inside("gain", &panel::NOISE_GAIN, &NOISE_GAIN);
+        inside("offset", &panel::NOISE_OFFSET, &NOISE_OFFSET);
+        inside("falloff", &panel::NOISE_FALLOFF, &NOISE_FALLOFF);
+        inside("threshold", &panel::ROULETTE_THRESHOLD, &ROULETTE_THRESHOLD);
+        inside("d", &panel::ROULETTE_D, &ROULETTE_D);
+        inside("exposure", &panel::EXPOSURE_STOPS, &EXPOSURE_STOPS);
+        inside("fov", &panel::FOV_Y_DEG, &FOV_Y_DEG);
+        let values = 0.0..=MAX_VALUE;
+        inside("coefficients", &panel::COEFFICIENT, &values);
+        inside("channels", &panel::CHANNEL, &values);
+        inside("irradiance", &panel::IRRADIANCE, &values);
+        assert!(panel::G_ABS_MAX < 1.0);
+    }
+
+    #[test]
+    fn the_prelude_writes_floats_that_parse_back_exactly() {
+        let p = wgsl_prelude();
+        for (name, v) in [("MAX_DENSITY", MAX_DENSITY), ("SERIES_BELOW", SERIES_BELOW)] {
+            let line = p.lines().find(|l| l.contains(&format!("const {name}:"))).unwrap();
+            let lit = line.split('=').nth(1).unwrap().trim().trim_end_matches(';');
+            assert_eq!(lit.parse::<f32>().unwrap(), v, "{line}");
+        }
+        assert!(p.contains(&format!("const WORKGROUP_SIZE: u32 = {WORKGROUP_SIZE}u;")));
+    }
+}

@@ -1,0 +1,125 @@
+//! Bakes: a procedural density sampled into a grid, and the light depth
+//! (optical depth toward the light per unit extinction) at voxel centres, each
+//! kept in a [`BakeCache`] so that a rebuild with the same inputs reuses it.
+
+use crate::camera::Ray;
+use crate::density::{self, Density, DensityField, Grid, NoiseDensity, optical_depth};
+use crate::scene::DensityDesc;
+use crate::shape::Shape;
+use glam::Vec3;
+use std::sync::Arc;
+
+/// What a baked density grid depends on.
+#[derive(Clone, Debug, PartialEq)]
+struct DensityKey {
+    noise: crate::scene::NoiseDesc,
+    shape: Shape,
+    res: u32,
+}
+
+/// What a baked light-depth grid depends on (not sigma: it stores optical depth
+/// per unit extinction).
+#[derive(Clone, Debug, PartialEq)]
+struct LightKey {
+    density: DensityDesc,
+    bake_density: u32,
+    shape: Shape,
+    dir_to_light: [f32; 3],
+    light_steps: u32,
+    res: u32,
+}
+
+/// Grids baked by earlier builds, reused by [`RenderScene::build_cached`].
+#[derive(Clone, Debug, Default)]
+pub struct BakeCache {
+    density: Option<(DensityKey, Arc<Grid>)>,
+    light: Option<(LightKey, Arc<Grid>)>,
+}
+
+/// Optical depth per unit sigma_t from each voxel centre of a grid over the
+/// shape's bounds toward the light, by `light_steps` midpoint samples.
+pub fn bake_light_depth(
+    density: &(impl DensityField + ?Sized),
+    shape: Shape,
+    dir_to_light: Vec3,
+    light_steps: u32,
+    res: u32,
+) -> Grid {
+    let (lo, hi) = shape.bounds();
+    let field = LightDepth { density, shape, dir_to_light, light_steps };
+    density::bake_grid(&field, lo, hi, res)
+}
+
+struct LightDepth<'a, D: ?Sized> {
+    density: &'a D,
+    shape: Shape,
+    dir_to_light: Vec3,
+    light_steps: u32,
+}
+
+impl<D: DensityField + ?Sized> DensityField for LightDepth<'_, D> {
+    fn density(&self, p: Vec3) -> f32 {
+        let ray = Ray { origin: p, dir: self.dir_to_light };
+        // From outside the shape the ray may still cross it: integrate the crossing.
+        let Some((t0, t1)) = self.shape.intersect(&ray) else {
+            return 0.0;
+        };
+        optical_depth(self.density, &ray, t0, t1, self.light_steps, |_| 0.5)
+    }
+}
+
+/// What a light-depth bake is asked for.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct LightBake {
+    /// Unit vector toward the light.
+    pub dir_to_light: Vec3,
+    /// Midpoint samples per light ray.
+    pub light_steps: u32,
+    /// Resolution along the longest axis.
+    pub res: u32,
+}
+
+impl BakeCache {
+    /// `noise` sampled at the voxel centres of a `res` grid over `shape`'s bounds,
+    /// reused when the same bake was made last.
+    pub(super) fn density_grid(&mut self, noise: &NoiseDensity, shape: Shape, res: u32) -> Arc<Grid> {
+        let key = DensityKey { noise: noise.desc().clone(), shape, res };
+        match &self.density {
+            Some((k, g)) if *k == key => g.clone(),
+            _ => {
+                let (lo, hi) = shape.bounds();
+                let g = Arc::new(density::bake_grid(noise, lo, hi, res));
+                self.density = Some((key, g.clone()));
+                g
+            }
+        }
+    }
+
+    /// The light depth of `density` (built from the scene's `desc` and
+    /// `bake_density`), reused when the same bake was made last.
+    pub(super) fn light_depth(
+        &mut self,
+        desc: &DensityDesc,
+        bake_density: u32,
+        density: &Density,
+        shape: Shape,
+        light: LightBake,
+    ) -> Arc<Grid> {
+        let key = LightKey {
+            density: desc.clone(),
+            bake_density,
+            shape,
+            dir_to_light: light.dir_to_light.to_array(),
+            light_steps: light.light_steps,
+            res: light.res,
+        };
+        match &self.light {
+            Some((k, g)) if *k == key => g.clone(),
+            _ => {
+                let g = Arc::new(bake_light_depth(density, shape, light.dir_to_light, light.light_steps, light.res));
+                self.light = Some((key, g.clone()));
+                g
+            }
+        }
+    }
+}

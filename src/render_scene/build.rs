@@ -1,0 +1,106 @@
+//! [`RenderScene::build`]: validation, density and light bakes, in that order.
+
+use super::bake::{BakeCache, LightBake};
+use super::validate::{bake_res, build_density, build_shape, finite, in_range, point, rgb, steps};
+use super::{DirectionalLight, IntegratorSettings, Medium, RenderScene};
+use crate::assets::AssetSource;
+use crate::camera::Camera;
+use crate::density::Density;
+use crate::error::SceneError;
+use crate::limits;
+use crate::phase::PhaseFunction;
+use crate::scene::Scene;
+
+impl RenderScene {
+    /// Validates `scene` and prepares it; grid paths resolve against `assets`.
+    pub fn build(scene: &Scene, assets: &AssetSource) -> Result<Self, SceneError> {
+        Self::build_cached(scene, assets, &mut BakeCache::default())
+    }
+
+    /// [`Self::build`], reusing grids baked by an earlier build when what they
+    /// depend on is unchanged (the viewer rebuilds on every edit: a change of
+    /// sigma or g must not rebake a 256^3 grid).
+    pub fn build_cached(scene: &Scene, assets: &AssetSource, cache: &mut BakeCache) -> Result<Self, SceneError> {
+        let c = &scene.camera;
+        let eye = point("camera.eye", c.eye)?;
+        let target = point("camera.target", c.target)?;
+        let up = point("camera.up", c.up)?;
+        let fov = in_range("camera.fov_y_deg", c.fov_y_deg, &limits::FOV_Y_DEG)?;
+        let camera = Camera::look_at(eye, target, up, fov).ok_or_else(|| {
+            SceneError::invalid(
+                "camera",
+                (c.eye, c.target, c.up),
+                "eye and target must differ and up must not be parallel to the view direction",
+            )
+        })?;
+
+        let shape = build_shape(scene)?;
+        let m = &scene.medium;
+        let sigma_a = rgb("medium.sigma_a", &m.sigma_a)?;
+        let sigma_s = rgb("medium.sigma_s", &m.sigma_s)?;
+        let g = finite("medium.g", m.g)? as f32;
+        if g.abs() >= 1.0 {
+            return Err(SceneError::invalid(
+                "medium.g",
+                m.g,
+                "|g| must be < 1: at |g| = 1 Henyey-Greenstein is a delta distribution with no finite value (use e.g. 0.9999)",
+            ));
+        }
+        let emission = m.emission.as_ref().map(|e| rgb("medium.emission", e)).transpose()?;
+        let mut density = build_density(scene, shape, assets)?;
+
+        let l = &scene.light;
+        let dir = point("light.dir_to_light", l.dir_to_light)?;
+        let dir_to_light = dir
+            .try_normalize()
+            .ok_or_else(|| SceneError::invalid("light.dir_to_light", l.dir_to_light, "must not be the zero vector"))?;
+        let irradiance = rgb("light.irradiance", &l.irradiance)?;
+        let background = rgb("background", &scene.background)?;
+
+        let r = &scene.render;
+        let step_length = r.step_length.map(|len| in_range("render.step_length", len, &limits::STEP_LENGTH)).transpose()?;
+        let settings = IntegratorSettings {
+            steps: steps("render.steps", r.steps)?,
+            step_length,
+            light_steps: steps("render.light_steps", r.light_steps)?,
+            jitter: r.jitter,
+            pixel_jitter: r.pixel_jitter,
+            march: r.march,
+            quadrature: r.quadrature,
+            termination: r.termination,
+            roulette_threshold: in_range("render.roulette_threshold", r.roulette_threshold, &limits::ROULETTE_THRESHOLD)?,
+            roulette_d: in_range("render.roulette_d", r.roulette_d, &limits::ROULETTE_D)?,
+            seed: r.seed,
+        };
+        in_range("render.exposure", r.exposure, &limits::EXPOSURE_STOPS)?;
+        let bake_density = bake_res("render.bake_density", r.bake_density)?;
+        let bake_light = bake_res("render.bake_light", r.bake_light)?;
+
+        if let (Density::Noise(n), true) = (&density, bake_density > 0) {
+            density = Density::Grid(cache.density_grid(n, shape, bake_density));
+        }
+        let light_depth = (bake_light > 0 && !density.is_constant() && sigma_s.max_element() > 0.0).then(|| {
+            let light = LightBake { dir_to_light, light_steps: settings.light_steps, res: bake_light };
+            cache.light_depth(&scene.medium.density, bake_density, &density, shape, light)
+        });
+
+        Ok(Self {
+            scene: scene.clone(),
+            camera,
+            shape,
+            medium: Medium {
+                sigma_a,
+                sigma_s,
+                sigma_t: sigma_a + sigma_s,
+                phase: PhaseFunction::from_g(g),
+                g,
+                emission,
+                density,
+            },
+            light: DirectionalLight { dir_to_light, irradiance },
+            background,
+            settings,
+            light_depth,
+        })
+    }
+}

@@ -1,0 +1,163 @@
+//! Scene validation: each value checked against the range the renderer handles
+//! ([`crate::limits`]), with the key and the offending value in the error.
+
+use crate::assets::AssetSource;
+use crate::density::{Density, NoiseDensity};
+use crate::error::SceneError;
+use crate::limits::{self, MAX_COORD, MAX_VALUE};
+use crate::scene::{DensityDesc, Scene, ShapeKind};
+use crate::shape::Shape;
+use glam::Vec3;
+use std::ops::RangeInclusive;
+use std::sync::Arc;
+
+/// `v` if it is finite.
+pub(super) fn finite(key: &str, v: f64) -> Result<f64, SceneError> {
+    if v.is_finite() { Ok(v) } else { Err(SceneError::invalid(key, v, "must be a finite number")) }
+}
+
+/// `v` as f32 if it is finite and inside `range`.
+pub(super) fn in_range(key: &str, v: f64, range: &RangeInclusive<f64>) -> Result<f32, SceneError> {
+    finite(key, v)?;
+    let (lo, hi) = (*range.start(), *range.end());
+    if !range.contains(&v) {
+        return Err(SceneError::invalid(key, v, format!("must lie in [{lo}, {hi}]")));
+    }
+    Ok(v as f32)
+}
+
+/// `v` as f32 if it is in [0, MAX_VALUE].
+fn non_negative(key: &str, v: f64) -> Result<f32, SceneError> {
+    in_range(key, v, &(0.0..=MAX_VALUE))
+}
+
+/// An RGB value with every channel in [0, MAX_VALUE].
+pub(super) fn rgb(key: &str, v: &crate::scene::Rgb) -> Result<Vec3, SceneError> {
+    for c in v.0 {
+        if !c.is_finite() || !(0.0..=MAX_VALUE).contains(&c) {
+            return Err(SceneError::invalid(key, v.0, format!("every channel must be finite and in [0, {MAX_VALUE}]")));
+        }
+    }
+    Ok(v.to_vec3())
+}
+
+/// A finite point inside the coordinate range.
+pub(super) fn point(key: &str, v: [f64; 3]) -> Result<Vec3, SceneError> {
+    for c in v {
+        if !c.is_finite() || c.abs() > MAX_COORD {
+            return Err(SceneError::invalid(key, v, format!("coordinates must be finite with |x| <= {MAX_COORD}")));
+        }
+    }
+    Ok(Vec3::new(v[0] as f32, v[1] as f32, v[2] as f32))
+}
+
+/// A subsegment count in [`limits::STEPS`].
+pub(super) fn steps(key: &str, v: u32) -> Result<u32, SceneError> {
+    if !limits::STEPS.contains(&v) {
+        let (lo, hi) = (limits::STEPS.start(), limits::STEPS.end());
+        return Err(SceneError::invalid(key, v, format!("must be an integer in [{lo}, {hi}]")));
+    }
+    Ok(v)
+}
+
+/// A bake resolution: 0 (off) or in [`limits::BAKE_RES`].
+pub(super) fn bake_res(key: &str, v: u32) -> Result<u32, SceneError> {
+    if v != 0 && !limits::BAKE_RES.contains(&v) {
+        let (lo, hi) = (limits::BAKE_RES.start(), limits::BAKE_RES.end());
+        return Err(SceneError::invalid(key, v, format!("must be 0 (off) or in [{lo}, {hi}]")));
+    }
+    Ok(v)
+}
+
+/// Validates the scene-level shape.
+pub fn build_shape(scene: &Scene) -> Result<Shape, SceneError> {
+    let v = &scene.volume;
+    match v.shape {
+        ShapeKind::Sphere => {
+            if v.min.is_some() || v.max.is_some() {
+                return Err(SceneError::invalid(
+                    "volume.min/max",
+                    "set",
+                    "only a box volume has min and max; use center and radius for shape = \"sphere\"",
+                ));
+            }
+            let center = point("volume.center", v.center.unwrap_or([0.0; 3]))?;
+            let radius = v.radius.unwrap_or(1.0);
+            let radius = in_range("volume.radius", radius, &(0.0..=MAX_COORD))?;
+            if radius <= 0.0 {
+                return Err(SceneError::invalid("volume.radius", v.radius, "must be > 0"));
+            }
+            Ok(Shape::Sphere { center, radius })
+        }
+        ShapeKind::Box => {
+            if v.center.is_some() || v.radius.is_some() {
+                return Err(SceneError::invalid(
+                    "volume.center/radius",
+                    "set",
+                    "only a sphere volume has center and radius; use min and max for shape = \"box\"",
+                ));
+            }
+            let min = point("volume.min", v.min.unwrap_or([-1.0; 3]))?;
+            let max = point("volume.max", v.max.unwrap_or([1.0; 3]))?;
+            if !max.cmpgt(min).all() {
+                return Err(SceneError::invalid(
+                    "volume.max",
+                    v.max,
+                    format!("must exceed volume.min = {min} on every axis"),
+                ));
+            }
+            Ok(Shape::Box { min, max })
+        }
+    }
+}
+
+/// Validates `medium.density` and loads or constructs the field (unbaked).
+pub(super) fn build_density(scene: &Scene, shape: Shape, assets: &AssetSource) -> Result<Density, SceneError> {
+    match &scene.medium.density {
+        DensityDesc::Constant(d) => Ok(Density::Constant(non_negative("medium.density", *d)?)),
+        DensityDesc::Noise(n) => {
+            non_negative("medium.density.scale", n.scale)?;
+            in_range("medium.density.frequency", n.frequency, &limits::NOISE_FREQUENCY)?;
+            if !limits::NOISE_OCTAVES.contains(&n.octaves) {
+                let (lo, hi) = (limits::NOISE_OCTAVES.start(), limits::NOISE_OCTAVES.end());
+                return Err(SceneError::invalid("medium.density.octaves", n.octaves, format!("must be in [{lo}, {hi}]")));
+            }
+            in_range("medium.density.lacunarity", n.lacunarity, &limits::NOISE_LACUNARITY)?;
+            in_range("medium.density.gain", n.gain, &limits::NOISE_GAIN)?;
+            in_range("medium.density.offset", n.offset, &limits::NOISE_OFFSET)?;
+            in_range("medium.density.falloff_start", n.falloff_start, &limits::NOISE_FALLOFF)?;
+            in_range("medium.density.falloff_end", n.falloff_end, &limits::NOISE_FALLOFF)?;
+            if n.falloff_end <= n.falloff_start {
+                return Err(SceneError::invalid(
+                    "medium.density.falloff_end",
+                    n.falloff_end,
+                    format!("must exceed falloff_start = {}", n.falloff_start),
+                ));
+            }
+            Ok(Density::Noise(Arc::new(NoiseDensity::new(n.clone(), shape))))
+        }
+        DensityDesc::Grid(g) => {
+            let scale = non_negative("medium.density.scale", g.scale)?;
+            let Shape::Box { min, max } = shape else {
+                return Err(SceneError::invalid(
+                    "volume.shape",
+                    "sphere",
+                    "a grid density fills a box: set volume.shape = \"box\" with min and max",
+                ));
+            };
+            let grid = crate::assets::load_grid(assets, &g.path)?;
+            let grid = grid
+                .placed_in(min, max)
+                .ok_or_else(|| SceneError::invalid("volume.max", max, "must exceed volume.min"))?;
+            let grid = grid.scaled(scale);
+            if !grid.max_value().is_finite() {
+                return Err(SceneError::invalid(
+                    "medium.density.scale",
+                    g.scale,
+                    "overflows the grid's values to infinity",
+                ));
+            }
+            Ok(Density::Grid(Arc::new(grid)))
+        }
+    }
+}

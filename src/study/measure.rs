@@ -1,0 +1,268 @@
+//! Measuring: the reference with its noise, each configuration at a fixed frame
+//! count and a fixed time budget, and the deterministic convergence order of each
+//! quadrature. Every render goes through [`crate::backend`].
+
+use super::configs::Config;
+use crate::assets::AssetSource;
+use crate::backend::cpu::render_image;
+use crate::backend::{self, Backend, BackendError, ImageSize, ProgressiveRenderer};
+use crate::error::SceneError;
+use crate::metrics::{ImageDiff, compare};
+use crate::output::RgbImage;
+use crate::render_scene::{BakeCache, RenderScene};
+use crate::scene::{DensityDesc, Scene};
+use crate::stats::fitted_order;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// How thorough the study is.
+#[derive(Clone, Debug)]
+pub struct StudyOptions {
+    /// Image width.
+    pub width: u32,
+    /// Image height.
+    pub height: u32,
+    /// Frames for the fixed-frame comparison.
+    pub frames: u32,
+    /// Seconds for the fixed-time comparison.
+    pub budget_secs: f64,
+    /// Frames of the reference.
+    pub reference_frames: u32,
+    /// Camera steps of the reference.
+    pub reference_steps: u32,
+    /// Light steps of the reference (heterogeneous media).
+    pub reference_light_steps: u32,
+    /// A reduced sweep.
+    pub quick: bool,
+    /// Time the configurations on this GPU instead of the CPU.
+    pub gpu: Option<crate::gpu::GpuContext>,
+}
+
+/// Why a study could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum StudyError {
+    /// A configuration is not a valid scene.
+    #[error(transparent)]
+    Scene(#[from] SceneError),
+    /// The renderer (the GPU backend) failed.
+    #[error(transparent)]
+    Render(#[from] BackendError),
+}
+
+impl StudyOptions {
+    /// Defaults for a full or a quick study.
+    pub fn new(quick: bool) -> Self {
+        if quick {
+            Self {
+                width: 64,
+                height: 64,
+                frames: 8,
+                budget_secs: 0.25,
+                reference_frames: 64,
+                reference_steps: 1024,
+                reference_light_steps: 64,
+                quick,
+                gpu: None,
+            }
+        } else {
+            Self {
+                width: 96,
+                height: 96,
+                frames: 16,
+                budget_secs: 0.5,
+                reference_frames: 256,
+                reference_steps: 1024,
+                reference_light_steps: 64,
+                quick,
+                gpu: None,
+            }
+        }
+    }
+}
+
+/// The reference image and its noise.
+#[derive(Clone, Debug)]
+pub struct Reference {
+    /// Mean image.
+    pub image: RgbImage,
+    /// RMS over pixels and channels of the per-pixel standard error of the mean.
+    pub noise_rms: f64,
+    /// Mean of the image over pixels and channels.
+    pub mean: f64,
+    /// Seconds it took.
+    pub secs: f64,
+    /// Frames averaged.
+    pub frames: u32,
+}
+
+/// One measured configuration.
+#[derive(Clone, Debug)]
+pub struct Row {
+    /// The configuration.
+    pub config: Config,
+    /// Mean milliseconds per frame.
+    pub ms_per_frame: f64,
+    /// Camera samples per second.
+    pub samples_per_sec: f64,
+    /// Against the reference after the fixed frame count.
+    pub fixed_frames: ImageDiff,
+    /// Frames rendered within the time budget.
+    pub budget_frames: u32,
+    /// Against the reference after the time budget.
+    pub fixed_time: ImageDiff,
+}
+
+/// A deterministic convergence series of one quadrature.
+#[derive(Clone, Debug)]
+pub struct Convergence {
+    /// "riemann" or "energy_conserving".
+    pub quadrature: String,
+    /// (steps, RMSE against the deterministic reference).
+    pub points: Vec<(u32, f64)>,
+    /// Least-squares slope of log(error) against log(1/steps).
+    pub order: f64,
+}
+
+fn build(
+    scene: &Scene,
+    assets: &AssetSource,
+    overrides: &[String],
+    cache: &mut BakeCache,
+) -> Result<Arc<RenderScene>, SceneError> {
+    let s = crate::scene::load::apply_overrides(scene, overrides)?;
+    Ok(Arc::new(RenderScene::build_cached(&s, assets, cache)?))
+}
+
+/// Overrides of the stochastic reference.
+pub fn reference_overrides(scene: &Scene, o: &StudyOptions) -> Vec<String> {
+    let mut v = vec![
+        "render.quadrature=energy_conserving".to_string(),
+        format!("render.steps={}", o.reference_steps),
+        "render.jitter=true".into(),
+        "render.pixel_jitter=false".into(),
+        "render.termination=none".into(),
+    ];
+    if !matches!(scene.medium.density, DensityDesc::Constant(_)) {
+        v.push(format!("render.light_steps={}", o.reference_light_steps));
+        v.push("render.bake_light=0".into());
+    }
+    v
+}
+
+/// Renders the reference.
+pub fn reference(
+    scene: &Scene,
+    assets: &AssetSource,
+    o: &StudyOptions,
+    cache: &mut BakeCache,
+) -> Result<Reference, SceneError> {
+    let mut scene = scene.clone();
+    scene.render.step_length = None;
+    let built = build(&scene, assets, &reference_overrides(&scene, o), cache)?;
+    let start = Instant::now();
+    let mut r = backend::CpuRenderer::new(built, o.width, o.height);
+    for _ in 0..o.reference_frames {
+        r.render_frame(&|| false);
+    }
+    let image = r.accumulation().mean();
+    let noise_rms = r.accumulation().noise_rms();
+    let n = (image.pixels.len() * 3).max(1) as f64;
+    let mean = image.pixels.iter().map(|p| (p.x + p.y + p.z) as f64).sum::<f64>() / n;
+    Ok(Reference { image, noise_rms, mean, secs: start.elapsed().as_secs_f64(), frames: o.reference_frames })
+}
+
+/// Measures one configuration (a different seed from the reference's), on the
+/// CPU or, with [`StudyOptions::gpu`], the GPU.
+pub fn measure_config(
+    scene: &Scene,
+    assets: &AssetSource,
+    config: &Config,
+    o: &StudyOptions,
+    reference: &Reference,
+    cache: &mut BakeCache,
+) -> Result<Row, StudyError> {
+    let mut scene = scene.clone();
+    scene.render.step_length = None;
+    scene.render.seed = scene.render.seed.wrapping_add(1);
+    scene.render.pixel_jitter = false;
+    let built = build(&scene, assets, &config.overrides, cache)?;
+    let which = if o.gpu.is_some() { Backend::Gpu } else { Backend::Cpu };
+    let mut r = backend::open(which, o.gpu.as_ref(), built, ImageSize::new(o.width, o.height))?;
+    let frame = |r: &mut dyn ProgressiveRenderer| r.render_batch(1, &|| false).map(|_| ());
+    frame(r.as_mut())?; // warm-up (and, on the GPU, pipeline compilation), discarded below
+    r.clear()?;
+    let start = Instant::now();
+    for _ in 0..o.frames {
+        frame(r.as_mut())?;
+    }
+    let secs = start.elapsed().as_secs_f64() / o.frames.max(1) as f64;
+    let fixed_frames = compare(&r.mean()?, &reference.image);
+    r.clear()?;
+    let start = Instant::now();
+    while r.frames() == 0 || start.elapsed().as_secs_f64() < o.budget_secs {
+        frame(r.as_mut())?;
+    }
+    Ok(Row {
+        config: config.clone(),
+        ms_per_frame: secs * 1e3,
+        samples_per_sec: (o.width * o.height) as f64 / secs,
+        fixed_frames,
+        budget_frames: r.frames(),
+        fixed_time: compare(&r.mean()?, &reference.image),
+    })
+}
+
+/// Deterministic convergence of both quadratures: pixel centres, no jitter,
+/// against the same at `reference_steps * 2` steps (so sampling noise is absent).
+pub fn convergence(
+    scene: &Scene,
+    assets: &AssetSource,
+    o: &StudyOptions,
+    cache: &mut BakeCache,
+) -> Result<Vec<Convergence>, SceneError> {
+    let fixed = ["render.jitter=false", "render.pixel_jitter=false", "render.termination=none"];
+    let render = |overrides: Vec<String>, cache: &mut BakeCache| -> Result<RgbImage, SceneError> {
+        let mut s = scene.clone();
+        s.render.step_length = None;
+        let built = build(&s, assets, &overrides, cache)?;
+        Ok(render_image(built, o.width, o.height, 1))
+    };
+    let with = |extra: &[String]| -> Vec<String> {
+        fixed.iter().map(|s| s.to_string()).chain(extra.iter().cloned()).collect()
+    };
+    let reference = render(
+        with(&[format!("render.steps={}", o.reference_steps * 2), "render.quadrature=energy_conserving".into()]),
+        cache,
+    )?;
+    // From 8 steps (past the optically thick first subsegments) to 128 (before f32
+    // rounding, ~1e-6 of the mean, flattens the energy-conserving curve).
+    let steps: Vec<u32> = if o.quick { vec![8, 16, 32, 64] } else { (3..=7).map(|k| 1 << k).collect() };
+    let mut out = Vec::new();
+    for q in ["riemann", "energy_conserving"] {
+        let mut points = Vec::new();
+        for &n in &steps {
+            let img = render(with(&[format!("render.steps={n}"), format!("render.quadrature={q}")]), cache)?;
+            points.push((n, compare(&img, &reference).rmse));
+        }
+        out.push(Convergence { quadrature: q.into(), order: fitted_order(&points), points });
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quadrature_orders_on_the_smooth_homogeneous_scene() {
+        // The acceptance figure of the study: first order for Riemann, second for
+        // the energy-conserving quadrature, measured by the study's own sweep.
+        let scene =
+            crate::scene::load::parse_scene(crate::presets::preset_text("homogeneous_sphere").unwrap(), "t").unwrap();
+        let o = StudyOptions { width: 24, height: 24, reference_steps: 2048, quick: false, ..StudyOptions::new(true) };
+        let c = convergence(&scene, &AssetSource::Embedded, &o, &mut BakeCache::default()).unwrap();
+        let order = |q: &str| c.iter().find(|c| c.quadrature == q).unwrap().order;
+        assert!((0.9..=1.1).contains(&order("riemann")), "{c:?}");
+        assert!((1.8..=2.2).contains(&order("energy_conserving")), "{c:?}");
+    }
+}

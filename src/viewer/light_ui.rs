@@ -1,0 +1,76 @@
+//! The Light and display panel (light direction as angles and a drag pad,
+//! irradiance, background, exposure, tone map) and the Camera panel. Ranges come
+//! from [`crate::limits::panel`].
+
+use super::orbit::{angles_of, dir_of};
+use crate::limits::panel;
+use crate::scene::{Rgb, Scene, Tonemap};
+use egui::{ComboBox, Slider, Ui};
+
+/// Light direction (angles and a drag pad), irradiance, background, exposure.
+pub fn light_ui(ui: &mut Ui, scene: &mut Scene) {
+    let (mut az, mut el) = angles_of(scene.light.dir_to_light);
+    let before = (az, el);
+    ui.add(Slider::new(&mut az, -180.0..=180.0).text("light azimuth °"))
+        .on_hover_text("Direction toward the light: angle about +y, 0 = toward the camera's default side (+z)");
+    ui.add(Slider::new(&mut el, -89.9..=89.9).text("light elevation °")).on_hover_text("Angle above the horizon");
+    // Drag pad: x is azimuth, y is elevation.
+    let (rect, resp) = ui.allocate_exact_size(egui::vec2(120.0, 60.0), egui::Sense::click_and_drag());
+    let painter = ui.painter_at(rect);
+    painter.rect_stroke(rect, 2.0, ui.visuals().widgets.inactive.fg_stroke, egui::StrokeKind::Inside);
+    let to_pos = |az: f64, el: f64| {
+        egui::pos2(
+            rect.left() + ((az + 180.0) / 360.0) as f32 * rect.width(),
+            rect.bottom() - ((el + 90.0) / 180.0) as f32 * rect.height(),
+        )
+    };
+    painter.circle_filled(to_pos(az, el), 4.0, ui.visuals().selection.bg_fill);
+    if let Some(p) = resp.interact_pointer_pos().filter(|_| resp.dragged() || resp.clicked()) {
+        az = (((p.x - rect.left()) / rect.width()) as f64 * 360.0 - 180.0).clamp(-180.0, 180.0);
+        el = (((rect.bottom() - p.y) / rect.height()) as f64 * 180.0 - 90.0).clamp(-89.9, 89.9);
+    }
+    resp.on_hover_text("Drag to move the light: left-right is azimuth, up-down is elevation");
+    if (az, el) != before {
+        scene.light.dir_to_light = dir_of(az, el);
+    }
+
+    let e = &mut scene.light.irradiance;
+    let mut intensity = e.max_channel();
+    let mut colour = if intensity > 0.0 { e.0.map(|c| (c / intensity) as f32) } else { [1.0; 3] };
+    ui.horizontal(|ui| {
+        let changed_c =
+            ui.color_edit_button_rgb(&mut colour).on_hover_text("Colour of the light's irradiance").changed();
+        let changed_i = ui
+            .add(Slider::new(&mut intensity, panel::IRRADIANCE).logarithmic(true).text("irradiance"))
+            .on_hover_text("Irradiance E on a plane perpendicular to the light (largest channel)")
+            .changed();
+        if changed_c || changed_i {
+            *e = Rgb(colour.map(|c| c as f64 * intensity));
+        }
+    });
+    let mut bg = scene.background.0.map(|c| c as f32);
+    ui.horizontal(|ui| {
+        if ui.color_edit_button_rgb(&mut bg).on_hover_text("Radiance behind the volume, seen through it").changed() {
+            scene.background = Rgb(bg.map(|c| c as f64));
+        }
+        ui.label("background");
+    });
+    ui.add(Slider::new(&mut scene.render.exposure, panel::EXPOSURE_STOPS).text("exposure (stops)"))
+        .on_hover_text("Display only: radiance * 2^exposure before the tone map; does not restart accumulation");
+    ComboBox::from_label("tone map")
+        .selected_text(match scene.render.tonemap {
+            Tonemap::Clamp => "clamp",
+            Tonemap::Reinhard => "Reinhard",
+        })
+        .show_ui(ui, |ui| {
+            ui.selectable_value(&mut scene.render.tonemap, Tonemap::Clamp, "clamp");
+            ui.selectable_value(&mut scene.render.tonemap, Tonemap::Reinhard, "Reinhard");
+        });
+}
+
+/// Camera field of view; returns true when "reset camera" was clicked.
+pub fn camera_ui(ui: &mut Ui, scene: &mut Scene) -> bool {
+    ui.add(Slider::new(&mut scene.camera.fov_y_deg, panel::FOV_Y_DEG).text("fov y °"))
+        .on_hover_text("Vertical field of view");
+    ui.button("Reset camera (R)").on_hover_text("Back to the scene's camera").clicked()
+}

@@ -1,0 +1,117 @@
+//! The UI's end of the render worker: what was sent, and when to send again.
+//!
+//! How it works: each UI frame, [`WorkerLink::sync`] compares the edited scene
+//! (without its display-only keys, exposure and tone map), the size, the spp cap
+//! and the backend with what was last sent, and submits a new [`Job`] at once when
+//! any of them changed: a preview job while the pointer is held down on a
+//! control, the full job when it is released. Display settings go over on their
+//! own, so changing them never restarts accumulation.
+
+use super::worker::{GpuTarget, Job, RenderWorker};
+use crate::assets::AssetSource;
+use crate::backend::{Backend, ImageSize};
+use crate::display::DisplaySettings;
+use crate::scene::Scene;
+use std::time::Instant;
+
+/// What a job was made of, to tell whether the next UI frame needs a new one.
+#[derive(Clone, Debug, PartialEq)]
+struct SentJob {
+    /// The scene without its display-only keys.
+    scene: Scene,
+    size: ImageSize,
+    max_spp: u32,
+    backend: Backend,
+}
+
+/// The scene as far as rendering is concerned: exposure and tone map only
+/// change the display.
+fn render_part(scene: &Scene) -> Scene {
+    let mut s = scene.clone();
+    s.render.exposure = 0.0;
+    s.render.tonemap = Default::default();
+    s
+}
+
+/// What the UI asks of the worker.
+#[derive(Clone, Debug)]
+pub struct Request<'a> {
+    /// The edited scene.
+    pub scene: &'a Scene,
+    /// Where its grid paths resolve.
+    pub assets: &'a AssetSource,
+    /// Full image size.
+    pub size: ImageSize,
+    /// Samples per pixel to stop at.
+    pub max_spp: u32,
+    /// Which renderer.
+    pub backend: Backend,
+    /// How to show the image.
+    pub display: DisplaySettings,
+}
+
+/// The worker handle and what was last sent to it.
+pub struct WorkerLink {
+    /// The worker.
+    pub worker: RenderWorker,
+    generation: u64,
+    sent: Option<SentJob>,
+    sent_preview: bool,
+    sent_display: DisplaySettings,
+    /// The generation of the last change and when it was made (for the
+    /// change-to-image latency).
+    pub changed_at: Option<(u64, Instant)>,
+}
+
+impl WorkerLink {
+    /// Starts the worker with `display`; `repaint` wakes the UI.
+    pub fn start(display: DisplaySettings, gpu: Option<GpuTarget>, repaint: impl Fn() + Send + 'static) -> Self {
+        Self {
+            worker: RenderWorker::start(display, gpu, repaint),
+            generation: 0,
+            sent: None,
+            sent_preview: false,
+            sent_display: display,
+            changed_at: None,
+        }
+    }
+
+    /// Generation of the latest job sent.
+    pub fn generation(&self) -> u64 {
+        self.generation
+    }
+
+    /// Forgets what was sent, so the next [`Self::sync`] sends a job.
+    pub fn resend(&mut self) {
+        self.sent = None;
+    }
+
+    /// Sends what changed since the last call. Returns true when a job was sent.
+    pub fn sync(&mut self, r: &Request, pointer_down: bool) -> bool {
+        if r.display != self.sent_display {
+            self.worker.set_display(r.display);
+            self.sent_display = r.display;
+        }
+        let key = SentJob { scene: render_part(r.scene), size: r.size, max_spp: r.max_spp, backend: r.backend };
+        let changed = self.sent.as_ref() != Some(&key);
+        let preview = changed && pointer_down && self.sent.is_some();
+        let release = !pointer_down && self.sent_preview;
+        if !(changed || release) {
+            return false;
+        }
+        self.generation += 1;
+        self.worker.submit(Job {
+            backend: r.backend,
+            scene: r.scene.clone(),
+            assets: r.assets.clone(),
+            size: r.size,
+            preview,
+            max_spp: r.max_spp,
+            generation: self.generation,
+        });
+        self.sent = Some(key);
+        self.sent_preview = preview;
+        self.changed_at = Some((self.generation, Instant::now()));
+        true
+    }
+}

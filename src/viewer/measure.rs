@@ -1,0 +1,104 @@
+//! `volscope view --measure N`: the built-in measurement of UI frame time and
+//! change-to-image latency. It makes N parameter changes (sigma_s up and down by
+//! 5 %), alternately as a drag (preview) and a release (full image), waits for the
+//! first image of each, then prints the figures and closes the window.
+
+use std::time::{Duration, Instant};
+
+/// A change whose first image is awaited.
+#[derive(Clone, Copy, Debug)]
+pub struct PendingChange {
+    /// The job generation it made.
+    pub generation: u64,
+    /// When it was made.
+    pub at: Instant,
+    /// Sent as a drag (preview).
+    pub preview: bool,
+}
+
+/// The measurement in progress.
+#[derive(Debug)]
+pub struct Measure {
+    changes_left: u32,
+    /// The change awaiting its image.
+    pub pending: Option<PendingChange>,
+    latencies_full_ms: Vec<f64>,
+    latencies_preview_ms: Vec<f64>,
+    ui_ms: Vec<f64>,
+    next_change_at: Instant,
+}
+
+/// What the app should do next for the measurement.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MeasureStep {
+    /// Nothing yet.
+    Wait,
+    /// Make a change, as a drag (`preview`) or a release.
+    Change {
+        /// Send as a preview.
+        preview: bool,
+        /// Scale sigma_s up (else down).
+        up: bool,
+    },
+    /// Done: the report was printed; close the window.
+    Finished,
+}
+
+fn stats(v: &mut [f64]) -> String {
+    v.sort_by(f64::total_cmp);
+    let q = |f: f64| v.get(((v.len() as f64 - 1.0) * f).round() as usize).copied().unwrap_or(f64::NAN);
+    format!("median {:.1} ms, p95 {:.1} ms, max {:.1} ms over {}", q(0.5), q(0.95), q(1.0), v.len())
+}
+
+impl Measure {
+    /// A measurement of `changes` changes, starting 3 s after the window opens.
+    pub fn new(changes: u32) -> Self {
+        Self {
+            changes_left: changes,
+            pending: None,
+            latencies_full_ms: Vec::new(),
+            latencies_preview_ms: Vec::new(),
+            ui_ms: Vec::new(),
+            next_change_at: Instant::now() + Duration::from_secs(3),
+        }
+    }
+
+    /// Records one UI frame's duration.
+    pub fn ui_frame(&mut self, ms: f64) {
+        self.ui_ms.push(ms);
+    }
+
+    /// A new image of `generation` arrived.
+    pub fn image_shown(&mut self, generation: u64) {
+        if let Some(p) = self.pending
+            && p.generation == generation
+        {
+            let ms = p.at.elapsed().as_secs_f64() * 1e3;
+            if p.preview { self.latencies_preview_ms.push(ms) } else { self.latencies_full_ms.push(ms) }
+            self.pending = None;
+            self.next_change_at = Instant::now() + Duration::from_millis(700);
+        }
+    }
+
+    /// What to do now; `frames` is the frame count on screen, `render` a line on
+    /// the render speed for the report.
+    pub fn next(&mut self, frames: u32, render: &str) -> MeasureStep {
+        if self.pending.is_some() || Instant::now() < self.next_change_at || frames == 0 {
+            return MeasureStep::Wait;
+        }
+        if self.changes_left == 0 {
+            println!("ui frame time while rendering: {}", stats(&mut self.ui_ms));
+            println!("change to first full-resolution image: {}", stats(&mut self.latencies_full_ms));
+            println!("change to first preview image: {}", stats(&mut self.latencies_preview_ms));
+            println!("render: {render}");
+            return MeasureStep::Finished;
+        }
+        self.changes_left -= 1;
+        MeasureStep::Change { preview: self.changes_left % 2 == 1, up: self.changes_left % 4 < 2 }
+    }
+
+    /// A measured drag holds the pointer down until its preview arrives.
+    pub fn holds_pointer(&self) -> bool {
+        self.pending.is_some_and(|p| p.preview)
+    }
+}

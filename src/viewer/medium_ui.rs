@@ -1,0 +1,121 @@
+//! The Medium panel: coefficients, asymmetry and the phase plot, the density and
+//! its parameters, emission. Only the controls the scene's density uses are shown
+//! (no noise controls without a noise density). Ranges come from
+//! [`crate::limits::panel`], inside what the renderer accepts.
+
+use crate::limits::panel;
+use crate::phase::henyey_greenstein;
+use crate::scene::{DensityDesc, Rgb, Scene};
+use egui::{DragValue, Slider, Ui};
+
+fn coefficient_ui(ui: &mut Ui, label: &str, v: &mut Rgb, rgb: &mut bool, tip: &str) {
+    ui.horizontal(|ui| {
+        if *rgb {
+            ui.label(label).on_hover_text(tip);
+            for (c, name) in v.0.iter_mut().zip(["r", "g", "b"]) {
+                ui.add(DragValue::new(c).speed(0.01).range(panel::CHANNEL).prefix(format!("{name} "))).on_hover_text(tip);
+            }
+        } else {
+            let mut grey = v.0[0];
+            if ui.add(Slider::new(&mut grey, panel::COEFFICIENT).logarithmic(true).text(label)).on_hover_text(tip).changed() {
+                *v = Rgb::grey(grey);
+            }
+        }
+        if ui.checkbox(rgb, "RGB").on_hover_text("Edit the three channels separately").changed() && !*rgb {
+            *v = Rgb::grey(v.0[0]);
+        }
+    });
+}
+
+/// Medium: coefficients, asymmetry, density and its parameters, emission.
+pub fn medium_ui(ui: &mut Ui, scene: &mut Scene, rgb_a: &mut bool, rgb_s: &mut bool) {
+    let m = &mut scene.medium;
+    coefficient_ui(
+        ui,
+        "sigma_a",
+        &mut m.sigma_a,
+        rgb_a,
+        "sigma_a: absorption coefficient per unit length at density 1",
+    );
+    coefficient_ui(
+        ui,
+        "sigma_s",
+        &mut m.sigma_s,
+        rgb_s,
+        "sigma_s: scattering coefficient per unit length at density 1",
+    );
+    ui.add(Slider::new(&mut m.g, -panel::G_ABS_MAX..=panel::G_ABS_MAX).text("g")).on_hover_text(
+        "g: Henyey-Greenstein asymmetry, the mean cosine of the scattering angle. 0 is isotropic, \
+         > 0 scatters forward (a view toward the light brightens)",
+    );
+    match &mut m.density {
+        DensityDesc::Constant(d) => {
+            ui.add(Slider::new(d, panel::COEFFICIENT).logarithmic(true).text("density"))
+                .on_hover_text("Constant density d: sigma_a and sigma_s are multiplied by it everywhere");
+        }
+        DensityDesc::Noise(n) => {
+            ui.label("Noise density (fBm of Perlin noise)");
+            ui.add(Slider::new(&mut n.scale, panel::COEFFICIENT).logarithmic(true).text("density scale"))
+                .on_hover_text("Multiplies the noise: the density where the fBm is 1");
+            ui.add(Slider::new(&mut n.frequency, panel::NOISE_FREQUENCY).logarithmic(true).text("frequency"))
+                .on_hover_text("Spatial frequency of the first octave, cycles per scene unit");
+            ui.add(Slider::new(&mut n.octaves, panel::NOISE_OCTAVES).text("octaves")).on_hover_text("Number of noise octaves summed");
+            ui.add(Slider::new(&mut n.lacunarity, panel::NOISE_LACUNARITY).text("lacunarity"))
+                .on_hover_text("Frequency ratio between successive octaves");
+            ui.add(Slider::new(&mut n.gain, panel::NOISE_GAIN).text("gain"))
+                .on_hover_text("Amplitude ratio between successive octaves");
+            ui.add(Slider::new(&mut n.offset, panel::NOISE_OFFSET).text("offset"))
+                .on_hover_text("Added to the fBm before clamping at 0: negative values thin the cloud");
+            let end = n.falloff_end;
+            ui.add(Slider::new(&mut n.falloff_start, *panel::NOISE_FALLOFF.start()..=(end - 0.01).max(0.0)).text("falloff start"))
+                .on_hover_text("Normalised radius where the density starts fading toward the boundary");
+            let start = n.falloff_start;
+            ui.add(Slider::new(&mut n.falloff_end, (start + 0.01)..=*panel::NOISE_FALLOFF.end()).text("falloff end"))
+                .on_hover_text("Normalised radius where the density reaches 0");
+            ui.add(DragValue::new(&mut n.seed).prefix("noise seed ")).on_hover_text("Seed of the Perlin permutation");
+        }
+        DensityDesc::Grid(g) => {
+            ui.label(format!("Grid density: {}", g.path)).on_hover_text("A Mitsuba .vol grid filling the box volume");
+            ui.add(Slider::new(&mut g.scale, panel::COEFFICIENT).logarithmic(true).text("density scale"))
+                .on_hover_text("Multiplies every voxel value");
+        }
+    }
+    if let Some(e) = &mut m.emission {
+        ui.horizontal(|ui| {
+            ui.label("emission Le").on_hover_text("Emitted radiance: adds sigma_a * d * Le per unit length");
+            for (c, name) in e.0.iter_mut().zip(["r", "g", "b"]) {
+                ui.add(DragValue::new(c).speed(0.02).range(panel::CHANNEL).prefix(format!("{name} ")));
+            }
+        });
+    }
+    phase_plot_ui(ui, m.g as f32);
+}
+
+/// A polar plot of the phase function for the current g: radius p(theta) / p_max
+/// with the light to the right (theta = 0 is toward the light, from the camera ray).
+pub fn phase_plot_ui(ui: &mut Ui, g: f32) {
+    use egui_plot::{Line, Plot, PlotPoints};
+    let pmax = henyey_greenstein(g, if g >= 0.0 { 1.0 } else { -1.0 });
+    let pts: Vec<[f64; 2]> = (0..=360)
+        .map(|i| {
+            let th = (i as f64).to_radians();
+            let r = (henyey_greenstein(g, th.cos() as f32) / pmax) as f64;
+            [r * th.cos(), r * th.sin()]
+        })
+        .collect();
+    ui.label(format!("phase function, g = {g:.3} (max {pmax:.3} / sr)"))
+        .on_hover_text("p(theta) / p_max in polar form; theta = 0 (right) is scattering straight on along the ray");
+    Plot::new("phase_plot")
+        .height(110.0)
+        .data_aspect(1.0)
+        .allow_drag(false)
+        .allow_zoom(false)
+        .allow_scroll(false)
+        .show_axes(false)
+        .include_x(-1.05)
+        .include_x(1.05)
+        .include_y(-0.6)
+        .include_y(0.6)
+        .show(ui, |p| p.line(Line::new("p(theta)", PlotPoints::from(pts))));
+}
+

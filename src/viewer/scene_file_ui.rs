@@ -1,0 +1,62 @@
+//! The Scene panel: pick a preset, open a scene file, save the current
+//! parameters as a new file (never overwriting one).
+
+use super::app::ViewerOptions;
+use super::state::{Notice, SceneEdit};
+use crate::assets::AssetSource;
+use egui::Ui;
+use std::path::PathBuf;
+
+/// Draws the panel; returns a notice for the status bar when something happened.
+pub fn scene_file_ui(ui: &mut Ui, edit: &mut SceneEdit) -> Option<Notice> {
+    let mut notice = None;
+    ui.horizontal(|ui| {
+        let current = edit.source_label.clone();
+        egui::ComboBox::from_label("preset").selected_text(current).show_ui(ui, |ui| {
+            for (name, _) in crate::presets::PRESETS {
+                if ui.selectable_label(false, *name).clicked() {
+                    match ViewerOptions::preset(name) {
+                        Ok(o) => edit.load(o.scene, o.assets, o.source_label),
+                        Err(e) => notice = Some(Notice::error(e.to_string())),
+                    }
+                }
+            }
+        });
+    });
+    ui.horizontal(|ui| {
+        let l = ui.label("file");
+        ui.text_edit_singleline(&mut edit.scene_path).labelled_by(l.id).on_hover_text("Path of a scene TOML file");
+    });
+    ui.horizontal(|ui| {
+        if ui.button("Open").on_hover_text("Load the scene file named above").clicked() {
+            let path = PathBuf::from(&edit.scene_path);
+            let loaded = std::fs::read_to_string(&path)
+                .map_err(|e| format!("reading {}: {e}", path.display()))
+                .and_then(|t| {
+                    crate::scene::load::parse_scene(&t, &path.display().to_string()).map_err(|e| e.to_string())
+                });
+            match loaded {
+                Ok(scene) => {
+                    let dir = path.parent().map(|p| p.to_path_buf()).unwrap_or_default();
+                    edit.load(scene, AssetSource::Dir(dir), path.display().to_string());
+                }
+                Err(e) => notice = Some(Notice::error(e)),
+            }
+        }
+        if ui
+            .button("Save as")
+            .on_hover_text("Write the current parameters to the file named above (never overwrites)")
+            .clicked()
+        {
+            let path = PathBuf::from(&edit.scene_path);
+            let result = edit.scene.to_toml().map_err(|e| e.to_string()).and_then(|t| {
+                    crate::output::write_atomically(&path, t.as_bytes(), false).map_err(|e| e.to_string())
+                });
+            notice = Some(match result {
+                Ok(()) => Notice::info(format!("Saved {}", path.display())),
+                Err(e) => Notice::error(e),
+            });
+        }
+    });
+    notice
+}

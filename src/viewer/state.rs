@@ -1,0 +1,171 @@
+//! The viewer's sub-states, each owned by [`super::ViewerApp`] and edited by the
+//! panel that shows it: the scene being edited, the output settings, the pinned
+//! probe, the compare mode, a notice, and what is on screen.
+
+use super::worker::Snapshot;
+use crate::assets::AssetSource;
+use crate::backend::{Backend, ImageSize};
+use crate::display::CompareMode;
+use crate::probe::Probe;
+use crate::scene::Scene;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// The scene being edited and where it came from.
+#[derive(Clone, Debug)]
+pub struct SceneEdit {
+    /// The scene with the user's edits.
+    pub scene: Scene,
+    /// As loaded (the camera reset goes back to it).
+    pub initial_scene: Scene,
+    /// Where its grid paths resolve.
+    pub assets: AssetSource,
+    /// A name for the status bar (file path or preset).
+    pub source_label: String,
+    /// The path typed in the Scene panel.
+    pub scene_path: String,
+    /// sigma_a edited per channel.
+    pub rgb_a: bool,
+    /// sigma_s edited per channel.
+    pub rgb_s: bool,
+}
+
+impl SceneEdit {
+    /// Editing `scene`.
+    pub fn new(scene: Scene, assets: AssetSource, source_label: String) -> Self {
+        Self {
+            rgb_a: !scene.medium.sigma_a.is_grey(),
+            rgb_s: !scene.medium.sigma_s.is_grey(),
+            initial_scene: scene.clone(),
+            scene,
+            assets,
+            source_label,
+            scene_path: String::new(),
+        }
+    }
+
+    /// Replaces the scene (keeping the typed path).
+    pub fn load(&mut self, scene: Scene, assets: AssetSource, source_label: String) {
+        let path = std::mem::take(&mut self.scene_path);
+        *self = Self::new(scene, assets, source_label);
+        self.scene_path = path;
+    }
+}
+
+/// Resolution, accumulation limit, backend and screenshot folder.
+#[derive(Clone, Debug)]
+pub struct OutputSettings {
+    /// Render width in pixels.
+    pub width: u32,
+    /// Render height in pixels.
+    pub height: u32,
+    /// Scale the image to the panel.
+    pub fit: bool,
+    /// Stop accumulating after this many samples per pixel.
+    pub max_spp: u32,
+    /// The backend chosen.
+    pub backend: Backend,
+    /// Why the GPU backend cannot be chosen, when it cannot.
+    pub gpu_unavailable: Option<String>,
+    /// Folder for screenshots.
+    pub screenshot_dir: String,
+}
+
+impl OutputSettings {
+    /// The render size.
+    pub fn size(&self) -> ImageSize {
+        ImageSize::new(self.width, self.height)
+    }
+
+    /// The folder for screenshots.
+    pub fn screenshot_dir(&self) -> PathBuf {
+        PathBuf::from(&self.screenshot_dir)
+    }
+}
+
+/// The pinned ray probe.
+#[derive(Clone, Debug, Default)]
+pub struct ProbeState {
+    /// The pixel pinned.
+    pub pixel: Option<(u32, u32)>,
+    /// The probe of the pixel in the scene on screen.
+    pub probe: Option<Probe>,
+    /// The generation and pixel the probe was computed for.
+    pub computed_for: Option<(u64, (u32, u32))>,
+}
+
+impl ProbeState {
+    /// Unpins the probe.
+    pub fn unpin(&mut self) {
+        *self = Self::default();
+    }
+}
+
+/// The compare mode against a stored reference.
+#[derive(Clone, Debug)]
+pub struct CompareState {
+    /// What to show.
+    pub mode: CompareMode,
+    /// Gain of the difference view.
+    pub difference_gain: f32,
+    /// What the stored reference is, when one is stored.
+    pub reference_label: Option<String>,
+}
+
+impl Default for CompareState {
+    fn default() -> Self {
+        Self { mode: CompareMode::Off, difference_gain: 10.0, reference_label: None }
+    }
+}
+
+/// A message under the status bar.
+#[derive(Clone, Debug)]
+pub struct Notice {
+    /// The text.
+    pub text: String,
+    /// Shown as an error.
+    pub error: bool,
+    /// When it was raised (it fades after 10 s).
+    pub at: Instant,
+}
+
+impl Notice {
+    /// An informational notice.
+    pub fn info(text: impl Into<String>) -> Self {
+        Self { text: text.into(), error: false, at: Instant::now() }
+    }
+
+    /// An error notice.
+    pub fn error(text: impl Into<String>) -> Self {
+        Self { text: text.into(), error: true, at: Instant::now() }
+    }
+}
+
+/// What is on screen: the latest snapshot and the texture it was uploaded to.
+#[derive(Default)]
+pub struct Shown {
+    /// The snapshot the image on screen comes from.
+    pub snapshot: Arc<Snapshot>,
+    /// The egui texture CPU images are uploaded into.
+    pub texture: Option<egui::TextureHandle>,
+    /// The last snapshot serial whose image was taken.
+    pub serial: u64,
+    /// From the last parameter change to its first image, milliseconds.
+    pub last_latency_ms: Option<f64>,
+}
+
+/// The image on screen, for tests and the status bar.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ShownState {
+    /// Job generation of the image.
+    pub generation: u64,
+    /// Frames accumulated in it.
+    pub frames: u32,
+    /// Whether it is a preview.
+    pub preview: bool,
+    /// The backend that rendered it.
+    pub backend: Backend,
+    /// Whether it is shown straight from a GPU texture.
+    pub from_gpu_texture: bool,
+}

@@ -1,0 +1,82 @@
+//! The status bar: frames, speed, size, backend, UI time, latency, build time,
+//! the scene's source, and errors, warnings and notices.
+
+use super::state::{Notice, OutputSettings};
+use super::worker::{PREVIEW_DIVISOR, Snapshot};
+use egui::Ui;
+
+/// What the status bar shows.
+pub struct Status<'a> {
+    /// The snapshot on screen.
+    pub snapshot: &'a Snapshot,
+    /// Output settings (size, spp cap).
+    pub output: &'a OutputSettings,
+    /// Milliseconds the last UI frame took.
+    pub ui_ms: f64,
+    /// From the last change to its first image, milliseconds.
+    pub last_latency_ms: Option<f64>,
+    /// Where the scene came from.
+    pub source_label: &'a str,
+    /// The scene's warnings.
+    pub warnings: Vec<String>,
+    /// The current notice.
+    pub notice: Option<&'a Notice>,
+}
+
+/// Draws the status bar.
+pub fn status_ui(ui: &mut Ui, s: &Status) {
+    let snap = s.snapshot;
+    let out = s.output;
+    ui.horizontal_wrapped(|ui| {
+        let res = if snap.preview {
+            format!("{}x{} preview", (out.width / PREVIEW_DIVISOR).max(1), (out.height / PREVIEW_DIVISOR).max(1))
+        } else {
+            format!("{}x{}", out.width, out.height)
+        };
+        ui.label(format!("{} / {} spp", snap.frames, out.max_spp));
+        ui.separator();
+        ui.label(format!("{:.1} ms/frame", snap.frame_ms));
+        ui.separator();
+        ui.label(format!("{:.2} M samples/s", snap.samples_per_sec / 1e6));
+        ui.separator();
+        ui.label(res);
+        ui.separator();
+        ui.label(snap.backend.label()).on_hover_text("The backend that rendered the image on screen");
+        ui.separator();
+        ui.label(format!("UI {:.1} ms", s.ui_ms)).on_hover_text("Time spent building this UI frame");
+        if let Some(l) = s.last_latency_ms {
+            ui.separator();
+            ui.label(format!("change to image {l:.0} ms"))
+                .on_hover_text("From the last parameter change to its first image on screen");
+        }
+        ui.separator();
+        ui.label(format!("build {:.0} ms", snap.build_ms)).on_hover_text("Validating the scene and baking its grids");
+        if let Some(res) = grid_resolution(snap) {
+            ui.separator();
+            ui.label(format!("grid {} x {} x {}", res[0], res[1], res[2])).on_hover_text("Voxels of the density grid");
+        }
+        ui.separator();
+        ui.label(s.source_label);
+    });
+    if let Some(e) = &snap.error {
+        ui.colored_label(ui.visuals().error_fg_color, e);
+    }
+    for w in &s.warnings {
+        ui.colored_label(ui.visuals().warn_fg_color, w);
+    }
+    if let Some(n) = s.notice
+        && n.at.elapsed().as_secs() < 10
+    {
+        let c = if n.error { ui.visuals().error_fg_color } else { ui.visuals().text_color() };
+        ui.colored_label(c, &n.text);
+    }
+}
+
+/// The voxel resolution of a scene's grid file (not of a bake).
+fn grid_resolution(snap: &Snapshot) -> Option<[u32; 3]> {
+    let scene = snap.scene.as_ref()?;
+    match (&scene.scene.medium.density, &scene.medium.density) {
+        (crate::scene::DensityDesc::Grid(_), crate::density::Density::Grid(g)) => Some(g.resolution().to_array()),
+        _ => None,
+    }
+}
