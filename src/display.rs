@@ -13,7 +13,7 @@
 //! times a gain, the split view the reference on the left half (columns
 //! x < width / 2).
 
-use crate::output::RgbImage;
+use crate::rgb_image::RgbImage;
 use crate::scene::Tonemap;
 use glam::Vec3;
 

@@ -30,6 +30,7 @@ pub mod phase;
 pub mod presets;
 pub mod probe;
 pub mod render_scene;
+pub mod rgb_image;
 pub mod rng;
 pub mod scene;
 pub mod shape;

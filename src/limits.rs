@@ -157,23 +157,33 @@ mod tests {
 
     #[test]
     fn every_panel_range_lies_inside_what_validation_accepts() {
-        inside("steps", &panel::STEPS, &STEPS);
-        inside("light steps", &panel::LIGHT_STEPS, &STEPS);
-        inside("bake resolution", &panel::BAKE_RES, &BAKE_RES);
-        inside("frequency", &panel::NOISE_FREQUENCY, &NOISE_FREQUENCY);
-        inside("octaves", &panel::NOISE_OCTAVES, &NOISE_OCTAVES);
-        inside("lacunarity", &panel::NOISE_LACUNARITY, &NOISE_LACUNARITY);
-        inside("gain", &panel::NOISE_GAIN, &NOISE_GAIN);
-        inside("offset", &panel::NOISE_OFFSET, &NOISE_OFFSET);
-        inside("falloff", &panel::NOISE_FALLOFF, &NOISE_FALLOFF);
-        inside("threshold", &panel::ROULETTE_THRESHOLD, &ROULETTE_THRESHOLD);
-        inside("d", &panel::ROULETTE_D, &ROULETTE_D);
-        inside("exposure", &panel::EXPOSURE_STOPS, &EXPOSURE_STOPS);
-        inside("fov", &panel::FOV_Y_DEG, &FOV_Y_DEG);
+        let counts = [
+            ("steps", &panel::STEPS, &STEPS),
+            ("light steps", &panel::LIGHT_STEPS, &STEPS),
+            ("bake resolution", &panel::BAKE_RES, &BAKE_RES),
+            ("octaves", &panel::NOISE_OCTAVES, &NOISE_OCTAVES),
+        ];
+        for (name, p, a) in counts {
+            inside(name, p, a);
+        }
         let values = 0.0..=MAX_VALUE;
-        inside("coefficients", &panel::COEFFICIENT, &values);
-        inside("channels", &panel::CHANNEL, &values);
-        inside("irradiance", &panel::IRRADIANCE, &values);
+        let reals = [
+            ("frequency", &panel::NOISE_FREQUENCY, &NOISE_FREQUENCY),
+            ("lacunarity", &panel::NOISE_LACUNARITY, &NOISE_LACUNARITY),
+            ("gain", &panel::NOISE_GAIN, &NOISE_GAIN),
+            ("offset", &panel::NOISE_OFFSET, &NOISE_OFFSET),
+            ("falloff", &panel::NOISE_FALLOFF, &NOISE_FALLOFF),
+            ("threshold", &panel::ROULETTE_THRESHOLD, &ROULETTE_THRESHOLD),
+            ("d", &panel::ROULETTE_D, &ROULETTE_D),
+            ("exposure", &panel::EXPOSURE_STOPS, &EXPOSURE_STOPS),
+            ("fov", &panel::FOV_Y_DEG, &FOV_Y_DEG),
+            ("coefficients", &panel::COEFFICIENT, &values),
+            ("channels", &panel::CHANNEL, &values),
+            ("irradiance", &panel::IRRADIANCE, &values),
+        ];
+        for (name, p, a) in reals {
+            inside(name, p, a);
+        }
         assert!(panel::G_ABS_MAX < 1.0);
     }
 

@@ -14,28 +14,11 @@
 use crate::display::display_rgb8;
 use crate::error::OutputError;
 use crate::scene::Tonemap;
-use glam::Vec3;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU32, Ordering};
 
-/// An RGB float image in row-major order, rows top to bottom.
-#[derive(Clone, Debug, PartialEq)]
-pub struct RgbImage {
-    /// Width in pixels.
-    pub width: u32,
-    /// Height in pixels.
-    pub height: u32,
-    /// `width * height` linear radiance values.
-    pub pixels: Vec<Vec3>,
-}
-
-impl RgbImage {
-    /// Pixel at (x, y).
-    pub fn at(&self, x: u32, y: u32) -> Vec3 {
-        self.pixels[(y * self.width + x) as usize]
-    }
-}
+pub use crate::rgb_image::RgbImage;
 
 /// Output formats by extension.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -135,6 +118,7 @@ pub fn write_atomically(path: &Path, bytes: &[u8], overwrite: bool) -> Result<()
 #[cfg(test)]
 mod tests {
     use super::*;
+    use glam::Vec3;
 
     #[test]
     fn exr_round_trips_linear_values() {

@@ -157,9 +157,16 @@ fn every_preset_passes_the_extremes_report() {
         let mut cache = volscope::render_scene::BakeCache::default();
         for case in volscope::study::extremes::cases() {
             let r =
-                volscope::study::extremes::run_case(&scene, &volscope::AssetSource::Embedded, &case, 6, 6, &mut cache)
+                volscope::study::extremes::run_case(&case_inputs(&scene, &case), &mut cache)
                     .unwrap();
             assert!(r.passes(), "{name}: {r:?}");
         }
     }
+}
+
+fn case_inputs<'a>(
+    scene: &'a volscope::scene::Scene,
+    case: &'a volscope::study::extremes::ExtremeCase,
+) -> volscope::study::extremes::CaseInputs<'a> {
+    volscope::study::extremes::CaseInputs { scene, assets: &volscope::AssetSource::Embedded, case, width: 6, height: 6 }
 }

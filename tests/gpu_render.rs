@@ -60,10 +60,17 @@ fn check(name: &str, scene: RenderScene, w: u32, h: u32, frames: u32) {
     let cpu = common::render_on(Backend::Cpu, scene.clone(), w, h, frames);
     let features = volscope::integrator::KernelFeatures::for_scene(&scene, KernelPath::Specialized);
     assert!(gpu.pixels.iter().all(|p| p.is_finite()), "{name}: non-finite GPU pixels");
-    let a = agreement(&gpu, &cpu);
-    eprintln!("{name}: mean {:.2e}, p99 {:.2e}, max {:.2e} ({features})", a.mean_rel, a.p99_rel, a.max_rel);
+    eprintln!("{name}: {features}");
+    assert_agree(name, &gpu, &cpu);
+}
+
+/// Fails, leaving actual, expected and difference images, unless `gpu` and `cpu`
+/// agree within the limits.
+fn assert_agree(name: &str, gpu: &RgbImage, cpu: &RgbImage) {
+    let a = agreement(gpu, cpu);
+    eprintln!("{name}: mean {:.2e}, p99 {:.2e}, max {:.2e}", a.mean_rel, a.p99_rel, a.max_rel);
     if a.mean_rel >= MEAN_LIMIT || a.p99_rel >= P99_LIMIT {
-        let dir = common::write_failure_images(&format!("gpu-{name}"), &gpu, &cpu);
+        let dir = common::write_failure_images(&format!("gpu-{}", name.replace([' ', ','], "_")), gpu, cpu);
         panic!(
             "{name}: GPU and CPU differ: mean {:.2e} p99 {:.2e} (limits {MEAN_LIMIT:e}, {P99_LIMIT:e}) of the mean radiance; images in {}",
             a.mean_rel,
@@ -140,12 +147,15 @@ fn every_extreme_case_is_stable_on_the_gpu_and_matches_the_cpu() {
         let mut g = common::open(Backend::Gpu, first, w, h);
         for case in volscope::study::extremes::cases() {
             let mut images = None;
+            let inputs = volscope::study::extremes::CaseInputs {
+                scene: &scene,
+                assets: &volscope::AssetSource::Embedded,
+                case: &case,
+                width: w,
+                height: h,
+            };
             let r = volscope::study::extremes::run_case_with(
-                &scene,
-                &volscope::AssetSource::Embedded,
-                &case,
-                w,
-                h,
+                &inputs,
                 &mut cache,
                 &mut |built| {
                     let s = Arc::new(built.clone());
@@ -159,17 +169,7 @@ fn every_extreme_case_is_stable_on_the_gpu_and_matches_the_cpu() {
             .unwrap();
             assert!(r.passes(), "{name}, {}: GPU {r:?}", case.label);
             let (gpu, cpu) = images.unwrap();
-            let a = agreement(&gpu, &cpu);
-            if a.mean_rel >= MEAN_LIMIT || a.p99_rel >= P99_LIMIT {
-                let dir = common::write_failure_images(&format!("gpu-extreme-{name}"), &gpu, &cpu);
-                panic!(
-                    "{name}, {}: mean {:.2e} p99 {:.2e}; images in {}",
-                    case.label,
-                    a.mean_rel,
-                    a.p99_rel,
-                    dir.display()
-                );
-            }
+            assert_agree(&format!("extreme {name}, {}", case.label), &gpu, &cpu);
         }
     }
 }

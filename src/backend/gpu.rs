@@ -17,7 +17,7 @@ impl ProgressiveRenderer for GpuRenderer {
     }
 
     fn size(&self) -> ImageSize {
-        ImageSize::new(self.width(), self.height())
+        GpuRenderer::size(self)
     }
 
     fn scene(&self) -> &Arc<RenderScene> {

@@ -111,10 +111,11 @@ pub fn run(a: StudyArgs) -> Result<()> {
     let overwrite = a.force;
     write_atomically(&dir.join("study.md"), md.as_bytes(), overwrite)?;
     write_atomically(&dir.join("study.csv"), study::csv(&rows).as_bytes(), overwrite)?;
-    plot_atomically(&dir.join("error_vs_time.png"), |p| plots::error_vs_time(p, &rows, &reference, &name, o.frames))?;
+    let inputs = plots::RowsPlot { rows: &rows, reference: &reference, title: &name, frames: o.frames };
+    plot_atomically(&dir.join("error_vs_time.png"), |p| plots::error_vs_time(p, &inputs))?;
     plot_atomically(&dir.join("error_vs_steps.png"), |p| plots::error_vs_steps(p, &convergence, &name))?;
     plot_atomically(&dir.join("termination_bias.png"), |p| {
-        plots::termination_bias(p, &rows, &reference, &name, o.frames)
+        plots::termination_bias(p, &inputs)
     })?;
     println!("{md}");
     eprintln!("wrote {} in {}", FILES.join(", "), dir.display());
@@ -134,7 +135,8 @@ fn run_extremes(
     let mut cache = BakeCache::default();
     let mut failed = 0;
     for c in extremes::cases() {
-        match extremes::run_case(scene, assets, &c, w, h, &mut cache) {
+        let inputs = extremes::CaseInputs { scene, assets, case: &c, width: w, height: h };
+        match extremes::run_case(&inputs, &mut cache) {
             Ok(r) => {
                 let ok = r.passes();
                 failed += !ok as u32;

@@ -11,9 +11,10 @@
 //! once.
 
 use super::gpu_types::DisplayParams;
+use super::renderer::GpuRenderer;
 #[cfg(any(test, feature = "test-support"))]
-use super::renderer::copy_back;
-use super::renderer::{GpuRenderer, create_module};
+use super::resources::copy_back;
+use super::resources::create_module;
 use super::{GpuContext, GpuError, shaders};
 use crate::display::{DisplaySettings, tonemap_code};
 use crate::limits::WORKGROUP_SIZE;
@@ -163,13 +164,14 @@ impl DisplayTarget {
     /// Writes `renderer`'s current mean into the texture, shown by `settings`
     /// (its compare mode applies only while a reference is set).
     pub fn resolve(&self, renderer: &GpuRenderer, settings: &DisplaySettings) -> Result<(), GpuError> {
-        if (renderer.width(), renderer.height()) != (self.width, self.height) {
+        let size = renderer.size();
+        if (size.width, size.height) != (self.width, self.height) {
             return Err(GpuError::Operation {
                 operation: "display",
                 message: format!(
                     "image {} x {} does not fit the {} x {} display texture",
-                    renderer.width(),
-                    renderer.height(),
+                    size.width,
+                    size.height,
                     self.width,
                     self.height
                 ),

@@ -7,7 +7,7 @@
 //! back. The scene uniform supplies the noise parameters.
 
 use super::gpu_types::SceneParams;
-use super::renderer::{copy_back, create_module};
+use super::resources::{copy_back, create_module};
 use super::{GpuContext, GpuError};
 use wgpu::util::DeviceExt;
 

@@ -28,6 +28,8 @@ pub mod gpu_types;
 pub mod kernels;
 mod pipeline;
 mod renderer;
+mod resources;
+mod scene_params;
 pub mod shaders;
 
 pub use context::{GpuContext, device_descriptor};
@@ -35,7 +37,9 @@ pub use display::DisplayTarget;
 #[cfg(any(test, feature = "test-support"))]
 pub use pipeline::covering_set;
 pub use pipeline::pipeline_constants;
-pub use renderer::{FRAME_SLOTS, GpuRenderer, create_module, scene_params};
+pub use renderer::{FRAME_SLOTS, GpuRenderer};
+pub use resources::create_module;
+pub use scene_params::scene_params;
 
 use crate::accumulator::Accumulator;
 use crate::backend::{Backend, BackendError, RunInputs};

@@ -5,7 +5,7 @@
 //! and the baked light-depth grid (a 16-byte placeholder where a scene has none:
 //! bindings cannot be empty), the noise permutation, and a zeroed
 //! [`AccumPixel`] buffer. Frame indices live in a ring of [`FRAME_SLOTS`] uniform
-//! slots read through a dynamic offset, so [`GpuRenderer::render_frames`] records
+//! slots read through a dynamic offset, so [`GpuRenderer::submit_frames`] records
 //! many frames in one submission. Pipelines are created on first use per
 //! [`KernelFeatures`] (decided in the core, turned into constants by
 //! [`super::pipeline_constants`]) and kept, so switching a scene's features back
@@ -13,8 +13,14 @@
 //! (the uniforms always, grids when they are other grids) and clears the
 //! accumulation. The renderer is driven through
 //! [`crate::backend::ProgressiveRenderer`] (implemented in `backend/gpu.rs`).
+//!
+//! (About 410 lines: the buffers, bind group and pipeline cache of one renderer
+//! change together; uniforms are in `scene_params.rs`, shared helpers in
+//! `resources.rs`.)
 
-use super::gpu_types::{AccumPixel, FrameParams, GridParams, SceneParams};
+use super::gpu_types::{AccumPixel, FrameParams, SceneParams};
+use super::resources::{check_size, copy_back, create_module, grid_buffer, read_buffer, storage_entry, uniform_entry};
+use super::scene_params::scene_params;
 use super::{GpuContext, GpuError, pipeline_constants, shaders};
 use crate::accumulator::Accumulator;
 use crate::backend::FrameTiming;
@@ -22,8 +28,6 @@ use crate::density::{Density, Grid};
 use crate::integrator::{KernelFeatures, KernelPath};
 use crate::limits::WORKGROUP_SIZE;
 use crate::render_scene::RenderScene;
-use crate::scene::Termination;
-use crate::shape::Shape;
 use std::collections::HashMap;
 use std::num::NonZeroU64;
 use std::sync::Arc;
@@ -62,144 +66,6 @@ pub struct GpuRenderer {
     pipelines: HashMap<KernelFeatures, wgpu::ComputePipeline>,
     bind_group: wgpu::BindGroup,
     timestamps: Option<Timestamps>,
-}
-
-fn grid_params(g: &Grid) -> GridParams {
-    let (min, max) = g.bounds();
-    let res = g.resolution();
-    GridParams {
-        min: min.to_array(),
-        res_x: res.x,
-        max: max.to_array(),
-        res_y: res.y,
-        voxels_per_unit: g.voxels_per_unit().to_array(),
-        res_z: res.z,
-    }
-}
-
-/// The uniforms of `scene` at `width` x `height`.
-pub fn scene_params(scene: &RenderScene, width: u32, height: u32) -> SceneParams {
-    let c = &scene.camera;
-    let m = &scene.medium;
-    let s = &scene.settings;
-    let (shape_a, shape_radius, shape_b) = match scene.shape {
-        Shape::Sphere { center, radius } => (center, radius, center),
-        Shape::Box { min, max } => (min, 0.0, max),
-    };
-    let mut p = SceneParams {
-        eye: c.eye.to_array(),
-        tan_half_fov_y: c.tan_half_fov_y,
-        cam_right: c.world_from_camera.x_axis.to_array(),
-        width,
-        cam_up: c.world_from_camera.y_axis.to_array(),
-        height,
-        cam_forward: c.world_from_camera.z_axis.to_array(),
-        seed: s.seed,
-        shape_a: shape_a.to_array(),
-        shape_radius,
-        shape_b: shape_b.to_array(),
-        steps: s.steps,
-        sigma_a: m.sigma_a.to_array(),
-        step_length: s.step_length.unwrap_or(0.0),
-        sigma_s: m.sigma_s.to_array(),
-        light_steps: s.light_steps,
-        sigma_t: m.sigma_t.to_array(),
-        g: m.g,
-        emission: m.emission.unwrap_or(glam::Vec3::ZERO).to_array(),
-        density: 0.0,
-        dir_to_light: scene.light.dir_to_light.to_array(),
-        roulette_threshold: if s.termination == Termination::None { 0.0 } else { s.roulette_threshold },
-        irradiance: scene.light.irradiance.to_array(),
-        roulette_d: s.roulette_d,
-        background: scene.background.to_array(),
-        ..SceneParams::default()
-    };
-    match &m.density {
-        Density::Constant(d) => p.density = *d,
-        Density::Noise(n) => {
-            let d = n.desc();
-            p.noise_octaves = d.octaves;
-            p.noise_frequency = d.frequency as f32;
-            p.noise_lacunarity = d.lacunarity as f32;
-            p.noise_gain = d.gain as f32;
-            p.noise_offset = d.offset as f32;
-            p.noise_scale = d.scale as f32;
-            p.noise_falloff_start = d.falloff_start as f32;
-            p.noise_falloff_end = d.falloff_end as f32;
-        }
-        Density::Grid(g) => p.density_grid = grid_params(g),
-    }
-    if let Some(l) = &scene.light_depth {
-        p.light_depth = grid_params(l);
-    }
-    p
-}
-
-fn check_size(ctx: &GpuContext, what: impl Into<String>, bytes: u64) -> Result<(), GpuError> {
-    let limits = ctx.device.limits();
-    let limit = limits.max_storage_buffer_binding_size.min(limits.max_buffer_size);
-    if bytes > limit {
-        return Err(GpuError::TooLarge { what: what.into(), bytes, limit });
-    }
-    Ok(())
-}
-
-fn grid_buffer(ctx: &GpuContext, label: &'static str, grid: Option<&Arc<Grid>>) -> Result<wgpu::Buffer, GpuError> {
-    let placeholder = [0.0f32; 4];
-    let data: &[f32] = grid.map(|g| g.data()).unwrap_or(&placeholder);
-    let bytes = std::mem::size_of_val(data) as u64;
-    if let Some(g) = grid {
-        let r = g.resolution();
-        check_size(ctx, format!("the {label} ({} x {} x {} voxels)", r.x, r.y, r.z), bytes)?;
-    }
-    ctx.scoped("uploading a grid", || {
-        ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some(label),
-            contents: bytemuck::cast_slice(data),
-            usage: wgpu::BufferUsages::STORAGE,
-        })
-    })
-}
-
-fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::COMPUTE,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Storage { read_only },
-            has_dynamic_offset: false,
-            min_binding_size: None,
-        },
-        count: None,
-    }
-}
-
-fn uniform_entry(binding: u32, dynamic: bool, size: u64) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::COMPUTE,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Uniform,
-            has_dynamic_offset: dynamic,
-            min_binding_size: NonZeroU64::new(size),
-        },
-        count: None,
-    }
-}
-
-/// Creates a shader module, reporting compile errors as [`GpuError::Shader`].
-pub fn create_module(
-    ctx: &GpuContext,
-    name: &'static str,
-    source: &'static str,
-) -> Result<wgpu::ShaderModule, GpuError> {
-    ctx.scoped("creating a shader module", || {
-        ctx.device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some(name),
-            source: wgpu::ShaderSource::Wgsl(source.into()),
-        })
-    })
-    .map_err(|e| GpuError::Shader { module: name, features: "any".into(), message: e.to_string() })
 }
 
 impl GpuRenderer {
@@ -402,14 +268,9 @@ impl GpuRenderer {
         self.path
     }
 
-    /// Image width.
-    pub fn width(&self) -> u32 {
-        self.width
-    }
-
-    /// Image height.
-    pub fn height(&self) -> u32 {
-        self.height
+    /// The image size.
+    pub fn size(&self) -> crate::backend::ImageSize {
+        crate::backend::ImageSize::new(self.width, self.height)
     }
 
     /// Frames accumulated.
@@ -555,48 +416,3 @@ impl GpuRenderer {
     }
 }
 
-/// Copies `bytes` from the GPU to the CPU: `record` writes them into a fresh
-/// MAP_READ staging buffer, which is then submitted, waited for and read.
-pub(crate) fn copy_back(
-    ctx: &GpuContext,
-    operation: &'static str,
-    bytes: u64,
-    record: impl FnOnce(&mut wgpu::CommandEncoder, &wgpu::Buffer),
-) -> Result<Vec<u8>, GpuError> {
-    let staging = ctx.device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("readback"),
-        size: bytes,
-        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    });
-    ctx.scoped(operation, || {
-        let mut enc = ctx.device.create_command_encoder(&Default::default());
-        record(&mut enc, &staging);
-        ctx.queue.submit([enc.finish()]);
-    })?;
-    read_buffer(ctx, &staging, bytes)
-}
-
-/// Maps `buffer` (MAP_READ, with completed writes) and copies `bytes` out.
-pub(crate) fn read_buffer(ctx: &GpuContext, buffer: &wgpu::Buffer, bytes: u64) -> Result<Vec<u8>, GpuError> {
-    let (tx, rx) = std::sync::mpsc::channel();
-    buffer.map_async(wgpu::MapMode::Read, 0..bytes, move |r| {
-        let _ = tx.send(r);
-    });
-    ctx.wait()?;
-    match rx.recv() {
-        Ok(Ok(())) => {}
-        Ok(Err(e)) => return Err(GpuError::Operation { operation: "reading back", message: e.to_string() }),
-        Err(_) => {
-            return Err(GpuError::Operation { operation: "reading back", message: "map callback dropped".into() });
-        }
-    }
-    let out = {
-        let view = buffer
-            .get_mapped_range(0..bytes)
-            .map_err(|e| GpuError::Operation { operation: "reading back", message: e.to_string() })?;
-        view.to_vec()
-    };
-    buffer.unmap();
-    Ok(out)
-}

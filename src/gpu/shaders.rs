@@ -24,30 +24,26 @@ fn compose(pieces: &[&str]) -> String {
     s
 }
 
+/// The pieces the renderer and the test kernels share, in order.
+const MARCHER_PIECES: [&str; 5] = [
+    shader!("gpu_types.wgsl"),
+    shader!("rng.wgsl"),
+    shader!("phase.wgsl"),
+    shader!("shape.wgsl"),
+    shader!("noise.wgsl"),
+];
+
 static RENDER: LazyLock<String> = LazyLock::new(|| {
-    compose(&[
-        shader!("gpu_types.wgsl"),
-        shader!("rng.wgsl"),
-        shader!("phase.wgsl"),
-        shader!("shape.wgsl"),
-        shader!("noise.wgsl"),
-        shader!("grid.wgsl"),
-        shader!("render.wgsl"),
-    ])
+    let [a, b, c, d, e] = MARCHER_PIECES;
+    compose(&[a, b, c, d, e, shader!("grid.wgsl"), shader!("render.wgsl")])
 });
 
 static DISPLAY: LazyLock<String> = LazyLock::new(|| compose(&[shader!("gpu_types.wgsl"), shader!("display.wgsl")]));
 
 #[cfg(any(test, feature = "test-support"))]
 static KERNELS: LazyLock<String> = LazyLock::new(|| {
-    compose(&[
-        shader!("gpu_types.wgsl"),
-        shader!("rng.wgsl"),
-        shader!("phase.wgsl"),
-        shader!("shape.wgsl"),
-        shader!("noise.wgsl"),
-        shader!("kernels.wgsl"),
-    ])
+    let [a, b, c, d, e] = MARCHER_PIECES;
+    compose(&[a, b, c, d, e, shader!("kernels.wgsl")])
 });
 
 /// The progressive renderer (`render_frame`).

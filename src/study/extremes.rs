@@ -118,32 +118,36 @@ impl ExtremeReport {
     }
 }
 
-/// Renders `scene` with the case applied at `width` x `height` (pixel centres,
-/// no jitter) on the CPU and reports. `cache` keeps bakes across cases.
-pub fn run_case(
-    scene: &Scene,
-    assets: &AssetSource,
-    case: &ExtremeCase,
-    width: u32,
-    height: u32,
-    cache: &mut BakeCache,
-) -> Result<ExtremeReport, SceneError> {
-    run_case_with(scene, assets, case, width, height, cache, &mut |built| {
-        Ok(render_image(std::sync::Arc::new(built.clone()), width, height, 1))
-    })
+/// One case to run: the scene, where its assets are, the case and the image size.
+#[derive(Clone, Copy, Debug)]
+pub struct CaseInputs<'a> {
+    /// The scene the case's overrides apply to.
+    pub scene: &'a Scene,
+    /// Where its grid paths resolve.
+    pub assets: &'a AssetSource,
+    /// The extreme setting.
+    pub case: &'a ExtremeCase,
+    /// Image width in pixels.
+    pub width: u32,
+    /// Image height in pixels.
+    pub height: u32,
+}
+
+/// Renders the scene with the case applied (pixel centres, no jitter) on the CPU
+/// and reports. `cache` keeps bakes across cases.
+pub fn run_case(inputs: &CaseInputs, cache: &mut BakeCache) -> Result<ExtremeReport, SceneError> {
+    let (w, h) = (inputs.width, inputs.height);
+    run_case_with(inputs, cache, &mut |built| Ok(render_image(std::sync::Arc::new(built.clone()), w, h, 1)))
 }
 
 /// [`run_case`] with the image (one frame, pixel centres, no jitter) made by
 /// `render`: the GPU backend's tests report through this.
 pub fn run_case_with(
-    scene: &Scene,
-    assets: &AssetSource,
-    case: &ExtremeCase,
-    width: u32,
-    height: u32,
+    inputs: &CaseInputs,
     cache: &mut BakeCache,
     render: &mut dyn FnMut(&RenderScene) -> Result<crate::output::RgbImage, String>,
 ) -> Result<ExtremeReport, SceneError> {
+    let CaseInputs { scene, assets, case, width, height } = *inputs;
     let mut o = case.overrides.clone();
     o.extend(["render.jitter=false".into(), "render.pixel_jitter=false".into()]);
     let s = crate::scene::load::apply_overrides(scene, &o)?;

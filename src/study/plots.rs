@@ -9,8 +9,14 @@
 //!   with the reference's noise band.
 
 use super::{Convergence, Group, Reference, Row, pareto_front};
+use plotters::coord::ranged1d::{AsRangedCoord, Ranged, ValueFormatter};
 use plotters::prelude::*;
 use std::path::Path;
+
+/// A chart with f64 axes (linear or logarithmic) on a bitmap.
+type Chart<'a, X, Y> = ChartContext<'a, BitMapBackend<'a>, Cartesian2d<X, Y>>;
+/// The drawing area of a plot.
+type Root<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
 
 /// A plot that could not be drawn.
 #[derive(Debug, thiserror::Error)]
@@ -39,6 +45,78 @@ fn canvas(path: &Path) -> Result<DrawingArea<BitMapBackend<'_>, plotters::coord:
     Ok(root)
 }
 
+/// An f64 axis, linear or logarithmic, whose ticks plotters can format.
+trait Axis: Ranged<ValueType = f64> + ValueFormatter<f64> {}
+impl<T: Ranged<ValueType = f64> + ValueFormatter<f64>> Axis for T {}
+
+/// The chart of a plot: its caption, label areas and axis ranges.
+fn chart<'a, X: AsRangedCoord<Value = f64>, Y: AsRangedCoord<Value = f64>>(
+    root: &Root<'a>,
+    path: &Path,
+    caption: String,
+    x: X,
+    y: Y,
+) -> Result<Chart<'a, X::CoordDescType, Y::CoordDescType>, PlotError> {
+    ChartBuilder::on(root)
+        .caption(caption, ("sans-serif", 22))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(80)
+        .build_cartesian_2d(x, y)
+        .map_err(|x| err(path)(x.to_string()))
+}
+
+/// Draws the axes with their descriptions and tick formats.
+fn mesh<X: Axis, Y: Axis>(
+    chart: &mut Chart<X, Y>,
+    path: &Path,
+    (x_desc, y_desc): (&str, &str),
+    (x_fmt, y_fmt): (&dyn Fn(&f64) -> String, &dyn Fn(&f64) -> String),
+) -> Result<(), PlotError> {
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .x_label_formatter(x_fmt)
+        .y_label_formatter(y_fmt)
+        .draw()
+        .map_err(|x| err(path)(x.to_string()))
+}
+
+/// One series as points joined by a line, with its legend entry.
+fn points_and_line<X: Axis, Y: Axis>(
+    chart: &mut Chart<X, Y>,
+    path: &Path,
+    pts: Vec<(f64, f64)>,
+    c: RGBColor,
+    label: String,
+) -> Result<(), PlotError> {
+    let e = err(path);
+    chart.draw_series(pts.iter().map(|p| Circle::new(*p, 4, c.filled()))).map_err(|x| e(x.to_string()))?;
+    chart
+        .draw_series(LineSeries::new(pts, c.stroke_width(2)))
+        .map_err(|x| e(x.to_string()))?
+        .label(label)
+        .legend(move |(x, y)| PathElement::new(vec![(x - 10, y), (x + 10, y)], c.stroke_width(2)));
+    Ok(())
+}
+
+/// Draws the legend and writes the file.
+fn finish<X: Axis, Y: Axis>(
+    mut chart: Chart<X, Y>,
+    root: &Root,
+    path: &Path,
+) -> Result<(), PlotError> {
+    let e = err(path);
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|x| e(x.to_string()))?;
+    root.present().map_err(|x| e(x.to_string()))
+}
+
 fn colour(g: Group) -> RGBColor {
     match g {
         Group::Steps => RGBColor(31, 119, 180),
@@ -61,33 +139,30 @@ fn log_range(values: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
     lo * 0.7..hi * 1.4
 }
 
+/// What the plots of the sweep's rows draw from.
+#[derive(Clone, Copy, Debug)]
+pub struct RowsPlot<'a> {
+    /// The measured configurations.
+    pub rows: &'a [Row],
+    /// The reference they were compared with.
+    pub reference: &'a Reference,
+    /// The scene's name, for captions.
+    pub title: &'a str,
+    /// The fixed frame count of the rows' errors.
+    pub frames: u32,
+}
+
 /// Error against time per frame with the Pareto front.
-pub fn error_vs_time(
-    path: &Path,
-    rows: &[Row],
-    reference: &Reference,
-    title: &str,
-    frames: u32,
-) -> Result<(), PlotError> {
+pub fn error_vs_time(path: &Path, inputs: &RowsPlot) -> Result<(), PlotError> {
+    let RowsPlot { rows, reference, title, frames } = *inputs;
     let e = err(path);
     let root = canvas(path)?;
     let xr = log_range(rows.iter().map(|r| r.ms_per_frame));
     let yr = log_range(rows.iter().map(|r| r.fixed_frames.rmse).chain([reference.noise_rms]));
-    let mut chart = ChartBuilder::on(&root)
-        .caption(format!("{title}: error after {frames} frames against time per frame"), ("sans-serif", 22))
-        .margin(12)
-        .x_label_area_size(45)
-        .y_label_area_size(70)
-        .build_cartesian_2d(xr.clone().log_scale(), yr.log_scale())
-        .map_err(|x| e(x.to_string()))?;
-    chart
-        .configure_mesh()
-        .x_desc("ms per frame")
-        .y_desc("RMSE against the reference")
-        .x_label_formatter(&|v| format!("{v:.2}"))
-        .y_label_formatter(&|v| format!("{v:.0e}"))
-        .draw()
-        .map_err(|x| e(x.to_string()))?;
+    let caption = format!("{title}: error after {frames} frames against time per frame");
+    let mut chart = chart(&root, path, caption, xr.clone().log_scale(), yr.log_scale())?;
+    let fmt = (&(|v: &f64| format!("{v:.2}")) as &dyn Fn(&f64) -> String, &(|v: &f64| format!("{v:.0e}")) as _);
+    mesh(&mut chart, path, ("ms per frame", "RMSE against the reference"), fmt)?;
     for g in [Group::Steps, Group::NoJitter, Group::LightSteps, Group::Termination, Group::Bake] {
         let pts: Vec<(f64, f64)> = rows
             .iter()
@@ -117,62 +192,28 @@ pub fn error_vs_time(
         .map_err(|x| e(x.to_string()))?
         .label("reference noise")
         .legend(|(x, y)| PathElement::new(vec![(x - 10, y), (x + 10, y)], BLACK.mix(0.4)));
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()
-        .map_err(|x| e(x.to_string()))?;
-    root.present().map_err(|x| e(x.to_string()))
+    finish(chart, &root, path)
 }
 
 /// Deterministic error against step count with fitted orders.
 pub fn error_vs_steps(path: &Path, series: &[Convergence], title: &str) -> Result<(), PlotError> {
-    let e = err(path);
     let root = canvas(path)?;
     let xr = log_range(series.iter().flat_map(|s| s.points.iter().map(|p| p.0 as f64)));
     let yr = log_range(series.iter().flat_map(|s| s.points.iter().map(|p| p.1)));
-    let mut chart = ChartBuilder::on(&root)
-        .caption(format!("{title}: convergence with step count (pixel centres, no jitter)"), ("sans-serif", 22))
-        .margin(12)
-        .x_label_area_size(45)
-        .y_label_area_size(70)
-        .build_cartesian_2d(xr.log_scale(), yr.log_scale())
-        .map_err(|x| e(x.to_string()))?;
-    chart
-        .configure_mesh()
-        .x_desc("steps")
-        .y_desc("RMSE against 2x the reference steps")
-        .x_label_formatter(&|v| format!("{v:.0}"))
-        .y_label_formatter(&|v| format!("{v:.0e}"))
-        .draw()
-        .map_err(|x| e(x.to_string()))?;
+    let caption = format!("{title}: convergence with step count (pixel centres, no jitter)");
+    let mut chart = chart(&root, path, caption, xr.log_scale(), yr.log_scale())?;
+    let fmt = (&(|v: &f64| format!("{v:.0}")) as &dyn Fn(&f64) -> String, &(|v: &f64| format!("{v:.0e}")) as _);
+    mesh(&mut chart, path, ("steps", "RMSE against 2x the reference steps"), fmt)?;
     for (s, c) in series.iter().zip([RGBColor(214, 39, 40), RGBColor(31, 119, 180)]) {
         let pts: Vec<(f64, f64)> = s.points.iter().filter(|p| p.1 > 0.0).map(|p| (p.0 as f64, p.1)).collect();
-        chart.draw_series(pts.iter().map(|p| Circle::new(*p, 4, c.filled()))).map_err(|x| e(x.to_string()))?;
-        chart
-            .draw_series(LineSeries::new(pts, c.stroke_width(2)))
-            .map_err(|x| e(x.to_string()))?
-            .label(format!("{} (fitted order {:.2})", s.quadrature, s.order))
-            .legend(move |(x, y)| PathElement::new(vec![(x - 10, y), (x + 10, y)], c.stroke_width(2)));
+        points_and_line(&mut chart, path, pts, c, format!("{} (fitted order {:.2})", s.quadrature, s.order))?;
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()
-        .map_err(|x| e(x.to_string()))?;
-    root.present().map_err(|x| e(x.to_string()))
+    finish(chart, &root, path)
 }
 
 /// Mean bias of cut-off and roulette against threshold.
-pub fn termination_bias(
-    path: &Path,
-    rows: &[Row],
-    reference: &Reference,
-    title: &str,
-    frames: u32,
-) -> Result<(), PlotError> {
+pub fn termination_bias(path: &Path, inputs: &RowsPlot) -> Result<(), PlotError> {
+    let RowsPlot { rows, reference, title, frames } = *inputs;
     let e = err(path);
     let root = canvas(path)?;
     let parse = |label: &str| {
@@ -194,21 +235,10 @@ pub fn termination_bias(
     ];
     let xr = log_range(series.iter().flat_map(|s| s.2.iter().map(|p| p.0)));
     let ymax = series.iter().flat_map(|s| s.2.iter().map(|p| p.1.abs())).fold(1e-9, f64::max) * 1.3;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(format!("{title}: mean bias of early termination"), ("sans-serif", 22))
-        .margin(12)
-        .x_label_area_size(45)
-        .y_label_area_size(80)
-        .build_cartesian_2d(xr.clone().log_scale(), -ymax..ymax)
-        .map_err(|x| e(x.to_string()))?;
-    chart
-        .configure_mesh()
-        .x_desc("transmittance threshold")
-        .y_desc("mean (image - reference)")
-        .x_label_formatter(&|v| format!("{v:.3}"))
-        .y_label_formatter(&|v| format!("{v:.1e}"))
-        .draw()
-        .map_err(|x| e(x.to_string()))?;
+    let caption = format!("{title}: mean bias of early termination");
+    let mut chart = chart(&root, path, caption, xr.clone().log_scale(), -ymax..ymax)?;
+    let fmt = (&(|v: &f64| format!("{v:.3}")) as &dyn Fn(&f64) -> String, &(|v: &f64| format!("{v:.1e}")) as _);
+    mesh(&mut chart, path, ("transmittance threshold", "mean (image - reference)"), fmt)?;
     // Two standard errors of a mean over all pixels and channels, taking the
     // configuration's per-pixel noise as the reference's scaled to its frame count.
     let n = (reference.image.pixels.len() * 3).max(1) as f64;
@@ -219,21 +249,9 @@ pub fn termination_bias(
         .label("2 standard errors of the mean bias")
         .legend(|(x, y)| Rectangle::new([(x - 10, y - 5), (x + 10, y + 5)], BLACK.mix(0.1).filled()));
     for (name, c, pts) in series {
-        if pts.is_empty() {
-            continue;
+        if !pts.is_empty() {
+            points_and_line(&mut chart, path, pts, c, name)?;
         }
-        chart.draw_series(pts.iter().map(|p| Circle::new(*p, 4, c.filled()))).map_err(|x| e(x.to_string()))?;
-        chart
-            .draw_series(LineSeries::new(pts, c.stroke_width(2)))
-            .map_err(|x| e(x.to_string()))?
-            .label(name)
-            .legend(move |(x, y)| PathElement::new(vec![(x - 10, y), (x + 10, y)], c.stroke_width(2)));
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()
-        .map_err(|x| e(x.to_string()))?;
-    root.present().map_err(|x| e(x.to_string()))
+    finish(chart, &root, path)
 }

@@ -7,6 +7,9 @@
 //! CPU images arrive as display bytes and are uploaded to one egui texture; GPU
 //! images are already in a wgpu texture that the worker registered with egui's
 //! renderer, and only its id crosses over.
+//!
+//! (About 420 lines: the composition and the accessors the tests drive; every
+//! panel is in a file of its own.)
 
 use super::convergence_ui::{compare_ui, convergence_plots_ui};
 use super::image_ui::image_ui;

@@ -22,6 +22,16 @@ fn bake_ui(ui: &mut Ui, res: &mut u32, label: &str, tip: &str) {
     });
 }
 
+/// A combo box over `options` (value, name, tooltip).
+fn choice_ui<T: Copy + PartialEq>(ui: &mut Ui, label: &str, value: &mut T, options: &[(T, &str, &str)]) {
+    let current = options.iter().find(|o| o.0 == *value).map_or("?", |o| o.1);
+    ComboBox::from_label(label).selected_text(current).show_ui(ui, |ui| {
+        for (v, name, tip) in options {
+            ui.selectable_value(value, *v, *name).on_hover_text(*tip);
+        }
+    });
+}
+
 /// Integrator settings.
 pub fn integrator_ui(ui: &mut Ui, scene: &mut Scene) {
     let heterogeneous = !matches!(scene.medium.density, DensityDesc::Constant(_));
@@ -37,44 +47,50 @@ pub fn integrator_ui(ui: &mut Ui, scene: &mut Scene) {
     );
     ui.checkbox(&mut r.pixel_jitter, "pixel jitter")
         .on_hover_text("Send each frame's ray through a random point of the pixel (anti-aliasing); else its centre");
-    ComboBox::from_label("march")
-        .selected_text(match r.march {
-            March::Forward => "forward",
-            March::Backward => "backward",
-        })
-        .show_ui(ui, |ui| {
-            ui.selectable_value(&mut r.march, March::Forward, "forward").on_hover_text("From t0 to t1, carrying T");
-            ui.selectable_value(&mut r.march, March::Backward, "backward")
-                .on_hover_text("From t1 to t0, compositing over what lies behind");
-        });
-    ComboBox::from_label("quadrature")
-        .selected_text(match r.quadrature {
-            Quadrature::Riemann => "Riemann",
-            Quadrature::EnergyConserving => "energy-conserving",
-        })
-        .show_ui(ui, |ui| {
-            ui.selectable_value(&mut r.quadrature, Quadrature::Riemann, "Riemann")
-                .on_hover_text("The lesson's sum: source * dx * T to the subsegment's far end (first order)");
-            ui.selectable_value(&mut r.quadrature, Quadrature::EnergyConserving, "energy-conserving")
-                .on_hover_text("source * (1 - exp(-sigma_t dx)) / sigma_t: exact for a constant source (second order)");
-        });
+    choice_ui(
+        ui,
+        "march",
+        &mut r.march,
+        &[
+            (March::Forward, "forward", "From t0 to t1, carrying T"),
+            (March::Backward, "backward", "From t1 to t0, compositing over what lies behind"),
+        ],
+    );
+    choice_ui(
+        ui,
+        "quadrature",
+        &mut r.quadrature,
+        &[
+            (
+                Quadrature::Riemann,
+                "Riemann",
+                "The lesson's sum: source * dx * T to the subsegment's far end (first order)",
+            ),
+            (
+                Quadrature::EnergyConserving,
+                "energy-conserving",
+                "source * (1 - exp(-sigma_t dx)) / sigma_t: exact for a constant source (second order)",
+            ),
+        ],
+    );
     if r.march == March::Backward {
         ui.label("Backward marching cannot terminate early: it starts at the far end.")
             .on_hover_text("Termination settings apply to forward marching only");
     } else {
-        ComboBox::from_label("termination")
-            .selected_text(match r.termination {
-                Termination::None => "none",
-                Termination::Cutoff => "cut-off",
-                Termination::Roulette => "Russian roulette",
-            })
-            .show_ui(ui, |ui| {
-                ui.selectable_value(&mut r.termination, Termination::None, "none");
-                ui.selectable_value(&mut r.termination, Termination::Cutoff, "cut-off")
-                    .on_hover_text("Stop below the threshold: fast, biased dark");
-                ui.selectable_value(&mut r.termination, Termination::Roulette, "Russian roulette")
-                    .on_hover_text("Below the threshold survive with probability 1/d, T *= d: unbiased");
-            });
+        choice_ui(
+            ui,
+            "termination",
+            &mut r.termination,
+            &[
+                (Termination::None, "none", "March to t1"),
+                (Termination::Cutoff, "cut-off", "Stop below the threshold: fast, biased dark"),
+                (
+                    Termination::Roulette,
+                    "Russian roulette",
+                    "Below the threshold survive with probability 1/d, T *= d: unbiased",
+                ),
+            ],
+        );
         if r.termination != Termination::None {
             ui.add(Slider::new(&mut r.roulette_threshold, panel::ROULETTE_THRESHOLD).logarithmic(true).text("threshold"))
                 .on_hover_text("Transmittance below which termination acts");

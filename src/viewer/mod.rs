@@ -9,11 +9,13 @@
 
 mod app;
 mod convergence_ui;
+mod gpu_display;
 mod image_ui;
 mod integrator_ui;
 mod light_ui;
 pub mod link;
 pub mod measure;
+pub mod messages;
 mod medium_ui;
 pub mod orbit;
 mod output_ui;

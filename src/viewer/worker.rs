@@ -23,15 +23,19 @@
 //! pipeline that does not build, a buffer above the device's limits, a lost
 //! device), the job falls back to the CPU renderer and a [`WorkerEvent::FellBack`]
 //! says why.
+//!
+//! (About 440 lines: the loop, its batch scheduling and the fallback are one
+//! state machine, kept in one file so the order of its steps reads top to bottom;
+//! the messages are in `messages.rs`, the display texture in `gpu_display.rs`.)
 
-use crate::assets::AssetSource;
-use crate::backend::{Backend, BackendError, ImageSize, ProgressiveRenderer, RendererPool};
+use super::gpu_display::GpuDisplay;
+pub use super::messages::{ConvergencePoint, Job, ShownImage, Snapshot, WorkerEvent};
+use crate::backend::{Backend, BackendError, ProgressiveRenderer, RendererPool};
 use crate::display::{DisplaySettings, display_rgba8};
-use crate::gpu::{DisplayTarget, GpuContext, GpuError};
+use crate::gpu::{GpuContext, GpuError};
 use crate::metrics::compare;
 use crate::output::RgbImage;
 use crate::render_scene::{BakeCache, RenderScene};
-use crate::scene::Scene;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
 use std::sync::{Arc, Mutex};
@@ -65,118 +69,6 @@ impl GpuTarget {
             egui_renderer: rs.renderer.clone(),
         }
     }
-}
-
-/// What to render.
-#[derive(Clone, Debug)]
-pub struct Job {
-    /// Which renderer.
-    pub backend: Backend,
-    /// Scene description.
-    pub scene: Scene,
-    /// Where its grid paths resolve.
-    pub assets: AssetSource,
-    /// Full image size.
-    pub size: ImageSize,
-    /// A fast, coarse image while the user is dragging a control.
-    pub preview: bool,
-    /// Stop accumulating after this many frames.
-    pub max_spp: u32,
-    /// Increases with every job; snapshots carry it.
-    pub generation: u64,
-}
-
-impl Job {
-    /// The size actually rendered: the full size, or the preview's.
-    pub fn render_size(&self) -> ImageSize {
-        if self.preview {
-            ImageSize::new((self.size.width / PREVIEW_DIVISOR).max(1), (self.size.height / PREVIEW_DIVISOR).max(1))
-        } else {
-            self.size
-        }
-    }
-}
-
-/// A point of the convergence history of the current accumulation.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ConvergencePoint {
-    /// Frames accumulated.
-    pub frames: u32,
-    /// Seconds since the job started.
-    pub secs: f64,
-    /// RMS over pixels and channels of the per-pixel standard error of the mean:
-    /// the estimated noise of the image.
-    pub noise_rms: f64,
-    /// RMSE against the stored reference, if one is stored and the sizes match.
-    pub reference_rmse: Option<f64>,
-}
-
-/// The image a snapshot shows.
-#[derive(Clone, Debug)]
-pub enum ShownImage {
-    /// RGBA8 display bytes made on the CPU, to upload into an egui texture.
-    Cpu {
-        /// Width and height in pixels.
-        size: [usize; 2],
-        /// The bytes, row-major.
-        rgba: Arc<Vec<u8>>,
-    },
-    /// A texture on the GPU, already registered with egui's renderer.
-    Gpu {
-        /// Width and height in pixels.
-        size: [usize; 2],
-        /// Its egui id.
-        texture: egui::TextureId,
-    },
-}
-
-/// What the worker has to show: published whole after every batch, never
-/// changed once published.
-#[derive(Clone, Debug, Default)]
-pub struct Snapshot {
-    /// Increases with every published image: the UI uploads a CPU image once.
-    pub serial: u64,
-    /// Generation of the job the image belongs to.
-    pub generation: u64,
-    /// True when the image is a preview.
-    pub preview: bool,
-    /// The image to show.
-    pub image: Option<ShownImage>,
-    /// The current linear mean (always on the CPU backend; on the GPU at most
-    /// once a second).
-    pub linear: Option<Arc<RgbImage>>,
-    /// The scene being rendered (for the probe).
-    pub scene: Option<Arc<RenderScene>>,
-    /// Frames accumulated.
-    pub frames: u32,
-    /// Milliseconds per frame of the last batch.
-    pub frame_ms: f64,
-    /// Camera samples per second of the last batch.
-    pub samples_per_sec: f64,
-    /// Milliseconds spent building the scene (validation and bakes).
-    pub build_ms: f64,
-    /// Why the job failed, if it did.
-    pub error: Option<String>,
-    /// The backend that rendered the image.
-    pub backend: Backend,
-    /// Estimated error of the accumulation against frames and seconds.
-    pub history: Arc<Vec<ConvergencePoint>>,
-}
-
-/// One-off answers from the worker.
-#[derive(Clone, Debug)]
-pub enum WorkerEvent {
-    /// The GPU backend gave way to the CPU one.
-    FellBack {
-        /// What the GPU said.
-        reason: String,
-    },
-    /// The answer to [`RenderWorker::request_readback`]: the mean now on screen
-    /// (`None` before anything was rendered).
-    ReadBack {
-        /// The linear image.
-        image: Option<Arc<RgbImage>>,
-    },
 }
 
 enum Command {
@@ -288,51 +180,6 @@ impl Active {
     fn wants_frames(&self) -> bool {
         let f = self.renderer.frames();
         f < self.job.max_spp && (!self.job.preview || f == 0)
-    }
-}
-
-/// The display texture of the GPU backend and its egui id.
-#[derive(Default)]
-struct GpuDisplay {
-    target: Option<DisplayTarget>,
-    texture_id: Option<egui::TextureId>,
-    reference_sent: bool,
-}
-
-impl GpuDisplay {
-    /// Runs the display pass of `renderer` into the registered texture.
-    fn show(
-        &mut self,
-        gpu: &GpuTarget,
-        renderer: &crate::gpu::GpuRenderer,
-        d: &DisplaySettings,
-        reference: Option<&RgbImage>,
-    ) -> Result<egui::TextureId, GpuError> {
-        let size = (renderer.width(), renderer.height());
-        if self.target.as_ref().is_none_or(|t| t.size() != size) {
-            let target = DisplayTarget::new(&gpu.ctx, size.0, size.1)?;
-            let mut egui_renderer = gpu.egui_renderer.write();
-            let filter = eframe::egui_wgpu::wgpu::FilterMode::Nearest;
-            let id = match self.texture_id {
-                Some(id) => {
-                    egui_renderer.update_egui_texture_from_wgpu_texture(&gpu.ctx.device, target.view(), filter, id);
-                    id
-                }
-                None => egui_renderer.register_native_texture(&gpu.ctx.device, target.view(), filter),
-            };
-            self.texture_id = Some(id);
-            self.target = Some(target);
-            self.reference_sent = false;
-        }
-        let (Some(target), Some(id)) = (self.target.as_mut(), self.texture_id) else {
-            return Err(GpuError::Operation { operation: "display", message: "no display texture".into() });
-        };
-        if !self.reference_sent {
-            target.set_reference(reference);
-            self.reference_sent = true;
-        }
-        target.resolve(renderer, d)?;
-        Ok(id)
     }
 }
 

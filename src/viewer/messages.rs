@@ -1,0 +1,124 @@
+//! What crosses between the UI and the render worker: the [`Job`] the UI sends,
+//! the [`Snapshot`] the worker publishes after every batch (immutable once
+//! published), and the one-off [`WorkerEvent`]s.
+
+use super::worker::PREVIEW_DIVISOR;
+use crate::assets::AssetSource;
+use crate::backend::{Backend, ImageSize};
+use crate::output::RgbImage;
+use crate::render_scene::RenderScene;
+use crate::scene::Scene;
+use std::sync::Arc;
+
+/// What to render.
+#[derive(Clone, Debug)]
+pub struct Job {
+    /// Which renderer.
+    pub backend: Backend,
+    /// Scene description.
+    pub scene: Scene,
+    /// Where its grid paths resolve.
+    pub assets: AssetSource,
+    /// Full image size.
+    pub size: ImageSize,
+    /// A fast, coarse image while the user is dragging a control.
+    pub preview: bool,
+    /// Stop accumulating after this many frames.
+    pub max_spp: u32,
+    /// Increases with every job; snapshots carry it.
+    pub generation: u64,
+}
+
+impl Job {
+    /// The size actually rendered: the full size, or the preview's.
+    pub fn render_size(&self) -> ImageSize {
+        if self.preview {
+            ImageSize::new((self.size.width / PREVIEW_DIVISOR).max(1), (self.size.height / PREVIEW_DIVISOR).max(1))
+        } else {
+            self.size
+        }
+    }
+}
+
+/// A point of the convergence history of the current accumulation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ConvergencePoint {
+    /// Frames accumulated.
+    pub frames: u32,
+    /// Seconds since the job started.
+    pub secs: f64,
+    /// RMS over pixels and channels of the per-pixel standard error of the mean:
+    /// the estimated noise of the image.
+    pub noise_rms: f64,
+    /// RMSE against the stored reference, if one is stored and the sizes match.
+    pub reference_rmse: Option<f64>,
+}
+
+/// The image a snapshot shows.
+#[derive(Clone, Debug)]
+pub enum ShownImage {
+    /// RGBA8 display bytes made on the CPU, to upload into an egui texture.
+    Cpu {
+        /// Width and height in pixels.
+        size: [usize; 2],
+        /// The bytes, row-major.
+        rgba: Arc<Vec<u8>>,
+    },
+    /// A texture on the GPU, already registered with egui's renderer.
+    Gpu {
+        /// Width and height in pixels.
+        size: [usize; 2],
+        /// Its egui id.
+        texture: egui::TextureId,
+    },
+}
+
+/// What the worker has to show: published whole after every batch, never
+/// changed once published.
+#[derive(Clone, Debug, Default)]
+pub struct Snapshot {
+    /// Increases with every published image: the UI uploads a CPU image once.
+    pub serial: u64,
+    /// Generation of the job the image belongs to.
+    pub generation: u64,
+    /// True when the image is a preview.
+    pub preview: bool,
+    /// The image to show.
+    pub image: Option<ShownImage>,
+    /// The current linear mean (always on the CPU backend; on the GPU at most
+    /// once a second).
+    pub linear: Option<Arc<RgbImage>>,
+    /// The scene being rendered (for the probe).
+    pub scene: Option<Arc<RenderScene>>,
+    /// Frames accumulated.
+    pub frames: u32,
+    /// Milliseconds per frame of the last batch.
+    pub frame_ms: f64,
+    /// Camera samples per second of the last batch.
+    pub samples_per_sec: f64,
+    /// Milliseconds spent building the scene (validation and bakes).
+    pub build_ms: f64,
+    /// Why the job failed, if it did.
+    pub error: Option<String>,
+    /// The backend that rendered the image.
+    pub backend: Backend,
+    /// Estimated error of the accumulation against frames and seconds.
+    pub history: Arc<Vec<ConvergencePoint>>,
+}
+
+/// One-off answers from the worker.
+#[derive(Clone, Debug)]
+pub enum WorkerEvent {
+    /// The GPU backend gave way to the CPU one.
+    FellBack {
+        /// What the GPU said.
+        reason: String,
+    },
+    /// The answer to [`RenderWorker::request_readback`]: the mean now on screen
+    /// (`None` before anything was rendered).
+    ReadBack {
+        /// The linear image.
+        image: Option<Arc<RgbImage>>,
+    },
+}
+
