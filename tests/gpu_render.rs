@@ -18,7 +18,7 @@ mod common;
 
 use std::sync::Arc;
 use volscope::RenderScene;
-use volscope::backend::{Backend, ImageSize, RunInputs};
+use volscope::backend::{Backend, ImageSize, ProgressiveRenderer, RunInputs};
 use volscope::integrator::KernelPath;
 use volscope::output::RgbImage;
 
@@ -249,6 +249,38 @@ fn study_rows_timed_on_the_gpu_give_the_cpu_errors() {
             assert!((c - g).abs() <= 1e-3 * c + 1e-7, "{name}, {}: RMSE CPU {c:.4e} GPU {g:.4e}", config.label);
             assert_eq!(gpu.fixed_frames.non_finite, 0);
             assert!(gpu.ms_per_frame > 0.0 && gpu.budget_frames >= 1);
+        }
+    }
+}
+
+#[test]
+#[ignore = "needs a GPU adapter (lavapipe: mesa-vulkan-drivers); run with --include-ignored"]
+fn the_gpu_display_pass_shows_what_the_cpu_display_module_computes() {
+    // shaders/display.wgsl mirrors src/display.rs line for line: for every tone
+    // map and compare mode the texture holds the bytes `display_rgba8` makes of
+    // the same mean. The GPU divides its f32 sums in f32 and the CPU its f64 copy
+    // in f64, so a byte may differ by one where a value sits on a rounding edge.
+    use volscope::display::{CompareMode, DisplaySettings, display_rgba8};
+    use volscope::scene::Tonemap;
+    let ctx = common::gpu();
+    let scene = Arc::new(common::preset("scratchapixel_homogeneous", &[]));
+    let (w, h) = (40, 30);
+    let mut g = common::open(Backend::Gpu, scene.clone(), w, h);
+    g.render_batch(3, &|| false).unwrap();
+    let mean = g.mean().unwrap();
+    let reference = common::render_on(Backend::Cpu, scene, w, h, 1);
+    let mut target = volscope::gpu::DisplayTarget::new(&ctx, w, h).unwrap();
+    target.set_reference(Some(&reference));
+    for tonemap in [Tonemap::Clamp, Tonemap::Reinhard] {
+        for compare in [CompareMode::Off, CompareMode::Difference, CompareMode::Split] {
+            let s = DisplaySettings { exposure_stops: 0.5, tonemap, compare, difference_gain: 8.0 };
+            target.resolve(g.as_gpu().unwrap(), &s).unwrap();
+            let gpu = target.read_rgba().unwrap();
+            let cpu = display_rgba8(&mean, &s, Some(&reference));
+            let diffs: Vec<i32> = gpu.iter().zip(&cpu).map(|(a, b)| (*a as i32 - *b as i32).abs()).collect();
+            let off = diffs.iter().filter(|d| **d > 0).count();
+            assert!(diffs.iter().all(|d| *d <= 1), "{tonemap:?} {compare:?}: a byte differs by more than 1");
+            assert!(off * 100 <= diffs.len(), "{tonemap:?} {compare:?}: {off} of {} bytes differ", diffs.len());
         }
     }
 }
