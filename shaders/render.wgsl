@@ -1,7 +1,8 @@
 // The progressive renderer: one camera ray per pixel per frame through the
 // single-scattering ray marcher, added into the accumulation buffer. A port of
-// src/integrator.rs and src/renderer.rs (read their `//!` docs for the maths);
-// the structs are in gpu_types.wgsl (see src/gpu/gpu_types.rs).
+// src/integrator/ and src/backend/cpu.rs (read their `//!` docs for the maths,
+// and the Rust <-> WGSL name table in src/integrator/mod.rs); the structs are in
+// gpu_types.wgsl (see src/gpu/gpu_types.rs).
 //
 // Specialisation: the pipeline-overridable constants below are set per scene from
 // the one `KernelFeatures` of src/integrator/features.rs (src/gpu/pipeline.rs), so a homogeneous medium compiles no density lookup and uses

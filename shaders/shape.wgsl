@@ -1,8 +1,8 @@
 // Volume boundaries, as src/shape.rs: entry and exit parameters (t0, t1) of a ray
 // with t0 clamped to 0; the ray hits when t1 > t0. A box treats a zero direction
-// component explicitly (inside the slab: no constraint; outside: a miss), which is
-// what the CPU's NaN-skipping min/max does, without relying on how a GPU orders
-// NaN in min and max.
+// component explicitly (inside the slab, faces included: no constraint; outside:
+// a miss), exactly as src/shape.rs does, so that a ray lying in a face hits on min
+// and max faces alike and no NaN of 0 * inf is ever compared.
 
 fn intersect_sphere(o: vec3<f32>, d: vec3<f32>, center: vec3<f32>, radius: f32) -> vec2<f32> {
     let oc = o - center;

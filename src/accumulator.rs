@@ -42,7 +42,7 @@ impl Accumulator {
     }
 
     /// An accumulator holding sums computed elsewhere (the GPU's), `frames` samples per pixel.
-    pub fn from_sums(width: u32, height: u32, sum: Vec<DVec3>, sum_sq: Vec<DVec3>, frames: u32) -> Self {
+    pub(crate) fn from_sums(width: u32, height: u32, sum: Vec<DVec3>, sum_sq: Vec<DVec3>, frames: u32) -> Self {
         Self { width, height, sum, sum_sq, frames }
     }
 
@@ -65,7 +65,9 @@ impl Accumulator {
         self.frames += 1;
     }
 
-    /// Adds one whole frame of samples (row-major).
+    /// Adds one whole frame of samples (row-major); the renderers add through
+    /// [`Self::rows_mut`], tests through this.
+    #[cfg(any(test, feature = "test-support"))]
     pub fn add_frame(&mut self, samples: &[Vec3]) {
         for ((s, q), v) in self.sum.iter_mut().zip(&mut self.sum_sq).zip(samples) {
             let v = v.as_dvec3();

@@ -94,7 +94,13 @@ pub fn display_u8(radiance: f32, exposure_scale: f32, tonemap: Tonemap) -> u8 {
 
 /// The radiance shown at pixel `index` of `image` under `mode` (the image's own
 /// value unless a reference of the same size is given).
-pub fn shown_radiance(image: &RgbImage, index: usize, mode: CompareMode, gain: f32, reference: Option<&RgbImage>) -> Vec3 {
+pub fn shown_radiance(
+    image: &RgbImage,
+    index: usize,
+    mode: CompareMode,
+    gain: f32,
+    reference: Option<&RgbImage>,
+) -> Vec3 {
     let p = image.pixels[index];
     match (mode, reference) {
         (CompareMode::Difference, Some(r)) => (p - r.pixels[index]).abs() * gain,
@@ -145,7 +151,8 @@ mod tests {
     fn compare_modes_show_the_difference_and_the_split() {
         let img = RgbImage { width: 2, height: 1, pixels: vec![Vec3::splat(0.5), Vec3::splat(0.5)] };
         let reference = RgbImage { width: 2, height: 1, pixels: vec![Vec3::splat(0.25), Vec3::splat(0.0)] };
-        let s = |compare| DisplaySettings { compare, difference_gain: 2.0, ..DisplaySettings::plain(0.0, Tonemap::Clamp) };
+        let s =
+            |compare| DisplaySettings { compare, difference_gain: 2.0, ..DisplaySettings::plain(0.0, Tonemap::Clamp) };
         let px = |mode, r: Option<&RgbImage>| display_rgba8(&img, &s(mode), r);
         let v = |x: f32| display_u8(x, 1.0, Tonemap::Clamp);
         assert_eq!(px(CompareMode::Off, Some(&reference))[..4], [v(0.5), v(0.5), v(0.5), 255]);

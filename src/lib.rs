@@ -43,21 +43,30 @@ pub use render_scene::RenderScene;
 
 use std::path::Path;
 
+/// A scene as described and as built.
+#[derive(Clone, Debug)]
+pub struct Loaded {
+    /// The description (what a TOML file says, overrides applied).
+    pub scene: scene::Scene,
+    /// The validated, baked scene the renderers take.
+    pub built: RenderScene,
+}
+
 /// Loads a scene file, applies `overrides` and builds it (grids relative to the file).
-pub fn load_scene_file(path: &Path, overrides: &[String]) -> Result<(scene::Scene, RenderScene), LoadError> {
+pub fn load_scene_file(path: &Path, overrides: &[String]) -> Result<Loaded, LoadError> {
     let text = std::fs::read_to_string(path).map_err(|source| LoadError::Read { path: path.to_owned(), source })?;
     let scene = scene::load::parse_scene_with_overrides(&text, &path.display().to_string(), overrides)?;
     let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
     let built = RenderScene::build(&scene, &AssetSource::Dir(dir))?;
-    Ok((scene, built))
+    Ok(Loaded { scene, built })
 }
 
 /// Loads an embedded preset, applies `overrides` and builds it.
-pub fn load_preset(name: &str, overrides: &[String]) -> Result<(scene::Scene, RenderScene), LoadError> {
+pub fn load_preset(name: &str, overrides: &[String]) -> Result<Loaded, LoadError> {
     let text = presets::preset_text(name)?;
     let scene = scene::load::parse_scene_with_overrides(text, &format!("preset {name}"), overrides)?;
     let built = RenderScene::build(&scene, &AssetSource::Embedded)?;
-    Ok((scene, built))
+    Ok(Loaded { scene, built })
 }
 
 /// A scene that could not be loaded.

@@ -184,7 +184,7 @@ mod tests {
         for (name, p, a) in reals {
             inside(name, p, a);
         }
-        assert!(panel::G_ABS_MAX < 1.0);
+        const { assert!(panel::G_ABS_MAX < 1.0) };
     }
 
     #[test]

@@ -104,7 +104,11 @@ pub fn probe_pixel(scene: &RenderScene, x: u32, y: u32, width: u32, height: u32)
         .map(|i| {
             let t = t0 + i as f32 * dt;
             let depth = optical_depth(&scene.medium.density, &ray, t0, t, i, |_| 0.5);
-            CurvePoint { t, density: scene.medium.density.density(ray.at(t)), transmittance: (-(scene.medium.sigma_t * depth)).exp() }
+            CurvePoint {
+                t,
+                density: scene.medium.density.density(ray.at(t)),
+                transmittance: (-(scene.medium.sigma_t * depth)).exp(),
+            }
         })
         .collect();
     Some(Probe { pixel: (x, y), t0, t1, samples, curve, radiance, cos_theta: ray.dir.dot(scene.light.dir_to_light) })

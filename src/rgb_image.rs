@@ -20,4 +20,3 @@ impl RgbImage {
         self.pixels[(y * self.width + x) as usize]
     }
 }
-

@@ -126,7 +126,10 @@ fn an_absorbing_medium_emits_le_times_its_opacity() {
                 let expected = le.as_dvec3() * opacity;
                 let got = img.at(x, y).as_dvec3();
                 let err = (got - expected).abs().max_element();
-                assert!(err <= 2e-6 + 1e-5 * expected.max_element(), "{steps} steps, pixel ({x}, {y}): {got} vs {expected}");
+                assert!(
+                    err <= 2e-6 + 1e-5 * expected.max_element(),
+                    "{steps} steps, pixel ({x}, {y}): {got} vs {expected}"
+                );
                 lit += (opacity > 0.1) as u32;
             }
         }

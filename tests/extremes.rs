@@ -156,9 +156,7 @@ fn every_preset_passes_the_extremes_report() {
         let scene = common::preset_with_small_bakes(name);
         let mut cache = volscope::render_scene::BakeCache::default();
         for case in volscope::study::extremes::cases() {
-            let r =
-                volscope::study::extremes::run_case(&case_inputs(&scene, &case), &mut cache)
-                    .unwrap();
+            let r = volscope::study::extremes::run_case(&case_inputs(&scene, &case), &mut cache).unwrap();
             assert!(r.passes(), "{name}: {r:?}");
         }
     }

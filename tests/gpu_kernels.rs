@@ -65,7 +65,7 @@ fn perlin_noise_and_fbm_match_the_noise_crate() {
     // The noise of the Scratchapixel preset, with another seed, unbaked: the
     // scene uniforms are built the way the renderer builds them.
     let o = ["medium.density.seed=7".to_string(), "render.bake_density=0".to_string()];
-    let scene = volscope::load_preset("scratchapixel_noise", &o).unwrap().1;
+    let scene = volscope::load_preset("scratchapixel_noise", &o).unwrap().built;
     let volscope::density::Density::Noise(density) = &scene.medium.density else { panic!("not noise") };
     let params = scene_params(&scene, 1, 1);
     let perm = density.permutation();

@@ -18,7 +18,7 @@ mod common;
 
 use std::sync::Arc;
 use volscope::RenderScene;
-use volscope::backend::{Backend, ImageSize, ProgressiveRenderer, RunInputs};
+use volscope::backend::{Backend, ImageSize, RunInputs};
 use volscope::integrator::KernelPath;
 use volscope::output::RgbImage;
 
@@ -94,7 +94,7 @@ fn every_preset_renders_the_same_on_both_backends() {
 fn integrator_variants_render_the_same_on_both_backends() {
     let variants: &[(&str, &[&str])] = &[
         ("backward", &["render.march=backward"]),
-        ("energy-conserving", &["render.quadrature=energy_conserving"]),
+        ("riemann", &["render.quadrature=riemann"]),
         ("midpoints", &["render.jitter=false", "render.pixel_jitter=false"]),
         ("step length", &["render.step_length=0.05"]),
         ("cut-off", &["render.termination=cutoff", "render.roulette_threshold=0.3"]),
@@ -154,18 +154,14 @@ fn every_extreme_case_is_stable_on_the_gpu_and_matches_the_cpu() {
                 width: w,
                 height: h,
             };
-            let r = volscope::study::extremes::run_case_with(
-                &inputs,
-                &mut cache,
-                &mut |built| {
-                    let s = Arc::new(built.clone());
-                    g.set_scene(s.clone()).map_err(|e| e.to_string())?;
-                    g.render_batch(1, &|| false).map_err(|e| e.to_string())?;
-                    let gpu = g.mean().map_err(|e| e.to_string())?;
-                    images = Some((gpu.clone(), volscope::backend::cpu::render_image(s, w, h, 1)));
-                    Ok(gpu)
-                },
-            )
+            let r = volscope::study::extremes::run_case_with(&inputs, &mut cache, &mut |built| {
+                let s = Arc::new(built.clone());
+                g.set_scene(s.clone()).map_err(|e| e.to_string())?;
+                g.render_batch(1, &|| false).map_err(|e| e.to_string())?;
+                let gpu = g.mean().map_err(|e| e.to_string())?;
+                images = Some((gpu.clone(), volscope::backend::cpu::render_image(s, w, h, 1)));
+                Ok(gpu)
+            })
             .unwrap();
             assert!(r.passes(), "{name}, {}: GPU {r:?}", case.label);
             let (gpu, cpu) = images.unwrap();
@@ -198,7 +194,10 @@ fn a_lost_device_is_an_error_not_a_panic() {
     let r = g.render_batch(1, &|| false).and_then(|_| g.mean().map(|_| ()));
     let e = r.expect_err("rendering on a destroyed device must fail");
     eprintln!("after destroy: {e}");
-    assert!(volscope::backend::open(Backend::Gpu, Some(&ctx), scene, size).is_err(), "a new renderer on it is refused too");
+    assert!(
+        volscope::backend::open(Backend::Gpu, Some(&ctx), scene, size).is_err(),
+        "a new renderer on it is refused too"
+    );
 }
 
 #[test]

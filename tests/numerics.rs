@@ -186,7 +186,13 @@ fn errors_for(quadrature: &str, steps: &[u32]) -> Vec<(u32, f64)> {
             let err: f64 = rays
                 .iter()
                 .map(|r| {
-                    let got = trace(&s, &KernelFeatures::for_scene(&s, KernelPath::Specialized), r, &PixelSampler::new(0, 0, 0)).x as f64;
+                    let got = trace(
+                        &s,
+                        &KernelFeatures::for_scene(&s, KernelPath::Specialized),
+                        r,
+                        &PixelSampler::new(0, 0, 0),
+                    )
+                    .x as f64;
                     let want = analytic_single_scatter(r.origin.as_dvec3(), r.dir.as_dvec3());
                     (got - want).abs() / want
                 })

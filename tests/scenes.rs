@@ -6,8 +6,8 @@ mod common;
 
 use common::*;
 use glam::{UVec3, Vec3};
-use volscope::metrics::compare;
 use volscope::density::{Grid, vol_file};
+use volscope::metrics::compare;
 
 #[test]
 fn every_preset_builds_and_renders_finite_images() {

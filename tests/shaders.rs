@@ -79,7 +79,8 @@ fn the_generated_prelude_gives_wgsl_the_rust_values() {
     // The constants WGSL reads come from src/limits.rs; evaluate them through naga.
     let (module, _) = parse("render", shaders::render());
     let value = |name: &str| -> naga::Literal {
-        let (_, c) = module.constants.iter().find(|(_, c)| c.name.as_deref() == Some(name)).unwrap_or_else(|| panic!("{name}"));
+        let (_, c) =
+            module.constants.iter().find(|(_, c)| c.name.as_deref() == Some(name)).unwrap_or_else(|| panic!("{name}"));
         match module.global_expressions[c.init] {
             naga::Expression::Literal(l) => l,
             ref e => panic!("{name}: {e:?}"),

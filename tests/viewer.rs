@@ -94,6 +94,14 @@ fn noise_controls_appear_only_for_noise_scenes() {
     h.state_mut().scene_mut().render.termination = volscope::scene::Termination::Roulette;
     h.step();
     assert!(h.query_by_role_and_label(Role::Slider, "d").is_some());
+    // Backward marching cannot stop early: the termination controls give way to a
+    // note, and the status bar shows the scene's warning.
+    assert!(h.query_by_label_contains("has no effect with render.march").is_none());
+    h.state_mut().scene_mut().render.march = volscope::scene::March::Backward;
+    h.step();
+    assert!(h.query_by_role_and_label(Role::Slider, "d").is_none());
+    assert!(h.query_by_label_contains("Backward marching cannot terminate early").is_some());
+    assert!(h.query_by_label_contains("has no effect with render.march").is_some(), "the warning is shown");
 }
 
 #[test]

@@ -29,7 +29,9 @@ fn wait_for(h: &mut Harness<'static, ViewerApp>, what: &str, cond: impl Fn(&View
 fn the_gpu_image_is_shown_from_its_texture() {
     let mut h = harness("scratchapixel_homogeneous", 64, 64, &[]);
     assert_eq!(h.state().backend(), Backend::Gpu, "the viewer starts on the GPU when the window has wgpu");
-    wait_for(&mut h, "GPU frames", |a| (a.shown().backend, a.shown().from_gpu_texture) == (Backend::Gpu, true) && a.shown().frames >= 4);
+    wait_for(&mut h, "GPU frames", |a| {
+        (a.shown().backend, a.shown().from_gpu_texture) == (Backend::Gpu, true) && a.shown().frames >= 4
+    });
     // The background of the scene, as the display pass encodes it, covers a good
     // part of the window: the texture the compute shader wrote is what egui drew.
     let scene = h.state().scene().clone();
@@ -58,7 +60,9 @@ fn the_backend_switches_live_in_the_panel() {
     h.step();
     assert_eq!(h.state().backend(), Backend::Cpu);
     assert!(h.state().generation() > g, "switching restarts the accumulation");
-    wait_for(&mut h, "CPU frames", |a| (a.shown().backend, a.shown().from_gpu_texture) == (Backend::Cpu, false) && a.shown().frames >= 2);
+    wait_for(&mut h, "CPU frames", |a| {
+        (a.shown().backend, a.shown().from_gpu_texture) == (Backend::Cpu, false) && a.shown().frames >= 2
+    });
     // The popup may still be open from the first choice; open it only if not.
     if h.query_by_label("GPU (wgpu compute)").is_none() {
         h.get_by_role_and_label(Role::ComboBox, "backend").click_accesskit();
@@ -66,7 +70,9 @@ fn the_backend_switches_live_in_the_panel() {
     }
     h.get_by_label("GPU (wgpu compute)").click_accesskit();
     h.step();
-    wait_for(&mut h, "GPU frames again", |a| (a.shown().backend, a.shown().from_gpu_texture) == (Backend::Gpu, true) && a.shown().frames >= 2);
+    wait_for(&mut h, "GPU frames again", |a| {
+        (a.shown().backend, a.shown().from_gpu_texture) == (Backend::Gpu, true) && a.shown().frames >= 2
+    });
 }
 
 #[test]
@@ -75,7 +81,9 @@ fn a_gpu_failure_falls_back_to_the_cpu_with_a_notice() {
     // 2048 x 1400 pixels need a 138 MB accumulation buffer, above the 128 MiB
     // storage-buffer limit of the test renderer's device: the GPU refuses it.
     let mut h = harness("homogeneous_sphere", 2048, 1400, &["render.steps=1"]);
-    wait_for(&mut h, "the fallback", |a| a.notice().is_some_and(|n| n.error && n.text.contains("GPU backend unavailable")));
+    wait_for(&mut h, "the fallback", |a| {
+        a.notice().is_some_and(|n| n.error && n.text.contains("GPU backend unavailable"))
+    });
     let text = h.state().notice().unwrap().text.clone();
     assert!(text.contains("bytes"), "the notice says what did not fit: {text}");
     assert_eq!(h.state().backend(), Backend::Cpu);
@@ -90,7 +98,9 @@ fn a_gpu_screenshot_saves_the_image_on_screen() {
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     h.state_mut().set_screenshot_dir(&dir);
-    wait_for(&mut h, "GPU frames", |a| (a.shown().backend, a.shown().from_gpu_texture) == (Backend::Gpu, true) && a.shown().frames >= 3);
+    wait_for(&mut h, "GPU frames", |a| {
+        (a.shown().backend, a.shown().from_gpu_texture) == (Backend::Gpu, true) && a.shown().frames >= 3
+    });
     h.get_by_label("Save screenshot (Ctrl+S)").click();
     // The worker copies the current GPU image back first; the files follow.
     wait_for(&mut h, "the saved notice", |a| a.notice().is_some_and(|n| !n.error && n.text.starts_with("Saved")));

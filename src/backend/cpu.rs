@@ -22,7 +22,14 @@ use std::time::{Duration, Instant};
 
 /// The sample for pixel (`x`, `y`) of frame `frame` of a `width` x `height` image.
 #[inline]
-pub fn render_pixel(scene: &RenderScene, features: &KernelFeatures, x: u32, y: u32, size: ImageSize, frame: u32) -> Vec3 {
+pub fn render_pixel(
+    scene: &RenderScene,
+    features: &KernelFeatures,
+    x: u32,
+    y: u32,
+    size: ImageSize,
+    frame: u32,
+) -> Vec3 {
     let sampler = PixelSampler::new(y * size.width + x, frame, scene.settings.seed);
     let (u, v) = if scene.settings.pixel_jitter {
         let s = sampler.stream(STREAM_PIXEL);

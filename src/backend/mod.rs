@@ -153,8 +153,9 @@ pub trait ProgressiveRenderer: Send {
     /// The most frames [`Self::render_batch`] takes at once.
     fn max_batch(&self) -> u32;
 
-    /// Renders and accumulates `count` frames (clamped to 1..=max_batch) and
-    /// waits for them; returns the wall time. The CPU checks `cancel` before
+    /// Renders and accumulates `count` frames (at least one; callers pass at most
+    /// [`Self::max_batch`], and the GPU clamps to it) and waits for them; returns
+    /// the wall time. The CPU checks `cancel` before
     /// every row: if it says true, the batch is abandoned, the accumulation
     /// cleared (a half-added frame would bias it) and `None` returned. A GPU
     /// batch, once submitted, always completes.
@@ -248,7 +249,7 @@ impl RendererPool {
     pub const CAPACITY: usize = 2;
 
     /// A renderer for `scene`: an idle one of the same backend and size, given
-    /// the scene, or a new one.
+    /// the scene (it keeps its kernel path), or a new one on the specialised path.
     pub fn take(
         &mut self,
         backend: Backend,

@@ -27,7 +27,7 @@ pub fn run(a: BakeArgs) -> Result<()> {
         bail!("{} already exists; choose another name or pass --force to replace it", a.out.display());
     }
     // Bake the procedural density itself, not a grid the scene may already bake to.
-    let (_, built) = a.scene.load(&["render.bake_density=0".into()])?;
+    let built = a.scene.load(&["render.bake_density=0".into()])?.built;
     let (lo, hi) = built.shape.bounds();
     let start = std::time::Instant::now();
     let grid = bake_grid(&built.medium.density, lo, hi, a.res);

@@ -84,7 +84,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
     }
     for (name, overrides) in &rows {
         let start = Instant::now();
-        let (_, built) = volscope::load_preset(name, overrides).with_context(|| format!("preset {name}"))?;
+        let built = volscope::load_preset(name, overrides).with_context(|| format!("preset {name}"))?.built;
         let build_ms = start.elapsed().as_secs_f64() * 1e3;
         let scene = Arc::new(built);
         let label = if overrides.is_empty() { name.clone() } else { format!("{name} ({})", overrides.join(", ")) };
@@ -135,14 +135,14 @@ fn bake_accuracy(
     println!("|---|---|---:|---:|---:|---:|---:|");
     let fixed = ["render.jitter=false".to_owned(), "render.pixel_jitter=false".to_owned()];
     for name in names {
-        let (scene, _) = volscope::load_preset(name, &[])?;
+        let scene = volscope::load_preset(name, &[])?.scene;
         if scene.render.bake_density == 0 && scene.render.bake_light == 0 {
             continue;
         }
         let direct_o: Vec<String> =
             fixed.iter().cloned().chain(["render.bake_density=0".into(), "render.bake_light=0".into()]).collect();
-        let (_, direct) = volscope::load_preset(name, &direct_o)?;
-        let (_, baked) = volscope::load_preset(name, &fixed)?;
+        let direct = volscope::load_preset(name, &direct_o)?.built;
+        let baked = volscope::load_preset(name, &fixed)?.built;
         let time = |s: volscope::RenderScene| -> Result<_> {
             let mut r = backend::open(backend, gpu, Arc::new(s), ImageSize::new(width, height))?;
             let t = measure(r.as_mut(), 1)?;

@@ -9,9 +9,7 @@ mod view;
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
-use volscope::RenderScene;
 use volscope::backend::Backend;
-use volscope::scene::Scene;
 
 /// volscope: physically based volume rendering of participating media.
 #[derive(Debug, Parser)]
@@ -76,7 +74,7 @@ impl SceneArgs {
     }
 
     /// Loads, overrides and builds the scene; prints its warnings.
-    fn load(&self, extra: &[String]) -> Result<(Scene, RenderScene)> {
+    fn load(&self, extra: &[String]) -> Result<volscope::Loaded> {
         let overrides: Vec<String> = self.overrides.iter().chain(extra).cloned().collect();
         let loaded = match (&self.scene, &self.preset) {
             (Some(path), _) => volscope::load_scene_file(path, &overrides)
@@ -86,7 +84,7 @@ impl SceneArgs {
             }
             (None, None) => anyhow::bail!("give a scene file or --preset NAME"),
         };
-        for w in loaded.0.warnings() {
+        for w in loaded.scene.warnings() {
             eprintln!("volscope: warning: {w}");
         }
         Ok(loaded)

@@ -43,8 +43,9 @@ pub struct RenderArgs {
     /// Renderer: cpu (the reference) or gpu (wgpu compute; an error if no adapter).
     #[arg(long, default_value = "cpu", value_parser = parse_backend)]
     backend: Backend,
-    /// Use the general (unspecialised) kernel; same image, slower. For comparisons.
-    #[arg(long, hide = true)]
+    /// Use the general kernel (every work-saving switch off): the same image up to
+    /// rounding, slower. For comparisons.
+    #[arg(long)]
     general: bool,
 }
 
@@ -64,7 +65,7 @@ pub fn run(a: RenderArgs) -> Result<()> {
     if let Some(e) = a.exposure {
         extra.push(format!("render.exposure={e}"));
     }
-    let (scene, built) = a.scene.load(&extra)?;
+    let volscope::Loaded { scene, built } = a.scene.load(&extra)?;
     let path = if a.general { KernelPath::General } else { KernelPath::Specialized };
     let bar = if a.quiet { ProgressBar::hidden() } else { ProgressBar::new(a.spp as u64) };
     bar.set_style(

@@ -53,7 +53,7 @@ fn plot_atomically(path: &Path, draw: impl FnOnce(&Path) -> Result<(), plots::Pl
 }
 
 pub fn run(a: StudyArgs) -> Result<()> {
-    let (scene, _) = a.scene.load(&[])?;
+    let scene = a.scene.load(&[])?.scene;
     let assets = a.scene.assets();
     let name = a.scene.name();
     if a.extremes {
@@ -114,9 +114,7 @@ pub fn run(a: StudyArgs) -> Result<()> {
     let inputs = plots::RowsPlot { rows: &rows, reference: &reference, title: &name, frames: o.frames };
     plot_atomically(&dir.join("error_vs_time.png"), |p| plots::error_vs_time(p, &inputs))?;
     plot_atomically(&dir.join("error_vs_steps.png"), |p| plots::error_vs_steps(p, &convergence, &name))?;
-    plot_atomically(&dir.join("termination_bias.png"), |p| {
-        plots::termination_bias(p, &inputs)
-    })?;
+    plot_atomically(&dir.join("termination_bias.png"), |p| plots::termination_bias(p, &inputs))?;
     println!("{md}");
     eprintln!("wrote {} in {}", FILES.join(", "), dir.display());
     Ok(())

@@ -7,6 +7,10 @@ use volscope::AssetSource;
 use volscope::backend::Backend;
 use volscope::viewer::{self, ViewerOptions};
 
+/// The viewer's resolution range (the panel's, from `limits::panel`).
+const MIN_PX: i64 = *volscope::limits::panel::RESOLUTION_PX.start() as i64;
+const MAX_PX: i64 = *volscope::limits::panel::RESOLUTION_PX.end() as i64;
+
 /// Arguments of `volscope view`.
 #[derive(Debug, Args)]
 pub struct ViewArgs {
@@ -17,10 +21,10 @@ pub struct ViewArgs {
     #[arg(long, value_name = "NAME")]
     preset: Option<String>,
     /// Render width in pixels.
-    #[arg(long, default_value_t = 512, value_parser = clap::value_parser!(u32).range(16..=4096))]
+    #[arg(long, default_value_t = 512, value_parser = clap::value_parser!(u32).range(MIN_PX..=MAX_PX))]
     width: u32,
     /// Render height in pixels.
-    #[arg(long, default_value_t = 512, value_parser = clap::value_parser!(u32).range(16..=4096))]
+    #[arg(long, default_value_t = 512, value_parser = clap::value_parser!(u32).range(MIN_PX..=MAX_PX))]
     height: u32,
     /// Folder for screenshots (default: the current folder).
     #[arg(long, value_name = "DIR")]

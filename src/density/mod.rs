@@ -3,10 +3,10 @@
 //! How it works: each field is its own type implementing [`DensityField`], so the
 //! integrator is compiled once per field and a constant density costs no lookup at
 //! all. [`Density`] is the run-time choice a scene makes; it also implements the
-//! trait (by matching) and is what the deliberately unspecialised "general path"
-//! uses where a field is chosen at run time. [`optical_depth`] is the one
-//! routine that integrates a field along a ray: the marched light, the light
-//! bake and the ray probe all call it.
+//! trait (by matching), for callers that take a field chosen at run time (the ray
+//! probe's fine curve); the marcher dispatches to the concrete types instead.
+//! [`optical_depth`] is the one routine that integrates a field along a ray: the
+//! marched light, the light bake and the ray probe all call it.
 
 mod grid;
 mod noise;
@@ -100,7 +100,8 @@ pub fn optical_depth(
     steps: u32,
     offset: impl Fn(u32) -> f32,
 ) -> f32 {
-    if steps == 0 || !(t1 > t0) {
+    // `t1 <= t0` or a NaN bound: nothing to integrate.
+    if steps == 0 || t1.partial_cmp(&t0) != Some(std::cmp::Ordering::Greater) {
         return 0.0;
     }
     let dl = (t1 - t0) / steps as f32;

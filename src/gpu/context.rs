@@ -92,6 +92,14 @@ impl GpuContext {
         Self { device, queue, adapter_info, lost }
     }
 
+    /// Wraps a device that belongs to someone else (`gpu::run`'s caller) without
+    /// installing volscope's lost-device callback and error handler, which would
+    /// replace the owner's. A lost device still surfaces, as an error of the next
+    /// call or wait.
+    pub fn borrowed(device: wgpu::Device, queue: wgpu::Queue) -> Self {
+        Self { device, queue, adapter_info: None, lost: Arc::new(Mutex::new(None)) }
+    }
+
     /// A one-line description of the adapter.
     pub fn describe(&self) -> String {
         match &self.adapter_info {

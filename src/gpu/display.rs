@@ -145,8 +145,8 @@ impl DisplayTarget {
     }
 
     /// Texture size.
-    pub fn size(&self) -> (u32, u32) {
-        (self.width, self.height)
+    pub fn size(&self) -> crate::backend::ImageSize {
+        crate::backend::ImageSize::new(self.width, self.height)
     }
 
     /// The view to register with egui's renderer (sampling only).
@@ -170,10 +170,7 @@ impl DisplayTarget {
                 operation: "display",
                 message: format!(
                     "image {} x {} does not fit the {} x {} display texture",
-                    size.width,
-                    size.height,
-                    self.width,
-                    self.height
+                    size.width, size.height, self.width, self.height
                 ),
             });
         }

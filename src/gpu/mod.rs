@@ -38,7 +38,9 @@ pub use display::DisplayTarget;
 pub use pipeline::covering_set;
 pub use pipeline::pipeline_constants;
 pub use renderer::{FRAME_SLOTS, GpuRenderer};
+#[cfg(any(test, feature = "test-support"))]
 pub use resources::create_module;
+#[cfg(any(test, feature = "test-support"))]
 pub use scene_params::scene_params;
 
 use crate::accumulator::Accumulator;
@@ -47,7 +49,7 @@ use crate::backend::{Backend, BackendError, RunInputs};
 /// Renders `inputs` on `device` and returns the accumulation: the GPU backend
 /// behind one call, for any device a caller (a test, an application) hands in.
 pub fn run(device: &wgpu::Device, queue: &wgpu::Queue, inputs: &RunInputs) -> Result<Accumulator, GpuError> {
-    let ctx = GpuContext::from_device(device.clone(), queue.clone(), None);
+    let ctx = GpuContext::borrowed(device.clone(), queue.clone());
     crate::backend::run(Backend::Gpu, Some(&ctx), inputs).map_err(|e| match e {
         BackendError::Gpu(g) => g,
     })

@@ -213,7 +213,14 @@ impl GpuRenderer {
         self.bind_group = Self::make_bind_group(
             &self.ctx.device,
             &self.layout,
-            [&self.scene_buf, &self.frame_buf, &self.accum_buf, &self.density_buf.1, &self.light_depth_buf.1, &self.perm_buf],
+            [
+                &self.scene_buf,
+                &self.frame_buf,
+                &self.accum_buf,
+                &self.density_buf.1,
+                &self.light_depth_buf.1,
+                &self.perm_buf,
+            ],
         );
     }
 
@@ -279,7 +286,7 @@ impl GpuRenderer {
     }
 
     /// The accumulation buffer (for the display pass).
-    pub fn accum_buffer(&self) -> &wgpu::Buffer {
+    pub(crate) fn accum_buffer(&self) -> &wgpu::Buffer {
         &self.accum_buf
     }
 
@@ -415,4 +422,3 @@ impl GpuRenderer {
         Ok(Accumulator::from_sums(self.width, self.height, sum, sum_sq, self.frames))
     }
 }
-

@@ -17,7 +17,11 @@ pub(crate) fn check_size(ctx: &GpuContext, what: impl Into<String>, bytes: u64) 
     Ok(())
 }
 
-pub(crate) fn grid_buffer(ctx: &GpuContext, label: &'static str, grid: Option<&Arc<Grid>>) -> Result<wgpu::Buffer, GpuError> {
+pub(crate) fn grid_buffer(
+    ctx: &GpuContext,
+    label: &'static str,
+    grid: Option<&Arc<Grid>>,
+) -> Result<wgpu::Buffer, GpuError> {
     let placeholder = [0.0f32; 4];
     let data: &[f32] = grid.map(|g| g.data()).unwrap_or(&placeholder);
     let bytes = std::mem::size_of_val(data) as u64;

@@ -78,4 +78,3 @@ pub fn scene_params(scene: &RenderScene, width: u32, height: u32) -> SceneParams
     }
     p
 }
-

@@ -81,14 +81,24 @@ pub struct MarchInputs<'r> {
     pub t0: f32,
     /// Subsegment length.
     pub dx: f32,
-    /// A constant density and its factors (computed once per ray).
-    pub constant: (f32, Factors),
+    /// A constant density and its factors (computed once per ray; unused for a
+    /// varying density).
+    pub constant: ConstantSubsegment,
     /// phase(cos theta) * E for this ray.
     pub phase_irradiance: Vec3,
     /// The pixel's random numbers.
     pub sampler: &'r PixelSampler,
     /// Jitter of the camera samples.
     pub cam: Stream,
+}
+
+/// What every subsegment of a ray through a constant density shares.
+#[derive(Clone, Copy, Debug)]
+pub struct ConstantSubsegment {
+    /// The density (clamped).
+    pub density: f32,
+    /// Its attenuation and weight over one subsegment.
+    pub factors: Factors,
 }
 
 /// Result of marching one ray.
@@ -126,7 +136,7 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Marcher<'_, D, L> {
             light_transmittance: Vec3::ONE,
         };
         let (d, f) = if D::CONSTANT {
-            m.constant
+            (m.constant.density, m.constant.factors)
         } else {
             let d = self.density.density(p).min(MAX_DENSITY);
             if d <= 0.0 {
@@ -174,9 +184,9 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Marcher<'_, D, L> {
         let dx = (t1 - t0) / n as f32;
         let constant = if D::CONSTANT {
             let d = self.density.density(ray.origin).min(MAX_DENSITY);
-            (d, factors(self.sigma_t, d, dx, s.quadrature))
+            ConstantSubsegment { density: d, factors: factors(self.sigma_t, d, dx, s.quadrature) }
         } else {
-            (0.0, Factors { attenuation: Vec3::ONE, weight: Vec3::ZERO })
+            ConstantSubsegment { density: 0.0, factors: Factors { attenuation: Vec3::ONE, weight: Vec3::ZERO } }
         };
         let m = MarchInputs { ray, t0, dx, constant, phase_irradiance, sampler, cam: sampler.stream(STREAM_CAMERA) };
         let mut st = MarchState { radiance: Vec3::ZERO, transmittance: Vec3::ONE };

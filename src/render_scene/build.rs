@@ -58,7 +58,8 @@ impl RenderScene {
         let background = rgb("background", &scene.background)?;
 
         let r = &scene.render;
-        let step_length = r.step_length.map(|len| in_range("render.step_length", len, &limits::STEP_LENGTH)).transpose()?;
+        let step_length =
+            r.step_length.map(|len| in_range("render.step_length", len, &limits::STEP_LENGTH)).transpose()?;
         let settings = IntegratorSettings {
             steps: steps("render.steps", r.steps)?,
             step_length,
@@ -68,7 +69,11 @@ impl RenderScene {
             march: r.march,
             quadrature: r.quadrature,
             termination: r.termination,
-            roulette_threshold: in_range("render.roulette_threshold", r.roulette_threshold, &limits::ROULETTE_THRESHOLD)?,
+            roulette_threshold: in_range(
+                "render.roulette_threshold",
+                r.roulette_threshold,
+                &limits::ROULETTE_THRESHOLD,
+            )?,
             roulette_d: in_range("render.roulette_d", r.roulette_d, &limits::ROULETTE_D)?,
             seed: r.seed,
         };

@@ -120,7 +120,11 @@ pub(super) fn build_density(scene: &Scene, shape: Shape, assets: &AssetSource) -
             in_range("medium.density.frequency", n.frequency, &limits::NOISE_FREQUENCY)?;
             if !limits::NOISE_OCTAVES.contains(&n.octaves) {
                 let (lo, hi) = (limits::NOISE_OCTAVES.start(), limits::NOISE_OCTAVES.end());
-                return Err(SceneError::invalid("medium.density.octaves", n.octaves, format!("must be in [{lo}, {hi}]")));
+                return Err(SceneError::invalid(
+                    "medium.density.octaves",
+                    n.octaves,
+                    format!("must be in [{lo}, {hi}]"),
+                ));
             }
             in_range("medium.density.lacunarity", n.lacunarity, &limits::NOISE_LACUNARITY)?;
             in_range("medium.density.gain", n.gain, &limits::NOISE_GAIN)?;

@@ -130,4 +130,3 @@ pub fn configs(scene: &Scene, quick: bool) -> Vec<Config> {
     }
     v
 }
-

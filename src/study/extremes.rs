@@ -14,10 +14,10 @@
 //! closed form `B exp(-sigma_a d chord)`; an optically thin medium (sigma 1e-8)
 //! returns B to 1e-6 (sigma_t <= 1e-7).
 
-use crate::error::SceneError;
-use crate::phase::henyey_greenstein;
 use crate::assets::AssetSource;
 use crate::backend::cpu::render_image;
+use crate::error::SceneError;
+use crate::phase::henyey_greenstein;
 use crate::render_scene::{BakeCache, RenderScene};
 use crate::scene::{DensityDesc, Scene, Termination};
 use glam::Vec3;

@@ -45,6 +45,9 @@ fn canvas(path: &Path) -> Result<DrawingArea<BitMapBackend<'_>, plotters::coord:
     Ok(root)
 }
 
+/// How an axis writes its tick values.
+type TickFormat<'f> = &'f dyn Fn(&f64) -> String;
+
 /// An f64 axis, linear or logarithmic, whose ticks plotters can format.
 trait Axis: Ranged<ValueType = f64> + ValueFormatter<f64> {}
 impl<T: Ranged<ValueType = f64> + ValueFormatter<f64>> Axis for T {}
@@ -71,7 +74,7 @@ fn mesh<X: Axis, Y: Axis>(
     chart: &mut Chart<X, Y>,
     path: &Path,
     (x_desc, y_desc): (&str, &str),
-    (x_fmt, y_fmt): (&dyn Fn(&f64) -> String, &dyn Fn(&f64) -> String),
+    (x_fmt, y_fmt): (TickFormat, TickFormat),
 ) -> Result<(), PlotError> {
     chart
         .configure_mesh()
@@ -102,11 +105,7 @@ fn points_and_line<X: Axis, Y: Axis>(
 }
 
 /// Draws the legend and writes the file.
-fn finish<X: Axis, Y: Axis>(
-    mut chart: Chart<X, Y>,
-    root: &Root,
-    path: &Path,
-) -> Result<(), PlotError> {
+fn finish<X: Axis, Y: Axis>(mut chart: Chart<X, Y>, root: &Root, path: &Path) -> Result<(), PlotError> {
     let e = err(path);
     chart
         .configure_series_labels()

@@ -77,4 +77,3 @@ pub fn pareto_front(rows: &[Row]) -> Vec<usize> {
     }
     front
 }
-

@@ -22,14 +22,14 @@ use super::output_ui::output_ui;
 use super::probe_ui::probe_ui;
 use super::scene_file_ui::scene_file_ui;
 use super::screenshot::save_screenshot;
-use super::state::{CompareState, Notice, OutputSettings, ProbeState, SceneEdit, Shown, ShownState};
+use super::state::{CompareState, Notice, OutputSettings, ProbeState, SceneEdit, Shown};
 use super::status_ui::{Status, status_ui};
-use super::worker::{ConvergencePoint, GpuTarget, ShownImage, WorkerEvent};
+use super::worker::{GpuTarget, ShownImage, WorkerEvent};
 use crate::assets::AssetSource;
 use crate::backend::Backend;
 use crate::display::{CompareMode, DisplaySettings};
 use crate::output::RgbImage;
-use crate::probe::{Probe, probe_pixel};
+use crate::probe::probe_pixel;
 use crate::scene::Scene;
 use egui::{Key, TextureOptions, Ui};
 use std::path::PathBuf;
@@ -53,8 +53,9 @@ pub struct ViewerOptions {
     pub screenshot_dir: PathBuf,
     /// Run the built-in timing measurement with this many changes, print it, exit.
     pub measure_changes: Option<u32>,
-    /// The backend to start on; [`Backend::Gpu`] (the default) falls back to the
-    /// CPU when the window has no wgpu device.
+    /// The backend to start on ([`Backend::Gpu`] for [`Self::preset`] and
+    /// `volscope view`); the GPU falls back to the CPU when the window has no wgpu
+    /// device.
     pub backend: Backend,
 }
 
@@ -131,71 +132,18 @@ impl ViewerApp {
         }
     }
 
-    /// The scene being edited.
-    pub fn scene(&self) -> &Scene {
-        &self.edit.scene
-    }
-
-    /// Mutable access to the scene (tests and scripts).
-    pub fn scene_mut(&mut self) -> &mut Scene {
-        &mut self.edit.scene
-    }
-
-    /// Generation of the latest job sent to the worker.
-    pub fn generation(&self) -> u64 {
-        self.link.generation()
-    }
-
-    /// The image on screen.
-    pub fn shown(&self) -> ShownState {
-        let s = &self.shown.snapshot;
-        ShownState {
-            generation: s.generation,
-            frames: s.frames,
-            preview: s.preview,
-            backend: s.backend,
-            from_gpu_texture: matches!(s.image, Some(ShownImage::Gpu { .. })),
-        }
-    }
-
-    /// The worker's snapshot on screen (read-only: the UI never changes it).
-    pub fn snapshot(&self) -> &Arc<super::worker::Snapshot> {
-        &self.shown.snapshot
-    }
-
-    /// The backend chosen in the panel.
-    pub fn backend(&self) -> Backend {
-        self.output.backend
-    }
-
-    /// The convergence history of the accumulation on screen.
-    pub fn history(&self) -> &[ConvergencePoint] {
-        &self.shown.snapshot.history
-    }
-
-    /// The pinned probe, if any.
-    pub fn probe(&self) -> Option<&Probe> {
-        self.probe.probe.as_ref()
-    }
-
-    /// The last notice.
-    pub fn notice(&self) -> Option<&Notice> {
-        self.notice.as_ref()
-    }
-
-    /// Sets the screenshot folder.
-    pub fn set_screenshot_dir(&mut self, dir: &std::path::Path) {
-        self.output.screenshot_dir = dir.display().to_string();
-    }
-
     /// Takes the worker's events and latest snapshot.
     fn receive(&mut self, ctx: &egui::Context) {
         for e in self.link.worker.events() {
             match e {
-                WorkerEvent::FellBack { reason } => {
+                WorkerEvent::FellBack { reason, gpu_gone } => {
                     self.output.backend = Backend::Cpu;
-                    self.link.resend();
-                    self.notice = Some(Notice::error(format!("GPU backend unavailable, rendering on the CPU: {reason}")));
+                    self.link.fell_back_to_cpu();
+                    if gpu_gone {
+                        self.output.gpu_unavailable = Some(format!("is gone: {reason}"));
+                    }
+                    self.notice =
+                        Some(Notice::error(format!("GPU backend unavailable, rendering on the CPU: {reason}")));
                 }
                 WorkerEvent::ReadBack { image } => {
                     if std::mem::take(&mut self.pending_screenshot) {
@@ -211,13 +159,15 @@ impl ViewerApp {
                 let image = egui::ColorImage::from_rgba_unmultiplied(*size, rgba);
                 match &mut self.shown.texture {
                     Some(t) => t.set(image, TextureOptions::NEAREST),
-                    None => self.shown.texture = Some(ctx.load_texture("volscope-render", image, TextureOptions::NEAREST)),
+                    None => {
+                        self.shown.texture = Some(ctx.load_texture("volscope-render", image, TextureOptions::NEAREST))
+                    }
                 }
             }
-            if let Some((g, at)) = self.link.changed_at
-                && g == snap.generation
+            if let Some(c) = self.link.changed_at
+                && c.generation == snap.generation
             {
-                self.shown.last_latency_ms = Some(at.elapsed().as_secs_f64() * 1e3);
+                self.shown.last_latency_ms = Some(c.at.elapsed().as_secs_f64() * 1e3);
                 self.link.changed_at = None;
             }
             if let Some(m) = &mut self.measure {
@@ -250,8 +200,14 @@ impl ViewerApp {
         let r = &self.edit.scene.render;
         let settings = DisplaySettings::plain(r.exposure as f32, r.tonemap);
         self.notice = Some(
-            match save_screenshot(&self.output.screenshot_dir(), &img, &self.edit.scene, &self.edit.assets, &settings, now)
-            {
+            match save_screenshot(
+                &self.output.screenshot_dir(),
+                &img,
+                &self.edit.scene,
+                &self.edit.assets,
+                &settings,
+                now,
+            ) {
                 Ok(s) => Notice::info(format!("Saved {}, .exr and .toml", s.png.display())),
                 Err(e) => Notice::error(format!("Screenshot not saved: {e}")),
             },
@@ -268,7 +224,8 @@ impl ViewerApp {
             let snap = &self.shown.snapshot;
             match snap.linear.clone().filter(|_| !snap.preview) {
                 Some(img) => {
-                    self.compare.reference_label = Some(format!("{} spp of generation {}", snap.frames, snap.generation));
+                    self.compare.reference_label =
+                        Some(format!("{} spp of generation {}", snap.frames, snap.generation));
                     self.link.worker.set_reference(Some(img));
                 }
                 None => self.notice = Some(Notice::error("No full-resolution image to store yet")),
@@ -282,7 +239,12 @@ impl ViewerApp {
 
     fn controls_ui(&mut self, ui: &mut Ui) {
         egui::CollapsingHeader::new("Scene").default_open(true).show(ui, |ui| {
-            if let Some(n) = scene_file_ui(ui, &mut self.edit) {
+            let outcome = scene_file_ui(ui, &mut self.edit);
+            if outcome.loaded {
+                // A new scene: the pinned ray belongs to the old one.
+                self.probe.unpin();
+            }
+            if let Some(n) = outcome.notice {
                 self.notice = Some(n);
             }
         });
@@ -353,6 +315,78 @@ impl ViewerApp {
     }
 }
 
+/// What tests (and scripts) read of the app: behind the `test-support` feature,
+/// not part of the library's API.
+#[cfg(any(test, feature = "test-support"))]
+mod access {
+    use super::super::state::{Notice, ShownState};
+    use super::super::worker::{ConvergencePoint, ShownImage, Snapshot};
+    use super::ViewerApp;
+    use crate::backend::Backend;
+    use crate::probe::Probe;
+    use crate::scene::Scene;
+    use std::sync::Arc;
+
+    impl ViewerApp {
+        /// The scene being edited.
+        pub fn scene(&self) -> &Scene {
+            &self.edit.scene
+        }
+
+        /// Mutable access to the scene (tests and scripts).
+        pub fn scene_mut(&mut self) -> &mut Scene {
+            &mut self.edit.scene
+        }
+
+        /// Generation of the latest job sent to the worker.
+        pub fn generation(&self) -> u64 {
+            self.link.generation()
+        }
+
+        /// The image on screen.
+        pub fn shown(&self) -> ShownState {
+            let s = &self.shown.snapshot;
+            ShownState {
+                generation: s.generation,
+                frames: s.frames,
+                preview: s.preview,
+                backend: s.backend,
+                from_gpu_texture: matches!(s.image, Some(ShownImage::Gpu { .. })),
+            }
+        }
+
+        /// The worker's snapshot on screen (read-only: the UI never changes it).
+        pub fn snapshot(&self) -> &Arc<Snapshot> {
+            &self.shown.snapshot
+        }
+
+        /// The backend chosen in the panel.
+        pub fn backend(&self) -> Backend {
+            self.output.backend
+        }
+
+        /// The convergence history of the accumulation on screen.
+        pub fn history(&self) -> &[ConvergencePoint] {
+            &self.shown.snapshot.history
+        }
+
+        /// The pinned probe, if any.
+        pub fn probe(&self) -> Option<&Probe> {
+            self.probe.probe.as_ref()
+        }
+
+        /// The last notice.
+        pub fn notice(&self) -> Option<&Notice> {
+            self.notice.as_ref()
+        }
+
+        /// Sets the screenshot folder.
+        pub fn set_screenshot_dir(&mut self, dir: &std::path::Path) {
+            self.output.screenshot_dir = dir.display().to_string();
+        }
+    }
+}
+
 impl eframe::App for ViewerApp {
     fn ui(&mut self, ui: &mut Ui, _frame: &mut eframe::Frame) {
         let start = Instant::now();
@@ -405,9 +439,8 @@ impl eframe::App for ViewerApp {
         }
         let texture = self.texture_id();
         let placeholder = self.shown.snapshot.error.clone().unwrap_or_else(|| "Rendering...".into());
-        egui::CentralPanel::default().show(ui, |ui| {
-            image_ui(ui, texture, &placeholder, &self.output, &mut self.edit.scene, &mut self.probe)
-        });
+        egui::CentralPanel::default()
+            .show(ui, |ui| image_ui(ui, texture, &placeholder, &self.output, &mut self.edit.scene, &mut self.probe));
 
         let measuring_drag = self.measure.as_ref().is_some_and(Measure::holds_pointer);
         let pointer_down = ui.input(|i| i.pointer.any_down()) || measuring_drag;

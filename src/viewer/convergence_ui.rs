@@ -81,8 +81,12 @@ pub fn compare_ui(
                         .on_hover_text("Reference on the left half, current image on the right");
                 });
             if *mode == CompareMode::Difference {
-                ui.add(egui::Slider::new(gain, crate::limits::panel::DIFFERENCE_GAIN).logarithmic(true).text("difference gain"))
-                    .on_hover_text("Multiplies the difference before display");
+                ui.add(
+                    egui::Slider::new(gain, crate::limits::panel::DIFFERENCE_GAIN)
+                        .logarithmic(true)
+                        .text("difference gain"),
+                )
+                .on_hover_text("Multiplies the difference before display");
             }
         }
         None => {

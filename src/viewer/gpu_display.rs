@@ -1,23 +1,43 @@
-//! The GPU backend's display texture: the display pass of
-//! [`crate::gpu::DisplayTarget`] into a texture registered with egui's renderer,
-//! re-registered when the size changes.
+//! The GPU backend's display textures: the display pass of
+//! [`crate::gpu::DisplayTarget`] into a texture registered with egui's renderer.
+//!
+//! How it works: one target (texture, display pipeline, egui id) is kept per image
+//! size, for the full image and the preview, so that switching between them while
+//! a slider is dragged builds nothing. A reference image for the compare modes is
+//! uploaded to a target the first time it is shown after the reference changed.
 
 use super::worker::GpuTarget;
+use crate::backend::ImageSize;
 use crate::display::DisplaySettings;
 use crate::gpu::{DisplayTarget, GpuError, GpuRenderer};
 use crate::output::RgbImage;
 
-/// The display texture of the GPU backend and its egui id.
+/// Targets kept: the full image and the preview.
+const TARGETS: usize = 2;
+
+struct Slot {
+    size: ImageSize,
+    target: DisplayTarget,
+    texture_id: egui::TextureId,
+    /// The current reference was uploaded to this target.
+    reference_sent: bool,
+}
+
+/// The display textures of the GPU backend and their egui ids.
 #[derive(Default)]
 pub(super) struct GpuDisplay {
-    target: Option<DisplayTarget>,
-    texture_id: Option<egui::TextureId>,
-    /// The reference was uploaded to the current texture.
-    pub(super) reference_sent: bool,
+    slots: Vec<Slot>,
 }
 
 impl GpuDisplay {
-    /// Runs the display pass of `renderer` into the registered texture.
+    /// The reference changed: every target uploads it again when next shown.
+    pub(super) fn reference_changed(&mut self) {
+        for s in &mut self.slots {
+            s.reference_sent = false;
+        }
+    }
+
+    /// Runs the display pass of `renderer` into the texture of its size.
     pub(super) fn show(
         &mut self,
         gpu: &GpuTarget,
@@ -25,31 +45,36 @@ impl GpuDisplay {
         d: &DisplaySettings,
         reference: Option<&RgbImage>,
     ) -> Result<egui::TextureId, GpuError> {
-        let size = (renderer.size().width, renderer.size().height);
-        if self.target.as_ref().is_none_or(|t| t.size() != size) {
-            let target = DisplayTarget::new(&gpu.ctx, size.0, size.1)?;
-            let mut egui_renderer = gpu.egui_renderer.write();
-            let filter = eframe::egui_wgpu::wgpu::FilterMode::Nearest;
-            let id = match self.texture_id {
-                Some(id) => {
-                    egui_renderer.update_egui_texture_from_wgpu_texture(&gpu.ctx.device, target.view(), filter, id);
-                    id
-                }
-                None => egui_renderer.register_native_texture(&gpu.ctx.device, target.view(), filter),
-            };
-            self.texture_id = Some(id);
-            self.target = Some(target);
-            self.reference_sent = false;
-        }
-        let (Some(target), Some(id)) = (self.target.as_mut(), self.texture_id) else {
-            return Err(GpuError::Operation { operation: "display", message: "no display texture".into() });
+        let size = renderer.size();
+        let i = match self.slots.iter().position(|s| s.size == size) {
+            Some(i) => i,
+            None => {
+                let target = DisplayTarget::new(&gpu.ctx, size.width, size.height)?;
+                let filter = eframe::egui_wgpu::wgpu::FilterMode::Nearest;
+                let mut egui_renderer = gpu.egui_renderer.write();
+                let texture_id = if self.slots.len() >= TARGETS {
+                    // Re-use the oldest slot's egui id for the new texture.
+                    let old = self.slots.remove(0);
+                    egui_renderer.update_egui_texture_from_wgpu_texture(
+                        &gpu.ctx.device,
+                        target.view(),
+                        filter,
+                        old.texture_id,
+                    );
+                    old.texture_id
+                } else {
+                    egui_renderer.register_native_texture(&gpu.ctx.device, target.view(), filter)
+                };
+                self.slots.push(Slot { size, target, texture_id, reference_sent: false });
+                self.slots.len() - 1
+            }
         };
-        if !self.reference_sent {
-            target.set_reference(reference);
-            self.reference_sent = true;
+        let slot = &mut self.slots[i];
+        if !slot.reference_sent {
+            slot.target.set_reference(reference);
+            slot.reference_sent = true;
         }
-        target.resolve(renderer, d)?;
-        Ok(id)
+        slot.target.resolve(renderer, d)?;
+        Ok(slot.texture_id)
     }
 }
-

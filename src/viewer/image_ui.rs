@@ -32,8 +32,10 @@ pub fn image_ui(
         .show(ui, |ui| ui.add(egui::Image::new((id, size)).sense(Sense::click_and_drag())))
         .inner
         .on_hover_text("Drag to orbit, wheel to zoom, click to probe a ray, R to reset the camera");
-    if resp.dragged() {
-        let d = resp.drag_delta();
+    let d = resp.drag_delta();
+    // A press held still is not a drag: orbiting by zero would still move the eye
+    // by rounding, and every move sends a new job.
+    if resp.dragged() && d != egui::Vec2::ZERO {
         let c = &mut scene.camera;
         c.eye = orbit(c.eye, c.target, -d.x as f64 * 0.4, d.y as f64 * 0.4, 1.0);
     }

@@ -92,8 +92,10 @@ pub fn integrator_ui(ui: &mut Ui, scene: &mut Scene) {
             ],
         );
         if r.termination != Termination::None {
-            ui.add(Slider::new(&mut r.roulette_threshold, panel::ROULETTE_THRESHOLD).logarithmic(true).text("threshold"))
-                .on_hover_text("Transmittance below which termination acts");
+            ui.add(
+                Slider::new(&mut r.roulette_threshold, panel::ROULETTE_THRESHOLD).logarithmic(true).text("threshold"),
+            )
+            .on_hover_text("Transmittance below which termination acts");
         }
         if r.termination == Termination::Roulette {
             ui.add(Slider::new(&mut r.roulette_d, panel::ROULETTE_D).logarithmic(true).text("d"))
@@ -121,4 +123,3 @@ pub fn integrator_ui(ui: &mut Ui, scene: &mut Scene) {
         );
     }
 }
-

@@ -33,6 +33,15 @@ fn render_part(scene: &Scene) -> Scene {
     s
 }
 
+/// A job sent, and when.
+#[derive(Clone, Copy, Debug)]
+pub struct Change {
+    /// Its generation.
+    pub generation: u64,
+    /// When it was sent.
+    pub at: Instant,
+}
+
 /// What the UI asks of the worker.
 #[derive(Clone, Debug)]
 pub struct Request<'a> {
@@ -58,9 +67,9 @@ pub struct WorkerLink {
     sent: Option<SentJob>,
     sent_preview: bool,
     sent_display: DisplaySettings,
-    /// The generation of the last change and when it was made (for the
-    /// change-to-image latency).
-    pub changed_at: Option<(u64, Instant)>,
+    /// The last change, until its first image is shown (for the change-to-image
+    /// latency).
+    pub changed_at: Option<Change>,
 }
 
 impl WorkerLink {
@@ -81,9 +90,12 @@ impl WorkerLink {
         self.generation
     }
 
-    /// Forgets what was sent, so the next [`Self::sync`] sends a job.
-    pub fn resend(&mut self) {
-        self.sent = None;
+    /// Records that the worker went on with the last job on the CPU, so that the
+    /// panel switching to the CPU does not send (and restart) the same job again.
+    pub fn fell_back_to_cpu(&mut self) {
+        if let Some(s) = &mut self.sent {
+            s.backend = Backend::Cpu;
+        }
     }
 
     /// Sends what changed since the last call. Returns true when a job was sent.
@@ -111,7 +123,7 @@ impl WorkerLink {
         });
         self.sent = Some(key);
         self.sent_preview = preview;
-        self.changed_at = Some((self.generation, Instant::now()));
+        self.changed_at = Some(Change { generation: self.generation, at: Instant::now() });
         true
     }
 }

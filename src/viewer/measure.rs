@@ -74,7 +74,11 @@ impl Measure {
             && p.generation == generation
         {
             let ms = p.at.elapsed().as_secs_f64() * 1e3;
-            if p.preview { self.latencies_preview_ms.push(ms) } else { self.latencies_full_ms.push(ms) }
+            if p.preview {
+                self.latencies_preview_ms.push(ms)
+            } else {
+                self.latencies_full_ms.push(ms)
+            }
             self.pending = None;
             self.next_change_at = Instant::now() + Duration::from_millis(700);
         }

@@ -13,11 +13,16 @@ fn coefficient_ui(ui: &mut Ui, label: &str, v: &mut Rgb, rgb: &mut bool, tip: &s
         if *rgb {
             ui.label(label).on_hover_text(tip);
             for (c, name) in v.0.iter_mut().zip(["r", "g", "b"]) {
-                ui.add(DragValue::new(c).speed(0.01).range(panel::CHANNEL).prefix(format!("{name} "))).on_hover_text(tip);
+                ui.add(DragValue::new(c).speed(0.01).range(panel::CHANNEL).prefix(format!("{name} ")))
+                    .on_hover_text(tip);
             }
         } else {
             let mut grey = v.0[0];
-            if ui.add(Slider::new(&mut grey, panel::COEFFICIENT).logarithmic(true).text(label)).on_hover_text(tip).changed() {
+            if ui
+                .add(Slider::new(&mut grey, panel::COEFFICIENT).logarithmic(true).text(label))
+                .on_hover_text(tip)
+                .changed()
+            {
                 *v = Rgb::grey(grey);
             }
         }
@@ -59,7 +64,8 @@ pub fn medium_ui(ui: &mut Ui, scene: &mut Scene, rgb_a: &mut bool, rgb_s: &mut b
                 .on_hover_text("Multiplies the noise: the density where the fBm is 1");
             ui.add(Slider::new(&mut n.frequency, panel::NOISE_FREQUENCY).logarithmic(true).text("frequency"))
                 .on_hover_text("Spatial frequency of the first octave, cycles per scene unit");
-            ui.add(Slider::new(&mut n.octaves, panel::NOISE_OCTAVES).text("octaves")).on_hover_text("Number of noise octaves summed");
+            ui.add(Slider::new(&mut n.octaves, panel::NOISE_OCTAVES).text("octaves"))
+                .on_hover_text("Number of noise octaves summed");
             ui.add(Slider::new(&mut n.lacunarity, panel::NOISE_LACUNARITY).text("lacunarity"))
                 .on_hover_text("Frequency ratio between successive octaves");
             ui.add(Slider::new(&mut n.gain, panel::NOISE_GAIN).text("gain"))
@@ -67,8 +73,11 @@ pub fn medium_ui(ui: &mut Ui, scene: &mut Scene, rgb_a: &mut bool, rgb_s: &mut b
             ui.add(Slider::new(&mut n.offset, panel::NOISE_OFFSET).text("offset"))
                 .on_hover_text("Added to the fBm before clamping at 0: negative values thin the cloud");
             let end = n.falloff_end;
-            ui.add(Slider::new(&mut n.falloff_start, *panel::NOISE_FALLOFF.start()..=(end - 0.01).max(0.0)).text("falloff start"))
-                .on_hover_text("Normalised radius where the density starts fading toward the boundary");
+            ui.add(
+                Slider::new(&mut n.falloff_start, *panel::NOISE_FALLOFF.start()..=(end - 0.01).max(0.0))
+                    .text("falloff start"),
+            )
+            .on_hover_text("Normalised radius where the density starts fading toward the boundary");
             let start = n.falloff_start;
             ui.add(Slider::new(&mut n.falloff_end, (start + 0.01)..=*panel::NOISE_FALLOFF.end()).text("falloff end"))
                 .on_hover_text("Normalised radius where the density reaches 0");
@@ -118,4 +127,3 @@ pub fn phase_plot_ui(ui: &mut Ui, g: f32) {
         .include_y(0.6)
         .show(ui, |p| p.line(Line::new("p(theta)", PlotPoints::from(pts))));
 }
-

@@ -109,10 +109,13 @@ pub struct Snapshot {
 /// One-off answers from the worker.
 #[derive(Clone, Debug)]
 pub enum WorkerEvent {
-    /// The GPU backend gave way to the CPU one.
+    /// The GPU backend gave way to the CPU one; the worker goes on with the same
+    /// job on the CPU.
     FellBack {
         /// What the GPU said.
         reason: String,
+        /// The GPU cannot be used again (no wgpu device, or the device was lost).
+        gpu_gone: bool,
     },
     /// The answer to [`RenderWorker::request_readback`]: the mean now on screen
     /// (`None` before anything was rendered).
@@ -121,4 +124,3 @@ pub enum WorkerEvent {
         image: Option<Arc<RgbImage>>,
     },
 }
-

@@ -31,10 +31,8 @@ pub fn output_ui(ui: &mut Ui, out: &mut OutputSettings) -> bool {
             ui.selectable_value(&mut out.backend, Backend::Cpu, backend_name(Backend::Cpu))
                 .on_hover_text("The reference renderer, on all cores");
             let gpu_ok = out.gpu_unavailable.is_none();
-            let r = ui.add_enabled(
-                gpu_ok,
-                egui::Button::selectable(out.backend == Backend::Gpu, backend_name(Backend::Gpu)),
-            );
+            let r = ui
+                .add_enabled(gpu_ok, egui::Button::selectable(out.backend == Backend::Gpu, backend_name(Backend::Gpu)));
             let r = match &out.gpu_unavailable {
                 Some(why) => r.on_disabled_hover_text(format!("The GPU backend {why}")),
                 None => r.on_hover_text("Compute shaders on the window's GPU; the image stays on the GPU"),

@@ -7,16 +7,29 @@ use crate::assets::AssetSource;
 use egui::Ui;
 use std::path::PathBuf;
 
-/// Draws the panel; returns a notice for the status bar when something happened.
-pub fn scene_file_ui(ui: &mut Ui, edit: &mut SceneEdit) -> Option<Notice> {
+/// What the Scene panel did this frame.
+#[derive(Debug, Default)]
+pub struct SceneFileOutcome {
+    /// A new scene was loaded (a preset or a file).
+    pub loaded: bool,
+    /// A message for the status bar.
+    pub notice: Option<Notice>,
+}
+
+/// Draws the panel.
+pub fn scene_file_ui(ui: &mut Ui, edit: &mut SceneEdit) -> SceneFileOutcome {
     let mut notice = None;
+    let mut loaded = false;
     ui.horizontal(|ui| {
         let current = edit.source_label.clone();
         egui::ComboBox::from_label("preset").selected_text(current).show_ui(ui, |ui| {
             for (name, _) in crate::presets::PRESETS {
                 if ui.selectable_label(false, *name).clicked() {
                     match ViewerOptions::preset(name) {
-                        Ok(o) => edit.load(o.scene, o.assets, o.source_label),
+                        Ok(o) => {
+                            edit.load(o.scene, o.assets, o.source_label);
+                            loaded = true;
+                        }
                         Err(e) => notice = Some(Notice::error(e.to_string())),
                     }
                 }
@@ -30,15 +43,15 @@ pub fn scene_file_ui(ui: &mut Ui, edit: &mut SceneEdit) -> Option<Notice> {
     ui.horizontal(|ui| {
         if ui.button("Open").on_hover_text("Load the scene file named above").clicked() {
             let path = PathBuf::from(&edit.scene_path);
-            let loaded = std::fs::read_to_string(&path)
-                .map_err(|e| format!("reading {}: {e}", path.display()))
-                .and_then(|t| {
+            let parsed =
+                std::fs::read_to_string(&path).map_err(|e| format!("reading {}: {e}", path.display())).and_then(|t| {
                     crate::scene::load::parse_scene(&t, &path.display().to_string()).map_err(|e| e.to_string())
                 });
-            match loaded {
+            match parsed {
                 Ok(scene) => {
                     let dir = path.parent().map(|p| p.to_path_buf()).unwrap_or_default();
                     edit.load(scene, AssetSource::Dir(dir), path.display().to_string());
+                    loaded = true;
                 }
                 Err(e) => notice = Some(Notice::error(e)),
             }
@@ -49,7 +62,8 @@ pub fn scene_file_ui(ui: &mut Ui, edit: &mut SceneEdit) -> Option<Notice> {
             .clicked()
         {
             let path = PathBuf::from(&edit.scene_path);
-            let result = edit.scene.to_toml().map_err(|e| e.to_string()).and_then(|t| {
+            let result =
+                edit.scene.to_toml().map_err(|e| e.to_string()).and_then(|t| {
                     crate::output::write_atomically(&path, t.as_bytes(), false).map_err(|e| e.to_string())
                 });
             notice = Some(match result {
@@ -58,5 +72,5 @@ pub fn scene_file_ui(ui: &mut Ui, edit: &mut SceneEdit) -> Option<Notice> {
             });
         }
     });
-    notice
+    SceneFileOutcome { loaded, notice }
 }

@@ -7,9 +7,9 @@
 //! [`crate::output::write_atomically`]), so a name taken between the check and the
 //! write fails cleanly and the next N is tried.
 
+use crate::display::DisplaySettings;
 use crate::error::OutputError;
 use crate::output::{Format, RgbImage, encode, write_atomically};
-use crate::display::DisplaySettings;
 use crate::scene::{DensityDesc, Scene};
 use std::path::{Path, PathBuf};
 

@@ -288,7 +288,8 @@ impl Worker<'_> {
     /// Replaces a failed GPU renderer by the CPU renderer for the same job.
     fn fall_back(&mut self, a: &mut Active, e: BackendError) {
         let BackendError::Gpu(g) = &e;
-        if matches!(g, GpuError::DeviceLost(_)) {
+        let gpu_gone = matches!(g, GpuError::DeviceLost(_));
+        if gpu_gone {
             self.gpu = None;
             self.pool.drop_gpu();
             self.gpu_display = GpuDisplay::default();
@@ -296,11 +297,11 @@ impl Worker<'_> {
         let scene = a.renderer.scene().clone();
         let size = a.renderer.size();
         if let Ok(cpu) = self.pool.take(Backend::Cpu, None, scene, size) {
-            a.renderer = cpu;
+            self.pool.put(std::mem::replace(&mut a.renderer, cpu));
         }
         self.history.clear();
         self.snapshot.backend = Backend::Cpu;
-        self.event(WorkerEvent::FellBack { reason: e.to_string() });
+        self.event(WorkerEvent::FellBack { reason: e.to_string(), gpu_gone });
     }
 
     /// Starts rendering `job` with `scene`, keeping the previous renderer for reuse.
@@ -311,13 +312,16 @@ impl Worker<'_> {
         let size = job.render_size();
         let ctx = self.gpu.as_ref().map(|g| g.ctx.clone());
         let renderer = match (job.backend, &ctx) {
-            (Backend::Gpu, None) => Err(BackendError::Gpu(GpuError::NoAdapter("this window runs on OpenGL, not wgpu".into()))),
+            (Backend::Gpu, None) => {
+                Err(BackendError::Gpu(GpuError::NoAdapter("this window runs on OpenGL, not wgpu".into())))
+            }
             (b, ctx) => self.pool.take(b, ctx.as_ref(), scene.clone(), size),
         };
         let renderer = match renderer {
             Ok(r) => r,
             Err(e) => {
-                self.event(WorkerEvent::FellBack { reason: e.to_string() });
+                let gpu_gone = self.gpu.is_none();
+                self.event(WorkerEvent::FellBack { reason: e.to_string(), gpu_gone });
                 Box::new(crate::backend::CpuRenderer::new(scene, size.width, size.height))
             }
         };
@@ -350,14 +354,16 @@ impl Worker<'_> {
         }
     }
 
-    /// Answers a read-back request with the mean of `a`.
+    /// Answers a read-back request with the mean of `a` (none when nothing is
+    /// rendered, or when the read-back failed and the job fell back to the CPU:
+    /// the fresh CPU renderer has nothing yet).
     fn read_back(&mut self, a: Option<&mut Active>) {
         let image = match a {
             Some(a) => match a.renderer.mean() {
                 Ok(img) => Some(Arc::new(img)),
                 Err(e) => {
                     self.fall_back(a, e);
-                    a.renderer.mean().ok().map(Arc::new)
+                    None
                 }
             },
             None => None,
@@ -399,17 +405,17 @@ impl Worker<'_> {
                     }
                     Command::SetReference(r) => {
                         self.reference = r;
-                        self.gpu_display.reference_sent = false;
+                        self.gpu_display.reference_changed();
                         redisplay = true;
                     }
                 }
             }
             if let Some(job) = next_job {
                 let cache = if job.preview { &mut cache_preview } else { &mut cache_full };
-                self.snapshot.generation = job.generation;
                 match build(&job, cache) {
                     Ok((scene, build_ms)) => {
                         let scene = Arc::new(scene);
+                        self.snapshot.generation = job.generation;
                         self.snapshot.preview = job.preview;
                         self.snapshot.scene = Some(scene.clone());
                         self.snapshot.frames = 0;
@@ -420,11 +426,15 @@ impl Worker<'_> {
                         active = Some(self.start(*job, scene, active.take()));
                     }
                     Err(e) => {
+                        // The image on screen stays, under its own generation.
                         self.snapshot.error = Some(e);
                         if let Some(a) = active.take() {
                             self.pool.put(a.renderer);
                         }
                         self.publish();
+                        if readback {
+                            self.read_back(None);
+                        }
                         continue;
                     }
                 }

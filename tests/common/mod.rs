@@ -26,7 +26,7 @@ pub fn scene(text: &str, overrides: &[&str]) -> RenderScene {
 /// Builds an embedded preset with overrides.
 pub fn preset(name: &str, overrides: &[&str]) -> RenderScene {
     let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
-    volscope::load_preset(name, &o).unwrap().1
+    volscope::load_preset(name, &o).unwrap().built
 }
 
 /// A preset's scene description with small bakes (32-cell density, 16-cell light),
@@ -72,7 +72,9 @@ pub fn gpu() -> volscope::gpu::GpuContext {
     static CTX: OnceLock<Result<volscope::gpu::GpuContext, String>> = OnceLock::new();
     match CTX.get_or_init(|| volscope::gpu::GpuContext::new_headless().map_err(|e| e.to_string())) {
         Ok(c) => c.clone(),
-        Err(e) => panic!("this GPU test needs an adapter and found none: {e} (install mesa-vulkan-drivers for lavapipe)"),
+        Err(e) => {
+            panic!("this GPU test needs an adapter and found none: {e} (install mesa-vulkan-drivers for lavapipe)")
+        }
     }
 }
 
