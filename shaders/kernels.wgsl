@@ -9,7 +9,7 @@
 
 // in: (pixel index, frame, seed, stream id); out: numbers 0, 1, 7 and 123456 of
 // that stream.
-@compute @workgroup_size(64, 1, 1)
+@compute @workgroup_size(KERNEL_WORKGROUP_SIZE, 1, 1)
 fn rng_kernel(@builtin(global_invocation_id) id: vec3<u32>) {
     if id.x >= arrayLength(&kernel_in) {
         return;
@@ -20,7 +20,7 @@ fn rng_kernel(@builtin(global_invocation_id) id: vec3<u32>) {
 }
 
 // in: (g, cos theta) as f32 bits; out.x: HG(g, cos theta).
-@compute @workgroup_size(64, 1, 1)
+@compute @workgroup_size(KERNEL_WORKGROUP_SIZE, 1, 1)
 fn phase_kernel(@builtin(global_invocation_id) id: vec3<u32>) {
     if id.x >= arrayLength(&kernel_in) {
         return;
@@ -30,7 +30,7 @@ fn phase_kernel(@builtin(global_invocation_id) id: vec3<u32>) {
 }
 
 // in: a point as f32 bits; out: (Perlin, fBm, noise density in a sphere, 0).
-@compute @workgroup_size(64, 1, 1)
+@compute @workgroup_size(KERNEL_WORKGROUP_SIZE, 1, 1)
 fn noise_kernel(@builtin(global_invocation_id) id: vec3<u32>) {
     if id.x >= arrayLength(&kernel_in) {
         return;

@@ -63,6 +63,10 @@ pub const SERIES_BELOW: f32 = 0.03;
 /// WORKGROUP_SIZE, 1)` in the shaders).
 pub const WORKGROUP_SIZE: u32 = 8;
 
+/// Threads per workgroup of the one-dimensional test kernels
+/// (`shaders/kernels.wgsl`).
+pub const KERNEL_WORKGROUP_SIZE: u32 = 64;
+
 /// The ranges the viewer's controls offer: each inside what validation accepts
 /// (a test checks it), narrower where a slider would be unusable otherwise.
 pub mod panel {
@@ -125,6 +129,7 @@ pub fn wgsl_prelude() -> String {
          const SERIES_BELOW: f32 = {};\n\
          const MAX_STEPS: u32 = {MAX_STEPS}u;\n\
          const WORKGROUP_SIZE: u32 = {WORKGROUP_SIZE}u;\n\
+         const KERNEL_WORKGROUP_SIZE: u32 = {KERNEL_WORKGROUP_SIZE}u;\n\
          const STREAM_PIXEL: u32 = {STREAM_PIXEL}u;\n\
          const STREAM_CAMERA: u32 = {STREAM_CAMERA}u;\n\
          const STREAM_ROULETTE: u32 = {STREAM_ROULETTE}u;\n\

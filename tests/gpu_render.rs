@@ -9,9 +9,9 @@
 //! subsegments. A sample whose rounding moves it across a discrete decision (the
 //! roulette's `u * d < 1`, the cut-off threshold, a grazing ray's hit) changes a
 //! whole pixel, so the tail is tested with a percentile rather than the maximum.
-//! Measured on lavapipe: mean <= 1.5e-6 m and 99th percentile <= 1.1e-5 m on every
-//! preset and variant. The thresholds, ten times that: mean d below 2e-5 m, and
-//! the 99th percentile below 2e-4 m.
+//! Measured on lavapipe (2026-12-12): mean <= 1.1e-6 m and 99th percentile
+//! <= 1.2e-5 m on every preset and variant. The thresholds, about ten times that:
+//! mean d below 2e-5 m, and the 99th percentile below 2e-4 m.
 //! On failure the actual (GPU), expected (CPU) and difference images are written.
 
 mod common;

@@ -97,4 +97,8 @@ fn the_generated_prelude_gives_wgsl_the_rust_values() {
     let (display, _) = parse("display", shaders::display());
     let entry = display.entry_points.iter().find(|e| e.name == "resolve_display").unwrap();
     assert_eq!(entry.workgroup_size, [n, n, 1]);
+    let (kernels, _) = parse("kernels", shaders::kernels());
+    for e in &kernels.entry_points {
+        assert_eq!(e.workgroup_size, [volscope::limits::KERNEL_WORKGROUP_SIZE, 1, 1], "{}", e.name);
+    }
 }

@@ -95,7 +95,7 @@ pub fn run_kernel(
             let mut pass = enc.begin_compute_pass(&Default::default());
             pass.set_pipeline(&pipeline);
             pass.set_bind_group(0, &bind_group, &[]);
-            pass.dispatch_workgroups((n as u32).div_ceil(64), 1, 1);
+            pass.dispatch_workgroups((n as u32).div_ceil(crate::limits::KERNEL_WORKGROUP_SIZE), 1, 1);
         }
         ctx.queue.submit([enc.finish()]);
     })?;
