@@ -14,7 +14,7 @@
 //! accumulation. The renderer is driven through
 //! [`crate::backend::ProgressiveRenderer`] (implemented in `backend/gpu.rs`).
 //!
-//! (About 410 lines: the buffers, bind group and pipeline cache of one renderer
+//! (About 425 lines: the buffers, bind group and pipeline cache of one renderer
 //! change together; uniforms are in `scene_params.rs`, shared helpers in
 //! `resources.rs`.)
 

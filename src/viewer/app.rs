@@ -8,8 +8,8 @@
 //! images are already in a wgpu texture that the worker registered with egui's
 //! renderer, and only its id crosses over.
 //!
-//! (About 420 lines: the composition and the accessors the tests drive; every
-//! panel is in a file of its own.)
+//! (About 400 lines: the composition of the sub-states and the panels, each panel
+//! in a file of its own; the accessors tests use are in `app_access.rs`.)
 
 use super::convergence_ui::{compare_ui, convergence_plots_ui};
 use super::image_ui::image_ui;
@@ -315,77 +315,10 @@ impl ViewerApp {
     }
 }
 
-/// What tests (and scripts) read of the app: behind the `test-support` feature,
-/// not part of the library's API.
+/// What tests read of the app (behind `test-support`).
 #[cfg(any(test, feature = "test-support"))]
-mod access {
-    use super::super::state::{Notice, ShownState};
-    use super::super::worker::{ConvergencePoint, ShownImage, Snapshot};
-    use super::ViewerApp;
-    use crate::backend::Backend;
-    use crate::probe::Probe;
-    use crate::scene::Scene;
-    use std::sync::Arc;
-
-    impl ViewerApp {
-        /// The scene being edited.
-        pub fn scene(&self) -> &Scene {
-            &self.edit.scene
-        }
-
-        /// Mutable access to the scene (tests and scripts).
-        pub fn scene_mut(&mut self) -> &mut Scene {
-            &mut self.edit.scene
-        }
-
-        /// Generation of the latest job sent to the worker.
-        pub fn generation(&self) -> u64 {
-            self.link.generation()
-        }
-
-        /// The image on screen.
-        pub fn shown(&self) -> ShownState {
-            let s = &self.shown.snapshot;
-            ShownState {
-                generation: s.generation,
-                frames: s.frames,
-                preview: s.preview,
-                backend: s.backend,
-                from_gpu_texture: matches!(s.image, Some(ShownImage::Gpu { .. })),
-            }
-        }
-
-        /// The worker's snapshot on screen (read-only: the UI never changes it).
-        pub fn snapshot(&self) -> &Arc<Snapshot> {
-            &self.shown.snapshot
-        }
-
-        /// The backend chosen in the panel.
-        pub fn backend(&self) -> Backend {
-            self.output.backend
-        }
-
-        /// The convergence history of the accumulation on screen.
-        pub fn history(&self) -> &[ConvergencePoint] {
-            &self.shown.snapshot.history
-        }
-
-        /// The pinned probe, if any.
-        pub fn probe(&self) -> Option<&Probe> {
-            self.probe.probe.as_ref()
-        }
-
-        /// The last notice.
-        pub fn notice(&self) -> Option<&Notice> {
-            self.notice.as_ref()
-        }
-
-        /// Sets the screenshot folder.
-        pub fn set_screenshot_dir(&mut self, dir: &std::path::Path) {
-            self.output.screenshot_dir = dir.display().to_string();
-        }
-    }
-}
+#[path = "app_access.rs"]
+mod access;
 
 impl eframe::App for ViewerApp {
     fn ui(&mut self, ui: &mut Ui, _frame: &mut eframe::Frame) {

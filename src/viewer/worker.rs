@@ -24,7 +24,7 @@
 //! device), the job falls back to the CPU renderer and a [`WorkerEvent::FellBack`]
 //! says why.
 //!
-//! (About 440 lines: the loop, its batch scheduling and the fallback are one
+//! (About 460 lines: the loop, its batch scheduling and the fallback are one
 //! state machine, kept in one file so the order of its steps reads top to bottom;
 //! the messages are in `messages.rs`, the display texture in `gpu_display.rs`.)
 

@@ -1,0 +1,70 @@
+//! What tests (and scripts) read of [`ViewerApp`]: behind the `test-support`
+//! feature, not part of the library's API. A child module of `app`, so it sees the
+//! app's private sub-states.
+
+use super::super::state::{Notice, ShownState};
+use super::super::worker::{ConvergencePoint, ShownImage, Snapshot};
+use super::ViewerApp;
+use crate::backend::Backend;
+use crate::probe::Probe;
+use crate::scene::Scene;
+use std::sync::Arc;
+
+impl ViewerApp {
+    /// The scene being edited.
+    pub fn scene(&self) -> &Scene {
+        &self.edit.scene
+    }
+
+    /// Mutable access to the scene (tests and scripts).
+    pub fn scene_mut(&mut self) -> &mut Scene {
+        &mut self.edit.scene
+    }
+
+    /// Generation of the latest job sent to the worker.
+    pub fn generation(&self) -> u64 {
+        self.link.generation()
+    }
+
+    /// The image on screen.
+    pub fn shown(&self) -> ShownState {
+        let s = &self.shown.snapshot;
+        ShownState {
+            generation: s.generation,
+            frames: s.frames,
+            preview: s.preview,
+            backend: s.backend,
+            from_gpu_texture: matches!(s.image, Some(ShownImage::Gpu { .. })),
+        }
+    }
+
+    /// The worker's snapshot on screen (read-only: the UI never changes it).
+    pub fn snapshot(&self) -> &Arc<Snapshot> {
+        &self.shown.snapshot
+    }
+
+    /// The backend chosen in the panel.
+    pub fn backend(&self) -> Backend {
+        self.output.backend
+    }
+
+    /// The convergence history of the accumulation on screen.
+    pub fn history(&self) -> &[ConvergencePoint] {
+        &self.shown.snapshot.history
+    }
+
+    /// The pinned probe, if any.
+    pub fn probe(&self) -> Option<&Probe> {
+        self.probe.probe.as_ref()
+    }
+
+    /// The last notice.
+    pub fn notice(&self) -> Option<&Notice> {
+        self.notice.as_ref()
+    }
+
+    /// Sets the screenshot folder.
+    pub fn set_screenshot_dir(&mut self, dir: &std::path::Path) {
+        self.output.screenshot_dir = dir.display().to_string();
+    }
+}
