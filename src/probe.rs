@@ -100,15 +100,20 @@ pub fn probe_pixel(scene: &RenderScene, x: u32, y: u32, width: u32, height: u32)
 
     let n = 256u32;
     let dt = (t1 - t0) / n as f32;
+    let density = &scene.medium.density;
+    let mut depth = 0.0f32;
     let curve = (0..=n)
         .map(|i| {
             let t = t0 + i as f32 * dt;
-            let depth = optical_depth(&scene.medium.density, &ray, t0, t, i, |_| 0.5);
-            CurvePoint {
+            let point = CurvePoint {
                 t,
-                density: scene.medium.density.density(ray.at(t)),
+                density: density.density(ray.at(t)),
                 transmittance: (-(scene.medium.sigma_t * depth)).exp(),
-            }
+            };
+            // Accumulate the next interval's optical depth (its midpoint): one
+            // lookup per point, not a fresh integral from t0 each time.
+            depth += optical_depth(density, &ray, t, t + dt, 1, |_| 0.5);
+            point
         })
         .collect();
     Some(Probe { pixel: (x, y), t0, t1, samples, curve, radiance, cos_theta: ray.dir.dot(scene.light.dir_to_light) })

@@ -168,8 +168,7 @@ impl ProgressiveRenderer for CpuRenderer {
 /// returns the mean (the reference the tests compare against).
 pub fn render_image(scene: Arc<RenderScene>, width: u32, height: u32, frames: u32) -> RgbImage {
     let mut r = CpuRenderer::new(scene, width, height);
-    for _ in 0..frames {
-        r.render_frame(&|| false);
-    }
+    // The one batch loop; the CPU renderer cannot fail.
+    let _ = super::render_frames(&mut r, frames, |_| {});
     r.accum.mean()
 }

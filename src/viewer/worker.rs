@@ -296,8 +296,9 @@ impl Worker<'_> {
         }
         let scene = a.renderer.scene().clone();
         let size = a.renderer.size();
+        // The failed GPU renderer is dropped, not pooled: it may be on a lost device.
         if let Ok(cpu) = self.pool.take(Backend::Cpu, None, scene, size) {
-            self.pool.put(std::mem::replace(&mut a.renderer, cpu));
+            a.renderer = cpu;
         }
         self.history.clear();
         self.snapshot.backend = Backend::Cpu;
