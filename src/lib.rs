@@ -24,6 +24,7 @@ pub mod error;
 pub mod gpu;
 pub mod integrator;
 pub mod limits;
+pub mod majorant;
 pub mod metrics;
 pub mod output;
 pub mod phase;

@@ -47,6 +47,31 @@ pub const NOISE_OFFSET: RangeInclusive<f64> = -16.0..=16.0;
 /// Normalised radii of the falloff.
 pub const NOISE_FALLOFF: RangeInclusive<f64> = 0.0..=16.0;
 
+/// `render.max_bounces` accepted (volpath). A path this long is ended by
+/// roulette long before; the bound only keeps the counter far from overflow.
+pub const MAX_BOUNCES: std::ops::RangeInclusive<i64> = 0..=1_000_000;
+/// `render.majorant_res`: majorant cells along the volume's longest axis. 1 is
+/// one bound for the whole volume; 256^3 cells of 8 bytes is 128 MiB, beyond
+/// which a finer majorant saves no lookups that the grid's own resolution allows.
+pub const MAJORANT_RES: std::ops::RangeInclusive<i64> = 1..=256;
+/// `render.majorant_scale`: the factor applied to every majorant.
+pub const MAJORANT_SCALE: RangeInclusive<f64> = 1.0..=1e6;
+/// Scattering events after which volpath plays Russian roulette on the path
+/// throughput (survival probability min(1, max channel of the throughput)).
+/// Three bounces carry most of the light of a thin medium at full weight; after
+/// them a dim path is ended early at no bias.
+pub const PATH_ROULETTE_AFTER: u32 = 3;
+/// Ratio tracking plays roulette once every channel of its running
+/// transmittance estimate is below this (survive with [`SHADOW_ROULETTE_SURVIVE`],
+/// divided by it): the rest of a nearly opaque shadow ray is not worth its lookups.
+pub const SHADOW_ROULETTE_BELOW: f32 = 0.05;
+/// Survival probability of a shadow ray's roulette.
+pub const SHADOW_ROULETTE_SURVIVE: f32 = 0.75;
+/// Relative padding of every majorant and minorant: the trilinear blend and the
+/// noise's falloff are computed in f32 and may exceed the exact bound of their
+/// inputs by a few ulps (2^-23 = 1.2e-7 each); 1e-5 covers them with room.
+pub const MAJORANT_PAD: f32 = 1e-5;
+
 /// Densities are clamped to this before use: any larger value is already opaque
 /// over 1e-20 units, and the clamp keeps d * sigma (sigma <= 1e12) finite in f32.
 pub const MAX_DENSITY: f32 = 1e24;
@@ -110,6 +135,12 @@ pub mod panel {
     pub const RESOLUTION_PX: RangeInclusive<u32> = 16..=4096;
     /// Samples per pixel to stop at.
     pub const MAX_SPP: RangeInclusive<u32> = 1..=65536;
+    /// Max bounces slider (logarithmic); larger values can be typed in.
+    pub const MAX_BOUNCES: RangeInclusive<i64> = 0..=100_000;
+    /// Majorant resolution slider.
+    pub const MAJORANT_RES: RangeInclusive<i64> = 1..=128;
+    /// Majorant scale slider.
+    pub const MAJORANT_SCALE: RangeInclusive<f64> = 1.0..=100.0;
     /// Gain of the difference view.
     pub const DIFFERENCE_GAIN: RangeInclusive<f32> = 1.0..=1000.0;
 }
@@ -171,6 +202,8 @@ mod tests {
         for (name, p, a) in counts {
             inside(name, p, a);
         }
+        inside("max bounces", &panel::MAX_BOUNCES, &MAX_BOUNCES);
+        inside("majorant resolution", &panel::MAJORANT_RES, &MAJORANT_RES);
         let values = 0.0..=MAX_VALUE;
         let reals = [
             ("frequency", &panel::NOISE_FREQUENCY, &NOISE_FREQUENCY),
@@ -182,6 +215,7 @@ mod tests {
             ("d", &panel::ROULETTE_D, &ROULETTE_D),
             ("exposure", &panel::EXPOSURE_STOPS, &EXPOSURE_STOPS),
             ("fov", &panel::FOV_Y_DEG, &FOV_Y_DEG),
+            ("majorant scale", &panel::MAJORANT_SCALE, &MAJORANT_SCALE),
             ("coefficients", &panel::COEFFICIENT, &values),
             ("channels", &panel::CHANNEL, &values),
             ("irradiance", &panel::IRRADIANCE, &values),

@@ -9,6 +9,23 @@
 //! step i, ...) hashes the key with its id; the n-th number of a stream hashes the
 //! stream key plus n times the golden-ratio constant. Floats take the top 24 bits,
 //! so values lie in [0, 1) and are exactly representable in f32.
+//!
+//! The layout, which `shaders/` follows number for number:
+//!
+//! | stream | numbers |
+//! |---|---|
+//! | [`STREAM_PIXEL`] | 0, 1: the point in the pixel |
+//! | [`STREAM_CAMERA`] | i: jitter of camera-ray sample i (ray marcher) |
+//! | [`STREAM_ROULETTE`] | i: roulette after camera sample i (ray marcher) |
+//! | [`STREAM_ENV_DIR`] | 2i, 2i + 1: the phase-sampled environment direction of camera sample i (ray marcher) |
+//! | [`STREAM_LIGHT_BASE`] + i | j: jitter of light sample j for camera sample i |
+//! | [`STREAM_ENV_LIGHT_BASE`] + i | j: jitter of environment-ray sample j for camera sample i |
+//! | [`path_stream`]`(b, PATH_FLIGHT)` | 2k: the exponential step to tentative collision k of path segment b (b scattering events so far); 2k + 1: the event chosen there |
+//! | [`path_stream`]`(b, PATH_SHADOW)` | the shadow ray toward the light from scattering vertex b + 1: one number per tentative collision (ratio, residual ratio: the step; delta: step and event, in that order), then its roulette |
+//! | [`path_stream`]`(b, PATH_DIRECTION)` | 0, 1: the phase-sampled direction leaving vertex b + 1; 2: the path's roulette there |
+//! | [`path_stream`]`(b, PATH_ENV)` | the environment shadow ray of the last vertex, as `PATH_SHADOW` |
+//!
+//! Volpath draws through a [`Cursor`], which hands out a stream's numbers in order.
 
 /// PCG hash of one u32 (a permutation of u32).
 #[inline]
@@ -31,8 +48,32 @@ pub const STREAM_PIXEL: u32 = 0;
 pub const STREAM_CAMERA: u32 = 1;
 /// Russian roulette decisions, one per camera step.
 pub const STREAM_ROULETTE: u32 = 2;
+/// Phase-sampled environment directions of the ray marcher, two per camera step.
+pub const STREAM_ENV_DIR: u32 = 3;
 /// First light-march stream.
 pub const STREAM_LIGHT_BASE: u32 = 16;
+/// First environment-march stream of the ray marcher (+ camera step index); far
+/// above the light-march streams, which may number up to `MAX_STEPS`.
+pub const STREAM_ENV_LIGHT_BASE: u32 = 0x4000_0000;
+/// First volpath stream: path segment b owns `PATH_BASE + PATH_STREAMS * b + k`.
+pub const STREAM_PATH_BASE: u32 = 0x8000_0000;
+/// Streams per path segment.
+pub const PATH_STREAMS: u32 = 4;
+/// Free flight and event choices along a path segment.
+pub const PATH_FLIGHT: u32 = 0;
+/// The shadow ray toward the directional light.
+pub const PATH_SHADOW: u32 = 1;
+/// The next direction and the path's roulette.
+pub const PATH_DIRECTION: u32 = 2;
+/// The environment shadow ray after the last allowed bounce.
+pub const PATH_ENV: u32 = 3;
+
+/// The id of stream `kind` (one of `PATH_*`) of path segment `bounce`. Ids wrap
+/// after 2^29 segments, far beyond `limits::MAX_BOUNCES`.
+#[inline]
+pub fn path_stream(bounce: u32, kind: u32) -> u32 {
+    STREAM_PATH_BASE.wrapping_add(bounce.wrapping_mul(PATH_STREAMS)).wrapping_add(kind)
+}
 
 /// The random numbers of one pixel in one frame.
 #[derive(Clone, Copy, Debug)]
@@ -65,6 +106,37 @@ impl Stream {
     #[inline]
     pub fn get(&self, index: u32) -> f32 {
         unit_f32(pcg_hash(self.key.wrapping_add(index.wrapping_mul(0x9E37_79B9))))
+    }
+}
+
+/// A stream read in order: the n-th call of [`Cursor::next`] returns the
+/// stream's n-th number. What volpath draws with, where how many numbers a ray
+/// needs is only known as it goes.
+#[derive(Clone, Copy, Debug)]
+pub struct Cursor {
+    stream: Stream,
+    index: u32,
+}
+
+impl Cursor {
+    /// Reads `stream` from its first number.
+    #[inline]
+    pub fn new(stream: Stream) -> Self {
+        Self { stream, index: 0 }
+    }
+
+    /// The next number, in [0, 1).
+    #[inline]
+    #[allow(clippy::should_implement_trait)]
+    pub fn next(&mut self) -> f32 {
+        let v = self.stream.get(self.index);
+        self.index = self.index.wrapping_add(1);
+        v
+    }
+
+    /// How many numbers have been read.
+    pub fn drawn(&self) -> u32 {
+        self.index
     }
 }
 

@@ -13,7 +13,7 @@ mod noise;
 pub mod vol_file;
 
 pub use grid::Grid;
-pub use noise::NoiseDensity;
+pub use noise::{NoiseDensity, smoothstep};
 
 use crate::camera::Ray;
 use crate::limits::MAX_DENSITY;

@@ -54,6 +54,8 @@ pub fn covering_set() -> Vec<KernelFeatures> {
                         energy_conserving: bit(5),
                         jitter: bit(6),
                         pixel_jitter: bit(7),
+                        integrator: crate::scene::IntegratorKind::RayMarch,
+                        env: bit(1),
                     });
                 }
             }

@@ -9,12 +9,13 @@
 
 use super::features::{KernelFeatures, LightKind};
 use super::light::{BakedLight, ClosedFormLight, LightTransmittance, MarchedLight, NoLight};
-use super::march::{MarchObserver, MarchResult, Marcher};
+use super::march::{EnvLight, MarchObserver, MarchResult, Marcher};
 use crate::camera::Ray;
 use crate::density::{ConstantDensity, Density, DensityField};
 use crate::phase::{INV_4PI, henyey_greenstein};
 use crate::render_scene::RenderScene;
 use crate::rng::PixelSampler;
+use crate::scene::IntegratorKind;
 use glam::Vec3;
 
 /// Radiance arriving at the ray's origin: background through the volume plus
@@ -31,6 +32,9 @@ pub fn trace_observed<O: MarchObserver>(
     sampler: &PixelSampler,
     observer: &mut O,
 ) -> Vec3 {
+    if f_is_volpath(features) {
+        return super::volpath::trace(scene, features, ray, sampler, &mut ());
+    }
     let Some(hit) = scene.shape.intersect(ray) else {
         return scene.background;
     };
@@ -45,6 +49,7 @@ pub fn trace_observed<O: MarchObserver>(
     };
     let emission = m.emission.unwrap_or(Vec3::ZERO);
     let dir = scene.light.dir_to_light;
+    let env = f.env.then_some(EnvLight { radiance: scene.background, shape: scene.shape, hg: f.hg.then_some(m.g) });
     macro_rules! go {
         ($density:expr, $light:expr) => {
             run(
@@ -56,6 +61,7 @@ pub fn trace_observed<O: MarchObserver>(
                     sigma_t: m.sigma_t,
                     emission,
                     settings: s,
+                    env,
                 },
                 f,
                 ray,
@@ -101,6 +107,11 @@ pub fn trace_observed<O: MarchObserver>(
         },
     };
     scene.background * r.transmittance + r.radiance
+}
+
+#[inline]
+fn f_is_volpath(f: &KernelFeatures) -> bool {
+    f.integrator == IntegratorKind::Volpath
 }
 
 /// Dispatches on (scatters, emits).

@@ -13,7 +13,7 @@
 
 use crate::density::Density;
 use crate::render_scene::RenderScene;
-use crate::scene::{March, Quadrature, Termination};
+use crate::scene::{IntegratorKind, March, Quadrature, Termination};
 
 /// Which kernel runs: the one specialised for the scene, or the general one.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -72,6 +72,10 @@ pub struct KernelFeatures {
     pub jitter: bool,
     /// Jittered positions in pixels.
     pub pixel_jitter: bool,
+    /// Which integrator runs.
+    pub integrator: IntegratorKind,
+    /// The background lights the medium (an environment light).
+    pub env: bool,
 }
 
 impl KernelFeatures {
@@ -97,6 +101,8 @@ impl KernelFeatures {
             energy_conserving: s.quadrature == Quadrature::EnergyConserving,
             jitter: s.jitter,
             pixel_jitter: s.pixel_jitter,
+            integrator: s.integrator,
+            env: scene.background_lights,
         };
         match path {
             KernelPath::General => Self { light: if baked { LightKind::Baked } else { LightKind::Marched }, ..base },
@@ -109,6 +115,8 @@ impl KernelFeatures {
                 scatter: m.scatters(),
                 emit: m.emission.is_some(),
                 hg: !matches!(m.phase, crate::phase::PhaseFunction::Isotropic),
+                // Nothing to light, or nothing lit: the environment costs nothing.
+                env: scene.background_lights && m.scatters() && scene.background.max_element() > 0.0,
                 ..base
             },
         }
@@ -119,13 +127,15 @@ impl std::fmt::Display for KernelFeatures {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "{} {:?} density, {:?} light{}{}{}, {:?} termination, {}, {}",
+            "{}{} {:?} density, {:?} light{}{}{}{}, {:?} termination, {}, {}",
+            if self.integrator == IntegratorKind::Volpath { "volpath, " } else { "" },
             if self.shape_box { "box" } else { "sphere" },
             self.density,
             self.light,
             if self.scatter { ", scattering" } else { "" },
             if self.emit { ", emission" } else { "" },
             if self.hg { ", HG" } else { ", isotropic" },
+            if self.env { ", environment" } else { "" },
             self.termination,
             if self.backward { "backward" } else { "forward" },
             if self.energy_conserving { "energy-conserving" } else { "Riemann" },

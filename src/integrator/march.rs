@@ -17,9 +17,24 @@ use crate::camera::Ray;
 use crate::density::DensityField;
 use crate::limits::MAX_DENSITY;
 use crate::render_scene::IntegratorSettings;
-use crate::rng::{PixelSampler, STREAM_CAMERA, STREAM_ROULETTE, Stream};
+use crate::rng::{PixelSampler, STREAM_CAMERA, STREAM_ENV_DIR, STREAM_ENV_LIGHT_BASE, STREAM_ROULETTE, Stream};
 use crate::scene::{March, Termination};
+use crate::shape::Shape;
 use glam::Vec3;
+
+/// The background as a uniform environment that lights the medium
+/// (`background_lights`): at each camera sample, one direction w drawn from the
+/// phase function (so p / pdf = 1) adds `sigma_s L_env T(x, w)`, with T in closed
+/// form for a homogeneous medium and marched with `light_steps` samples otherwise.
+#[derive(Clone, Copy, Debug)]
+pub struct EnvLight {
+    /// The environment's radiance (the background).
+    pub radiance: Vec3,
+    /// The volume, whose exit along w ends the transmittance.
+    pub shape: Shape,
+    /// HG asymmetry; `None` for an isotropic medium.
+    pub hg: Option<f32>,
+}
 
 /// One camera-ray subsegment as the marcher computed it (the ray probe shows these).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -71,6 +86,8 @@ pub struct Marcher<'a, D: ?Sized, L> {
     pub emission: Vec3,
     /// Integrator settings.
     pub settings: &'a IntegratorSettings,
+    /// The environment light, where the background lights the medium.
+    pub env: Option<EnvLight>,
 }
 
 /// What every subsegment of one ray shares.
@@ -154,6 +171,9 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Marcher<'_, D, L> {
             // (w * d sigma_s) <= 1 first, so huge coefficients never meet a
             // huge phase value in one product.
             src += (f.weight * (self.sigma_s * d)) * m.phase_irradiance * light_t;
+            if let Some(env) = &self.env {
+                src += (f.weight * (self.sigma_s * d)) * env.radiance * self.env_transmittance(env, m, p, d, i);
+            }
         }
         if EMIT {
             src += (f.weight * (self.sigma_a * d)) * self.emission;
@@ -166,6 +186,28 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Marcher<'_, D, L> {
             weighted_source: src,
             light_transmittance: light_t,
         }
+    }
+
+    /// Transmittance from `p` (density `d`) along the environment direction of
+    /// camera sample `i`.
+    #[inline]
+    fn env_transmittance(&self, env: &EnvLight, m: &MarchInputs, p: Vec3, d: f32, i: u32) -> Vec3 {
+        let dirs = m.sampler.stream(STREAM_ENV_DIR);
+        let (u1, u2) = (dirs.get(2 * i), dirs.get(2 * i + 1));
+        let w = crate::phase::sample_henyey_greenstein(m.ray.dir, env.hg.unwrap_or(0.0), u1, u2);
+        if D::CONSTANT {
+            return crate::integrator::quadrature::attenuation(self.sigma_t * (d * env.shape.exit_distance(p, w)));
+        }
+        let ray = Ray { origin: p, dir: w };
+        let Some((t0, t1)) = env.shape.intersect(&ray) else {
+            return Vec3::ONE;
+        };
+        let s = self.settings;
+        let stream = m.sampler.stream(STREAM_ENV_LIGHT_BASE.wrapping_add(i));
+        let depth = crate::density::optical_depth(self.density, &ray, t0, t1, s.light_steps, |j| {
+            if s.jitter { stream.get(j) } else { 0.5 }
+        });
+        crate::integrator::quadrature::attenuation(self.sigma_t * depth)
     }
 
     /// Marches [t0, t1] of `ray`, reporting every subsegment to `observer`.

@@ -52,6 +52,8 @@ pub mod features;
 pub mod light;
 pub mod march;
 pub mod quadrature;
+pub mod tracking;
+pub mod volpath;
 
 pub use dispatch::{trace, trace_observed};
 pub use features::{DensityKind, KernelFeatures, KernelPath, LightKind};

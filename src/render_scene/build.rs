@@ -1,13 +1,14 @@
 //! [`RenderScene::build`]: validation, density and light bakes, in that order.
 
 use super::bake::{BakeCache, LightBake};
-use super::validate::{bake_res, build_density, build_shape, finite, in_range, point, rgb, steps};
-use super::{DirectionalLight, IntegratorSettings, Medium, RenderScene};
+use super::validate::{bake_res, build_density, build_shape, finite, in_range, int_in_range, point, rgb, steps};
+use super::{DirectionalLight, IntegratorSettings, Majorant, Medium, RenderScene};
 use crate::assets::AssetSource;
 use crate::camera::Camera;
 use crate::density::Density;
 use crate::error::SceneError;
 use crate::limits;
+use crate::majorant::{ConstantMajorant, MajorantGrid};
 use crate::phase::PhaseFunction;
 use crate::scene::Scene;
 
@@ -76,6 +77,11 @@ impl RenderScene {
             )?,
             roulette_d: in_range("render.roulette_d", r.roulette_d, &limits::ROULETTE_D)?,
             seed: r.seed,
+            integrator: r.integrator,
+            max_bounces: int_in_range("render.max_bounces", r.max_bounces, &limits::MAX_BOUNCES)?,
+            transmittance: r.transmittance,
+            majorant_res: int_in_range("render.majorant_res", r.majorant_res, &limits::MAJORANT_RES)?,
+            majorant_scale: in_range("render.majorant_scale", r.majorant_scale, &limits::MAJORANT_SCALE)?,
         };
         in_range("render.exposure", r.exposure, &limits::EXPOSURE_STOPS)?;
         let bake_density = bake_res("render.bake_density", r.bake_density)?;
@@ -88,6 +94,14 @@ impl RenderScene {
             let light = LightBake { dir_to_light, light_steps: settings.light_steps, res: bake_light };
             cache.light_depth(&scene.medium.density, bake_density, &density, shape, light)
         });
+
+        let majorant = match &density {
+            Density::Constant(d) => Majorant::Uniform(ConstantMajorant::homogeneous(*d)),
+            heterogeneous => match MajorantGrid::build(heterogeneous, shape, settings.majorant_res) {
+                Some(grid) => Majorant::Grid(std::sync::Arc::new(grid)),
+                None => Majorant::Uniform(ConstantMajorant { max: crate::limits::MAX_DENSITY, min: 0.0 }),
+            },
+        };
 
         Ok(Self {
             scene: scene.clone(),
@@ -104,6 +118,8 @@ impl RenderScene {
             },
             light: DirectionalLight { dir_to_light, irradiance },
             background,
+            background_lights: scene.background_lights,
+            majorant,
             settings,
             light_depth,
         })

@@ -18,8 +18,9 @@ pub use validate::build_shape;
 use crate::camera::Camera;
 use crate::density::{Density, Grid};
 use crate::limits::MAX_STEPS;
+use crate::majorant::{ConstantMajorant, MajorantGrid};
 use crate::phase::PhaseFunction;
-use crate::scene::{March, Quadrature, Scene, Termination};
+use crate::scene::{IntegratorKind, March, Quadrature, Scene, Termination, TransmittanceEstimator};
 use crate::shape::Shape;
 use glam::Vec3;
 use std::sync::Arc;
@@ -84,6 +85,25 @@ pub struct IntegratorSettings {
     pub roulette_d: f32,
     /// Random seed.
     pub seed: u32,
+    /// Which integrator renders.
+    pub integrator: IntegratorKind,
+    /// Scattering events per path (volpath).
+    pub max_bounces: u32,
+    /// Shadow-ray transmittance estimator (volpath).
+    pub transmittance: TransmittanceEstimator,
+    /// Majorant cells along the longest axis.
+    pub majorant_res: u32,
+    /// Factor on every majorant (>= 1).
+    pub majorant_scale: f32,
+}
+
+/// Bounds of the density for tracking (volpath; empty-space skipping).
+#[derive(Clone, Debug)]
+pub enum Majorant {
+    /// One bound everywhere: a homogeneous medium.
+    Uniform(ConstantMajorant),
+    /// A grid of per-cell bounds over the volume's bounds.
+    Grid(Arc<MajorantGrid>),
 }
 
 impl IntegratorSettings {
@@ -112,6 +132,10 @@ pub struct RenderScene {
     pub light: DirectionalLight,
     /// Radiance behind the volume.
     pub background: Vec3,
+    /// The background is an environment that lights the medium too.
+    pub background_lights: bool,
+    /// Bounds of the density, cell by cell.
+    pub majorant: Majorant,
     /// Integrator settings.
     pub settings: IntegratorSettings,
     /// The baked light depth: optical depth toward the light per unit of

@@ -60,6 +60,15 @@ pub(super) fn steps(key: &str, v: u32) -> Result<u32, SceneError> {
     Ok(v)
 }
 
+/// An integer inside `range`, as u32 (the range lies in u32's).
+pub(super) fn int_in_range(key: &str, v: i64, range: &RangeInclusive<i64>) -> Result<u32, SceneError> {
+    if !range.contains(&v) {
+        let (lo, hi) = (range.start(), range.end());
+        return Err(SceneError::invalid(key, v, format!("must be an integer in [{lo}, {hi}]")));
+    }
+    Ok(v as u32)
+}
+
 /// A bake resolution: 0 (off) or in [`limits::BAKE_RES`].
 pub(super) fn bake_res(key: &str, v: u32) -> Result<u32, SceneError> {
     if v != 0 && !limits::BAKE_RES.contains(&v) {

@@ -22,6 +22,9 @@ use serde::{Deserialize, Serialize};
 pub struct Scene {
     /// Constant radiance behind the volume (RGB); default black.
     pub background: Rgb,
+    /// The background is a uniform environment that also lights the medium
+    /// (default false: it is only seen through the volume).
+    pub background_lights: bool,
     /// The pinhole camera.
     pub camera: CameraDesc,
     /// The volume's boundary.
@@ -175,6 +178,32 @@ pub enum Termination {
     Roulette,
 }
 
+/// Which estimator of the volume rendering equation renders the scene.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum IntegratorKind {
+    /// The lesson's ray marcher: deterministic steps, single scattering (the default).
+    #[default]
+    RayMarch,
+    /// Unbiased null-scattering path tracing: delta tracking against a majorant
+    /// grid, next-event estimation, multiple scattering.
+    Volpath,
+}
+
+/// How volpath estimates transmittance along shadow rays.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TransmittanceEstimator {
+    /// Ratio tracking: the product of null-collision probabilities (the default).
+    #[default]
+    Ratio,
+    /// Delta tracking: 1 if the shadow ray gets through, 0 at its first real collision.
+    Delta,
+    /// Residual ratio tracking: closed form over a control (the cell's minimum
+    /// density), ratio tracking of the rest.
+    ResidualRatio,
+}
+
 /// How PNG output maps radiance (after exposure) into [0, 1].
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -219,6 +248,19 @@ pub struct RenderSettings {
     /// Bake the optical depth toward the light into a grid of this resolution
     /// (0: march `light_steps` per sample). Only for heterogeneous media.
     pub bake_light: u32,
+    /// `"ray_march"` (default) or `"volpath"`.
+    pub integrator: IntegratorKind,
+    /// Scattering events per path (volpath): 0 emission and background only, 1
+    /// single scattering; default 64. Signed so that a negative value is refused
+    /// with the key named rather than by the parser.
+    pub max_bounces: i64,
+    /// Shadow-ray transmittance estimator of volpath; default `"ratio"`.
+    pub transmittance: TransmittanceEstimator,
+    /// Majorant grid cells along the volume's longest axis (volpath); default 16.
+    pub majorant_res: i64,
+    /// Multiplies every majorant (>= 1): a looser bound, the same image, more null
+    /// collisions. A teaching and testing knob; default 1.
+    pub majorant_scale: f64,
     /// PNG exposure in stops: radiance is multiplied by 2^exposure; default 0.
     pub exposure: f64,
     /// PNG tone map; default `"clamp"`.
@@ -241,6 +283,11 @@ impl Default for RenderSettings {
             seed: 0,
             bake_density: 0,
             bake_light: 0,
+            integrator: IntegratorKind::RayMarch,
+            max_bounces: 64,
+            transmittance: TransmittanceEstimator::Ratio,
+            majorant_res: 16,
+            majorant_scale: 1.0,
             exposure: 0.0,
             tonemap: Tonemap::Clamp,
         }

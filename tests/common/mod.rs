@@ -127,3 +127,17 @@ pub fn wait_for(
     }
     panic!("timed out waiting for {what}; shown = {:?}", h.state().shown());
 }
+
+/// Renders `frames` frames of `scene` on `backend` and returns the accumulation
+/// (mean and per-pixel noise), for comparisons within noise.
+pub fn accumulate(
+    backend: Backend,
+    scene: Arc<RenderScene>,
+    w: u32,
+    h: u32,
+    frames: u32,
+) -> volscope::accumulator::Accumulator {
+    let mut r = open(backend, scene, w, h);
+    backend::render_frames(r.as_mut(), frames, |_| {}).unwrap();
+    r.accumulator().unwrap().into_owned()
+}

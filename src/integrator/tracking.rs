@@ -1,0 +1,485 @@
+//! Tracking against a majorant: free-flight sampling (delta tracking) and the
+//! three transmittance estimators of volpath's shadow rays.
+//!
+//! How it works: [`track`] walks the [`MajorantSegment`]s of a ray with one
+//! exponential optical-depth budget `tau = -ln(1 - u)`: a segment of sampling
+//! density sigma and length l consumes `sigma l` of it; where the budget runs out
+//! inside a segment is a tentative collision, after which a fresh budget is drawn
+//! (the exponential is memoryless, so crossing a segment boundary needs no new
+//! number). Segments with zero density bound cost no lookup and no number. The
+//! caller decides at each tentative collision (real or null, the estimator's
+//! factor) and whether to go on.
+//!
+//! Transmittance T = exp(-integral of sigma_t), per RGB channel, with the scalar
+//! sampling density `sigma_bar = majorant * max_c sigma_t(c)` (at least every
+//! channel's sigma_t):
+//! - [`ratio_tracking`]: T = product over tentative collisions of
+//!   (1 - sigma_t(x) / sigma_bar); unbiased, never 0 unless the medium is as dense
+//!   as its bound;
+//! - [`delta_tracking`]: the binary estimator: at a tentative collision a real
+//!   one with probability P = mean_c sigma_t(c) / sigma_bar ends the ray (T = 0),
+//!   a null one multiplies by (1 - sigma_t(c)/sigma_bar) / (1 - P) (exactly 1 for a
+//!   grey medium: T is 0 or 1);
+//! - [`residual_ratio_tracking`]: with the control sigma_c = minorant * sigma_t
+//!   per segment, T = exp(-integral sigma_c) * ratio tracking of the residual
+//!   sigma_t - sigma_c against (majorant - minorant) * max_c sigma_t; a medium as
+//!   dense as its minorant is then exact with no collision at all.
+//! Ratio and residual ratio tracking play roulette once every channel of the
+//! running product is below [`SHADOW_ROULETTE_BELOW`] (unbiased: survivors are
+//! divided by the survival probability).
+
+use crate::camera::Ray;
+use crate::density::DensityField;
+use crate::limits::{MAX_DENSITY, SHADOW_ROULETTE_BELOW, SHADOW_ROULETTE_SURVIVE};
+use crate::majorant::{MajorantSegment, MajorantSource};
+use crate::rng::Cursor;
+use crate::scene::TransmittanceEstimator;
+use glam::Vec3;
+
+/// What happened at a tentative collision.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Collision {
+    /// A null collision: the path goes on unchanged.
+    Null,
+    /// Absorption: the path ends.
+    Absorb,
+    /// Real scattering: a new direction.
+    Scatter,
+    /// A shadow ray's tentative collision (its factor multiplied in).
+    Shadow,
+    /// A shadow ray's real collision (delta tracking): T = 0.
+    Blocked,
+}
+
+/// Which ray of a path a tracker is walking.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RayRole {
+    /// Path segment after `bounce` scattering events (0: the camera ray).
+    Path {
+        /// Scattering events before this segment.
+        bounce: u32,
+    },
+    /// The shadow ray toward the directional light from vertex `bounce`.
+    Shadow {
+        /// The scattering vertex it leaves (1: the first).
+        bounce: u32,
+    },
+    /// The environment shadow ray from the last vertex.
+    Environment {
+        /// The scattering vertex it leaves.
+        bounce: u32,
+    },
+}
+
+/// Receives what trackers do; `()` receives nothing and costs nothing. The ray
+/// probe draws these, the tests count density lookups with them.
+pub trait TrackObserver {
+    /// A majorant segment of `role`'s ray with its sampling density.
+    fn segment(&mut self, _role: RayRole, _segment: &MajorantSegment, _sigma: f32) {}
+    /// A tentative collision at ray parameter `t` (one density lookup).
+    fn collision(&mut self, _role: RayRole, _t: f32, _what: Collision) {}
+}
+
+impl TrackObserver for () {}
+
+/// The medium as a tracker sees it.
+#[derive(Clone, Copy, Debug)]
+pub struct TrackedMedium<'a, D: ?Sized> {
+    /// The density field.
+    pub density: &'a D,
+    /// sigma_t at density 1.
+    pub sigma_t: Vec3,
+    /// What a majorant (a density) is multiplied by to give the sampling density:
+    /// max_c sigma_t(c) times `render.majorant_scale`.
+    pub sigma_scale: f32,
+}
+
+impl<D: DensityField + ?Sized> TrackedMedium<'_, D> {
+    /// The density at `p`, clamped as every lookup is.
+    #[inline]
+    pub fn density_at(&self, p: Vec3) -> f32 {
+        self.density.density(p).min(MAX_DENSITY)
+    }
+}
+
+/// Walks tentative collisions along [t0, t1] of `ray`: `sampling(segment)` is the
+/// segment's sampling density; every segment goes to `observer` (as `role`) and
+/// to `on_segment`; `collide(t, sigma, segment, rng, observer)` decides at each
+/// tentative collision and returns false to stop. Returns true when the walk
+/// reached t1.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+pub fn track<M: MajorantSource, O: TrackObserver>(
+    majorant: &M,
+    ray: &Ray,
+    (t0, t1): (f32, f32),
+    sampling: impl Fn(&MajorantSegment) -> f32,
+    rng: &mut Cursor,
+    role: RayRole,
+    observer: &mut O,
+    mut on_segment: impl FnMut(&MajorantSegment),
+    mut collide: impl FnMut(f32, f32, &MajorantSegment, &mut Cursor, &mut O) -> bool,
+) -> bool {
+    // The budget is drawn when first needed: a ray through empty cells draws nothing.
+    let mut tau = -1.0f32;
+    for seg in majorant.segments(ray, t0, t1) {
+        let sigma = sampling(&seg);
+        observer.segment(role, &seg, sigma);
+        on_segment(&seg);
+        // `!(sigma > 0)` also skips a NaN.
+        if !(sigma > 0.0) {
+            continue;
+        }
+        let mut t = seg.t0;
+        loop {
+            if tau < 0.0 {
+                tau = exponential(rng.next());
+            }
+            let budget = sigma * (seg.t1 - t);
+            if tau >= budget {
+                tau -= budget;
+                break;
+            }
+            t += tau / sigma;
+            tau = -1.0;
+            if !collide(t, sigma, &seg, rng, observer) {
+                return false;
+            }
+        }
+    }
+    true
+}
+
+/// An optical depth with density exp(-tau): -ln(1 - u) for u in [0, 1), so
+/// finite (at most 16.6 for the 24-bit numbers of `rng`).
+#[inline]
+pub fn exponential(u: f32) -> f32 {
+    -(1.0 - u).ln()
+}
+
+/// Roulette on a shadow ray's running estimate: false kills the ray.
+#[inline]
+fn shadow_roulette(t: &mut Vec3, rng: &mut Cursor) -> bool {
+    if t.max_element() < SHADOW_ROULETTE_BELOW {
+        if rng.next() < SHADOW_ROULETTE_SURVIVE {
+            *t /= SHADOW_ROULETTE_SURVIVE;
+        } else {
+            *t = Vec3::ZERO;
+            return false;
+        }
+    }
+    true
+}
+
+/// Ratio tracking of T over `span` of `ray`.
+#[inline]
+pub fn ratio_tracking<D: DensityField + ?Sized, M: MajorantSource, O: TrackObserver>(
+    medium: &TrackedMedium<D>,
+    majorant: &M,
+    ray: &Ray,
+    span: (f32, f32),
+    rng: &mut Cursor,
+    role: RayRole,
+    observer: &mut O,
+) -> Vec3 {
+    let mut tr = Vec3::ONE;
+    let scale = medium.sigma_scale;
+    track(
+        majorant,
+        ray,
+        span,
+        |s| s.max * scale,
+        rng,
+        role,
+        observer,
+        |_| {},
+        |t, sigma, _, rng, observer| {
+            let d = medium.density_at(ray.at(t));
+            // >= 0 exactly when d <= majorant; the clamp absorbs rounding.
+            tr *= (Vec3::ONE - medium.sigma_t * (d / sigma)).max(Vec3::ZERO);
+            observer.collision(role, t, Collision::Shadow);
+            shadow_roulette(&mut tr, rng)
+        },
+    );
+    tr
+}
+
+/// Delta tracking of T (binary for a grey medium) over `span` of `ray`.
+#[inline]
+pub fn delta_tracking<D: DensityField + ?Sized, M: MajorantSource, O: TrackObserver>(
+    medium: &TrackedMedium<D>,
+    majorant: &M,
+    ray: &Ray,
+    span: (f32, f32),
+    rng: &mut Cursor,
+    role: RayRole,
+    observer: &mut O,
+) -> Vec3 {
+    let mut tr = Vec3::ONE;
+    let scale = medium.sigma_scale;
+    let through = track(
+        majorant,
+        ray,
+        span,
+        |s| s.max * scale,
+        rng,
+        role,
+        observer,
+        |_| {},
+        |t, sigma, _, rng, observer| {
+            let sigma_t = medium.sigma_t * medium.density_at(ray.at(t));
+            let p_real = (sigma_t.element_sum() / (3.0 * sigma)).min(1.0);
+            if rng.next() < p_real {
+                observer.collision(role, t, Collision::Blocked);
+                return false;
+            }
+            tr *= (Vec3::ONE - sigma_t / sigma).max(Vec3::ZERO) / (1.0 - p_real);
+            observer.collision(role, t, Collision::Shadow);
+            true
+        },
+    );
+    if through { tr } else { Vec3::ZERO }
+}
+
+/// Residual ratio tracking of T over `span` of `ray`, with the segments'
+/// minorants as the control.
+#[inline]
+pub fn residual_ratio_tracking<D: DensityField + ?Sized, M: MajorantSource, O: TrackObserver>(
+    medium: &TrackedMedium<D>,
+    majorant: &M,
+    ray: &Ray,
+    span: (f32, f32),
+    rng: &mut Cursor,
+    role: RayRole,
+    observer: &mut O,
+) -> Vec3 {
+    let mut residual = Vec3::ONE;
+    let mut control_depth = 0.0f32;
+    let scale = medium.sigma_scale;
+    let max_sigma_t = medium.sigma_t.max_element();
+    // The sampling density of the residual: (majorant - minorant) * max sigma_t,
+    // times the majorant scale applied to the majorant alone (so a scale of 1 on a
+    // homogeneous segment leaves nothing to sample).
+    let residual_sigma = |s: &MajorantSegment| (s.max * scale - s.min * max_sigma_t).max(0.0);
+    let alive = track(
+        majorant,
+        ray,
+        span,
+        residual_sigma,
+        rng,
+        role,
+        observer,
+        |s| control_depth += s.min * (s.t1 - s.t0),
+        |t, sigma, s, rng, observer| {
+            let d = medium.density_at(ray.at(t));
+            // (d - min) sigma_t(c) <= (max - min) max sigma_t: the factor is in [0, 1]
+            // while the bounds hold.
+            residual *= (Vec3::ONE - medium.sigma_t * ((d - s.min) / sigma)).max(Vec3::ZERO);
+            observer.collision(role, t, Collision::Shadow);
+            shadow_roulette(&mut residual, rng)
+        },
+    );
+    if !alive {
+        return Vec3::ZERO;
+    }
+    residual * crate::integrator::quadrature::attenuation(medium.sigma_t * control_depth.min(MAX_DENSITY))
+}
+
+/// The estimator a scene chose.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+pub fn transmittance<D: DensityField + ?Sized, M: MajorantSource, O: TrackObserver>(
+    estimator: TransmittanceEstimator,
+    medium: &TrackedMedium<D>,
+    majorant: &M,
+    ray: &Ray,
+    span: (f32, f32),
+    rng: &mut Cursor,
+    role: RayRole,
+    observer: &mut O,
+) -> Vec3 {
+    match estimator {
+        TransmittanceEstimator::Ratio => ratio_tracking(medium, majorant, ray, span, rng, role, observer),
+        TransmittanceEstimator::Delta => delta_tracking(medium, majorant, ray, span, rng, role, observer),
+        TransmittanceEstimator::ResidualRatio => {
+            residual_ratio_tracking(medium, majorant, ray, span, rng, role, observer)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::density::{ConstantDensity, Grid, optical_depth};
+    use crate::majorant::{ConstantMajorant, MajorantGrid};
+    use crate::rng::PixelSampler;
+    use crate::shape::Shape;
+    use glam::UVec3;
+    use std::sync::Arc;
+
+    /// Density a + b s at distance s along `ray` from its origin.
+    struct Linear {
+        ray: Ray,
+        a: f32,
+        b: f32,
+    }
+
+    impl DensityField for Linear {
+        fn density(&self, p: Vec3) -> f32 {
+            self.a + self.b * (p - self.ray.origin).dot(self.ray.dir)
+        }
+    }
+
+    const ESTIMATORS: [TransmittanceEstimator; 3] =
+        [TransmittanceEstimator::Ratio, TransmittanceEstimator::Delta, TransmittanceEstimator::ResidualRatio];
+
+    /// Mean and standard error of `n` estimates (per channel), with independent streams.
+    fn estimate<D: DensityField, M: MajorantSource>(
+        e: TransmittanceEstimator,
+        medium: &TrackedMedium<D>,
+        majorant: &M,
+        ray: &Ray,
+        span: (f32, f32),
+        n: u32,
+    ) -> (Vec3, Vec3) {
+        let (mut sum, mut sq) = (glam::DVec3::ZERO, glam::DVec3::ZERO);
+        for i in 0..n {
+            let mut rng = Cursor::new(PixelSampler::new(i, 0, 5).stream(1));
+            let t = transmittance(e, medium, majorant, ray, span, &mut rng, RayRole::Shadow { bounce: 1 }, &mut ())
+                .as_dvec3();
+            sum += t;
+            sq += t * t;
+        }
+        let mean = sum / n as f64;
+        let var = (sq / n as f64 - mean * mean).max(glam::DVec3::ZERO) * (n as f64 / (n as f64 - 1.0));
+        (mean.as_vec3(), (var / n as f64).map(f64::sqrt).as_vec3())
+    }
+
+    fn check_unbiased<D: DensityField, M: MajorantSource>(
+        what: &str,
+        medium: &TrackedMedium<D>,
+        majorant: &M,
+        ray: &Ray,
+        span: (f32, f32),
+        exact: Vec3,
+    ) -> [f32; 3] {
+        let n = 100_000;
+        let mut errors = [0.0; 3];
+        for (k, e) in ESTIMATORS.into_iter().enumerate() {
+            let (mean, se) = estimate(e, medium, majorant, ray, span, n);
+            for c in 0..3 {
+                let tol = 4.0 * se[c] + 1e-6;
+                assert!(
+                    (mean[c] - exact[c]).abs() < tol,
+                    "{what}, {e:?}, channel {c}: {} vs exact {} (se {})",
+                    mean[c],
+                    exact[c],
+                    se[c]
+                );
+            }
+            errors[k] = se.max_element();
+        }
+        errors
+    }
+
+    fn ray() -> Ray {
+        Ray { origin: Vec3::new(0.1, -0.2, 0.3), dir: Vec3::new(1.0, 2.0, 0.5).normalize() }
+    }
+
+    #[test]
+    fn unbiased_on_a_homogeneous_segment() {
+        let sigma_t = Vec3::new(0.5, 1.0, 2.0);
+        let d = 0.8;
+        let density = ConstantDensity(d);
+        let (span, len) = ((0.25, 1.75), 1.5);
+        let exact = (-sigma_t * d * len).exp();
+        // A majorant twice the density, so that ratio and delta tracking have
+        // null collisions to work with (a tight grey bound is exact at once).
+        let medium = TrackedMedium { density: &density, sigma_t, sigma_scale: sigma_t.max_element() * 2.0 };
+        let [ratio, delta, residual] =
+            check_unbiased("homogeneous", &medium, &ConstantMajorant::homogeneous(d), &ray(), span, exact);
+        assert!(ratio < delta, "ratio tracking ({ratio}) should be less noisy than delta tracking ({delta})");
+        // The control is the whole answer on a homogeneous segment but for the
+        // doubled majorant's residual: still better than plain ratio tracking.
+        assert!(residual < ratio, "residual {residual} vs ratio {ratio}");
+        // At scale 1, residual ratio tracking is exact: no collision at all.
+        let tight = TrackedMedium { sigma_scale: sigma_t.max_element(), ..medium };
+        let (mean, se) = estimate(
+            TransmittanceEstimator::ResidualRatio,
+            &tight,
+            &ConstantMajorant::homogeneous(d),
+            &ray(),
+            span,
+            100,
+        );
+        assert!((mean - exact).abs().max_element() < 1e-6 && se.max_element() == 0.0, "{mean} {exact}");
+    }
+
+    #[test]
+    fn unbiased_on_a_density_linear_along_the_ray() {
+        let r = ray();
+        let (a, b, len) = (0.3f32, 1.2f32, 2.0f32);
+        let density = Linear { ray: r, a, b };
+        let sigma_t = Vec3::new(1.0, 0.6, 0.3);
+        let medium = TrackedMedium { density: &density, sigma_t, sigma_scale: sigma_t.max_element() };
+        // exp(-sigma_t (a d + b d^2 / 2)) over [0, d].
+        let exact = (-sigma_t * (a * len + b * len * len / 2.0)).exp();
+        let bound = ConstantMajorant { max: a + b * len, min: a };
+        let [ratio, delta, _] = check_unbiased("linear", &medium, &bound, &r, (0.0, len), exact);
+        assert!(ratio < delta, "ratio {ratio} vs delta {delta}");
+    }
+
+    #[test]
+    fn unbiased_on_a_grid_through_its_majorant_grid() {
+        let res = UVec3::new(12, 9, 10);
+        let s = PixelSampler::new(9, 9, 9).stream(2);
+        // A floor of 0.5 (so the minorant control has something to remove) plus bumps.
+        let data = (0..res.x * res.y * res.z).map(|i| 0.5 + 3.0 * s.get(i).powi(3)).collect();
+        let (min, max) = (Vec3::new(-1.0, -1.0, -1.0), Vec3::new(1.0, 1.2, 0.8));
+        let grid = Arc::new(Grid::new(res, data, min, max).unwrap());
+        let shape = Shape::Box { min, max };
+        let majorant = MajorantGrid::build(&crate::density::Density::Grid(grid.clone()), shape, 5).unwrap();
+        let r = Ray { origin: Vec3::new(-0.9, -0.8, -0.7), dir: Vec3::new(1.0, 1.1, 0.9).normalize() };
+        let span = shape.intersect(&r).unwrap();
+        let depth = optical_depth(grid.as_ref(), &r, span.0, span.1, 200_000, |_| 0.5) as f64;
+        let sigma_t = Vec3::new(0.4, 0.7, 1.0);
+        let exact = (-sigma_t.as_dvec3() * depth).exp().as_vec3();
+        let medium = TrackedMedium { density: grid.as_ref(), sigma_t, sigma_scale: sigma_t.max_element() };
+        let [ratio, delta, residual] = check_unbiased("grid", &medium, &&majorant, &r, span, exact);
+        assert!(ratio < delta, "ratio {ratio} vs delta {delta}");
+        assert!(residual < ratio, "residual {residual} vs ratio {ratio}");
+    }
+
+    #[test]
+    fn free_flight_follows_the_exponential() {
+        // Distances to the first tentative collision in a homogeneous bound of
+        // sigma 2 over [0, 10]: mean 1/2, and P(t > 1) = e^-2.
+        let n = 200_000u32;
+        let (mut sum, mut beyond) = (0.0f64, 0u32);
+        for i in 0..n {
+            let mut rng = Cursor::new(PixelSampler::new(i, 1, 1).stream(0));
+            let mut first = f32::NAN;
+            track(
+                &ConstantMajorant::homogeneous(1.0),
+                &ray(),
+                (0.0, 10.0),
+                |s| s.max * 2.0,
+                &mut rng,
+                RayRole::Path { bounce: 0 },
+                &mut (),
+                |_| {},
+                |t, _, _, _, _| {
+                    first = t;
+                    false
+                },
+            );
+            sum += first as f64;
+            beyond += (first > 1.0) as u32;
+        }
+        let mean = sum / n as f64;
+        // Standard error 0.5 / sqrt(n) = 0.0011.
+        assert!((mean - 0.5).abs() < 0.0045, "{mean}");
+        let p = beyond as f64 / n as f64;
+        assert!((p - (-2.0f64).exp()).abs() < 4.0 * (0.135 * 0.865 / n as f64).sqrt(), "{p}");
+    }
+}

@@ -1,0 +1,242 @@
+//! volpath: unbiased null-scattering path tracing of the radiative transfer
+//! equation, peer of the ray marcher (the same scenes, the same physics at
+//! `max_bounces = 1`, noise instead of bias).
+//!
+//! How it works, per camera sample (the estimator of pbrt-v4's VolPathIntegrator
+//! and Mitsuba 3's volpath, for RGB without wavelength sampling):
+//! 1. Delta tracking ([`super::tracking::track`]) samples tentative collisions
+//!    against sigma_bar = majorant * max_c sigma_t(c). At each, with sigma_a,
+//!    sigma_s and sigma_n = sigma_bar - sigma_t per channel:
+//!    - emission adds `beta * sigma_a Le / sigma_bar` (counted at every tentative
+//!      collision, which samples the emission integral with density
+//!      sigma_bar T_maj);
+//!    - one event is chosen with probabilities P_a = mean(sigma_a) / sigma_bar,
+//!      P_s = mean(sigma_s) / sigma_bar, P_n = 1 - P_a - P_s (the channel mean:
+//!      every channel with a non-zero coefficient has a non-zero probability, so
+//!      chromatic media are unbiased), and the throughput beta is multiplied by
+//!      sigma_x / (sigma_bar P_x): absorption ends the path, a null collision goes
+//!      on along the ray, scattering makes a vertex. For a grey medium the
+//!      weights are all 1 and beta never changes.
+//! 2. At a scattering vertex (one more bounce, if `max_bounces` allows it):
+//!    next-event estimation toward the directional light, `beta * p(ray_dir,
+//!    dir_to_light) * E * T`, with T from the scene's shadow-ray estimator (ratio
+//!    tracking by default; closed form for a homogeneous medium); then a new
+//!    direction from the phase function's sampler (HG or isotropic), whose
+//!    weight p / pdf is 1.
+//! 3. A path leaving the volume adds `beta * background` if it is the camera ray
+//!    (the background seen through the medium) or if `background_lights`: the
+//!    environment is reached by phase sampling. At the last allowed bounce the
+//!    environment is instead estimated by a shadow ray along the sampled
+//!    direction (same expectation, less variance than a binary escape).
+//! 4. After [`PATH_ROULETTE_AFTER`] bounces, Russian roulette on beta.
+//!
+//! `max_bounces = 0` leaves emission and the attenuated background; 1 is single
+//! scattering, the ray marcher's physics. Random numbers follow the layout of
+//! [`crate::rng`] (one stream per bounce and purpose).
+
+use super::features::KernelFeatures;
+use super::tracking::{Collision, RayRole, TrackObserver, TrackedMedium, track, transmittance};
+use crate::camera::Ray;
+use crate::density::{ConstantDensity, Density, DensityField};
+use crate::limits::PATH_ROULETTE_AFTER;
+use crate::majorant::{ConstantMajorant, MajorantSource};
+use crate::phase::{INV_4PI, henyey_greenstein, sample_henyey_greenstein};
+use crate::render_scene::{Majorant, RenderScene};
+use crate::rng::{Cursor, PATH_DIRECTION, PATH_ENV, PATH_FLIGHT, PATH_SHADOW, PixelSampler, path_stream};
+use crate::scene::TransmittanceEstimator;
+use crate::shape::Shape;
+use glam::Vec3;
+
+/// What is fixed for a scene (the WGSL side's `VolpathParams` and constants).
+pub struct Volpath<'a, D: ?Sized, M> {
+    /// The medium as the trackers see it.
+    pub medium: TrackedMedium<'a, D>,
+    /// The majorant.
+    pub majorant: M,
+    /// The volume.
+    pub shape: Shape,
+    /// Absorption at density 1.
+    pub sigma_a: Vec3,
+    /// Scattering at density 1.
+    pub sigma_s: Vec3,
+    /// HG asymmetry; `None` for an isotropic medium.
+    pub hg: Option<f32>,
+    /// Emitted radiance, if the medium emits.
+    pub emission: Option<Vec3>,
+    /// Toward the directional light.
+    pub dir_to_light: Vec3,
+    /// Its irradiance; zero skips next-event estimation.
+    pub irradiance: Vec3,
+    /// Background radiance.
+    pub background: Vec3,
+    /// The background lights the medium.
+    pub background_lights: bool,
+    /// Scattering events allowed per path.
+    pub max_bounces: u32,
+    /// Shadow-ray estimator (ignored for a homogeneous medium: closed form).
+    pub estimator: TransmittanceEstimator,
+}
+
+impl<D: DensityField + ?Sized, M: MajorantSource> Volpath<'_, D, M> {
+    /// Transmittance along `ray` to the volume's exit.
+    #[inline]
+    fn shadow<O: TrackObserver>(&self, ray: &Ray, rng: &mut Cursor, role: RayRole, observer: &mut O) -> Vec3 {
+        let Some(span) = self.shape.intersect(ray) else {
+            return Vec3::ONE;
+        };
+        if D::CONSTANT {
+            let d = self.medium.density_at(ray.origin);
+            return super::quadrature::attenuation(self.medium.sigma_t * (d * (span.1 - span.0)));
+        }
+        transmittance(self.estimator, &self.medium, &self.majorant, ray, span, rng, role, observer)
+    }
+
+    #[inline]
+    fn phase(&self, cos_theta: f32) -> f32 {
+        match self.hg {
+            Some(g) => henyey_greenstein(g, cos_theta),
+            None => INV_4PI,
+        }
+    }
+
+    /// Radiance arriving at the camera along `camera_ray`.
+    pub fn trace<O: TrackObserver>(&self, camera_ray: &Ray, sampler: &PixelSampler, observer: &mut O) -> Vec3 {
+        let mut radiance = Vec3::ZERO;
+        let mut beta = Vec3::ONE;
+        let mut ray = *camera_ray;
+        let mut bounce = 0u32;
+        let (sigma_a, sigma_s) = (self.sigma_a, self.sigma_s);
+        let (mean_a, mean_s) = (sigma_a.element_sum() / 3.0, sigma_s.element_sum() / 3.0);
+        let sigma_t = self.medium.sigma_t;
+        loop {
+            let role = RayRole::Path { bounce };
+            let scattered = match self.shape.intersect(&ray) {
+                None => None,
+                Some(span) => {
+                    let mut rng = Cursor::new(sampler.stream(path_stream(bounce, PATH_FLIGHT)));
+                    let mut at = None;
+                    let mut absorbed = false;
+                    let scale = self.medium.sigma_scale;
+                    track(
+                        &self.majorant,
+                        &ray,
+                        span,
+                        |s| s.max * scale,
+                        &mut rng,
+                        role,
+                        observer,
+                        |_| {},
+                        |t, sigma_bar, _, rng, observer| {
+                            let p = ray.at(t);
+                            let d = self.medium.density_at(p);
+                            if let Some(le) = self.emission {
+                                radiance += beta * (sigma_a * d) * le / sigma_bar;
+                            }
+                            let p_a = (mean_a * d / sigma_bar).min(1.0);
+                            let p_s = (mean_s * d / sigma_bar).min(1.0 - p_a);
+                            let p_n = 1.0 - p_a - p_s;
+                            let u = rng.next();
+                            if u < p_a {
+                                absorbed = true;
+                                observer.collision(role, t, Collision::Absorb);
+                                false
+                            } else if u < p_a + p_s {
+                                beta *= (sigma_s * d) / (sigma_bar * p_s);
+                                at = Some(p);
+                                observer.collision(role, t, Collision::Scatter);
+                                false
+                            } else {
+                                // p_n > 0 here: u < 1 = p_a + p_s + p_n.
+                                beta *= (Vec3::splat(sigma_bar) - sigma_t * d).max(Vec3::ZERO) / (sigma_bar * p_n);
+                                observer.collision(role, t, Collision::Null);
+                                true
+                            }
+                        },
+                    );
+                    if absorbed {
+                        return radiance;
+                    }
+                    at
+                }
+            };
+            let Some(p) = scattered else {
+                if bounce == 0 || self.background_lights {
+                    radiance += beta * self.background;
+                }
+                return radiance;
+            };
+            if bounce == self.max_bounces {
+                // One more scattering event than allowed: its light is not counted.
+                return radiance;
+            }
+            bounce += 1;
+            // Streams of the vertex just made are those of the segment before it.
+            let b = bounce - 1;
+            if self.irradiance.max_element() > 0.0 {
+                let mut rng = Cursor::new(sampler.stream(path_stream(b, PATH_SHADOW)));
+                let to_light = Ray { origin: p, dir: self.dir_to_light };
+                let tr = self.shadow(&to_light, &mut rng, RayRole::Shadow { bounce }, observer);
+                radiance += beta * self.phase(ray.dir.dot(self.dir_to_light)) * self.irradiance * tr;
+            }
+            let dir_rng = sampler.stream(path_stream(b, PATH_DIRECTION));
+            let dir = sample_henyey_greenstein(ray.dir, self.hg.unwrap_or(0.0), dir_rng.get(0), dir_rng.get(1));
+            if bounce == self.max_bounces {
+                if self.background_lights {
+                    let mut rng = Cursor::new(sampler.stream(path_stream(b, PATH_ENV)));
+                    let env = Ray { origin: p, dir };
+                    radiance +=
+                        beta * self.background * self.shadow(&env, &mut rng, RayRole::Environment { bounce }, observer);
+                }
+                return radiance;
+            }
+            if bounce >= PATH_ROULETTE_AFTER {
+                let q = beta.max_element().min(1.0);
+                if !(dir_rng.get(2) < q) {
+                    return radiance;
+                }
+                beta /= q;
+            }
+            ray = Ray { origin: p, dir };
+        }
+    }
+}
+
+/// volpath for `scene`: the density field and the majorant become concrete types.
+pub fn trace<O: TrackObserver>(
+    scene: &RenderScene,
+    features: &KernelFeatures,
+    ray: &Ray,
+    sampler: &PixelSampler,
+    observer: &mut O,
+) -> Vec3 {
+    let m = &scene.medium;
+    let s = &scene.settings;
+    let sigma_scale = m.sigma_t.max_element() * s.majorant_scale;
+    macro_rules! go {
+        ($density:expr, $majorant:expr) => {
+            Volpath {
+                medium: TrackedMedium { density: $density, sigma_t: m.sigma_t, sigma_scale },
+                majorant: $majorant,
+                shape: scene.shape,
+                sigma_a: m.sigma_a,
+                sigma_s: m.sigma_s,
+                hg: features.hg.then_some(m.g),
+                emission: if features.emit { m.emission } else { None },
+                dir_to_light: scene.light.dir_to_light,
+                irradiance: scene.light.irradiance,
+                background: scene.background,
+                background_lights: features.env,
+                max_bounces: s.max_bounces,
+                estimator: s.transmittance,
+            }
+            .trace(ray, sampler, observer)
+        };
+    }
+    match (&m.density, &scene.majorant) {
+        (Density::Constant(d), _) => go!(&ConstantDensity(*d), ConstantMajorant::homogeneous(*d)),
+        (Density::Grid(g), Majorant::Grid(mg)) => go!(g.as_ref(), mg.as_ref()),
+        (Density::Noise(n), Majorant::Grid(mg)) => go!(n.as_ref(), mg.as_ref()),
+        (Density::Grid(g), Majorant::Uniform(c)) => go!(g.as_ref(), *c),
+        (Density::Noise(n), Majorant::Uniform(c)) => go!(n.as_ref(), *c),
+    }
+}
