@@ -49,6 +49,11 @@ struct SceneParams {
     _pad0: u32,
     density_grid: GridParams,
     light_depth: GridParams,
+    majorant: GridParams,
+    max_bounces: u32,
+    sigma_scale: f32,
+    majorant_max: f32,
+    majorant_min: f32,
 }
 
 // What changes every frame (see gpu_types.rs).

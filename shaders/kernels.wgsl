@@ -29,6 +29,18 @@ fn phase_kernel(@builtin(global_invocation_id) id: vec3<u32>) {
     kernel_out[id.x] = vec4<f32>(henyey_greenstein(q.x, q.y), 0.0, 0.0, 0.0);
 }
 
+// in: (ray_dir, g) as f32 bits; out.xyz: the HG sample for numbers 0 and 1 of
+// stream (pixel index = thread index, frame 0, seed 0, stream 0).
+@compute @workgroup_size(KERNEL_WORKGROUP_SIZE, 1, 1)
+fn sample_kernel(@builtin(global_invocation_id) id: vec3<u32>) {
+    if id.x >= arrayLength(&kernel_in) {
+        return;
+    }
+    let q = bitcast<vec4<f32>>(kernel_in[id.x]);
+    let s = stream_key(pixel_key(id.x, 0u, 0u), 0u);
+    kernel_out[id.x] = vec4<f32>(sample_henyey_greenstein(q.xyz, q.w, stream_get(s, 0u), stream_get(s, 1u)), 0.0);
+}
+
 // in: a point as f32 bits; out: (Perlin, fBm, noise density in a sphere, 0).
 @compute @workgroup_size(KERNEL_WORKGROUP_SIZE, 1, 1)
 fn noise_kernel(@builtin(global_invocation_id) id: vec3<u32>) {

@@ -25,6 +25,10 @@ override BACKWARD: bool = false;
 override ENERGY_CONSERVING: bool = false;
 override JITTER: bool = true;
 override PIXEL_JITTER: bool = true;
+// volpath (volpath.wgsl) instead of the ray marcher.
+override VOLPATH: bool = false;
+// The background lights the medium (`background_lights`).
+override ENV: bool = false;
 
 @group(0) @binding(0) var<uniform> scene: SceneParams;
 @group(0) @binding(1) var<uniform> frame_params: FrameParams;
@@ -32,6 +36,8 @@ override PIXEL_JITTER: bool = true;
 @group(0) @binding(3) var<storage, read> density_data: array<f32>;
 @group(0) @binding(4) var<storage, read> light_depth_data: array<f32>;
 @group(0) @binding(5) var<storage, read> perm_table: array<u32, 256>;
+// (max, min) density per majorant cell, x fastest (volpath).
+@group(0) @binding(6) var<storage, read> majorant_data: array<vec2<f32>>;
 
 // MAX_DENSITY (the density clamp), SERIES_BELOW (where the energy-conserving
 // weight and `attenuation()` switch to their series) and MAX_STEPS come from the
@@ -114,6 +120,42 @@ fn light_transmittance(p: vec3<f32>, step: u32, pixel: u32) -> vec3<f32> {
     return exp(-(scene.sigma_t * min(depth * dl, MAX_DENSITY)));
 }
 
+// Transmittance from `p` (density `d`) along the environment direction of
+// camera sample i (march.rs `env_transmittance`).
+fn env_transmittance(ray: Ray, p: vec3<f32>, d: f32, i: u32, pixel: u32) -> vec3<f32> {
+    let dirs = stream_key(pixel, STREAM_ENV_DIR);
+    var g = 0.0;
+    if HG {
+        g = scene.g;
+    }
+    let w = sample_henyey_greenstein(ray.dir, g, stream_get(dirs, 2u * i), stream_get(dirs, 2u * i + 1u));
+    let t = intersect_shape(scene, SHAPE_BOX, p, w);
+    if DENSITY_KIND == 0u {
+        let chord = select(0.0, t.y - t.x, t.y > t.x);
+        return exp(-(scene.sigma_t * (d * chord)));
+    }
+    if !(t.y > t.x) {
+        return vec3<f32>(1.0);
+    }
+    let dl = (t.y - t.x) / f32(scene.light_steps);
+    let stream = stream_key(pixel, STREAM_ENV_LIGHT_BASE + i);
+    var depth = 0.0;
+    let n = scene.light_steps;
+    for (var j = 0u; j < n; j += UNROLL) {
+        depth += light_sample(p, w, t.x, dl, stream, j);
+        if j + 1u < n {
+            depth += light_sample(p, w, t.x, dl, stream, j + 1u);
+        }
+        if j + 2u < n {
+            depth += light_sample(p, w, t.x, dl, stream, j + 2u);
+        }
+        if j + 3u < n {
+            depth += light_sample(p, w, t.x, dl, stream, j + 3u);
+        }
+    }
+    return exp(-(scene.sigma_t * min(depth * dl, MAX_DENSITY)));
+}
+
 fn step_count(length: f32) -> u32 {
     if scene.step_length > 0.0 {
         return clamp(u32(ceil(length / scene.step_length)), 1u, MAX_STEPS);
@@ -182,6 +224,9 @@ fn subsegment(ray: Ray, t0: f32, dx: f32, i: u32, constant: Factors, pe: vec3<f3
         // (w * d sigma_s) <= 1 first, so huge coefficients never meet a huge
         // phase value in one product.
         src += (f.weight * (scene.sigma_s * d)) * pe * light_t;
+        if ENV {
+            src += (f.weight * (scene.sigma_s * d)) * scene.background * env_transmittance(ray, p, d, i, pixel);
+        }
     }
     if EMIT {
         src += (f.weight * (scene.sigma_a * d)) * scene.emission;
@@ -332,7 +377,13 @@ fn render_frame(@builtin(global_invocation_id) id: vec3<u32>) {
         u = stream_get(s, 0u);
         v = stream_get(s, 1u);
     }
-    let radiance = trace(camera_ray(f32(id.x) + u, f32(id.y) + v), pixel);
+    let ray = camera_ray(f32(id.x) + u, f32(id.y) + v);
+    var radiance: vec3<f32>;
+    if VOLPATH {
+        radiance = trace_volpath(ray, pixel);
+    } else {
+        radiance = trace(ray, pixel);
+    }
     // Kahan summation: `compensation` carries what the f32 sum rounded away. A
     // compiler that reassociates floats (lavapipe's LLVM does) folds
     // (t - sum) - y to 0, since t = sum + y; routing t through a select on a

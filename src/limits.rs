@@ -149,7 +149,10 @@ pub mod panel {
 /// to every module. Floats are written with Rust's shortest round-trip formatting,
 /// so WGSL parses exactly the same f32.
 pub fn wgsl_prelude() -> String {
-    use crate::rng::{STREAM_CAMERA, STREAM_LIGHT_BASE, STREAM_PIXEL, STREAM_ROULETTE};
+    use crate::rng::{
+        PATH_DIRECTION, PATH_ENV, PATH_FLIGHT, PATH_SHADOW, PATH_STREAMS, STREAM_CAMERA, STREAM_ENV_DIR,
+        STREAM_ENV_LIGHT_BASE, STREAM_LIGHT_BASE, STREAM_PATH_BASE, STREAM_PIXEL, STREAM_ROULETTE,
+    };
     let f = |v: f32| {
         let s = format!("{v:?}");
         if s.contains('.') || s.contains('e') { s } else { format!("{s}.0") }
@@ -165,6 +168,17 @@ pub fn wgsl_prelude() -> String {
          const STREAM_CAMERA: u32 = {STREAM_CAMERA}u;\n\
          const STREAM_ROULETTE: u32 = {STREAM_ROULETTE}u;\n\
          const STREAM_LIGHT_BASE: u32 = {STREAM_LIGHT_BASE}u;\n\
+         const STREAM_ENV_DIR: u32 = {STREAM_ENV_DIR}u;\n\
+         const STREAM_ENV_LIGHT_BASE: u32 = {STREAM_ENV_LIGHT_BASE}u;\n\
+         const STREAM_PATH_BASE: u32 = {STREAM_PATH_BASE}u;\n\
+         const PATH_STREAMS: u32 = {PATH_STREAMS}u;\n\
+         const PATH_FLIGHT: u32 = {PATH_FLIGHT}u;\n\
+         const PATH_SHADOW: u32 = {PATH_SHADOW}u;\n\
+         const PATH_DIRECTION: u32 = {PATH_DIRECTION}u;\n\
+         const PATH_ENV: u32 = {PATH_ENV}u;\n\
+         const PATH_ROULETTE_AFTER: u32 = {PATH_ROULETTE_AFTER}u;\n\
+         const SHADOW_ROULETTE_BELOW: f32 = {};\n\
+         const SHADOW_ROULETTE_SURVIVE: f32 = {};\n\
          const COMPARE_OFF: u32 = {}u;\n\
          const COMPARE_DIFFERENCE: u32 = {}u;\n\
          const COMPARE_SPLIT: u32 = {}u;\n\
@@ -172,6 +186,8 @@ pub fn wgsl_prelude() -> String {
          const TONEMAP_REINHARD: u32 = {}u;\n\n",
         f(MAX_DENSITY),
         f(SERIES_BELOW),
+        f(SHADOW_ROULETTE_BELOW),
+        f(SHADOW_ROULETTE_SURVIVE),
         crate::display::CompareMode::Off.code(),
         crate::display::CompareMode::Difference.code(),
         crate::display::CompareMode::Split.code(),

@@ -94,3 +94,38 @@ fn perlin_noise_and_fbm_match_the_noise_crate() {
     assert!(worst_f < 1e-4, "fBm differs by {worst_f}");
     assert!(worst_d < 5e-4, "density differs by {worst_d}");
 }
+
+#[test]
+#[ignore = "needs a GPU adapter (lavapipe: mesa-vulkan-drivers); run with --include-ignored"]
+fn henyey_greenstein_samples_match_to_float_rounding() {
+    // The direction sampler volpath and the marcher's environment light share.
+    let ctx = common::gpu();
+    let mut inputs = Vec::new();
+    let mut dirs = Vec::new();
+    for i in 0..2048u32 {
+        let s = PixelSampler::new(i, 9, 9).stream(3);
+        let d = Vec3::new(s.get(0) - 0.5, s.get(1) - 0.5, s.get(2) - 0.5).normalize();
+        let d = if i % 7 == 0 {
+            Vec3::Z
+        } else if i % 11 == 0 {
+            -Vec3::Y
+        } else {
+            d
+        };
+        let g = [-0.95f32, -0.3, 0.0, 0.0005, 0.5, 0.9][(i % 6) as usize];
+        inputs.push(bits([d.x, d.y, d.z, g]));
+        dirs.push((d, g));
+    }
+    let out = run_kernel(&ctx, Kernel::SampleHg, &inputs, &[0; 256], &Default::default()).unwrap();
+    let mut worst = 0.0f32;
+    for (i, ((d, g), o)) in dirs.iter().zip(&out).enumerate() {
+        let s = PixelSampler::new(i as u32, 0, 0).stream(0);
+        let e = volscope::phase::sample_henyey_greenstein(*d, *g, s.get(0), s.get(1));
+        let err = (Vec3::new(o[0], o[1], o[2]) - e).length();
+        worst = worst.max(err);
+        // cos, sin and the HG inversion at a few ulp each: 1e-4 is far below any
+        // difference a wrong formula makes and above Vulkan's allowed error.
+        assert!(err < 1e-4, "dir {d} g {g}: GPU {o:?} CPU {e}");
+    }
+    eprintln!("HG sampler: worst difference {worst:.2e}");
+}

@@ -27,7 +27,7 @@ fn every_module_parses_and_validates() {
 fn every_specialisation_of_the_render_shader_validates() {
     let (module, info) = parse("render", shaders::render());
     let set = volscope::gpu::covering_set();
-    assert_eq!(set.len(), 108);
+    assert_eq!(set.len(), 144);
     for f in set {
         let mut constants = naga::back::PipelineConstants::default();
         for (k, v) in volscope::gpu::pipeline_constants(&f) {
@@ -91,6 +91,22 @@ fn the_generated_prelude_gives_wgsl_the_rust_values() {
     assert_eq!(value("MAX_STEPS"), naga::Literal::U32(volscope::limits::MAX_STEPS));
     assert_eq!(value("WORKGROUP_SIZE"), naga::Literal::U32(volscope::limits::WORKGROUP_SIZE));
     assert_eq!(value("STREAM_LIGHT_BASE"), naga::Literal::U32(volscope::rng::STREAM_LIGHT_BASE));
+    use volscope::rng;
+    for (name, v) in [
+        ("STREAM_ENV_DIR", rng::STREAM_ENV_DIR),
+        ("STREAM_ENV_LIGHT_BASE", rng::STREAM_ENV_LIGHT_BASE),
+        ("STREAM_PATH_BASE", rng::STREAM_PATH_BASE),
+        ("PATH_STREAMS", rng::PATH_STREAMS),
+        ("PATH_FLIGHT", rng::PATH_FLIGHT),
+        ("PATH_SHADOW", rng::PATH_SHADOW),
+        ("PATH_DIRECTION", rng::PATH_DIRECTION),
+        ("PATH_ENV", rng::PATH_ENV),
+        ("PATH_ROULETTE_AFTER", volscope::limits::PATH_ROULETTE_AFTER),
+    ] {
+        assert_eq!(value(name), naga::Literal::U32(v), "{name}");
+    }
+    assert_eq!(value("SHADOW_ROULETTE_BELOW"), naga::Literal::F32(volscope::limits::SHADOW_ROULETTE_BELOW));
+    assert_eq!(value("SHADOW_ROULETTE_SURVIVE"), naga::Literal::F32(volscope::limits::SHADOW_ROULETTE_SURVIVE));
     let entry = module.entry_points.iter().find(|e| e.name == "render_frame").unwrap();
     let n = volscope::limits::WORKGROUP_SIZE;
     assert_eq!(entry.workgroup_size, [n, n, 1], "the dispatch divides by the same size");

@@ -109,6 +109,18 @@ pub struct SceneParams {
     pub density_grid: GridParams,
     /// The baked light depth (optical depth toward the light per unit sigma_t).
     pub light_depth: GridParams,
+    /// Placement and resolution of the majorant grid (`voxels_per_unit` holds
+    /// its cells per unit; heterogeneous media only).
+    pub majorant: GridParams,
+    /// Scattering events per path (volpath).
+    pub max_bounces: u32,
+    /// What a majorant density is multiplied by to give a sampling density:
+    /// max channel of sigma_t times `render.majorant_scale`.
+    pub sigma_scale: f32,
+    /// Upper density bound of a homogeneous medium (its density).
+    pub majorant_max: f32,
+    /// Lower density bound of a homogeneous medium (its density).
+    pub majorant_min: f32,
 }
 
 /// What changes every frame.
@@ -173,7 +185,7 @@ const _: () = {
     assert!(offset_of!(GridParams, voxels_per_unit) == 32);
     assert!(offset_of!(GridParams, res_z) == 44);
 
-    assert!(size_of::<SceneParams>() == 336);
+    assert!(size_of::<SceneParams>() == 400);
     assert!(offset_of!(SceneParams, tan_half_fov_y) == 12);
     assert!(offset_of!(SceneParams, cam_right) == 16);
     assert!(offset_of!(SceneParams, width) == 28);
@@ -205,6 +217,9 @@ const _: () = {
     assert!(offset_of!(SceneParams, noise_falloff_end) == 232);
     assert!(offset_of!(SceneParams, density_grid) == 240);
     assert!(offset_of!(SceneParams, light_depth) == 288);
+    assert!(offset_of!(SceneParams, majorant) == 336);
+    assert!(offset_of!(SceneParams, max_bounces) == 384);
+    assert!(offset_of!(SceneParams, majorant_min) == 396);
 
     assert!(size_of::<FrameParams>() == 16);
     assert!(size_of::<DisplayParams>() == 32);
@@ -242,7 +257,7 @@ field_offsets! {
         steps, sigma_a, step_length, sigma_s, light_steps, sigma_t, g, emission, density, dir_to_light,
         roulette_threshold, irradiance, roulette_d, background, noise_octaves, noise_frequency, noise_lacunarity,
         noise_gain, noise_offset, noise_scale, noise_falloff_start, noise_falloff_end, _pad0, density_grid,
-        light_depth,
+        light_depth, majorant, max_bounces, sigma_scale, majorant_max, majorant_min,
     }
     FrameParams { frame, _pad0, _pad1, _pad2 }
     DisplayParams { exposure_scale, tonemap, compare, difference_gain, width, height, frames, has_reference }

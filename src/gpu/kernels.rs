@@ -20,6 +20,9 @@ pub enum Kernel {
     Phase,
     /// in a point as f32 bits -> (Perlin, fBm, noise density in a sphere).
     Noise,
+    /// in (ray_dir, g) as f32 bits -> the HG sample for numbers 0 and 1 of
+    /// stream 0 of pixel (thread index, frame 0, seed 0).
+    SampleHg,
 }
 
 impl Kernel {
@@ -28,6 +31,7 @@ impl Kernel {
             Kernel::Rng => "rng_kernel",
             Kernel::Phase => "phase_kernel",
             Kernel::Noise => "noise_kernel",
+            Kernel::SampleHg => "sample_kernel",
         }
     }
 }
@@ -80,7 +84,7 @@ pub fn run_kernel(
         let layout = pipeline.get_bind_group_layout(0);
         let all = [(0, &input), (1, &output), (2, &perm_buf), (3, &scene_buf)];
         let used: &[u32] = match kernel {
-            Kernel::Rng | Kernel::Phase => &[0, 1],
+            Kernel::Rng | Kernel::Phase | Kernel::SampleHg => &[0, 1],
             Kernel::Noise => &[0, 1, 2, 3],
         };
         let entries: Vec<_> = all

@@ -5,7 +5,7 @@
 use crate::integrator::KernelFeatures;
 #[cfg(any(test, feature = "test-support"))]
 use crate::integrator::{DensityKind, LightKind};
-use crate::scene::Termination;
+use crate::scene::{IntegratorKind, Termination, TransmittanceEstimator};
 
 /// The values of the overridable constants in shaders/render.wgsl (keep the names
 /// in sync with its `override` declarations; the naga test builds every value).
@@ -28,7 +28,19 @@ pub fn pipeline_constants(f: &KernelFeatures) -> Vec<(&'static str, f64)> {
         ("ENERGY_CONSERVING", b(f.energy_conserving)),
         ("JITTER", b(f.jitter)),
         ("PIXEL_JITTER", b(f.pixel_jitter)),
+        ("VOLPATH", b(f.integrator == IntegratorKind::Volpath)),
+        ("ENV", b(f.env)),
+        ("ESTIMATOR", estimator_code(f.estimator)),
     ]
+}
+
+/// `ESTIMATOR` in shaders/volpath.wgsl.
+fn estimator_code(e: TransmittanceEstimator) -> f64 {
+    match e {
+        TransmittanceEstimator::Ratio => 0.0,
+        TransmittanceEstimator::Delta => 1.0,
+        TransmittanceEstimator::ResidualRatio => 2.0,
+    }
 }
 
 /// Specialisations that take every value of every constant, each enum value with
@@ -54,10 +66,36 @@ pub fn covering_set() -> Vec<KernelFeatures> {
                         energy_conserving: bit(5),
                         jitter: bit(6),
                         pixel_jitter: bit(7),
-                        integrator: crate::scene::IntegratorKind::RayMarch,
+                        integrator: IntegratorKind::RayMarch,
                         env: bit(1),
+                        estimator: TransmittanceEstimator::Ratio,
                     });
                 }
+            }
+        }
+        // volpath: every estimator with each density, with and without the
+        // environment, emission and HG.
+        for estimator in
+            [TransmittanceEstimator::Ratio, TransmittanceEstimator::Delta, TransmittanceEstimator::ResidualRatio]
+        {
+            for bits in [0u32, 0xFF, 0xAA, 0x55] {
+                let bit = |i: u32| bits & (1 << i) != 0;
+                v.push(KernelFeatures {
+                    shape_box: bit(0),
+                    density,
+                    light: LightKind::Marched,
+                    scatter: true,
+                    emit: bit(2),
+                    hg: bit(3),
+                    termination: Termination::None,
+                    backward: false,
+                    energy_conserving: true,
+                    jitter: true,
+                    pixel_jitter: bit(7),
+                    integrator: IntegratorKind::Volpath,
+                    env: bit(1),
+                    estimator,
+                });
             }
         }
     }

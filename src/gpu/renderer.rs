@@ -27,7 +27,8 @@ use crate::backend::FrameTiming;
 use crate::density::{Density, Grid};
 use crate::integrator::{KernelFeatures, KernelPath};
 use crate::limits::WORKGROUP_SIZE;
-use crate::render_scene::RenderScene;
+use crate::majorant::MajorantGrid;
+use crate::render_scene::{Majorant, RenderScene};
 use std::collections::HashMap;
 use std::num::NonZeroU64;
 use std::sync::Arc;
@@ -60,12 +61,36 @@ pub struct GpuRenderer {
     density_buf: (Option<Arc<Grid>>, wgpu::Buffer),
     light_depth_buf: (Option<Arc<Grid>>, wgpu::Buffer),
     perm_buf: wgpu::Buffer,
+    /// The majorant cells, with the grid they came from (None: a uniform bound).
+    majorant_buf: (Option<Arc<MajorantGrid>>, wgpu::Buffer),
     layout: wgpu::BindGroupLayout,
     pipeline_layout: wgpu::PipelineLayout,
     module: wgpu::ShaderModule,
     pipelines: HashMap<KernelFeatures, wgpu::ComputePipeline>,
     bind_group: wgpu::BindGroup,
     timestamps: Option<Timestamps>,
+}
+
+/// The majorant cells of `scene` in a storage buffer.
+fn majorant_buffer(
+    ctx: &GpuContext,
+    scene: &RenderScene,
+) -> Result<(Option<Arc<MajorantGrid>>, wgpu::Buffer), GpuError> {
+    let cells = super::scene_params::majorant_cells(scene);
+    let bytes = std::mem::size_of_val(cells.as_slice()) as u64;
+    check_size(ctx, format!("the majorant grid ({} cells)", cells.len()), bytes)?;
+    let buffer = ctx.scoped("uploading the majorant grid", || {
+        ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("majorant grid"),
+            contents: bytemuck::cast_slice(&cells),
+            usage: wgpu::BufferUsages::STORAGE,
+        })
+    })?;
+    let grid = match &scene.majorant {
+        Majorant::Grid(g) => Some(g.clone()),
+        Majorant::Uniform(_) => None,
+    };
+    Ok((grid, buffer))
 }
 
 impl GpuRenderer {
@@ -94,6 +119,7 @@ impl GpuRenderer {
                 storage_entry(3, true),
                 storage_entry(4, true),
                 storage_entry(5, true),
+                storage_entry(6, true),
             ],
         });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -137,6 +163,7 @@ impl GpuRenderer {
             contents: bytemuck::cast_slice(&perm),
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
         });
+        let majorant_buf = majorant_buffer(ctx, &scene)?;
         let timestamps = ctx.has_timestamps().then(|| Timestamps {
             queries: device.create_query_set(&wgpu::QuerySetDescriptor {
                 label: Some("frame timestamps"),
@@ -160,7 +187,7 @@ impl GpuRenderer {
         let bind_group = Self::make_bind_group(
             device,
             &layout,
-            [&scene_buf, &frame_buf, &accum_buf, &density_buf.1, &light_depth_buf.1, &perm_buf],
+            [&scene_buf, &frame_buf, &accum_buf, &density_buf.1, &light_depth_buf.1, &perm_buf, &majorant_buf.1],
         );
         let features = KernelFeatures::for_scene(&scene, KernelPath::Specialized);
         let mut r = Self {
@@ -177,6 +204,7 @@ impl GpuRenderer {
             density_buf,
             light_depth_buf,
             perm_buf,
+            majorant_buf,
             layout,
             pipeline_layout,
             module,
@@ -191,7 +219,7 @@ impl GpuRenderer {
     fn make_bind_group(
         device: &wgpu::Device,
         layout: &wgpu::BindGroupLayout,
-        b: [&wgpu::Buffer; 6],
+        b: [&wgpu::Buffer; 7],
     ) -> wgpu::BindGroup {
         let frame =
             wgpu::BufferBinding { buffer: b[1], offset: 0, size: NonZeroU64::new(size_of::<FrameParams>() as u64) };
@@ -205,6 +233,7 @@ impl GpuRenderer {
                 wgpu::BindGroupEntry { binding: 3, resource: b[3].as_entire_binding() },
                 wgpu::BindGroupEntry { binding: 4, resource: b[4].as_entire_binding() },
                 wgpu::BindGroupEntry { binding: 5, resource: b[5].as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 6, resource: b[6].as_entire_binding() },
             ],
         })
     }
@@ -220,6 +249,7 @@ impl GpuRenderer {
                 &self.density_buf.1,
                 &self.light_depth_buf.1,
                 &self.perm_buf,
+                &self.majorant_buf.1,
             ],
         );
     }
@@ -322,6 +352,14 @@ impl GpuRenderer {
         }
         if let Density::Noise(n) = &scene.medium.density {
             self.ctx.queue.write_buffer(&self.perm_buf, 0, bytemuck::cast_slice(&n.permutation()));
+        }
+        let unchanged = match (&self.majorant_buf.0, &scene.majorant) {
+            (Some(a), Majorant::Grid(b)) => Arc::ptr_eq(a, b),
+            _ => false,
+        };
+        if !unchanged {
+            self.majorant_buf = majorant_buffer(&self.ctx, &scene)?;
+            rebind = true;
         }
         if rebind {
             self.rebind();

@@ -4,7 +4,7 @@
 
 use super::gpu_types::{GridParams, SceneParams};
 use crate::density::{Density, Grid};
-use crate::render_scene::RenderScene;
+use crate::render_scene::{Majorant, RenderScene};
 use crate::scene::Termination;
 use crate::shape::Shape;
 
@@ -76,5 +76,44 @@ pub fn scene_params(scene: &RenderScene, width: u32, height: u32) -> SceneParams
     if let Some(l) = &scene.light_depth {
         p.light_depth = grid_params(l);
     }
+    p.max_bounces = s.max_bounces;
+    p.sigma_scale = m.sigma_t.max_element() * s.majorant_scale;
+    match &scene.majorant {
+        Majorant::Uniform(c) => {
+            p.majorant_max = c.max;
+            p.majorant_min = c.min;
+            // A heterogeneous medium always reads the grid: one cell over the bounds.
+            let (min, max) = scene.shape.bounds();
+            p.majorant = GridParams {
+                min: min.to_array(),
+                res_x: 1,
+                max: max.to_array(),
+                res_y: 1,
+                voxels_per_unit: (1.0 / (max - min)).to_array(),
+                res_z: 1,
+            };
+        }
+        Majorant::Grid(g) => {
+            let (min, max) = g.bounds_box();
+            let res = g.resolution();
+            p.majorant = GridParams {
+                min: min.to_array(),
+                res_x: res.x,
+                max: max.to_array(),
+                res_y: res.y,
+                voxels_per_unit: g.cells_per_unit().to_array(),
+                res_z: res.z,
+            };
+        }
+    }
     p
+}
+
+/// The majorant cells to upload, (max, min) per cell: the grid's, or the one
+/// cell of a uniform bound.
+pub fn majorant_cells(scene: &RenderScene) -> Vec<[f32; 2]> {
+    match &scene.majorant {
+        Majorant::Uniform(c) => vec![[c.max, c.min]],
+        Majorant::Grid(g) => g.cells().to_vec(),
+    }
 }

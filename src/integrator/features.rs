@@ -13,7 +13,7 @@
 
 use crate::density::Density;
 use crate::render_scene::RenderScene;
-use crate::scene::{IntegratorKind, March, Quadrature, Termination};
+use crate::scene::{IntegratorKind, March, Quadrature, Termination, TransmittanceEstimator};
 
 /// Which kernel runs: the one specialised for the scene, or the general one.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -76,6 +76,9 @@ pub struct KernelFeatures {
     pub integrator: IntegratorKind,
     /// The background lights the medium (an environment light).
     pub env: bool,
+    /// Shadow-ray transmittance estimator (volpath, heterogeneous media; else
+    /// always `Ratio`, so that it never splits the pipeline cache for nothing).
+    pub estimator: TransmittanceEstimator,
 }
 
 impl KernelFeatures {
@@ -103,6 +106,11 @@ impl KernelFeatures {
             pixel_jitter: s.pixel_jitter,
             integrator: s.integrator,
             env: scene.background_lights,
+            estimator: if s.integrator == IntegratorKind::Volpath && density != DensityKind::Constant {
+                s.transmittance
+            } else {
+                TransmittanceEstimator::Ratio
+            },
         };
         match path {
             KernelPath::General => Self { light: if baked { LightKind::Baked } else { LightKind::Marched }, ..base },

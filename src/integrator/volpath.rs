@@ -227,7 +227,7 @@ pub fn trace<O: TrackObserver>(
                 background: scene.background,
                 background_lights: features.env,
                 max_bounces: s.max_bounces,
-                estimator: s.transmittance,
+                estimator: features.estimator,
             }
             .trace(ray, sampler, observer)
         };
