@@ -207,8 +207,8 @@ fn trace_volpath(camera: Ray, pixel: u32) -> vec3<f32> {
     var beta = vec3<f32>(1.0);
     var ray = camera;
     var bounce = 0u;
-    let mean_a = (scene.sigma_a.x + scene.sigma_a.y + scene.sigma_a.z) / 3.0;
-    let mean_s = (scene.sigma_s.x + scene.sigma_s.y + scene.sigma_s.z) / 3.0;
+    let mean_t = (scene.sigma_t.x + scene.sigma_t.y + scene.sigma_t.z) / 3.0;
+    let scatters = max3(scene.sigma_s) > 0.0;
     var g = 0.0;
     if HG {
         g = scene.g;
@@ -248,8 +248,14 @@ fn trace_volpath(camera: Ray, pixel: u32) -> vec3<f32> {
                     if EMIT {
                         radiance += beta * (scene.sigma_a * d) * scene.emission / sigma;
                     }
-                    let p_a = min(mean_a * d / sigma, 1.0);
-                    let p_s = min(mean_s * d / sigma, 1.0 - p_a);
+                    // Real collisions scatter weighted by the albedo (volpath.rs).
+                    let p_real = min(mean_t * d / sigma, 1.0);
+                    var p_a = 0.0;
+                    var p_s = p_real;
+                    if !scatters {
+                        p_a = p_real;
+                        p_s = 0.0;
+                    }
                     let p_n = 1.0 - p_a - p_s;
                     let u = cursor_next(&rng);
                     if u < p_a {
@@ -284,13 +290,14 @@ fn trace_volpath(camera: Ray, pixel: u32) -> vec3<f32> {
             let tr = shadow_transmittance(p, scene.dir_to_light, stream_key(pixel, path_stream(b, PATH_SHADOW)));
             radiance += beta * phase_value(dot(ray.dir, scene.dir_to_light)) * scene.irradiance * tr;
         }
+        if bounce == scene.max_bounces && !ENV {
+            return radiance;
+        }
         let dirs = stream_key(pixel, path_stream(b, PATH_DIRECTION));
         let dir = sample_henyey_greenstein(ray.dir, g, stream_get(dirs, 0u), stream_get(dirs, 1u));
         if bounce == scene.max_bounces {
-            if ENV {
-                let key = stream_key(pixel, path_stream(b, PATH_ENV));
-                radiance += beta * scene.background * shadow_transmittance(p, dir, key);
-            }
+            let key = stream_key(pixel, path_stream(b, PATH_ENV));
+            radiance += beta * scene.background * shadow_transmittance(p, dir, key);
             return radiance;
         }
         if bounce >= PATH_ROULETTE_AFTER {

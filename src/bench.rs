@@ -1,5 +1,6 @@
 //! Measurements behind `volscope bench`: frame times of a scene on either
-//! backend, through the one renderer interface.
+//! backend, through the one renderer interface; what a volpath sample costs; and
+//! the volpath goals, which time how long an image takes to reach an error.
 //!
 //! How it works: [`measure`] renders one warm-up frame (on the GPU this compiles
 //! the pipeline), clears, then times `frames` frames one at a time with
@@ -7,9 +8,33 @@
 //! timestamp queries where there are some, else of the wall time. Image
 //! comparisons render with the same seed so only the code path (or the bake)
 //! differs.
+//!
+//! volpath: a camera sample is one path (one pixel of one frame), so samples per
+//! second are paths per second. What a path does is counted apart from the timed
+//! frames, never inside them: [`count_paths`] traces a regular lattice of pixels
+//! of frame 0 (the same random numbers as the first timed frame) on one thread
+//! with a [`TrackObserver`] that counts the trackers' tentative collisions (one
+//! density lookup each) and the scattering vertices. [`check_volpath`] tells
+//! whether a backend really runs volpath: a GPU backend that does not know it
+//! may refuse the scene, or render it with the ray marcher, which gives an image
+//! bit-identical to the same scene with `integrator = "ray_march"`.
+//!
+//! Goals: [`time_to_error`] renders frame after frame and, between frames (the
+//! check is not timed), compares the mean with a reference by [`relative_rmse`]
+//! over the pixels of a [`signal_mask`]; [`noise_after`] renders for a time
+//! budget and reports the accumulator's own noise ([`Accumulator::noise_rms`])
+//! relative to the image mean.
 
-use crate::backend::{BackendError, ProgressiveRenderer};
+use crate::accumulator::Accumulator;
+use crate::backend::{self, Backend, BackendError, ImageSize, ProgressiveRenderer};
+use crate::gpu::GpuContext;
+use crate::integrator::tracking::{Collision, RayRole, TrackObserver};
+use crate::integrator::{KernelFeatures, KernelPath};
 use crate::output::RgbImage;
+use crate::render_scene::RenderScene;
+use crate::rng::{PixelSampler, STREAM_PIXEL};
+use crate::scene::IntegratorKind;
+use std::sync::Arc;
 use std::time::Instant;
 
 /// What [`measure`] found.
@@ -65,4 +90,345 @@ pub fn measure(r: &mut dyn ProgressiveRenderer, frames: u32) -> Result<Throughpu
         samples_per_sec: r.size().pixels() as f64 / (ms / 1e3),
         image: r.mean()?,
     })
+}
+
+/// What the volpath paths of a set of pixels did, counted by [`count_paths`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct PathCounts {
+    /// Paths traced (camera samples: one pixel of one frame each).
+    pub paths: u64,
+    /// Scattering vertices the paths went on from (real scattering collisions
+    /// within `max_bounces`; the collision that would have made one vertex too
+    /// many is a lookup, not a vertex).
+    pub vertices: u64,
+    /// Tentative collisions of the path segments (camera ray and scattered rays):
+    /// one density lookup each.
+    pub path_lookups: u64,
+    /// Tentative collisions of the shadow rays toward the light and the
+    /// environment (zero for a homogeneous medium, whose transmittance is a
+    /// closed form).
+    pub shadow_lookups: u64,
+}
+
+impl PathCounts {
+    fn per_path(&self, n: u64) -> f64 {
+        if self.paths == 0 { 0.0 } else { n as f64 / self.paths as f64 }
+    }
+
+    /// Mean scattering vertices (bounces) per path.
+    pub fn bounces_per_path(&self) -> f64 {
+        self.per_path(self.vertices)
+    }
+
+    /// Mean density lookups (tentative collisions of every ray) per path.
+    pub fn lookups_per_path(&self) -> f64 {
+        self.per_path(self.path_lookups + self.shadow_lookups)
+    }
+
+    /// Mean density lookups of the shadow rays per path.
+    pub fn shadow_lookups_per_path(&self) -> f64 {
+        self.per_path(self.shadow_lookups)
+    }
+}
+
+/// The observer of [`count_paths`].
+struct Counter {
+    counts: PathCounts,
+    max_bounces: u32,
+}
+
+impl TrackObserver for Counter {
+    fn collision(&mut self, role: RayRole, _t: f32, what: Collision) {
+        match role {
+            RayRole::Path { bounce } => {
+                self.counts.path_lookups += 1;
+                if what == Collision::Scatter && bounce < self.max_bounces {
+                    self.counts.vertices += 1;
+                }
+            }
+            RayRole::Shadow { .. } | RayRole::Environment { .. } => self.counts.shadow_lookups += 1,
+        }
+    }
+}
+
+/// The pixels [`count_paths`] traces: a lattice of every `stride`-th pixel in x
+/// and y, starting half a stride in, with `stride` the smallest that keeps the
+/// count at or below `max_paths` (every pixel when the image is that small).
+pub fn lattice(size: ImageSize, max_paths: u64) -> Vec<(u32, u32)> {
+    let (w, h) = (size.width.max(1), size.height.max(1));
+    let mut stride = 1u32;
+    while (w.div_ceil(stride) as u64) * (h.div_ceil(stride) as u64) > max_paths.max(1) {
+        stride += 1;
+    }
+    let start = stride / 2;
+    let xs: Vec<u32> = (start..w).step_by(stride as usize).collect();
+    (start..h).step_by(stride as usize).flat_map(|y| xs.iter().map(move |&x| (x, y))).collect()
+}
+
+/// Traces the volpath estimator of `scene` (whatever its `integrator` says) for
+/// the pixels of [`lattice`]`(size, max_paths)` in frame 0, on this thread,
+/// with the rays and random numbers the CPU renderer gives those pixels, and
+/// counts what the paths did. Never call it inside a timed loop.
+pub fn count_paths(scene: &RenderScene, size: ImageSize, max_paths: u64) -> PathCounts {
+    let features = KernelFeatures::for_scene(scene, KernelPath::Specialized);
+    let mut counter = Counter { counts: PathCounts::default(), max_bounces: scene.settings.max_bounces };
+    for (x, y) in lattice(size, max_paths) {
+        let sampler = PixelSampler::new(y * size.width + x, 0, scene.settings.seed);
+        let (u, v) = if scene.settings.pixel_jitter {
+            let s = sampler.stream(STREAM_PIXEL);
+            (s.get(0), s.get(1))
+        } else {
+            (0.5, 0.5)
+        };
+        let ray = scene.camera.ray(x as f32 + u, y as f32 + v, size.width, size.height);
+        crate::integrator::volpath::trace(scene, &features, &ray, &sampler, &mut counter);
+        counter.counts.paths += 1;
+    }
+    counter.counts
+}
+
+/// Why a backend cannot time a volpath scene.
+#[derive(Debug, thiserror::Error)]
+pub enum VolpathUnavailable {
+    /// The backend refused the scene.
+    #[error("the {backend} backend refused the volpath scene: {source}")]
+    Refused {
+        /// The backend.
+        backend: Backend,
+        /// What it said.
+        #[source]
+        source: BackendError,
+    },
+    /// The backend rendered the scene with the ray marcher.
+    #[error(
+        "the {backend} backend renders this volpath scene with the ray marcher (its image is bit-identical to \
+         integrator = \"ray_march\"): volpath is not ported to it"
+    )]
+    NotPorted {
+        /// The backend.
+        backend: Backend,
+    },
+}
+
+/// The size [`check_volpath`] renders at.
+pub const CHECK_SIZE: ImageSize = ImageSize { width: 16, height: 16 };
+
+/// Whether `backend` really renders `scene` with volpath. The CPU does; a GPU
+/// backend is asked to render one [`CHECK_SIZE`] frame of the scene and one of
+/// the same scene with the ray marcher (same seed): an error, or two identical
+/// images, mean volpath is not available there. A scene that is not volpath
+/// passes.
+pub fn check_volpath(
+    backend: Backend,
+    gpu: Option<&GpuContext>,
+    scene: &Arc<RenderScene>,
+) -> Result<(), VolpathUnavailable> {
+    if backend == Backend::Cpu || scene.settings.integrator != IntegratorKind::Volpath {
+        return Ok(());
+    }
+    let refused = |source| VolpathUnavailable::Refused { backend, source };
+    let frame = |s: Arc<RenderScene>| -> Result<RgbImage, BackendError> {
+        let mut r = backend::open(backend, gpu, s, CHECK_SIZE)?;
+        r.render_batch(1, &|| false)?;
+        r.mean()
+    };
+    let volpath = frame(scene.clone()).map_err(refused)?;
+    let mut marcher = (**scene).clone();
+    marcher.settings.integrator = IntegratorKind::RayMarch;
+    let marched = frame(Arc::new(marcher)).map_err(refused)?;
+    if volpath.pixels == marched.pixels { Err(VolpathUnavailable::NotPorted { backend }) } else { Ok(()) }
+}
+
+/// The pixels with signal: those whose ray through the pixel centre meets the
+/// volume (row-major, `true` for a pixel with signal). Elsewhere every
+/// estimator returns the background exactly.
+pub fn signal_mask(scene: &RenderScene, size: ImageSize) -> Vec<bool> {
+    let mut mask = Vec::with_capacity(size.pixels() as usize);
+    for y in 0..size.height {
+        for x in 0..size.width {
+            let ray = scene.camera.ray(x as f32 + 0.5, y as f32 + 0.5, size.width, size.height);
+            mask.push(scene.shape.intersect(&ray).is_some());
+        }
+    }
+    mask
+}
+
+/// Mean over the masked pixels and their three channels of `f(pixel index,
+/// channel)`; `None` for an empty mask.
+fn masked_mean(mask: &[bool], mut f: impl FnMut(usize, usize) -> f64) -> Option<f64> {
+    let (mut sum, mut n) = (0.0, 0u64);
+    for (i, _) in mask.iter().enumerate().filter(|(_, m)| **m) {
+        for c in 0..3 {
+            sum += f(i, c);
+            n += 1;
+        }
+    }
+    (n > 0).then(|| sum / n as f64)
+}
+
+/// Relative RMSE of `image` against `reference` over the pixels of `mask`:
+/// sqrt(mean over masked pixels and channels of (image - reference)^2) divided
+/// by the mean of the reference over the same pixels and channels. Infinite for
+/// an empty mask or a black reference.
+pub fn relative_rmse(image: &RgbImage, reference: &RgbImage, mask: &[bool]) -> f64 {
+    let mse = masked_mean(mask, |i, c| (image.pixels[i][c] as f64 - reference.pixels[i][c] as f64).powi(2));
+    let mean = masked_mean(mask, |i, c| reference.pixels[i][c] as f64);
+    match (mse, mean) {
+        (Some(e), Some(m)) if m > 0.0 => e.sqrt() / m,
+        _ => f64::INFINITY,
+    }
+}
+
+/// The accumulator's noise over the pixels of `mask` relative to its mean
+/// there: RMS over masked pixels and channels of the per-pixel standard error,
+/// over the mean of the image on those pixels (infinite for an empty mask or a
+/// black image).
+pub fn relative_noise(acc: &Accumulator, mask: &[bool]) -> f64 {
+    let (mean, se) = (acc.mean(), acc.std_error());
+    let var = masked_mean(mask, |i, c| (se.pixels[i][c] as f64).powi(2));
+    let m = masked_mean(mask, |i, c| mean.pixels[i][c] as f64);
+    match (var, m) {
+        (Some(v), Some(m)) if m > 0.0 => v.sqrt() / m,
+        _ => f64::INFINITY,
+    }
+}
+
+/// Mean over all pixels and channels of `image`.
+pub fn image_mean(image: &RgbImage) -> f64 {
+    let n = (image.pixels.len() * 3).max(1) as f64;
+    image.pixels.iter().map(|p| p.as_dvec3().element_sum()).sum::<f64>() / n
+}
+
+/// What [`time_to_error`] found.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TimeToError {
+    /// The target was reached within the time cap.
+    pub reached: bool,
+    /// Seconds of rendering (the frames' own times, not the checks between).
+    pub secs: f64,
+    /// Frames (samples per pixel) accumulated.
+    pub frames: u32,
+    /// Relative RMSE after the last frame.
+    pub relative_rmse: f64,
+}
+
+/// One warm-up frame (discarded), then frame after frame until the mean's
+/// [`relative_rmse`] against `reference` over `mask` is at most `target`, or
+/// `max_secs` of rendering have passed. The check after each frame is not timed.
+pub fn time_to_error(
+    r: &mut dyn ProgressiveRenderer,
+    reference: &RgbImage,
+    mask: &[bool],
+    target: f64,
+    max_secs: f64,
+) -> Result<TimeToError, BackendError> {
+    r.render_batch(1, &|| false)?;
+    r.clear()?;
+    let mut secs = 0.0;
+    loop {
+        secs += r.render_batch(1, &|| false)?.unwrap_or_default().as_secs_f64();
+        let e = relative_rmse(&r.mean()?, reference, mask);
+        let reached = e <= target;
+        if reached || secs >= max_secs {
+            return Ok(TimeToError { reached, secs, frames: r.frames(), relative_rmse: e });
+        }
+    }
+}
+
+/// What [`noise_after`] found.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NoiseAfter {
+    /// Seconds of rendering (the frames' own times).
+    pub secs: f64,
+    /// Frames (samples per pixel) accumulated.
+    pub frames: u32,
+    /// Mean of the image over all pixels and channels.
+    pub mean: f64,
+    /// [`Accumulator::noise_rms`]: RMS over all pixels and channels of the
+    /// per-pixel standard error.
+    pub noise_rms: f64,
+    /// `noise_rms / mean`: the relative noise of the whole image.
+    pub relative_noise: f64,
+    /// [`relative_noise`] over the pixels of the mask (those that see the volume).
+    pub masked_relative_noise: f64,
+}
+
+/// One warm-up frame (discarded), then frames until `budget_secs` of rendering
+/// have passed (the last frame finishes; at least two frames, the fewest a
+/// standard error needs), then the accumulator's noise.
+pub fn noise_after(
+    r: &mut dyn ProgressiveRenderer,
+    budget_secs: f64,
+    mask: &[bool],
+) -> Result<NoiseAfter, BackendError> {
+    r.render_batch(1, &|| false)?;
+    r.clear()?;
+    let mut secs = 0.0;
+    while r.frames() < 2 || secs < budget_secs {
+        secs += r.render_batch(1, &|| false)?.unwrap_or_default().as_secs_f64();
+    }
+    let acc = r.accumulator()?;
+    let mean = image_mean(&acc.mean());
+    let noise_rms = acc.noise_rms();
+    Ok(NoiseAfter {
+        secs,
+        frames: acc.frames(),
+        mean,
+        noise_rms,
+        relative_noise: if mean > 0.0 { noise_rms / mean } else { f64::INFINITY },
+        masked_relative_noise: relative_noise(&acc, mask),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_lattice_covers_the_image_evenly_within_the_budget() {
+        let all = lattice(ImageSize::new(8, 6), 4096);
+        assert_eq!(all.len(), 48);
+        let some = lattice(ImageSize::new(512, 512), 4096);
+        assert!(some.len() <= 4096 && some.len() > 1000, "{}", some.len());
+        // Half a stride in from each side, and spread over the whole image.
+        let (min_x, max_x) = (some.iter().map(|p| p.0).min().unwrap(), some.iter().map(|p| p.0).max().unwrap());
+        assert!(min_x <= 8 && max_x >= 500, "{min_x} {max_x}");
+    }
+
+    #[test]
+    fn counts_are_zero_off_the_volume_and_vertices_stay_within_max_bounces() {
+        let build = |o: &[&str]| {
+            let o: Vec<String> = o.iter().map(|s| s.to_string()).collect();
+            crate::load_preset("homogeneous_sphere", &o).unwrap().built
+        };
+        let size = ImageSize::new(16, 16);
+        let one = count_paths(&build(&["render.integrator=volpath", "render.max_bounces=1"]), size, 4096);
+        assert_eq!(one.paths, 256);
+        assert!(one.vertices > 0 && one.vertices <= one.paths, "{one:?}");
+        // Homogeneous: the shadow rays are a closed form, no lookups.
+        assert_eq!(one.shadow_lookups, 0);
+        let many = count_paths(&build(&["render.integrator=volpath", "render.max_bounces=64"]), size, 4096);
+        assert!(many.bounces_per_path() > one.bounces_per_path(), "{one:?} {many:?}");
+        assert!(many.lookups_per_path() >= many.bounces_per_path());
+        // A camera outside a volume it cannot see: no collisions at all.
+        let away = count_paths(
+            &build(&["render.integrator=volpath", "camera.target=[0.0, 0.0, 8.0]", "camera.fov_y_deg=5"]),
+            size,
+            4096,
+        );
+        assert_eq!((away.vertices, away.path_lookups), (0, 0));
+    }
+
+    #[test]
+    fn relative_rmse_is_over_the_masked_pixels() {
+        let img =
+            |v: [f32; 2]| RgbImage { width: 2, height: 1, pixels: v.iter().map(|x| glam::Vec3::splat(*x)).collect() };
+        let reference = img([2.0, 0.0]);
+        let e = relative_rmse(&img([2.2, 0.0]), &reference, &[true, false]);
+        assert!((e - 0.1).abs() < 1e-6, "{e}");
+        // The unmasked pixel's error does not count.
+        let e = relative_rmse(&img([2.2, 5.0]), &reference, &[true, false]);
+        assert!((e - 0.1).abs() < 1e-6, "{e}");
+        assert!(relative_rmse(&reference, &reference, &[false, false]).is_infinite());
+    }
 }

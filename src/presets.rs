@@ -16,6 +16,8 @@ pub const PRESETS: &[(&str, &str)] = &[
     ("backlit_anisotropic", include_str!("../assets/scenes/backlit_anisotropic.toml")),
     ("emissive", include_str!("../assets/scenes/emissive.toml")),
     ("baked_cloud", include_str!("../assets/scenes/baked_cloud.toml")),
+    ("ms_cloud", include_str!("../assets/scenes/ms_cloud.toml")),
+    ("white_furnace", include_str!("../assets/scenes/white_furnace.toml")),
 ];
 
 /// The TOML text of a preset.

@@ -10,11 +10,23 @@
 //! accumulated, so forward and backward marching show the same numbers. Frame 0's
 //! random numbers place the jittered samples, so toggling jitter, the seed or the
 //! step count visibly moves them.
+//!
+//! A volpath scene has no marched samples: the probe traces the ray's paths for
+//! the first [`VOLPATH_PROBE_FRAMES`] frames instead (`probe/volpath.rs`) and
+//! records the camera ray's tentative collisions and majorant segments
+//! ([`VolpathProbe`]). The fine density and transmittance
+//! curves are the same for both integrators.
 
+mod volpath;
+
+pub use volpath::{ProbeCollision, ProbeSegment, VOLPATH_PROBE_FRAMES, VolpathProbe};
+
+use crate::camera::Ray;
 use crate::density::{DensityField, optical_depth};
 use crate::integrator::{KernelFeatures, KernelPath, Subsegment, trace_observed};
 use crate::render_scene::RenderScene;
 use crate::rng::PixelSampler;
+use crate::scene::IntegratorKind;
 use glam::Vec3;
 
 /// One marched sample, in order from the eye.
@@ -55,16 +67,19 @@ pub struct Probe {
     pub t0: f32,
     /// Exit parameter.
     pub t1: f32,
-    /// The marcher's samples.
+    /// The marcher's samples (none for volpath).
     pub samples: Vec<ProbeSample>,
     /// 257 evenly spaced points from t0 to t1 with the density and the
     /// transmittance from a fine midpoint sum of the density: the "truth" the
     /// samples estimate.
     pub curve: Vec<CurvePoint>,
-    /// The pixel value this ray gives (background through the volume included).
+    /// The pixel value this ray gives (background through the volume included);
+    /// for volpath, the mean of the frames traced.
     pub radiance: Vec3,
     /// cos theta between the ray and the light.
     pub cos_theta: f32,
+    /// volpath's collisions and majorant along the ray, when the scene uses volpath.
+    pub volpath: Option<VolpathProbe>,
 }
 
 /// Probes the centre ray of pixel (`x`, `y`) of a `width` x `height` image, or
@@ -72,10 +87,34 @@ pub struct Probe {
 pub fn probe_pixel(scene: &RenderScene, x: u32, y: u32, width: u32, height: u32) -> Option<Probe> {
     let ray = scene.camera.ray(x as f32 + 0.5, y as f32 + 0.5, width, height);
     let (t0, t1) = scene.shape.intersect(&ray)?;
-    let sampler = PixelSampler::new(y * width + x, 0, scene.settings.seed);
+    let pixel_index = y * width + x;
+    let (samples, radiance, volpath) = if scene.settings.integrator == IntegratorKind::Volpath {
+        let (v, radiance) = volpath::probe_volpath(scene, &ray, pixel_index);
+        (Vec::new(), radiance, Some(v))
+    } else {
+        let (samples, radiance) = march_samples(scene, &ray, pixel_index);
+        (samples, radiance, None)
+    };
+    let curve = fine_curve(scene, &ray, t0, t1);
+    Some(Probe {
+        pixel: (x, y),
+        t0,
+        t1,
+        samples,
+        curve,
+        radiance,
+        cos_theta: ray.dir.dot(scene.light.dir_to_light),
+        volpath,
+    })
+}
+
+/// The marcher's samples along `ray` in frame 0, in order from the eye, and the
+/// pixel value.
+fn march_samples(scene: &RenderScene, ray: &Ray, pixel_index: u32) -> (Vec<ProbeSample>, Vec3) {
+    let sampler = PixelSampler::new(pixel_index, 0, scene.settings.seed);
     let mut records: Vec<Subsegment> = Vec::new();
     let general = KernelFeatures::for_scene(scene, KernelPath::General);
-    let radiance = trace_observed(scene, &general, &ray, &sampler, &mut records);
+    let radiance = trace_observed(scene, &general, ray, &sampler, &mut records);
     records.sort_by_key(|r| r.index);
 
     let mut t = Vec3::ONE;
@@ -97,12 +136,17 @@ pub fn probe_pixel(scene: &RenderScene, x: u32, y: u32, width: u32, height: u32)
             s
         })
         .collect();
+    (samples, radiance)
+}
 
+/// 257 evenly spaced points of [t0, t1] with the density and a fine midpoint
+/// transmittance.
+fn fine_curve(scene: &RenderScene, ray: &Ray, t0: f32, t1: f32) -> Vec<CurvePoint> {
     let n = 256u32;
     let dt = (t1 - t0) / n as f32;
     let density = &scene.medium.density;
     let mut depth = 0.0f32;
-    let curve = (0..=n)
+    (0..=n)
         .map(|i| {
             let t = t0 + i as f32 * dt;
             let point = CurvePoint {
@@ -112,11 +156,10 @@ pub fn probe_pixel(scene: &RenderScene, x: u32, y: u32, width: u32, height: u32)
             };
             // Accumulate the next interval's optical depth (its midpoint): one
             // lookup per point, not a fresh integral from t0 each time.
-            depth += optical_depth(density, &ray, t, t + dt, 1, |_| 0.5);
+            depth += optical_depth(density, ray, t, t + dt, 1, |_| 0.5);
             point
         })
-        .collect();
-    Some(Probe { pixel: (x, y), t0, t1, samples, curve, radiance, cos_theta: ray.dir.dot(scene.light.dir_to_light) })
+        .collect()
 }
 
 #[cfg(test)]
@@ -160,5 +203,45 @@ mod tests {
         // The fine transmittance curve starts at 1 and falls.
         assert_eq!(mid.curve[0].transmittance, Vec3::ONE);
         assert!(mid.curve.last().unwrap().transmittance.x < 0.5);
+        assert!(mid.volpath.is_none(), "the ray marcher has no volpath collisions");
+    }
+
+    #[test]
+    fn volpath_shows_the_camera_rays_collisions_under_its_majorant() {
+        use crate::integrator::tracking::Collision;
+        let s = scene(&[
+            "render.integrator=\"volpath\"",
+            "medium.density={ kind = \"noise\", scale = 2.0 }",
+            "render.majorant_res=8",
+        ]);
+        let p = probe_pixel(&s, 32, 30, 64, 64).unwrap();
+        assert!(p.samples.is_empty(), "volpath marches no samples");
+        let v = p.volpath.as_ref().unwrap();
+        assert_eq!(v.frames, VOLPATH_PROBE_FRAMES);
+        // Segments tile the walked part of [t0, t1] in order, several cells of the grid.
+        assert!(v.segments.len() > 2, "{:?}", v.segments);
+        assert!((v.segments[0].t0 - p.t0).abs() < 1e-5);
+        assert!(v.segments.windows(2).all(|w| (w[0].t1 - w[1].t0).abs() < 1e-5 && w[0].t0 < w[1].t0));
+        assert!(v.segments.iter().all(|g| g.sigma_maj >= 0.0 && g.t1 <= p.t1 + 1e-5));
+        // Several frames, null and real collisions, each inside a segment and under its majorant.
+        assert!(v.collisions.iter().any(|c| c.frame > 0));
+        assert!(v.count(Collision::Null) > 0 && v.count(Collision::Scatter) + v.count(Collision::Absorb) > 0);
+        for c in &v.collisions {
+            let seg = v.segments.iter().find(|g| g.t0 <= c.t && c.t <= g.t1).unwrap();
+            assert!(c.sigma_t <= seg.sigma_maj * 1.0001, "{c:?} above {seg:?}");
+        }
+        assert!(p.radiance.is_finite() && p.radiance.min_element() >= 0.0);
+        // A homogeneous medium has one majorant segment, sigma_t itself.
+        let h = probe_pixel(&scene(&["render.integrator=\"volpath\""]), 32, 32, 64, 64).unwrap();
+        let hv = h.volpath.unwrap();
+        assert_eq!(hv.segments.len(), 1);
+        assert!((hv.segments[0].sigma_maj - 1.5).abs() < 1e-6, "{:?}", hv.segments);
+        assert!(hv.collisions.iter().all(|c| (c.sigma_t - 1.5).abs() < 1e-6));
+        // A looser majorant: more null collisions along the same ray.
+        let loose = probe_pixel(&scene(&["render.integrator=\"volpath\"", "render.majorant_scale=4"]), 32, 32, 64, 64)
+            .unwrap()
+            .volpath
+            .unwrap();
+        assert!(loose.count(Collision::Null) > hv.count(Collision::Null));
     }
 }

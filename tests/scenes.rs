@@ -15,11 +15,20 @@ fn every_preset_builds_and_renders_finite_images() {
         // Smaller bakes keep the test quick; the presets' own sizes are benchmarked.
         let s =
             preset(name, &["render.bake_density=0", "render.bake_light=0", "render.steps=16", "render.light_steps=4"]);
-        let img = render(s, 12, 12, 1);
+        // One volpath sample of a pixel may be exactly the background (a path that
+        // escapes at weight 1 with nothing from its shadow rays): average a few.
+        let frames = if s.settings.integrator == volscope::scene::IntegratorKind::Volpath { 8 } else { 1 };
+        let img = render(s, 12, 12, frames);
         assert!(img.pixels.iter().all(|p| p.is_finite() && p.min_element() >= 0.0), "{name}");
         let centre = img.at(6, 6);
         let corner = img.at(0, 0);
-        assert_ne!(centre, corner, "{name}: the volume should be visible");
+        if *name == "white_furnace" {
+            // The furnace is invisible by design: light is neither made nor lost,
+            // so the cloud shows the background, 1, like the corner.
+            assert!((centre - corner).abs().max_element() < 1e-3, "{name}: {centre} against {corner}");
+        } else {
+            assert_ne!(centre, corner, "{name}: the volume should be visible");
+        }
     }
 }
 

@@ -41,10 +41,17 @@ fn one_bounce_equals_the_converged_ray_marcher_on_every_preset() {
     for (name, _) in volscope::presets::PRESETS {
         let s = preset_with_small_bakes(name);
         // The marcher converged: fine steps, light marched (a baked light is an
-        // interpolation, another bias), no cut-off.
+        // interpolation, another bias), no cut-off; named, since the volpath
+        // presets (ms_cloud, white_furnace) choose volpath themselves.
         let marcher = build(
             &s,
-            &["render.steps=256", "render.light_steps=96", "render.bake_light=0", "render.termination=\"none\""],
+            &[
+                "render.integrator=\"ray_march\"",
+                "render.steps=256",
+                "render.light_steps=96",
+                "render.bake_light=0",
+                "render.termination=\"none\"",
+            ],
         );
         let volpath = build(&s, &["render.integrator=\"volpath\"", "render.max_bounces=1"]);
         let (w, h) = (24, 24);
@@ -193,9 +200,8 @@ fn a_constant_grid_equals_the_homogeneous_medium() {
     let common = "[volume]\nshape = \"box\"\nmin = [-1.0, -0.8, -0.6]\nmax = [1.0, 0.8, 0.6]\n\
                   [medium]\nsigma_a = [0.2, 0.3, 0.1]\nsigma_s = [1.0, 0.8, 1.2]\ng = 0.5\n\
                   [render]\nintegrator = \"volpath\"\nmax_bounces = 8\n";
-    let homogeneous = scene(&format!("{common}"), &["medium.density=1.5"]);
-    let gridded =
-        scene(&format!("{common}"), &[&format!("medium.density={{ kind = \"grid\", path = \"{}\" }}", path.display())]);
+    let homogeneous = scene(common, &["medium.density=1.5"]);
+    let gridded = scene(common, &[&format!("medium.density={{ kind = \"grid\", path = \"{}\" }}", path.display())]);
     // Different seeds: renders that shared their random numbers would agree more
     // closely than their noise says, and hide a bias.
     let homogeneous = build(&homogeneous.scene, &["render.seed=7"]);

@@ -1,21 +1,28 @@
 //! `volscope bench`: frame times of presets on the CPU or the GPU, specialised
-//! against general kernels, and the accuracy that baking costs. Prints markdown
-//! tables for README.
+//! against general kernels, and the accuracy that baking costs; with `--volpath`
+//! what volpath paths cost; with `--volpath-goals` the two volpath goals (time to
+//! an error, noise after a time). Prints markdown tables for the docs.
 //!
 //! Each configuration goes through the one renderer interface: a warm-up frame
 //! (which compiles the GPU pipeline), then `--frames` frames one at a time, each
 //! waited for; the frame time is the median, of the compute pass's timestamp
 //! queries where the GPU has them, else of the wall time (submit to completion).
+//! volpath rows add counts from a single-threaded pass over a lattice of pixels
+//! (`volscope::bench::count_paths`), made after the timed frames, never inside
+//! them. A volpath row that a backend cannot render (refused, or rendered with the
+//! ray marcher) is printed as "not available" and the other rows go on.
 
-use super::{context_for, parse_backend};
-use anyhow::{Context, Result};
+use super::{context_for, finite_f64, parse_backend};
+use anyhow::{Context, Result, bail};
 use clap::Args;
 use std::sync::Arc;
 use std::time::Instant;
-use volscope::backend::{self, Backend, ImageSize};
-use volscope::bench::measure;
+use volscope::backend::{self, Backend, CpuRenderer, ImageSize};
+use volscope::bench::{self as vb, PathCounts, check_volpath, count_paths, measure};
+use volscope::gpu::GpuContext;
 use volscope::integrator::KernelPath;
 use volscope::metrics::compare;
+use volscope::scene::{IntegratorKind, Scene};
 
 /// Arguments of `volscope bench`.
 #[derive(Debug, Args)]
@@ -23,7 +30,8 @@ pub struct BenchArgs {
     /// Presets to measure (default: all).
     #[arg(long = "preset", value_name = "NAME")]
     presets: Vec<String>,
-    /// Image width (default 512; the GPU default measures 512x512 and 1920x1080).
+    /// Image width (default 512; the GPU default measures 512x512 and 1920x1080;
+    /// with --volpath-goals, replaces both goals' sizes).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=16384))]
     width: Option<u32>,
     /// Image height (default 512).
@@ -46,9 +54,42 @@ pub struct BenchArgs {
     /// evaluation), deterministically, against the baked image.
     #[arg(long)]
     bake_accuracy: bool,
+    /// Also measure volpath on every preset: single scattering (max_bounces 1) and
+    /// multiple scattering (max_bounces 64, or the preset's own for a volpath
+    /// preset), with samples (paths) and vertices per second, bounces per path and
+    /// density lookups per sample.
+    #[arg(long)]
+    volpath: bool,
+    /// Skip the ray-marcher table (with --volpath or --bake-accuracy).
+    #[arg(long)]
+    no_marcher: bool,
+    /// Paths traced per volpath row for its counts (single-threaded, after the
+    /// timed frames): a lattice of pixels of frame 0.
+    #[arg(long, default_value_t = 4096, value_parser = clap::value_parser!(u64).range(1..=10_000_000))]
+    count_paths: u64,
+    /// Instead of frame times, the two volpath goals: time to 1% relative RMSE on
+    /// homogeneous_sphere at 64x64, and the relative noise of ms_cloud at 512x512
+    /// after 10 s.
+    #[arg(long, conflicts_with_all = ["presets", "goal", "no_general", "bake_accuracy", "volpath", "no_marcher"])]
+    volpath_goals: bool,
+    /// Seconds of rendering for the second volpath goal (default 10).
+    #[arg(long, value_parser = positive_secs, requires = "volpath_goals")]
+    goal_secs: Option<f64>,
+}
+
+fn positive_secs(s: &str) -> Result<f64, String> {
+    let v = finite_f64(s)?;
+    if v > 0.0 && v <= 86_400.0 { Ok(v) } else { Err(format!("{s} is not a number of seconds in (0, 86400]")) }
 }
 
 pub fn run(a: BenchArgs) -> Result<()> {
+    let gpu = context_for(a.backend, true)?;
+    if a.volpath_goals {
+        return volpath_goals(&a, gpu.as_ref());
+    }
+    if a.no_marcher && !a.volpath && !a.bake_accuracy {
+        bail!("--no-marcher leaves nothing to measure: add --volpath or --bake-accuracy");
+    }
     let names: Vec<String> = if a.presets.is_empty() {
         volscope::presets::PRESETS.iter().map(|(n, _)| n.to_string()).collect()
     } else {
@@ -58,7 +99,6 @@ pub fn run(a: BenchArgs) -> Result<()> {
         (None, None, Backend::Gpu) => vec![ImageSize::new(512, 512), ImageSize::new(1920, 1080)],
         (w, h, _) => vec![ImageSize::new(w.unwrap_or(512), h.unwrap_or(512))],
     };
-    let gpu = context_for(a.backend, true)?;
     match &gpu {
         Some(ctx) => println!(
             "GPU: {}, timestamps: {}, {} timed frames each (median)\n",
@@ -68,11 +108,27 @@ pub fn run(a: BenchArgs) -> Result<()> {
         ),
         None => println!("CPU: {} threads, {} timed frames each (median)\n", rayon::current_num_threads(), a.frames),
     }
+    if !a.no_marcher {
+        marcher_table(&a, &names, &sizes, gpu.as_ref())?;
+    }
+    if a.volpath {
+        volpath_table(&a, &names, &sizes, gpu.as_ref())?;
+    }
+    if a.bake_accuracy {
+        let size = sizes[0];
+        bake_accuracy(&names, a.backend, gpu.as_ref(), size.width.min(256), size.height.min(256))?;
+    }
+    Ok(())
+}
+
+/// The ray marcher's frame times, specialised against general.
+fn marcher_table(a: &BenchArgs, names: &[String], sizes: &[ImageSize], gpu: Option<&GpuContext>) -> Result<()> {
     println!(
         "| scene | size | prepare (ms) | first frame (ms) | ms/frame | wall ms/frame | M samples/s | fps | general ms/frame | specialised speed-up | max abs diff |"
     );
     println!("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
-    let mut rows: Vec<(String, Vec<String>)> = names.iter().map(|n| (n.clone(), Vec::new())).collect();
+    let mut rows: Vec<(String, Vec<String>)> =
+        names.iter().map(|n| Ok((n.clone(), marcher_overrides(n)?))).collect::<Result<_>>()?;
     // The GPU issue's goal: the Scratchapixel noise scene, 128 steps, 32 marched light steps.
     let goal = ["render.steps=128", "render.light_steps=32", "render.bake_light=0"];
     if a.goal {
@@ -88,9 +144,9 @@ pub fn run(a: BenchArgs) -> Result<()> {
         let build_ms = start.elapsed().as_secs_f64() * 1e3;
         let scene = Arc::new(built);
         let label = if overrides.is_empty() { name.clone() } else { format!("{name} ({})", overrides.join(", ")) };
-        for &size in &sizes {
+        for &size in sizes {
             let t = Instant::now();
-            let mut r = backend::open(a.backend, gpu.as_ref(), scene.clone(), size)
+            let mut r = backend::open(a.backend, gpu, scene.clone(), size)
                 .with_context(|| format!("{label} at {}x{}", size.width, size.height))?;
             let prepare_ms = build_ms + t.elapsed().as_secs_f64() * 1e3;
             let fast = measure(r.as_mut(), a.frames)?;
@@ -114,28 +170,294 @@ pub fn run(a: BenchArgs) -> Result<()> {
             );
         }
     }
-    if a.bake_accuracy {
-        let size = sizes[0];
-        bake_accuracy(&names, a.backend, gpu.as_ref(), size.width.min(256), size.height.min(256))?;
+    Ok(())
+}
+
+/// A preset's own scene description (not built: no bakes).
+fn preset_scene(name: &str) -> Result<Scene> {
+    let text = volscope::presets::preset_text(name).with_context(|| format!("preset {name}"))?;
+    volscope::scene::load::parse_scene(text, name).with_context(|| format!("preset {name}"))
+}
+
+/// What makes a preset a ray-marcher row: nothing, or for a volpath preset
+/// (`ms_cloud`, `white_furnace`) `render.integrator=ray_march`, shown in the label.
+fn marcher_overrides(name: &str) -> Result<Vec<String>> {
+    Ok(if preset_scene(name)?.render.integrator == IntegratorKind::Volpath {
+        strings(&["render.integrator=ray_march"])
+    } else {
+        Vec::new()
+    })
+}
+
+/// The two volpath rows of a preset: (what they measure, overrides). volpath
+/// never reads a light bake, so none is made.
+fn volpath_rows(scene: &Scene) -> Vec<(String, Vec<String>)> {
+    let with = |o: &[&str]| -> Vec<String> {
+        o.iter().map(|s| s.to_string()).chain(["render.bake_light=0".to_string()]).collect()
+    };
+    let multiple = if scene.render.integrator == IntegratorKind::Volpath {
+        (format!("multiple ({} bounces, the preset's)", scene.render.max_bounces), with(&[]))
+    } else {
+        ("multiple (64 bounces)".to_string(), with(&["render.integrator=volpath", "render.max_bounces=64"]))
+    };
+    vec![("single (1 bounce)".to_string(), with(&["render.integrator=volpath", "render.max_bounces=1"])), multiple]
+}
+
+/// volpath's samples (paths) and vertices per second, bounces per path and
+/// lookups per sample, for every preset at single and multiple scattering.
+fn volpath_table(a: &BenchArgs, names: &[String], sizes: &[ImageSize], gpu: Option<&GpuContext>) -> Result<()> {
+    println!(
+        "\nvolpath on the {} backend: a sample is one path; vertices are scattering events; lookups are \
+         tentative collisions (one density lookup each), counted over at most {} paths of frame 0 on one \
+         thread, apart from the timed frames. volpath reads no light bake, so these rows make none.\n",
+        a.backend.label(),
+        a.count_paths
+    );
+    println!(
+        "| scene | scattering | size | prepare (ms) | first frame (ms) | ms/frame | wall ms/frame | M samples/s | M vertices/s | bounces/path | lookups/sample | shadow lookups/sample |"
+    );
+    println!("|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    for name in names {
+        for (kind, overrides) in volpath_rows(&preset_scene(name)?) {
+            let start = Instant::now();
+            let built = volscope::load_preset(name, &overrides).with_context(|| format!("preset {name}"))?.built;
+            let build_ms = start.elapsed().as_secs_f64() * 1e3;
+            let scene = Arc::new(built);
+            let available = check_volpath(a.backend, gpu, &scene);
+            for &size in sizes {
+                let at = format!("| {name} | {kind} | {}x{} |", size.width, size.height);
+                if let Err(e) = &available {
+                    println!("{at} not available: {e} | | | | | | | | |");
+                    continue;
+                }
+                match volpath_row(a, gpu, &scene, size, build_ms) {
+                    Ok(cells) => println!("{at} {cells} |"),
+                    Err(e) => println!("{at} not available: {e:#} | | | | | | | | |"),
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The cells of one volpath row after the first three.
+fn volpath_row(
+    a: &BenchArgs,
+    gpu: Option<&GpuContext>,
+    scene: &Arc<volscope::RenderScene>,
+    size: ImageSize,
+    build_ms: f64,
+) -> Result<String> {
+    let t = Instant::now();
+    let mut r = backend::open(a.backend, gpu, scene.clone(), size)?;
+    let prepare_ms = build_ms + t.elapsed().as_secs_f64() * 1e3;
+    let m = measure(r.as_mut(), a.frames)?;
+    drop(r);
+    // Counted after the timed frames, on one thread.
+    let c: PathCounts = count_paths(scene, size, a.count_paths);
+    let ms = m.ms_per_frame();
+    Ok(format!(
+        "{prepare_ms:.0} | {:.0} | {ms:.2} | {:.2} | {:.3} | {:.3} | {:.2} | {:.1} | {:.1}",
+        m.first_frame_ms,
+        m.wall_ms_per_frame,
+        m.samples_per_sec / 1e6,
+        m.samples_per_sec * c.bounces_per_path() / 1e6,
+        c.bounces_per_path(),
+        c.lookups_per_path(),
+        c.shadow_lookups_per_path(),
+    ))
+}
+
+/// Goal (a): relative RMSE to reach, the time it should take, the size, and
+/// when to give up.
+const GOAL_A: (f64, f64, ImageSize, f64) = (0.01, 2.0, ImageSize { width: 64, height: 64 }, 60.0);
+/// Goal (b): relative noise to stay under, the rendering time, the size.
+const GOAL_B: (f64, f64, ImageSize) = (0.05, 10.0, ImageSize { width: 512, height: 512 });
+/// Frames of goal (a)'s reference; doubled (up to 1024) while its own relative
+/// noise is above a tenth of the target.
+const REFERENCE_FRAMES: u32 = 64;
+
+fn strings(v: &[&str]) -> Vec<String> {
+    v.iter().map(|s| s.to_string()).collect()
+}
+
+/// The two volpath goals: time to an error, noise after a time.
+fn volpath_goals(a: &BenchArgs, gpu: Option<&GpuContext>) -> Result<()> {
+    let on = match gpu {
+        Some(ctx) => format!("the GPU backend ({})", ctx.describe()),
+        None => format!("the CPU backend ({} threads)", rayon::current_num_threads()),
+    };
+    let custom = match (a.width, a.height) {
+        (None, None) => None,
+        (w, h) => Some(ImageSize::new(w.unwrap_or(64), h.unwrap_or(64))),
+    };
+    println!("volpath goals on {on}\n");
+    goal_time_to_error(a, gpu, custom)?;
+    goal_noise_after(a, gpu, custom)
+}
+
+/// Goal (a): volpath single scattering on homogeneous_sphere until 1% relative
+/// RMSE against the converged ray marcher.
+fn goal_time_to_error(a: &BenchArgs, gpu: Option<&GpuContext>, custom: Option<ImageSize>) -> Result<()> {
+    let (target, goal_secs, goal_size, cap) = GOAL_A;
+    let size = custom.unwrap_or(goal_size);
+    let name = "homogeneous_sphere";
+    // The converged marcher: pixel centres (both images: the goal measures the
+    // integrator, not anti-aliasing), 1024 jittered energy-conserving steps, no
+    // termination; the light of a homogeneous medium is a closed form.
+    let reference_o = strings(&[
+        "render.integrator=ray_march",
+        "render.quadrature=energy_conserving",
+        "render.steps=1024",
+        "render.jitter=true",
+        "render.pixel_jitter=false",
+        "render.termination=none",
+    ]);
+    let loaded = volscope::load_preset(name, &reference_o).with_context(|| format!("preset {name}"))?;
+    let seed = loaded.scene.render.seed;
+    let reference_scene = Arc::new(loaded.built);
+    let mask = vb::signal_mask(&reference_scene, size);
+    let start = Instant::now();
+    let mut r = CpuRenderer::new(reference_scene, size.width, size.height);
+    let mut frames = REFERENCE_FRAMES;
+    let mut rendered = 0;
+    let reference_noise = loop {
+        while rendered < frames {
+            r.render_frame(&|| false);
+            rendered += 1;
+        }
+        let noise = vb::relative_noise(r.accumulation(), &mask);
+        if noise <= target / 10.0 || frames >= 1024 {
+            break noise;
+        }
+        frames *= 2;
+    };
+    let reference = r.accumulation().mean();
+    println!(
+        "Goal (a): volpath, max_bounces 1, on {name} at {}x{}{}: the time until its relative RMSE against the \
+         converged ray marcher is at most {:.0}%; the goal is under {goal_secs} s.\n\
+         Reference: the ray marcher, 1024 jittered energy-conserving steps, closed-form light, {rendered} frames \
+         on the CPU ({:.1} s), its own relative noise {:.1e}. Both images at pixel centres. Relative RMSE = \
+         RMSE over the {} pixels whose centre ray meets the volume (all three channels) / the reference's mean \
+         over the same pixels. Rendering time only: one warm-up frame discarded, the check after each frame not \
+         counted.\n",
+        size.width,
+        size.height,
+        if size == goal_size { "" } else { " (the goal is defined at 64x64)" },
+        target * 100.0,
+        start.elapsed().as_secs_f64(),
+        reference_noise,
+        mask.iter().filter(|m| **m).count(),
+    );
+    println!("| scene | size | target | time to target (s) | spp | rel. RMSE | goal | met |");
+    println!("|---|---|---:|---:|---:|---:|---|---|");
+    let at = format!("| {name}, volpath max_bounces 1 | {}x{} | {:.0}% |", size.width, size.height, target * 100.0);
+    let overrides = vec![
+        "render.integrator=volpath".to_string(),
+        "render.max_bounces=1".into(),
+        "render.pixel_jitter=false".into(),
+        format!("render.seed={}", seed.wrapping_add(1)),
+    ];
+    let scene = Arc::new(volscope::load_preset(name, &overrides).with_context(|| format!("preset {name}"))?.built);
+    let measured = check_volpath(a.backend, gpu, &scene).map_err(anyhow::Error::from).and_then(|()| {
+        let mut r = backend::open(a.backend, gpu, scene, size)?;
+        Ok(vb::time_to_error(r.as_mut(), &reference, &mask, target, cap)?)
+    });
+    match measured {
+        Ok(t) => {
+            let met = match (t.reached, t.secs < goal_secs) {
+                (true, true) => "yes".to_string(),
+                (true, false) => "no".to_string(),
+                (false, _) => format!("no (not reached in {cap} s)"),
+            };
+            println!("{at} {:.3} | {} | {:.3}% | < {goal_secs} s | {met} |", t.secs, t.frames, 100.0 * t.relative_rmse);
+        }
+        Err(e) => println!("{at} not available: {e:#} | | | < {goal_secs} s | - |"),
+    }
+    Ok(())
+}
+
+/// The scene of goal (b): the `ms_cloud` preset once it is registered, else a
+/// noise preset set up the same way (named in the note).
+fn ms_cloud() -> Result<(String, Vec<String>, Option<String>)> {
+    if volscope::presets::PRESETS.iter().any(|(n, _)| *n == "ms_cloud") {
+        let text = volscope::presets::preset_text("ms_cloud")?;
+        let scene = volscope::scene::load::parse_scene(text, "ms_cloud")?;
+        if scene.render.integrator == IntegratorKind::Volpath {
+            return Ok(("ms_cloud".into(), Vec::new(), None));
+        }
+        let note = "ms_cloud does not select volpath: measured with render.integrator=volpath".to_string();
+        return Ok(("ms_cloud".into(), strings(&["render.integrator=volpath"]), Some(note)));
+    }
+    let o = strings(&["render.integrator=volpath", "render.max_bounces=64", "render.bake_light=0"]);
+    let note = format!("ms_cloud is not a preset yet: measured dense_cloud with {} instead", o.join(", "));
+    Ok(("dense_cloud".into(), o, Some(note)))
+}
+
+/// Goal (b): the relative noise of ms_cloud after 10 s of rendering.
+fn goal_noise_after(a: &BenchArgs, gpu: Option<&GpuContext>, custom: Option<ImageSize>) -> Result<()> {
+    let (target, default_secs, goal_size) = GOAL_B;
+    let budget = a.goal_secs.unwrap_or(default_secs);
+    let size = custom.unwrap_or(goal_size);
+    let (name, overrides, note) = ms_cloud()?;
+    let label = if overrides.is_empty() { name.clone() } else { format!("{name} ({})", overrides.join(", ")) };
+    println!(
+        "\nGoal (b): {name} at {}x{}{}, the preset as it is (pixel jitter on): the relative noise after {budget} s \
+         of rendering; the goal is under {:.0}%. Relative noise = the accumulator's per-pixel standard error, RMS \
+         over all pixels and channels, / the image mean over all pixels and channels (Accumulator::noise_rms). \
+         The last column is the same over the pixels whose centre ray meets the volume only (stricter: the \
+         background pixels have no noise). One warm-up frame discarded; at least 2 frames.{}\n",
+        size.width,
+        size.height,
+        if size == goal_size { "" } else { " (the goal is defined at 512x512)" },
+        target * 100.0,
+        if budget == default_secs { String::new() } else { format!(" (the goal is defined at {default_secs} s)") },
+    );
+    if let Some(n) = note {
+        println!("Note: {n}.\n");
+    }
+    println!(
+        "| scene | size | rendered (s) | spp | image mean | noise RMS | rel. noise | rel. noise (volume pixels) | goal | met |"
+    );
+    println!("|---|---|---:|---:|---:|---:|---:|---:|---|---|");
+    let at = format!("| {label} | {}x{} |", size.width, size.height);
+    let scene = Arc::new(volscope::load_preset(&name, &overrides).with_context(|| format!("preset {name}"))?.built);
+    let mask = vb::signal_mask(&scene, size);
+    let measured = check_volpath(a.backend, gpu, &scene).map_err(anyhow::Error::from).and_then(|()| {
+        let mut r = backend::open(a.backend, gpu, scene, size)?;
+        Ok(vb::noise_after(r.as_mut(), budget, &mask)?)
+    });
+    match measured {
+        Ok(n) => println!(
+            "{at} {:.2} | {} | {:.4} | {:.3e} | {:.2}% | {:.2}% | < {:.0}% | {} |",
+            n.secs,
+            n.frames,
+            n.mean,
+            n.noise_rms,
+            100.0 * n.relative_noise,
+            100.0 * n.masked_relative_noise,
+            target * 100.0,
+            if n.relative_noise < target { "yes" } else { "no" }
+        ),
+        Err(e) => println!("{at} not available: {e:#} | | | | | | < {:.0}% | - |", target * 100.0),
     }
     Ok(())
 }
 
 /// Baked against direct evaluation, without any jitter so that the difference is
 /// the bake's alone (no sampling noise): one deterministic frame each.
-fn bake_accuracy(
-    names: &[String],
-    backend: Backend,
-    gpu: Option<&volscope::gpu::GpuContext>,
-    width: u32,
-    height: u32,
-) -> Result<()> {
+fn bake_accuracy(names: &[String], backend: Backend, gpu: Option<&GpuContext>, width: u32, height: u32) -> Result<()> {
     println!("\nBaking against direct evaluation ({width}x{height}, pixel centres, no jitter):\n");
     println!("| preset | bake | ms/frame | direct ms/frame | RMSE | max abs | mean radiance |");
     println!("|---|---|---:|---:|---:|---:|---:|");
-    let fixed = ["render.jitter=false".to_owned(), "render.pixel_jitter=false".to_owned()];
     for name in names {
-        let scene = volscope::load_preset(name, &[])?.scene;
+        // The marcher's images (a volpath preset too): deterministic, so the
+        // difference is the bake's.
+        let fixed: Vec<String> = strings(&["render.jitter=false", "render.pixel_jitter=false"])
+            .into_iter()
+            .chain(marcher_overrides(name)?)
+            .collect();
+        let scene = preset_scene(name)?;
         if scene.render.bake_density == 0 && scene.render.bake_light == 0 {
             continue;
         }

@@ -1,5 +1,10 @@
 //! `volscope study`: the speed-against-accuracy sweep, or (`--extremes`) the
 //! stability report.
+//!
+//! The sweep's rows are compared with the converged ray marcher, but for the
+//! volpath bounce sweep, compared with volpath at 64 bounces (rendered only when
+//! the sweep has such rows). On the GPU backend the volpath rows are left out,
+//! with a note, when the GPU cannot render volpath.
 
 use super::SceneArgs;
 use anyhow::{Context, Result, bail};
@@ -8,7 +13,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
 use volscope::output::write_atomically;
 use volscope::render_scene::BakeCache;
-use volscope::study::{self, StudyOptions, extremes, plots};
+use volscope::study::{self, Group, ReferenceKind, StudyOptions, extremes, plots};
 
 /// Arguments of `volscope study`.
 #[derive(Debug, Args)]
@@ -42,7 +47,8 @@ pub struct StudyArgs {
     backend: volscope::backend::Backend,
 }
 
-const FILES: [&str; 5] = ["study.csv", "study.md", "error_vs_time.png", "error_vs_steps.png", "termination_bias.png"];
+const FILES: [&str; 6] =
+    ["study.csv", "study.md", "error_vs_time.png", "error_vs_steps.png", "termination_bias.png", "bounces.png"];
 
 fn plot_atomically(path: &Path, draw: impl FnOnce(&Path) -> Result<(), plots::PlotError>) -> Result<()> {
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
@@ -71,23 +77,48 @@ pub fn run(a: StudyArgs) -> Result<()> {
     {
         bail!("{} already exists; choose another --out or pass --force", f.display());
     }
-    let configs = study::configs(&scene, o.quick);
-    let bar = ProgressBar::new(configs.len() as u64 + 2);
+    let mut configs = study::configs(&scene, o.quick);
+    let mut cache = BakeCache::default();
+    let mut notes = Vec::new();
+    if let Some(ctx) = &o.gpu
+        && configs.iter().any(|c| c.group.is_volpath())
+    {
+        let o1 = ["render.integrator=volpath".to_string(), "render.max_bounces=1".into()];
+        let s = volscope::scene::load::apply_overrides(&scene, &o1)?;
+        let built = std::sync::Arc::new(volscope::RenderScene::build_cached(&s, &assets, &mut cache)?);
+        if let Err(e) = volscope::bench::check_volpath(volscope::backend::Backend::Gpu, Some(ctx), &built) {
+            configs.retain(|c| !c.group.is_volpath());
+            notes.push(format!("The volpath rows are left out: {e}."));
+        }
+    }
+    let sweep = configs.iter().any(|c| c.group == Group::Bounces);
+    let bar = ProgressBar::new(configs.len() as u64 + 2 + sweep as u64);
     bar.set_style(
         ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} {msg}")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    let mut cache = BakeCache::default();
     bar.set_message("reference");
     let reference = study::reference(&scene, &assets, &o, &mut cache)?;
     bar.inc(1);
+    let bounce_reference = if sweep {
+        bar.set_message(format!("volpath reference ({} bounces)", study::BOUNCE_REFERENCE));
+        let r = study::bounce_reference(&scene, &assets, &o, &mut cache)?;
+        bar.inc(1);
+        Some(r)
+    } else {
+        None
+    };
     bar.set_message("convergence");
     let convergence = study::convergence(&scene, &assets, &o, &mut cache)?;
     bar.inc(1);
     let mut rows = Vec::new();
     for c in &configs {
         bar.set_message(c.label.clone());
-        rows.push(study::measure_config(&scene, &assets, c, &o, &reference, &mut cache)?);
+        let against = match (c.group.reference(), &bounce_reference) {
+            (ReferenceKind::Bounces, Some(b)) => b,
+            _ => &reference,
+        };
+        rows.push(study::measure_config(&scene, &assets, c, &o, against, &mut cache)?);
         bar.inc(1);
     }
     bar.finish_and_clear();
@@ -100,7 +131,17 @@ pub fn run(a: StudyArgs) -> Result<()> {
         "## {name}\n\n{}x{}, {} frames or {} s per configuration, timed on the {backend}.\n\n",
         o.width, o.height, o.frames, o.budget_secs
     );
+    for n in &notes {
+        md += &format!("{n}\n\n");
+    }
     md += &study::markdown(&rows, &reference, &o);
+    let volpath = study::volpath_markdown(&rows);
+    if !volpath.is_empty() {
+        md += &format!("\n{volpath}");
+    }
+    if let Some(b) = &bounce_reference {
+        md += &format!("\n{}", study::bounces_markdown(&rows, b, &o));
+    }
     md += "\nDeterministic convergence (pixel centres, no jitter):\n\n| quadrature | fitted order | steps: RMSE |\n|---|---:|---|\n";
     for c in &convergence {
         let pts: Vec<String> = c.points.iter().map(|(n, e)| format!("{n}: {e:.2e}")).collect();
@@ -115,8 +156,13 @@ pub fn run(a: StudyArgs) -> Result<()> {
     plot_atomically(&dir.join("error_vs_time.png"), |p| plots::error_vs_time(p, &inputs))?;
     plot_atomically(&dir.join("error_vs_steps.png"), |p| plots::error_vs_steps(p, &convergence, &name))?;
     plot_atomically(&dir.join("termination_bias.png"), |p| plots::termination_bias(p, &inputs))?;
+    let mut written: Vec<&str> = FILES[..5].to_vec();
+    if let Some(b) = &bounce_reference {
+        plot_atomically(&dir.join("bounces.png"), |p| plots::bounces(p, &rows, b, &name))?;
+        written.push("bounces.png");
+    }
     println!("{md}");
-    eprintln!("wrote {} in {}", FILES.join(", "), dir.display());
+    eprintln!("wrote {} in {}", written.join(", "), dir.display());
     Ok(())
 }
 
@@ -128,6 +174,12 @@ fn run_extremes(
     h: u32,
 ) -> Result<()> {
     println!("## Extremes: {name} ({w}x{h}, pixel centres)\n");
+    if scene.render.integrator == volscope::scene::IntegratorKind::Volpath {
+        println!(
+            "A volpath scene, rendered by volpath: the step and termination cases do not change its image, and \
+             the bound and pure-absorption checks (single-sample marcher figures) do not apply.\n"
+        );
+    }
     println!("| case | NaN/Inf | negative | above bound | analytic deviation | max value | result |");
     println!("|---|---:|---:|---:|---:|---:|---|");
     let mut cache = BakeCache::default();

@@ -114,7 +114,9 @@ impl Grid {
         }
         let hi = (self.res - 1).as_vec3();
         let g = ((p - self.min) * self.voxels_per_unit - 0.5).clamp(Vec3::ZERO, hi);
-        let base = g.floor().as_uvec3().min(self.res - 1);
+        // g >= 0 after the clamp, so truncation is the floor (and compiles to a
+        // conversion, where `floor` is a libm call without SSE4.1).
+        let base = g.as_uvec3().min(self.res - 1);
         let f = g - base.as_vec3();
         let next = (base + 1).min(self.res - 1);
         let (rx, rxy) = (self.res.x as usize, self.res.x as usize * self.res.y as usize);

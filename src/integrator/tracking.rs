@@ -24,6 +24,7 @@
 //!   per segment, T = exp(-integral sigma_c) * ratio tracking of the residual
 //!   sigma_t - sigma_c against (majorant - minorant) * max_c sigma_t; a medium as
 //!   dense as its minorant is then exact with no collision at all.
+//!
 //! Ratio and residual ratio tracking play roulette once every channel of the
 //! running product is below [`SHADOW_ROULETTE_BELOW`] (unbiased: survivors are
 //! divided by the survival probability).
@@ -126,8 +127,8 @@ pub fn track<M: MajorantSource, O: TrackObserver>(
         let sigma = sampling(&seg);
         observer.segment(role, &seg, sigma);
         on_segment(&seg);
-        // `!(sigma > 0)` also skips a NaN.
-        if !(sigma > 0.0) {
+        // Skips zero, and a NaN (which compares as neither).
+        if sigma.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
             continue;
         }
         let mut t = seg.t0;

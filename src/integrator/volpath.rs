@@ -10,13 +10,16 @@
 //!    - emission adds `beta * sigma_a Le / sigma_bar` (counted at every tentative
 //!      collision, which samples the emission integral with density
 //!      sigma_bar T_maj);
-//!    - one event is chosen with probabilities P_a = mean(sigma_a) / sigma_bar,
-//!      P_s = mean(sigma_s) / sigma_bar, P_n = 1 - P_a - P_s (the channel mean:
-//!      every channel with a non-zero coefficient has a non-zero probability, so
-//!      chromatic media are unbiased), and the throughput beta is multiplied by
-//!      sigma_x / (sigma_bar P_x): absorption ends the path, a null collision goes
-//!      on along the ray, scattering makes a vertex. For a grey medium the
-//!      weights are all 1 and beta never changes.
+//!    - a real collision is chosen with probability P_r = mean(sigma_t) /
+//!      sigma_bar, a null one with P_n = 1 - P_r (the channel mean: every channel
+//!      with a non-zero coefficient has a non-zero probability, so chromatic
+//!      media are unbiased), and the throughput beta is multiplied by
+//!      sigma_s / (sigma_bar P_r) or sigma_n / (sigma_bar P_n). A real collision
+//!      scatters, carrying the albedo in beta, instead of being absorbed with
+//!      probability P_a: absorption would throw the sample away, the weight keeps
+//!      it (only a medium with no scattering at all absorbs, ending the path). A
+//!      null collision goes on along the ray. For a grey medium of albedo 1 every
+//!      weight is 1 and beta never changes.
 //! 2. At a scattering vertex (one more bounce, if `max_bounces` allows it):
 //!    next-event estimation toward the directional light, `beta * p(ray_dir,
 //!    dir_to_light) * E * T`, with T from the scene's shadow-ray estimator (ratio
@@ -106,8 +109,9 @@ impl<D: DensityField + ?Sized, M: MajorantSource> Volpath<'_, D, M> {
         let mut ray = *camera_ray;
         let mut bounce = 0u32;
         let (sigma_a, sigma_s) = (self.sigma_a, self.sigma_s);
-        let (mean_a, mean_s) = (sigma_a.element_sum() / 3.0, sigma_s.element_sum() / 3.0);
         let sigma_t = self.medium.sigma_t;
+        let mean_t = sigma_t.element_sum() / 3.0;
+        let scatters = sigma_s.max_element() > 0.0;
         loop {
             let role = RayRole::Path { bounce };
             let scattered = match self.shape.intersect(&ray) {
@@ -132,8 +136,12 @@ impl<D: DensityField + ?Sized, M: MajorantSource> Volpath<'_, D, M> {
                             if let Some(le) = self.emission {
                                 radiance += beta * (sigma_a * d) * le / sigma_bar;
                             }
-                            let p_a = (mean_a * d / sigma_bar).min(1.0);
-                            let p_s = (mean_s * d / sigma_bar).min(1.0 - p_a);
+                            // Real collisions scatter, weighted by the albedo, rather
+                            // than being absorbed with probability P_a: the sample is
+                            // not thrown away (emission is counted above either way).
+                            // Only a medium that does not scatter at all absorbs.
+                            let p_real = (mean_t * d / sigma_bar).min(1.0);
+                            let (p_a, p_s) = if scatters { (0.0, p_real) } else { (p_real, 0.0) };
                             let p_n = 1.0 - p_a - p_s;
                             let u = rng.next();
                             if u < p_a {
@@ -178,20 +186,23 @@ impl<D: DensityField + ?Sized, M: MajorantSource> Volpath<'_, D, M> {
                 let tr = self.shadow(&to_light, &mut rng, RayRole::Shadow { bounce }, observer);
                 radiance += beta * self.phase(ray.dir.dot(self.dir_to_light)) * self.irradiance * tr;
             }
+            if bounce == self.max_bounces && !self.background_lights {
+                // No light arrives along a next direction that may not scatter again.
+                return radiance;
+            }
             let dir_rng = sampler.stream(path_stream(b, PATH_DIRECTION));
             let dir = sample_henyey_greenstein(ray.dir, self.hg.unwrap_or(0.0), dir_rng.get(0), dir_rng.get(1));
             if bounce == self.max_bounces {
-                if self.background_lights {
-                    let mut rng = Cursor::new(sampler.stream(path_stream(b, PATH_ENV)));
-                    let env = Ray { origin: p, dir };
-                    radiance +=
-                        beta * self.background * self.shadow(&env, &mut rng, RayRole::Environment { bounce }, observer);
-                }
-                return radiance;
+                // The environment along that direction, by a shadow ray.
+                let mut rng = Cursor::new(sampler.stream(path_stream(b, PATH_ENV)));
+                let env = Ray { origin: p, dir };
+                let tr = self.shadow(&env, &mut rng, RayRole::Environment { bounce }, observer);
+                return radiance + beta * self.background * tr;
             }
             if bounce >= PATH_ROULETTE_AFTER {
                 let q = beta.max_element().min(1.0);
-                if !(dir_rng.get(2) < q) {
+                // u >= q ends the path (q is never NaN: beta is finite).
+                if dir_rng.get(2) >= q {
                     return radiance;
                 }
                 beta /= q;

@@ -63,7 +63,16 @@ impl<'a> Dda<'a> {
             t_next[a] = t0 + ((face - p[a]) / d).max(0.0);
             t_delta[a] = 1.0 / (cpu[a] * d.abs());
         }
-        Self { grid, cell, step, t_next, t_delta, t: t0, t_end: t1, done: !(t1 > t0) }
+        Self {
+            grid,
+            cell,
+            step,
+            t_next,
+            t_delta,
+            t: t0,
+            t_end: t1,
+            done: t1.partial_cmp(&t0) != Some(std::cmp::Ordering::Greater),
+        }
     }
 }
 

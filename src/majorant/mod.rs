@@ -14,6 +14,7 @@
 //!   which is its value at the cell's smallest normalised radius (the falloff
 //!   decreases with the radius); the minorant uses `-A` and the largest radius;
 //! - a constant density has no grid: [`ConstantMajorant`] is one segment.
+//!
 //! Every bound is padded by [`MAJORANT_PAD`] (the f32 rounding of a lookup) and
 //! clamped like a lookup to [`MAX_DENSITY`]. A 3D DDA ([`dda`]) walks a ray through
 //! the cells and yields [`MajorantSegment`]s.
@@ -138,7 +139,8 @@ impl MajorantGrid {
     /// to the last cell).
     #[inline]
     pub fn cell_of(&self, p: Vec3) -> UVec3 {
-        let g = ((p - self.min) * self.cells_per_unit).floor().max(Vec3::ZERO);
+        // Truncation of a value >= 0 is its floor (the cast saturates huge values).
+        let g = ((p - self.min) * self.cells_per_unit).max(Vec3::ZERO);
         g.as_uvec3().min(self.res - 1)
     }
 

@@ -256,7 +256,7 @@ pub struct RenderSettings {
     pub max_bounces: i64,
     /// Shadow-ray transmittance estimator of volpath; default `"ratio"`.
     pub transmittance: TransmittanceEstimator,
-    /// Majorant grid cells along the volume's longest axis (volpath); default 16.
+    /// Majorant grid cells along the volume's longest axis (volpath); default 32.
     pub majorant_res: i64,
     /// Multiplies every majorant (>= 1): a looser bound, the same image, more null
     /// collisions. A teaching and testing knob; default 1.
@@ -286,7 +286,7 @@ impl Default for RenderSettings {
             integrator: IntegratorKind::RayMarch,
             max_bounces: 64,
             transmittance: TransmittanceEstimator::Ratio,
-            majorant_res: 16,
+            majorant_res: 32,
             majorant_scale: 1.0,
             exposure: 0.0,
             tonemap: Tonemap::Clamp,
@@ -317,6 +317,31 @@ impl Scene {
                  transmittance); ignored"
                     .into(),
             );
+        }
+        if self.render.integrator == IntegratorKind::Volpath {
+            let r = &self.render;
+            let d = RenderSettings::default();
+            for (key, set) in [
+                ("render.termination", r.termination != d.termination),
+                ("render.march", r.march != d.march),
+                ("render.bake_light", r.bake_light != d.bake_light),
+                ("render.steps", r.steps != d.steps || r.step_length.is_some()),
+            ] {
+                if set {
+                    out.push(format!(
+                        "{key} belongs to the ray marcher and has no effect with render.integrator = \"volpath\""
+                    ));
+                }
+            }
+            if matches!(self.medium.density, DensityDesc::Constant(_))
+                && r.transmittance != TransmittanceEstimator::default()
+            {
+                out.push(
+                    "render.transmittance has no effect on a homogeneous medium: its transmittance is in \
+                     closed form"
+                        .into(),
+                );
+            }
         }
         out
     }

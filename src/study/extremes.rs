@@ -13,13 +13,23 @@
 //! reweights), so it is exempt. Pure absorption in a homogeneous medium has the
 //! closed form `B exp(-sigma_a d chord)`; an optically thin medium (sigma 1e-8)
 //! returns B to 1e-6 (sigma_t <= 1e-7).
+//!
+//! A volpath scene (`render.integrator = "volpath"`) is reported with its own
+//! integrator; one frame of it is one sample of a random walk. The bound holds
+//! for each sample at `max_bounces <= 1` in a grey medium (every tracking weight
+//! is then exactly 1, and no path roulette acts before bounce 3); more bounces add
+//! light the single-scattering bound leaves out, and chromatic weights may exceed
+//! it on one sample, so there it is not checked. Pure absorption is a binary
+//! estimate of the closed form, so that check is the marcher's; NaN/Inf,
+//! negative pixels and the optically thin limit (no collision happens) apply to
+//! both.
 
 use crate::assets::AssetSource;
 use crate::backend::cpu::render_image;
 use crate::error::SceneError;
 use crate::phase::henyey_greenstein;
 use crate::render_scene::{BakeCache, RenderScene};
-use crate::scene::{DensityDesc, Scene, Termination};
+use crate::scene::{DensityDesc, IntegratorKind, Scene, Termination};
 use glam::Vec3;
 
 /// One extreme setting: a label and the `--set` overrides that make it.
@@ -154,7 +164,14 @@ pub fn run_case_with(
     let built = RenderScene::build_cached(&s, assets, cache)?;
     let image = render(&built).map_err(|e| SceneError::invalid("render", case.label.clone(), e))?;
     let m = &built.medium;
-    let bounded = m.emission.is_none() && built.settings.termination != Termination::Roulette;
+    let marcher = built.settings.integrator == IntegratorKind::RayMarch;
+    let grey = |v: Vec3| v.x == v.y && v.y == v.z;
+    let bounded = m.emission.is_none()
+        && if marcher {
+            built.settings.termination != Termination::Roulette
+        } else {
+            built.settings.max_bounces <= 1 && grey(m.sigma_s) && grey(m.sigma_t)
+        };
     let homogeneous = matches!(s.medium.density, DensityDesc::Constant(_));
     let absorbing_only = m.sigma_s == Vec3::ZERO && m.emission.is_none();
     let thin = m.sigma_t.max_element() <= 1e-7 && m.emission.is_none();
@@ -174,15 +191,16 @@ pub fn run_case_with(
                     + henyey_greenstein(m.g, ray.dir.dot(built.light.dir_to_light)) * built.light.irradiance;
                 above += (!v.cmple(bound * (1.0 + 1e-5) + 1e-6).all()) as usize;
             }
-            let expected = if absorbing_only && homogeneous && built.settings.termination == Termination::None {
-                let DensityDesc::Constant(d) = s.medium.density else { unreachable!() };
-                let chord = built.shape.intersect(&ray).map_or(0.0, |(a, b)| b - a) as f64;
-                Some(built.background.as_dvec3() * (-(m.sigma_a.as_dvec3() * d * chord)).exp())
-            } else if thin {
-                Some(built.background.as_dvec3())
-            } else {
-                None
-            };
+            let expected =
+                if marcher && absorbing_only && homogeneous && built.settings.termination == Termination::None {
+                    let DensityDesc::Constant(d) = s.medium.density else { unreachable!() };
+                    let chord = built.shape.intersect(&ray).map_or(0.0, |(a, b)| b - a) as f64;
+                    Some(built.background.as_dvec3() * (-(m.sigma_a.as_dvec3() * d * chord)).exp())
+                } else if thin {
+                    Some(built.background.as_dvec3())
+                } else {
+                    None
+                };
             if let Some(e) = expected {
                 let err = ((v.as_dvec3() - e).abs() / e.max(glam::DVec3::splat(1e-3))).max_element();
                 dev = Some(dev.unwrap_or(0.0).max(err));

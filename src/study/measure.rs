@@ -1,11 +1,19 @@
 //! Measuring: the reference with its noise, each configuration at a fixed frame
 //! count and a fixed time budget, and the deterministic convergence order of each
 //! quadrature. Every render goes through [`crate::backend`].
+//!
+//! How it works: the reference is always the converged ray marcher (single
+//! scattering), whatever integrator the scene names; the bounce sweep's rows are
+//! compared instead with [`bounce_reference`], volpath at
+//! [`super::configs::BOUNCE_REFERENCE`] bounces. A volpath row also gets counts
+//! of what its paths did ([`crate::bench::count_paths`], on one thread, after the
+//! timed frames).
 
-use super::configs::Config;
+use super::configs::{BOUNCE_REFERENCE, Config};
 use crate::assets::AssetSource;
 use crate::backend::cpu::render_image;
 use crate::backend::{self, Backend, BackendError, ImageSize, ProgressiveRenderer};
+use crate::bench::{PathCounts, count_paths};
 use crate::error::SceneError;
 use crate::metrics::{ImageDiff, compare};
 use crate::output::RgbImage;
@@ -93,6 +101,9 @@ pub struct Reference {
     pub secs: f64,
     /// Frames averaged.
     pub frames: u32,
+    /// Standard error of [`Self::mean`] (each pixel's channels taken as fully
+    /// correlated, so an upper bound).
+    pub mean_std_error: f64,
 }
 
 /// One measured configuration.
@@ -110,7 +121,17 @@ pub struct Row {
     pub budget_frames: u32,
     /// Against the reference after the time budget.
     pub fixed_time: ImageDiff,
+    /// Standard error of the image mean after the fixed frames (the mean over
+    /// pixels and channels; each pixel's channels taken as fully correlated, so
+    /// an upper bound).
+    pub mean_std_error: f64,
+    /// What the paths did, for a volpath row: counted over at most
+    /// [`COUNT_PATHS`] pixels of frame 0 on one thread, apart from the timing.
+    pub counts: Option<PathCounts>,
 }
+
+/// Paths a volpath row's counts trace.
+pub const COUNT_PATHS: u64 = 4096;
 
 /// A deterministic convergence series of one quadrature.
 #[derive(Clone, Debug)]
@@ -133,9 +154,11 @@ fn build(
     Ok(Arc::new(RenderScene::build_cached(&s, assets, cache)?))
 }
 
-/// Overrides of the stochastic reference.
+/// Overrides of the stochastic reference: the ray marcher, whatever the scene's
+/// integrator.
 pub fn reference_overrides(scene: &Scene, o: &StudyOptions) -> Vec<String> {
     let mut v = vec![
+        "render.integrator=ray_march".to_string(),
         "render.quadrature=energy_conserving".to_string(),
         format!("render.steps={}", o.reference_steps),
         "render.jitter=true".into(),
@@ -159,6 +182,34 @@ pub fn reference(
     let mut scene = scene.clone();
     scene.render.step_length = None;
     let built = build(&scene, assets, &reference_overrides(&scene, o), cache)?;
+    Ok(render_reference(built, o))
+}
+
+/// Overrides of the bounce sweep's reference: volpath at
+/// [`BOUNCE_REFERENCE`] bounces, pixel centres.
+pub fn bounce_reference_overrides() -> Vec<String> {
+    vec![
+        "render.integrator=volpath".to_string(),
+        format!("render.max_bounces={BOUNCE_REFERENCE}"),
+        "render.pixel_jitter=false".into(),
+    ]
+}
+
+/// Renders the bounce sweep's reference (on the CPU, with the scene's seed, for
+/// [`StudyOptions::reference_frames`]): what the rows of
+/// [`super::Group::Bounces`] are compared with.
+pub fn bounce_reference(
+    scene: &Scene,
+    assets: &AssetSource,
+    o: &StudyOptions,
+    cache: &mut BakeCache,
+) -> Result<Reference, SceneError> {
+    let built = build(scene, assets, &bounce_reference_overrides(), cache)?;
+    Ok(render_reference(built, o))
+}
+
+/// Accumulates `o.reference_frames` frames of `built` on the CPU.
+fn render_reference(built: Arc<RenderScene>, o: &StudyOptions) -> Reference {
     let start = Instant::now();
     let mut r = backend::CpuRenderer::new(built, o.width, o.height);
     for _ in 0..o.reference_frames {
@@ -168,11 +219,29 @@ pub fn reference(
     let noise_rms = r.accumulation().noise_rms();
     let n = (image.pixels.len() * 3).max(1) as f64;
     let mean = image.pixels.iter().map(|p| (p.x + p.y + p.z) as f64).sum::<f64>() / n;
-    Ok(Reference { image, noise_rms, mean, secs: start.elapsed().as_secs_f64(), frames: o.reference_frames })
+    let mean_std_error = mean_std_error(r.accumulation());
+    Reference {
+        image,
+        noise_rms,
+        mean,
+        secs: start.elapsed().as_secs_f64(),
+        frames: o.reference_frames,
+        mean_std_error,
+    }
+}
+
+/// Standard error of the mean over pixels and channels of `acc`'s image, with
+/// each pixel's three channels taken as fully correlated (an upper bound; they
+/// are, for a grey medium).
+fn mean_std_error(acc: &crate::accumulator::Accumulator) -> f64 {
+    let se = acc.std_error();
+    let n = se.pixels.len().max(1) as f64;
+    (se.pixels.iter().map(|p| (p.as_dvec3().element_sum() / 3.0).powi(2)).sum::<f64>()).sqrt() / n
 }
 
 /// Measures one configuration (a different seed from the reference's), on the
-/// CPU or, with [`StudyOptions::gpu`], the GPU.
+/// CPU or, with [`StudyOptions::gpu`], the GPU, against `reference`: the one its
+/// group names ([`super::Group::reference`]).
 pub fn measure_config(
     scene: &Scene,
     assets: &AssetSource,
@@ -197,18 +266,24 @@ pub fn measure_config(
     }
     let secs = start.elapsed().as_secs_f64() / o.frames.max(1) as f64;
     let fixed_frames = compare(&r.mean()?, &reference.image);
+    let mean_std_error = mean_std_error(r.accumulator()?.as_ref());
     r.clear()?;
     let start = Instant::now();
     while r.frames() == 0 || start.elapsed().as_secs_f64() < o.budget_secs {
         frame(r.as_mut())?;
     }
+    let fixed_time = compare(&r.mean()?, &reference.image);
+    let counts =
+        config.group.is_volpath().then(|| count_paths(r.scene(), ImageSize::new(o.width, o.height), COUNT_PATHS));
     Ok(Row {
         config: config.clone(),
         ms_per_frame: secs * 1e3,
         samples_per_sec: (o.width * o.height) as f64 / secs,
         fixed_frames,
         budget_frames: r.frames(),
-        fixed_time: compare(&r.mean()?, &reference.image),
+        fixed_time,
+        mean_std_error,
+        counts,
     })
 }
 
@@ -220,7 +295,8 @@ pub fn convergence(
     o: &StudyOptions,
     cache: &mut BakeCache,
 ) -> Result<Vec<Convergence>, SceneError> {
-    let fixed = ["render.jitter=false", "render.pixel_jitter=false", "render.termination=none"];
+    let fixed =
+        ["render.integrator=ray_march", "render.jitter=false", "render.pixel_jitter=false", "render.termination=none"];
     let render = |overrides: Vec<String>, cache: &mut BakeCache| -> Result<RgbImage, SceneError> {
         let mut s = scene.clone();
         s.render.step_length = None;

@@ -15,12 +15,21 @@
 //! deterministic sweep (pixel centres, no jitter) against a deterministic
 //! reference measures the convergence order of each quadrature.
 //!
+//! volpath is studied beside the marcher ([`configs::volpath_configs`]): at one
+//! bounce (single scattering, the marcher's physics) its rows are compared with
+//! the same marcher reference, at equal frames and at equal time, so its noise
+//! (unbiased) stands beside the marcher's bias; its shadow-ray estimators and
+//! majorant resolutions likewise. The bounce sweep (max_bounces 1 to 64) adds
+//! light the marcher's image does not have, so it is compared with volpath at 64
+//! bounces instead ([`bounce_reference`]), and reported as mean radiance relative
+//! to that image.
+//!
 //! With [`StudyOptions::gpu`] set, the configurations are timed on the GPU
 //! backend (the reference and the order fit stay on the CPU, the reference
 //! renderer): the rows then give the GPU's frame times and, since both backends
 //! draw the same samples, the same errors.
 //!
-//! The pieces: [`configs`] (what the sweep tries), [`measure`] (rendering the
+//! The pieces: [`configs`](mod@configs) (what the sweep tries), [`measure`] (rendering the
 //! reference and each configuration through [`crate::backend`]), [`report`]
 //! (markdown, CSV, the Pareto front), [`plots`] and [`extremes`].
 
@@ -30,8 +39,9 @@ pub mod measure;
 pub mod plots;
 pub mod report;
 
-pub use configs::{Config, Group, configs};
+pub use configs::{BOUNCE_REFERENCE, Config, Group, ReferenceKind, configs};
 pub use measure::{
-    Convergence, Reference, Row, StudyError, StudyOptions, convergence, measure_config, reference, reference_overrides,
+    Convergence, Reference, Row, StudyError, StudyOptions, bounce_reference, bounce_reference_overrides, convergence,
+    measure_config, reference, reference_overrides,
 };
-pub use report::{csv, markdown, pareto_front};
+pub use report::{bounces_markdown, csv, markdown, pareto_front, volpath_markdown};

@@ -7,8 +7,14 @@
 //!   the fitted order in the legend.
 //! - `termination_bias.png`: mean bias of cut-off and roulette against threshold,
 //!   with the reference's noise band.
+//! - `bounces.png` (scenes that scatter): volpath's mean radiance at max_bounces
+//!   1 to 64 relative to the 64-bounce image, with two standard errors.
+//!
+//! `error_vs_time.png` holds the rows compared with the ray marcher's reference:
+//! the marcher's groups as circles, volpath's single-scattering groups as
+//! triangles. The bounce sweep has another reference and only its own plot.
 
-use super::{Convergence, Group, Reference, Row, pareto_front};
+use super::{Convergence, Group, Reference, ReferenceKind, Row, pareto_front};
 use plotters::coord::ranged1d::{AsRangedCoord, Ranged, ValueFormatter};
 use plotters::prelude::*;
 use std::path::Path;
@@ -123,6 +129,10 @@ fn colour(g: Group) -> RGBColor {
         Group::LightSteps => RGBColor(44, 160, 44),
         Group::Termination => RGBColor(214, 39, 40),
         Group::Bake => RGBColor(255, 127, 14),
+        Group::Volpath => RGBColor(23, 190, 207),
+        Group::Transmittance => RGBColor(140, 86, 75),
+        Group::Majorant => RGBColor(227, 119, 194),
+        Group::Bounces => RGBColor(127, 127, 127),
     }
 }
 
@@ -151,18 +161,20 @@ pub struct RowsPlot<'a> {
     pub frames: u32,
 }
 
-/// Error against time per frame with the Pareto front.
+/// Error against time per frame with the Pareto front, for the rows compared
+/// with the ray marcher's reference.
 pub fn error_vs_time(path: &Path, inputs: &RowsPlot) -> Result<(), PlotError> {
     let RowsPlot { rows, reference, title, frames } = *inputs;
     let e = err(path);
     let root = canvas(path)?;
-    let xr = log_range(rows.iter().map(|r| r.ms_per_frame));
-    let yr = log_range(rows.iter().map(|r| r.fixed_frames.rmse).chain([reference.noise_rms]));
+    let marcher = |r: &&Row| r.config.group.reference() == ReferenceKind::Marcher;
+    let xr = log_range(rows.iter().filter(marcher).map(|r| r.ms_per_frame));
+    let yr = log_range(rows.iter().filter(marcher).map(|r| r.fixed_frames.rmse).chain([reference.noise_rms]));
     let caption = format!("{title}: error after {frames} frames against time per frame");
     let mut chart = chart(&root, path, caption, xr.clone().log_scale(), yr.log_scale())?;
     let fmt = (&(|v: &f64| format!("{v:.2}")) as &dyn Fn(&f64) -> String, &(|v: &f64| format!("{v:.0e}")) as _);
     mesh(&mut chart, path, ("ms per frame", "RMSE against the reference"), fmt)?;
-    for g in [Group::Steps, Group::NoJitter, Group::LightSteps, Group::Termination, Group::Bake] {
+    for g in Group::ALL.into_iter().filter(|g| g.reference() == ReferenceKind::Marcher) {
         let pts: Vec<(f64, f64)> = rows
             .iter()
             .filter(|r| r.config.group == g && r.fixed_frames.rmse > 0.0)
@@ -172,11 +184,19 @@ pub fn error_vs_time(path: &Path, inputs: &RowsPlot) -> Result<(), PlotError> {
             continue;
         }
         let c = colour(g);
-        chart
-            .draw_series(pts.iter().map(|p| Circle::new(*p, 4, c.filled())))
-            .map_err(|x| e(x.to_string()))?
-            .label(g.name())
-            .legend(move |(x, y)| Circle::new((x, y), 4, c.filled()));
+        if g.is_volpath() {
+            chart
+                .draw_series(pts.iter().map(|p| TriangleMarker::new(*p, 6, c.filled())))
+                .map_err(|x| e(x.to_string()))?
+                .label(g.name())
+                .legend(move |(x, y)| TriangleMarker::new((x, y), 6, c.filled()));
+        } else {
+            chart
+                .draw_series(pts.iter().map(|p| Circle::new(*p, 4, c.filled())))
+                .map_err(|x| e(x.to_string()))?
+                .label(g.name())
+                .legend(move |(x, y)| Circle::new((x, y), 4, c.filled()));
+        }
     }
     let front: Vec<(f64, f64)> =
         pareto_front(rows).iter().map(|&i| (rows[i].ms_per_frame, rows[i].fixed_frames.rmse)).collect();
@@ -252,5 +272,44 @@ pub fn termination_bias(path: &Path, inputs: &RowsPlot) -> Result<(), PlotError>
             points_and_line(&mut chart, path, pts, c, name)?;
         }
     }
+    finish(chart, &root, path)
+}
+
+/// The max_bounces a bounce row renders with.
+fn max_bounces(row: &Row) -> Option<f64> {
+    row.config.overrides.iter().find_map(|o| o.strip_prefix("render.max_bounces=")).and_then(|v| v.parse().ok())
+}
+
+/// volpath's mean radiance against max_bounces, relative to the image at
+/// [`super::BOUNCE_REFERENCE`] bounces (`reference`), with two standard errors.
+pub fn bounces(path: &Path, rows: &[Row], reference: &Reference, title: &str) -> Result<(), PlotError> {
+    let e = err(path);
+    let root = canvas(path)?;
+    let m = reference.mean.max(1e-300);
+    let pts: Vec<(f64, f64, f64)> = rows
+        .iter()
+        .filter(|r| r.config.group == Group::Bounces)
+        .filter_map(|r| {
+            let rel = 100.0 * (r.fixed_frames.reference_mean + r.fixed_frames.mean_bias) / m;
+            max_bounces(r).map(|b| (b, rel, 200.0 * super::report::relative_mean_error(r, reference)))
+        })
+        .collect();
+    let xr = log_range(pts.iter().map(|p| p.0));
+    let ymax = pts.iter().map(|p| p.1 + p.2).fold(100.0, f64::max) * 1.1;
+    let caption = format!("{title}: light by scattering order (volpath)");
+    let mut chart = chart(&root, path, caption, xr.clone().log_scale(), 0.0..ymax)?;
+    let fmt = (&(|v: &f64| format!("{v:.0}")) as &dyn Fn(&f64) -> String, &(|v: &f64| format!("{v:.0}%")) as _);
+    let y_desc = format!("mean radiance, % of {} bounces", super::BOUNCE_REFERENCE);
+    mesh(&mut chart, path, ("max_bounces", &y_desc), fmt)?;
+    let c = colour(Group::Bounces);
+    chart
+        .draw_series(pts.iter().map(|&(x, y, s)| PathElement::new(vec![(x, y - s), (x, y + s)], c.stroke_width(2))))
+        .map_err(|x| e(x.to_string()))?;
+    points_and_line(&mut chart, path, pts.iter().map(|p| (p.0, p.1)).collect(), c, "volpath, mean radiance".into())?;
+    chart
+        .draw_series(LineSeries::new(vec![(xr.start, 100.0), (xr.end, 100.0)], BLACK.mix(0.4).stroke_width(1)))
+        .map_err(|x| e(x.to_string()))?
+        .label(format!("{} bounces (the reference)", super::BOUNCE_REFERENCE))
+        .legend(|(x, y)| PathElement::new(vec![(x - 10, y), (x + 10, y)], BLACK.mix(0.4)));
     finish(chart, &root, path)
 }

@@ -1,13 +1,14 @@
 //! The Light and display panel (light direction as angles and a drag pad,
-//! irradiance, background, exposure, tone map) and the Camera panel. Ranges come
-//! from [`crate::limits::panel`].
+//! irradiance, background and whether it lights the medium, exposure, tone map)
+//! and the Camera panel. Ranges come from [`crate::limits::panel`].
 
 use super::orbit::{angles_of, dir_of};
 use crate::limits::panel;
 use crate::scene::{Rgb, Scene, Tonemap};
 use egui::{ComboBox, Slider, Ui};
 
-/// Light direction (angles and a drag pad), irradiance, background, exposure.
+/// Light direction (angles and a drag pad), irradiance, background (and whether
+/// it lights the medium), exposure.
 pub fn light_ui(ui: &mut Ui, scene: &mut Scene) {
     let (mut az, mut el) = angles_of(scene.light.dir_to_light);
     let before = (az, el);
@@ -54,6 +55,14 @@ pub fn light_ui(ui: &mut Ui, scene: &mut Scene) {
             scene.background = Rgb(bg.map(|c| c as f64));
         }
         ui.label("background");
+        // On the background's row: "background [x] lights the medium".
+        ui.checkbox(&mut scene.background_lights, "lights the medium").on_hover_text(
+            "The background becomes a uniform environment (a sky) that lights the medium too, as in the \
+             white furnace; off, it is only seen through the volume. Buys the sky's soft fill light in \
+             shadowed parts. Costs the ray marcher one phase-sampled shadow ray (light steps of lookups) per \
+             sample; volpath gets it almost free where paths escape, plus one shadow ray at a path's last \
+             allowed bounce",
+        );
     });
     ui.add(Slider::new(&mut scene.render.exposure, panel::EXPOSURE_STOPS).text("exposure (stops)"))
         .on_hover_text("Display only: radiance * 2^exposure before the tone map; does not restart accumulation");

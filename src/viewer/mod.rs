@@ -20,10 +20,13 @@ pub mod messages;
 pub mod orbit;
 mod output_ui;
 mod probe_ui;
+mod probe_volpath_ui;
+mod ray_march_ui;
 mod scene_file_ui;
 pub mod screenshot;
 pub mod state;
 mod status_ui;
+mod volpath_ui;
 pub mod worker;
 
 pub use crate::backend::Backend;

@@ -2,7 +2,12 @@
 //! T(t), light transmittance at each sample, and each sample's contribution with
 //! the running sum. The fine curves show what the samples estimate; the markers
 //! show where the current settings put the samples.
+//!
+//! For volpath there are no marched samples: the density and transmittance
+//! curves stay, and the light and contribution plots give way to the camera
+//! ray's tentative collisions under its majorant (`probe_volpath_ui.rs`).
 
+use super::probe_volpath_ui::volpath_probe_ui;
 use crate::probe::Probe;
 use egui::Ui;
 use egui_plot::{Legend, Line, Plot, PlotPoints, Points};
@@ -14,30 +19,34 @@ fn plot(ui: &mut Ui, id: &str, title: &str, build: impl FnOnce(&mut egui_plot::P
 
 /// All probe plots (green channel, the middle of RGB, where coefficients are coloured).
 pub fn probe_ui(ui: &mut Ui, p: &Probe) {
+    let estimate = match &p.volpath {
+        Some(v) => format!("volpath, mean of {} frames", v.frames),
+        None => format!("{} samples", p.samples.len()),
+    };
     ui.label(format!(
-        "pixel ({}, {}): t0 = {:.3}, t1 = {:.3}, {} samples, value {:.4} {:.4} {:.4}, cos theta {:.3}",
-        p.pixel.0,
-        p.pixel.1,
-        p.t0,
-        p.t1,
-        p.samples.len(),
-        p.radiance.x,
-        p.radiance.y,
-        p.radiance.z,
-        p.cos_theta
+        "pixel ({}, {}): t0 = {:.3}, t1 = {:.3}, {estimate}, value {:.4} {:.4} {:.4}, cos theta {:.3}",
+        p.pixel.0, p.pixel.1, p.t0, p.t1, p.radiance.x, p.radiance.y, p.radiance.z, p.cos_theta
     ));
     let curve_d: Vec<[f64; 2]> = p.curve.iter().map(|c| [c.t as f64, c.density as f64]).collect();
     let samp_d: Vec<[f64; 2]> = p.samples.iter().map(|s| [s.t as f64, s.density as f64]).collect();
     plot(ui, "probe_density", "density d(t)", move |pu| {
         pu.line(Line::new("d(t)", PlotPoints::from(curve_d)));
-        pu.points(Points::new("samples", PlotPoints::from(samp_d)).radius(3.0));
+        if !samp_d.is_empty() {
+            pu.points(Points::new("samples", PlotPoints::from(samp_d)).radius(3.0));
+        }
     });
     let curve_t: Vec<[f64; 2]> = p.curve.iter().map(|c| [c.t as f64, c.transmittance.y as f64]).collect();
     let samp_t: Vec<[f64; 2]> = p.samples.iter().map(|s| [s.t as f64, s.transmittance.y as f64]).collect();
     plot(ui, "probe_transmittance", "transmittance T(t) from t0", move |pu| {
         pu.line(Line::new("T(t)", PlotPoints::from(curve_t)));
-        pu.points(Points::new("T before sample", PlotPoints::from(samp_t)).radius(3.0));
+        if !samp_t.is_empty() {
+            pu.points(Points::new("T before sample", PlotPoints::from(samp_t)).radius(3.0));
+        }
     });
+    if let Some(v) = &p.volpath {
+        volpath_probe_ui(ui, p, v);
+        return;
+    }
     let light: Vec<[f64; 2]> = p.samples.iter().map(|s| [s.t as f64, s.light_transmittance.y as f64]).collect();
     plot(ui, "probe_light", "light transmittance at each sample", move |pu| {
         pu.points(Points::new("T_light", PlotPoints::from(light.clone())).radius(3.0));
