@@ -121,6 +121,24 @@ fn dda_next(d: ptr<function, Dda>) -> Segment {
     return seg;
 }
 
+// One step of tracking.rs `track` within a segment ending at `t1` with sampling
+// density `sigma`: moves `t` to the next tentative collision and returns true,
+// or spends the segment's optical depth from the budget `tau` and returns false.
+// The budget (drawn when it is negative) carries over to the next segment.
+fn next_collision(t: ptr<function, f32>, tau: ptr<function, f32>, sigma: f32, t1: f32, rng: ptr<function, Cursor>) -> bool {
+    if *tau < 0.0 {
+        *tau = exponential(cursor_next(rng));
+    }
+    let budget = sigma * (t1 - *t);
+    if *tau >= budget {
+        *tau -= budget;
+        return false;
+    }
+    *t += *tau / sigma;
+    *tau = -1.0;
+    return true;
+}
+
 // Transmittance from `origin` along `dir` to the volume's exit: closed form for
 // a homogeneous medium, else the ESTIMATOR (tracking.rs `transmittance`).
 fn shadow_transmittance(origin: vec3<f32>, dir: vec3<f32>, key: u32) -> vec3<f32> {
@@ -153,17 +171,7 @@ fn shadow_transmittance(origin: vec3<f32>, dir: vec3<f32>, key: u32) -> vec3<f32
             continue;
         }
         var t = seg.t0;
-        loop {
-            if tau < 0.0 {
-                tau = exponential(cursor_next(&rng));
-            }
-            let budget = sigma * (seg.t1 - t);
-            if tau >= budget {
-                tau -= budget;
-                break;
-            }
-            t += tau / sigma;
-            tau = -1.0;
+        while next_collision(&t, &tau, sigma, seg.t1, &rng) {
             let d = density_at(origin + dir * t);
             if ESTIMATOR == 1u {
                 let sigma_t = scene.sigma_t * d;
@@ -232,17 +240,7 @@ fn trace_volpath(camera: Ray, pixel: u32) -> vec3<f32> {
                     continue;
                 }
                 var t = seg.t0;
-                loop {
-                    if tau < 0.0 {
-                        tau = exponential(cursor_next(&rng));
-                    }
-                    let budget = sigma * (seg.t1 - t);
-                    if tau >= budget {
-                        tau -= budget;
-                        break;
-                    }
-                    t += tau / sigma;
-                    tau = -1.0;
+                while next_collision(&t, &tau, sigma, seg.t1, &rng) {
                     let x = ray.origin + ray.dir * t;
                     let d = density_at(x);
                     if EMIT {

@@ -32,7 +32,6 @@ use crate::integrator::tracking::{Collision, RayRole, TrackObserver};
 use crate::integrator::{KernelFeatures, KernelPath};
 use crate::output::RgbImage;
 use crate::render_scene::RenderScene;
-use crate::rng::{PixelSampler, STREAM_PIXEL};
 use crate::scene::IntegratorKind;
 use std::sync::Arc;
 use std::time::Instant;
@@ -173,14 +172,7 @@ pub fn count_paths(scene: &RenderScene, size: ImageSize, max_paths: u64) -> Path
     let features = KernelFeatures::for_scene(scene, KernelPath::Specialized);
     let mut counter = Counter { counts: PathCounts::default(), max_bounces: scene.settings.max_bounces };
     for (x, y) in lattice(size, max_paths) {
-        let sampler = PixelSampler::new(y * size.width + x, 0, scene.settings.seed);
-        let (u, v) = if scene.settings.pixel_jitter {
-            let s = sampler.stream(STREAM_PIXEL);
-            (s.get(0), s.get(1))
-        } else {
-            (0.5, 0.5)
-        };
-        let ray = scene.camera.ray(x as f32 + u, y as f32 + v, size.width, size.height);
+        let (ray, sampler) = crate::backend::cpu::camera_sample(scene, x, y, size, 0);
         crate::integrator::volpath::trace(scene, &features, &ray, &sampler, &mut counter);
         counter.counts.paths += 1;
     }

@@ -13,10 +13,10 @@ mod common;
 use common::{accumulate, preset_with_small_bakes, scene};
 use std::sync::Arc;
 use volscope::backend::Backend;
+use volscope::backend::ImageSize;
 use volscope::integrator::tracking::{Collision, RayRole, TrackObserver};
 use volscope::integrator::{KernelFeatures, KernelPath};
 use volscope::metrics::compare_noisy;
-use volscope::rng::{PixelSampler, STREAM_PIXEL};
 use volscope::scene::load::parse_scene_with_overrides;
 use volscope::{AssetSource, RenderScene};
 
@@ -225,9 +225,7 @@ fn count_lookups(s: &RenderScene, w: u32, h: u32) -> u64 {
     let mut count = Lookups::default();
     for y in 0..h {
         for x in 0..w {
-            let sampler = PixelSampler::new(y * w + x, 0, 0);
-            let px = sampler.stream(STREAM_PIXEL);
-            let ray = s.camera.ray(x as f32 + px.get(0), y as f32 + px.get(1), w, h);
+            let (ray, sampler) = volscope::backend::cpu::camera_sample(s, x, y, ImageSize::new(w, h), 0);
             volscope::integrator::volpath::trace(s, &f, &ray, &sampler, &mut count);
         }
     }

@@ -9,6 +9,7 @@
 
 use super::{Backend, BackendError, Cancel, FrameTiming, ImageSize, ProgressiveRenderer};
 use crate::accumulator::Accumulator;
+use crate::camera::Ray;
 use crate::integrator::{KernelFeatures, KernelPath, trace};
 use crate::output::RgbImage;
 use crate::render_scene::RenderScene;
@@ -20,6 +21,20 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
+/// The camera ray and random numbers of pixel (`x`, `y`) in frame `frame`: what
+/// every CPU sample starts from (the renderer, and the bench's path counts).
+#[inline]
+pub fn camera_sample(scene: &RenderScene, x: u32, y: u32, size: ImageSize, frame: u32) -> (Ray, PixelSampler) {
+    let sampler = PixelSampler::new(y * size.width + x, frame, scene.settings.seed);
+    let (u, v) = if scene.settings.pixel_jitter {
+        let s = sampler.stream(STREAM_PIXEL);
+        (s.get(0), s.get(1))
+    } else {
+        (0.5, 0.5)
+    };
+    (scene.camera.ray(x as f32 + u, y as f32 + v, size.width, size.height), sampler)
+}
+
 /// The sample for pixel (`x`, `y`) of frame `frame` of a `width` x `height` image.
 #[inline]
 pub fn render_pixel(
@@ -30,14 +45,7 @@ pub fn render_pixel(
     size: ImageSize,
     frame: u32,
 ) -> Vec3 {
-    let sampler = PixelSampler::new(y * size.width + x, frame, scene.settings.seed);
-    let (u, v) = if scene.settings.pixel_jitter {
-        let s = sampler.stream(STREAM_PIXEL);
-        (s.get(0), s.get(1))
-    } else {
-        (0.5, 0.5)
-    };
-    let ray = scene.camera.ray(x as f32 + u, y as f32 + v, size.width, size.height);
+    let (ray, sampler) = camera_sample(scene, x, y, size, frame);
     trace(scene, features, &ray, &sampler)
 }
 

@@ -183,26 +183,7 @@ pub fn ratio_tracking<D: DensityField + ?Sized, M: MajorantSource, O: TrackObser
     role: RayRole,
     observer: &mut O,
 ) -> Vec3 {
-    let mut tr = Vec3::ONE;
-    let scale = medium.sigma_scale;
-    track(
-        majorant,
-        ray,
-        span,
-        |s| s.max * scale,
-        rng,
-        role,
-        observer,
-        |_| {},
-        |t, sigma, _, rng, observer| {
-            let d = medium.density_at(ray.at(t));
-            // >= 0 exactly when d <= majorant; the clamp absorbs rounding.
-            tr *= (Vec3::ONE - medium.sigma_t * (d / sigma)).max(Vec3::ZERO);
-            observer.collision(role, t, Collision::Shadow);
-            shadow_roulette(&mut tr, rng)
-        },
-    );
-    tr
+    ratio_tracking_with::<false, D, M, O>(medium, majorant, ray, span, rng, role, observer)
 }
 
 /// Delta tracking of T (binary for a grey medium) over `span` of `ray`.
@@ -254,36 +235,62 @@ pub fn residual_ratio_tracking<D: DensityField + ?Sized, M: MajorantSource, O: T
     role: RayRole,
     observer: &mut O,
 ) -> Vec3 {
-    let mut residual = Vec3::ONE;
+    ratio_tracking_with::<true, D, M, O>(medium, majorant, ray, span, rng, role, observer)
+}
+
+/// Ratio tracking, of the residual over the minorant control when `CONTROL`
+/// (residual ratio tracking), else of the whole extinction (plain ratio
+/// tracking: a control of zero, with no work spent on it).
+#[inline]
+fn ratio_tracking_with<const CONTROL: bool, D: DensityField + ?Sized, M: MajorantSource, O: TrackObserver>(
+    medium: &TrackedMedium<D>,
+    majorant: &M,
+    ray: &Ray,
+    span: (f32, f32),
+    rng: &mut Cursor,
+    role: RayRole,
+    observer: &mut O,
+) -> Vec3 {
+    let mut tr = Vec3::ONE;
     let mut control_depth = 0.0f32;
     let scale = medium.sigma_scale;
     let max_sigma_t = medium.sigma_t.max_element();
-    // The sampling density of the residual: (majorant - minorant) * max sigma_t,
-    // times the majorant scale applied to the majorant alone (so a scale of 1 on a
-    // homogeneous segment leaves nothing to sample).
-    let residual_sigma = |s: &MajorantSegment| (s.max * scale - s.min * max_sigma_t).max(0.0);
+    // The sampling density: the majorant's, less the control's (minorant * max
+    // sigma_t) for the residual. The majorant scale applies to the majorant alone,
+    // so a scale of 1 on a homogeneous segment leaves the residual nothing to sample.
+    let sampling = |s: &MajorantSegment| {
+        if CONTROL { (s.max * scale - s.min * max_sigma_t).max(0.0) } else { s.max * scale }
+    };
     let alive = track(
         majorant,
         ray,
         span,
-        residual_sigma,
+        sampling,
         rng,
         role,
         observer,
-        |s| control_depth += s.min * (s.t1 - s.t0),
+        |s| {
+            if CONTROL {
+                control_depth += s.min * (s.t1 - s.t0);
+            }
+        },
         |t, sigma, s, rng, observer| {
             let d = medium.density_at(ray.at(t));
-            // (d - min) sigma_t(c) <= (max - min) max sigma_t: the factor is in [0, 1]
-            // while the bounds hold.
-            residual *= (Vec3::ONE - medium.sigma_t * ((d - s.min) / sigma)).max(Vec3::ZERO);
+            let residual = if CONTROL { d - s.min } else { d };
+            // In [0, 1] while the bounds hold ((d - min) sigma_t(c) <= (max - min)
+            // max sigma_t); the clamp absorbs rounding.
+            tr *= (Vec3::ONE - medium.sigma_t * (residual / sigma)).max(Vec3::ZERO);
             observer.collision(role, t, Collision::Shadow);
-            shadow_roulette(&mut residual, rng)
+            shadow_roulette(&mut tr, rng)
         },
     );
     if !alive {
         return Vec3::ZERO;
     }
-    residual * crate::integrator::quadrature::attenuation(medium.sigma_t * control_depth.min(MAX_DENSITY))
+    if CONTROL {
+        tr *= crate::integrator::quadrature::attenuation(medium.sigma_t * control_depth.min(MAX_DENSITY));
+    }
+    tr
 }
 
 /// The estimator a scene chose.

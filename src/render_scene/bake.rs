@@ -4,6 +4,7 @@
 
 use crate::camera::Ray;
 use crate::density::{self, Density, DensityField, Grid, NoiseDensity, optical_depth};
+use crate::majorant::MajorantGrid;
 use crate::scene::DensityDesc;
 use crate::shape::Shape;
 use glam::Vec3;
@@ -29,11 +30,21 @@ struct LightKey {
     res: u32,
 }
 
+/// What a majorant grid depends on (not sigma: it bounds the density).
+#[derive(Clone, Debug, PartialEq)]
+struct MajorantKey {
+    density: DensityDesc,
+    bake_density: u32,
+    shape: Shape,
+    res: u32,
+}
+
 /// Grids baked by earlier builds, reused by [`RenderScene::build_cached`].
 #[derive(Clone, Debug, Default)]
 pub struct BakeCache {
     density: Option<(DensityKey, Arc<Grid>)>,
     light: Option<(LightKey, Arc<Grid>)>,
+    majorant: Option<(MajorantKey, Arc<MajorantGrid>)>,
 }
 
 /// Optical depth per unit sigma_t from each voxel centre of a grid over the
@@ -119,6 +130,28 @@ impl BakeCache {
                 let g = Arc::new(bake_light_depth(density, shape, light.dir_to_light, light.light_steps, light.res));
                 self.light = Some((key, g.clone()));
                 g
+            }
+        }
+    }
+
+    /// The majorant grid of `density` (built from the scene's `desc` and
+    /// `bake_density`) with `res` cells along the longest axis, reused when the
+    /// same grid was built last; `None` for a constant density.
+    pub(super) fn majorant(
+        &mut self,
+        desc: &DensityDesc,
+        bake_density: u32,
+        density: &Density,
+        shape: Shape,
+        res: u32,
+    ) -> Option<Arc<MajorantGrid>> {
+        let key = MajorantKey { density: desc.clone(), bake_density, shape, res };
+        match &self.majorant {
+            Some((k, g)) if *k == key => Some(g.clone()),
+            _ => {
+                let g = Arc::new(MajorantGrid::build(density, shape, res)?);
+                self.majorant = Some((key, g.clone()));
+                Some(g)
             }
         }
     }

@@ -8,7 +8,7 @@ use crate::camera::Camera;
 use crate::density::Density;
 use crate::error::SceneError;
 use crate::limits;
-use crate::majorant::{ConstantMajorant, MajorantGrid};
+use crate::majorant::ConstantMajorant;
 use crate::phase::PhaseFunction;
 use crate::scene::Scene;
 
@@ -95,12 +95,16 @@ impl RenderScene {
             cache.light_depth(&scene.medium.density, bake_density, &density, shape, light)
         });
 
+        // Every edit in the viewer rebuilds the scene: the grid is reused while
+        // the density and the resolution stay the same.
         let majorant = match &density {
             Density::Constant(d) => Majorant::Uniform(ConstantMajorant::homogeneous(*d)),
-            heterogeneous => match MajorantGrid::build(heterogeneous, shape, settings.majorant_res) {
-                Some(grid) => Majorant::Grid(std::sync::Arc::new(grid)),
-                None => Majorant::Uniform(ConstantMajorant { max: crate::limits::MAX_DENSITY, min: 0.0 }),
-            },
+            heterogeneous => {
+                match cache.majorant(&scene.medium.density, bake_density, heterogeneous, shape, settings.majorant_res) {
+                    Some(grid) => Majorant::Grid(grid),
+                    None => Majorant::Uniform(ConstantMajorant { max: crate::limits::MAX_DENSITY, min: 0.0 }),
+                }
+            }
         };
 
         Ok(Self {
