@@ -6,6 +6,7 @@
 @group(0) @binding(1) var<storage, read_write> kernel_out: array<vec4<f32>>;
 @group(0) @binding(2) var<storage, read> perm_table: array<u32, 256>;
 @group(0) @binding(3) var<uniform> scene: SceneParams;
+@group(0) @binding(4) var<storage, read> blue_noise_mask: array<u32>;
 
 // in: (pixel index, frame, seed, stream id); out: numbers 0, 1, 7 and 123456 of
 // that stream.
@@ -17,6 +18,20 @@ fn rng_kernel(@builtin(global_invocation_id) id: vec3<u32>) {
     let q = kernel_in[id.x];
     let s = stream_key(pixel_key(q.x, q.y, q.z), q.w);
     kernel_out[id.x] = vec4<f32>(stream_get(s, 0u), stream_get(s, 1u), stream_get(s, 7u), stream_get(s, 123456u));
+}
+
+// in: (pixel index, x | y << 16, frame, seed); out: numbers 0 and 37 of
+// STREAM_CAMERA and pair 0 of STREAM_PIXEL, by the sampler `SAMPLER` names.
+@compute @workgroup_size(KERNEL_WORKGROUP_SIZE, 1, 1)
+fn sampler_kernel(@builtin(global_invocation_id) id: vec3<u32>) {
+    if id.x >= arrayLength(&kernel_in) {
+        return;
+    }
+    let q = kernel_in[id.x];
+    let pixel = pixel_sampler(vec2<u32>(q.y & 0xFFFFu, q.y >> 16u), q.x, q.z, q.w);
+    let cam = stream_key(pixel, STREAM_CAMERA);
+    let uv = stream_get_2d(stream_key(pixel, STREAM_PIXEL), 0u);
+    kernel_out[id.x] = vec4<f32>(stream_get(cam, 0u), stream_get(cam, 37u), uv.x, uv.y);
 }
 
 // in: (g, cos theta) as f32 bits; out.x: HG(g, cos theta).

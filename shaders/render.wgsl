@@ -29,6 +29,8 @@ override PIXEL_JITTER: bool = true;
 override VOLPATH: bool = false;
 // The background lights the medium (`background_lights`).
 override ENV: bool = false;
+// Skip subsegments in empty majorant cells (`render.skip_empty`).
+override SKIP_EMPTY: bool = false;
 
 @group(0) @binding(0) var<uniform> scene: SceneParams;
 @group(0) @binding(1) var<uniform> frame_params: FrameParams;
@@ -38,6 +40,8 @@ override ENV: bool = false;
 @group(0) @binding(5) var<storage, read> perm_table: array<u32, 256>;
 // (max, min) density per majorant cell, x fastest (volpath).
 @group(0) @binding(6) var<storage, read> majorant_data: array<vec2<f32>>;
+// The blue-noise mask's ranks (src/rng/blue_noise.rs), read by rng.wgsl.
+@group(0) @binding(7) var<storage, read> blue_noise_mask: array<u32>;
 
 // MAX_DENSITY (the density clamp), SERIES_BELOW (where the energy-conserving
 // weight and `attenuation()` switch to their series) and MAX_STEPS come from the
@@ -128,7 +132,8 @@ fn env_transmittance(ray: Ray, p: vec3<f32>, d: f32, i: u32, pixel: u32) -> vec3
     if HG {
         g = scene.g;
     }
-    let w = sample_henyey_greenstein(ray.dir, g, stream_get(dirs, 2u * i), stream_get(dirs, 2u * i + 1u));
+    let u = stream_get_2d(dirs, i);
+    let w = sample_henyey_greenstein(ray.dir, g, u.x, u.y);
     let t = intersect_shape(scene, SHAPE_BOX, p, w);
     if DENSITY_KIND == 0u {
         let chord = select(0.0, t.y - t.x, t.y > t.x);
@@ -258,12 +263,79 @@ struct MarchInputs {
     roulette: u32,
 }
 
+// Which subsegments may hold density (src/integrator/skip.rs `Occupancy`): the
+// majorant cells walked lazily in marching order, each occupied cell marking
+// the subsegments it overlaps, widened by one.
+struct Occupancy {
+    dda: Dda,
+    t0: f32,
+    t1: f32,
+    dx: f32,
+    n: u32,
+    lo: u32,
+    hi: u32,
+}
+
+fn occupancy_start(ray: Ray, t0: f32, t1: f32, dx: f32, n: u32) -> Occupancy {
+    if BACKWARD {
+        let back = Ray(ray.origin + ray.dir * t1, -ray.dir);
+        return Occupancy(dda_start(back, 0.0, t1 - t0), t0, t1, dx, n, n, n);
+    }
+    return Occupancy(dda_start(ray, t0, t1), t0, t1, dx, n, 0u, 0u);
+}
+
+fn occupancy_marked(o: Occupancy, a: f32, b: f32) -> vec2<u32> {
+    let first = floor((a - o.t0) / o.dx) - 1.0;
+    let end = ceil((b - o.t0) / o.dx) + 1.0;
+    let n = f32(o.n);
+    return vec2<u32>(u32(clamp(first, 0.0, n)), u32(clamp(end, 0.0, n)));
+}
+
+// Calls come in marching order: increasing i forward, decreasing backward.
+fn occupied(o: ptr<function, Occupancy>, i: u32) -> bool {
+    var dda = (*o).dda;
+    var lo = (*o).lo;
+    var hi = (*o).hi;
+    loop {
+        var behind = i >= hi;
+        if BACKWARD {
+            behind = i < lo;
+        }
+        if !behind || dda.done {
+            break;
+        }
+        let seg = dda_next(&dda);
+        if seg.max_density > 0.0 {
+            var r: vec2<u32>;
+            if BACKWARD {
+                r = occupancy_marked(*o, (*o).t1 - seg.t1, (*o).t1 - seg.t0);
+            } else {
+                r = occupancy_marked(*o, seg.t0, seg.t1);
+            }
+            lo = r.x;
+            hi = r.y;
+        }
+    }
+    (*o).dda = dda;
+    (*o).lo = lo;
+    (*o).hi = hi;
+    return lo <= i && i < hi;
+}
+
+// Subsegment i, or the empty one where the occupancy rules density out.
+fn subsegment_or_skip(m: MarchInputs, i: u32, occ: ptr<function, Occupancy>) -> Subsegment {
+    if SKIP_EMPTY && !occupied(occ, i) {
+        return Subsegment(vec3<f32>(1.0), vec3<f32>(0.0));
+    }
+    return subsegment(m.ray, m.t0, m.dx, i, m.constant, m.pe, m.pixel, m.cam);
+}
+
 // Forward marching: T carried from t0, then termination.
-fn forward_step(st: ptr<function, MarchState>, m: MarchInputs, i: u32) {
+fn forward_step(st: ptr<function, MarchState>, m: MarchInputs, i: u32, occ: ptr<function, Occupancy>) {
     if (*st).done {
         return;
     }
-    let s = subsegment(m.ray, m.t0, m.dx, i, m.constant, m.pe, m.pixel, m.cam);
+    let s = subsegment_or_skip(m, i, occ);
     (*st).radiance += (*st).transmittance * s.weighted_source;
     (*st).transmittance *= s.attenuation;
     if TERMINATION != 0u && max3((*st).transmittance) < scene.roulette_threshold {
@@ -284,8 +356,8 @@ fn forward_step(st: ptr<function, MarchState>, m: MarchInputs, i: u32) {
 }
 
 // Backward marching: composite L = L * att + w S from t1 toward t0.
-fn backward_step(st: ptr<function, MarchState>, m: MarchInputs, i: u32) {
-    let s = subsegment(m.ray, m.t0, m.dx, i, m.constant, m.pe, m.pixel, m.cam);
+fn backward_step(st: ptr<function, MarchState>, m: MarchInputs, i: u32, occ: ptr<function, Occupancy>) {
+    let s = subsegment_or_skip(m, i, occ);
     (*st).radiance = (*st).radiance * s.attenuation + s.weighted_source;
     (*st).transmittance *= s.attenuation;
 }
@@ -320,30 +392,34 @@ fn trace(ray: Ray, pixel: u32) -> vec3<f32> {
     }
     var st = MarchState(vec3<f32>(0.0), vec3<f32>(1.0), false);
     let m = MarchInputs(ray, t0, dx, constant, pe, pixel, cam, stream_key(pixel, STREAM_ROULETTE));
+    var occ: Occupancy;
+    if SKIP_EMPTY {
+        occ = occupancy_start(ray, t0, t1, dx, n);
+    }
     if BACKWARD {
         for (var k = 0u; k < n; k += UNROLL) {
-            backward_step(&st, m, n - 1u - k);
+            backward_step(&st, m, n - 1u - k, &occ);
             if k + 1u < n {
-                backward_step(&st, m, n - 2u - k);
+                backward_step(&st, m, n - 2u - k, &occ);
             }
             if k + 2u < n {
-                backward_step(&st, m, n - 3u - k);
+                backward_step(&st, m, n - 3u - k, &occ);
             }
             if k + 3u < n {
-                backward_step(&st, m, n - 4u - k);
+                backward_step(&st, m, n - 4u - k, &occ);
             }
         }
     } else {
         for (var i = 0u; i < n && !st.done; i += UNROLL) {
-            forward_step(&st, m, i);
+            forward_step(&st, m, i, &occ);
             if i + 1u < n {
-                forward_step(&st, m, i + 1u);
+                forward_step(&st, m, i + 1u, &occ);
             }
             if i + 2u < n {
-                forward_step(&st, m, i + 2u);
+                forward_step(&st, m, i + 2u, &occ);
             }
             if i + 3u < n {
-                forward_step(&st, m, i + 3u);
+                forward_step(&st, m, i + 3u, &occ);
             }
         }
     }
@@ -369,13 +445,13 @@ fn render_frame(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     let index = id.y * scene.width + id.x;
-    let pixel = pixel_key(index, frame_params.frame, scene.seed);
+    let pixel = pixel_sampler(id.xy, index, frame_params.frame, scene.seed);
     var u = 0.5;
     var v = 0.5;
     if PIXEL_JITTER {
-        let s = stream_key(pixel, STREAM_PIXEL);
-        u = stream_get(s, 0u);
-        v = stream_get(s, 1u);
+        let uv = stream_get_2d(stream_key(pixel, STREAM_PIXEL), 0u);
+        u = uv.x;
+        v = uv.y;
     }
     let ray = camera_ray(f32(id.x) + u, f32(id.y) + v);
     var radiance: vec3<f32>;

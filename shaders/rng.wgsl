@@ -1,9 +1,20 @@
-// Counter-based random numbers, bit for bit those of src/rng.rs: a PCG hash of
-// (pixel, frame, seed) keys a pixel, a stream id keys a stream, an index picks a
-// number. u32 arithmetic wraps in WGSL exactly as `wrapping_mul`/`wrapping_add`.
+// Counter-based random numbers and the samplers, bit for bit those of
+// src/rng.rs and src/rng/sobol.rs: a PCG hash of (pixel, frame, seed) keys a
+// pixel, a stream id keys a stream, an index picks a dimension; the sampler
+// (`SAMPLER`, see SamplerKind in rng.rs) turns the dimension into a number.
+// u32 arithmetic wraps in WGSL exactly as `wrapping_mul`/`wrapping_add`.
 
-// The stream ids (STREAM_PIXEL, STREAM_CAMERA, STREAM_ROULETTE, STREAM_LIGHT_BASE)
-// come from the generated prelude, written from src/rng.rs.
+// The stream ids (STREAM_PIXEL, STREAM_CAMERA, ...) and the salts come from the
+// generated prelude, written from src/rng.rs. The entry-point file declares
+// `blue_noise_mask` (the ranks of src/rng/blue_noise.rs, row-major).
+
+// 0 independent, 1 sobol, 2 blue_noise: SamplerKind::code.
+override SAMPLER: u32 = 0u;
+
+// What the sobol and blue-noise samplers index by: set once per invocation by
+// `pixel_sampler`, read by `stream_get`.
+var<private> rng_frame: u32;
+var<private> rng_pixel: vec2<u32>;
 
 fn pcg_hash(x: u32) -> u32 {
     let state = x * 747796405u + 2891336453u;
@@ -16,14 +27,96 @@ fn unit_f32(bits: u32) -> f32 {
     return f32(bits >> 8u) * (1.0 / 16777216.0);
 }
 
+// The independent sampler's pixel key (PixelSampler::new).
 fn pixel_key(pixel_index: u32, frame: u32, seed: u32) -> u32 {
     return pcg_hash(pixel_index ^ pcg_hash(frame ^ pcg_hash(seed)));
+}
+
+// PixelSampler::for_pixel: the key, and the frame and pixel the stratified
+// samplers read.
+fn pixel_sampler(xy: vec2<u32>, pixel_index: u32, frame: u32, seed: u32) -> u32 {
+    rng_frame = frame;
+    rng_pixel = xy;
+    switch SAMPLER {
+        case 1u: { return pcg_hash(pixel_index ^ pcg_hash(seed ^ SOBOL_SALT)); }
+        case 2u: { return pcg_hash(seed ^ BLUE_NOISE_SALT); }
+        default: { return pixel_key(pixel_index, frame, seed); }
+    }
 }
 
 fn stream_key(pixel: u32, id: u32) -> u32 {
     return pcg_hash(pixel ^ pcg_hash(id));
 }
 
+// sobol.rs: laine_karras_permutation, nested_uniform_scramble, sobol_1.
+fn laine_karras_permutation(x_in: u32, seed: u32) -> u32 {
+    var x = x_in + seed;
+    x ^= x * 0x6c50b47cu;
+    x ^= x * 0xb82f1e52u;
+    x ^= x * 0xc7afe638u;
+    x ^= x * 0x8d22f6e6u;
+    return x;
+}
+
+fn nested_uniform_scramble(x: u32, seed: u32) -> u32 {
+    return reverseBits(laine_karras_permutation(reverseBits(x), seed));
+}
+
+fn sobol_1(index_in: u32) -> u32 {
+    var index = index_in;
+    var v = 1u << 31u;
+    var x = 0u;
+    while index != 0u {
+        if (index & 1u) != 0u {
+            x ^= v;
+        }
+        index >>= 1u;
+        v ^= v >> 1u;
+    }
+    return x;
+}
+
+fn scrambled_1d(index: u32, seed: u32) -> u32 {
+    let scramble = pcg_hash(seed);
+    return nested_uniform_scramble(reverseBits(nested_uniform_scramble(index, seed)), scramble);
+}
+
+fn scrambled_2d(index: u32, seed: u32) -> vec2<u32> {
+    let sx = pcg_hash(seed);
+    let sy = pcg_hash(sx);
+    let i = nested_uniform_scramble(index, seed);
+    return vec2<u32>(nested_uniform_scramble(reverseBits(i), sx), nested_uniform_scramble(sobol_1(i), sy));
+}
+
+// rng.rs: blue_noise_value.
+fn blue_noise_value(xy: vec2<u32>, frame: u32, dim: u32) -> u32 {
+    let offset = pcg_hash(dim ^ BLUE_NOISE_OFFSET_SALT);
+    let wrap = (1u << BLUE_NOISE_LOG2) - 1u;
+    let mx = (xy.x + offset) & wrap;
+    let my = (xy.y + (offset >> BLUE_NOISE_LOG2)) & wrap;
+    let rank = blue_noise_mask[(my << BLUE_NOISE_LOG2) | mx];
+    return (rank << (32u - 2u * BLUE_NOISE_LOG2)) + scrambled_1d(frame, dim);
+}
+
+fn stream_dimension(stream: u32, index: u32) -> u32 {
+    return pcg_hash(stream + index * 0x9E3779B9u);
+}
+
+// Stream::get.
 fn stream_get(stream: u32, index: u32) -> f32 {
-    return unit_f32(pcg_hash(stream + index * 0x9E3779B9u));
+    let dim = stream_dimension(stream, index);
+    switch SAMPLER {
+        case 1u: { return unit_f32(scrambled_1d(rng_frame, dim)); }
+        case 2u: { return unit_f32(blue_noise_value(rng_pixel, rng_frame, dim)); }
+        default: { return unit_f32(dim); }
+    }
+}
+
+// Stream::get_2d.
+fn stream_get_2d(stream: u32, pair: u32) -> vec2<f32> {
+    if SAMPLER == 1u {
+        let p = scrambled_2d(rng_frame, stream_dimension(stream, 2u * pair));
+        return vec2<f32>(unit_f32(p.x), unit_f32(p.y));
+    }
+    return vec2<f32>(stream_get(stream, 2u * pair), stream_get(stream, 2u * pair + 1u));
 }

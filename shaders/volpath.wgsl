@@ -292,7 +292,8 @@ fn trace_volpath(camera: Ray, pixel: u32) -> vec3<f32> {
             return radiance;
         }
         let dirs = stream_key(pixel, path_stream(b, PATH_DIRECTION));
-        let dir = sample_henyey_greenstein(ray.dir, g, stream_get(dirs, 0u), stream_get(dirs, 1u));
+        let u = stream_get_2d(dirs, 0u);
+        let dir = sample_henyey_greenstein(ray.dir, g, u.x, u.y);
         if bounce == scene.max_bounces {
             let key = stream_key(pixel, path_stream(b, PATH_ENV));
             radiance += beta * scene.background * shadow_transmittance(p, dir, key);

@@ -372,6 +372,65 @@ pub fn noise_after(
     })
 }
 
+/// One warm-up frame (discarded), then frames until `max_secs` of rendering or
+/// `max_frames` frames, or until the error is at most `stop_below`: the
+/// [`relative_rmse`] of the mean against `reference` over `mask` after every
+/// checkpoint frame count ([`crate::convergence::is_checkpoint`]), and after
+/// the last frame. Only the frames' own times count, not the checks.
+pub fn convergence_curve(
+    r: &mut dyn ProgressiveRenderer,
+    reference: &RgbImage,
+    mask: &[bool],
+    max_secs: f64,
+    max_frames: u32,
+    stop_below: f64,
+) -> Result<crate::convergence::Curve, BackendError> {
+    r.render_batch(1, &|| false)?;
+    r.clear()?;
+    let mut curve = crate::convergence::Curve::default();
+    let mut secs = 0.0;
+    loop {
+        secs += r.render_batch(1, &|| false)?.unwrap_or_default().as_secs_f64();
+        let frames = r.frames();
+        let last = secs >= max_secs || frames >= max_frames;
+        if crate::convergence::is_checkpoint(frames) || last {
+            let e = relative_rmse(&r.mean()?, reference, mask);
+            curve.push(frames, secs, e);
+            if last || e <= stop_below {
+                return Ok(curve);
+            }
+        }
+    }
+}
+
+/// A converged reference from two independent halves: `render(seed)` gives the
+/// mean image of one half, rendered with seeds `seed` and `seed + 1`; the
+/// reference is their average, and its own relative RMSE over `mask` is
+/// estimated as the RMS of (half a - half b) / 2 over the mean (the error of the
+/// average of two independent estimates with that difference).
+pub fn two_half_reference<E>(
+    mask: &[bool],
+    seed: u32,
+    mut render: impl FnMut(u32) -> Result<RgbImage, E>,
+) -> Result<(RgbImage, f64), E> {
+    let a = render(seed)?;
+    let b = render(seed.wrapping_add(1))?;
+    let mean = RgbImage {
+        width: a.width,
+        height: a.height,
+        pixels: a.pixels.iter().zip(&b.pixels).map(|(x, y)| (*x + *y) * 0.5).collect(),
+    };
+    let half_diff = RgbImage {
+        width: a.width,
+        height: a.height,
+        pixels: a.pixels.iter().zip(&b.pixels).map(|(x, y)| (*x - *y) * 0.5 + *y).collect(),
+    };
+    // relative_rmse(half_diff, b) = RMS((a - b) / 2) / mean(b); over mean(mean)
+    // instead, the denominators differ by the halves' noise only.
+    let noise = relative_rmse(&half_diff, &b, mask);
+    Ok((mean, noise))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -17,6 +17,7 @@ pub mod accumulator;
 pub mod assets;
 pub mod backend;
 pub mod bench;
+pub mod convergence;
 pub mod camera;
 pub mod density;
 pub mod display;

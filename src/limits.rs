@@ -153,6 +153,8 @@ pub fn wgsl_prelude() -> String {
         PATH_DIRECTION, PATH_ENV, PATH_FLIGHT, PATH_SHADOW, PATH_STREAMS, STREAM_CAMERA, STREAM_ENV_DIR,
         STREAM_ENV_LIGHT_BASE, STREAM_LIGHT_BASE, STREAM_PATH_BASE, STREAM_PIXEL, STREAM_ROULETTE,
     };
+    use crate::rng::{BLUE_NOISE_OFFSET_SALT, BLUE_NOISE_SALT, SOBOL_SALT, blue_noise};
+    let blue_noise_log2 = blue_noise::LOG2_SIZE;
     let f = |v: f32| {
         let s = format!("{v:?}");
         if s.contains('.') || s.contains('e') { s } else { format!("{s}.0") }
@@ -171,6 +173,10 @@ pub fn wgsl_prelude() -> String {
          const STREAM_ENV_DIR: u32 = {STREAM_ENV_DIR}u;\n\
          const STREAM_ENV_LIGHT_BASE: u32 = {STREAM_ENV_LIGHT_BASE}u;\n\
          const STREAM_PATH_BASE: u32 = {STREAM_PATH_BASE}u;\n\
+         const SOBOL_SALT: u32 = {SOBOL_SALT}u;\n\
+         const BLUE_NOISE_SALT: u32 = {BLUE_NOISE_SALT}u;\n\
+         const BLUE_NOISE_OFFSET_SALT: u32 = {BLUE_NOISE_OFFSET_SALT}u;\n\
+         const BLUE_NOISE_LOG2: u32 = {blue_noise_log2}u;\n\
          const PATH_STREAMS: u32 = {PATH_STREAMS}u;\n\
          const PATH_FLIGHT: u32 = {PATH_FLIGHT}u;\n\
          const PATH_SHADOW: u32 = {PATH_SHADOW}u;\n\

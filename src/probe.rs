@@ -25,9 +25,25 @@ use crate::camera::Ray;
 use crate::density::{DensityField, optical_depth};
 use crate::integrator::{KernelFeatures, KernelPath, Subsegment, trace_observed};
 use crate::render_scene::RenderScene;
-use crate::rng::PixelSampler;
 use crate::scene::IntegratorKind;
 use glam::Vec3;
+
+/// A probed pixel: its coordinates and row-major index (what its random numbers
+/// are keyed by).
+#[derive(Clone, Copy, Debug)]
+pub struct PixelPlace {
+    /// (x, y) in the image.
+    pub xy: (u32, u32),
+    /// y * width + x.
+    pub index: u32,
+}
+
+impl PixelPlace {
+    /// The pixel's random numbers in `frame`, by the scene's sampler.
+    pub fn sampler(self, scene: &RenderScene, frame: u32) -> crate::rng::PixelSampler {
+        crate::rng::PixelSampler::for_pixel(scene.settings.sampler, self.xy, self.index, frame, scene.settings.seed)
+    }
+}
 
 /// One marched sample, in order from the eye.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -87,12 +103,12 @@ pub struct Probe {
 pub fn probe_pixel(scene: &RenderScene, x: u32, y: u32, width: u32, height: u32) -> Option<Probe> {
     let ray = scene.camera.ray(x as f32 + 0.5, y as f32 + 0.5, width, height);
     let (t0, t1) = scene.shape.intersect(&ray)?;
-    let pixel_index = y * width + x;
+    let pixel = PixelPlace { xy: (x, y), index: y * width + x };
     let (samples, radiance, volpath) = if scene.settings.integrator == IntegratorKind::Volpath {
-        let (v, radiance) = volpath::probe_volpath(scene, &ray, pixel_index);
+        let (v, radiance) = volpath::probe_volpath(scene, &ray, pixel);
         (Vec::new(), radiance, Some(v))
     } else {
-        let (samples, radiance) = march_samples(scene, &ray, pixel_index);
+        let (samples, radiance) = march_samples(scene, &ray, pixel);
         (samples, radiance, None)
     };
     let curve = fine_curve(scene, &ray, t0, t1);
@@ -110,8 +126,8 @@ pub fn probe_pixel(scene: &RenderScene, x: u32, y: u32, width: u32, height: u32)
 
 /// The marcher's samples along `ray` in frame 0, in order from the eye, and the
 /// pixel value.
-fn march_samples(scene: &RenderScene, ray: &Ray, pixel_index: u32) -> (Vec<ProbeSample>, Vec3) {
-    let sampler = PixelSampler::new(pixel_index, 0, scene.settings.seed);
+fn march_samples(scene: &RenderScene, ray: &Ray, pixel: PixelPlace) -> (Vec<ProbeSample>, Vec3) {
+    let sampler = pixel.sampler(scene, 0);
     let mut records: Vec<Subsegment> = Vec::new();
     let general = KernelFeatures::for_scene(scene, KernelPath::General);
     let radiance = trace_observed(scene, &general, ray, &sampler, &mut records);

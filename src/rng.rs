@@ -10,22 +10,90 @@
 //! stream key plus n times the golden-ratio constant. Floats take the top 24 bits,
 //! so values lie in [0, 1) and are exactly representable in f32.
 //!
-//! The layout, which `shaders/` follows number for number:
+//! **Samplers** (`render.sampler`, [`SamplerKind`]). Every (stream, index) is one
+//! *dimension* of the pixel's sample. What differs is how a dimension's numbers
+//! relate across frames and pixels:
+//! - `independent`: the hash above, fresh for every frame (white noise).
+//! - `sobol`: the pixel key leaves the frame out, the dimension's hash seeds an
+//!   Owen-scrambled, shuffled Sobol sequence ([`sobol`]) and the frame indexes it,
+//!   so each dimension is stratified across the frames of its pixel; the pixel
+//!   position ([`Stream::get_2d`] of [`STREAM_PIXEL`]) and the phase-sampled
+//!   directions take 2D (0, 2)-sequence points, the rest 1D ones.
+//! - `blue_noise`: the key leaves out the frame and the pixel; a dimension's
+//!   value is its own scrambled 1D sequence at the frame, shifted (mod 1) by the
+//!   pixel's rank in the 64x64 blue-noise mask ([`blue_noise`]) at an offset the
+//!   dimension picks. Within a frame, neighbouring pixels get well-separated
+//!   values (error as high-frequency noise); across frames, each pixel's values
+//!   are stratified. The issue proposed advancing by the golden ratio each frame;
+//!   one shared increment keeps the difference of two dimensions of a pixel fixed
+//!   across frames, so products of two dimensions (pixel position times step
+//!   offset) would converge to the wrong value for a fixed seed; the dimension's
+//!   own scrambled sequence does not.
+//!
+//! The layout, which `shaders/` follows number for number (a 2D pair p of a
+//! stream is its numbers 2p and 2p + 1 under `independent` and `blue_noise`):
 //!
 //! | stream | numbers |
 //! |---|---|
-//! | [`STREAM_PIXEL`] | 0, 1: the point in the pixel |
+//! | [`STREAM_PIXEL`] | pair 0: the point in the pixel |
 //! | [`STREAM_CAMERA`] | i: jitter of camera-ray sample i (ray marcher) |
 //! | [`STREAM_ROULETTE`] | i: roulette after camera sample i (ray marcher) |
-//! | [`STREAM_ENV_DIR`] | 2i, 2i + 1: the phase-sampled environment direction of camera sample i (ray marcher) |
+//! | [`STREAM_ENV_DIR`] | pair i: the phase-sampled environment direction of camera sample i (ray marcher) |
 //! | [`STREAM_LIGHT_BASE`] + i | j: jitter of light sample j for camera sample i |
 //! | [`STREAM_ENV_LIGHT_BASE`] + i | j: jitter of environment-ray sample j for camera sample i |
 //! | [`path_stream`]`(b, PATH_FLIGHT)` | 2k: the exponential step to tentative collision k of path segment b (b scattering events so far); 2k + 1: the event chosen there |
 //! | [`path_stream`]`(b, PATH_SHADOW)` | the shadow ray toward the light from scattering vertex b + 1: one number per tentative collision (ratio, residual ratio: the step; delta: step and event, in that order), then its roulette |
-//! | [`path_stream`]`(b, PATH_DIRECTION)` | 0, 1: the phase-sampled direction leaving vertex b + 1; 2: the path's roulette there |
+//! | [`path_stream`]`(b, PATH_DIRECTION)` | pair 0: the phase-sampled direction leaving vertex b + 1; 2: the path's roulette there |
 //! | [`path_stream`]`(b, PATH_ENV)` | the environment shadow ray of the last vertex, as `PATH_SHADOW` |
 //!
 //! Volpath draws through a [`Cursor`], which hands out a stream's numbers in order.
+
+pub mod blue_noise;
+pub mod sobol;
+
+use serde::{Deserialize, Serialize};
+
+/// How the random numbers of a pixel relate across frames and pixels
+/// (`render.sampler`); see the module doc.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SamplerKind {
+    /// Fresh hashed numbers every frame: white noise.
+    #[default]
+    Independent,
+    /// Owen-scrambled Sobol points across the frames of each pixel.
+    Sobol,
+    /// Blue-noise mask offsets over a stratified sequence across frames.
+    BlueNoise,
+}
+
+impl SamplerKind {
+    /// Every sampler, in the panel's order.
+    pub const ALL: [SamplerKind; 3] = [SamplerKind::Independent, SamplerKind::Sobol, SamplerKind::BlueNoise];
+
+    /// The scene-file name.
+    pub fn name(self) -> &'static str {
+        match self {
+            SamplerKind::Independent => "independent",
+            SamplerKind::Sobol => "sobol",
+            SamplerKind::BlueNoise => "blue_noise",
+        }
+    }
+
+    /// `SAMPLER` in `shaders/sampler.wgsl`.
+    pub fn code(self) -> u32 {
+        self as u32
+    }
+}
+
+/// The golden-ratio constant that spreads a stream's indices (2^32 / phi).
+const GOLDEN: u32 = 0x9E37_79B9;
+/// Salt of the frame-free pixel key of the `sobol` sampler.
+pub const SOBOL_SALT: u32 = 0x736f_626c;
+/// Salt of the pixel-free key of the `blue_noise` sampler.
+pub const BLUE_NOISE_SALT: u32 = 0x626c_7565;
+/// Salt of the mask offset a `blue_noise` dimension picks.
+pub const BLUE_NOISE_OFFSET_SALT: u32 = 0x6f66_6673;
 
 /// PCG hash of one u32 (a permutation of u32).
 #[inline]
@@ -79,19 +147,36 @@ pub fn path_stream(bounce: u32, kind: u32) -> u32 {
 #[derive(Clone, Copy, Debug)]
 pub struct PixelSampler {
     key: u32,
+    kind: SamplerKind,
+    frame: u32,
+    x: u32,
+    y: u32,
 }
 
 impl PixelSampler {
-    /// Key for `pixel_index` (row-major), `frame` and the scene's `seed`.
+    /// The `independent` sampler's key for `pixel_index` (row-major), `frame` and
+    /// the scene's `seed`.
     #[inline]
     pub fn new(pixel_index: u32, frame: u32, seed: u32) -> Self {
-        Self { key: pcg_hash(pixel_index ^ pcg_hash(frame ^ pcg_hash(seed))) }
+        Self::for_pixel(SamplerKind::Independent, (0, 0), pixel_index, frame, seed)
+    }
+
+    /// The numbers of `sampler` for pixel `xy` (whose row-major index is
+    /// `pixel_index`) in `frame`, with the scene's `seed`.
+    #[inline]
+    pub fn for_pixel(sampler: SamplerKind, xy: (u32, u32), pixel_index: u32, frame: u32, seed: u32) -> Self {
+        let key = match sampler {
+            SamplerKind::Independent => pcg_hash(pixel_index ^ pcg_hash(frame ^ pcg_hash(seed))),
+            SamplerKind::Sobol => pcg_hash(pixel_index ^ pcg_hash(seed ^ SOBOL_SALT)),
+            SamplerKind::BlueNoise => pcg_hash(seed ^ BLUE_NOISE_SALT),
+        };
+        Self { key, kind: sampler, frame, x: xy.0, y: xy.1 }
     }
 
     /// One independent stream of numbers.
     #[inline]
     pub fn stream(&self, id: u32) -> Stream {
-        Stream { key: pcg_hash(self.key ^ pcg_hash(id)) }
+        Stream { key: pcg_hash(self.key ^ pcg_hash(id)), kind: self.kind, frame: self.frame, x: self.x, y: self.y }
     }
 }
 
@@ -99,14 +184,56 @@ impl PixelSampler {
 #[derive(Clone, Copy, Debug)]
 pub struct Stream {
     key: u32,
+    kind: SamplerKind,
+    frame: u32,
+    x: u32,
+    y: u32,
 }
 
 impl Stream {
+    /// The hash of dimension `index` of this stream.
+    #[inline(always)]
+    fn dimension(&self, index: u32) -> u32 {
+        pcg_hash(self.key.wrapping_add(index.wrapping_mul(GOLDEN)))
+    }
+
     /// The `index`-th number of the stream.
     #[inline]
     pub fn get(&self, index: u32) -> f32 {
-        unit_f32(pcg_hash(self.key.wrapping_add(index.wrapping_mul(0x9E37_79B9))))
+        let dim = self.dimension(index);
+        match self.kind {
+            SamplerKind::Independent => unit_f32(dim),
+            SamplerKind::Sobol => unit_f32(sobol::scrambled_1d(self.frame, dim)),
+            SamplerKind::BlueNoise => unit_f32(blue_noise_value(self.x, self.y, self.frame, dim)),
+        }
     }
+
+    /// Pair `pair` of the stream: numbers 2 pair and 2 pair + 1, except under
+    /// `sobol`, where the two are one point of a 2D (0, 2)-sequence.
+    #[inline]
+    pub fn get_2d(&self, pair: u32) -> (f32, f32) {
+        match self.kind {
+            SamplerKind::Sobol => {
+                let (u, v) = sobol::scrambled_2d(self.frame, self.dimension(2 * pair));
+                (unit_f32(u), unit_f32(v))
+            }
+            _ => (self.get(2 * pair), self.get(2 * pair + 1)),
+        }
+    }
+}
+
+/// The `blue_noise` sampler's value of dimension `dim` at pixel (`x`, `y`) in
+/// `frame`, as a 32-bit fixed-point fraction: the dimension's scrambled 1D
+/// sequence at the frame plus the pixel's mask rank (at the dimension's offset
+/// into the tiled mask) over 4096, mod 1.
+#[inline]
+pub fn blue_noise_value(x: u32, y: u32, frame: u32, dim: u32) -> u32 {
+    let offset = pcg_hash(dim ^ BLUE_NOISE_OFFSET_SALT);
+    let wrap = blue_noise::SIZE - 1;
+    let (mx, my) = (x.wrapping_add(offset) & wrap, y.wrapping_add(offset >> blue_noise::LOG2_SIZE) & wrap);
+    let rank = blue_noise::mask().get(((my << blue_noise::LOG2_SIZE) | mx) as usize).copied().unwrap_or(0);
+    // 4096 ranks: rank / 4096 is rank << 20 in 32-bit fixed point.
+    (u32::from(rank) << (32 - 2 * blue_noise::LOG2_SIZE)).wrapping_add(sobol::scrambled_1d(frame, dim))
 }
 
 /// A stream read in order: the n-th call of [`Cursor::next`] returns the
@@ -172,39 +299,138 @@ mod tests {
         (chi2, chi_square_critical(bins - 1, 1e-4))
     }
 
+    /// Pixel `p` of a 512-wide image under `kind`.
+    fn sampler(kind: SamplerKind, p: u32, frame: u32, seed: u32) -> PixelSampler {
+        PixelSampler::for_pixel(kind, (p % 512, p / 512), p, frame, seed)
+    }
+
     #[test]
     fn chi_square_along_a_stream() {
+        // Independent: the numbers of one stream. The stratified samplers: one
+        // dimension over the frames of one pixel (their sequence).
         let s = PixelSampler::new(12345, 3, 9).stream(STREAM_CAMERA);
         let (chi2, crit) = chi_square_uniform((0..200_000).map(|i| s.get(i)), 256);
         assert!(chi2 < crit, "chi2 {chi2} >= critical {crit}");
+        for kind in [SamplerKind::Sobol, SamplerKind::BlueNoise] {
+            let values = (0..200_000).map(|f| sampler(kind, 12345, f, 9).stream(STREAM_CAMERA).get(5));
+            let (chi2, crit) = chi_square_uniform(values, 256);
+            assert!(chi2 < crit, "{kind:?}: chi2 {chi2} >= critical {crit}");
+        }
     }
 
     #[test]
     fn chi_square_across_pixels_and_frames() {
-        let (chi2, crit) = chi_square_uniform(
-            (0..100_000u32).flat_map(|p| {
-                let s = PixelSampler::new(p, p % 7, 0).stream(STREAM_PIXEL);
-                [s.get(0), s.get(1)]
-            }),
-            256,
-        );
-        assert!(chi2 < crit, "chi2 {chi2} >= critical {crit}");
+        for kind in SamplerKind::ALL {
+            let (chi2, crit) = chi_square_uniform(
+                (0..100_000u32).flat_map(|p| {
+                    let s = sampler(kind, p, p % 7, 0).stream(STREAM_CAMERA);
+                    [s.get(0), s.get(1)]
+                }),
+                256,
+            );
+            assert!(chi2 < crit, "{kind:?}: chi2 {chi2} >= critical {crit}");
+        }
     }
 
     #[test]
     fn chi_square_of_2d_pixel_positions() {
-        // Joint uniformity of the (u, v) pixel offsets on a 16 x 16 grid of cells.
-        let mut counts = vec![0u64; 256];
-        let n = 256_000u32;
-        for p in 0..n {
-            let s = PixelSampler::new(p, 0, 1).stream(STREAM_PIXEL);
-            let (u, v) = (s.get(0), s.get(1));
-            counts[(u * 16.0) as usize * 16 + (v * 16.0) as usize] += 1;
+        // Joint uniformity of the (u, v) pixel offsets on a 16 x 16 grid of cells,
+        // over pixels, and (stratified samplers) over the frames of one pixel.
+        for kind in SamplerKind::ALL {
+            for over_frames in [false, true] {
+                let mut counts = vec![0u64; 256];
+                let n = 256_000u32;
+                for i in 0..n {
+                    let s = match (over_frames, kind) {
+                        (true, _) => sampler(kind, 777, i, 1),
+                        // One frame of blue noise repeats every 64 x 64 pixels (its
+                        // pairs come from one tile): tiles over frames instead.
+                        (false, SamplerKind::BlueNoise) => sampler(kind, (i % 4096) % 64 + (i % 4096) / 64 * 512, i / 4096, 1),
+                        (false, _) => sampler(kind, i, 0, 1),
+                    };
+                    let (u, v) = s.stream(STREAM_PIXEL).get_2d(0);
+                    counts[(u * 16.0) as usize * 16 + (v * 16.0) as usize] += 1;
+                }
+                let e = n as f64 / 256.0;
+                let chi2: f64 = counts.iter().map(|&c| (c as f64 - e).powi(2) / e).sum();
+                let crit = chi_square_critical(255, 1e-4);
+                assert!(chi2 < crit, "{kind:?} over frames {over_frames}: chi2 {chi2} >= {crit}");
+            }
         }
-        let e = n as f64 / 256.0;
-        let chi2: f64 = counts.iter().map(|&c| (c as f64 - e).powi(2) / e).sum();
-        let crit = chi_square_critical(255, 1e-4);
-        assert!(chi2 < crit, "chi2 {chi2} >= {crit}");
+    }
+
+    #[test]
+    fn independent_pairs_are_the_streams_numbers() {
+        let s = PixelSampler::new(3, 4, 5).stream(STREAM_ENV_DIR);
+        assert_eq!(s.get_2d(3), (s.get(6), s.get(7)));
+    }
+
+    #[test]
+    fn sobol_pixel_positions_are_a_0_2_net_over_frames() {
+        // The first 2^m frames of one pixel: exactly one point in every
+        // elementary interval of area 2^-m; and one step offset per 1/2^m.
+        for pixel in [0u32, 99, 4095] {
+            for m in 1..=8u32 {
+                let n = 1u32 << m;
+                for a in 0..=m {
+                    let mut seen = vec![false; n as usize];
+                    for f in 0..n {
+                        let (u, v) = sampler(SamplerKind::Sobol, pixel, f, 3).stream(STREAM_PIXEL).get_2d(0);
+                        let cell = (((u * (1 << a) as f32) as u32) << (m - a)) | (v * (1 << (m - a)) as f32) as u32;
+                        assert!(!std::mem::replace(&mut seen[cell as usize], true), "pixel {pixel} m {m} a {a}");
+                    }
+                }
+                let mut cells: Vec<u32> = (0..n)
+                    .map(|f| (sampler(SamplerKind::Sobol, pixel, f, 3).stream(STREAM_CAMERA).get(17) * n as f32) as u32)
+                    .collect();
+                cells.sort_unstable();
+                assert!(cells.iter().copied().eq(0..n), "pixel {pixel} m {m}");
+            }
+        }
+    }
+
+    #[test]
+    fn blue_noise_is_the_mask_in_space_and_stratified_in_time() {
+        let dim = PixelSampler::for_pixel(SamplerKind::BlueNoise, (0, 0), 0, 0, 7).stream(STREAM_CAMERA).dimension(3);
+        let size = blue_noise::SIZE;
+        for frame in [0u32, 5] {
+            // In one frame, a dimension's values over a 64 x 64 tile are the mask's
+            // ranks (at the dimension's offset) plus one shift, mod 1: the tile's
+            // order is a rotation of a blue-noise mask's.
+            let shift = sobol::scrambled_1d(frame, dim);
+            let mut ranks: Vec<u32> = (0..size * size)
+                .map(|i| {
+                    let v = blue_noise_value(i % size + 64 * 3, i / size + 64, frame, dim);
+                    v.wrapping_sub(shift) >> 20
+                })
+                .collect();
+            ranks.sort_unstable();
+            assert!(ranks.iter().copied().eq(0..size * size), "frame {frame}");
+        }
+        // Over frames, a pixel's values less its rank are a (0, 1)-sequence.
+        for m in 1..=10u32 {
+            let n = 1u32 << m;
+            let rank = blue_noise_value(5, 9, 0, dim).wrapping_sub(sobol::scrambled_1d(0, dim));
+            let mut cells: Vec<u32> =
+                (0..n).map(|f| blue_noise_value(5, 9, f, dim).wrapping_sub(rank) >> (32 - m)).collect();
+            cells.sort_unstable();
+            assert!(cells.iter().copied().eq(0..n), "m {m}");
+        }
+    }
+
+    #[test]
+    fn samplers_are_reproducible_and_differ_by_seed_and_pixel() {
+        for kind in SamplerKind::ALL {
+            let a = sampler(kind, 1000, 3, 2).stream(STREAM_LIGHT_BASE + 4);
+            assert_eq!(a.get(2), sampler(kind, 1000, 3, 2).stream(STREAM_LIGHT_BASE + 4).get(2));
+            assert_ne!(a.get(2), sampler(kind, 1000, 3, 3).stream(STREAM_LIGHT_BASE + 4).get(2), "{kind:?}");
+            assert_ne!(a.get(2), sampler(kind, 1001, 3, 2).stream(STREAM_LIGHT_BASE + 4).get(2), "{kind:?}");
+            assert_ne!(a.get(2), a.get(3), "{kind:?}");
+            for f in 0..1000 {
+                let v = sampler(kind, 1000, f, 2).stream(STREAM_PIXEL).get_2d(0);
+                assert!((0.0..1.0).contains(&v.0) && (0.0..1.0).contains(&v.1));
+            }
+        }
     }
 
     #[test]

@@ -36,6 +36,30 @@ fn random_numbers_are_bit_identical() {
 
 #[test]
 #[ignore = "needs a GPU adapter (lavapipe: mesa-vulkan-drivers); run with --include-ignored"]
+fn every_sampler_draws_bit_identical_numbers() {
+    use volscope::rng::{STREAM_CAMERA, STREAM_PIXEL, SamplerKind};
+    let ctx = common::gpu();
+    let scene = volscope::gpu::gpu_types::SceneParams::default();
+    // Pixels over more than one mask tile, early and late frames, several seeds.
+    let mut inputs = Vec::new();
+    for i in 0..4096u32 {
+        let (x, y) = (volscope::rng::pcg_hash(i) % 1920, i % 1080);
+        let frame = [0, 1, 2, 3, 255, 256, 100_000, u32::MAX][(i % 8) as usize];
+        inputs.push([y * 1920 + x, x | (y << 16), frame, i % 3]);
+    }
+    for kind in SamplerKind::ALL {
+        let out = run_kernel(&ctx, Kernel::Sampler(kind), &inputs, &[0; 256], &scene).unwrap();
+        for (q, o) in inputs.iter().zip(&out) {
+            let p = PixelSampler::for_pixel(kind, (q[1] & 0xFFFF, q[1] >> 16), q[0], q[2], q[3]);
+            let (cam, (u, v)) = (p.stream(STREAM_CAMERA), p.stream(STREAM_PIXEL).get_2d(0));
+            let expected = [cam.get(0), cam.get(37), u, v];
+            assert_eq!(o.map(f32::to_bits), expected.map(f32::to_bits), "{kind:?} input {q:?}");
+        }
+    }
+}
+
+#[test]
+#[ignore = "needs a GPU adapter (lavapipe: mesa-vulkan-drivers); run with --include-ignored"]
 fn henyey_greenstein_matches_to_float_rounding() {
     let ctx = common::gpu();
     let mut inputs = Vec::new();

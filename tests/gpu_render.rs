@@ -106,6 +106,21 @@ fn integrator_variants_render_the_same_on_both_backends() {
             check(&format!("{preset}, {label}"), common::preset(preset, o), 40, 30, 2);
         }
     }
+    // The samplers draw the same numbers on both backends (gpu_kernels.rs), so
+    // they render the same images; and empty-space skipping, on and off, on the
+    // preset with empty cells, forward and backward.
+    let sampling: &[(&str, &[&str])] = &[
+        ("sobol", &["render.sampler=sobol"]),
+        ("blue noise", &["render.sampler=blue_noise"]),
+        ("sobol, volpath", &["render.sampler=sobol", "render.integrator=volpath", "render.max_bounces=4"]),
+        ("no skipping", &["render.skip_empty=false"]),
+        ("skipping, backward", &["render.skip_empty=true", "render.march=backward"]),
+    ];
+    for (label, o) in sampling {
+        for preset in ["homogeneous_sphere", "baked_cloud"] {
+            check(&format!("{preset}, {label}"), common::preset(preset, o), 40, 30, 2);
+        }
+    }
     // Box volumes: the grid preset, and a homogeneous box (closed-form light
     // through slabs, and axis-parallel light rays).
     check("box, homogeneous", common::preset("baked_cloud", &["medium.density=1.5"]), 40, 30, 2);

@@ -25,10 +25,10 @@ use std::time::{Duration, Instant};
 /// every CPU sample starts from (the renderer, and the bench's path counts).
 #[inline]
 pub fn camera_sample(scene: &RenderScene, x: u32, y: u32, size: ImageSize, frame: u32) -> (Ray, PixelSampler) {
-    let sampler = PixelSampler::new(y * size.width + x, frame, scene.settings.seed);
-    let (u, v) = if scene.settings.pixel_jitter {
-        let s = sampler.stream(STREAM_PIXEL);
-        (s.get(0), s.get(1))
+    let s = &scene.settings;
+    let sampler = PixelSampler::for_pixel(s.sampler, (x, y), y * size.width + x, frame, s.seed);
+    let (u, v) = if s.pixel_jitter {
+        sampler.stream(STREAM_PIXEL).get_2d(0)
     } else {
         (0.5, 0.5)
     };

@@ -29,21 +29,21 @@ use volscope::scene::{IntegratorKind, Scene};
 pub struct BenchArgs {
     /// Presets to measure (default: all).
     #[arg(long = "preset", value_name = "NAME")]
-    presets: Vec<String>,
+    pub(super) presets: Vec<String>,
     /// Image width (default 512; the GPU default measures 512x512 and 1920x1080;
     /// with --volpath-goals, replaces both goals' sizes).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=16384))]
-    width: Option<u32>,
+    pub(super) width: Option<u32>,
     /// Image height (default 512).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=16384))]
-    height: Option<u32>,
+    pub(super) height: Option<u32>,
     /// Also measure the goal configuration (scratchapixel_noise with 128 steps and
     /// 32 marched light steps, with the density baked and evaluated directly).
     #[arg(long)]
     goal: bool,
     /// Renderer to measure: cpu or gpu.
     #[arg(long, default_value = "cpu", value_parser = parse_backend)]
-    backend: Backend,
+    pub(super) backend: Backend,
     /// Timed frames per configuration (after one warm-up frame).
     #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(1..=100_000))]
     frames: u32,
@@ -75,6 +75,17 @@ pub struct BenchArgs {
     /// Seconds of rendering for the second volpath goal (default 10).
     #[arg(long, value_parser = positive_secs, requires = "volpath_goals")]
     goal_secs: Option<f64>,
+    /// Instead of frame times, the time until each sampler's image is within 1 %
+    /// and 0.1 % relative RMSE of a converged reference, side by side (default
+    /// presets homogeneous_sphere and baked_cloud, at 64x64).
+    #[arg(long, conflicts_with_all = ["goal", "no_general", "bake_accuracy", "volpath", "no_marcher", "volpath_goals"])]
+    time_to_error: bool,
+    /// Seconds of rendering per configuration with --time-to-error.
+    #[arg(long, default_value_t = 30.0, value_parser = positive_secs, requires = "time_to_error")]
+    pub(super) max_secs: f64,
+    /// Frames of each half of the reference with --time-to-error.
+    #[arg(long, default_value_t = 512, value_parser = clap::value_parser!(u32).range(2..=1_000_000), requires = "time_to_error")]
+    pub(super) reference_frames: u32,
 }
 
 fn positive_secs(s: &str) -> Result<f64, String> {
@@ -86,6 +97,9 @@ pub fn run(a: BenchArgs) -> Result<()> {
     let gpu = context_for(a.backend, true)?;
     if a.volpath_goals {
         return volpath_goals(&a, gpu.as_ref());
+    }
+    if a.time_to_error {
+        return super::bench_tte::run(&a, &a.presets, gpu.as_ref());
     }
     if a.no_marcher && !a.volpath && !a.bake_accuracy {
         bail!("--no-marcher leaves nothing to measure: add --volpath or --bake-accuracy");

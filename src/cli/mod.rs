@@ -2,6 +2,7 @@
 
 mod bake;
 mod bench;
+mod bench_tte;
 mod render;
 mod study;
 mod view;

@@ -5,16 +5,69 @@
 //! How it works: a world point maps to continuous voxel coordinates
 //! `g = (p - min) / cell - 0.5`, where integer g are cell centres. g is clamped to
 //! [0, res - 1] per axis (the clamp-to-edge rule), split into a base index and a
-//! fraction, and the eight neighbours are blended. Data are x fastest, then y, then z.
+//! fraction, and the eight neighbours are blended.
+//!
+//! The voxels are stored in bricks of 4 x 4 x 4 (the resolution padded up to a
+//! multiple of 4 on each axis, the padding never read), bricks x fastest, then y,
+//! then z, and inside a brick x fastest too. A voxel's offset is the sum of three
+//! per-axis offsets ([`AxisOffsets`]), so a lookup computes six of them for its
+//! eight neighbours. Why: a trilinear lookup in a plain x-fastest 256^3 grid
+//! touches four cache lines spread over two 256 KiB-apart slices, and the ray
+//! marcher was bound by those misses (half of a frame of the baked
+//! `scratchapixel_noise` in `Grid::lookup`, measured with perf); in a brick the
+//! four voxels of one z plane share one 64-byte line and the two planes are
+//! neighbours. [`Grid::to_linear`] gives the x-fastest order back for files and
+//! the GPU, whose caches are built for buffers read this way.
 
 use glam::{UVec3, Vec3};
 use rayon::prelude::*;
+
+/// log2 of the brick edge in voxels.
+const BRICK_LOG2: u32 = 2;
+/// Brick edge in voxels.
+const BRICK: u32 = 1 << BRICK_LOG2;
+/// Voxels per brick.
+const BRICK_VOXELS: usize = (BRICK * BRICK * BRICK) as usize;
+
+/// The offsets of voxel coordinate `i` along one axis: `(i / 4) * brick_stride +
+/// (i % 4) * voxel_stride`; a voxel's offset in the brick storage is the sum of
+/// its three axes' offsets.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct AxisOffsets {
+    brick_stride: usize,
+    voxel_stride: usize,
+}
+
+impl AxisOffsets {
+    #[inline(always)]
+    fn at(self, i: u32) -> usize {
+        (i >> BRICK_LOG2) as usize * self.brick_stride + (i & (BRICK - 1)) as usize * self.voxel_stride
+    }
+}
+
+/// Per axis, for each voxel coordinate i, the offsets of i and of its upper
+/// neighbour min(i + 1, res - 1): a lookup reads its six offsets from these
+/// small tables (cached after the first rays) instead of computing them, and the
+/// clamp of the neighbour is built in.
+fn neighbour_tables(res: UVec3, axes: &[AxisOffsets; 3]) -> [Vec<[u32; 2]>; 3] {
+    std::array::from_fn(|a| {
+        let n = res[a];
+        // Offsets fit u32: `Grid::new` refuses grids of more than u32::MAX voxels
+        // (with padding).
+        (0..n).map(|i| [axes[a].at(i) as u32, axes[a].at((i + 1).min(n - 1)) as u32]).collect()
+    })
+}
 
 /// A density grid in a world-space box.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Grid {
     res: UVec3,
-    data: Vec<f32>,
+    /// The voxels in bricks (see the module doc).
+    bricks: Vec<f32>,
+    /// Per-axis offsets into `bricks`.
+    axes: [AxisOffsets; 3],
+    /// [`neighbour_tables`].
+    pairs: [Vec<[u32; 2]>; 3],
     min: Vec3,
     max: Vec3,
     /// res / (max - min): voxels per unit length on each axis.
@@ -29,30 +82,78 @@ pub(crate) fn resolution_for(min: Vec3, max: Vec3, res_longest: u32) -> UVec3 {
     UVec3::new(r(extent.x), r(extent.y), r(extent.z))
 }
 
+/// Bricks per axis and the axes' offsets for resolution `res`.
+fn layout(res: UVec3) -> (UVec3, [AxisOffsets; 3]) {
+    let n = (res + (BRICK - 1)) >> BRICK_LOG2;
+    let axes = [
+        AxisOffsets { brick_stride: BRICK_VOXELS, voxel_stride: 1 },
+        AxisOffsets { brick_stride: BRICK_VOXELS * n.x as usize, voxel_stride: BRICK as usize },
+        AxisOffsets { brick_stride: BRICK_VOXELS * n.x as usize * n.y as usize, voxel_stride: (BRICK * BRICK) as usize },
+    ];
+    (n, axes)
+}
+
+/// Whether every offset of the padded brick storage of `res` fits a u32.
+fn fits_u32(res: UVec3) -> bool {
+    let n = ((res + (BRICK - 1)) >> BRICK_LOG2).as_u64vec3();
+    n.x * n.y * n.z * BRICK_VOXELS as u64 <= u32::MAX as u64
+}
+
 impl Grid {
+    /// The empty brick storage of `res` and its axes.
+    fn storage(res: UVec3) -> (Vec<f32>, [AxisOffsets; 3]) {
+        let (n, axes) = layout(res);
+        (vec![0.0; n.x as usize * n.y as usize * n.z as usize * BRICK_VOXELS], axes)
+    }
+
+    #[inline(always)]
+    fn offset(&self, x: u32, y: u32, z: u32) -> usize {
+        self.axes[0].at(x) + self.axes[1].at(y) + self.axes[2].at(z)
+    }
+
     /// A grid from data laid out x fastest; `data.len()` must be the voxel count.
     pub fn new(res: UVec3, data: Vec<f32>, min: Vec3, max: Vec3) -> Option<Self> {
         let count = res.x as usize * res.y as usize * res.z as usize;
         if count == 0 || data.len() != count || !(max.cmpgt(min).all()) {
             return None;
         }
-        Some(Self { res, data, min, max, voxels_per_unit: res.as_vec3() / (max - min) })
+        if !fits_u32(res) {
+            return None;
+        }
+        let (bricks, axes) = Self::storage(res);
+        let pairs = neighbour_tables(res, &axes);
+        let mut g = Self { res, bricks, axes, pairs, min, max, voxels_per_unit: res.as_vec3() / (max - min) };
+        let mut values = data.into_iter();
+        for z in 0..res.z {
+            for y in 0..res.y {
+                for x in 0..res.x {
+                    let o = g.offset(x, y, z);
+                    g.bricks[o] = values.next().unwrap_or(0.0);
+                }
+            }
+        }
+        Some(g)
     }
 
-    /// A grid whose voxel values are `f(voxel centre)`, computed in parallel over z slices.
+    /// A grid whose voxel values are `f(voxel centre)`, computed in parallel over
+    /// slabs of one brick's depth.
     pub fn from_fn(res: UVec3, min: Vec3, max: Vec3, f: impl Fn(Vec3) -> f32 + Sync) -> Self {
         let cell = (max - min) / res.as_vec3();
-        let slice = res.x as usize * res.y as usize;
-        let mut data = vec![0.0f32; slice * res.z as usize];
-        data.par_chunks_mut(slice).enumerate().for_each(|(z, out)| {
-            for y in 0..res.y as usize {
-                for x in 0..res.x as usize {
-                    let p = min + (Vec3::new(x as f32, y as f32, z as f32) + 0.5) * cell;
-                    out[y * res.x as usize + x] = f(p);
+        let (mut bricks, axes) = Self::storage(res);
+        let slab = axes[2].brick_stride;
+        bricks.par_chunks_mut(slab).enumerate().for_each(|(bz, out)| {
+            let z0 = bz as u32 * BRICK;
+            for z in z0..(z0 + BRICK).min(res.z) {
+                for y in 0..res.y {
+                    for x in 0..res.x {
+                        let p = min + (Vec3::new(x as f32, y as f32, z as f32) + 0.5) * cell;
+                        out[axes[0].at(x) + axes[1].at(y) + axes[2].at(z - z0)] = f(p);
+                    }
                 }
             }
         });
-        Self { res, data, min, max, voxels_per_unit: res.as_vec3() / (max - min) }
+        let pairs = neighbour_tables(res, &axes);
+        Self { res, bricks, axes, pairs, min, max, voxels_per_unit: res.as_vec3() / (max - min) }
     }
 
     /// Voxels per axis.
@@ -71,9 +172,22 @@ impl Grid {
         self.voxels_per_unit
     }
 
-    /// The voxel values, x fastest.
-    pub fn data(&self) -> &[f32] {
-        &self.data
+    /// The number of voxels.
+    pub fn voxel_count(&self) -> usize {
+        self.res.x as usize * self.res.y as usize * self.res.z as usize
+    }
+
+    /// The voxel values, x fastest (a copy out of the bricks: for files and the GPU).
+    pub fn to_linear(&self) -> Vec<f32> {
+        let mut out = Vec::with_capacity(self.voxel_count());
+        for z in 0..self.res.z {
+            for y in 0..self.res.y {
+                for x in 0..self.res.x {
+                    out.push(self.voxel(x, y, z));
+                }
+            }
+        }
+        out
     }
 
     /// The same values placed in another box.
@@ -87,23 +201,23 @@ impl Grid {
         Some(self)
     }
 
-    /// Multiplies every value by `s`.
+    /// Multiplies every value by `s` (the padding is 0 and stays 0).
     pub fn scaled(mut self, s: f32) -> Self {
         if s != 1.0 {
-            self.data.iter_mut().for_each(|v| *v *= s);
+            self.bricks.iter_mut().for_each(|v| *v *= s);
         }
         self
     }
 
-    /// Largest value.
+    /// Largest value (at least 0: the padding voxels are 0).
     pub fn max_value(&self) -> f32 {
-        self.data.iter().copied().fold(0.0, f32::max)
+        self.bricks.iter().copied().fold(0.0, f32::max)
     }
 
     /// The value of voxel (x, y, z).
     #[inline]
     pub fn voxel(&self, x: u32, y: u32, z: u32) -> f32 {
-        self.data[((z * self.res.y + y) * self.res.x + x) as usize]
+        self.bricks[self.offset(x, y, z)]
     }
 
     /// Trilinear, cell-centred lookup at world point `p`; 0 outside the box.
@@ -116,16 +230,16 @@ impl Grid {
         let g = ((p - self.min) * self.voxels_per_unit - 0.5).clamp(Vec3::ZERO, hi);
         // g >= 0 after the clamp, so truncation is the floor (and compiles to a
         // conversion, where `floor` is a libm call without SSE4.1).
-        let base = g.as_uvec3().min(self.res - 1);
+        let base = g.as_uvec3();
         let f = g - base.as_vec3();
-        let next = (base + 1).min(self.res - 1);
-        let (rx, rxy) = (self.res.x as usize, self.res.x as usize * self.res.y as usize);
-        let idx = |x: u32, y: u32, z: u32| z as usize * rxy + y as usize * rx + x as usize;
-        let d = &self.data;
-        let c00 = lerp(d[idx(base.x, base.y, base.z)], d[idx(next.x, base.y, base.z)], f.x);
-        let c10 = lerp(d[idx(base.x, next.y, base.z)], d[idx(next.x, next.y, base.z)], f.x);
-        let c01 = lerp(d[idx(base.x, base.y, next.z)], d[idx(next.x, base.y, next.z)], f.x);
-        let c11 = lerp(d[idx(base.x, next.y, next.z)], d[idx(next.x, next.y, next.z)], f.x);
+        let [[x0, x1], [y0, y1], [z0, z1]] =
+            [self.pairs[0][base.x as usize], self.pairs[1][base.y as usize], self.pairs[2][base.z as usize]]
+                .map(|p| p.map(|o| o as usize));
+        let d = &self.bricks;
+        let c00 = lerp(d[x0 + y0 + z0], d[x1 + y0 + z0], f.x);
+        let c10 = lerp(d[x0 + y1 + z0], d[x1 + y1 + z0], f.x);
+        let c01 = lerp(d[x0 + y0 + z1], d[x1 + y0 + z1], f.x);
+        let c11 = lerp(d[x0 + y1 + z1], d[x1 + y1 + z1], f.x);
         lerp(lerp(c00, c10, f.y), lerp(c01, c11, f.y), f.z)
     }
 }

@@ -134,7 +134,7 @@ pub fn read_vol(path: &Path) -> Result<Grid, VolError> {
 pub fn encode_vol(grid: &Grid) -> Vec<u8> {
     let res = grid.resolution();
     let (min, max) = grid.bounds();
-    let mut out = Vec::with_capacity(HEADER_BYTES as usize + grid.data().len() * 4);
+    let mut out = Vec::with_capacity(HEADER_BYTES as usize + grid.voxel_count() * 4);
     out.extend_from_slice(b"VOL");
     out.push(3);
     for v in [1i32, res.x as i32, res.y as i32, res.z as i32, 1] {
@@ -143,7 +143,7 @@ pub fn encode_vol(grid: &Grid) -> Vec<u8> {
     for v in [min.x, min.y, min.z, max.x, max.y, max.z] {
         out.extend_from_slice(&v.to_le_bytes());
     }
-    for v in grid.data() {
+    for v in grid.to_linear() {
         out.extend_from_slice(&v.to_le_bytes());
     }
     out

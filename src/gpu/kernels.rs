@@ -23,6 +23,9 @@ pub enum Kernel {
     /// in (ray_dir, g) as f32 bits -> the HG sample for numbers 0 and 1 of
     /// stream 0 of pixel (thread index, frame 0, seed 0).
     SampleHg,
+    /// in (pixel index, x | y << 16, frame, seed) -> numbers 0 and 37 of
+    /// `STREAM_CAMERA` and pair 0 of `STREAM_PIXEL`, by this sampler.
+    Sampler(crate::rng::SamplerKind),
 }
 
 impl Kernel {
@@ -32,6 +35,7 @@ impl Kernel {
             Kernel::Phase => "phase_kernel",
             Kernel::Noise => "noise_kernel",
             Kernel::SampleHg => "sample_kernel",
+            Kernel::Sampler(_) => "sampler_kernel",
         }
     }
 }
@@ -47,6 +51,10 @@ pub fn run_kernel(
 ) -> Result<Vec<[f32; 4]>, GpuError> {
     let device = &ctx.device;
     let module = create_module(ctx, "kernels", super::shaders::kernels())?;
+    let constants: Vec<(&str, f64)> = match kernel {
+        Kernel::Sampler(kind) => vec![("SAMPLER", kind.code() as f64)],
+        _ => Vec::new(),
+    };
     let pipeline = ctx
         .scoped("creating a test kernel", || {
             device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
@@ -54,7 +62,10 @@ pub fn run_kernel(
                 layout: None,
                 module: &module,
                 entry_point: Some(kernel.entry_point()),
-                compilation_options: Default::default(),
+                compilation_options: wgpu::PipelineCompilationOptions {
+                    constants: &constants,
+                    ..Default::default()
+                },
                 cache: None,
             })
         })
@@ -79,12 +90,17 @@ pub fn run_kernel(
     });
     let perm_buf = init("perm", bytemuck::cast_slice(perm), wgpu::BufferUsages::STORAGE);
     let scene_buf = init("scene", bytemuck::bytes_of(scene), wgpu::BufferUsages::UNIFORM);
+    let mask = crate::rng::blue_noise::mask_u32();
+    let mask_buf = init("blue-noise mask", bytemuck::cast_slice(&mask), wgpu::BufferUsages::STORAGE);
     ctx.scoped("running a test kernel", || {
         // The automatic layout keeps only the bindings this entry point uses.
         let layout = pipeline.get_bind_group_layout(0);
-        let all = [(0, &input), (1, &output), (2, &perm_buf), (3, &scene_buf)];
+        let all = [(0, &input), (1, &output), (2, &perm_buf), (3, &scene_buf), (4, &mask_buf)];
+        // rng.wgsl reads the mask in a branch on SAMPLER: statically used by
+        // every kernel that draws numbers, whatever the sampler.
         let used: &[u32] = match kernel {
-            Kernel::Rng | Kernel::Phase | Kernel::SampleHg => &[0, 1],
+            Kernel::Phase => &[0, 1],
+            Kernel::Rng | Kernel::SampleHg | Kernel::Sampler(_) => &[0, 1, 4],
             Kernel::Noise => &[0, 1, 2, 3],
         };
         let entries: Vec<_> = all

@@ -6,6 +6,8 @@ use crate::integrator::KernelFeatures;
 #[cfg(any(test, feature = "test-support"))]
 use crate::integrator::{DensityKind, LightKind};
 use crate::scene::{IntegratorKind, Termination, TransmittanceEstimator};
+#[cfg(any(test, feature = "test-support"))]
+use crate::scene::SamplerKind;
 
 /// The values of the overridable constants in shaders/render.wgsl (keep the names
 /// in sync with its `override` declarations; the naga test builds every value).
@@ -31,6 +33,8 @@ pub fn pipeline_constants(f: &KernelFeatures) -> Vec<(&'static str, f64)> {
         ("VOLPATH", b(f.integrator == IntegratorKind::Volpath)),
         ("ENV", b(f.env)),
         ("ESTIMATOR", estimator_code(f.estimator)),
+        ("SAMPLER", f.sampler.code() as f64),
+        ("SKIP_EMPTY", b(f.skip_empty)),
     ]
 }
 
@@ -68,6 +72,8 @@ pub fn covering_set() -> Vec<KernelFeatures> {
                         pixel_jitter: bit(7),
                         integrator: IntegratorKind::RayMarch,
                         env: bit(1),
+                        sampler: SamplerKind::ALL[v.len() % 3],
+                        skip_empty: bit(2) && density != DensityKind::Constant,
                         estimator: TransmittanceEstimator::Ratio,
                     });
                 }
@@ -94,6 +100,8 @@ pub fn covering_set() -> Vec<KernelFeatures> {
                     pixel_jitter: bit(7),
                     integrator: IntegratorKind::Volpath,
                     env: bit(1),
+                    sampler: SamplerKind::ALL[v.len() % 3],
+                    skip_empty: false,
                     estimator,
                 });
             }

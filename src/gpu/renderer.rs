@@ -63,6 +63,8 @@ pub struct GpuRenderer {
     perm_buf: wgpu::Buffer,
     /// The majorant cells, with the grid they came from (None: a uniform bound).
     majorant_buf: (Option<Arc<MajorantGrid>>, wgpu::Buffer),
+    /// The blue-noise mask's ranks (`render.sampler = "blue_noise"`).
+    blue_noise_buf: wgpu::Buffer,
     layout: wgpu::BindGroupLayout,
     pipeline_layout: wgpu::PipelineLayout,
     module: wgpu::ShaderModule,
@@ -120,6 +122,7 @@ impl GpuRenderer {
                 storage_entry(4, true),
                 storage_entry(5, true),
                 storage_entry(6, true),
+                storage_entry(7, true),
             ],
         });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -164,6 +167,12 @@ impl GpuRenderer {
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
         });
         let majorant_buf = majorant_buffer(ctx, &scene)?;
+        // The same for every scene; 16 KiB, so it is bound whatever the sampler.
+        let blue_noise_buf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("blue-noise mask"),
+            contents: bytemuck::cast_slice(&crate::rng::blue_noise::mask_u32()),
+            usage: wgpu::BufferUsages::STORAGE,
+        });
         let timestamps = ctx.has_timestamps().then(|| Timestamps {
             queries: device.create_query_set(&wgpu::QuerySetDescriptor {
                 label: Some("frame timestamps"),
@@ -187,7 +196,16 @@ impl GpuRenderer {
         let bind_group = Self::make_bind_group(
             device,
             &layout,
-            [&scene_buf, &frame_buf, &accum_buf, &density_buf.1, &light_depth_buf.1, &perm_buf, &majorant_buf.1],
+            [
+                &scene_buf,
+                &frame_buf,
+                &accum_buf,
+                &density_buf.1,
+                &light_depth_buf.1,
+                &perm_buf,
+                &majorant_buf.1,
+                &blue_noise_buf,
+            ],
         );
         let features = KernelFeatures::for_scene(&scene, KernelPath::Specialized);
         let mut r = Self {
@@ -205,6 +223,7 @@ impl GpuRenderer {
             light_depth_buf,
             perm_buf,
             majorant_buf,
+            blue_noise_buf,
             layout,
             pipeline_layout,
             module,
@@ -219,7 +238,7 @@ impl GpuRenderer {
     fn make_bind_group(
         device: &wgpu::Device,
         layout: &wgpu::BindGroupLayout,
-        b: [&wgpu::Buffer; 7],
+        b: [&wgpu::Buffer; 8],
     ) -> wgpu::BindGroup {
         let frame =
             wgpu::BufferBinding { buffer: b[1], offset: 0, size: NonZeroU64::new(size_of::<FrameParams>() as u64) };
@@ -234,6 +253,7 @@ impl GpuRenderer {
                 wgpu::BindGroupEntry { binding: 4, resource: b[4].as_entire_binding() },
                 wgpu::BindGroupEntry { binding: 5, resource: b[5].as_entire_binding() },
                 wgpu::BindGroupEntry { binding: 6, resource: b[6].as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 7, resource: b[7].as_entire_binding() },
             ],
         })
     }
@@ -250,6 +270,7 @@ impl GpuRenderer {
                 &self.light_depth_buf.1,
                 &self.perm_buf,
                 &self.majorant_buf.1,
+                &self.blue_noise_buf,
             ],
         );
     }

@@ -22,9 +22,9 @@ pub(crate) fn grid_buffer(
     label: &'static str,
     grid: Option<&Arc<Grid>>,
 ) -> Result<wgpu::Buffer, GpuError> {
-    let placeholder = [0.0f32; 4];
-    let data: &[f32] = grid.map(|g| g.data()).unwrap_or(&placeholder);
-    let bytes = std::mem::size_of_val(data) as u64;
+    // The GPU reads the x-fastest layout (`shaders/grid.wgsl`).
+    let data: Vec<f32> = grid.map(|g| g.to_linear()).unwrap_or_else(|| vec![0.0; 4]);
+    let bytes = std::mem::size_of_val(data.as_slice()) as u64;
     if let Some(g) = grid {
         let r = g.resolution();
         check_size(ctx, format!("the {label} ({} x {} x {} voxels)", r.x, r.y, r.z), bytes)?;
@@ -32,7 +32,7 @@ pub(crate) fn grid_buffer(
     ctx.scoped("uploading a grid", || {
         ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some(label),
-            contents: bytemuck::cast_slice(data),
+            contents: bytemuck::cast_slice(&data),
             usage: wgpu::BufferUsages::STORAGE,
         })
     })

@@ -49,6 +49,10 @@ pub fn trace_observed<O: MarchObserver>(
     };
     let emission = m.emission.unwrap_or(Vec3::ZERO);
     let dir = scene.light.dir_to_light;
+    let skip = match (&scene.majorant, f.skip_empty) {
+        (crate::render_scene::Majorant::Grid(g), true) => Some(g.as_ref()),
+        _ => None,
+    };
     let env = f.env.then_some(EnvLight { radiance: scene.background, shape: scene.shape, hg: f.hg.then_some(m.g) });
     macro_rules! go {
         ($density:expr, $light:expr) => {
@@ -62,6 +66,7 @@ pub fn trace_observed<O: MarchObserver>(
                     emission,
                     settings: s,
                     env,
+                    skip,
                 },
                 f,
                 ray,

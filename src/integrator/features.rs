@@ -76,6 +76,11 @@ pub struct KernelFeatures {
     pub integrator: IntegratorKind,
     /// The background lights the medium (an environment light).
     pub env: bool,
+    /// How the random numbers relate across frames and pixels.
+    pub sampler: crate::rng::SamplerKind,
+    /// The ray marcher skips subsegments in empty majorant cells (a heterogeneous
+    /// density with a majorant grid only).
+    pub skip_empty: bool,
     /// Shadow-ray transmittance estimator (volpath, heterogeneous media; else
     /// always `Ratio`, so that it never splits the pipeline cache for nothing).
     pub estimator: TransmittanceEstimator,
@@ -106,6 +111,10 @@ impl KernelFeatures {
             pixel_jitter: s.pixel_jitter,
             integrator: s.integrator,
             env: scene.background_lights,
+            sampler: s.sampler,
+            skip_empty: s.skip_empty
+                && s.integrator == IntegratorKind::RayMarch
+                && matches!(scene.majorant, crate::render_scene::Majorant::Grid(_)),
             estimator: if s.integrator == IntegratorKind::Volpath && density != DensityKind::Constant {
                 s.transmittance
             } else {

@@ -19,8 +19,10 @@ use crate::limits::MAX_DENSITY;
 use crate::render_scene::IntegratorSettings;
 use crate::rng::{PixelSampler, STREAM_CAMERA, STREAM_ENV_DIR, STREAM_ENV_LIGHT_BASE, STREAM_ROULETTE, Stream};
 use crate::scene::{March, Termination};
+use crate::majorant::MajorantGrid;
 use crate::shape::Shape;
 use glam::Vec3;
+use super::skip::Occupancy;
 
 /// The background as a uniform environment that lights the medium
 /// (`background_lights`): at each camera sample, one direction w drawn from the
@@ -35,6 +37,9 @@ pub struct EnvLight {
     /// HG asymmetry; `None` for an isotropic medium.
     pub hg: Option<f32>,
 }
+
+/// Samples whose densities a forward march looks up before it uses them.
+const DENSITY_CHUNK: usize = 16;
 
 /// One camera-ray subsegment as the marcher computed it (the ray probe shows these).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -55,11 +60,17 @@ pub struct Subsegment {
 
 /// Receives each subsegment of a march; `()` receives nothing and costs nothing.
 pub trait MarchObserver {
+    /// Whether it looks at what it receives (false: a skipped subsegment's
+    /// sample position is not worth computing).
+    const OBSERVES: bool = true;
+
     /// Called once per subsegment, in marching order.
     fn subsegment(&mut self, s: &Subsegment);
 }
 
 impl MarchObserver for () {
+    const OBSERVES: bool = false;
+
     #[inline(always)]
     fn subsegment(&mut self, _s: &Subsegment) {}
 }
@@ -88,6 +99,9 @@ pub struct Marcher<'a, D: ?Sized, L> {
     pub settings: &'a IntegratorSettings,
     /// The environment light, where the background lights the medium.
     pub env: Option<EnvLight>,
+    /// The majorant grid whose empty cells the march skips
+    /// (`KernelFeatures::skip_empty`), else `None`.
+    pub skip: Option<&'a MajorantGrid>,
 }
 
 /// What every subsegment of one ray shares.
@@ -140,10 +154,71 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Marcher<'_, D, L> {
     /// Subsegment `i` of the ray `m`.
     #[inline]
     pub fn subsegment<const SCATTER: bool, const EMIT: bool>(&self, m: &MarchInputs, i: u32) -> Subsegment {
-        let s = self.settings;
-        let u = if s.jitter { m.cam.get(i) } else { 0.5 };
+        let (t, p) = self.sample_point(m, i);
+        let d = if D::CONSTANT { m.constant.density } else { self.density.density(p).min(MAX_DENSITY) };
+        let light_t = self.light_at::<SCATTER>(m, i, p, d);
+        self.subsegment_at::<SCATTER, EMIT>(m, i, t, p, d, light_t)
+    }
+
+    /// The transmittance toward the light of sample `i` at `p` (density `d`):
+    /// only where the sample scatters (1 elsewhere, never used).
+    #[inline(always)]
+    fn light_at<const SCATTER: bool>(&self, m: &MarchInputs, i: u32, p: Vec3, d: f32) -> Vec3 {
+        if SCATTER && d > 0.0 { self.light.transmittance(p, i, m.sampler) } else { Vec3::ONE }
+    }
+
+    /// Subsegment `i` where the occupancy says it is empty: no lookup; its sample
+    /// position only for an observer that looks.
+    #[inline(always)]
+    fn skipped(&self, m: &MarchInputs, i: u32, observes: bool) -> Subsegment {
+        let t = if observes { self.sample_point(m, i).0 } else { 0.0 };
+        Subsegment {
+            index: i,
+            t,
+            density: 0.0,
+            attenuation: Vec3::ONE,
+            weighted_source: Vec3::ZERO,
+            light_transmittance: Vec3::ONE,
+        }
+    }
+
+    /// Subsegment `i`, or the empty one where `occupancy` rules density out.
+    #[inline(always)]
+    fn subsegment_or_skip<const SCATTER: bool, const EMIT: bool>(
+        &self,
+        m: &MarchInputs,
+        i: u32,
+        occupancy: &mut Option<Occupancy>,
+        observes: bool,
+    ) -> Subsegment {
+        if occupancy.as_mut().is_some_and(|o| !o.occupied(i)) {
+            self.skipped(m, i, observes)
+        } else {
+            self.subsegment::<SCATTER, EMIT>(m, i)
+        }
+    }
+
+    /// The ray parameter and position of camera sample `i`.
+    #[inline(always)]
+    fn sample_point(&self, m: &MarchInputs, i: u32) -> (f32, Vec3) {
+        let u = if self.settings.jitter { m.cam.get(i) } else { 0.5 };
         let t = m.t0 + (i as f32 + u) * m.dx;
-        let p = m.ray.at(t);
+        (t, m.ray.at(t))
+    }
+
+    /// Subsegment `i`, its sample at `t` (point `p`) of density `d` (clamped),
+    /// with `light_t` from [`Self::light_at`].
+    #[inline(always)]
+    fn subsegment_at<const SCATTER: bool, const EMIT: bool>(
+        &self,
+        m: &MarchInputs,
+        i: u32,
+        t: f32,
+        p: Vec3,
+        d: f32,
+        light_t: Vec3,
+    ) -> Subsegment {
+        let s = self.settings;
         let empty = Subsegment {
             index: i,
             t,
@@ -152,22 +227,12 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Marcher<'_, D, L> {
             weighted_source: Vec3::ZERO,
             light_transmittance: Vec3::ONE,
         };
-        let (d, f) = if D::CONSTANT {
-            (m.constant.density, m.constant.factors)
-        } else {
-            let d = self.density.density(p).min(MAX_DENSITY);
-            if d <= 0.0 {
-                return empty;
-            }
-            (d, factors(self.sigma_t, d, m.dx, s.quadrature))
-        };
-        if D::CONSTANT && d <= 0.0 {
+        if d <= 0.0 {
             return empty;
         }
+        let f = if D::CONSTANT { m.constant.factors } else { factors(self.sigma_t, d, m.dx, s.quadrature) };
         let mut src = Vec3::ZERO;
-        let mut light_t = Vec3::ONE;
         if SCATTER {
-            light_t = self.light.transmittance(p, i, m.sampler);
             // (w * d sigma_s) <= 1 first, so huge coefficients never meet a
             // huge phase value in one product.
             src += (f.weight * (self.sigma_s * d)) * m.phase_irradiance * light_t;
@@ -193,7 +258,7 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Marcher<'_, D, L> {
     #[inline]
     fn env_transmittance(&self, env: &EnvLight, m: &MarchInputs, p: Vec3, d: f32, i: u32) -> Vec3 {
         let dirs = m.sampler.stream(STREAM_ENV_DIR);
-        let (u1, u2) = (dirs.get(2 * i), dirs.get(2 * i + 1));
+        let (u1, u2) = dirs.get_2d(i);
         let w = crate::phase::sample_henyey_greenstein(m.ray.dir, env.hg.unwrap_or(0.0), u1, u2);
         if D::CONSTANT {
             return crate::integrator::quadrature::attenuation(self.sigma_t * (d * env.shape.exit_distance(p, w)));
@@ -231,12 +296,49 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Marcher<'_, D, L> {
             ConstantSubsegment { density: 0.0, factors: Factors { attenuation: Vec3::ONE, weight: Vec3::ZERO } }
         };
         let m = MarchInputs { ray, t0, dx, constant, phase_irradiance, sampler, cam: sampler.stream(STREAM_CAMERA) };
+        let mut occupancy = self.skip.map(|g| Occupancy::new(g, ray, (t0, t1), dx, n, s.march == March::Backward));
         let mut st = MarchState { radiance: Vec3::ZERO, transmittance: Vec3::ONE };
         match s.march {
+            March::Forward if !D::CONSTANT => {
+                // A chunk's densities first, then its light transmittances, then
+                // the rest of each subsegment in order: the lookups of a chunk
+                // wait neither on one another nor on the march's running sums, so
+                // they overlap. Samples after a termination within the chunk are
+                // looked up for nothing; the image is the same bits.
+                let roulette = sampler.stream(STREAM_ROULETTE);
+                let mut chunk = [(0.0f32, Vec3::ZERO, 0.0f32, Vec3::ONE); DENSITY_CHUNK];
+                let mut i0 = 0;
+                'march: while i0 < n {
+                    let len = (n - i0).min(DENSITY_CHUNK as u32) as usize;
+                    for (k, c) in chunk.iter_mut().enumerate().take(len) {
+                        let i = i0 + k as u32;
+                        *c = if occupancy.as_mut().is_some_and(|o| !o.occupied(i)) {
+                            (self.skipped(&m, i, O::OBSERVES).t, Vec3::ZERO, 0.0, Vec3::ONE)
+                        } else {
+                            let (t, p) = self.sample_point(&m, i);
+                            (t, p, self.density.density(p).min(MAX_DENSITY), Vec3::ONE)
+                        };
+                    }
+                    if SCATTER {
+                        for (k, c) in chunk.iter_mut().enumerate().take(len) {
+                            c.3 = self.light_at::<SCATTER>(&m, i0 + k as u32, c.1, c.2);
+                        }
+                    }
+                    for (k, &(t, p, d, light_t)) in chunk.iter().enumerate().take(len) {
+                        let i = i0 + k as u32;
+                        let sub = self.subsegment_at::<SCATTER, EMIT>(&m, i, t, p, d, light_t);
+                        observer.subsegment(&sub);
+                        if !forward_step(&mut st, &sub, s, &roulette, i) {
+                            break 'march;
+                        }
+                    }
+                    i0 += len as u32;
+                }
+            }
             March::Forward => {
                 let roulette = sampler.stream(STREAM_ROULETTE);
                 for i in 0..n {
-                    let sub = self.subsegment::<SCATTER, EMIT>(&m, i);
+                    let sub = self.subsegment_or_skip::<SCATTER, EMIT>(&m, i, &mut occupancy, O::OBSERVES);
                     observer.subsegment(&sub);
                     if !forward_step(&mut st, &sub, s, &roulette, i) {
                         break;
@@ -245,7 +347,7 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Marcher<'_, D, L> {
             }
             March::Backward => {
                 for i in (0..n).rev() {
-                    let sub = self.subsegment::<SCATTER, EMIT>(&m, i);
+                    let sub = self.subsegment_or_skip::<SCATTER, EMIT>(&m, i, &mut occupancy, O::OBSERVES);
                     observer.subsegment(&sub);
                     backward_step(&mut st, &sub);
                 }

@@ -52,6 +52,7 @@ pub mod features;
 pub mod light;
 pub mod march;
 pub mod quadrature;
+pub mod skip;
 pub mod tracking;
 pub mod volpath;
 

@@ -33,6 +33,21 @@ pub fn energy_conserving_weight(sigma_t: Vec3, dx: f32) -> Vec3 {
     Vec3::new(ec_weight_1(sigma_t.x, dx), ec_weight_1(sigma_t.y, dx), ec_weight_1(sigma_t.z, dx))
 }
 
+/// [`energy_conserving_weight`] given `att` = exp(-sigma_t dx), which the
+/// subsegment has computed already: `(1 - att) / s` reuses it, so a subsegment
+/// costs one exp instead of two. The same exp of the same x, so the same bits.
+#[inline]
+fn energy_conserving_weight_from(sigma_t: Vec3, dx: f32, att: Vec3) -> Vec3 {
+    let w = |s: f32, a: f32| {
+        let x = s * dx;
+        if x < SERIES_BELOW { dx * (1.0 - x * (0.5 - x * (1.0 / 6.0 - x * (1.0 / 24.0)))) } else { (1.0 - a) / s }
+    };
+    if sigma_t.x == sigma_t.y && sigma_t.y == sigma_t.z {
+        return Vec3::splat(w(sigma_t.x, att.x));
+    }
+    Vec3::new(w(sigma_t.x, att.x), w(sigma_t.y, att.y), w(sigma_t.z, att.z))
+}
+
 /// Per-channel exp(-optical_depth); one exp for a grey value.
 #[inline]
 pub fn attenuation(optical_depth: Vec3) -> Vec3 {
@@ -60,7 +75,7 @@ pub fn factors(sigma_t: Vec3, d: f32, dx: f32, quadrature: Quadrature) -> Factor
     let att = attenuation(sigma_t * dx);
     let weight = match quadrature {
         Quadrature::Riemann => att * dx,
-        Quadrature::EnergyConserving => energy_conserving_weight(sigma_t, dx),
+        Quadrature::EnergyConserving => energy_conserving_weight_from(sigma_t, dx, att),
     };
     Factors { attenuation: att, weight }
 }
@@ -88,6 +103,16 @@ mod tests {
         assert_eq!(w.x, dx);
         assert!((w.y as f64 - (-(-0.1f64).exp_m1())).abs() < 1e-6);
         assert!((w.z - 1e-6).abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_weight_from_the_attenuation_is_the_same_bits() {
+        for (sig, dx) in [(0.0f32, 0.1f32), (1e-6, 0.1), (0.3, 0.02), (2.0, 0.5), (1e6, 0.1), (1e30, 1.0)] {
+            for s in [Vec3::splat(sig), Vec3::new(sig, 2.0 * sig + 0.1, 0.5 * sig)] {
+                let f = factors(s, 1.0, dx, Quadrature::EnergyConserving);
+                assert_eq!(f.weight, energy_conserving_weight(s, dx), "sigma {s} dx {dx}");
+            }
+        }
     }
 
     #[test]

@@ -191,7 +191,8 @@ impl<D: DensityField + ?Sized, M: MajorantSource> Volpath<'_, D, M> {
                 return radiance;
             }
             let dir_rng = sampler.stream(path_stream(b, PATH_DIRECTION));
-            let dir = sample_henyey_greenstein(ray.dir, self.hg.unwrap_or(0.0), dir_rng.get(0), dir_rng.get(1));
+            let u = dir_rng.get_2d(0);
+            let dir = sample_henyey_greenstein(ray.dir, self.hg.unwrap_or(0.0), u.0, u.1);
             if bounce == self.max_bounces {
                 // The environment along that direction, by a shadow ray.
                 let mut rng = Cursor::new(sampler.stream(path_stream(b, PATH_ENV)));

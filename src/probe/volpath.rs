@@ -21,7 +21,6 @@ use crate::integrator::{KernelFeatures, KernelPath, volpath};
 use crate::limits::MAX_DENSITY;
 use crate::majorant::MajorantSegment;
 use crate::render_scene::RenderScene;
-use crate::rng::PixelSampler;
 use glam::Vec3;
 
 /// Frames whose paths the probe traces: enough that several collisions show
@@ -114,16 +113,16 @@ impl TrackObserver for Recorder {
 }
 
 /// volpath along `ray` for the first [`VOLPATH_PROBE_FRAMES`] frames of pixel
-/// `pixel_index`; returns what its tracking did and the mean radiance of those
+/// `pixel`; returns what its tracking did and the mean radiance of those
 /// frames.
-pub fn probe_volpath(scene: &RenderScene, ray: &Ray, pixel_index: u32) -> (VolpathProbe, Vec3) {
+pub fn probe_volpath(scene: &RenderScene, ray: &Ray, pixel: crate::probe::PixelPlace) -> (VolpathProbe, Vec3) {
     let features = KernelFeatures::for_scene(scene, KernelPath::Specialized);
     let mut rec = Recorder::default();
     let mut sum = Vec3::ZERO;
     for frame in 0..VOLPATH_PROBE_FRAMES {
         rec.frame = frame;
         rec.walked = 0;
-        let sampler = PixelSampler::new(pixel_index, frame, scene.settings.seed);
+        let sampler = pixel.sampler(scene, frame);
         sum += volpath::trace(scene, &features, ray, &sampler, &mut rec);
     }
     let sigma_t_max = scene.medium.sigma_t.max_element();

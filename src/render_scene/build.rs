@@ -77,6 +77,8 @@ impl RenderScene {
             )?,
             roulette_d: in_range("render.roulette_d", r.roulette_d, &limits::ROULETTE_D)?,
             seed: r.seed,
+            sampler: r.sampler,
+            skip_empty: r.skip_empty,
             integrator: r.integrator,
             max_bounces: int_in_range("render.max_bounces", r.max_bounces, &limits::MAX_BOUNCES)?,
             transmittance: r.transmittance,

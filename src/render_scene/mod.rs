@@ -85,6 +85,10 @@ pub struct IntegratorSettings {
     pub roulette_d: f32,
     /// Random seed.
     pub seed: u32,
+    /// How the random numbers relate across frames and pixels.
+    pub sampler: crate::rng::SamplerKind,
+    /// Skip subsegments in empty majorant cells (ray marcher).
+    pub skip_empty: bool,
     /// Which integrator renders.
     pub integrator: IntegratorKind,
     /// Scattering events per path (volpath).

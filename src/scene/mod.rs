@@ -15,6 +15,8 @@ pub use rgb::Rgb;
 
 use serde::{Deserialize, Serialize};
 
+pub use crate::rng::SamplerKind;
+
 /// A whole scene file. Every field has a default: an empty file is the canonical
 /// homogeneous sphere of the conventions.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -242,6 +244,13 @@ pub struct RenderSettings {
     pub roulette_d: f64,
     /// Seed of the random numbers; default 0.
     pub seed: u32,
+    /// How each pixel's random numbers relate across frames and pixels:
+    /// `"independent"` (white noise), `"sobol"` (default) or `"blue_noise"`
+    /// (see `rng.rs`).
+    pub sampler: SamplerKind,
+    /// Ray marcher: skip the subsegments that lie wholly in majorant-grid cells
+    /// whose density bound is 0 (the same image, fewer lookups); default true.
+    pub skip_empty: bool,
     /// Bake a procedural density into a grid of this many cells along the longest
     /// axis of the volume's bounds before rendering (0: evaluate noise directly).
     pub bake_density: u32,
@@ -281,6 +290,8 @@ impl Default for RenderSettings {
             roulette_threshold: 0.001,
             roulette_d: 2.0,
             seed: 0,
+            sampler: SamplerKind::default(),
+            skip_empty: true,
             bake_density: 0,
             bake_light: 0,
             integrator: IntegratorKind::RayMarch,
