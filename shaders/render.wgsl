@@ -29,8 +29,6 @@ override PIXEL_JITTER: bool = true;
 override VOLPATH: bool = false;
 // The background lights the medium (`background_lights`).
 override ENV: bool = false;
-// Skip subsegments in empty majorant cells (`render.skip_empty`).
-override SKIP_EMPTY: bool = false;
 
 @group(0) @binding(0) var<uniform> scene: SceneParams;
 @group(0) @binding(1) var<uniform> frame_params: FrameParams;
@@ -263,79 +261,12 @@ struct MarchInputs {
     roulette: u32,
 }
 
-// Which subsegments may hold density (src/integrator/skip.rs `Occupancy`): the
-// majorant cells walked lazily in marching order, each occupied cell marking
-// the subsegments it overlaps, widened by one.
-struct Occupancy {
-    dda: Dda,
-    t0: f32,
-    t1: f32,
-    dx: f32,
-    n: u32,
-    lo: u32,
-    hi: u32,
-}
-
-fn occupancy_start(ray: Ray, t0: f32, t1: f32, dx: f32, n: u32) -> Occupancy {
-    if BACKWARD {
-        let back = Ray(ray.origin + ray.dir * t1, -ray.dir);
-        return Occupancy(dda_start(back, 0.0, t1 - t0), t0, t1, dx, n, n, n);
-    }
-    return Occupancy(dda_start(ray, t0, t1), t0, t1, dx, n, 0u, 0u);
-}
-
-fn occupancy_marked(o: Occupancy, a: f32, b: f32) -> vec2<u32> {
-    let first = floor((a - o.t0) / o.dx) - 1.0;
-    let end = ceil((b - o.t0) / o.dx) + 1.0;
-    let n = f32(o.n);
-    return vec2<u32>(u32(clamp(first, 0.0, n)), u32(clamp(end, 0.0, n)));
-}
-
-// Calls come in marching order: increasing i forward, decreasing backward.
-fn occupied(o: ptr<function, Occupancy>, i: u32) -> bool {
-    var dda = (*o).dda;
-    var lo = (*o).lo;
-    var hi = (*o).hi;
-    loop {
-        var behind = i >= hi;
-        if BACKWARD {
-            behind = i < lo;
-        }
-        if !behind || dda.done {
-            break;
-        }
-        let seg = dda_next(&dda);
-        if seg.max_density > 0.0 {
-            var r: vec2<u32>;
-            if BACKWARD {
-                r = occupancy_marked(*o, (*o).t1 - seg.t1, (*o).t1 - seg.t0);
-            } else {
-                r = occupancy_marked(*o, seg.t0, seg.t1);
-            }
-            lo = r.x;
-            hi = r.y;
-        }
-    }
-    (*o).dda = dda;
-    (*o).lo = lo;
-    (*o).hi = hi;
-    return lo <= i && i < hi;
-}
-
-// Subsegment i, or the empty one where the occupancy rules density out.
-fn subsegment_or_skip(m: MarchInputs, i: u32, occ: ptr<function, Occupancy>) -> Subsegment {
-    if SKIP_EMPTY && !occupied(occ, i) {
-        return Subsegment(vec3<f32>(1.0), vec3<f32>(0.0));
-    }
-    return subsegment(m.ray, m.t0, m.dx, i, m.constant, m.pe, m.pixel, m.cam);
-}
-
 // Forward marching: T carried from t0, then termination.
-fn forward_step(st: ptr<function, MarchState>, m: MarchInputs, i: u32, occ: ptr<function, Occupancy>) {
+fn forward_step(st: ptr<function, MarchState>, m: MarchInputs, i: u32) {
     if (*st).done {
         return;
     }
-    let s = subsegment_or_skip(m, i, occ);
+    let s = subsegment(m.ray, m.t0, m.dx, i, m.constant, m.pe, m.pixel, m.cam);
     (*st).radiance += (*st).transmittance * s.weighted_source;
     (*st).transmittance *= s.attenuation;
     if TERMINATION != 0u && max3((*st).transmittance) < scene.roulette_threshold {
@@ -356,8 +287,8 @@ fn forward_step(st: ptr<function, MarchState>, m: MarchInputs, i: u32, occ: ptr<
 }
 
 // Backward marching: composite L = L * att + w S from t1 toward t0.
-fn backward_step(st: ptr<function, MarchState>, m: MarchInputs, i: u32, occ: ptr<function, Occupancy>) {
-    let s = subsegment_or_skip(m, i, occ);
+fn backward_step(st: ptr<function, MarchState>, m: MarchInputs, i: u32) {
+    let s = subsegment(m.ray, m.t0, m.dx, i, m.constant, m.pe, m.pixel, m.cam);
     (*st).radiance = (*st).radiance * s.attenuation + s.weighted_source;
     (*st).transmittance *= s.attenuation;
 }
@@ -392,34 +323,30 @@ fn trace(ray: Ray, pixel: u32) -> vec3<f32> {
     }
     var st = MarchState(vec3<f32>(0.0), vec3<f32>(1.0), false);
     let m = MarchInputs(ray, t0, dx, constant, pe, pixel, cam, stream_key(pixel, STREAM_ROULETTE));
-    var occ: Occupancy;
-    if SKIP_EMPTY {
-        occ = occupancy_start(ray, t0, t1, dx, n);
-    }
     if BACKWARD {
         for (var k = 0u; k < n; k += UNROLL) {
-            backward_step(&st, m, n - 1u - k, &occ);
+            backward_step(&st, m, n - 1u - k);
             if k + 1u < n {
-                backward_step(&st, m, n - 2u - k, &occ);
+                backward_step(&st, m, n - 2u - k);
             }
             if k + 2u < n {
-                backward_step(&st, m, n - 3u - k, &occ);
+                backward_step(&st, m, n - 3u - k);
             }
             if k + 3u < n {
-                backward_step(&st, m, n - 4u - k, &occ);
+                backward_step(&st, m, n - 4u - k);
             }
         }
     } else {
         for (var i = 0u; i < n && !st.done; i += UNROLL) {
-            forward_step(&st, m, i, &occ);
+            forward_step(&st, m, i);
             if i + 1u < n {
-                forward_step(&st, m, i + 1u, &occ);
+                forward_step(&st, m, i + 1u);
             }
             if i + 2u < n {
-                forward_step(&st, m, i + 2u, &occ);
+                forward_step(&st, m, i + 2u);
             }
             if i + 3u < n {
-                forward_step(&st, m, i + 3u, &occ);
+                forward_step(&st, m, i + 3u);
             }
         }
     }

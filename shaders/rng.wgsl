@@ -14,6 +14,7 @@ override SAMPLER: u32 = 0u;
 // What the sobol and blue-noise samplers index by: set once per invocation by
 // `pixel_sampler`, read by `stream_get`.
 var<private> rng_frame: u32;
+var<private> rng_frame_reversed: u32;
 var<private> rng_pixel: vec2<u32>;
 
 fn pcg_hash(x: u32) -> u32 {
@@ -36,6 +37,7 @@ fn pixel_key(pixel_index: u32, frame: u32, seed: u32) -> u32 {
 // samplers read.
 fn pixel_sampler(xy: vec2<u32>, pixel_index: u32, frame: u32, seed: u32) -> u32 {
     rng_frame = frame;
+    rng_frame_reversed = reverseBits(frame);
     rng_pixel = xy;
     switch SAMPLER {
         case 1u: { return pcg_hash(pixel_index ^ pcg_hash(seed ^ SOBOL_SALT)); }
@@ -76,9 +78,11 @@ fn sobol_1(index_in: u32) -> u32 {
     return x;
 }
 
-fn scrambled_1d(index: u32, seed: u32) -> u32 {
+// sobol.rs: scrambled_1d_reversed (two bit reversals fewer than the definition).
+fn scrambled_1d_reversed(index_reversed: u32, seed: u32) -> u32 {
     let scramble = pcg_hash(seed);
-    return nested_uniform_scramble(reverseBits(nested_uniform_scramble(index, seed)), scramble);
+    let shuffled = reverseBits(laine_karras_permutation(index_reversed, seed));
+    return reverseBits(laine_karras_permutation(shuffled, scramble));
 }
 
 fn scrambled_2d(index: u32, seed: u32) -> vec2<u32> {
@@ -89,13 +93,13 @@ fn scrambled_2d(index: u32, seed: u32) -> vec2<u32> {
 }
 
 // rng.rs: blue_noise_value.
-fn blue_noise_value(xy: vec2<u32>, frame: u32, dim: u32) -> u32 {
+fn blue_noise_value(xy: vec2<u32>, frame_reversed: u32, dim: u32) -> u32 {
     let offset = pcg_hash(dim ^ BLUE_NOISE_OFFSET_SALT);
     let wrap = (1u << BLUE_NOISE_LOG2) - 1u;
     let mx = (xy.x + offset) & wrap;
     let my = (xy.y + (offset >> BLUE_NOISE_LOG2)) & wrap;
     let rank = blue_noise_mask[(my << BLUE_NOISE_LOG2) | mx];
-    return (rank << (32u - 2u * BLUE_NOISE_LOG2)) + scrambled_1d(frame, dim);
+    return (rank << (32u - 2u * BLUE_NOISE_LOG2)) + scrambled_1d_reversed(frame_reversed, dim);
 }
 
 fn stream_dimension(stream: u32, index: u32) -> u32 {
@@ -106,8 +110,8 @@ fn stream_dimension(stream: u32, index: u32) -> u32 {
 fn stream_get(stream: u32, index: u32) -> f32 {
     let dim = stream_dimension(stream, index);
     switch SAMPLER {
-        case 1u: { return unit_f32(scrambled_1d(rng_frame, dim)); }
-        case 2u: { return unit_f32(blue_noise_value(rng_pixel, rng_frame, dim)); }
+        case 1u: { return unit_f32(scrambled_1d_reversed(rng_frame_reversed, dim)); }
+        case 2u: { return unit_f32(blue_noise_value(rng_pixel, rng_frame_reversed, dim)); }
         default: { return unit_f32(dim); }
     }
 }

@@ -189,12 +189,12 @@ mod tests {
     #[test]
     fn a_bias_floor_is_out_of_reach() {
         let mut c = Curve::default();
-        for f in [1u32, 2, 4, 8, 16, 32, 64, 128] {
-            c.push(f, f as f64, 0.02 + 0.1 / (f as f64).sqrt());
+        for f in (0..=12).map(|k| 1u32 << k) {
+            c.push(f, f as f64, 0.02 + 0.02 / (f as f64).sqrt());
         }
         // The tail flattens toward 0.02: 0.01 is never reached.
         assert!(c.tail_slope() > CONVERGING_SLOPE, "{}", c.tail_slope());
         assert_eq!(c.time_to(0.01), None);
-        assert!(c.time_to(0.05).is_some());
+        assert!(c.time_to(0.03).is_some());
     }
 }

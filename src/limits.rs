@@ -54,6 +54,13 @@ pub const MAX_BOUNCES: std::ops::RangeInclusive<i64> = 0..=1_000_000;
 /// one bound for the whole volume; 256^3 cells of 8 bytes is 128 MiB, beyond
 /// which a finer majorant saves no lookups that the grid's own resolution allows.
 pub const MAJORANT_RES: std::ops::RangeInclusive<i64> = 1..=256;
+/// Empty-space skipping (`render.skip_empty`) walks the majorant grid only
+/// where at least this fraction of the cells inside the volume is empty. Below
+/// it the walk costs more than the lookups it saves: measured on the 2-core
+/// development machine, the walk of a 32^3 grid made `scratchapixel_noise`
+/// (1.4 % of its subsegments in empty cells) 16 % slower, while `baked_cloud`
+/// (55 % of its subsegments) got 11 % faster (docs/benchmarks.md).
+pub const SKIP_EMPTY_MIN_FRACTION: f32 = 0.25;
 /// `render.majorant_scale`: the factor applied to every majorant.
 pub const MAJORANT_SCALE: RangeInclusive<f64> = 1.0..=1e6;
 /// Scattering events after which volpath plays Russian roulette on the path

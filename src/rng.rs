@@ -59,9 +59,10 @@ use serde::{Deserialize, Serialize};
 #[serde(rename_all = "snake_case")]
 pub enum SamplerKind {
     /// Fresh hashed numbers every frame: white noise.
-    #[default]
     Independent,
-    /// Owen-scrambled Sobol points across the frames of each pixel.
+    /// Owen-scrambled Sobol points across the frames of each pixel (the
+    /// default: the shortest time to a given error, README's time-to-error table).
+    #[default]
     Sobol,
     /// Blue-noise mask offsets over a stratified sequence across frames.
     BlueNoise,
@@ -149,6 +150,8 @@ pub struct PixelSampler {
     key: u32,
     kind: SamplerKind,
     frame: u32,
+    /// `frame` with its bits reversed, once for every dimension.
+    frame_reversed: u32,
     x: u32,
     y: u32,
 }
@@ -170,13 +173,20 @@ impl PixelSampler {
             SamplerKind::Sobol => pcg_hash(pixel_index ^ pcg_hash(seed ^ SOBOL_SALT)),
             SamplerKind::BlueNoise => pcg_hash(seed ^ BLUE_NOISE_SALT),
         };
-        Self { key, kind: sampler, frame, x: xy.0, y: xy.1 }
+        Self { key, kind: sampler, frame, frame_reversed: frame.reverse_bits(), x: xy.0, y: xy.1 }
     }
 
     /// One independent stream of numbers.
     #[inline]
     pub fn stream(&self, id: u32) -> Stream {
-        Stream { key: pcg_hash(self.key ^ pcg_hash(id)), kind: self.kind, frame: self.frame, x: self.x, y: self.y }
+        Stream {
+            key: pcg_hash(self.key ^ pcg_hash(id)),
+            kind: self.kind,
+            frame: self.frame,
+            frame_reversed: self.frame_reversed,
+            x: self.x,
+            y: self.y,
+        }
     }
 }
 
@@ -186,6 +196,7 @@ pub struct Stream {
     key: u32,
     kind: SamplerKind,
     frame: u32,
+    frame_reversed: u32,
     x: u32,
     y: u32,
 }
@@ -203,8 +214,8 @@ impl Stream {
         let dim = self.dimension(index);
         match self.kind {
             SamplerKind::Independent => unit_f32(dim),
-            SamplerKind::Sobol => unit_f32(sobol::scrambled_1d(self.frame, dim)),
-            SamplerKind::BlueNoise => unit_f32(blue_noise_value(self.x, self.y, self.frame, dim)),
+            SamplerKind::Sobol => unit_f32(sobol::scrambled_1d_reversed(self.frame_reversed, dim)),
+            SamplerKind::BlueNoise => unit_f32(blue_noise_value(self.x, self.y, self.frame_reversed, dim)),
         }
     }
 
@@ -223,17 +234,18 @@ impl Stream {
 }
 
 /// The `blue_noise` sampler's value of dimension `dim` at pixel (`x`, `y`) in
-/// `frame`, as a 32-bit fixed-point fraction: the dimension's scrambled 1D
-/// sequence at the frame plus the pixel's mask rank (at the dimension's offset
-/// into the tiled mask) over 4096, mod 1.
+/// the frame whose bits reversed are `frame_reversed`, as a 32-bit fixed-point
+/// fraction: the dimension's scrambled 1D sequence at the frame plus the
+/// pixel's mask rank (at the dimension's offset into the tiled mask) over 4096,
+/// mod 1.
 #[inline]
-pub fn blue_noise_value(x: u32, y: u32, frame: u32, dim: u32) -> u32 {
+pub fn blue_noise_value(x: u32, y: u32, frame_reversed: u32, dim: u32) -> u32 {
     let offset = pcg_hash(dim ^ BLUE_NOISE_OFFSET_SALT);
     let wrap = blue_noise::SIZE - 1;
     let (mx, my) = (x.wrapping_add(offset) & wrap, y.wrapping_add(offset >> blue_noise::LOG2_SIZE) & wrap);
     let rank = blue_noise::mask().get(((my << blue_noise::LOG2_SIZE) | mx) as usize).copied().unwrap_or(0);
     // 4096 ranks: rank / 4096 is rank << 20 in 32-bit fixed point.
-    (u32::from(rank) << (32 - 2 * blue_noise::LOG2_SIZE)).wrapping_add(sobol::scrambled_1d(frame, dim))
+    (u32::from(rank) << (32 - 2 * blue_noise::LOG2_SIZE)).wrapping_add(sobol::scrambled_1d_reversed(frame_reversed, dim))
 }
 
 /// A stream read in order: the n-th call of [`Cursor::next`] returns the
@@ -400,7 +412,7 @@ mod tests {
             let shift = sobol::scrambled_1d(frame, dim);
             let mut ranks: Vec<u32> = (0..size * size)
                 .map(|i| {
-                    let v = blue_noise_value(i % size + 64 * 3, i / size + 64, frame, dim);
+                    let v = blue_noise_value(i % size + 64 * 3, i / size + 64, frame.reverse_bits(), dim);
                     v.wrapping_sub(shift) >> 20
                 })
                 .collect();
@@ -412,7 +424,7 @@ mod tests {
             let n = 1u32 << m;
             let rank = blue_noise_value(5, 9, 0, dim).wrapping_sub(sobol::scrambled_1d(0, dim));
             let mut cells: Vec<u32> =
-                (0..n).map(|f| blue_noise_value(5, 9, f, dim).wrapping_sub(rank) >> (32 - m)).collect();
+                (0..n).map(|f| blue_noise_value(5, 9, f.reverse_bits(), dim).wrapping_sub(rank) >> (32 - m)).collect();
             cells.sort_unstable();
             assert!(cells.iter().copied().eq(0..n), "m {m}");
         }

@@ -136,13 +136,25 @@ fn study_prints_the_volpath_groups_and_the_bounce_sweep() {
     // The sweep's rows give their mean relative to the 64-bounce image.
     let one = row(&text, "| volpath, max_bounces 1 |");
     assert!(one[5].contains('%') && one[5].contains('±'), "{one:?}");
-    for f in ["study.csv", "study.md", "error_vs_time.png", "error_vs_steps.png", "termination_bias.png", "bounces.png"]
-    {
+    for f in [
+        "study.csv",
+        "study.md",
+        "error_vs_time.png",
+        "error_vs_steps.png",
+        "termination_bias.png",
+        "time_to_1pct.png",
+        "bounces.png",
+    ] {
         assert!(dir.join(f).exists(), "{f} not written");
     }
+    // The time-to-error columns, the sampler rows and the skip-empty pair.
+    assert!(text.contains("| time to 1 % | time to 0.1 % | slope |"), "{text}");
+    for label in ["| sampler independent |", "| sampler sobol |", "| sampler blue_noise |", "| skip_empty false |"] {
+        assert!(text.contains(label), "study.md lacks {label:?}:\n{text}");
+    }
     let csv = std::fs::read_to_string(dir.join("study.csv")).unwrap();
-    assert!(csv.lines().next().unwrap().ends_with(
-        ",reference,reference_mean,mean_std_error,bounces_per_path,lookups_per_sample,shadow_lookups_per_sample"
+    assert!(csv.lines().next().unwrap().contains(
+        ",reference,reference_mean,mean_std_error,bounces_per_path,lookups_per_sample,shadow_lookups_per_sample,time_1pct_secs,"
     ));
     let bounce_rows: Vec<&str> = csv.lines().filter(|l| l.contains(",bounces,")).collect();
     assert_eq!(bounce_rows.len(), 5, "{csv}");

@@ -74,7 +74,11 @@ fn analytic_transmittance(
 fn check_beer_lambert(name: &str, toml: &str, chord: impl Fn(DVec3, DVec3) -> f64, eye: DVec3) {
     let (w, h, frames) = (24, 20, 64);
     let sigma_t = 0.7 + 0.0; // sigma_a 0.7, sigma_s 0
-    let img = render(scene(toml, &[]), w, h, frames);
+    // The tolerance below is the standard error of independent samples: the
+    // independent sampler, whose pixel points are that. (A stratified sampler's
+    // error on a silhouette pixel is not bounded by it: one of 64 net points may
+    // land in a sliver a thousandth of the pixel wide.)
+    let img = render(scene(toml, &["render.sampler=independent"]), w, h, frames);
     let reference = analytic_transmittance(w, h, eye, DVec3::ZERO, 40.0, &chord, sigma_t);
     let mut worst = 0.0f64;
     for (i, (p, (mean, var))) in img.pixels.iter().zip(&reference).enumerate() {

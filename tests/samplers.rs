@@ -69,7 +69,11 @@ fn a_stratified_sampler_has_less_error_than_independent_at_equal_frames() {
 
 #[test]
 fn skipping_empty_space_leaves_every_image_bit_identical() {
-    for name in ["baked_cloud", "dense_cloud", "emissive"] {
+    // baked_cloud has the empty cells (55 % of its subsegments lie in them); a
+    // cloud whose grid is nearly full is not walked at all.
+    let dense = common::preset("dense_cloud", &[]);
+    assert!(!volscope::integrator::KernelFeatures::for_scene(&dense, Default::default()).skip_empty);
+    for name in ["baked_cloud"] {
         for extra in [
             &[][..],
             &["render.march=backward"][..],
@@ -82,9 +86,8 @@ fn skipping_empty_space_leaves_every_image_bit_identical() {
             off.push("render.skip_empty=false");
             let scene_on = common::preset(name, &on);
             assert!(
-                volscope::integrator::KernelFeatures::for_scene(&scene_on, Default::default()).skip_empty
-                    || !matches!(scene_on.majorant, volscope::render_scene::Majorant::Grid(_)),
-                "{name}: skip_empty should be in effect"
+                volscope::integrator::KernelFeatures::for_scene(&scene_on, Default::default()).skip_empty,
+                "{name} {extra:?}: skip_empty should be in effect"
             );
             let a = common::render(scene_on, 32, 24, 2);
             let b = common::render(common::preset(name, &off), 32, 24, 2);

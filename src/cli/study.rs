@@ -47,8 +47,15 @@ pub struct StudyArgs {
     backend: volscope::backend::Backend,
 }
 
-const FILES: [&str; 6] =
-    ["study.csv", "study.md", "error_vs_time.png", "error_vs_steps.png", "termination_bias.png", "bounces.png"];
+const FILES: [&str; 7] = [
+    "study.csv",
+    "study.md",
+    "error_vs_time.png",
+    "error_vs_steps.png",
+    "termination_bias.png",
+    "time_to_1pct.png",
+    "bounces.png",
+];
 
 fn plot_atomically(path: &Path, draw: impl FnOnce(&Path) -> Result<(), plots::PlotError>) -> Result<()> {
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
@@ -128,8 +135,12 @@ pub fn run(a: StudyArgs) -> Result<()> {
         None => format!("CPU backend ({} threads)", rayon::current_num_threads()),
     };
     let mut md = format!(
-        "## {name}\n\n{}x{}, {} frames or {} s per configuration, timed on the {backend}.\n\n",
-        o.width, o.height, o.frames, o.budget_secs
+        "## {name}\n\n{}x{}, {} frames or {} s (at least {} frames) per configuration, timed on the {backend}.\n\n",
+        o.width,
+        o.height,
+        o.frames,
+        o.budget_secs,
+        study::MIN_CURVE_FRAMES
     );
     for n in &notes {
         md += &format!("{n}\n\n");
@@ -156,7 +167,8 @@ pub fn run(a: StudyArgs) -> Result<()> {
     plot_atomically(&dir.join("error_vs_time.png"), |p| plots::error_vs_time(p, &inputs))?;
     plot_atomically(&dir.join("error_vs_steps.png"), |p| plots::error_vs_steps(p, &convergence, &name))?;
     plot_atomically(&dir.join("termination_bias.png"), |p| plots::termination_bias(p, &inputs))?;
-    let mut written: Vec<&str> = FILES[..5].to_vec();
+    plot_atomically(&dir.join("time_to_1pct.png"), |p| plots::time_to(p, &inputs, study::TIME_TO_TARGETS[0]))?;
+    let mut written: Vec<&str> = FILES[..6].to_vec();
     if let Some(b) = &bounce_reference {
         plot_atomically(&dir.join("bounces.png"), |p| plots::bounces(p, &rows, b, &name))?;
         written.push("bounces.png");

@@ -34,7 +34,6 @@ pub fn pipeline_constants(f: &KernelFeatures) -> Vec<(&'static str, f64)> {
         ("ENV", b(f.env)),
         ("ESTIMATOR", estimator_code(f.estimator)),
         ("SAMPLER", f.sampler.code() as f64),
-        ("SKIP_EMPTY", b(f.skip_empty)),
     ]
 }
 

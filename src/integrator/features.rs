@@ -79,7 +79,8 @@ pub struct KernelFeatures {
     /// How the random numbers relate across frames and pixels.
     pub sampler: crate::rng::SamplerKind,
     /// The ray marcher skips subsegments in empty majorant cells (a heterogeneous
-    /// density with a majorant grid only).
+    /// density whose majorant grid has enough empty cells; the CPU only, the
+    /// GPU marches every subsegment, for the same image).
     pub skip_empty: bool,
     /// Shadow-ray transmittance estimator (volpath, heterogeneous media; else
     /// always `Ratio`, so that it never splits the pipeline cache for nothing).
@@ -114,7 +115,8 @@ impl KernelFeatures {
             sampler: s.sampler,
             skip_empty: s.skip_empty
                 && s.integrator == IntegratorKind::RayMarch
-                && matches!(scene.majorant, crate::render_scene::Majorant::Grid(_)),
+                && matches!(&scene.majorant, crate::render_scene::Majorant::Grid(g)
+                    if g.empty_fraction() >= crate::limits::SKIP_EMPTY_MIN_FRACTION),
             estimator: if s.integrator == IntegratorKind::Volpath && density != DensityKind::Constant {
                 s.transmittance
             } else {

@@ -4,63 +4,100 @@
 //!
 //! How it works: the ray's subsegments keep their places (subsegment i covers
 //! [t0 + i dx, t0 + (i + 1) dx], dx the step of the whole ray), so the image is
-//! the one the marcher computes without skipping, bit for bit. The DDA walks the
-//! grid's cells along the ray lazily, in marching order; each cell whose density
-//! bound is above 0 marks the subsegments it overlaps, widened by one on each
-//! side so that rounding of t (the sample's, the cell faces') can never push a
-//! sample into an occupied cell its subsegment was not marked for. A subsegment
-//! outside every marked range has its sample in a cell whose bound is 0: its
-//! density is 0 (the bound covers every value a lookup can return there), so the
-//! marcher takes the empty subsegment without a lookup. Forward marching asks for
-//! increasing i and walks the cells from t0; backward marching asks for
-//! decreasing i and walks them from t1 down, on the reversed ray.
-//! `shaders/render.wgsl` (`Occupancy`) does the same.
+//! the one the marcher computes without skipping, bit for bit. Once per ray the
+//! DDA walks the grid's cells from t0 to t1; each cell whose density bound is
+//! above 0 marks the subsegments it overlaps, widened by [`skip_margin`] and by
+//! one subsegment on each side, so that rounding of t (the sample's, the cell
+//! faces') can never push a sample into an occupied cell its subsegment was not
+//! marked for; touching marks merge into runs (at most [`MAX_RUNS`]; the last
+//! then reaches to the end). A subsegment outside every run has its sample in a
+//! cell whose bound is 0: its density is 0 (the bound covers every value a
+//! lookup can return there), so the marcher takes the empty subsegment without
+//! a lookup. Asked in marching order (increasing i forward, decreasing
+//! backward), each answer costs a comparison or two.
+//!
+//! The walk costs about one cell per subsegment at the default 32 cells, which
+//! is only repaid where many cells are empty: `KernelFeatures::skip_empty` turns
+//! skipping on where at least `limits::SKIP_EMPTY_MIN_FRACTION` of the cells
+//! inside the volume are empty.
+//!
+//! The GPU does not skip: it marches every subsegment, which gives the same
+//! image. A WGSL port (the cells walked lazily per thread) agreed with the CPU up
+//! to 40000 subsegments per ray but drifted beyond (4 % brighter at 100000 on
+//! lavapipe) even with its answers unused, so it was taken out until the cause
+//! is known; docs/sampling.md has the measurements.
 
 use crate::camera::Ray;
 use crate::majorant::{Dda, MajorantGrid};
 
-/// Which subsegments of one ray may hold density, asked in marching order.
-#[derive(Clone, Debug)]
-pub struct Occupancy<'a> {
-    dda: Dda<'a>,
-    /// Ray parameter of subsegment 0's start.
-    t0: f32,
-    /// Ray parameter of the ray's end.
-    t1: f32,
-    /// Subsegment length.
-    dx: f32,
-    /// Subsegments.
-    n: u32,
-    /// Walking from t1 toward t0 (backward marching).
-    backward: bool,
-    /// The marked subsegments [lo, hi) of the cell last read.
-    lo: u32,
-    hi: u32,
+/// How far (in t) an occupied cell's marks reach beyond its faces: 1e-5 of the
+/// ray's parameter range. The DDA finds a face by adding one cell's t-length per
+/// cell crossed, so its face positions carry the rounding of up to a few
+/// hundred f32 additions (a few 1e-7 relative each); at 1e5 subsegments a
+/// subsegment is shorter than that, and the one-subsegment widening alone would
+/// not cover it. At the usual step counts the margin is far below a subsegment.
+#[inline]
+pub fn skip_margin(t0: f32, t1: f32) -> f32 {
+    1e-5 * (t0.abs() + t1.abs())
 }
 
-impl<'a> Occupancy<'a> {
-    /// The `n` subsegments of length `dx` of [t0, t1] of `ray` in `grid`,
-    /// walked from t0 (`backward` false) or from t1.
-    pub fn new(grid: &'a MajorantGrid, ray: &Ray, (t0, t1): (f32, f32), dx: f32, n: u32, backward: bool) -> Self {
-        let dda = if backward {
-            // The reversed ray from the far end: parameter s = t1 - t.
-            let back = Ray { origin: ray.at(t1), dir: -ray.dir };
-            Dda::new(grid, &back, 0.0, t1 - t0)
-        } else {
-            Dda::new(grid, ray, t0, t1)
-        };
-        let (lo, hi) = if backward { (n, n) } else { (0, 0) };
-        Self { dda, t0, t1, dx, n, backward, lo, hi }
-    }
+/// The most separate occupied runs a ray keeps; past them, everything up to the
+/// end counts as occupied (never wrong, only less skipped).
+const MAX_RUNS: usize = 8;
 
-    /// The subsegments a cell covering ray parameters [a, b] overlaps, widened by one.
-    #[inline]
-    fn marked(&self, a: f32, b: f32) -> (u32, u32) {
-        let first = ((a - self.t0) / self.dx).floor() - 1.0;
-        let end = ((b - self.t0) / self.dx).ceil() + 1.0;
+/// Which subsegments of one ray may hold density, asked in marching order.
+#[derive(Clone, Copy, Debug)]
+pub struct Occupancy {
+    /// Runs [lo, hi) of subsegments that may hold density, increasing.
+    runs: [(u32, u32); MAX_RUNS],
+    /// Runs in use.
+    count: usize,
+    /// The run the next question starts from (forward: the first run not yet
+    /// passed; backward: one past the last run not yet passed).
+    next: usize,
+    /// Asked in decreasing order (backward marching).
+    backward: bool,
+}
+
+impl Occupancy {
+    /// The `n` subsegments of length `dx` of [t0, t1] of `ray` in `grid`, to be
+    /// asked from t0 (`backward` false) or from t1.
+    pub fn new(grid: &MajorantGrid, ray: &Ray, (t0, t1): (f32, f32), dx: f32, n: u32, backward: bool) -> Self {
+        let mut o = Self { runs: [(0, 0); MAX_RUNS], count: 0, next: 0, backward };
+        // The subsegments a cell covering [a, b] overlaps, widened by one.
         // Clamped to [0, n] in f32 first: a NaN or huge value cannot wrap.
-        let clamp = |v: f32| v.clamp(0.0, self.n as f32) as u32;
-        (clamp(first), clamp(end))
+        let clamp = |v: f32| v.clamp(0.0, n as f32) as u32;
+        let margin = skip_margin(t0, t1);
+        for seg in Dda::new(grid, ray, t0, t1) {
+            if seg.max <= 0.0 {
+                continue;
+            }
+            let (a, b) = (seg.t0 - margin, seg.t1 + margin);
+            let (lo, hi) = (clamp(((a - t0) / dx).floor() - 1.0), clamp(((b - t0) / dx).ceil() + 1.0));
+            match o.count {
+                0 => {
+                    o.runs[0] = (lo, hi);
+                    o.count = 1;
+                }
+                c => {
+                    let last = &mut o.runs[c - 1];
+                    if lo <= last.1 {
+                        last.1 = last.1.max(hi);
+                    } else if c == MAX_RUNS {
+                        // Out of runs: the last one reaches to the end.
+                        last.1 = n;
+                        break;
+                    } else {
+                        o.runs[c] = (lo, hi);
+                        o.count += 1;
+                    }
+                }
+            }
+        }
+        if backward {
+            o.next = o.count;
+        }
+        o
     }
 
     /// Whether subsegment `i` may hold density. Calls must come in marching
@@ -68,25 +105,16 @@ impl<'a> Occupancy<'a> {
     #[inline]
     pub fn occupied(&mut self, i: u32) -> bool {
         if self.backward {
-            while i < self.lo {
-                let Some(seg) = self.dda.next() else {
-                    return false;
-                };
-                if seg.max > 0.0 {
-                    (self.lo, self.hi) = self.marked(self.t1 - seg.t1, self.t1 - seg.t0);
-                }
+            while self.next > 0 && i < self.runs[self.next - 1].0 {
+                self.next -= 1;
             }
+            self.next > 0 && i < self.runs[self.next - 1].1
         } else {
-            while i >= self.hi {
-                let Some(seg) = self.dda.next() else {
-                    return false;
-                };
-                if seg.max > 0.0 {
-                    (self.lo, self.hi) = self.marked(seg.t0, seg.t1);
-                }
+            while self.next < self.count && i >= self.runs[self.next].1 {
+                self.next += 1;
             }
+            self.next < self.count && i >= self.runs[self.next].0
         }
-        self.lo <= i && i < self.hi
     }
 }
 
@@ -120,7 +148,11 @@ mod tests {
             let target = Vec3::new(h(4), h(5), h(6)) * 0.6;
             let ray = Ray { origin, dir: (target - origin).normalize() };
             let Some((t0, t1)) = shape.intersect(&ray) else { continue };
-            let n = [1u32, 7, 64, 300][(k % 4) as usize];
+            // 30000 subsegments: shorter than the DDA's rounding of cell faces.
+            let n = [1u32, 7, 64, 300, 30000][(k % 5) as usize];
+            if n == 30000 && k > 200 {
+                continue;
+            }
             let dx = (t1 - t0) / n as f32;
             for backward in [false, true] {
                 let mut occ = Occupancy::new(&majorant, &ray, (t0, t1), dx, n, backward);

@@ -75,6 +75,8 @@ pub struct MajorantGrid {
     cells_per_unit: Vec3,
     /// (max, min) density per cell, x fastest.
     bounds: Vec<[f32; 2]>,
+    /// [`MajorantGrid::empty_fraction`], counted once when built.
+    empty_inside: f32,
 }
 
 /// Cells per axis with `res_longest` along the longest axis (at least 1 each).
@@ -112,7 +114,9 @@ impl MajorantGrid {
                 }
             }
         }
-        Some(Self { res, min, max, cells_per_unit: res.as_vec3() / (max - min), bounds })
+        let mut grid = Self { res, min, max, cells_per_unit: res.as_vec3() / (max - min), bounds, empty_inside: 0.0 };
+        grid.empty_inside = grid.count_empty_inside(shape);
+        Some(grid)
     }
 
     /// Cells per axis.
@@ -153,6 +157,29 @@ impl MajorantGrid {
     /// The upper bound at `p` (its cell's).
     pub fn majorant_at(&self, p: Vec3) -> f32 {
         self.cell(self.cell_of(p))[0]
+    }
+
+    /// The fraction of the cells whose centre lies inside the volume that are
+    /// empty (bound 0): what a ray through the volume can expect to skip.
+    pub fn empty_fraction(&self) -> f32 {
+        self.empty_inside
+    }
+
+    fn count_empty_inside(&self, shape: Shape) -> f32 {
+        let cell = (self.max - self.min) / self.res.as_vec3();
+        let (mut inside, mut empty) = (0u64, 0u64);
+        for z in 0..self.res.z {
+            for y in 0..self.res.y {
+                for x in 0..self.res.x {
+                    let c = UVec3::new(x, y, z);
+                    if shape.normalized_radius(self.min + (c.as_vec3() + 0.5) * cell) <= 1.0 {
+                        inside += 1;
+                        empty += (self.cell(c)[0] <= 0.0) as u64;
+                    }
+                }
+            }
+        }
+        if inside == 0 { 0.0 } else { empty as f32 / inside as f32 }
     }
 
     /// The largest bound of all cells.

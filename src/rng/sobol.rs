@@ -80,8 +80,19 @@ fn seeds(seed: u32) -> (u32, u32, u32) {
 /// fixed-point fraction: stratified across indices (a (0, 1)-sequence).
 #[inline]
 pub fn scrambled_1d(index: u32, seed: u32) -> u32 {
+    scrambled_1d_reversed(index.reverse_bits(), seed)
+}
+
+/// [`scrambled_1d`] of the index whose bits reversed are `index_reversed` (a
+/// pixel reverses its frame once for all its dimensions). The same value in
+/// two bit reversals fewer: the scramble of van der Corput's reversed index
+/// undoes one reversal, `nested_uniform_scramble(sobol_0(i), s) =
+/// reverse(laine_karras_permutation(i, s))`.
+#[inline]
+pub fn scrambled_1d_reversed(index_reversed: u32, seed: u32) -> u32 {
     let (shuffle, scramble, _) = seeds(seed);
-    nested_uniform_scramble(sobol_0(nested_uniform_scramble(index, shuffle)), scramble)
+    let shuffled = laine_karras_permutation(index_reversed, shuffle).reverse_bits();
+    laine_karras_permutation(shuffled, scramble).reverse_bits()
 }
 
 /// Sample `index` of the scrambled, shuffled 2D sequence of `seed`: a
@@ -140,6 +151,17 @@ mod tests {
                     cells.sort_unstable();
                     assert!(cells.iter().copied().eq(0..n), "1D seed {seed} m {m}");
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn the_short_form_is_the_definition() {
+        for i in [0u32, 1, 2, 3, 255, 256, 99_999, u32::MAX] {
+            for seed in [0u32, 7, 0x8000_0001] {
+                let (shuffle, scramble, _) = seeds(seed);
+                let long = nested_uniform_scramble(sobol_0(nested_uniform_scramble(i, shuffle)), scramble);
+                assert_eq!(scrambled_1d(i, seed), long, "index {i} seed {seed}");
             }
         }
     }

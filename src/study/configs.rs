@@ -10,7 +10,14 @@
 //! volpath at [`BOUNCE_REFERENCE`] bounces, since light that scattered more than
 //! once is not in the marcher's image. The volpath groups come after the
 //! marcher's, so the first configurations are the same as before.
+//!
+//! Every row but the sampler group's renders with the scene's own
+//! `render.sampler` (its default where the scene names none); the sampler group sets each
+//! [`SamplerKind`] in turn at the scene's own settings, and the skip-empty pair
+//! (heterogeneous media) sets `render.skip_empty` both ways at the scene's
+//! settings: the same image, so the pair shows the speed at equal error.
 
+use crate::rng::SamplerKind;
 use crate::scene::{DensityDesc, Scene, ShapeKind};
 
 /// Which family of settings a configuration belongs to.
@@ -26,6 +33,12 @@ pub enum Group {
     Termination,
     /// Baked density or light.
     Bake,
+    /// `render.sampler`: independent, Sobol and blue-noise numbers at the
+    /// scene's settings.
+    Sampler,
+    /// `render.skip_empty` on and off at the scene's settings (heterogeneous
+    /// media): the same image at two speeds.
+    SkipEmpty,
     /// volpath at one bounce (single scattering), against the ray marcher.
     Volpath,
     /// volpath's shadow-ray transmittance estimators (heterogeneous media).
@@ -57,6 +70,8 @@ impl Group {
             Group::LightSteps => "light steps",
             Group::Termination => "termination",
             Group::Bake => "bake",
+            Group::Sampler => "sampler",
+            Group::SkipEmpty => "skip empty",
             Group::Volpath => "volpath",
             Group::Transmittance => "transmittance",
             Group::Majorant => "majorant",
@@ -65,12 +80,14 @@ impl Group {
     }
 
     /// Every group, in the order of the sweep.
-    pub const ALL: [Group; 9] = [
+    pub const ALL: [Group; 11] = [
         Group::Steps,
         Group::NoJitter,
         Group::LightSteps,
         Group::Termination,
         Group::Bake,
+        Group::Sampler,
+        Group::SkipEmpty,
         Group::Volpath,
         Group::Transmittance,
         Group::Majorant,
@@ -170,7 +187,8 @@ fn cubic_bounds(scene: &Scene) -> bool {
     }
 }
 
-/// The ray marcher's groups.
+/// The ray marcher's groups: steps, jitter, light steps, bakes, termination,
+/// then the samplers and the skip-empty pair.
 fn marcher_configs(scene: &Scene, quick: bool) -> Vec<Config> {
     let heterogeneous = !matches!(scene.medium.density, DensityDesc::Constant(_));
     let noise = matches!(scene.medium.density, DensityDesc::Noise(_));
@@ -249,6 +267,22 @@ fn marcher_configs(scene: &Scene, quick: bool) -> Vec<Config> {
                     &format!("render.roulette_threshold={thr}"),
                     &format!("render.roulette_d={d}"),
                 ]),
+            });
+        }
+    }
+    for k in SamplerKind::ALL {
+        v.push(Config {
+            label: format!("sampler {}", k.name()),
+            group: Group::Sampler,
+            overrides: vec![format!("render.sampler={}", k.name())],
+        });
+    }
+    if heterogeneous {
+        for on in [true, false] {
+            v.push(Config {
+                label: format!("skip_empty {on}"),
+                group: Group::SkipEmpty,
+                overrides: vec![format!("render.skip_empty={on}")],
             });
         }
     }

@@ -8,12 +8,25 @@
 //! [`super::configs::BOUNCE_REFERENCE`] bounces. A volpath row also gets counts
 //! of what its paths did ([`crate::bench::count_paths`], on one thread, after the
 //! timed frames).
+//!
+//! Time to error: the fixed-time run records a convergence [`Curve`]. After
+//! every frame whose count is a checkpoint ([`is_checkpoint`]: 1, 2, 4, ...) the
+//! mean so far is compared with the row's reference, untimed, and the point
+//! (frames, seconds, relative RMSE) is added; the seconds are the sum of the
+//! frames' own render times ([`ProgressiveRenderer::render_batch`]), so the
+//! comparisons do not count. Relative RMSE is the RMSE over the reference's mean
+//! over pixels and channels ([`Reference::mean`]). The run goes on past the time
+//! budget until at least [`MIN_CURVE_FRAMES`] frames exist, so that even a slow
+//! row's curve has points to fit a slope to; the fixed-time columns are still
+//! taken when the budget runs out. [`Curve::time_to`] then reads the time to a
+//! target error off the curve (see [`crate::convergence`]).
 
 use super::configs::{BOUNCE_REFERENCE, Config};
 use crate::assets::AssetSource;
 use crate::backend::cpu::render_image;
 use crate::backend::{self, Backend, BackendError, ImageSize, ProgressiveRenderer};
 use crate::bench::{PathCounts, count_paths};
+use crate::convergence::{Curve, is_checkpoint};
 use crate::error::SceneError;
 use crate::metrics::{ImageDiff, compare};
 use crate::output::RgbImage;
@@ -128,10 +141,28 @@ pub struct Row {
     /// What the paths did, for a volpath row: counted over at most
     /// [`COUNT_PATHS`] pixels of frame 0 on one thread, apart from the timing.
     pub counts: Option<PathCounts>,
+    /// Relative RMSE against the reference at every checkpoint (1, 2, 4, ...
+    /// frames) of the fixed-time run, with the frames' own seconds; at least
+    /// up to [`MIN_CURVE_FRAMES`] frames.
+    pub curve: Curve,
 }
 
 /// Paths a volpath row's counts trace.
 pub const COUNT_PATHS: u64 = 4096;
+
+/// The fixed-time run renders at least this many frames (past the budget if
+/// need be), so a row's curve has checkpoints 1, 2, 4 and 8 at least.
+pub const MIN_CURVE_FRAMES: u32 = 8;
+
+/// The relative RMSE targets the report gives the time to: 1 % and 0.1 %.
+pub const TIME_TO_TARGETS: [f64; 2] = [0.01, 0.001];
+
+/// `diff`'s RMSE relative to `mean` (the reference's mean over pixels and
+/// channels); NaN where that mean is not positive, which a curve reads as
+/// never reached.
+pub fn relative_rmse(diff: &ImageDiff, mean: f64) -> f64 {
+    if mean > 0.0 { diff.rmse / mean } else { f64::NAN }
+}
 
 /// A deterministic convergence series of one quadrature.
 #[derive(Clone, Debug)]
@@ -268,11 +299,28 @@ pub fn measure_config(
     let fixed_frames = compare(&r.mean()?, &reference.image);
     let mean_std_error = mean_std_error(r.accumulator()?.as_ref());
     r.clear()?;
-    let start = Instant::now();
-    while r.frames() == 0 || start.elapsed().as_secs_f64() < o.budget_secs {
-        frame(r.as_mut())?;
+    // The fixed-time run: frames until the budget is spent (the fixed-time
+    // columns are taken then), and on to MIN_CURVE_FRAMES for the curve. Only
+    // the frames are timed; the comparisons at the checkpoints are not.
+    let mut secs_so_far = 0.0;
+    let mut at_budget: Option<(ImageDiff, u32)> = None;
+    let mut curve = Curve::default();
+    while at_budget.is_none() || r.frames() < MIN_CURVE_FRAMES {
+        secs_so_far += r.render_batch(1, &|| false)?.unwrap_or_default().as_secs_f64();
+        let n = r.frames();
+        let budget_spent = at_budget.is_none() && secs_so_far >= o.budget_secs;
+        if !(budget_spent || is_checkpoint(n)) {
+            continue;
+        }
+        let diff = compare(&r.mean()?, &reference.image);
+        if is_checkpoint(n) {
+            curve.push(n, secs_so_far, relative_rmse(&diff, reference.mean));
+        }
+        if budget_spent {
+            at_budget = Some((diff, n));
+        }
     }
-    let fixed_time = compare(&r.mean()?, &reference.image);
+    let (fixed_time, budget_frames) = at_budget.unwrap_or_default();
     let counts =
         config.group.is_volpath().then(|| count_paths(r.scene(), ImageSize::new(o.width, o.height), COUNT_PATHS));
     Ok(Row {
@@ -280,10 +328,11 @@ pub fn measure_config(
         ms_per_frame: secs * 1e3,
         samples_per_sec: (o.width * o.height) as f64 / secs,
         fixed_frames,
-        budget_frames: r.frames(),
+        budget_frames,
         fixed_time,
         mean_std_error,
         counts,
+        curve,
     })
 }
 
@@ -340,5 +389,66 @@ mod tests {
         let order = |q: &str| c.iter().find(|c| c.quadrature == q).unwrap().order;
         assert!((0.9..=1.1).contains(&order("riemann")), "{c:?}");
         assert!((1.8..=2.2).contains(&order("energy_conserving")), "{c:?}");
+    }
+
+    #[test]
+    fn a_row_records_its_convergence_curve_at_the_checkpoints() {
+        let scene =
+            crate::scene::load::parse_scene(crate::presets::preset_text("homogeneous_sphere").unwrap(), "t").unwrap();
+        // No time budget: the fixed-time run stops at MIN_CURVE_FRAMES, so the
+        // curves (and this test) are deterministic.
+        let o = StudyOptions {
+            width: 16,
+            height: 16,
+            frames: 2,
+            budget_secs: 0.0,
+            reference_frames: 16,
+            reference_steps: 256,
+            ..StudyOptions::new(true)
+        };
+        let (assets, mut cache) = (AssetSource::Embedded, BakeCache::default());
+        let reference = reference(&scene, &assets, &o, &mut cache).unwrap();
+        let configs = super::super::configs(&scene, true);
+        let rows: Vec<Row> = ["sampler independent", "sampler sobol", "riemann 16 steps"]
+            .iter()
+            .map(|label| {
+                let config = configs.iter().find(|c| c.label == *label).unwrap();
+                measure_config(&scene, &assets, config, &o, &reference, &mut cache).unwrap()
+            })
+            .collect();
+        let independent = &rows[0];
+        let frames: Vec<u32> = independent.curve.points.iter().map(|p| p.frames).collect();
+        assert_eq!(frames, [1, 2, 4, 8], "{:?}", independent.curve);
+        assert_eq!(independent.budget_frames, 1, "the budget is spent after the first frame");
+        for w in independent.curve.points.windows(2) {
+            assert!(w[1].secs > w[0].secs, "{:?}", independent.curve);
+            assert!(w[1].error <= 1.1 * w[0].error, "the error grows: {:?}", independent.curve);
+        }
+        // The first point is the fixed-time image (one frame), relative to the reference's mean.
+        let first = relative_rmse(&independent.fixed_time, reference.mean);
+        assert_eq!(independent.curve.points[0].error, first);
+        let k = independent.curve.slope();
+        assert!(k < -0.2, "independent noise converges: slope {k}, {:?}", independent.curve);
+        // Stratified across frames, Sobol converges faster at the same settings.
+        assert!(rows[1].curve.slope() < k - 0.2, "sobol {:?}, independent slope {k}", rows[1].curve);
+        // 16 Riemann steps sit on their bias (about 12 %): 1 % is never reached.
+        let riemann = &rows[2];
+        assert!(riemann.curve.tail_slope().abs() < 0.1, "{:?}", riemann.curve);
+        assert_eq!(riemann.curve.time_to(0.01), None, "{:?}", riemann.curve);
+
+        let md = super::super::markdown(&rows, &reference, &o);
+        assert!(md.contains("| time to 1 % | time to 0.1 % | slope |"), "{md}");
+        let cells = |label: &str| -> Vec<String> {
+            let line = md.lines().find(|l| l.starts_with(&format!("| {label} |"))).unwrap();
+            line.trim_matches('|').split('|').map(|c| c.trim().to_string()).collect()
+        };
+        let c = cells("sampler independent");
+        assert_eq!(c.len(), 13, "{c:?}");
+        assert!(c[10].ends_with("(1 frame, measured)"), "under 1 % from the first frame: {c:?}");
+        assert!(c[11].contains("extrapolated") || c[11].contains("interpolated"), "{c:?}");
+        assert_eq!(c[12], format!("{k:+.2}"));
+        assert!(cells("sampler sobol")[11].contains("interpolated"), "{md}");
+        let c = cells("riemann 16 steps");
+        assert_eq!(&c[10..12], ["not reached", "not reached"], "{c:?}");
     }
 }

@@ -29,6 +29,12 @@
 //! renderer): the rows then give the GPU's frame times and, since both backends
 //! draw the same samples, the same errors.
 //!
+//! Every row also records a convergence curve during its fixed-time run
+//! (relative RMSE at 1, 2, 4, ... frames, [`Row::curve`]), from which the
+//! report reads the time to 1 % and to 0.1 % relative RMSE and the fitted
+//! slope ([`crate::convergence`]); the sweep's sampler and skip-empty groups
+//! ([`Group::Sampler`], [`Group::SkipEmpty`]) are read mostly through those.
+//!
 //! The pieces: [`configs`](mod@configs) (what the sweep tries), [`measure`] (rendering the
 //! reference and each configuration through [`crate::backend`]), [`report`]
 //! (markdown, CSV, the Pareto front), [`plots`] and [`extremes`].
@@ -41,7 +47,7 @@ pub mod report;
 
 pub use configs::{BOUNCE_REFERENCE, Config, Group, ReferenceKind, configs};
 pub use measure::{
-    Convergence, Reference, Row, StudyError, StudyOptions, bounce_reference, bounce_reference_overrides, convergence,
-    measure_config, reference, reference_overrides,
+    Convergence, MIN_CURVE_FRAMES, Reference, Row, StudyError, StudyOptions, TIME_TO_TARGETS, bounce_reference,
+    bounce_reference_overrides, convergence, measure_config, reference, reference_overrides,
 };
-pub use report::{bounces_markdown, csv, markdown, pareto_front, volpath_markdown};
+pub use report::{bounces_markdown, csv, markdown, pareto_front, time_to_cell, volpath_markdown};

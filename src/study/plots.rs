@@ -9,14 +9,22 @@
 //!   with the reference's noise band.
 //! - `bounces.png` (scenes that scatter): volpath's mean radiance at max_bounces
 //!   1 to 64 relative to the 64-bounce image, with two standard errors.
+//! - `time_to_1pct.png`: the companion of `error_vs_time.png`, every
+//!   configuration's time to 1 % relative RMSE ([`time_to`]) on a log axis, one
+//!   line per configuration in sweep order, coloured by family; hollow markers
+//!   are extrapolated along the curve's tail, crosses at the right "not
+//!   reached".
 //!
-//! `error_vs_time.png` holds the rows compared with the ray marcher's reference:
-//! the marcher's groups as circles, volpath's single-scattering groups as
-//! triangles. The bounce sweep has another reference and only its own plot.
+//! `error_vs_time.png` and `time_to_1pct.png` hold the rows compared with the
+//! ray marcher's reference: the marcher's groups as circles, volpath's
+//! single-scattering groups as triangles. The bounce sweep has another
+//! reference and only its own plot.
 
 use super::{Convergence, Group, Reference, ReferenceKind, Row, pareto_front};
+use crate::convergence::{Method, TimeTo};
 use plotters::coord::ranged1d::{AsRangedCoord, Ranged, ValueFormatter};
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::Path;
 
 /// A chart with f64 axes (linear or logarithmic) on a bitmap.
@@ -45,8 +53,13 @@ fn err(path: &Path) -> impl Fn(String) -> PlotError + '_ {
 
 /// A white 900 x 600 bitmap at `path`, with the font registered.
 fn canvas(path: &Path) -> Result<DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>, PlotError> {
+    canvas_sized(path, (900, 600))
+}
+
+/// A white bitmap of `size` pixels at `path`, with the font registered.
+fn canvas_sized(path: &Path, size: (u32, u32)) -> Result<Root<'_>, PlotError> {
     register_font();
-    let root = BitMapBackend::new(path, (900, 600)).into_drawing_area();
+    let root = BitMapBackend::new(path, size).into_drawing_area();
     root.fill(&WHITE).map_err(|x| err(path)(x.to_string()))?;
     Ok(root)
 }
@@ -129,6 +142,8 @@ fn colour(g: Group) -> RGBColor {
         Group::LightSteps => RGBColor(44, 160, 44),
         Group::Termination => RGBColor(214, 39, 40),
         Group::Bake => RGBColor(255, 127, 14),
+        Group::Sampler => RGBColor(188, 189, 34),
+        Group::SkipEmpty => RGBColor(40, 40, 110),
         Group::Volpath => RGBColor(23, 190, 207),
         Group::Transmittance => RGBColor(140, 86, 75),
         Group::Majorant => RGBColor(227, 119, 194),
@@ -212,6 +227,129 @@ pub fn error_vs_time(path: &Path, inputs: &RowsPlot) -> Result<(), PlotError> {
         .label("reference noise")
         .legend(|(x, y)| PathElement::new(vec![(x - 10, y), (x + 10, y)], BLACK.mix(0.4)));
     finish(chart, &root, path)
+}
+
+/// Seconds for a tick: "20 ms", "1.5 s".
+fn tick_secs(v: f64) -> String {
+    let trim = |t: String| if t.contains('.') { t.trim_end_matches('0').trim_end_matches('.').to_string() } else { t };
+    if v >= 1.0 { format!("{} s", trim(format!("{v:.2}"))) } else { format!("{} ms", trim(format!("{:.3}", v * 1e3))) }
+}
+
+/// Pixels per configuration in [`time_to`]'s plot.
+const TIME_TO_ROW_PX: u32 = 18;
+/// Width of [`time_to`]'s configuration labels.
+const TIME_TO_LABEL_PX: u32 = 340;
+/// Width of the legend beside [`time_to`]'s chart.
+const TIME_TO_LEGEND_PX: u32 = 250;
+
+/// An entry of [`time_to`]'s legend.
+enum Key {
+    /// A family's colour.
+    Line(RGBColor),
+    /// A marker: volpath's (a triangle, true) or the marcher's (a circle), in a
+    /// style: filled, or hollow for an extrapolated time.
+    Marker(bool, ShapeStyle),
+    /// The cross of "not reached".
+    Cross(ShapeStyle),
+    /// Space between the families and the markers.
+    Gap,
+}
+
+/// Time to `target` relative RMSE ([`crate::convergence::Curve::time_to`]) of
+/// every row compared with the ray marcher's reference: one line per
+/// configuration, in sweep order from the top, reaching its time on a log axis,
+/// coloured by family (circles the marcher's, triangles volpath's); filled
+/// markers are measured or interpolated times, hollow ones extrapolated along
+/// the tail slope, and a cross at the right edge marks a target not reached (a
+/// bias floor). The legend stands beside the chart. The study writes it for
+/// 1 % as `time_to_1pct.png`.
+pub fn time_to(path: &Path, inputs: &RowsPlot, target: f64) -> Result<(), PlotError> {
+    let RowsPlot { rows, title, .. } = *inputs;
+    let e = err(path);
+    let rows: Vec<&Row> = rows.iter().filter(|r| r.config.group.reference() == ReferenceKind::Marcher).collect();
+    let times: Vec<Option<TimeTo>> = rows.iter().map(|r| r.curve.time_to(target)).collect();
+    let n = rows.len().max(1);
+    let (width, height) = (1200, (130 + TIME_TO_ROW_PX * n as u32).max(400));
+    let root = canvas_sized(path, (width, height))?;
+    let (left, right) = root.split_horizontally(width - TIME_TO_LEGEND_PX);
+    let reached = log_range(times.iter().flatten().map(|t| t.secs));
+    // A column on the right for the crosses of "not reached".
+    let (x0, x1) = (reached.start, reached.end * 4.0);
+    let x_not_reached = reached.end * 2.0;
+    let caption = format!("{title}: time to {} % relative RMSE", 100.0 * target);
+    let mut chart = ChartBuilder::on(&left)
+        .caption(caption, ("sans-serif", 22))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(TIME_TO_LABEL_PX)
+        .build_cartesian_2d((x0..x1).log_scale(), -0.5..(n as f64 - 0.5))
+        .map_err(|x| e(x.to_string()))?;
+    let x_fmt = |v: &f64| tick_secs(*v);
+    chart
+        .configure_mesh()
+        .x_desc("seconds of rendering (the frames' own time), log scale")
+        .x_label_formatter(&x_fmt)
+        .y_labels(0)
+        .disable_y_mesh()
+        .draw()
+        .map_err(|x| e(x.to_string()))?;
+    let text = ("sans-serif", 13).into_font().color(&BLACK);
+    let label_style = text.clone().pos(Pos::new(HPos::Right, VPos::Center));
+    let mut groups: Vec<Group> = Vec::new();
+    for (i, (r, t)) in rows.iter().zip(&times).enumerate() {
+        let y = (n - 1 - i) as f64;
+        let (px, py) = chart.backend_coord(&(x0, y));
+        root.draw(&Text::new(r.config.label.clone(), (px - 8, py), label_style.clone()))
+            .map_err(|x| e(x.to_string()))?;
+        let g = r.config.group;
+        if !groups.contains(&g) {
+            groups.push(g);
+        }
+        let c = colour(g);
+        let Some(t) = t else {
+            chart
+                .draw_series(std::iter::once(Cross::new((x_not_reached, y), 5, c.stroke_width(2))))
+                .map_err(|x| e(x.to_string()))?;
+            continue;
+        };
+        chart
+            .draw_series(LineSeries::new(vec![(x0, y), (t.secs, y)], c.mix(0.6).stroke_width(3)))
+            .map_err(|x| e(x.to_string()))?;
+        let style = if t.method == Method::Extrapolated { c.stroke_width(2) } else { c.filled() };
+        // Triangles for volpath's groups, circles for the marcher's.
+        let p = (t.secs, y);
+        let drawn = if g.is_volpath() {
+            chart.draw_series(std::iter::once(TriangleMarker::new(p, 6, style))).map(|_| ())
+        } else {
+            chart.draw_series(std::iter::once(Circle::new(p, 5, style))).map(|_| ())
+        };
+        drawn.map_err(|x| e(x.to_string()))?;
+    }
+    // The legend: the families present, then the key to the markers.
+    let grey = RGBColor(90, 90, 90);
+    let mut keys: Vec<(Key, String)> = groups.iter().map(|g| (Key::Line(colour(*g)), g.name().to_string())).collect();
+    keys.push((Key::Gap, String::new()));
+    keys.push((Key::Marker(false, grey.filled()), "measured or interpolated".into()));
+    keys.push((Key::Marker(false, grey.stroke_width(2)), "extrapolated (tail slope)".into()));
+    keys.push((Key::Marker(true, grey.filled()), "volpath".into()));
+    keys.push((Key::Cross(grey.stroke_width(2)), "not reached (bias floor)".into()));
+    let key_style = text.pos(Pos::new(HPos::Left, VPos::Center));
+    let mut y = 60;
+    for (key, label) in keys {
+        let drawn = match key {
+            Key::Gap => {
+                y += 10;
+                continue;
+            }
+            Key::Line(c) => right.draw(&PathElement::new(vec![(8, y), (28, y)], c.stroke_width(3))),
+            Key::Marker(true, style) => right.draw(&TriangleMarker::new((18, y), 6, style)),
+            Key::Marker(false, style) => right.draw(&Circle::new((18, y), 5, style)),
+            Key::Cross(style) => right.draw(&Cross::new((18, y), 5, style)),
+        };
+        drawn.and_then(|()| right.draw(&Text::new(label, (40, y), key_style.clone()))).map_err(|x| e(x.to_string()))?;
+        y += 20;
+    }
+    root.present().map_err(|x| e(x.to_string()))
 }
 
 /// Deterministic error against step count with fitted orders.

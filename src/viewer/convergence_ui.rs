@@ -6,8 +6,16 @@
 //! standard error of the mean (from the accumulator's sums of squares): it falls
 //! as 1/sqrt(frames) for an unbiased setting. The RMSE against a stored reference
 //! also shows bias: it levels off where the setting's bias is.
+//!
+//! Under the plots, each curve's fitted slope ([`crate::convergence::Curve::slope`],
+//! least squares of ln(error) against ln(frames) over the plotted points) says how
+//! fast it falls. The noise's slope is -0.5 for every sampler by construction (a
+//! standard error from the sample variance assumes independent frames), so it
+//! cannot show what a stratified sampler gains; the RMSE's slope can. The fit is
+//! one pass over the history (a few thousand points at most) per redraw.
 
 use super::worker::ConvergencePoint;
+use crate::convergence::Curve;
 use crate::display::CompareMode;
 use egui::Ui;
 use egui_plot::{Legend, Line, Plot, PlotPoints};
@@ -37,6 +45,7 @@ pub fn convergence_plots_ui(ui: &mut Ui, history: &[ConvergencePoint]) {
             }
         });
     }
+    slopes_ui(ui, history);
     if let Some(last) = history.last() {
         ui.label(format!(
             "{} frames, {:.1} s: noise {:.2e}{}",
@@ -45,6 +54,39 @@ pub fn convergence_plots_ui(ui: &mut Ui, history: &[ConvergencePoint]) {
             last.noise_rms,
             last.reference_rmse.map_or(String::new(), |e| format!(", RMSE vs reference {e:.2e}"))
         ));
+    }
+}
+
+/// The fitted log-log slope against frames of `error` over the points that have
+/// one (NaN for fewer than two points with an error above 0).
+fn fitted_slope(history: &[ConvergencePoint], error: impl Fn(&ConvergencePoint) -> Option<f64>) -> f64 {
+    let mut curve = Curve::default();
+    for p in history {
+        if let Some(e) = error(p) {
+            curve.push(p.frames, p.secs, e);
+        }
+    }
+    curve.slope()
+}
+
+/// One line per curve with its fitted slope, and what the slope is of.
+fn slopes_ui(ui: &mut Ui, history: &[ConvergencePoint]) {
+    let noise = fitted_slope(history, |p| Some(p.noise_rms));
+    if noise.is_finite() {
+        ui.label(format!("noise slope {noise:.2} (of the estimated std. error: -0.5 for any sampler)")).on_hover_text(
+            "Least-squares slope of log(noise) against log(frames) over the plotted points. The noise is \
+             estimated from each pixel's sample variance as if its frames were independent, so it falls \
+             as 1/sqrt(frames) (-0.5) whatever the sampler; a sampler's true rate shows only in the RMSE \
+             against a stored reference",
+        );
+    }
+    let rmse = fitted_slope(history, |p| p.reference_rmse);
+    if rmse.is_finite() {
+        ui.label(format!("RMSE slope {rmse:.2} (-0.5: independent noise)")).on_hover_text(
+            "Least-squares slope of log(RMSE vs reference) against log(frames) over the plotted points: \
+             -0.5 for independent Monte Carlo noise, steeper where a stratified sampler pays off, toward 0 \
+             where the setting's bias (or the reference's own noise) sets a floor",
+        );
     }
 }
 

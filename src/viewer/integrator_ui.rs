@@ -1,15 +1,17 @@
 //! The Integrator panel: which integrator renders (the ray marcher or volpath),
-//! then the controls of that one only, then what both share (pixel jitter, the
-//! seed, the density bake).
+//! then the controls of that one only, then what both share (the sampler, pixel
+//! jitter, the seed, the density bake).
 //!
 //! How it works: the integrator combo edits `render.integrator`; the panel then
 //! draws [`ray_march_ui`] or [`volpath_ui`], so a control that the chosen
 //! integrator ignores is not shown (its value stays in the scene, and comes back
 //! when the other integrator is chosen again). Ranges come from
 //! [`crate::limits::panel`]. [`choice_ui`] and [`bake_ui`] are the two widgets
-//! the integrator files share.
+//! the integrator files share; the sampler combo is [`sampler_ui`], drawn for
+//! both integrators.
 
 use super::ray_march_ui::ray_march_ui;
+use super::sampler_ui::sampler_ui;
 use super::volpath_ui::volpath_ui;
 use crate::limits::panel;
 use crate::scene::{DensityDesc, IntegratorKind, Scene};
@@ -79,6 +81,7 @@ pub fn integrator_ui(ui: &mut Ui, scene: &mut Scene) {
         IntegratorKind::Volpath => volpath_ui(ui, &mut scene.render, heterogeneous),
     }
     let r = &mut scene.render;
+    sampler_ui(ui, &mut r.sampler);
     ui.horizontal(|ui| {
         ui.checkbox(&mut r.pixel_jitter, "pixel jitter").on_hover_text(
             "Send each frame's ray through a random point of the pixel (anti-aliasing); else its centre",

@@ -22,6 +22,7 @@ mod output_ui;
 mod probe_ui;
 mod probe_volpath_ui;
 mod ray_march_ui;
+mod sampler_ui;
 mod scene_file_ui;
 pub mod screenshot;
 pub mod state;

@@ -1,11 +1,13 @@
-//! The ray marcher's controls in the Integrator panel: steps, light steps,
-//! jitter, marching direction, quadrature, termination and the light bake.
+//! The ray marcher's controls in the Integrator panel: steps, empty-space
+//! skipping, light steps, jitter, marching direction, quadrature, termination and
+//! the light bake.
 //!
 //! How it works: drawn by `integrator_ui` only while `render.integrator` is the
-//! ray marcher. Light steps and the light bake appear only for a heterogeneous
-//! medium (a homogeneous one has closed-form light transmittance), termination
-//! settings only for forward marching, the threshold only with termination on
-//! and d only for roulette. Ranges come from [`crate::limits::panel`].
+//! ray marcher. Empty-space skipping, light steps and the light bake appear only
+//! for a heterogeneous medium (a homogeneous one has closed-form light
+//! transmittance and no empty cells to skip), termination settings only for
+//! forward marching, the threshold only with termination on and d only for
+//! roulette. Ranges come from [`crate::limits::panel`].
 
 use super::integrator_ui::{bake_ui, choice_ui};
 use crate::limits::panel;
@@ -17,6 +19,7 @@ pub fn ray_march_ui(ui: &mut Ui, r: &mut RenderSettings, heterogeneous: bool) {
     ui.add(Slider::new(&mut r.steps, panel::STEPS).logarithmic(true).text("steps"))
         .on_hover_text("Subsegments per camera ray between its entry t0 and exit t1; more is slower and more accurate");
     if heterogeneous {
+        ui.checkbox(&mut r.skip_empty, "skip empty space").on_hover_text(skip_empty_tip(r.majorant_res));
         ui.add(Slider::new(&mut r.light_steps, panel::LIGHT_STEPS).logarithmic(true).text("light steps"))
             .on_hover_text("Subsegments per ray toward the light where its transmittance is marched");
     }
@@ -63,6 +66,18 @@ pub fn ray_march_ui(ui: &mut Ui, r: &mut RenderSettings, heterogeneous: bool) {
             "Bake the optical depth toward the light into a grid (off: march light steps per sample)",
         );
     }
+}
+
+/// The tooltip of "skip empty space", naming the majorant resolution in use.
+fn skip_empty_tip(majorant_res: i64) -> String {
+    format!(
+        "Skip the subsegments that lie wholly in cells of the majorant grid whose density bound is 0, \
+         without looking the density up. The image is the same bit for bit (a sample in such a cell has \
+         density 0); what it saves is lookups, most where much of the volume is empty, and it costs a DDA \
+         walk of the grid per ray. Which cells are empty is decided on the grid volpath tracks against: \
+         {majorant_res} cells along the longest axis (render.majorant_res, set among volpath's controls); \
+         a finer grid finds more empty space"
+    )
 }
 
 /// Termination, its threshold and roulette's d (forward marching).
