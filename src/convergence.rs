@@ -123,7 +123,7 @@ impl Curve {
             None => {
                 let last = *self.points.last()?;
                 let s = self.tail_slope();
-                if !(s < CONVERGING_SLOPE) || last.error <= 0.0 || last.frames == 0 {
+                if s.is_nan() || s >= CONVERGING_SLOPE || last.error <= 0.0 || last.frames == 0 {
                     return None;
                 }
                 // error ~ frames^s from the last point on.

@@ -156,11 +156,11 @@ pub mod panel {
 /// to every module. Floats are written with Rust's shortest round-trip formatting,
 /// so WGSL parses exactly the same f32.
 pub fn wgsl_prelude() -> String {
+    use crate::rng::{BLUE_NOISE_OFFSET_SALT, BLUE_NOISE_SALT, SOBOL_SALT, blue_noise};
     use crate::rng::{
         PATH_DIRECTION, PATH_ENV, PATH_FLIGHT, PATH_SHADOW, PATH_STREAMS, STREAM_CAMERA, STREAM_ENV_DIR,
         STREAM_ENV_LIGHT_BASE, STREAM_LIGHT_BASE, STREAM_PATH_BASE, STREAM_PIXEL, STREAM_ROULETTE,
     };
-    use crate::rng::{BLUE_NOISE_OFFSET_SALT, BLUE_NOISE_SALT, SOBOL_SALT, blue_noise};
     let blue_noise_log2 = blue_noise::LOG2_SIZE;
     let f = |v: f32| {
         let s = format!("{v:?}");

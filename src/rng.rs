@@ -245,7 +245,8 @@ pub fn blue_noise_value(x: u32, y: u32, frame_reversed: u32, dim: u32) -> u32 {
     let (mx, my) = (x.wrapping_add(offset) & wrap, y.wrapping_add(offset >> blue_noise::LOG2_SIZE) & wrap);
     let rank = blue_noise::mask().get(((my << blue_noise::LOG2_SIZE) | mx) as usize).copied().unwrap_or(0);
     // 4096 ranks: rank / 4096 is rank << 20 in 32-bit fixed point.
-    (u32::from(rank) << (32 - 2 * blue_noise::LOG2_SIZE)).wrapping_add(sobol::scrambled_1d_reversed(frame_reversed, dim))
+    (u32::from(rank) << (32 - 2 * blue_noise::LOG2_SIZE))
+        .wrapping_add(sobol::scrambled_1d_reversed(frame_reversed, dim))
 }
 
 /// A stream read in order: the n-th call of [`Cursor::next`] returns the
@@ -357,7 +358,9 @@ mod tests {
                         (true, _) => sampler(kind, 777, i, 1),
                         // One frame of blue noise repeats every 64 x 64 pixels (its
                         // pairs come from one tile): tiles over frames instead.
-                        (false, SamplerKind::BlueNoise) => sampler(kind, (i % 4096) % 64 + (i % 4096) / 64 * 512, i / 4096, 1),
+                        (false, SamplerKind::BlueNoise) => {
+                            sampler(kind, (i % 4096) % 64 + (i % 4096) / 64 * 512, i / 4096, 1)
+                        }
                         (false, _) => sampler(kind, i, 0, 1),
                     };
                     let (u, v) = s.stream(STREAM_PIXEL).get_2d(0);

@@ -43,7 +43,11 @@ fn every_sampler_converges_to_the_independent_image() {
             let d = compare_noisy(&independent, &other);
             let label = format!("{name} {extra:?} {sampler:?}");
             if d.z.abs() >= 4.0 || d.rmse_ratio() >= 1.5 {
-                let dir = common::write_failure_images(&label.replace([' ', '"', '[', ']', ','], "_"), &other.mean(), &independent.mean());
+                let dir = common::write_failure_images(
+                    &label.replace([' ', '"', '[', ']', ','], "_"),
+                    &other.mean(),
+                    &independent.mean(),
+                );
                 panic!("{label}: {d:?} (rmse ratio {:.3}); images in {}", d.rmse_ratio(), dir.display());
             }
             eprintln!("{label}: z {:.2}, rmse ratio {:.3}", d.z, d.rmse_ratio());

@@ -7,21 +7,15 @@ use egui::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use std::time::Duration;
+use volscope::viewer::ViewerApp;
 use volscope::viewer::worker::ShownImage;
-use volscope::viewer::{ViewerApp, ViewerOptions};
 
 fn harness(preset: &str) -> Harness<'static, ViewerApp> {
     harness_sized(preset, 48)
 }
 
 fn harness_sized(preset: &str, size: u32) -> Harness<'static, ViewerApp> {
-    let mut o = ViewerOptions::preset(preset).unwrap();
-    o.width = size;
-    o.height = size;
-    // Small bakes keep noise scenes quick to (re)build in tests.
-    o.scene.render.bake_density = o.scene.render.bake_density.min(48);
-    o.scene.render.bake_light = o.scene.render.bake_light.min(32);
-    Harness::builder().with_size(egui::vec2(1300.0, 1000.0)).build_eframe(move |cc| ViewerApp::new(cc, o))
+    common::viewer_harness(preset, size)
 }
 
 /// Steps the UI until `cond` holds (the worker renders in the background).

@@ -11,30 +11,18 @@ use egui_kittest::kittest::{NodeT, Queryable};
 use std::time::Duration;
 use volscope::rng::SamplerKind;
 use volscope::scene::IntegratorKind;
-use volscope::viewer::{ViewerApp, ViewerOptions};
+use volscope::viewer::ViewerApp;
 
 fn harness(preset: &str, size: u32) -> Harness<'static, ViewerApp> {
-    let mut o = ViewerOptions::preset(preset).unwrap();
-    o.width = size;
-    o.height = size;
-    // Small bakes keep scenes quick to (re)build in tests.
-    o.scene.render.bake_density = o.scene.render.bake_density.min(48);
-    o.scene.render.bake_light = o.scene.render.bake_light.min(32);
-    Harness::builder().with_size(egui::vec2(1300.0, 1000.0)).build_eframe(move |cc| ViewerApp::new(cc, o))
+    common::viewer_harness(preset, size)
 }
 
 fn wait_for(h: &mut Harness<'static, ViewerApp>, what: &str, cond: impl Fn(&ViewerApp) -> bool) {
     common::wait_for(h, what, Duration::from_secs(90), cond)
 }
 
-/// Chooses `option` in the combo box `combo` through accessibility, as a click would.
 fn choose(h: &mut Harness<'static, ViewerApp>, combo: &str, option: &str) {
-    if h.query_by_role_and_label(Role::Button, option).is_none() {
-        h.get_by_role_and_label(Role::ComboBox, combo).click_accesskit();
-        h.run_steps(2);
-    }
-    h.get_by_role_and_label(Role::Button, option).click_accesskit();
-    h.step();
+    common::choose(h, combo, option)
 }
 
 fn shows_skip_empty(h: &Harness<'static, ViewerApp>) -> bool {

@@ -12,7 +12,7 @@ use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use std::time::Duration;
 use volscope::scene::IntegratorKind;
-use volscope::viewer::{Backend, ViewerApp, ViewerOptions};
+use volscope::viewer::{Backend, ViewerApp};
 
 /// The ray marcher's controls: (role, label).
 const RAY_MARCH_ONLY: &[(Role, &str)] = &[
@@ -39,12 +39,7 @@ const SHARED: &[(Role, &str)] =
     &[(Role::CheckBox, "pixel jitter"), (Role::CheckBox, "bake density"), (Role::CheckBox, "lights the medium")];
 
 fn harness(preset: &str, size: u32, wgpu: bool) -> Harness<'static, ViewerApp> {
-    let mut o = ViewerOptions::preset(preset).unwrap();
-    o.width = size;
-    o.height = size;
-    // Small bakes keep noise scenes quick to (re)build in tests.
-    o.scene.render.bake_density = o.scene.render.bake_density.min(48);
-    o.scene.render.bake_light = o.scene.render.bake_light.min(32);
+    let o = common::viewer_options(preset, size);
     let b = Harness::builder().with_size(egui::vec2(1300.0, 1000.0));
     let b = if wgpu {
         common::gpu();
@@ -71,14 +66,8 @@ fn mean_of(a: &ViewerApp, generation: u64, frames: u32) -> Option<f64> {
     Some(img.pixels.iter().map(|p| p.element_sum() as f64).sum::<f64>() / (3 * img.pixels.len()) as f64)
 }
 
-/// Chooses `option` in the combo box `combo` through accessibility, as a click would.
 fn choose(h: &mut Harness<'static, ViewerApp>, combo: &str, option: &str) {
-    if h.query_by_role_and_label(Role::Button, option).is_none() {
-        h.get_by_role_and_label(Role::ComboBox, combo).click_accesskit();
-        h.run_steps(2);
-    }
-    h.get_by_role_and_label(Role::Button, option).click_accesskit();
-    h.step();
+    common::choose(h, combo, option)
 }
 
 #[test]

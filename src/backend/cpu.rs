@@ -27,11 +27,7 @@ use std::time::{Duration, Instant};
 pub fn camera_sample(scene: &RenderScene, x: u32, y: u32, size: ImageSize, frame: u32) -> (Ray, PixelSampler) {
     let s = &scene.settings;
     let sampler = PixelSampler::for_pixel(s.sampler, (x, y), y * size.width + x, frame, s.seed);
-    let (u, v) = if s.pixel_jitter {
-        sampler.stream(STREAM_PIXEL).get_2d(0)
-    } else {
-        (0.5, 0.5)
-    };
+    let (u, v) = if s.pixel_jitter { sampler.stream(STREAM_PIXEL).get_2d(0) } else { (0.5, 0.5) };
     (scene.camera.ray(x as f32 + u, y as f32 + v, size.width, size.height), sampler)
 }
 

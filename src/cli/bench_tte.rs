@@ -25,15 +25,20 @@ use volscope::rng::SamplerKind;
 
 /// Camera steps of the reference.
 pub const REFERENCE_STEPS: u32 = 1024;
-/// The presets measured by default.
-pub const DEFAULT_PRESETS: [&str; 2] = ["homogeneous_sphere", "baked_cloud"];
+/// The configurations measured by default: the two presets of the goal, as
+/// shipped. (A marched light makes the reference's 1024 steps each march 16
+/// light steps: too slow for a default run.)
+pub const DEFAULT_PRESETS: [(&str, &[&str]); 2] = [("homogeneous_sphere", &[]), ("baked_cloud", &[])];
 /// The targets, relative RMSE.
 pub const TARGETS: [f64; 2] = [0.01, 0.001];
 
 /// Prints the time-to-error table.
 pub fn run(a: &BenchArgs, names: &[String], gpu: Option<&GpuContext>) -> Result<()> {
-    let names: Vec<String> =
-        if names.is_empty() { DEFAULT_PRESETS.iter().map(|s| s.to_string()).collect() } else { names.to_vec() };
+    let configs: Vec<(String, Vec<String>)> = if names.is_empty() {
+        DEFAULT_PRESETS.iter().map(|(n, o)| (n.to_string(), o.iter().map(|s| s.to_string()).collect())).collect()
+    } else {
+        names.iter().map(|n| (n.clone(), Vec::new())).collect()
+    };
     let size = ImageSize::new(a.width.unwrap_or(64), a.height.unwrap_or(64));
     let backend = a.backend;
     let on = match gpu {
@@ -53,25 +58,30 @@ pub fn run(a: &BenchArgs, names: &[String], gpu: Option<&GpuContext>) -> Result<
         "| scene | sampler | ms/frame | rel. RMSE at 16 spp | slope | time to 1 % | time to 0.1 % | 1 %: speed-up |"
     );
     println!("|---|---|---:|---:|---:|---|---|---:|");
-    for name in &names {
-        preset_rows(a, name, size, backend, gpu)?;
+    for (name, extra) in &configs {
+        preset_rows(a, name, extra, size, backend, gpu)?;
     }
     Ok(())
 }
 
 /// The reference and the sampler rows of one preset.
-fn preset_rows(a: &BenchArgs, name: &str, size: ImageSize, backend: Backend, gpu: Option<&GpuContext>) -> Result<()> {
+fn preset_rows(
+    a: &BenchArgs,
+    name: &str,
+    extra: &[String],
+    size: ImageSize,
+    backend: Backend,
+    gpu: Option<&GpuContext>,
+) -> Result<()> {
     let load = |o: &[String]| -> Result<Arc<volscope::RenderScene>> {
-        Ok(Arc::new(volscope::load_preset(name, o).with_context(|| format!("preset {name}"))?.built))
+        let o: Vec<String> = extra.iter().chain(o).cloned().collect();
+        Ok(Arc::new(volscope::load_preset(name, &o).with_context(|| format!("preset {name}"))?.built))
     };
+    let label = if extra.is_empty() { name.to_string() } else { format!("{name} ({})", extra.join(", ")) };
     let base_seed = load(&[])?.settings.seed;
     let start = Instant::now();
     let reference_scene = |seed: u32| {
-        vec![
-            format!("render.steps={REFERENCE_STEPS}"),
-            "render.sampler=sobol".into(),
-            format!("render.seed={seed}"),
-        ]
+        vec![format!("render.steps={REFERENCE_STEPS}"), "render.sampler=sobol".into(), format!("render.seed={seed}")]
     };
     let mask = vb::signal_mask(&*load(&reference_scene(base_seed))?, size);
     let (reference, reference_error) = vb::two_half_reference(&mask, base_seed.wrapping_add(1000), |seed| {
@@ -80,13 +90,16 @@ fn preset_rows(a: &BenchArgs, name: &str, size: ImageSize, backend: Backend, gpu
         Ok::<_, anyhow::Error>(r.mean()?)
     })?;
     eprintln!(
-        "{name}: reference in {:.1} s, its own relative RMSE {:.2e}",
+        "{label}: reference in {:.1} s, its own relative RMSE {:.2e}",
         start.elapsed().as_secs_f64(),
         reference_error
     );
     let mut independent_1pct = None;
     for sampler in SamplerKind::ALL {
-        let scene = load(&[format!("render.sampler={}", sampler.name()), format!("render.seed={}", base_seed.wrapping_add(7))])?;
+        let scene = load(&[
+            format!("render.sampler={}", sampler.name()),
+            format!("render.seed={}", base_seed.wrapping_add(7)),
+        ])?;
         let mut r = backend::open(backend, gpu, scene, size)?;
         let curve = vb::convergence_curve(r.as_mut(), &reference, &mask, a.max_secs, 1 << 20, TARGETS[1])?;
         let at_16 = curve.points.iter().find(|p| p.frames == 16).map(|p| format!("{:.2} %", 100.0 * p.error));
@@ -101,7 +114,7 @@ fn preset_rows(a: &BenchArgs, name: &str, size: ImageSize, backend: Backend, gpu
             _ => "-".into(),
         };
         println!(
-            "| {name} | {} | {per_frame:.2} | {} | {:.2} | {} | {} | {speedup} |",
+            "| {label} | {} | {per_frame:.2} | {} | {:.2} | {} | {} | {speedup} |",
             sampler.name(),
             at_16.unwrap_or_else(|| "-".into()),
             curve.slope(),

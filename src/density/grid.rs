@@ -88,7 +88,10 @@ fn layout(res: UVec3) -> (UVec3, [AxisOffsets; 3]) {
     let axes = [
         AxisOffsets { brick_stride: BRICK_VOXELS, voxel_stride: 1 },
         AxisOffsets { brick_stride: BRICK_VOXELS * n.x as usize, voxel_stride: BRICK as usize },
-        AxisOffsets { brick_stride: BRICK_VOXELS * n.x as usize * n.y as usize, voxel_stride: (BRICK * BRICK) as usize },
+        AxisOffsets {
+            brick_stride: BRICK_VOXELS * n.x as usize * n.y as usize,
+            voxel_stride: (BRICK * BRICK) as usize,
+        },
     ];
     (n, axes)
 }

@@ -5,9 +5,9 @@
 use crate::integrator::KernelFeatures;
 #[cfg(any(test, feature = "test-support"))]
 use crate::integrator::{DensityKind, LightKind};
-use crate::scene::{IntegratorKind, Termination, TransmittanceEstimator};
 #[cfg(any(test, feature = "test-support"))]
 use crate::scene::SamplerKind;
+use crate::scene::{IntegratorKind, Termination, TransmittanceEstimator};
 
 /// The values of the overridable constants in shaders/render.wgsl (keep the names
 /// in sync with its `override` declarations; the naga test builds every value).

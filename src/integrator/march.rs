@@ -13,16 +13,16 @@
 
 use super::light::LightTransmittance;
 use super::quadrature::{Factors, factors};
+use super::skip::Occupancy;
 use crate::camera::Ray;
 use crate::density::DensityField;
 use crate::limits::MAX_DENSITY;
+use crate::majorant::MajorantGrid;
 use crate::render_scene::IntegratorSettings;
 use crate::rng::{PixelSampler, STREAM_CAMERA, STREAM_ENV_DIR, STREAM_ENV_LIGHT_BASE, STREAM_ROULETTE, Stream};
 use crate::scene::{March, Termination};
-use crate::majorant::MajorantGrid;
 use crate::shape::Shape;
 use glam::Vec3;
-use super::skip::Occupancy;
 
 /// The background as a uniform environment that lights the medium
 /// (`background_lights`): at each camera sample, one direction w drawn from the

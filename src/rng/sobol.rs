@@ -146,8 +146,9 @@ mod tests {
                     assert!(is_net(m, block, |i| scrambled_2d(i, seed)), "seed {seed} m {m} block {block}");
                     // 1D: one point in each interval of length 2^-m.
                     let n = 1u32 << m;
-                    let mut cells: Vec<u32> =
-                        (0..n).map(|i| if m == 0 { 0 } else { scrambled_1d(block * n + i, seed) >> (32 - m) }).collect();
+                    let mut cells: Vec<u32> = (0..n)
+                        .map(|i| if m == 0 { 0 } else { scrambled_1d(block * n + i, seed) >> (32 - m) })
+                        .collect();
                     cells.sort_unstable();
                     assert!(cells.iter().copied().eq(0..n), "1D seed {seed} m {m}");
                 }

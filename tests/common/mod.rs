@@ -109,6 +109,37 @@ pub fn temp_dir(name: &str) -> PathBuf {
     d
 }
 
+/// The viewer's options for `preset` at `size` x `size`, with small bakes (which
+/// keep noise scenes quick to (re)build in tests).
+pub fn viewer_options(preset: &str, size: u32) -> volscope::viewer::ViewerOptions {
+    let mut o = volscope::viewer::ViewerOptions::preset(preset).unwrap();
+    o.width = size;
+    o.height = size;
+    o.scene.render.bake_density = o.scene.render.bake_density.min(48);
+    o.scene.render.bake_light = o.scene.render.bake_light.min(32);
+    o
+}
+
+/// A kittest harness of the viewer on `preset` at `size` (CPU rendering).
+pub fn viewer_harness(preset: &str, size: u32) -> egui_kittest::Harness<'static, volscope::viewer::ViewerApp> {
+    let o = viewer_options(preset, size);
+    egui_kittest::Harness::builder()
+        .with_size(egui::vec2(1300.0, 1000.0))
+        .build_eframe(move |cc| volscope::viewer::ViewerApp::new(cc, o))
+}
+
+/// Chooses `option` in the combo box `combo` through accessibility, as a click would.
+pub fn choose(h: &mut egui_kittest::Harness<'static, volscope::viewer::ViewerApp>, combo: &str, option: &str) {
+    use egui::accesskit::Role;
+    use egui_kittest::kittest::Queryable;
+    if h.query_by_role_and_label(Role::Button, option).is_none() {
+        h.get_by_role_and_label(Role::ComboBox, combo).click_accesskit();
+        h.run_steps(2);
+    }
+    h.get_by_role_and_label(Role::Button, option).click_accesskit();
+    h.step();
+}
+
 /// Steps a kittest harness of the viewer until `cond` holds (the worker renders in
 /// the background), failing after `timeout`.
 pub fn wait_for(
