@@ -101,6 +101,38 @@ fn bench_volpath_goals_print_both_goals() {
 }
 
 #[test]
+fn bench_time_to_error_prints_a_row_per_sampler_and_sobol_is_not_slower_to_converge() {
+    let text = ok(&[
+        "bench",
+        "--time-to-error",
+        "--preset",
+        "homogeneous_sphere",
+        "--width",
+        "16",
+        "--height",
+        "16",
+        "--max-secs",
+        "0.5",
+        "--reference-frames",
+        "512",
+    ]);
+    let mut slopes = Vec::new();
+    for sampler in ["independent", "sobol", "blue_noise"] {
+        let r = row(&text, &format!("| homogeneous_sphere | {sampler} |"));
+        assert_eq!(r.len(), 8, "{r:?}");
+        // 1 % is reached at this size well within the half second.
+        assert!(r[5].contains(" s (") && !r[5].starts_with("not reached"), "time to 1 %: {r:?}");
+        slopes.push(number(r[4]));
+    }
+    // Independent noise falls as frames^-0.5; sobol's error falls faster.
+    assert!((-0.7..=-0.3).contains(&slopes[0]), "independent slope {slopes:?}");
+    assert!(slopes[1] < slopes[0] - 0.15, "sobol slope {slopes:?}");
+    // A flag of the time-to-error run without it is refused.
+    let out = volscope(&["bench", "--max-secs", "3"]);
+    assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("time-to-error"));
+}
+
+#[test]
 fn study_prints_the_volpath_groups_and_the_bounce_sweep() {
     let dir = common::temp_dir("study-volpath");
     let d = dir.display().to_string();
