@@ -16,8 +16,10 @@
 //! that point's own when the first point is already below. A target never
 //! reached within the measured frames is extrapolated along the slope of the
 //! curve's last half, if that half still converges (slope below
-//! [`CONVERGING_SLOPE`]); otherwise it is out of reach (a bias floor, or noise
-//! in the reference).
+//! [`CONVERGING_SLOPE`]) and the target lies within [`MAX_EXTRAPOLATION`] times
+//! the measured frames; otherwise it is out of reach (a bias floor, or noise in
+//! the reference). An extrapolation cannot see a floor the curve has not met
+//! yet: it is a lower bound, and the tables say which figures are extrapolated.
 
 /// One measurement of a curve.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -62,6 +64,12 @@ pub struct TimeTo {
 /// A tail slope above this (flatter) counts as not converging: extrapolating
 /// along it would promise a time the renderer never reaches.
 pub const CONVERGING_SLOPE: f64 = -0.1;
+
+/// Extrapolation reaches at most this many times the measured frames; further
+/// out, a bias floor the curve has not met yet would make the figure
+/// meaningless (the study's first runs printed times of 10^10 s), so the target
+/// counts as not reached.
+pub const MAX_EXTRAPOLATION: f64 = 1000.0;
 
 /// Whether a curve records a point after `frames` frames: 1, 2, 4, 8, ...
 pub fn is_checkpoint(frames: u32) -> bool {
@@ -128,6 +136,9 @@ impl Curve {
                 }
                 // error ~ frames^s from the last point on.
                 let frames = last.frames as f64 * (target / last.error).powf(1.0 / s);
+                if frames > MAX_EXTRAPOLATION * last.frames as f64 {
+                    return None;
+                }
                 let secs = last.secs * frames / last.frames as f64;
                 Some(TimeTo { secs, frames, method: Method::Extrapolated })
             }
@@ -182,6 +193,8 @@ mod tests {
         let t = power_law(0.16, -0.5, 64).time_to(0.001).unwrap();
         assert_eq!(t.method, Method::Extrapolated);
         assert!((t.frames - 25600.0).abs() < 1e-3, "{t:?}");
+        // Too far out along a shallow slope: not reached.
+        assert_eq!(power_law(0.16, -0.25, 64).time_to(0.001), None);
         // Already below at the first frame.
         assert_eq!(c.time_to(0.5).unwrap().method, Method::Measured);
     }
