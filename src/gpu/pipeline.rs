@@ -72,7 +72,8 @@ pub fn covering_set() -> Vec<KernelFeatures> {
                         integrator: IntegratorKind::RayMarch,
                         env: bit(1),
                         sampler: SamplerKind::ALL[v.len() % 3],
-                        skip_empty: bit(2) && density != DensityKind::Constant,
+                        // Not a pipeline constant: the GPU never skips.
+                        skip_empty: false,
                         estimator: TransmittanceEstimator::Ratio,
                     });
                 }

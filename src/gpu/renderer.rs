@@ -73,6 +73,13 @@ pub struct GpuRenderer {
     timestamps: Option<Timestamps>,
 }
 
+/// The features a GPU pipeline is compiled for and cached under: the GPU
+/// marches every subsegment (`skip_empty` is the CPU's; docs/sampling.md says
+/// why), so one pipeline serves whatever that switch says.
+fn pipeline_key(features: KernelFeatures) -> KernelFeatures {
+    KernelFeatures { skip_empty: false, ..features }
+}
+
 /// The majorant cells of `scene` in a storage buffer.
 fn majorant_buffer(
     ctx: &GpuContext,
@@ -277,9 +284,7 @@ impl GpuRenderer {
 
     /// The pipeline for `features`, compiled on first use.
     fn pipeline(&mut self, features: KernelFeatures) -> Result<&wgpu::ComputePipeline, GpuError> {
-        // The GPU marches every subsegment (`skip_empty` is the CPU's; see
-        // docs/sampling.md): one pipeline whatever the switch says.
-        let features = KernelFeatures { skip_empty: false, ..features };
+        let features = pipeline_key(features);
         if !self.pipelines.contains_key(&features) {
             let constants = pipeline_constants(&features);
             let p = self
@@ -417,7 +422,7 @@ impl GpuRenderer {
         self.ctx.queue.write_buffer(&self.frame_buf, 0, &slots);
         let features = self.features;
         self.pipeline(features)?;
-        let pipeline = &self.pipelines[&KernelFeatures { skip_empty: false, ..features }];
+        let pipeline = &self.pipelines[&pipeline_key(features)];
         let (gx, gy) = (self.width.div_ceil(WORKGROUP_SIZE), self.height.div_ceil(WORKGROUP_SIZE));
         let ts = self.timestamps.as_ref().filter(|_| timed);
         self.ctx.scoped("rendering a frame", || {
