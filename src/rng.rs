@@ -97,7 +97,7 @@ pub const BLUE_NOISE_SALT: u32 = 0x626c_7565;
 pub const BLUE_NOISE_OFFSET_SALT: u32 = 0x6f66_6673;
 
 /// PCG hash of one u32 (a permutation of u32).
-#[inline]
+#[inline(always)]
 pub fn pcg_hash(x: u32) -> u32 {
     let state = x.wrapping_mul(747_796_405).wrapping_add(2_891_336_453);
     let word = ((state >> ((state >> 28) + 4)) ^ state).wrapping_mul(277_803_737);
@@ -105,7 +105,7 @@ pub fn pcg_hash(x: u32) -> u32 {
 }
 
 /// Maps 32 random bits to a float in [0, 1) using the top 24 bits.
-#[inline]
+#[inline(always)]
 pub fn unit_f32(bits: u32) -> f32 {
     // 2^-24: every result is a multiple of it, the largest is 1 - 2^-24 < 1.
     (bits >> 8) as f32 * (1.0 / 16_777_216.0)
@@ -209,13 +209,59 @@ impl Stream {
     }
 
     /// The `index`-th number of the stream.
-    #[inline]
+    #[inline(always)]
     pub fn get(&self, index: u32) -> f32 {
         let dim = self.dimension(index);
         match self.kind {
             SamplerKind::Independent => unit_f32(dim),
             SamplerKind::Sobol => unit_f32(sobol::scrambled_1d_reversed(self.frame_reversed, dim)),
             SamplerKind::BlueNoise => unit_f32(blue_noise_value(self.x, self.y, self.frame_reversed, dim)),
+        }
+    }
+
+    /// Numbers `first..first + out.len()` of the stream, the same values as
+    /// [`Self::get`]: under `independent` and `sobol` computed eight lanes at a
+    /// time where the CPU has AVX2 (the hashes and scrambles are 32-bit integer
+    /// arithmetic, which the compiler vectorises for it).
+    #[inline]
+    pub fn get_chunk(&self, first: u32, out: &mut [f32; crate::density::chunk::CHUNK]) {
+        #[cfg(target_arch = "x86_64")]
+        if self.kind != SamplerKind::BlueNoise && crate::density::chunk::avx2() {
+            // SAFETY: AVX2 was detected.
+            unsafe { self.get_chunk_avx2(first, out) };
+            return;
+        }
+        self.get_chunk_lanes(first, out);
+    }
+
+    /// [`Self::get_chunk`] compiled for AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn get_chunk_avx2(&self, first: u32, out: &mut [f32; crate::density::chunk::CHUNK]) {
+        self.get_chunk_lanes(first, out);
+    }
+
+    /// [`Self::get_chunk`]'s loops: one per sampler, each without branches, so
+    /// that they vectorise.
+    #[inline(always)]
+    fn get_chunk_lanes(&self, first: u32, out: &mut [f32; crate::density::chunk::CHUNK]) {
+        match self.kind {
+            SamplerKind::Independent => {
+                for (k, v) in out.iter_mut().enumerate() {
+                    *v = unit_f32(self.dimension(first.wrapping_add(k as u32)));
+                }
+            }
+            SamplerKind::Sobol => {
+                for (k, v) in out.iter_mut().enumerate() {
+                    let dim = self.dimension(first.wrapping_add(k as u32));
+                    *v = unit_f32(sobol::scrambled_1d_reversed(self.frame_reversed, dim));
+                }
+            }
+            SamplerKind::BlueNoise => {
+                for (k, v) in out.iter_mut().enumerate() {
+                    *v = self.get(first.wrapping_add(k as u32));
+                }
+            }
         }
     }
 

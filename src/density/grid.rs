@@ -19,6 +19,7 @@
 //! neighbours. [`Grid::to_linear`] gives the x-fastest order back for files and
 //! the GPU, whose caches are built for buffers read this way.
 
+use super::chunk::{CHUNK, PointChunk};
 use glam::{UVec3, Vec3};
 use rayon::prelude::*;
 
@@ -33,9 +34,9 @@ const BRICK_VOXELS: usize = (BRICK * BRICK * BRICK) as usize;
 /// (i % 4) * voxel_stride`; a voxel's offset in the brick storage is the sum of
 /// its three axes' offsets.
 #[derive(Clone, Copy, Debug, PartialEq)]
-struct AxisOffsets {
-    brick_stride: usize,
-    voxel_stride: usize,
+pub(super) struct AxisOffsets {
+    pub(super) brick_stride: usize,
+    pub(super) voxel_stride: usize,
 }
 
 impl AxisOffsets {
@@ -61,17 +62,20 @@ fn neighbour_tables(res: UVec3, axes: &[AxisOffsets; 3]) -> [Vec<[u32; 2]>; 3] {
 /// A density grid in a world-space box.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Grid {
-    res: UVec3,
+    pub(super) res: UVec3,
     /// The voxels in bricks (see the module doc).
-    bricks: Vec<f32>,
+    pub(super) bricks: Vec<f32>,
     /// Per-axis offsets into `bricks`.
-    axes: [AxisOffsets; 3],
+    pub(super) axes: [AxisOffsets; 3],
     /// [`neighbour_tables`].
     pairs: [Vec<[u32; 2]>; 3],
-    min: Vec3,
-    max: Vec3,
+    pub(super) min: Vec3,
+    pub(super) max: Vec3,
     /// res / (max - min): voxels per unit length on each axis.
-    voxels_per_unit: Vec3,
+    pub(super) voxels_per_unit: Vec3,
+    /// res - 1 per axis: the upper end of the clamp-to-edge rule, kept as floats
+    /// so a lookup converts nothing but its own coordinates.
+    pub(super) hi: Vec3,
 }
 
 /// Per-axis resolution with `res_longest` cells on the longest axis.
@@ -125,7 +129,16 @@ impl Grid {
         }
         let (bricks, axes) = Self::storage(res);
         let pairs = neighbour_tables(res, &axes);
-        let mut g = Self { res, bricks, axes, pairs, min, max, voxels_per_unit: res.as_vec3() / (max - min) };
+        let mut g = Self {
+            res,
+            bricks,
+            axes,
+            pairs,
+            min,
+            max,
+            voxels_per_unit: res.as_vec3() / (max - min),
+            hi: (res - 1).as_vec3(),
+        };
         let mut values = data.into_iter();
         for z in 0..res.z {
             for y in 0..res.y {
@@ -156,7 +169,7 @@ impl Grid {
             }
         });
         let pairs = neighbour_tables(res, &axes);
-        Self { res, bricks, axes, pairs, min, max, voxels_per_unit: res.as_vec3() / (max - min) }
+        Self { res, bricks, axes, pairs, min, max, voxels_per_unit: res.as_vec3() / (max - min), hi: (res - 1).as_vec3() }
     }
 
     /// Voxels per axis.
@@ -223,27 +236,63 @@ impl Grid {
         self.bricks[self.offset(x, y, z)]
     }
 
-    /// Trilinear, cell-centred lookup at world point `p`; 0 outside the box.
-    #[inline]
+    /// Trilinear, cell-centred lookup at world point `p`; 0 outside the box (and
+    /// for a NaN coordinate).
+    ///
+    /// The hot loop of a baked scene (half of a frame, measured with perf), so it
+    /// is inlined into the march and leaves out what cannot happen: after the
+    /// clamp the coordinates lie in [0, res - 1], which makes the float-to-integer
+    /// conversions exact and every index in range, unchecked.
+    #[inline(always)]
     pub fn lookup(&self, p: Vec3) -> f32 {
-        if p.cmplt(self.min).any() || p.cmpgt(self.max).any() {
+        // Written as "inside" so that NaN, which compares false, is outside.
+        if !(p.cmpge(self.min).all() && p.cmple(self.max).all()) {
             return 0.0;
         }
-        let hi = (self.res - 1).as_vec3();
-        let g = ((p - self.min) * self.voxels_per_unit - 0.5).clamp(Vec3::ZERO, hi);
-        // g >= 0 after the clamp, so truncation is the floor (and compiles to a
-        // conversion, where `floor` is a libm call without SSE4.1).
-        let base = g.as_uvec3();
+        let g = ((p - self.min) * self.voxels_per_unit - 0.5).clamp(Vec3::ZERO, self.hi);
+        debug_assert!(g.cmpge(Vec3::ZERO).all() && g.cmple(self.hi).all(), "{g}");
+        // SAFETY: the clamp puts every coordinate in [0, res - 1], an infinite
+        // or NaN one included (glam's max and min return the bound when their
+        // comparison fails), so each converts to a u32 below res; for g >= 0
+        // truncation is the floor.
+        let base = unsafe { UVec3::new(g.x.to_int_unchecked(), g.y.to_int_unchecked(), g.z.to_int_unchecked()) };
         let f = g - base.as_vec3();
-        let [[x0, x1], [y0, y1], [z0, z1]] =
-            [self.pairs[0][base.x as usize], self.pairs[1][base.y as usize], self.pairs[2][base.z as usize]]
-                .map(|p| p.map(|o| o as usize));
-        let d = &self.bricks;
-        let c00 = lerp(d[x0 + y0 + z0], d[x1 + y0 + z0], f.x);
-        let c10 = lerp(d[x0 + y1 + z0], d[x1 + y1 + z0], f.x);
-        let c01 = lerp(d[x0 + y0 + z1], d[x1 + y0 + z1], f.x);
-        let c11 = lerp(d[x0 + y1 + z1], d[x1 + y1 + z1], f.x);
+        // SAFETY: each table has res[axis] entries and base < res.
+        let [[x0, x1], [y0, y1], [z0, z1]] = unsafe {
+            [
+                *self.pairs[0].get_unchecked(base.x as usize),
+                *self.pairs[1].get_unchecked(base.y as usize),
+                *self.pairs[2].get_unchecked(base.z as usize),
+            ]
+        }
+        .map(|p| p.map(|o| o as usize));
+        // SAFETY: the tables hold offsets of voxels inside the grid (base and its
+        // upper neighbour clamped to res - 1), whose sum is a voxel's offset in
+        // the brick storage, which holds every voxel of the padded resolution.
+        let v = |o: usize| unsafe { *self.bricks.get_unchecked(o) };
+        let c00 = lerp(v(x0 + y0 + z0), v(x1 + y0 + z0), f.x);
+        let c10 = lerp(v(x0 + y1 + z0), v(x1 + y1 + z0), f.x);
+        let c01 = lerp(v(x0 + y0 + z1), v(x1 + y0 + z1), f.x);
+        let c11 = lerp(v(x0 + y1 + z1), v(x1 + y1 + z1), f.x);
         lerp(lerp(c00, c10, f.y), lerp(c01, c11, f.y), f.z)
+    }
+}
+
+impl Grid {
+    /// [`Self::lookup`] at each point of a chunk, bit for bit the same values:
+    /// eight at a time with AVX2 where the CPU has it (`grid_avx2`), one by one
+    /// otherwise.
+    #[inline]
+    pub fn lookup_chunk(&self, points: &PointChunk, out: &mut [f32; CHUNK]) {
+        #[cfg(target_arch = "x86_64")]
+        if super::chunk::avx2() && super::grid_avx2::fits_gather(self) {
+            // SAFETY: AVX2 was detected and the storage fits the gathers.
+            unsafe { super::grid_avx2::lookup_chunk(self, points, out) };
+            return;
+        }
+        for (k, d) in out.iter_mut().enumerate() {
+            *d = self.lookup(points.get(k));
+        }
     }
 }
 

@@ -8,7 +8,10 @@
 //! [`optical_depth`] is the one routine that integrates a field along a ray: the
 //! marched light, the light bake and the ray probe all call it.
 
+pub mod chunk;
 mod grid;
+#[cfg(target_arch = "x86_64")]
+mod grid_avx2;
 mod noise;
 mod sparse;
 pub mod vol_file;
@@ -18,6 +21,7 @@ pub use noise::{NoiseDensity, smoothstep};
 pub use sparse::{SparseError, SparseGrid, SparseStats};
 
 use crate::camera::Ray;
+use chunk::{CHUNK, PointChunk};
 use crate::limits::MAX_DENSITY;
 use glam::Vec3;
 use std::sync::Arc;
@@ -30,6 +34,15 @@ pub trait DensityField: Sync {
 
     /// Density at `p` (world); finite and >= 0.
     fn density(&self, p: Vec3) -> f32;
+
+    /// [`Self::density`] at each point of a chunk, the same values; a field
+    /// with a vector path overrides it.
+    #[inline]
+    fn density_chunk(&self, points: &PointChunk, out: &mut [f32; CHUNK]) {
+        for (k, d) in out.iter_mut().enumerate() {
+            *d = self.density(points.get(k));
+        }
+    }
 }
 
 /// A constant density: no lookup, the value is folded into the coefficients.
@@ -56,6 +69,11 @@ impl DensityField for Grid {
     #[inline]
     fn density(&self, p: Vec3) -> f32 {
         self.lookup(p)
+    }
+
+    #[inline]
+    fn density_chunk(&self, points: &PointChunk, out: &mut [f32; CHUNK]) {
+        self.lookup_chunk(points, out);
     }
 }
 

@@ -11,6 +11,7 @@
 
 use super::quadrature::attenuation;
 use crate::camera::Ray;
+use crate::density::chunk::{CHUNK, PointChunk};
 use crate::density::{DensityField, Grid, optical_depth};
 use crate::rng::{PixelSampler, STREAM_LIGHT_BASE};
 use crate::shape::Shape;
@@ -20,6 +21,28 @@ use glam::Vec3;
 pub trait LightTransmittance: Sync {
     /// T_light at `p` for camera step `step` (which picks the jitter stream).
     fn transmittance(&self, p: Vec3, step: u32, sampler: &PixelSampler) -> Vec3;
+
+    /// [`Self::transmittance`] of the first `len` points of a chunk, camera
+    /// steps `first_step..`, where their density is above 0, and 1 where it is
+    /// not (nothing scatters there, so the value is never used); the same
+    /// values point by point. A strategy with a vector path overrides it.
+    #[inline]
+    fn transmittance_chunk(
+        &self,
+        points: &PointChunk,
+        densities: &[f32; CHUNK],
+        (first_step, len): (u32, usize),
+        sampler: &PixelSampler,
+        out: &mut [Vec3; CHUNK],
+    ) {
+        for k in 0..len {
+            out[k] = if densities[k] > 0.0 {
+                self.transmittance(points.get(k), first_step + k as u32, sampler)
+            } else {
+                Vec3::ONE
+            };
+        }
+    }
 }
 
 /// Homogeneous medium: exp(-sigma_t * chord) in closed form.
@@ -81,6 +104,24 @@ impl LightTransmittance for BakedLight<'_> {
     #[inline]
     fn transmittance(&self, p: Vec3, _step: u32, _s: &PixelSampler) -> Vec3 {
         attenuation(self.sigma_t * self.light_depth.lookup(p))
+    }
+
+    /// The chunk's depths in one vector lookup ([`Grid::lookup_chunk`]), then
+    /// the exponentials where they are used.
+    #[inline]
+    fn transmittance_chunk(
+        &self,
+        points: &PointChunk,
+        densities: &[f32; CHUNK],
+        (_first_step, len): (u32, usize),
+        _s: &PixelSampler,
+        out: &mut [Vec3; CHUNK],
+    ) {
+        let mut depth = [0.0; CHUNK];
+        self.light_depth.lookup_chunk(points, &mut depth);
+        for k in 0..len {
+            out[k] = if densities[k] > 0.0 { attenuation(self.sigma_t * depth[k]) } else { Vec3::ONE };
+        }
     }
 }
 

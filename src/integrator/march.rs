@@ -16,6 +16,7 @@ use super::quadrature::{Factors, factors};
 use super::skip::Occupancy;
 use crate::camera::Ray;
 use crate::density::DensityField;
+use crate::density::chunk::{CHUNK, PointChunk};
 use crate::limits::MAX_DENSITY;
 use crate::majorant::MajorantGrid;
 use crate::render_scene::IntegratorSettings;
@@ -37,9 +38,6 @@ pub struct EnvLight {
     /// HG asymmetry; `None` for an isotropic medium.
     pub hg: Option<f32>,
 }
-
-/// Samples whose densities a forward march looks up before it uses them.
-const DENSITY_CHUNK: usize = 16;
 
 /// One camera-ray subsegment as the marcher computed it (the ray probe shows these).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -300,33 +298,42 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Marcher<'_, D, L> {
         let mut st = MarchState { radiance: Vec3::ZERO, transmittance: Vec3::ONE };
         match s.march {
             March::Forward if !D::CONSTANT => {
-                // A chunk's densities first, then its light transmittances, then
-                // the rest of each subsegment in order: the lookups of a chunk
-                // wait neither on one another nor on the march's running sums, so
-                // they overlap. Samples after a termination within the chunk are
-                // looked up for nothing; the image is the same bits.
+                // A chunk's positions first, then its densities, then its light
+                // transmittances, then the rest of each subsegment in order: the
+                // lookups of a chunk wait neither on one another nor on the
+                // march's running sums, so they overlap, and a grid looks them up
+                // eight at a time (`density::chunk`). Samples after a termination
+                // within the chunk are looked up for nothing; the image is the
+                // same bits.
                 let roulette = sampler.stream(STREAM_ROULETTE);
-                let mut chunk = [(0.0f32, Vec3::ZERO, 0.0f32, Vec3::ONE); DENSITY_CHUNK];
+                let mut jitter = [0.5f32; CHUNK];
+                let mut ts = [0.0f32; CHUNK];
+                let mut points = PointChunk::default();
+                let mut densities = [0.0f32; CHUNK];
+                let mut light = [Vec3::ONE; CHUNK];
                 let mut i0 = 0;
                 'march: while i0 < n {
-                    let len = (n - i0).min(DENSITY_CHUNK as u32) as usize;
-                    for (k, c) in chunk.iter_mut().enumerate().take(len) {
-                        let i = i0 + k as u32;
-                        *c = if occupancy.as_mut().is_some_and(|o| !o.occupied(i)) {
-                            (self.skipped(&m, i, O::OBSERVES).t, Vec3::ZERO, 0.0, Vec3::ONE)
-                        } else {
-                            let (t, p) = self.sample_point(&m, i);
-                            (t, p, self.density.density(p).min(MAX_DENSITY), Vec3::ONE)
-                        };
+                    let len = (n - i0).min(CHUNK as u32) as usize;
+                    if s.jitter {
+                        m.cam.get_chunk(i0, &mut jitter);
+                    }
+                    for (k, (t, u)) in ts.iter_mut().zip(jitter).enumerate() {
+                        *t = m.t0 + ((i0 + k as u32) as f32 + u) * m.dx;
+                        points.set(k, m.ray.at(*t));
+                    }
+                    self.density.density_chunk(&points, &mut densities);
+                    for (k, d) in densities.iter_mut().enumerate().take(len) {
+                        // A sample the occupancy rules out has density 0 (its
+                        // lookup returned 0 too: the majorant bounds it).
+                        let skipped = occupancy.as_mut().is_some_and(|o| !o.occupied(i0 + k as u32));
+                        *d = if skipped { 0.0 } else { d.min(MAX_DENSITY) };
                     }
                     if SCATTER {
-                        for (k, c) in chunk.iter_mut().enumerate().take(len) {
-                            c.3 = self.light_at::<SCATTER>(&m, i0 + k as u32, c.1, c.2);
-                        }
+                        self.light.transmittance_chunk(&points, &densities, (i0, len), sampler, &mut light);
                     }
-                    for (k, &(t, p, d, light_t)) in chunk.iter().enumerate().take(len) {
+                    for k in 0..len {
                         let i = i0 + k as u32;
-                        let sub = self.subsegment_at::<SCATTER, EMIT>(&m, i, t, p, d, light_t);
+                        let sub = self.subsegment_at::<SCATTER, EMIT>(&m, i, ts[k], points.get(k), densities[k], light[k]);
                         observer.subsegment(&sub);
                         if !forward_step(&mut st, &sub, s, &roulette, i) {
                             break 'march;

@@ -30,7 +30,7 @@
 /// Owen scramble of `x`'s bits taken from the lowest up: bit k of the result
 /// depends on the seed and bits 0..=k of `x` only (the add, and each
 /// multiply by an even constant, carries only upward). A bijection of u32.
-#[inline]
+#[inline(always)]
 pub fn laine_karras_permutation(mut x: u32, seed: u32) -> u32 {
     x = x.wrapping_add(seed);
     x ^= x.wrapping_mul(0x6c50_b47c);
@@ -69,7 +69,7 @@ pub fn sobol_1(mut index: u32) -> u32 {
 }
 
 /// The seeds of one dimension (or pair): the index shuffle and the value scrambles.
-#[inline]
+#[inline(always)]
 fn seeds(seed: u32) -> (u32, u32, u32) {
     let a = super::pcg_hash(seed);
     let b = super::pcg_hash(a);
@@ -88,7 +88,7 @@ pub fn scrambled_1d(index: u32, seed: u32) -> u32 {
 /// two bit reversals fewer: the scramble of van der Corput's reversed index
 /// undoes one reversal, `nested_uniform_scramble(sobol_0(i), s) =
 /// reverse(laine_karras_permutation(i, s))`.
-#[inline]
+#[inline(always)]
 pub fn scrambled_1d_reversed(index_reversed: u32, seed: u32) -> u32 {
     let (shuffle, scramble, _) = seeds(seed);
     let shuffled = laine_karras_permutation(index_reversed, shuffle).reverse_bits();
