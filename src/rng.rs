@@ -495,6 +495,27 @@ mod tests {
     }
 
     #[test]
+    fn chunks_are_the_streams_numbers() {
+        if !crate::density::chunk::avx2() {
+            eprintln!("skipped: the AVX2 chunk path (this CPU has no AVX2); the scalar chunk path is checked");
+        }
+        for kind in SamplerKind::ALL {
+            for (pixel, frame) in [(0u32, 0u32), (777, 5), (262_143, 1023)] {
+                let s = sampler(kind, pixel, frame, 3).stream(STREAM_CAMERA);
+                // Index ranges near 0, in the middle and wrapping past u32::MAX.
+                for first in [0u32, 16, 1000, u32::MAX - 7] {
+                    let mut out = [f32::NAN; crate::density::chunk::CHUNK];
+                    s.get_chunk(first, &mut out);
+                    for (k, v) in out.iter().enumerate() {
+                        let want = s.get(first.wrapping_add(k as u32));
+                        assert_eq!(v.to_bits(), want.to_bits(), "{kind:?} pixel {pixel} frame {frame} number {first}+{k}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
     fn streams_and_frames_differ() {
         let a = PixelSampler::new(1, 0, 0);
         let b = PixelSampler::new(1, 1, 0);

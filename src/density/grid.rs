@@ -357,6 +357,50 @@ mod tests {
     }
 
     #[test]
+    fn chunk_lookups_are_the_scalar_lookups_bit_for_bit() {
+        // A resolution that is no multiple of the brick edge on any axis (the
+        // padding, the clamped upper neighbours), in a box off the origin.
+        let res = UVec3::new(7, 5, 9);
+        let (min, max) = (Vec3::new(-1.0, 0.5, 2.0), Vec3::new(2.5, 1.75, 6.0));
+        let mut state = 12345u32;
+        let mut next = || {
+            state = crate::rng::pcg_hash(state);
+            crate::rng::unit_f32(state)
+        };
+        let data: Vec<f32> = (0..res.x * res.y * res.z).map(|_| next() * 3.0).collect();
+        let g = Grid::new(res, data, min, max).unwrap();
+        if !crate::density::chunk::avx2() {
+            eprintln!("skipped: the AVX2 lookup (this CPU has no AVX2); the scalar chunk path is checked");
+        }
+        let mut specials =
+            vec![min, max, Vec3::new(min.x, 1.0, 3.0), Vec3::new(max.x, max.y, 3.0), Vec3::new(f32::NAN, 1.0, 3.0)];
+        specials.push(Vec3::new(f32::INFINITY, 1.0, 3.0));
+        specials.push(Vec3::new(0.0, f32::NEG_INFINITY, 3.0));
+        // Voxel-centre planes and cell faces.
+        specials.push(min + (Vec3::new(3.0, 2.0, 4.0) + 0.5) * (max - min) / res.as_vec3());
+        specials.push(min + Vec3::new(4.0, 1.0, 8.0) * (max - min) / res.as_vec3());
+        for round in 0..200 {
+            let mut points = PointChunk::default();
+            for k in 0..CHUNK {
+                let p = match specials.get(round * CHUNK + k) {
+                    Some(&p) => p,
+                    // The box widened by a fifth on each side: inside and outside.
+                    None => min - 0.2 * (max - min) + Vec3::new(next(), next(), next()) * 1.4 * (max - min),
+                };
+                points.set(k, p);
+            }
+            let mut out = [f32::NAN; CHUNK];
+            g.lookup_chunk(&points, &mut out);
+            for (k, v) in out.iter().enumerate() {
+                let p = points.get(k);
+                assert_eq!(v.to_bits(), g.lookup(p).to_bits(), "{p}: chunk {v}, scalar {}", g.lookup(p));
+            }
+        }
+        // NaN is outside (0), as is infinity.
+        assert_eq!(g.lookup(Vec3::new(f32::NAN, 1.0, 3.0)), 0.0);
+    }
+
+    #[test]
     fn from_fn_samples_centres() {
         let g = Grid::from_fn(UVec3::new(4, 4, 4), Vec3::ZERO, Vec3::ONE, |p| p.x);
         assert_eq!(g.voxel(0, 0, 0), 0.125);

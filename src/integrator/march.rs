@@ -367,7 +367,7 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Marcher<'_, D, L> {
 /// Forward marching: T carried from t0, then termination (roulette draws number
 /// `i` of its stream). Returns false when the ray is terminated (cut off, or
 /// killed by roulette).
-#[inline]
+#[inline(always)]
 fn forward_step(st: &mut MarchState, sub: &Subsegment, s: &IntegratorSettings, roulette: &Stream, i: u32) -> bool {
     st.radiance += st.transmittance * sub.weighted_source;
     st.transmittance *= sub.attenuation;
