@@ -48,6 +48,10 @@ pub struct BenchArgs {
     /// Timed frames per configuration (after one warm-up frame).
     #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(1..=100_000))]
     frames: u32,
+    /// Override a scene key in every row of the frame-time tables, e.g. `--set
+    /// render.sampler=independent` (as `volscope render --set`).
+    #[arg(long = "set", value_name = "KEY=VALUE", conflicts_with_all = ["volpath_goals", "time_to_error", "vdb"])]
+    overrides: Vec<String>,
     /// Skip the general-kernel comparison.
     #[arg(long)]
     no_general: bool,
@@ -160,7 +164,8 @@ fn marcher_table(a: &BenchArgs, names: &[String], sizes: &[ImageSize], gpu: Opti
             goal.iter().map(|s| s.to_string()).chain(["render.bake_density=0".to_string()]).collect(),
         ));
     }
-    for (name, overrides) in &rows {
+    for (name, overrides) in &mut rows {
+        overrides.extend(a.overrides.iter().cloned());
         let start = Instant::now();
         let built = volscope::load_preset(name, overrides).with_context(|| format!("preset {name}"))?.built;
         let build_ms = start.elapsed().as_secs_f64() * 1e3;
@@ -240,7 +245,8 @@ fn volpath_table(a: &BenchArgs, names: &[String], sizes: &[ImageSize], gpu: Opti
     );
     println!("|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     for name in names {
-        for (kind, overrides) in volpath_rows(&preset_scene(name)?) {
+        for (kind, mut overrides) in volpath_rows(&preset_scene(name)?) {
+            overrides.extend(a.overrides.iter().cloned());
             let start = Instant::now();
             let built = volscope::load_preset(name, &overrides).with_context(|| format!("preset {name}"))?.built;
             let build_ms = start.elapsed().as_secs_f64() * 1e3;
