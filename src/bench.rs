@@ -91,6 +91,40 @@ pub fn measure(r: &mut dyn ProgressiveRenderer, frames: u32) -> Result<Throughpu
     })
 }
 
+/// Frame times of several renderers whose frames alternate, as [`measure_alternating`] found them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AlternatingTimes {
+    /// The fastest frame, milliseconds (GPU time where measured, else wall time).
+    pub min_ms: f64,
+    /// The median frame, milliseconds.
+    pub median_ms: f64,
+}
+
+/// Renders one warm-up frame of each renderer, clears them, then times `frames`
+/// rounds in which every renderer renders one frame, in turn. On a machine whose
+/// speed drifts (a shared host), configurations measured this way meet the same
+/// drift, so their ratio means something where separate runs would not.
+pub fn measure_alternating(
+    renderers: &mut [Box<dyn ProgressiveRenderer>],
+    frames: u32,
+) -> Result<Vec<AlternatingTimes>, BackendError> {
+    for r in renderers.iter_mut() {
+        r.time_frame()?;
+        r.clear()?;
+    }
+    let mut times = vec![Vec::with_capacity(frames as usize); renderers.len()];
+    for _ in 0..frames.max(1) {
+        for (r, t) in renderers.iter_mut().zip(&mut times) {
+            let f = r.time_frame()?;
+            t.push(f.gpu.unwrap_or(f.wall).as_secs_f64() * 1e3);
+        }
+    }
+    Ok(times
+        .iter_mut()
+        .map(|t| AlternatingTimes { min_ms: t.iter().copied().fold(f64::INFINITY, f64::min), median_ms: median(t) })
+        .collect())
+}
+
 /// What the volpath paths of a set of pixels did, counted by [`count_paths`].
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct PathCounts {

@@ -1,4 +1,4 @@
-//! `volscope bench --volpath`, `bench --volpath-goals` and the study's volpath
+//! `volscope bench --volpath`, `bench --variant`, `bench --volpath-goals` and the study's volpath
 //! groups, end to end through the binary at tiny sizes (rows printed, files
 //! written; no timing is asserted), and the study's handling of volpath scenes:
 //! the reference stays the ray marcher, the bounce sweep has its own.
@@ -69,12 +69,45 @@ fn bench_volpath_alone_counts_shadow_lookups_in_a_heterogeneous_medium() {
 }
 
 #[test]
+fn bench_variants_alternate_and_print_one_row_each() {
+    let text = ok(&[
+        "bench",
+        "--preset",
+        "baked_cloud",
+        "--width",
+        "8",
+        "--height",
+        "8",
+        "--frames",
+        "2",
+        "--set",
+        "render.steps=16",
+        "--variant",
+        "preset",
+        "--variant",
+        "render.sampler=independent; render.skip_empty=false",
+    ]);
+    assert!(!text.contains("general ms/frame"), "--variant printed the marcher's table:\n{text}");
+    for variant in ["preset", "render.sampler=independent; render.skip_empty=false"] {
+        let cells = row(&text, &format!("| baked_cloud | {variant} | 8x8 |"));
+        let (min, median) = (number(cells[4]), number(cells[5]));
+        assert!(min > 0.0 && min <= median && median.is_finite(), "{cells:?}");
+    }
+    // A bad override in a variant names itself.
+    let out = volscope(&["bench", "--preset", "baked_cloud", "--variant", "render.sampler=bogus", "--frames", "1"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("render.sampler=bogus"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+#[test]
 fn bench_refuses_flags_that_leave_nothing_or_mix_the_goals_with_rows() {
     for (args, needle) in [
         (vec!["bench", "--no-marcher"], "nothing to measure"),
         (vec!["bench", "--volpath-goals", "--preset", "homogeneous_sphere"], "--preset"),
         (vec!["bench", "--goal-secs", "1"], "--volpath-goals"),
         (vec!["bench", "--volpath-goals", "--goal-secs", "0"], "seconds"),
+        (vec!["bench", "--variant", "preset", "--volpath"], "--volpath"),
     ] {
         let out = volscope(&args);
         let err = String::from_utf8_lossy(&out.stderr);

@@ -52,6 +52,13 @@ pub struct BenchArgs {
     /// render.sampler=independent` (as `volscope render --set`).
     #[arg(long = "set", value_name = "KEY=VALUE", conflicts_with_all = ["volpath_goals", "time_to_error", "vdb"])]
     overrides: Vec<String>,
+    /// Instead of one row per preset, one row per variant, their frames
+    /// alternating in one process (min and median ms/frame): each variant is
+    /// `;`-separated KEY=VALUE overrides on top of the preset (and `--set`), or
+    /// `preset` for the preset as it is. Repeat it to compare, e.g. `--variant
+    /// preset --variant render.sampler=independent`.
+    #[arg(long = "variant", value_name = "KEY=VALUE;...", conflicts_with_all = ["goal", "no_general", "bake_accuracy", "volpath", "no_marcher", "volpath_goals", "time_to_error", "vdb"])]
+    variants: Vec<String>,
     /// Skip the general-kernel comparison.
     #[arg(long)]
     no_general: bool,
@@ -134,6 +141,9 @@ pub fn run(a: BenchArgs) -> Result<()> {
         ),
         None => println!("CPU: {} threads, {} timed frames each (median)\n", rayon::current_num_threads(), a.frames),
     }
+    if !a.variants.is_empty() {
+        return variant_table(&a, &names, &sizes, gpu.as_ref());
+    }
     if !a.no_marcher {
         marcher_table(&a, &names, &sizes, gpu.as_ref())?;
     }
@@ -195,6 +205,56 @@ fn marcher_table(a: &BenchArgs, names: &[String], sizes: &[ImageSize], gpu: Opti
                 fast.samples_per_sec / 1e6,
                 1e3 / ms
             );
+        }
+    }
+    Ok(())
+}
+
+/// The overrides of a `--variant` (`preset`: none).
+fn variant_overrides(variant: &str) -> Vec<String> {
+    if variant.trim() == "preset" {
+        return Vec::new();
+    }
+    variant.split(';').map(str::trim).filter(|o| !o.is_empty()).map(str::to_string).collect()
+}
+
+/// `--variant`: per preset and size, every variant's frames alternating.
+fn variant_table(a: &BenchArgs, names: &[String], sizes: &[ImageSize], gpu: Option<&GpuContext>) -> Result<()> {
+    println!("Frames of the variants alternate, {} rounds (after a warm-up frame each).\n", a.frames);
+    println!("| scene | variant | size | prepare (ms) | min ms/frame | median ms/frame |");
+    println!("|---|---|---|---:|---:|---:|");
+    for name in names {
+        let mut scenes = Vec::new();
+        for variant in &a.variants {
+            let overrides: Vec<String> = marcher_overrides(name)?
+                .into_iter()
+                .chain(a.overrides.iter().cloned())
+                .chain(variant_overrides(variant))
+                .collect();
+            let start = Instant::now();
+            let built = volscope::load_preset(name, &overrides)
+                .with_context(|| format!("preset {name}, variant {variant:?}"))?
+                .built;
+            scenes.push((Arc::new(built), start.elapsed().as_secs_f64() * 1e3));
+        }
+        for &size in sizes {
+            let mut renderers = Vec::new();
+            let mut prepare = Vec::new();
+            for ((scene, build_ms), variant) in scenes.iter().zip(&a.variants) {
+                let t = Instant::now();
+                renderers.push(
+                    backend::open(a.backend, gpu, scene.clone(), size)
+                        .with_context(|| format!("{name}, variant {variant:?}, at {}x{}", size.width, size.height))?,
+                );
+                prepare.push(build_ms + t.elapsed().as_secs_f64() * 1e3);
+            }
+            let times = vb::measure_alternating(&mut renderers, a.frames)?;
+            for ((variant, t), prepare_ms) in a.variants.iter().zip(times).zip(prepare) {
+                println!(
+                    "| {name} | {variant} | {}x{} | {prepare_ms:.0} | {:.2} | {:.2} |",
+                    size.width, size.height, t.min_ms, t.median_ms
+                );
+            }
         }
     }
     Ok(())
