@@ -199,7 +199,12 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Marcher<'_, D, L> {
     /// The ray parameter and position of camera sample `i`.
     #[inline(always)]
     fn sample_point(&self, m: &MarchInputs, i: u32) -> (f32, Vec3) {
-        let u = if self.settings.jitter { m.cam.get(i) } else { 0.5 };
+        self.sample_point_at(m, i, if self.settings.jitter { m.cam.get(i) } else { 0.5 })
+    }
+
+    /// [`Self::sample_point`] at jitter `u` (0.5 without jitter).
+    #[inline(always)]
+    fn sample_point_at(&self, m: &MarchInputs, i: u32, u: f32) -> (f32, Vec3) {
         let t = m.t0 + (i as f32 + u) * m.dx;
         (t, m.ray.at(t))
     }
@@ -318,8 +323,9 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Marcher<'_, D, L> {
                         m.cam.get_chunk(i0, &mut jitter);
                     }
                     for (k, (t, u)) in ts.iter_mut().zip(jitter).enumerate() {
-                        *t = m.t0 + ((i0 + k as u32) as f32 + u) * m.dx;
-                        points.set(k, m.ray.at(*t));
+                        let (tk, p) = self.sample_point_at(&m, i0 + k as u32, u);
+                        *t = tk;
+                        points.set(k, p);
                     }
                     self.density.density_chunk(&points, &mut densities);
                     for (k, d) in densities.iter_mut().enumerate().take(len) {
@@ -343,13 +349,32 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Marcher<'_, D, L> {
                 }
             }
             March::Forward => {
+                // A constant density: the chunk's jitter numbers in one go (eight
+                // lanes at a time, `Stream::get_chunk`), then each subsegment.
                 let roulette = sampler.stream(STREAM_ROULETTE);
-                for i in 0..n {
-                    let sub = self.subsegment_or_skip::<SCATTER, EMIT>(&m, i, &mut occupancy, O::OBSERVES);
-                    observer.subsegment(&sub);
-                    if !forward_step(&mut st, &sub, s, &roulette, i) {
-                        break;
+                let mut jitter = [0.5f32; CHUNK];
+                let mut i0 = 0;
+                'constant: while i0 < n {
+                    let len = (n - i0).min(CHUNK as u32) as usize;
+                    if s.jitter {
+                        m.cam.get_chunk(i0, &mut jitter);
                     }
+                    for (k, &u) in jitter.iter().enumerate().take(len) {
+                        let i = i0 + k as u32;
+                        let sub = if occupancy.as_mut().is_some_and(|o| !o.occupied(i)) {
+                            self.skipped(&m, i, O::OBSERVES)
+                        } else {
+                            let (t, p) = self.sample_point_at(&m, i, u);
+                            let d = m.constant.density;
+                            let light_t = self.light_at::<SCATTER>(&m, i, p, d);
+                            self.subsegment_at::<SCATTER, EMIT>(&m, i, t, p, d, light_t)
+                        };
+                        observer.subsegment(&sub);
+                        if !forward_step(&mut st, &sub, s, &roulette, i) {
+                            break 'constant;
+                        }
+                    }
+                    i0 += len as u32;
                 }
             }
             March::Backward => {
