@@ -172,7 +172,7 @@ fn fine_curve(scene: &RenderScene, ray: &Ray, t0: f32, t1: f32) -> Vec<CurvePoin
             };
             // Accumulate the next interval's optical depth (its midpoint): one
             // lookup per point, not a fresh integral from t0 each time.
-            depth += optical_depth(density, ray, t, t + dt, 1, |_| 0.5);
+            depth += optical_depth(density, ray, t, t + dt, 1, None);
             point
         })
         .collect()

@@ -23,6 +23,7 @@ pub use sparse::{SparseError, SparseGrid, SparseStats};
 use crate::camera::Ray;
 use chunk::{CHUNK, PointChunk};
 use crate::limits::MAX_DENSITY;
+use crate::rng::Stream;
 use glam::Vec3;
 use std::sync::Arc;
 
@@ -35,11 +36,13 @@ pub trait DensityField: Sync {
     /// Density at `p` (world); finite and >= 0.
     fn density(&self, p: Vec3) -> f32;
 
-    /// [`Self::density`] at each point of a chunk, the same values; a field
-    /// with a vector path overrides it.
+    /// [`Self::density`] at the first `len` points of a chunk, the same values
+    /// (entries from `len` on are left unspecified: a vector path computes
+    /// them for nothing, the scalar one not at all); a field with a vector path
+    /// overrides it.
     #[inline]
-    fn density_chunk(&self, points: &PointChunk, out: &mut [f32; CHUNK]) {
-        for (k, d) in out.iter_mut().enumerate() {
+    fn density_chunk(&self, points: &PointChunk, len: usize, out: &mut [f32; CHUNK]) {
+        for (k, d) in out.iter_mut().enumerate().take(len) {
             *d = self.density(points.get(k));
         }
     }
@@ -72,7 +75,7 @@ impl DensityField for Grid {
     }
 
     #[inline]
-    fn density_chunk(&self, points: &PointChunk, out: &mut [f32; CHUNK]) {
+    fn density_chunk(&self, points: &PointChunk, _len: usize, out: &mut [f32; CHUNK]) {
         self.lookup_chunk(points, out);
     }
 }
@@ -118,9 +121,13 @@ pub fn bake_grid(field: &(impl DensityField + ?Sized), min: Vec3, max: Vec3, res
 }
 
 /// The optical depth per unit extinction, the integral of d along `ray` over
-/// [t0, t1], by `steps` equal subsegments sampled at `offset(j)` in [0, 1) of
-/// subsegment j (0.5: midpoints; random: jittered). 0 for no steps or an empty
-/// interval.
+/// [t0, t1], by `steps` equal subsegments, each sampled at the `jitter`
+/// stream's number j in [0, 1) of subsegment j, or at its midpoint without a
+/// stream. 0 for no steps or an empty interval.
+///
+/// The samples are taken [`CHUNK`] at a time (their numbers, positions and
+/// densities, [`DensityField::density_chunk`]) and summed in order, so a grid
+/// looks them up eight at a time and the sum is the one-by-one sum.
 #[inline]
 pub fn optical_depth(
     density: &(impl DensityField + ?Sized),
@@ -128,7 +135,7 @@ pub fn optical_depth(
     t0: f32,
     t1: f32,
     steps: u32,
-    offset: impl Fn(u32) -> f32,
+    jitter: Option<&Stream>,
 ) -> f32 {
     // `t1 <= t0` or a NaN bound: nothing to integrate.
     if steps == 0 || t1.partial_cmp(&t0) != Some(std::cmp::Ordering::Greater) {
@@ -136,8 +143,23 @@ pub fn optical_depth(
     }
     let dl = (t1 - t0) / steps as f32;
     let mut depth = 0.0f32;
-    for j in 0..steps {
-        depth += density.density(ray.at(t0 + (j as f32 + offset(j)) * dl)).min(MAX_DENSITY);
+    let mut offsets = [0.5f32; CHUNK];
+    let mut points = PointChunk::default();
+    let mut densities = [0.0f32; CHUNK];
+    let mut j0 = 0;
+    while j0 < steps {
+        let len = (steps - j0).min(CHUNK as u32) as usize;
+        if let Some(stream) = jitter {
+            stream.get_chunk(j0, &mut offsets);
+        }
+        for (k, &u) in offsets.iter().enumerate().take(len) {
+            points.set(k, ray.at(t0 + ((j0 + k as u32) as f32 + u) * dl));
+        }
+        density.density_chunk(&points, len, &mut densities);
+        for d in &densities[..len] {
+            depth += d.min(MAX_DENSITY);
+        }
+        j0 += len as u32;
     }
     // depth * dl <= 1e6 steps * 1e24 * 1e6 units: finite; times sigma <= 1e12 may
     // overflow to +inf, which exp maps to 0. Clamping first keeps 0 * inf away.

@@ -86,8 +86,7 @@ impl<D: DensityField + ?Sized> LightTransmittance for MarchedLight<'_, D> {
             return Vec3::ONE;
         };
         let stream = sampler.stream(STREAM_LIGHT_BASE.wrapping_add(step));
-        let jitter = self.jitter;
-        let depth = optical_depth(self.density, &ray, t0, t1, self.steps, |j| if jitter { stream.get(j) } else { 0.5 });
+        let depth = optical_depth(self.density, &ray, t0, t1, self.steps, self.jitter.then_some(&stream));
         attenuation(self.sigma_t * depth)
     }
 }

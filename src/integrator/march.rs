@@ -272,9 +272,7 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Marcher<'_, D, L> {
         };
         let s = self.settings;
         let stream = m.sampler.stream(STREAM_ENV_LIGHT_BASE.wrapping_add(i));
-        let depth = crate::density::optical_depth(self.density, &ray, t0, t1, s.light_steps, |j| {
-            if s.jitter { stream.get(j) } else { 0.5 }
-        });
+        let depth = crate::density::optical_depth(self.density, &ray, t0, t1, s.light_steps, s.jitter.then_some(&stream));
         crate::integrator::quadrature::attenuation(self.sigma_t * depth)
     }
 
@@ -327,15 +325,19 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Marcher<'_, D, L> {
                         *t = tk;
                         points.set(k, p);
                     }
-                    self.density.density_chunk(&points, &mut densities);
-                    for (k, d) in densities.iter_mut().enumerate().take(len) {
-                        // A sample the occupancy rules out has density 0 (its
-                        // lookup returned 0 too: the majorant bounds it).
-                        let skipped = occupancy.as_mut().is_some_and(|o| !o.occupied(i0 + k as u32));
-                        *d = if skipped { 0.0 } else { d.min(MAX_DENSITY) };
-                    }
-                    if SCATTER {
-                        self.light.transmittance_chunk(&points, &densities, (i0, len), sampler, &mut light);
+                    // Skipping acts on whole chunks: within one the lookups run
+                    // eight at a time anyway, and a sample in an empty cell
+                    // looks up 0 (the majorant bounds every value there).
+                    if occupancy.as_mut().is_none_or(|o| o.any_occupied(i0, i0 + len as u32)) {
+                        self.density.density_chunk(&points, len, &mut densities);
+                        for d in &mut densities[..len] {
+                            *d = d.min(MAX_DENSITY);
+                        }
+                        if SCATTER {
+                            self.light.transmittance_chunk(&points, &densities, (i0, len), sampler, &mut light);
+                        }
+                    } else {
+                        densities[..len].fill(0.0);
                     }
                     for k in 0..len {
                         let i = i0 + k as u32;

@@ -100,6 +100,18 @@ impl Occupancy {
         o
     }
 
+    /// Whether any of subsegments `lo..hi` may hold density (a chunk of a
+    /// forward march). Calls, and [`Self::occupied`] calls between them, must
+    /// come in forward marching order.
+    #[inline]
+    pub fn any_occupied(&mut self, lo: u32, hi: u32) -> bool {
+        debug_assert!(!self.backward, "a range is asked only forward");
+        while self.next < self.count && lo >= self.runs[self.next].1 {
+            self.next += 1;
+        }
+        self.next < self.count && self.runs[self.next].0 < hi
+    }
+
     /// Whether subsegment `i` may hold density. Calls must come in marching
     /// order: non-decreasing i forward, non-increasing i backward.
     #[inline]
@@ -172,6 +184,31 @@ mod tests {
             }
         }
         assert!(skipped * 2 > total, "skipped {skipped} of {total}");
+    }
+
+    #[test]
+    fn a_range_is_occupied_exactly_when_one_of_its_subsegments_is() {
+        let (grid, shape) = sparse();
+        let majorant = MajorantGrid::build(&Density::Grid(grid), shape, 16).unwrap();
+        let (mut empty, mut full) = (0, 0);
+        for k in 0..500u32 {
+            let h = |s: u32| crate::rng::unit_f32(crate::rng::pcg_hash(k * 7 + s)) * 2.0 - 1.0;
+            let origin = Vec3::new(h(1), h(2), h(3)) * 3.0;
+            let ray = Ray { origin, dir: (Vec3::new(h(4), h(5), h(6)) * 0.6 - origin).normalize() };
+            let Some((t0, t1)) = shape.intersect(&ray) else { continue };
+            let n = [16u32, 64, 100][(k % 3) as usize];
+            let dx = (t1 - t0) / n as f32;
+            let mut each = Occupancy::new(&majorant, &ray, (t0, t1), dx, n, false);
+            let per_subsegment: Vec<bool> = (0..n).map(|i| each.occupied(i)).collect();
+            let mut ranges = Occupancy::new(&majorant, &ray, (t0, t1), dx, n, false);
+            for lo in (0..n).step_by(16) {
+                let hi = (lo + 16).min(n);
+                let any = per_subsegment[lo as usize..hi as usize].iter().any(|&o| o);
+                assert_eq!(ranges.any_occupied(lo, hi), any, "ray {k} n {n} chunk {lo}..{hi}");
+                if any { full += 1 } else { empty += 1 }
+            }
+        }
+        assert!(empty > 0 && full > 0, "empty {empty} occupied {full}");
     }
 
     #[test]

@@ -449,7 +449,7 @@ mod tests {
         let majorant = MajorantGrid::build(&crate::density::Density::Grid(grid.clone()), shape, 5).unwrap();
         let r = Ray { origin: Vec3::new(-0.9, -0.8, -0.7), dir: Vec3::new(1.0, 1.1, 0.9).normalize() };
         let span = shape.intersect(&r).unwrap();
-        let depth = optical_depth(grid.as_ref(), &r, span.0, span.1, 200_000, |_| 0.5) as f64;
+        let depth = optical_depth(grid.as_ref(), &r, span.0, span.1, 200_000, None) as f64;
         let sigma_t = Vec3::new(0.4, 0.7, 1.0);
         let exact = (-sigma_t.as_dvec3() * depth).exp().as_vec3();
         let medium = TrackedMedium { density: grid.as_ref(), sigma_t, sigma_scale: sigma_t.max_element() };

@@ -84,7 +84,7 @@ impl<D: DensityField + ?Sized> DensityField for LightDepth<'_, D> {
         let Some((t0, t1)) = self.shape.intersect(&ray) else {
             return 0.0;
         };
-        optical_depth(self.density, &ray, t0, t1, self.light_steps, |_| 0.5)
+        optical_depth(self.density, &ray, t0, t1, self.light_steps, None)
     }
 }
 

@@ -103,7 +103,7 @@ fn estimate<M: MajorantSource>(s: &RenderScene, majorant: &M) -> Option<(bool, S
     }
     let (mut ratio, mut delta, mut march_bias) = (Tally::default(), Tally::default(), 0.0);
     for (k, (ray, span)) in rays.iter().enumerate() {
-        let depth = |steps: u32| f64::from(optical_depth(&s.medium.density, ray, span.0, span.1, steps, |_| 0.5));
+        let depth = |steps: u32| f64::from(optical_depth(&s.medium.density, ray, span.0, span.1, steps, None));
         let exact = (-f64::from(sigma_t.y) * depth(EXACT_STEPS)).exp();
         march_bias += (-f64::from(sigma_t.y) * depth(MARCH_LIGHT_STEPS)).exp() - exact;
         for (tally, tracker) in [(&mut ratio, 0u32), (&mut delta, 1)] {
