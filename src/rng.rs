@@ -508,7 +508,11 @@ mod tests {
                     s.get_chunk(first, &mut out);
                     for (k, v) in out.iter().enumerate() {
                         let want = s.get(first.wrapping_add(k as u32));
-                        assert_eq!(v.to_bits(), want.to_bits(), "{kind:?} pixel {pixel} frame {frame} number {first}+{k}");
+                        assert_eq!(
+                            v.to_bits(),
+                            want.to_bits(),
+                            "{kind:?} pixel {pixel} frame {frame} number {first}+{k}"
+                        );
                     }
                 }
             }

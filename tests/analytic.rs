@@ -89,14 +89,14 @@ fn a_linear_grid_has_its_closed_form_transmittance() {
     // exactly too, from outside the box, part-way in, and across it.
     let ray = Ray { origin: Vec3::new(0.0, 0.1, 0.0), dir: Vec3::X };
     for (x1, steps) in [(0.5f32, NX), (1.0, 2 * NX)] {
-        let got = optical_depth(&linear_grid(), &ray, 0.0, x1, steps, |_| 0.5) as f64;
+        let got = optical_depth(&linear_grid(), &ray, 0.0, x1, steps, None) as f64;
         let want = exact_depth(x1 as f64);
         assert!((got - want).abs() < 1e-5 * want, "depth to {x1}: {got} vs {want}");
     }
     // One subsegment over [0, 0.5] straddles the clamp zone at x < 0.5 / NX, where
     // the midpoint rule is no longer exact: the comparison can fail. (Across the
     // whole box the two clamp zones' errors cancel, by symmetry.)
-    let straddling = optical_depth(&linear_grid(), &ray, 0.0, 0.5, 1, |_| 0.5) as f64;
+    let straddling = optical_depth(&linear_grid(), &ray, 0.0, 0.5, 1, None) as f64;
     let want = exact_depth(0.5);
     assert!((straddling - want).abs() / want > 1e-3, "{straddling} vs {want}");
 }

@@ -169,7 +169,16 @@ impl Grid {
             }
         });
         let pairs = neighbour_tables(res, &axes);
-        Self { res, bricks, axes, pairs, min, max, voxels_per_unit: res.as_vec3() / (max - min), hi: (res - 1).as_vec3() }
+        Self {
+            res,
+            bricks,
+            axes,
+            pairs,
+            min,
+            max,
+            voxels_per_unit: res.as_vec3() / (max - min),
+            hi: (res - 1).as_vec3(),
+        }
     }
 
     /// Voxels per axis.

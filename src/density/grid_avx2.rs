@@ -53,12 +53,16 @@ fn axis(grid: &Grid, a: usize, p: __m256) -> (__m256, __m256, __m256i, __m256i) 
         _mm256_cmp_ps::<_CMP_GE_OQ>(p, _mm256_set1_ps(lo)),
         _mm256_cmp_ps::<_CMP_LE_OQ>(p, _mm256_set1_ps(hi)),
     );
-    let g = _mm256_sub_ps(_mm256_mul_ps(_mm256_sub_ps(p, _mm256_set1_ps(lo)), _mm256_set1_ps(grid.voxels_per_unit[a])), _mm256_set1_ps(0.5));
+    let g = _mm256_sub_ps(
+        _mm256_mul_ps(_mm256_sub_ps(p, _mm256_set1_ps(lo)), _mm256_set1_ps(grid.voxels_per_unit[a])),
+        _mm256_set1_ps(0.5),
+    );
     let g = _mm256_min_ps(_mm256_max_ps(g, _mm256_setzero_ps()), _mm256_set1_ps(grid.hi[a]));
     let base = _mm256_cvttps_epi32(g);
     let f = _mm256_sub_ps(g, _mm256_cvtepi32_ps(base));
     // res - 1 < 2^31 (fits_gather), so the signed minimum is the unsigned one.
-    let upper = _mm256_min_epi32(_mm256_add_epi32(base, _mm256_set1_epi32(1)), _mm256_set1_epi32(grid.res[a] as i32 - 1));
+    let upper =
+        _mm256_min_epi32(_mm256_add_epi32(base, _mm256_set1_epi32(1)), _mm256_set1_epi32(grid.res[a] as i32 - 1));
     let axes = grid.axes[a];
     let offset = |i: __m256i| {
         _mm256_add_epi32(

@@ -21,9 +21,9 @@ pub use noise::{NoiseDensity, smoothstep};
 pub use sparse::{SparseError, SparseGrid, SparseStats};
 
 use crate::camera::Ray;
-use chunk::{CHUNK, PointChunk};
 use crate::limits::MAX_DENSITY;
 use crate::rng::Stream;
+use chunk::{CHUNK, PointChunk};
 use glam::Vec3;
 use std::sync::Arc;
 

@@ -272,7 +272,8 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Marcher<'_, D, L> {
         };
         let s = self.settings;
         let stream = m.sampler.stream(STREAM_ENV_LIGHT_BASE.wrapping_add(i));
-        let depth = crate::density::optical_depth(self.density, &ray, t0, t1, s.light_steps, s.jitter.then_some(&stream));
+        let depth =
+            crate::density::optical_depth(self.density, &ray, t0, t1, s.light_steps, s.jitter.then_some(&stream));
         crate::integrator::quadrature::attenuation(self.sigma_t * depth)
     }
 
@@ -341,7 +342,8 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Marcher<'_, D, L> {
                     }
                     for k in 0..len {
                         let i = i0 + k as u32;
-                        let sub = self.subsegment_at::<SCATTER, EMIT>(&m, i, ts[k], points.get(k), densities[k], light[k]);
+                        let sub =
+                            self.subsegment_at::<SCATTER, EMIT>(&m, i, ts[k], points.get(k), densities[k], light[k]);
                         observer.subsegment(&sub);
                         if !forward_step(&mut st, &sub, s, &roulette, i) {
                             break 'march;
