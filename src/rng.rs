@@ -497,7 +497,7 @@ mod tests {
     #[test]
     fn chunks_are_the_streams_numbers() {
         if !crate::density::chunk::avx2() {
-            eprintln!("skipped: the AVX2 chunk path (this CPU has no AVX2); the scalar chunk path is checked");
+            eprintln!("skipped: the AVX2 chunk path (this CPU has no AVX2); only the scalar chunk path is checked");
         }
         for kind in SamplerKind::ALL {
             for (pixel, frame) in [(0u32, 0u32), (777, 5), (262_143, 1023)] {
@@ -505,14 +505,13 @@ mod tests {
                 // Index ranges near 0, in the middle and wrapping past u32::MAX.
                 for first in [0u32, 16, 1000, u32::MAX - 7] {
                     let mut out = [f32::NAN; crate::density::chunk::CHUNK];
+                    let mut lanes = out;
                     s.get_chunk(first, &mut out);
-                    for (k, v) in out.iter().enumerate() {
-                        let want = s.get(first.wrapping_add(k as u32));
-                        assert_eq!(
-                            v.to_bits(),
-                            want.to_bits(),
-                            "{kind:?} pixel {pixel} frame {frame} number {first}+{k}"
-                        );
+                    s.get_chunk_lanes(first, &mut lanes);
+                    for (k, (v, w)) in out.iter().zip(lanes).enumerate() {
+                        let want = s.get(first.wrapping_add(k as u32)).to_bits();
+                        assert_eq!(v.to_bits(), want, "{kind:?} pixel {pixel} frame {frame} number {first}+{k}");
+                        assert_eq!(w.to_bits(), want, "{kind:?} scalar lanes, number {first}+{k}");
                     }
                 }
             }

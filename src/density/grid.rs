@@ -299,6 +299,12 @@ impl Grid {
             unsafe { super::grid_avx2::lookup_chunk(self, points, out) };
             return;
         }
+        self.lookup_chunk_scalar(points, out);
+    }
+
+    /// [`Self::lookup_chunk`] one point at a time (where AVX2 is missing).
+    #[inline]
+    fn lookup_chunk_scalar(&self, points: &PointChunk, out: &mut [f32; CHUNK]) {
         for (k, d) in out.iter_mut().enumerate() {
             *d = self.lookup(points.get(k));
         }
@@ -379,7 +385,7 @@ mod tests {
         let data: Vec<f32> = (0..res.x * res.y * res.z).map(|_| next() * 3.0).collect();
         let g = Grid::new(res, data, min, max).unwrap();
         if !crate::density::chunk::avx2() {
-            eprintln!("skipped: the AVX2 lookup (this CPU has no AVX2); the scalar chunk path is checked");
+            eprintln!("skipped: the AVX2 lookup (this CPU has no AVX2); only the scalar chunk path is checked");
         }
         let mut specials =
             vec![min, max, Vec3::new(min.x, 1.0, 3.0), Vec3::new(max.x, max.y, 3.0), Vec3::new(f32::NAN, 1.0, 3.0)];
@@ -398,11 +404,13 @@ mod tests {
                 };
                 points.set(k, p);
             }
-            let mut out = [f32::NAN; CHUNK];
+            let (mut out, mut scalar) = ([f32::NAN; CHUNK], [f32::NAN; CHUNK]);
             g.lookup_chunk(&points, &mut out);
-            for (k, v) in out.iter().enumerate() {
+            g.lookup_chunk_scalar(&points, &mut scalar);
+            for (k, (v, w)) in out.iter().zip(scalar).enumerate() {
                 let p = points.get(k);
                 assert_eq!(v.to_bits(), g.lookup(p).to_bits(), "{p}: chunk {v}, scalar {}", g.lookup(p));
+                assert_eq!(w.to_bits(), g.lookup(p).to_bits(), "{p}: scalar chunk {w}");
             }
         }
         // NaN is outside (0), as is infinity.
