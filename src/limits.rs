@@ -59,7 +59,9 @@ pub const MAJORANT_RES: std::ops::RangeInclusive<i64> = 1..=256;
 /// it the walk costs more than the lookups it saves: measured on the 2-core
 /// development machine, the walk of a 32^3 grid made `scratchapixel_noise`
 /// (1.4 % of its subsegments in empty cells) 16 % slower, while `baked_cloud`
-/// (55 % of its subsegments) got 11 % faster (docs/benchmarks.md).
+/// (55 % of its subsegments) got 11 % faster (docs/benchmarks.md). Since the
+/// dense grid's lookups run eight at a time, `baked_cloud` breaks even and the
+/// sparse grid of `vdb_plume` (scalar lookups) gains 19 % (docs/sampling.md).
 pub const SKIP_EMPTY_MIN_FRACTION: f32 = 0.25;
 /// `render.majorant_scale`: the factor applied to every majorant.
 pub const MAJORANT_SCALE: RangeInclusive<f64> = 1.0..=1e6;

@@ -14,7 +14,10 @@
 //! cell whose bound is 0: its density is 0 (the bound covers every value a
 //! lookup can return there), so the marcher takes the empty subsegment without
 //! a lookup. Asked in marching order (increasing i forward, decreasing
-//! backward), each answer costs a comparison or two.
+//! backward), each answer costs a comparison or two. The forward march over a
+//! varying density asks per chunk of subsegments ([`Occupancy::any_occupied`]):
+//! its lookups run eight at a time, so only a chunk wholly in empty cells saves
+//! anything.
 //!
 //! The walk costs about one cell per subsegment at the default 32 cells, which
 //! is only repaid where many cells are empty: `KernelFeatures::skip_empty` turns
