@@ -86,6 +86,19 @@ pub(crate) fn resolution_for(min: Vec3, max: Vec3, res_longest: u32) -> UVec3 {
     UVec3::new(r(extent.x), r(extent.y), r(extent.z))
 }
 
+/// The largest float at most `n`: `n` itself below 2^24, where every integer is
+/// a float; above, the float below where rounding to nearest would go up.
+fn largest_f32_at_most(n: u32) -> f32 {
+    let f = n as f32;
+    if f as u64 > u64::from(n) { f.next_down() } else { f }
+}
+
+/// The clamp's upper bound per axis: res - 1, as a float that truncates to at
+/// most res - 1 (the lookups' indices rely on it).
+fn clamp_bound(res: UVec3) -> Vec3 {
+    Vec3::new(largest_f32_at_most(res.x - 1), largest_f32_at_most(res.y - 1), largest_f32_at_most(res.z - 1))
+}
+
 /// Bricks per axis and the axes' offsets for resolution `res`.
 fn layout(res: UVec3) -> (UVec3, [AxisOffsets; 3]) {
     let n = (res + (BRICK - 1)) >> BRICK_LOG2;
@@ -137,7 +150,7 @@ impl Grid {
             min,
             max,
             voxels_per_unit: res.as_vec3() / (max - min),
-            hi: (res - 1).as_vec3(),
+            hi: clamp_bound(res),
         };
         let mut values = data.into_iter();
         for z in 0..res.z {
@@ -169,16 +182,7 @@ impl Grid {
             }
         });
         let pairs = neighbour_tables(res, &axes);
-        Self {
-            res,
-            bricks,
-            axes,
-            pairs,
-            min,
-            max,
-            voxels_per_unit: res.as_vec3() / (max - min),
-            hi: (res - 1).as_vec3(),
-        }
+        Self { res, bricks, axes, pairs, min, max, voxels_per_unit: res.as_vec3() / (max - min), hi: clamp_bound(res) }
     }
 
     /// Voxels per axis.
@@ -260,11 +264,13 @@ impl Grid {
         }
         let g = ((p - self.min) * self.voxels_per_unit - 0.5).clamp(Vec3::ZERO, self.hi);
         debug_assert!(g.cmpge(Vec3::ZERO).all() && g.cmple(self.hi).all(), "{g}");
-        // SAFETY: the clamp puts every coordinate in [0, res - 1], an infinite
-        // or NaN one included (glam's max and min return the bound when their
-        // comparison fails), so each converts to a u32 below res; for g >= 0
+        // SAFETY: the clamp puts every coordinate in [0, hi], an infinite or NaN
+        // one included (glam's max and min return the bound when their
+        // comparison fails), and hi truncates to at most res - 1
+        // (`clamp_bound`), so each converts to a u32 below res; for g >= 0
         // truncation is the floor.
         let base = unsafe { UVec3::new(g.x.to_int_unchecked(), g.y.to_int_unchecked(), g.z.to_int_unchecked()) };
+        debug_assert!(base.cmplt(self.res).all(), "{base} for {}", self.res);
         let f = g - base.as_vec3();
         // SAFETY: each table has res[axis] entries and base < res.
         let [[x0, x1], [y0, y1], [z0, z1]] = unsafe {
@@ -369,6 +375,17 @@ mod tests {
     fn single_voxel_axis() {
         let g = Grid::new(UVec3::new(1, 1, 1), vec![3.0], Vec3::ZERO, Vec3::ONE).unwrap();
         assert_eq!(g.lookup(Vec3::splat(0.9)), 3.0);
+    }
+
+    #[test]
+    fn the_clamp_bound_never_truncates_past_the_last_voxel() {
+        for n in [0u32, 1, 255, (1 << 24) - 1, 1 << 24, (1 << 24) + 1, (1 << 24) + 3, (1 << 25) - 1, u32::MAX - 1] {
+            let f = largest_f32_at_most(n);
+            assert!(u64::from(f as u32) <= u64::from(n), "{n}: {f}");
+            // And it is the largest such float.
+            assert!(f64::from(f.next_up()) > f64::from(n), "{n}: {f}");
+        }
+        assert_eq!(largest_f32_at_most(1000), 1000.0);
     }
 
     #[test]
