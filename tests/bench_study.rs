@@ -160,6 +160,24 @@ fn bench_time_to_error_prints_a_row_per_sampler_and_sobol_is_not_slower_to_conve
     // Independent noise falls as frames^-0.5; sobol's error falls faster.
     assert!((-0.7..=-0.3).contains(&slopes[0]), "independent slope {slopes:?}");
     assert!(slopes[1] < slopes[0] - 0.15, "sobol slope {slopes:?}");
+    // `--set` reaches every configuration and names itself in the label.
+    let text = ok(&[
+        "bench",
+        "--time-to-error",
+        "--preset",
+        "homogeneous_sphere",
+        "--set",
+        "render.steps=8",
+        "--width",
+        "8",
+        "--height",
+        "8",
+        "--max-secs",
+        "0.2",
+        "--reference-frames",
+        "8",
+    ]);
+    row(&text, "| homogeneous_sphere (render.steps=8) | sobol |");
     // A flag of the time-to-error run without it is refused.
     let out = volscope(&["bench", "--max-secs", "3"]);
     assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("time-to-error"));

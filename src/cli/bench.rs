@@ -48,10 +48,11 @@ pub struct BenchArgs {
     /// Timed frames per configuration (after one warm-up frame).
     #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(1..=100_000))]
     frames: u32,
-    /// Override a scene key in every row of the frame-time tables, e.g. `--set
-    /// render.sampler=independent` (as `volscope render --set`).
-    #[arg(long = "set", value_name = "KEY=VALUE", conflicts_with_all = ["volpath_goals", "time_to_error", "vdb"])]
-    overrides: Vec<String>,
+    /// Override a scene key in every row (of the frame-time tables, of the
+    /// variants, of --time-to-error), e.g. `--set render.sampler=independent`
+    /// (as `volscope render --set`).
+    #[arg(long = "set", value_name = "KEY=VALUE", conflicts_with_all = ["volpath_goals", "vdb"])]
+    pub(super) overrides: Vec<String>,
     /// Instead of one row per preset, one row per variant, their frames
     /// alternating in one process (min and median ms/frame): each variant is
     /// `;`-separated KEY=VALUE overrides on top of the preset (and `--set`), or

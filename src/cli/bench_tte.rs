@@ -39,6 +39,9 @@ pub fn run(a: &BenchArgs, names: &[String], gpu: Option<&GpuContext>) -> Result<
     } else {
         names.iter().map(|n| (n.clone(), Vec::new())).collect()
     };
+    // `--set` applies to every configuration (and shows in its label).
+    let configs: Vec<(String, Vec<String>)> =
+        configs.into_iter().map(|(n, o)| (n, o.into_iter().chain(a.overrides.iter().cloned()).collect())).collect();
     let size = ImageSize::new(a.width.unwrap_or(64), a.height.unwrap_or(64));
     let backend = a.backend;
     let on = match gpu {
