@@ -51,7 +51,7 @@ pub struct BenchArgs {
     /// Override a scene key in every row (of the frame-time tables, of the
     /// variants, of --time-to-error), e.g. `--set render.sampler=independent`
     /// (as `volscope render --set`).
-    #[arg(long = "set", value_name = "KEY=VALUE", conflicts_with_all = ["volpath_goals", "vdb"])]
+    #[arg(long = "set", value_name = "KEY=VALUE", conflicts_with_all = ["volpath_goals", "vdb", "bake_accuracy"])]
     pub(super) overrides: Vec<String>,
     /// Instead of one row per preset, one row per variant, their frames
     /// alternating in one process (min and median ms/frame): each variant is
@@ -221,7 +221,12 @@ fn variant_overrides(variant: &str) -> Vec<String> {
 
 /// `--variant`: per preset and size, every variant's frames alternating.
 fn variant_table(a: &BenchArgs, names: &[String], sizes: &[ImageSize], gpu: Option<&GpuContext>) -> Result<()> {
-    println!("Frames of the variants alternate, {} rounds (after a warm-up frame each).\n", a.frames);
+    let set = if a.overrides.is_empty() {
+        String::new()
+    } else {
+        format!(" Every variant also sets {}.", a.overrides.join(", "))
+    };
+    println!("Frames of the variants alternate, {} rounds (after a warm-up frame each).{set}\n", a.frames);
     println!("| scene | variant | size | prepare (ms) | min ms/frame | median ms/frame |");
     println!("|---|---|---|---:|---:|---:|");
     for name in names {

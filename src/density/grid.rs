@@ -166,7 +166,10 @@ impl Grid {
 
     /// A grid whose voxel values are `f(voxel centre)`, computed in parallel over
     /// slabs of one brick's depth.
+    /// A zero resolution on an axis is taken as 1: the lookups index the grid
+    /// unchecked and need a voxel on every axis (callers ask for 2 or more).
     pub fn from_fn(res: UVec3, min: Vec3, max: Vec3, f: impl Fn(Vec3) -> f32 + Sync) -> Self {
+        let res = res.max(UVec3::ONE);
         let cell = (max - min) / res.as_vec3();
         let (mut bricks, axes) = Self::storage(res);
         let slab = axes[2].brick_stride;
@@ -294,24 +297,24 @@ impl Grid {
 }
 
 impl Grid {
-    /// [`Self::lookup`] at each point of a chunk, bit for bit the same values:
-    /// eight at a time with AVX2 where the CPU has it (`grid_avx2`), one by one
-    /// otherwise.
+    /// [`Self::lookup`] at the first `len` points of a chunk, bit for bit the
+    /// same values (entries from `len` on are unspecified): eight at a time with
+    /// AVX2 where the CPU has it (`grid_avx2`), one by one otherwise.
     #[inline]
-    pub fn lookup_chunk(&self, points: &PointChunk, out: &mut [f32; CHUNK]) {
+    pub fn lookup_chunk(&self, points: &PointChunk, len: usize, out: &mut [f32; CHUNK]) {
         #[cfg(target_arch = "x86_64")]
         if super::chunk::avx2() && super::grid_avx2::fits_gather(self) {
             // SAFETY: AVX2 was detected and the storage fits the gathers.
-            unsafe { super::grid_avx2::lookup_chunk(self, points, out) };
+            unsafe { super::grid_avx2::lookup_chunk(self, points, len, out) };
             return;
         }
-        self.lookup_chunk_scalar(points, out);
+        self.lookup_chunk_scalar(points, len, out);
     }
 
     /// [`Self::lookup_chunk`] one point at a time (where AVX2 is missing).
     #[inline]
-    fn lookup_chunk_scalar(&self, points: &PointChunk, out: &mut [f32; CHUNK]) {
-        for (k, d) in out.iter_mut().enumerate() {
+    fn lookup_chunk_scalar(&self, points: &PointChunk, len: usize, out: &mut [f32; CHUNK]) {
+        for (k, d) in out.iter_mut().enumerate().take(len) {
             *d = self.lookup(points.get(k));
         }
     }
@@ -422,9 +425,11 @@ mod tests {
                 points.set(k, p);
             }
             let (mut out, mut scalar) = ([f32::NAN; CHUNK], [f32::NAN; CHUNK]);
-            g.lookup_chunk(&points, &mut out);
-            g.lookup_chunk_scalar(&points, &mut scalar);
-            for (k, (v, w)) in out.iter().zip(scalar).enumerate() {
+            // Every length: a short chunk looks up its first half only.
+            let len = [CHUNK, 1, 8, 9][round % 4];
+            g.lookup_chunk(&points, len, &mut out);
+            g.lookup_chunk_scalar(&points, len, &mut scalar);
+            for (k, (v, w)) in out.iter().zip(scalar).enumerate().take(len) {
                 let p = points.get(k);
                 assert_eq!(v.to_bits(), g.lookup(p).to_bits(), "{p}: chunk {v}, scalar {}", g.lookup(p));
                 assert_eq!(w.to_bits(), g.lookup(p).to_bits(), "{p}: scalar chunk {w}");
@@ -432,6 +437,13 @@ mod tests {
         }
         // NaN is outside (0), as is infinity.
         assert_eq!(g.lookup(Vec3::new(f32::NAN, 1.0, 3.0)), 0.0);
+    }
+
+    #[test]
+    fn a_zero_resolution_axis_is_one_voxel() {
+        let g = Grid::from_fn(UVec3::new(4, 4, 0), Vec3::ZERO, Vec3::ONE, |_| 2.0);
+        assert_eq!(g.resolution(), UVec3::new(4, 4, 1));
+        assert_eq!(g.lookup(Vec3::splat(0.5)), 2.0);
     }
 
     #[test]

@@ -25,14 +25,16 @@ pub(super) fn fits_gather(grid: &Grid) -> bool {
     grid.bricks.len() <= i32::MAX as usize
 }
 
-/// The densities of all [`CHUNK`] points of `points`.
+/// The densities of the first `len` points of `points` (and of the rest of
+/// their group of eight).
 ///
 /// # Safety
 /// The CPU must support AVX2 ([`super::chunk::avx2`]), and
 /// [`fits_gather`] must hold for `grid`.
 #[target_feature(enable = "avx2")]
-pub(super) unsafe fn lookup_chunk(grid: &Grid, points: &PointChunk, out: &mut [f32; CHUNK]) {
-    for half in 0..CHUNK / 8 {
+pub(super) unsafe fn lookup_chunk(grid: &Grid, points: &PointChunk, len: usize, out: &mut [f32; CHUNK]) {
+    // The eight-lane groups that hold one of the first `len` points.
+    for half in 0..len.div_ceil(8).min(CHUNK / 8) {
         let lanes = half * 8..half * 8 + 8;
         // SAFETY: each range is 8 in-bounds floats; unaligned loads and stores.
         unsafe {

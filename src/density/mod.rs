@@ -75,8 +75,8 @@ impl DensityField for Grid {
     }
 
     #[inline]
-    fn density_chunk(&self, points: &PointChunk, _len: usize, out: &mut [f32; CHUNK]) {
-        self.lookup_chunk(points, out);
+    fn density_chunk(&self, points: &PointChunk, len: usize, out: &mut [f32; CHUNK]) {
+        self.lookup_chunk(points, len, out);
     }
 }
 
@@ -108,6 +108,20 @@ impl DensityField for Density {
             Density::Noise(n) => n.density(p),
             Density::Grid(g) => g.lookup(p),
             Density::Sparse(g) => g.lookup(p),
+        }
+    }
+
+    /// A grid's vector path through the run-time choice too (the light bake,
+    /// the ray probe and the lessons integrate through it).
+    #[inline]
+    fn density_chunk(&self, points: &PointChunk, len: usize, out: &mut [f32; CHUNK]) {
+        match self {
+            Density::Grid(g) => g.lookup_chunk(points, len, out),
+            _ => {
+                for (k, d) in out.iter_mut().enumerate().take(len) {
+                    *d = self.density(points.get(k));
+                }
+            }
         }
     }
 }

@@ -117,7 +117,7 @@ impl LightTransmittance for BakedLight<'_> {
         out: &mut [Vec3; CHUNK],
     ) {
         let mut depth = [0.0; CHUNK];
-        self.light_depth.lookup_chunk(points, &mut depth);
+        self.light_depth.lookup_chunk(points, len, &mut depth);
         for k in 0..len {
             out[k] = if densities[k] > 0.0 { attenuation(self.sigma_t * depth[k]) } else { Vec3::ONE };
         }
