@@ -305,6 +305,22 @@ pub fn relative_rmse(image: &RgbImage, reference: &RgbImage, mask: &[bool]) -> f
     }
 }
 
+/// The relative RMSE of one of two independent, unbiased estimates of the same
+/// image (two renders with different seeds, for the same time), over `mask`:
+/// E|a - b|^2 = 2 sigma^2, so the RMS of their difference over sqrt(2), relative
+/// to their mean there. Unlike the accumulator's standard error
+/// ([`relative_noise`]), which assumes independent frames, this holds for the
+/// stratified samplers too, whose frames are not independent but whose renders
+/// with different seeds are.
+pub fn two_run_relative_error(a: &RgbImage, b: &RgbImage, mask: &[bool]) -> f64 {
+    let mse = masked_mean(mask, |i, c| (a.pixels[i][c] as f64 - b.pixels[i][c] as f64).powi(2));
+    let mean = masked_mean(mask, |i, c| 0.5 * (a.pixels[i][c] as f64 + b.pixels[i][c] as f64));
+    match (mse, mean) {
+        (Some(e), Some(m)) if m > 0.0 => (e / 2.0).sqrt() / m,
+        _ => f64::INFINITY,
+    }
+}
+
 /// The accumulator's noise over the pixels of `mask` relative to its mean
 /// there: RMS over masked pixels and channels of the per-pixel standard error,
 /// over the mean of the image on those pixels (infinite for an empty mask or a

@@ -128,6 +128,12 @@ fn bench_volpath_goals_print_both_goals() {
     let b: Vec<&str> = b.trim_matches('|').split('|').map(str::trim).collect();
     assert!(number(b[3]) >= 2.0, "at least two frames: {b:?}");
     assert!(number(b[6]) > 0.0 && number(b[6]).is_finite(), "relative noise: {b:?}");
+    // The error from two runs with different seeds: positive (the runs differ)
+    // and finite, over all pixels and over the volume's.
+    assert_eq!(b.len(), 12, "{b:?}");
+    let (error, volume) = (number(b[8]), number(b[9]));
+    assert!(error > 0.0 && error.is_finite() && volume > 0.0 && volume.is_finite(), "two-run errors: {b:?}");
+    assert!(b[11] == "yes" || b[11] == "no", "{b:?}");
     let named =
         if volscope::presets::PRESETS.iter().any(|(n, _)| *n == "ms_cloud") { "ms_cloud" } else { "dense_cloud" };
     assert!(b[0].starts_with(named), "{b:?}");

@@ -511,29 +511,49 @@ fn goal_noise_after(a: &BenchArgs, gpu: Option<&GpuContext>, custom: Option<Imag
         println!("Note: {n}.\n");
     }
     println!(
-        "| scene | size | rendered (s) | spp | image mean | noise RMS | rel. noise | rel. noise (volume pixels) | goal | met |"
+        "A second run with another seed, for the same time, gives the error itself: the RMS difference of the two \
+         images over sqrt(2), relative to their mean (`bench::two_run_relative_error`). Under the default sobol \
+         sampler the frames of one run are not independent, so the accumulator's standard error overstates the \
+         error; two runs with different seeds are independent. \"met\" is judged by the error over all pixels.\n"
     );
-    println!("|---|---|---:|---:|---:|---:|---:|---:|---|---|");
+    println!(
+        "| scene | size | rendered (s) | spp | image mean | noise RMS | rel. noise | rel. noise (volume pixels) | rel. error, two runs | rel. error, two runs (volume pixels) | goal | met |"
+    );
+    println!("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---|---|");
     let at = format!("| {label} | {}x{} |", size.width, size.height);
-    let scene = Arc::new(volscope::load_preset(&name, &overrides).with_context(|| format!("preset {name}"))?.built);
+    let loaded = volscope::load_preset(&name, &overrides).with_context(|| format!("preset {name}"))?;
+    let second_seed = format!("render.seed={}", loaded.scene.render.seed.wrapping_add(1));
+    let scene = Arc::new(loaded.built);
     let mask = vb::signal_mask(&scene, size);
+    let all = vec![true; mask.len()];
     let measured = check_volpath(a.backend, gpu, &scene).map_err(anyhow::Error::from).and_then(|()| {
         let mut r = backend::open(a.backend, gpu, scene, size)?;
-        Ok(vb::noise_after(r.as_mut(), budget, &mask)?)
+        let n = vb::noise_after(r.as_mut(), budget, &mask)?;
+        let first = r.mean()?;
+        let o: Vec<String> = overrides.iter().cloned().chain([second_seed]).collect();
+        let other = Arc::new(volscope::load_preset(&name, &o).with_context(|| format!("preset {name}"))?.built);
+        let mut r = backend::open(a.backend, gpu, other, size)?;
+        vb::noise_after(r.as_mut(), budget, &mask)?;
+        let second = r.mean()?;
+        let errors =
+            (vb::two_run_relative_error(&first, &second, &all), vb::two_run_relative_error(&first, &second, &mask));
+        Ok::<_, anyhow::Error>((n, errors))
     });
     match measured {
-        Ok(n) => println!(
-            "{at} {:.2} | {} | {:.4} | {:.3e} | {:.2}% | {:.2}% | < {:.0}% | {} |",
+        Ok((n, (error, masked_error))) => println!(
+            "{at} {:.2} | {} | {:.4} | {:.3e} | {:.2}% | {:.2}% | {:.2}% | {:.2}% | < {:.0}% | {} |",
             n.secs,
             n.frames,
             n.mean,
             n.noise_rms,
             100.0 * n.relative_noise,
             100.0 * n.masked_relative_noise,
+            100.0 * error,
+            100.0 * masked_error,
             target * 100.0,
-            if n.relative_noise < target { "yes" } else { "no" }
+            if error < target { "yes" } else { "no" }
         ),
-        Err(e) => println!("{at} not available: {e:#} | | | | | | < {:.0}% | - |", target * 100.0),
+        Err(e) => println!("{at} not available: {e:#} | | | | | | | | < {:.0}% | - |", target * 100.0),
     }
     Ok(())
 }
