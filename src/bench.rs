@@ -486,6 +486,32 @@ mod tests {
     use super::*;
 
     #[test]
+    fn two_runs_give_the_error_of_one() {
+        // Two independent estimates of a flat image of 2, each with noise of
+        // standard deviation 0.1 (uniform on +-0.1 sqrt 3): relative error 5 %.
+        let mut state = 7u32;
+        let mut noisy = || {
+            let image: Vec<glam::Vec3> = (0..4096)
+                .map(|_| {
+                    let mut u = || {
+                        state = crate::rng::pcg_hash(state);
+                        (crate::rng::unit_f32(state) * 2.0 - 1.0) * 0.1 * 3f32.sqrt()
+                    };
+                    glam::Vec3::new(2.0 + u(), 2.0 + u(), 2.0 + u())
+                })
+                .collect();
+            RgbImage { width: 64, height: 64, pixels: image }
+        };
+        let (a, b) = (noisy(), noisy());
+        let all = vec![true; 4096];
+        let e = two_run_relative_error(&a, &b, &all);
+        // 12288 values: the estimate is within a few per cent of 0.05.
+        assert!((e - 0.05).abs() < 0.05 * 0.04, "{e}");
+        assert_eq!(two_run_relative_error(&a, &a, &all), 0.0);
+        assert_eq!(two_run_relative_error(&a, &b, &vec![false; 4096]), f64::INFINITY);
+    }
+
+    #[test]
     fn the_lattice_covers_the_image_evenly_within_the_budget() {
         let all = lattice(ImageSize::new(8, 6), 4096);
         assert_eq!(all.len(), 48);
