@@ -119,8 +119,9 @@ fn skip_empty_tip(majorant_res: i64) -> String {
     format!(
         "Skip the subsegments that lie wholly in cells of the majorant grid whose density bound is 0, \
          without looking the density up. The image is the same bit for bit (a sample in such a cell has \
-         density 0); what it saves is lookups, most where much of the volume is empty, and it costs a DDA \
-         walk of the grid per ray. Which cells are empty is decided on the grid volpath tracks against: \
+         density 0); what it saves is lookups, where whole runs of 16 subsegments lie in empty cells (the \
+         others are looked up eight at a time anyway), and it costs a DDA walk of the grid per ray: it \
+         pays on sparse volumes. Which cells are empty is decided on the grid volpath tracks against: \
          {majorant_res} cells along the longest axis (render.majorant_res, set among volpath's controls); \
          a finer grid finds more empty space"
     )

@@ -13,8 +13,8 @@ use egui::Ui;
 
 /// The combo's own tooltip.
 const SAMPLER_TIP: &str = "How each pixel's random numbers relate across frames and pixels, for both \
-    integrators. Every sampler converges to the same image at the same cost per frame; they differ in how \
-    fast the error falls and what it looks like. Each option's tooltip says more";
+    integrators. Every sampler converges to the same image, at nearly the same cost per frame; they differ \
+    in how fast the error falls and what it looks like. Each option's tooltip says more";
 
 /// The panel's name of a sampler (the scene file's name, with a space for `_`).
 fn label(kind: SamplerKind) -> &'static str {
@@ -34,13 +34,15 @@ fn tip(kind: SamplerKind) -> &'static str {
         }
         SamplerKind::Sobol => {
             "An Owen-scrambled Sobol sequence across the frames of each pixel: every dimension is stratified, \
-             so on smooth regions the error falls faster than 1/sqrt(frames), at the same cost per frame. \
-             Where the integrand has edges or many dimensions matter it gains less"
+             so on smooth regions the error falls faster than 1/sqrt(frames), for about 8 % more time per frame \
+             (scratchapixel_noise at 512x512). Where the integrand has edges or many dimensions matter \
+             (long volpath paths) it gains less"
         }
         SamplerKind::BlueNoise => {
             "A 64x64 blue-noise mask offsets a stratified sequence per pixel: at a few frames the error looks \
              like fine, even grain without blotches, good for screenshots and previews; across frames each \
-             pixel is stratified too. Same cost per frame"
+             pixel is stratified too. About 30 % more time per frame than independent on a cloud \
+             (scratchapixel_noise at 512x512: its numbers are computed one at a time)"
         }
     }
 }
