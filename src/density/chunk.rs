@@ -55,6 +55,15 @@ impl PointChunk {
         self.y[k] = p.y;
         self.z[k] = p.z;
     }
+
+    /// `f` of each of the first `len` points, into `out` (the rest untouched):
+    /// the one-point-at-a-time path of a chunk.
+    #[inline(always)]
+    pub fn map_into(&self, len: usize, out: &mut [f32; CHUNK], f: impl Fn(Vec3) -> f32) {
+        for (k, v) in out.iter_mut().enumerate().take(len) {
+            *v = f(self.get(k));
+        }
+    }
 }
 
 /// Whether this CPU runs AVX2 (detected once, then a cached load); false off

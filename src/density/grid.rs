@@ -314,9 +314,7 @@ impl Grid {
     /// [`Self::lookup_chunk`] one point at a time (where AVX2 is missing).
     #[inline]
     fn lookup_chunk_scalar(&self, points: &PointChunk, len: usize, out: &mut [f32; CHUNK]) {
-        for (k, d) in out.iter_mut().enumerate().take(len) {
-            *d = self.lookup(points.get(k));
-        }
+        points.map_into(len, out, |p| self.lookup(p));
     }
 }
 

@@ -42,9 +42,7 @@ pub trait DensityField: Sync {
     /// overrides it.
     #[inline]
     fn density_chunk(&self, points: &PointChunk, len: usize, out: &mut [f32; CHUNK]) {
-        for (k, d) in out.iter_mut().enumerate().take(len) {
-            *d = self.density(points.get(k));
-        }
+        points.map_into(len, out, |p| self.density(p));
     }
 }
 
@@ -117,11 +115,7 @@ impl DensityField for Density {
     fn density_chunk(&self, points: &PointChunk, len: usize, out: &mut [f32; CHUNK]) {
         match self {
             Density::Grid(g) => g.lookup_chunk(points, len, out),
-            _ => {
-                for (k, d) in out.iter_mut().enumerate().take(len) {
-                    *d = self.density(points.get(k));
-                }
-            }
+            _ => points.map_into(len, out, |p| self.density(p)),
         }
     }
 }

@@ -35,13 +35,16 @@ pub trait LightTransmittance: Sync {
         sampler: &PixelSampler,
         out: &mut [Vec3; CHUNK],
     ) {
-        for k in 0..len {
-            out[k] = if densities[k] > 0.0 {
-                self.transmittance(points.get(k), first_step + k as u32, sampler)
-            } else {
-                Vec3::ONE
-            };
-        }
+        where_dense(densities, len, out, |k| self.transmittance(points.get(k), first_step + k as u32, sampler));
+    }
+}
+
+/// `f(k)` for each of the first `len` points of a chunk whose density is above
+/// 0, and 1 for the others (nothing scatters there).
+#[inline(always)]
+fn where_dense(densities: &[f32; CHUNK], len: usize, out: &mut [Vec3; CHUNK], f: impl Fn(usize) -> Vec3) {
+    for (k, (o, &d)) in out.iter_mut().zip(densities).enumerate().take(len) {
+        *o = if d > 0.0 { f(k) } else { Vec3::ONE };
     }
 }
 
@@ -118,9 +121,7 @@ impl LightTransmittance for BakedLight<'_> {
     ) {
         let mut depth = [0.0; CHUNK];
         self.light_depth.lookup_chunk(points, len, &mut depth);
-        for k in 0..len {
-            out[k] = if densities[k] > 0.0 { attenuation(self.sigma_t * depth[k]) } else { Vec3::ONE };
-        }
+        where_dense(densities, len, out, |k| attenuation(self.sigma_t * depth[k]));
     }
 }
 

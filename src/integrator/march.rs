@@ -301,14 +301,16 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Marcher<'_, D, L> {
         let mut occupancy = self.skip.map(|g| Occupancy::new(g, ray, (t0, t1), dx, n, s.march == March::Backward));
         let mut st = MarchState { radiance: Vec3::ZERO, transmittance: Vec3::ONE };
         match s.march {
-            March::Forward if !D::CONSTANT => {
-                // A chunk's positions first, then its densities, then its light
-                // transmittances, then the rest of each subsegment in order: the
-                // lookups of a chunk wait neither on one another nor on the
-                // march's running sums, so they overlap, and a grid looks them up
-                // eight at a time (`density::chunk`). Samples after a termination
-                // within the chunk are looked up for nothing; the image is the
-                // same bits.
+            March::Forward => {
+                // A chunk's jitter numbers and positions first, then its
+                // densities, then its light transmittances, then the rest of each
+                // subsegment in order: the lookups of a chunk wait neither on one
+                // another nor on the march's running sums, so they overlap, and a
+                // grid looks them up eight at a time (`density::chunk`). A
+                // constant density takes the same path (its "lookup" is the
+                // constant; its factors were computed once per ray). Samples
+                // after a termination within the chunk are looked up for
+                // nothing; the image is the same bits.
                 let roulette = sampler.stream(STREAM_ROULETTE);
                 let mut jitter = [0.5f32; CHUNK];
                 let mut ts = [0.0f32; CHUNK];
@@ -347,35 +349,6 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Marcher<'_, D, L> {
                         observer.subsegment(&sub);
                         if !forward_step(&mut st, &sub, s, &roulette, i) {
                             break 'march;
-                        }
-                    }
-                    i0 += len as u32;
-                }
-            }
-            March::Forward => {
-                // A constant density: the chunk's jitter numbers in one go (eight
-                // lanes at a time, `Stream::get_chunk`), then each subsegment.
-                let roulette = sampler.stream(STREAM_ROULETTE);
-                let mut jitter = [0.5f32; CHUNK];
-                let mut i0 = 0;
-                'constant: while i0 < n {
-                    let len = (n - i0).min(CHUNK as u32) as usize;
-                    if s.jitter {
-                        m.cam.get_chunk(i0, &mut jitter);
-                    }
-                    for (k, &u) in jitter.iter().enumerate().take(len) {
-                        let i = i0 + k as u32;
-                        let sub = if occupancy.as_mut().is_some_and(|o| !o.occupied(i)) {
-                            self.skipped(&m, i, O::OBSERVES)
-                        } else {
-                            let (t, p) = self.sample_point_at(&m, i, u);
-                            let d = m.constant.density;
-                            let light_t = self.light_at::<SCATTER>(&m, i, p, d);
-                            self.subsegment_at::<SCATTER, EMIT>(&m, i, t, p, d, light_t)
-                        };
-                        observer.subsegment(&sub);
-                        if !forward_step(&mut st, &sub, s, &roulette, i) {
-                            break 'constant;
                         }
                     }
                     i0 += len as u32;
