@@ -40,8 +40,9 @@ pub enum SceneError {
         #[source]
         source: VolError,
     },
-    /// The OpenVDB file named by the scene could not be used.
-    #[error("{key} = {path:?}: {source}")]
+    /// The OpenVDB file named by the scene could not be used, or a grid in it
+    /// (the key says which: `medium.density.path` or a `grid` key).
+    #[error("{path:?} ({key}): {source}")]
     Vdb {
         /// The scene key naming the file or grid.
         key: &'static str,
@@ -116,10 +117,10 @@ pub enum VolError {
     /// More voxels than volscope will allocate.
     #[error("{voxels} voxels would need {bytes} bytes; the limit is {limit} voxels")]
     TooLarge {
-        /// Voxel count asked for.
-        voxels: u64,
+        /// Voxel count asked for (u128: three i32 axes cannot overflow it).
+        voxels: u128,
         /// Memory that would need.
-        bytes: u64,
+        bytes: u128,
         /// The limit.
         limit: u64,
     },

@@ -65,6 +65,13 @@ pub const MAJORANT_RES: std::ops::RangeInclusive<i64> = 1..=256;
 pub const SKIP_EMPTY_MIN_FRACTION: f32 = 0.25;
 /// `render.majorant_scale`: the factor applied to every majorant.
 pub const MAJORANT_SCALE: RangeInclusive<f64> = 1.0..=1e6;
+/// volpath warns (it does not refuse: the image is right, only slow) above this
+/// majorant optical depth across the volume: about that many tentative
+/// collisions, each a density lookup, on a ray through loose majorant cells.
+/// The densest preset, `ms_cloud`, is at 205. `baked_cloud` with sigma_a =
+/// 1e4 (a depth of 3.3e5) took 0.06 s for a 16x16 frame here (about a minute
+/// at 512x512 by pixel count), 0.21 s at 3.3e6 and 1.5 s at 3.3e7.
+pub const VOLPATH_WARN_OPTICAL_DEPTH: f32 = 1e5;
 /// Scattering events after which volpath plays Russian roulette on the path
 /// throughput (survival probability min(1, max channel of the throughput)).
 /// Three bounces carry most of the light of a thin medium at full weight; after

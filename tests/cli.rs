@@ -172,6 +172,46 @@ fn bake_writes_a_grid_that_renders_and_refuses_to_overwrite() {
 }
 
 #[test]
+fn bake_refuses_before_baking_what_it_could_not_write_or_read_back() {
+    let d = temp_dir("bake-refusals");
+    let kept = d.join("kept.vol");
+    std::fs::write(&kept, b"the user's file").unwrap();
+    let k = kept.display().to_string();
+    // 700^3 voxels is over the .vol reader's 2^28: refused before 1.4 GB are
+    // computed and written (--force or not, the existing file stays).
+    refuses(&["bake", "--preset", "homogeneous_sphere", "--res", "700", "--force", "--out", &k], "268435456");
+    assert_eq!(std::fs::read(&kept).unwrap(), b"the user's file");
+    let exr = d.join("grid.exr").display().to_string();
+    refuses(&["bake", "--preset", "homogeneous_sphere", "--res", "8", "--out", &exr], "must be a .vol file");
+    let nodir = d.join("nodir").join("g.vol").display().to_string();
+    refuses(&["bake", "--preset", "homogeneous_sphere", "--res", "8", "--out", &nodir], "output folder");
+    assert!(std::fs::read_dir(&d).unwrap().count() == 1, "only kept.vol is there");
+}
+
+#[test]
+fn set_values_with_line_breaks_or_huge_integers_are_checked() {
+    let d = temp_dir("set-values");
+    let out = d.join("x.png");
+    // Without the check the second line was silently dropped (or became a key).
+    for set in ["medium.g=0.5\nmedium.g=5", "medium.sigma_a=1\nrender.steps=0"] {
+        let mut args = small(&out);
+        args.extend(["--set".into(), set.into()]);
+        refuses(&args, "one line");
+    }
+    // An integer beyond i64 is a number, refused by its range, not called a string.
+    let mut args = small(&out);
+    args.extend(["--exposure".into(), "1e19".into()]);
+    refuses(&args, "render.exposure");
+    let err = String::from_utf8_lossy(&volscope(&args).stderr).into_owned();
+    assert!(!err.contains("string"), "{err}");
+    // |g| below 1 that rounds to 1 in f32 says so.
+    let mut args = small(&out);
+    args.extend(["--set".into(), "medium.g=0.99999999".into()]);
+    refuses(&args, "single precision");
+    assert!(!out.exists());
+}
+
+#[test]
 fn help_and_presets_list() {
     let out = volscope(&["render", "--help"]);
     let text = String::from_utf8_lossy(&out.stdout);

@@ -60,6 +60,28 @@ fn convert_writes_a_vol_that_renders_like_the_vdb() {
         out.as_os_str(),
     ]);
     assert!(!o.status.success() && stderr(&o).contains("already exists"), "{}", stderr(&o));
+    // Only .vol is written, whatever the name says.
+    let exr = dir.join("blob.exr");
+    let o = common::volscope(&[
+        "convert".as_ref(),
+        fixture("blob_float.vdb").as_os_str(),
+        "--out".as_ref(),
+        exr.as_os_str(),
+    ]);
+    assert!(!o.status.success() && stderr(&o).contains("must be a .vol file"), "{}", stderr(&o));
+    assert!(!exr.exists());
+    // More voxels than a .vol may hold is refused before resampling.
+    let big = dir.join("big.vol");
+    let o = common::volscope(&[
+        "convert".as_ref(),
+        fixture("blob_float.vdb").as_os_str(),
+        "--res".as_ref(),
+        "1024".as_ref(),
+        "--out".as_ref(),
+        big.as_os_str(),
+    ]);
+    assert!(!o.status.success() && stderr(&o).contains("268435456"), "{}", stderr(&o));
+    assert!(!big.exists());
 }
 
 #[test]

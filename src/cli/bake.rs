@@ -1,10 +1,10 @@
 //! `volscope bake`: write a scene's density into a Mitsuba `.vol` grid.
 
 use super::SceneArgs;
-use anyhow::{Context, Result, bail};
+use anyhow::Result;
 use clap::Args;
 use std::path::PathBuf;
-use volscope::density::{bake_grid, vol_file};
+use volscope::density::{bake_grid, bake_resolution, vol_file};
 
 /// Arguments of `volscope bake`.
 #[derive(Debug, Args)]
@@ -23,15 +23,15 @@ pub struct BakeArgs {
 }
 
 pub fn run(a: BakeArgs) -> Result<()> {
-    if a.out.exists() && !a.force {
-        bail!("{} already exists; choose another name or pass --force to replace it", a.out.display());
-    }
+    super::check_output(&a.out, a.force, Some("vol"))?;
     // Bake the procedural density itself, not a grid the scene may already bake to.
     let built = a.scene.load(&["render.bake_density=0".into()])?.built;
     let (lo, hi) = built.shape.bounds();
+    super::check_vol_size(bake_resolution(lo, hi, a.res), &format!("--res {}", a.res))?;
     let start = std::time::Instant::now();
     let grid = bake_grid(&built.medium.density, lo, hi, a.res);
-    vol_file::write_vol(&a.out, &grid, a.force).with_context(|| format!("writing {}", a.out.display()))?;
+    // The error names the file.
+    vol_file::write_vol(&a.out, &grid, a.force)?;
     let r = grid.resolution();
     eprintln!(
         "wrote {} ({} x {} x {} voxels over {lo} .. {hi}, max density {:.3}) in {:.2} s",

@@ -97,11 +97,47 @@ impl SceneArgs {
         if let Some(r) = &loaded.built.density_report {
             eprintln!("{r}");
         }
-        for w in loaded.scene.warnings() {
+        for w in loaded.scene.warnings().into_iter().chain(loaded.built.warnings()) {
             eprintln!("volscope: warning: {w}");
         }
         Ok(loaded)
     }
+}
+
+/// Refuses, before any work is spent, an output that would fail at the end:
+/// an existing `out` without `force`, a missing folder, or (with `extension`)
+/// another extension than the one the command writes.
+pub fn check_output(out: &std::path::Path, force: bool, extension: Option<&str>) -> Result<()> {
+    if let Some(want) = extension {
+        let ext = out.extension().and_then(|e| e.to_str()).unwrap_or("");
+        if !ext.eq_ignore_ascii_case(want) {
+            anyhow::bail!("{}: the output must be a .{want} file", out.display());
+        }
+    }
+    if out.exists() && !force {
+        anyhow::bail!("{} already exists; choose another name or pass --force to replace it", out.display());
+    }
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty() && !d.is_dir()) {
+        anyhow::bail!("output folder {} does not exist", dir.display());
+    }
+    Ok(())
+}
+
+/// Refuses a grid of `res` voxels that volscope's own `.vol` reader would not
+/// load back (more than [`vol_file::MAX_VOXELS`](volscope::density::vol_file::MAX_VOXELS)).
+pub fn check_vol_size(res: glam::UVec3, what: &str) -> Result<()> {
+    use volscope::density::vol_file::MAX_VOXELS;
+    let voxels = u64::from(res.x) * u64::from(res.y) * u64::from(res.z);
+    if voxels > MAX_VOXELS {
+        anyhow::bail!(
+            "{what}: {} x {} x {} = {voxels} voxels is more than the {MAX_VOXELS} a .vol grid may hold \
+             (volscope would not read it back); pass a smaller --res",
+            res.x,
+            res.y,
+            res.z
+        );
+    }
+    Ok(())
 }
 
 /// Parses `--backend cpu|gpu` into the library's one [`Backend`].

@@ -2,7 +2,7 @@
 //! progress bar.
 
 use super::{SceneArgs, context_for, finite_f64, parse_backend};
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
@@ -52,12 +52,7 @@ pub struct RenderArgs {
 pub fn run(a: RenderArgs) -> Result<()> {
     // Refuse what would fail at the end before spending the render time.
     Format::from_path(&a.out)?;
-    if a.out.exists() && !a.force {
-        bail!("{} already exists; choose another name or pass --force to replace it", a.out.display());
-    }
-    if let Some(dir) = a.out.parent().filter(|d| !d.as_os_str().is_empty() && !d.is_dir()) {
-        bail!("output folder {} does not exist", dir.display());
-    }
+    super::check_output(&a.out, a.force, None)?;
     let mut extra = Vec::new();
     if let Some(s) = a.seed {
         extra.push(format!("render.seed={s}"));

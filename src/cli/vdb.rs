@@ -90,9 +90,7 @@ pub fn info(a: InfoArgs) -> Result<()> {
 }
 
 pub fn convert(a: ConvertArgs) -> Result<()> {
-    if a.out.exists() && !a.force {
-        bail!("{} already exists; choose another name or pass --force to replace it", a.out.display());
-    }
+    super::check_output(&a.out, a.force, Some("vol"))?;
     let f = VdbFile::open(&a.file)?;
     let (info, _) = f.choose(a.grid.as_deref()).with_context(|| format!("choosing a grid of {}", a.file.display()))?;
     let name = info.name.clone();
@@ -114,12 +112,14 @@ pub fn convert(a: ConvertArgs) -> Result<()> {
             (e / l * r as f32).round().as_uvec3().max(UVec3::splat(2))
         }
     };
-    let voxels = res.x as u64 * res.y as u64 * res.z as u64;
-    if voxels > 1 << 30 {
-        bail!("{} x {} x {} voxels is more than a .vol of 2^30 voxels; pass --res", res.x, res.y, res.z);
-    }
+    let what = match a.res {
+        Some(r) => format!("grid {name:?} at --res {r}"),
+        None => format!("grid {name:?} at its own voxel size"),
+    };
+    super::check_vol_size(res, &what)?;
     let grid = sparse.resample(res, min, max);
-    vol_file::write_vol(&a.out, &grid, a.force).with_context(|| format!("writing {}", a.out.display()))?;
+    // The error names the file.
+    vol_file::write_vol(&a.out, &grid, a.force)?;
     eprintln!(
         "wrote {} (grid {name:?}, {} x {} x {} voxels over {min} .. {max}); place it with volume.min/max = these corners",
         a.out.display(),

@@ -120,11 +120,18 @@ impl DensityField for Density {
     }
 }
 
+/// The voxels per axis [`bake_grid`] gives the box `min`..`max` with
+/// `res_longest` voxels on its longest axis (at least 2 per axis), so a caller
+/// can check a size before allocating it.
+pub fn bake_resolution(min: Vec3, max: Vec3, res_longest: u32) -> glam::UVec3 {
+    grid::resolution_for(min, max, res_longest)
+}
+
 /// Samples `field` at the voxel centres of a grid over [`min`, `max`] with
 /// `res_longest` cells along the longest axis (at least 2 on every axis), in
 /// parallel. This is how a procedural density is baked.
 pub fn bake_grid(field: &(impl DensityField + ?Sized), min: Vec3, max: Vec3, res_longest: u32) -> Grid {
-    let res = grid::resolution_for(min, max, res_longest);
+    let res = bake_resolution(min, max, res_longest);
     Grid::from_fn(res, min, max, |p| field.density(p))
 }
 

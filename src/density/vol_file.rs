@@ -62,10 +62,13 @@ pub fn parse_header(head: &[u8], file_len: u64) -> Result<VolHeader, VolError> {
     if channels != 1 {
         return Err(VolError::BadChannels(channels));
     }
-    let voxels = x as u64 * y as u64 * z as u64;
-    if voxels > MAX_VOXELS {
-        return Err(VolError::TooLarge { voxels, bytes: voxels * 4, limit: MAX_VOXELS });
+    // In u128: three positive i32 axes can overflow u64 (2^93), and a wrapped
+    // product could match a short file's length.
+    let wide = x as u128 * y as u128 * z as u128;
+    if wide > MAX_VOXELS as u128 {
+        return Err(VolError::TooLarge { voxels: wide, bytes: wide * 4, limit: MAX_VOXELS });
     }
+    let voxels = wide as u64;
     let expected = HEADER_BYTES + voxels * 4;
     if file_len != expected {
         return Err(VolError::SizeMismatch { x: x as u32, y: y as u32, z: z as u32, expected, actual: file_len });
@@ -210,6 +213,14 @@ mod tests {
         v[12..16].copy_from_slice(&100_000i32.to_le_bytes());
         let e = read_vol_bytes(&v).unwrap_err();
         assert!(matches!(e, VolError::TooLarge { .. }), "{e}");
+        // Axes whose product wraps u64 to a small count (64 * 536903681 *
+        // 536838145 = 2^64 + 64); it must not pass for a 64-voxel file.
+        let mut v = good.clone();
+        v[8..12].copy_from_slice(&64i32.to_le_bytes());
+        v[12..16].copy_from_slice(&536_903_681i32.to_le_bytes());
+        v[16..20].copy_from_slice(&536_838_145i32.to_le_bytes());
+        let e = read_vol_bytes(&v).unwrap_err();
+        assert!(matches!(e, VolError::TooLarge { voxels, .. } if voxels > 1u128 << 64), "{e}");
         let mut v = good.clone();
         v[12..16].copy_from_slice(&(-3i32).to_le_bytes());
         assert!(matches!(read_vol_bytes(&v), Err(VolError::BadResolution { .. })));

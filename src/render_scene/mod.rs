@@ -150,3 +150,70 @@ pub struct RenderScene {
     /// (the CLI prints it, the viewer's status bar shows it).
     pub density_report: Option<String>,
 }
+
+impl RenderScene {
+    /// What is legal but will cost far more than the user may expect, found only
+    /// once the scene is built (the description's own are
+    /// [`Scene::warnings`]): volpath on a majorant grid whose optical depth
+    /// across the volume is above [`crate::limits::VOLPATH_WARN_OPTICAL_DEPTH`].
+    /// Delta and ratio tracking take a tentative collision per unit of that
+    /// depth, so a ray through a loose cell of such a medium (near its edges,
+    /// where the density falls but the cell's bound does not) looks the density
+    /// up about that many times; the ray marcher's cost does not depend on it.
+    pub fn warnings(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        if let Some((depth, sigma_bar, diagonal)) = self.volpath_optical_depth()
+            && depth > crate::limits::VOLPATH_WARN_OPTICAL_DEPTH
+        {
+            out.push(format!(
+                "volpath: the majorant's optical depth across the volume is {depth:.2e} (sigma_bar up to \
+                 {sigma_bar:.2e} over a {diagonal:.3} diagonal); delta and ratio tracking take up to about that \
+                 many density lookups a ray, so a frame may take minutes or hours. Lower medium.sigma_a / \
+                 medium.sigma_s (or render.majorant_scale), or use render.integrator = \"ray_march\", whose cost \
+                 does not depend on it"
+            ));
+        }
+        out
+    }
+
+    /// volpath on a majorant grid: (the largest majorant times the volume's
+    /// diagonal, that majorant, the diagonal). `None` for the ray marcher and for
+    /// a homogeneous medium (whose majorant is the density: no null collisions).
+    pub fn volpath_optical_depth(&self) -> Option<(f32, f32, f32)> {
+        if self.settings.integrator != IntegratorKind::Volpath {
+            return None;
+        }
+        let Majorant::Grid(g) = &self.majorant else { return None };
+        let (lo, hi) = g.bounds_box();
+        let diagonal = (hi - lo).length();
+        let sigma_bar = g.max_value() * self.medium.sigma_t.max_element() * self.settings.majorant_scale;
+        Some((sigma_bar * diagonal, sigma_bar, diagonal))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::load_preset;
+
+    #[test]
+    fn volpath_warns_only_where_tracking_would_crawl() {
+        for (name, _) in crate::presets::PRESETS {
+            let built = load_preset(name, &["render.integrator=volpath".into()]).unwrap().built;
+            let depth = built.volpath_optical_depth().map_or(0.0, |d| d.0);
+            eprintln!("{name}: majorant optical depth across the volume {depth:.1}");
+            // Every preset is below a hundredth of the threshold.
+            assert!(depth < 1e-2 * crate::limits::VOLPATH_WARN_OPTICAL_DEPTH, "{name}: {depth}");
+            assert!(built.warnings().is_empty(), "{name}: {:?}", built.warnings());
+        }
+        let dense = |set: &str| {
+            load_preset("baked_cloud", &["render.integrator=volpath".into(), set.into()]).unwrap().built.warnings()
+        };
+        let w = dense("medium.sigma_a=1e8");
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert!(w[0].contains("medium.sigma_a") && w[0].contains("e8 "), "{w:?}");
+        assert_eq!(dense("render.majorant_scale=1e6").len(), 1);
+        // The ray marcher's cost does not grow with the depth: no warning.
+        let marched = load_preset("baked_cloud", &["medium.sigma_a=1e8".into()]).unwrap().built;
+        assert!(marched.warnings().is_empty());
+    }
+}

@@ -47,7 +47,7 @@ fn apply_override(table: &mut toml::Table, setting: &str) -> Result<(), SceneErr
     if keys.iter().any(|k| k.is_empty()) {
         return Err(bad("empty key in the path"));
     }
-    let value = parse_value(raw.trim());
+    let value = parse_value(raw.trim()).map_err(|m| bad(&m))?;
     let (last, parents) = keys.split_last().ok_or_else(|| bad("empty key"))?;
     let mut node = table;
     for k in parents {
@@ -62,11 +62,23 @@ fn apply_override(table: &mut toml::Table, setting: &str) -> Result<(), SceneErr
     Ok(())
 }
 
-fn parse_value(raw: &str) -> toml::Value {
+/// One TOML value, a number TOML cannot hold as such, or a bare word.
+fn parse_value(raw: &str) -> Result<toml::Value, String> {
+    // A line break would let the rest of VALUE become keys of its own (or be
+    // dropped unchecked): `medium.g=0.5<newline>medium.g=5`.
+    if raw.contains(['\n', '\r']) {
+        return Err(format!("{raw:?}: a value must be on one line"));
+    }
     let doc = format!("v = {raw}");
     match toml::from_str::<toml::Table>(&doc) {
-        Ok(mut t) => t.remove("v").unwrap_or_else(|| toml::Value::String(raw.to_owned())),
-        Err(_) => toml::Value::String(raw.to_owned()),
+        Ok(mut t) if t.len() == 1 => t.remove("v").ok_or_else(|| format!("{raw:?} is not a value")),
+        Ok(_) => Err(format!("{raw:?} is more than one value")),
+        // An integer beyond i64 (`10000000000000000000`, as `--exposure 1e19`
+        // prints) is a number all the same: a float, checked by the key's range.
+        Err(_) => match raw.parse::<f64>() {
+            Ok(x) => Ok(toml::Value::Float(x)),
+            Err(_) => Ok(toml::Value::String(raw.to_owned())),
+        },
     }
 }
 
@@ -113,9 +125,27 @@ mod tests {
 
     #[test]
     fn overrides_are_checked_like_files() {
-        for bad in ["medium.sigma_q=1", "render.steps=-3", "render=3", "nokey", "render..steps=1"] {
+        for bad in [
+            "medium.sigma_q=1",
+            "render.steps=-3",
+            "render=3",
+            "nokey",
+            "render..steps=1",
+            "medium.g=0.5\nmedium.g=5",
+            "medium.sigma_a=1\nrender.steps=0",
+            "medium.g=0.5\r\n[anything]\nx=nan",
+        ] {
             assert!(parse_scene_with_overrides("", "t", &[bad.into()]).is_err(), "{bad}");
         }
+    }
+
+    #[test]
+    fn integers_beyond_i64_are_numbers_not_words() {
+        // `--exposure 1e19` reaches the scene as this; its range is checked later.
+        let s = parse_scene_with_overrides("", "t", &["render.exposure=10000000000000000000".into()]).unwrap();
+        assert_eq!(s.render.exposure, 1e19);
+        let e = parse_scene_with_overrides("", "t", &["render.steps=100000000000000000000".into()]).unwrap_err();
+        assert!(!e.to_string().contains("string"), "{e}");
     }
 
     #[test]
