@@ -1,7 +1,9 @@
 //! [`RenderScene::build`]: validation, density and light bakes, in that order.
 
 use super::bake::{BakeCache, LightBake};
-use super::validate::{bake_res, build_density, build_shape, finite, in_range, int_in_range, point, rgb, steps};
+use super::validate::{
+    bake_fits, bake_res, build_density, build_shape, finite, in_range, int_in_range, point, rgb, steps,
+};
 use super::{DirectionalLight, IntegratorSettings, Majorant, Medium, RenderScene};
 use crate::assets::AssetSource;
 use crate::camera::Camera;
@@ -128,9 +130,14 @@ impl RenderScene {
         let bake_light = bake_res("render.bake_light", r.bake_light)?;
 
         if let (Density::Noise(n), true) = (&density, bake_density > 0) {
+            bake_fits("render.bake_density", bake_density, shape)?;
             density = Density::Grid(cache.density_grid(n, shape, bake_density));
         }
-        let light_depth = (bake_light > 0 && !density.is_constant() && sigma_s.max_element() > 0.0).then(|| {
+        let bakes_light = bake_light > 0 && !density.is_constant() && sigma_s.max_element() > 0.0;
+        if bakes_light {
+            bake_fits("render.bake_light", bake_light, shape)?;
+        }
+        let light_depth = bakes_light.then(|| {
             let light = LightBake { dir_to_light, light_steps: settings.light_steps, res: bake_light };
             cache.light_depth(&scene.medium.density, bake_density, &density, shape, light)
         });

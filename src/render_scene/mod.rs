@@ -196,6 +196,18 @@ mod tests {
     use crate::load_preset;
 
     #[test]
+    fn bakes_larger_than_a_grid_may_be_are_refused_by_key() {
+        for key in ["render.bake_density", "render.bake_light"] {
+            let e = load_preset("scratchapixel_noise", &[format!("{key}=1024")]).unwrap_err().to_string();
+            assert!(e.contains(key) && e.contains("268435456"), "{e}");
+        }
+        // 645^3 fits, 646^3 does not (the noise preset's volume is a cube).
+        let shape = load_preset("scratchapixel_noise", &[]).unwrap().built.shape;
+        assert!(super::validate::bake_fits("k", 645, shape).is_ok());
+        assert!(super::validate::bake_fits("k", 646, shape).is_err());
+    }
+
+    #[test]
     fn volpath_warns_only_where_tracking_would_crawl() {
         for (name, _) in crate::presets::PRESETS {
             let built = load_preset(name, &["render.integrator=volpath".into()]).unwrap().built;
