@@ -119,27 +119,27 @@ pub fn build_shape(scene: &Scene, grid_box: Option<(Vec3, Vec3)>) -> Result<Shap
     match kind {
         ShapeKind::Sphere => {
             if v.min.is_some() || v.max.is_some() {
-                return Err(SceneError::invalid(
-                    "volume.min/max",
-                    "set",
-                    "only a box volume has min and max; use center and radius for shape = \"sphere\"",
-                ));
+                return Err(SceneError::Invalid {
+                    key: "volume.min/max".into(),
+                    value: "given".into(),
+                    reason: "only a box volume has min and max; use center and radius for shape = \"sphere\"".into(),
+                });
             }
             let center = point("volume.center", v.center.unwrap_or([0.0; 3]))?;
             let radius = v.radius.unwrap_or(1.0);
             let radius = in_range("volume.radius", radius, &(0.0..=MAX_COORD))?;
             if radius <= 0.0 {
-                return Err(SceneError::invalid("volume.radius", v.radius, "must be > 0"));
+                return Err(SceneError::invalid("volume.radius", radius, "must be > 0"));
             }
             Ok(Shape::Sphere { center, radius })
         }
         ShapeKind::Box => {
             if v.center.is_some() || v.radius.is_some() {
-                return Err(SceneError::invalid(
-                    "volume.center/radius",
-                    "set",
-                    "only a sphere volume has center and radius; use min and max for shape = \"box\"",
-                ));
+                return Err(SceneError::Invalid {
+                    key: "volume.center/radius".into(),
+                    value: "given".into(),
+                    reason: "only a sphere volume has center and radius; use min and max for shape = \"box\"".into(),
+                });
             }
             let min = match v.min {
                 Some(m) => point("volume.min", m)?,
@@ -152,8 +152,8 @@ pub fn build_shape(scene: &Scene, grid_box: Option<(Vec3, Vec3)>) -> Result<Shap
             if !max.cmpgt(min).all() {
                 return Err(SceneError::invalid(
                     "volume.max",
-                    v.max,
-                    format!("must exceed volume.min = {min} on every axis"),
+                    max.to_array(),
+                    format!("must exceed volume.min = {:?} on every axis", min.to_array()),
                 ));
             }
             Ok(Shape::Box { min, max })
