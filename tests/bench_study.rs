@@ -98,6 +98,12 @@ fn bench_variants_alternate_and_print_one_row_each() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success() && err.contains("render.sampler=bogus"), "{err}");
     assert!(!err.contains("panicked"), "{err}");
+    // An empty variant would be the preset under another name.
+    for empty in ["", " ; ;"] {
+        let out = volscope(&["bench", "--preset", "baked_cloud", "--variant", empty, "--frames", "1"]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success() && err.contains("sets nothing"), "{empty:?}: {err}");
+    }
 }
 
 #[test]
