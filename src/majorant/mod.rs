@@ -77,6 +77,9 @@ pub struct MajorantGrid {
     bounds: Vec<[f32; 2]>,
     /// [`MajorantGrid::empty_fraction`], counted once when built.
     empty_inside: f32,
+    /// [`MajorantGrid::max_value`], found once when built (the viewer asks
+    /// every frame, and a 256^3 grid has 16 M cells).
+    max_bound: f32,
 }
 
 /// Cells per axis with `res_longest` along the longest axis (at least 1 each).
@@ -115,7 +118,9 @@ impl MajorantGrid {
                 }
             }
         }
-        let mut grid = Self { res, min, max, cells_per_unit: res.as_vec3() / (max - min), bounds, empty_inside: 0.0 };
+        let max_bound = bounds.iter().map(|b| b[0]).fold(0.0, f32::max);
+        let cells_per_unit = res.as_vec3() / (max - min);
+        let mut grid = Self { res, min, max, cells_per_unit, bounds, empty_inside: 0.0, max_bound };
         grid.empty_inside = grid.count_empty_inside(shape);
         Some(grid)
     }
@@ -185,7 +190,7 @@ impl MajorantGrid {
 
     /// The largest bound of all cells.
     pub fn max_value(&self) -> f32 {
-        self.bounds.iter().map(|b| b[0]).fold(0.0, f32::max)
+        self.max_bound
     }
 }
 

@@ -68,7 +68,10 @@ pub fn status_ui(ui: &mut Ui, s: &Status) {
     if let Some(e) = &snap.error {
         ui.colored_label(ui.visuals().error_fg_color, e);
     }
-    for w in &s.warnings {
+    // The description's warnings, then the built scene's (what only building
+    // finds: a volpath medium too dense to track quickly).
+    let built = snap.scene.as_ref().map(|scene| scene.warnings()).unwrap_or_default();
+    for w in s.warnings.iter().chain(&built) {
         ui.colored_label(ui.visuals().warn_fg_color, w);
     }
     if let Some(n) = s.notice
