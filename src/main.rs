@@ -6,6 +6,13 @@ use clap::Parser;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
+    // Interrupted (Ctrl-C, SIGTERM): remove the hidden temporary of a write in
+    // progress, as a failed write does, then exit as a shell does on SIGINT. If
+    // the handler cannot be installed the default (exit at once) stays.
+    let _ = ctrlc::set_handler(|| {
+        volscope::output::remove_unfinished_writes();
+        std::process::exit(130);
+    });
     let args = cli::Cli::parse();
     match cli::run(args) {
         Ok(()) => ExitCode::SUCCESS,

@@ -6,7 +6,9 @@
 //! `overwrite` the move is a hard link, which the OS refuses atomically if the
 //! destination exists, so nothing the user had is ever replaced (and no
 //! check-then-write race). A failure at any point removes the temporary file and
-//! leaves the destination as it was.
+//! leaves the destination as it was. The temporary files of writes in progress
+//! are listed, so that the binary's Ctrl-C / SIGTERM handler removes them
+//! ([`remove_unfinished_writes`]) instead of leaving hidden files behind.
 //!
 //! PNG follows the conventions: radiance * 2^exposure, the tone map (default clamp),
 //! the sRGB transfer curve, 8 bits, rounded to nearest ([`crate::display`]).
@@ -16,7 +18,35 @@ use crate::error::OutputError;
 use crate::scene::Tonemap;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 use std::sync::atomic::{AtomicU32, Ordering};
+
+/// The temporary files of the writes in progress.
+static UNFINISHED: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+fn unfinished() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
+    // A panic while the list was held leaves a usable list: take it as it is.
+    UNFINISHED.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Removes the temporary files of the writes still in progress; the
+/// destinations are left as they were. The binary calls this when interrupted
+/// (Ctrl-C, SIGTERM), just before it exits.
+pub fn remove_unfinished_writes() {
+    remove_unfinished_where(|_| true);
+}
+
+/// Removes (and unlists) the listed temporaries that `pick` chooses.
+fn remove_unfinished_where(pick: impl Fn(&Path) -> bool) {
+    unfinished().retain(|tmp| {
+        if pick(tmp) {
+            let _ = std::fs::remove_file(tmp);
+            false
+        } else {
+            true
+        }
+    });
+}
 
 pub use crate::rgb_image::RgbImage;
 
@@ -101,6 +131,7 @@ pub fn write_atomically(path: &Path, bytes: &[u8], overwrite: bool) -> Result<()
         return Err(OutputError::Exists(path.to_owned()));
     }
     let tmp = temp_path_for(path);
+    unfinished().push(tmp.clone());
     let result = (|| {
         let mut f = std::fs::File::create_new(&tmp).map_err(io)?;
         f.write_all(bytes).map_err(io)?;
@@ -118,6 +149,7 @@ pub fn write_atomically(path: &Path, bytes: &[u8], overwrite: bool) -> Result<()
     })();
     // After a rename the temporary name is gone; after a link or a failure remove it.
     let _ = std::fs::remove_file(&tmp);
+    unfinished().retain(|p| *p != tmp);
     result
 }
 
@@ -135,6 +167,24 @@ mod tests {
         for (a, b) in back.pixels().zip(&img.pixels) {
             assert_eq!(a.0, b.to_array());
         }
+    }
+
+    #[test]
+    fn an_interrupt_removes_unfinished_temporaries_only() {
+        let dir = std::env::temp_dir().join(format!("volscope-unfinished-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let done = dir.join("done.png");
+        write_atomically(&done, b"whole", false).unwrap();
+        // A write caught half way: its temporary exists and is listed.
+        let tmp = temp_path_for(&dir.join("half.png"));
+        std::fs::write(&tmp, b"half").unwrap();
+        unfinished().push(tmp.clone());
+        // Only this test's entry: other tests may be writing in this process.
+        remove_unfinished_where(|p| p == tmp);
+        assert!(!tmp.exists());
+        assert_eq!(std::fs::read(&done).unwrap(), b"whole");
+        assert!(!unfinished().contains(&tmp));
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

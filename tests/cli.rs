@@ -181,6 +181,8 @@ fn bake_refuses_before_baking_what_it_could_not_write_or_read_back() {
     // computed and written (--force or not, the existing file stays).
     refuses(&["bake", "--preset", "homogeneous_sphere", "--res", "700", "--force", "--out", &k], "268435456");
     assert_eq!(std::fs::read(&kept).unwrap(), b"the user's file");
+    // A noise scene too (its own light bake is not made for `bake`).
+    refuses(&["bake", "--preset", "scratchapixel_noise", "--res", "1024", "--force", "--out", &k], "1073741824 voxels");
     let exr = d.join("grid.exr").display().to_string();
     refuses(&["bake", "--preset", "homogeneous_sphere", "--res", "8", "--out", &exr], "must be a .vol file");
     let nodir = d.join("nodir").join("g.vol").display().to_string();

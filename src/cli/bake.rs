@@ -25,7 +25,8 @@ pub struct BakeArgs {
 pub fn run(a: BakeArgs) -> Result<()> {
     super::check_output(&a.out, a.force, Some("vol"))?;
     // Bake the procedural density itself, not a grid the scene may already bake to.
-    let built = a.scene.load(&["render.bake_density=0".into()])?.built;
+    // Nor a light bake, which only rendering uses.
+    let built = a.scene.load(&["render.bake_density=0".into(), "render.bake_light=0".into()])?.built;
     let (lo, hi) = built.shape.bounds();
     super::check_vol_size(bake_resolution(lo, hi, a.res), &format!("--res {}", a.res))?;
     let start = std::time::Instant::now();

@@ -114,6 +114,9 @@ pub fn run(a: BenchArgs) -> Result<()> {
     if let Some(files) = &a.vdb {
         return super::bench_vdb::run(files);
     }
+    if let Some(v) = a.variants.iter().find(|v| v.trim() != "preset" && variant_overrides(v).is_empty()) {
+        bail!("--variant {v:?} sets nothing; give KEY=VALUE overrides separated by ';', or `preset`");
+    }
     let gpu = context_for(a.backend, true)?;
     if a.volpath_goals {
         return volpath_goals(&a, gpu.as_ref());
@@ -226,9 +229,6 @@ fn variant_table(a: &BenchArgs, names: &[String], sizes: &[ImageSize], gpu: Opti
     } else {
         format!(" Every variant also sets {}.", a.overrides.join(", "))
     };
-    if let Some(v) = a.variants.iter().find(|v| v.trim() != "preset" && variant_overrides(v).is_empty()) {
-        bail!("--variant {v:?} sets nothing; give KEY=VALUE overrides separated by ';', or `preset`");
-    }
     println!("Frames of the variants alternate, {} rounds (after a warm-up frame each).{set}\n", a.frames);
     println!("| scene | variant | size | prepare (ms) | min ms/frame | median ms/frame |");
     println!("|---|---|---|---:|---:|---:|");

@@ -127,8 +127,9 @@ pub fn check_output(out: &std::path::Path, force: bool, extension: Option<&str>)
 /// load back (more than [`vol_file::MAX_VOXELS`](volscope::density::vol_file::MAX_VOXELS)).
 pub fn check_vol_size(res: glam::UVec3, what: &str) -> Result<()> {
     use volscope::density::vol_file::MAX_VOXELS;
-    let voxels = u64::from(res.x) * u64::from(res.y) * u64::from(res.z);
-    if voxels > MAX_VOXELS {
+    // u128: three u32 axes can overflow u64.
+    let voxels = u128::from(res.x) * u128::from(res.y) * u128::from(res.z);
+    if voxels > u128::from(MAX_VOXELS) {
         anyhow::bail!(
             "{what}: {} x {} x {} = {voxels} voxels is more than the {MAX_VOXELS} a .vol grid may hold \
              (volscope would not read it back); pass a smaller --res",

@@ -48,7 +48,7 @@ impl RenderScene {
                 point(key, p.as_dvec3().to_array()).map_err(|_| {
                     SceneError::invalid(
                         "medium.density",
-                        (lo, hi),
+                        (lo.to_array(), hi.to_array()),
                         format!(
                             "the grid's world box is beyond |x| <= {}: give volume.min and volume.max, or fit = true",
                             crate::limits::MAX_COORD
@@ -129,13 +129,18 @@ impl RenderScene {
         let bake_density = bake_res("render.bake_density", r.bake_density)?;
         let bake_light = bake_res("render.bake_light", r.bake_light)?;
 
-        if let (Density::Noise(n), true) = (&density, bake_density > 0) {
-            bake_fits("render.bake_density", bake_density, shape)?;
-            density = Density::Grid(cache.density_grid(n, shape, bake_density));
-        }
+        // Both sizes are checked before either bake is made (a baked noise is as
+        // constant as the noise: `is_constant` answers the same before and after).
+        let bakes_density = matches!(density, Density::Noise(_)) && bake_density > 0;
         let bakes_light = bake_light > 0 && !density.is_constant() && sigma_s.max_element() > 0.0;
+        if bakes_density {
+            bake_fits("render.bake_density", bake_density, shape)?;
+        }
         if bakes_light {
             bake_fits("render.bake_light", bake_light, shape)?;
+        }
+        if let (Density::Noise(n), true) = (&density, bakes_density) {
+            density = Density::Grid(cache.density_grid(n, shape, bake_density));
         }
         let light_depth = bakes_light.then(|| {
             let light = LightBake { dir_to_light, light_steps: settings.light_steps, res: bake_light };

@@ -222,7 +222,8 @@ mod tests {
         };
         let w = dense("medium.sigma_a=1e8");
         assert_eq!(w.len(), 1, "{w:?}");
-        assert!(w[0].contains("medium.sigma_a") && w[0].contains("e8 "), "{w:?}");
+        // 1e8 times the preset's depth per unit of sigma_t (32.8 / 1.0).
+        assert!(w[0].contains("is 3.28e9 "), "{w:?}");
         assert_eq!(dense("render.majorant_scale=1e6").len(), 1);
         // The ray marcher's cost does not grow with the depth: no warning.
         let marched = load_preset("baked_cloud", &["medium.sigma_a=1e8".into()]).unwrap().built;

@@ -75,11 +75,18 @@ fn parse_value(raw: &str) -> Result<toml::Value, String> {
         Ok(_) => Err(format!("{raw:?} is more than one value")),
         // An integer beyond i64 (`10000000000000000000`, as `--exposure 1e19`
         // prints) is a number all the same: a float, checked by the key's range.
-        Err(_) => match raw.parse::<f64>() {
-            Ok(x) => Ok(toml::Value::Float(x)),
-            Err(_) => Ok(toml::Value::String(raw.to_owned())),
-        },
+        // Only integer syntax: other words Rust reads as floats (`007`,
+        // `Infinity`, `.5`) stay the bare words they were.
+        Err(_) if is_big_integer(raw) => raw.parse::<f64>().map(toml::Value::Float).map_err(|e| e.to_string()),
+        Err(_) => Ok(toml::Value::String(raw.to_owned())),
     }
+}
+
+/// `[+-]digits` with no leading zero (TOML's integer form): TOML refused it,
+/// so it is beyond i64.
+fn is_big_integer(raw: &str) -> bool {
+    let digits = raw.strip_prefix(['+', '-']).unwrap_or(raw);
+    !digits.is_empty() && !digits.starts_with('0') && digits.bytes().all(|b| b.is_ascii_digit())
 }
 
 #[cfg(test)]
@@ -146,6 +153,11 @@ mod tests {
         assert_eq!(s.render.exposure, 1e19);
         let e = parse_scene_with_overrides("", "t", &["render.steps=100000000000000000000".into()]).unwrap_err();
         assert!(!e.to_string().contains("string"), "{e}");
+        // Words Rust would read as floats stay words (a grid may be named "007").
+        for word in ["007", "Infinity", ".5", "1."] {
+            let v = parse_value(word).unwrap();
+            assert_eq!(v, toml::Value::String(word.into()), "{word}");
+        }
     }
 
     #[test]

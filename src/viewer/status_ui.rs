@@ -70,7 +70,11 @@ pub fn status_ui(ui: &mut Ui, s: &Status) {
     }
     // The description's warnings, then the built scene's (what only building
     // finds: a volpath medium too dense to track quickly).
-    let built = snap.scene.as_ref().map(|scene| scene.warnings()).unwrap_or_default();
+    // Not while the edit failed to build: the scene shown is the last good one.
+    let built = match (&snap.scene, &snap.error) {
+        (Some(scene), None) => scene.warnings(),
+        _ => Vec::new(),
+    };
     for w in s.warnings.iter().chain(&built) {
         ui.colored_label(ui.visuals().warn_fg_color, w);
     }
