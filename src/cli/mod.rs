@@ -124,20 +124,14 @@ pub fn check_output(out: &std::path::Path, force: bool, extension: Option<&str>)
 }
 
 /// Refuses a grid of `res` voxels that volscope's own `.vol` reader would not
-/// load back (more than [`vol_file::MAX_VOXELS`](volscope::density::vol_file::MAX_VOXELS)).
+/// load back ([`vol_file::check_size`](volscope::density::vol_file::check_size)).
 pub fn check_vol_size(res: glam::UVec3, what: &str) -> Result<()> {
-    use volscope::density::vol_file::MAX_VOXELS;
-    // u128: three u32 axes can overflow u64.
-    let voxels = u128::from(res.x) * u128::from(res.y) * u128::from(res.z);
-    if voxels > u128::from(MAX_VOXELS) {
-        anyhow::bail!(
-            "{what}: {} x {} x {} = {voxels} voxels is more than the {MAX_VOXELS} a .vol grid may hold \
-             (volscope would not read it back); pass a smaller --res",
-            res.x,
-            res.y,
-            res.z
-        );
-    }
+    volscope::density::vol_file::check_size(res.x, res.y, res.z).with_context(|| {
+        format!(
+            "{what}: {} x {} x {} voxels is more than a .vol grid may hold; pass a smaller --res",
+            res.x, res.y, res.z
+        )
+    })?;
     Ok(())
 }
 

@@ -39,6 +39,19 @@ fn f32_at(b: &[u8], at: usize) -> f32 {
     f32::from_le_bytes([b[at], b[at + 1], b[at + 2], b[at + 3]])
 }
 
+/// The voxel count of an `x` x `y` x `z` grid, or [`VolError::TooLarge`] above
+/// [`MAX_VOXELS`]. Counted in u128: three axes can overflow u64, and a wrapped
+/// product could pass for a small grid (and match a short file's length).
+/// Every dense grid volscope reads, bakes or converts is held to this.
+pub fn check_size(x: u32, y: u32, z: u32) -> Result<u64, VolError> {
+    let voxels = u128::from(x) * u128::from(y) * u128::from(z);
+    if voxels > u128::from(MAX_VOXELS) {
+        return Err(VolError::TooLarge { voxels, bytes: voxels * 4, limit: MAX_VOXELS });
+    }
+    // At most MAX_VOXELS: fits.
+    Ok(voxels as u64)
+}
+
 /// Parses and checks the 48-byte header against the total file length.
 pub fn parse_header(head: &[u8], file_len: u64) -> Result<VolHeader, VolError> {
     if head.len() < HEADER_BYTES as usize || file_len < HEADER_BYTES {
@@ -62,13 +75,8 @@ pub fn parse_header(head: &[u8], file_len: u64) -> Result<VolHeader, VolError> {
     if channels != 1 {
         return Err(VolError::BadChannels(channels));
     }
-    // In u128: three positive i32 axes can overflow u64 (2^93), and a wrapped
-    // product could match a short file's length.
-    let wide = x as u128 * y as u128 * z as u128;
-    if wide > MAX_VOXELS as u128 {
-        return Err(VolError::TooLarge { voxels: wide, bytes: wide * 4, limit: MAX_VOXELS });
-    }
-    let voxels = wide as u64;
+    // Positive here, so the casts keep the values.
+    let voxels = check_size(x as u32, y as u32, z as u32)?;
     let expected = HEADER_BYTES + voxels * 4;
     if file_len != expected {
         return Err(VolError::SizeMismatch { x: x as u32, y: y as u32, z: z as u32, expected, actual: file_len });

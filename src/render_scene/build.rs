@@ -62,21 +62,16 @@ impl RenderScene {
         let sigma_a = rgb("medium.sigma_a", &m.sigma_a)?;
         let sigma_s = rgb("medium.sigma_s", &m.sigma_s)?;
         let g = finite("medium.g", m.g)? as f32;
-        if g.abs() >= 1.0 && m.g.abs() < 1.0 {
-            // The renderers compute in f32, where this value is 1.
-            return Err(SceneError::invalid(
-                "medium.g",
-                m.g,
-                "rounds to |g| = 1 in single precision, where Henyey-Greenstein is a delta distribution; \
-                 the largest |g| is 0.99999994 (use e.g. 0.9999)",
-            ));
-        }
         if g.abs() >= 1.0 {
-            return Err(SceneError::invalid(
-                "medium.g",
-                m.g,
-                "|g| must be < 1: at |g| = 1 Henyey-Greenstein is a delta distribution with no finite value (use e.g. 0.9999)",
-            ));
+            // Checked in f32, which the renderers compute in: a value just below 1
+            // can round to 1 there.
+            let reason = if m.g.abs() < 1.0 {
+                "rounds to |g| = 1 in single precision, where Henyey-Greenstein is a delta distribution; \
+                 the largest |g| is 0.99999994 (use e.g. 0.9999)"
+            } else {
+                "|g| must be < 1: at |g| = 1 Henyey-Greenstein is a delta distribution with no finite value (use e.g. 0.9999)"
+            };
+            return Err(SceneError::invalid("medium.g", m.g, reason));
         }
         let emission = match &m.emission {
             None => None,

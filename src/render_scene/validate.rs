@@ -82,21 +82,15 @@ pub(super) fn bake_res(key: &str, v: u32) -> Result<u32, SceneError> {
 /// most [`vol_file::MAX_VOXELS`](crate::density::vol_file::MAX_VOXELS), the
 /// largest grid volscope allocates (1 GiB of float32).
 pub(super) fn bake_fits(key: &str, res: u32, shape: Shape) -> Result<(), SceneError> {
-    use crate::density::vol_file::MAX_VOXELS;
     let (lo, hi) = shape.bounds();
     let r = crate::density::bake_resolution(lo, hi, res);
-    let voxels = u64::from(r.x) * u64::from(r.y) * u64::from(r.z);
-    if voxels > MAX_VOXELS {
-        return Err(SceneError::invalid(
+    crate::density::vol_file::check_size(r.x, r.y, r.z).map_err(|e| {
+        SceneError::invalid(
             key,
             res,
-            format!(
-                "{} x {} x {} = {voxels} voxels over the volume's bounds; a grid holds at most {MAX_VOXELS} \
-                 (645 a side for a cube)",
-                r.x, r.y, r.z
-            ),
-        ));
-    }
+            format!("{} x {} x {} over the volume's bounds: {e} (645 a side for a cube)", r.x, r.y, r.z),
+        )
+    })?;
     Ok(())
 }
 
