@@ -8,7 +8,10 @@
 //! check-then-write race). A failure at any point removes the temporary file and
 //! leaves the destination as it was. The temporary files of writes in progress
 //! are listed, so that the binary's Ctrl-C / SIGTERM handler removes them
-//! ([`remove_unfinished_writes`]) instead of leaving hidden files behind.
+//! ([`remove_unfinished_writes`]) instead of leaving hidden files behind. A
+//! process killed outright (SIGKILL, a power cut) cannot clean up; the next
+//! write to the same destination removes the temporaries of writers that no
+//! longer exist ([`remove_stale_temporaries`]).
 //!
 //! PNG follows the conventions: radiance * 2^exposure, the tone map (default clamp),
 //! the sRGB transfer curve, 8 bits, rounded to nearest ([`crate::display`]).
@@ -123,6 +126,43 @@ fn temp_path_for(path: &Path) -> PathBuf {
     path.with_file_name(format!(".{name}.{}.{n}.tmp", std::process::id()))
 }
 
+/// The process id in a temporary's name made by [`temp_path_for`] for `path`
+/// (`.NAME.PID.N.tmp`), or `None` for any other name.
+fn temp_owner(path: &Path, candidate: &str) -> Option<u32> {
+    let name = path.file_name()?.to_string_lossy().into_owned();
+    let rest = candidate.strip_prefix(&format!(".{name}."))?.strip_suffix(".tmp")?;
+    let (pid, n) = rest.split_once('.')?;
+    n.parse::<u32>().ok()?;
+    pid.parse().ok()
+}
+
+/// Whether process `pid` is running. Only Linux can tell (`/proc`); elsewhere
+/// every process counts as running, so nothing is removed.
+fn process_exists(pid: u32) -> bool {
+    if cfg!(target_os = "linux") { Path::new(&format!("/proc/{pid}")).exists() } else { true }
+}
+
+/// Removes the hidden temporaries that writes to `path` left behind in
+/// processes that no longer run (killed before they could clean up). Returns
+/// how many were removed. Temporaries of running processes (this one included)
+/// are left alone: their writes may still be in progress.
+pub fn remove_stale_temporaries(path: &Path) -> usize {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let Ok(entries) = std::fs::read_dir(dir) else { return 0 };
+    let mut removed = 0;
+    for entry in entries.flatten() {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        let Some(pid) = temp_owner(path, &name) else { continue };
+        if pid != std::process::id() && !process_exists(pid) && std::fs::remove_file(entry.path()).is_ok() {
+            removed += 1;
+        }
+    }
+    removed
+}
+
 /// Writes `bytes` to `path` through a temporary file and a rename (or, without
 /// `overwrite`, a hard link that fails if `path` exists).
 pub fn write_atomically(path: &Path, bytes: &[u8], overwrite: bool) -> Result<(), OutputError> {
@@ -130,6 +170,7 @@ pub fn write_atomically(path: &Path, bytes: &[u8], overwrite: bool) -> Result<()
     if !overwrite && path.exists() {
         return Err(OutputError::Exists(path.to_owned()));
     }
+    remove_stale_temporaries(path);
     let tmp = temp_path_for(path);
     unfinished().push(tmp.clone());
     let result = (|| {
@@ -184,6 +225,32 @@ mod tests {
         assert!(!tmp.exists());
         assert_eq!(std::fs::read(&done).unwrap(), b"whole");
         assert!(!unfinished().contains(&tmp));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_write_removes_the_temporaries_of_dead_writers_only() {
+        let dir = std::env::temp_dir().join(format!("volscope-stale-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let out = dir.join("shot.png");
+        // u32::MAX is beyond Linux's largest pid (pid_max is at most 2^22).
+        let dead = dir.join(".shot.png.4294967295.0.tmp");
+        let alive = dir.join(format!(".shot.png.{}.7.tmp", std::process::id()));
+        let other = dir.join(".other.png.4294967295.0.tmp");
+        let unlike = dir.join(".shot.png.4294967295.x.tmp");
+        for p in [&dead, &alive, &other, &unlike] {
+            std::fs::write(p, b"half").unwrap();
+        }
+        assert_eq!(temp_owner(&out, ".shot.png.12.3.tmp"), Some(12));
+        assert_eq!(temp_owner(&out, ".shot.png.12.tmp"), None);
+        assert_eq!(temp_owner(&out, "shot.png.12.3.tmp"), None);
+        write_atomically(&out, b"image", false).unwrap();
+        assert_eq!(std::fs::read(&out).unwrap(), b"image");
+        if cfg!(target_os = "linux") {
+            assert!(!dead.exists(), "a dead writer's temporary stays");
+        }
+        assert!(alive.exists(), "a running writer's temporary was removed");
+        assert!(other.exists() && unlike.exists(), "another file was removed");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

@@ -58,6 +58,16 @@ pub fn run(a: RenderArgs) -> Result<()> {
         extra.push(format!("render.seed={s}"));
     }
     if let Some(e) = a.exposure {
+        // Checked here too, so the message names the flag the user typed rather
+        // than the scene key it overrides.
+        let range = &volscope::limits::EXPOSURE_STOPS;
+        if !range.contains(&e) {
+            anyhow::bail!(
+                "--exposure {e}: must be from {} to {} stops (it sets render.exposure)",
+                range.start(),
+                range.end()
+            );
+        }
         extra.push(format!("render.exposure={e}"));
     }
     let volscope::Loaded { scene, built } = a.scene.load(&extra)?;
