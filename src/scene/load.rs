@@ -22,14 +22,36 @@ pub fn parse_scene_with_overrides(text: &str, origin: &str, overrides: &[String]
     if overrides.is_empty() {
         return Ok(scene);
     }
-    let mut table: toml::Table =
+    let base: toml::Table =
         toml::from_str(text).map_err(|e| SceneError::Parse { origin: origin.to_owned(), message: e.to_string() })?;
+    let mut table = base.clone();
     for o in overrides {
         apply_override(&mut table, o)?;
     }
-    toml::Value::Table(table).try_into().map_err(|e: toml::de::Error| SceneError::Override {
-        setting: overrides.join(" "),
-        message: e.message().to_owned(),
+    toml::Value::Table(table).try_into().map_err(|e: toml::de::Error| {
+        let (setting, message) =
+            named_choice_error(&base, overrides).unwrap_or_else(|| (overrides.join(" "), e.message().to_owned()));
+        SceneError::Override { setting, message }
+    })
+}
+
+/// For overrides that failed: the one that gave a number or a boolean to a key
+/// that takes a name (`render.tonemap=1`), with the names it takes. serde's
+/// own message there ("invalid type: unit variant, expected string only")
+/// names neither; the same value given as a word gets the list of choices.
+fn named_choice_error(base: &toml::Table, overrides: &[String]) -> Option<(String, String)> {
+    overrides.iter().enumerate().find_map(|(i, o)| {
+        let (key, raw) = o.split_once('=')?;
+        if parse_value(raw.trim()).ok()?.is_str() {
+            return None;
+        }
+        let mut table = base.clone();
+        for (j, other) in overrides.iter().enumerate() {
+            let as_word = format!("{key}={:?}", raw.trim());
+            apply_override(&mut table, if i == j { &as_word } else { other }).ok()?;
+        }
+        let e = toml::Value::Table(table).try_into::<Scene>().err()?;
+        e.message().starts_with("unknown variant").then(|| (o.clone(), e.message().to_owned()))
     })
 }
 
@@ -128,6 +150,19 @@ mod tests {
         assert_eq!(s.camera.fov_y_deg, 30.0);
         let DensityDesc::Noise(n) = s.medium.density else { panic!("{:?}", s.medium.density) };
         assert_eq!(n.frequency, 4.0);
+    }
+
+    #[test]
+    fn a_number_for_a_named_choice_lists_the_names() {
+        for (o, names) in
+            [("render.tonemap=1", "`clamp` or `reinhard`"), ("render.march=true", "`forward` or `backward`")]
+        {
+            let e = parse_scene_with_overrides("", "t", &["render.steps=8".into(), o.into()]).unwrap_err().to_string();
+            assert!(e.contains(o) && e.contains(names) && !e.contains("render.steps"), "{e}");
+        }
+        // Other type errors keep serde's message.
+        let e = parse_scene_with_overrides("", "t", &["render.jitter=2".into()]).unwrap_err().to_string();
+        assert!(e.contains("expected a boolean"), "{e}");
     }
 
     #[test]
