@@ -10,8 +10,8 @@
 //! are listed, so that the binary's Ctrl-C / SIGTERM handler removes them
 //! ([`remove_unfinished_writes`]) instead of leaving hidden files behind. A
 //! process killed outright (SIGKILL, a power cut) cannot clean up; the next
-//! write to the same destination removes the temporaries of writers that no
-//! longer exist ([`remove_stale_temporaries`]).
+//! write to the same destination removes the temporaries that no write holds
+//! a lock on ([`remove_stale_temporaries`]).
 //!
 //! PNG follows the conventions: radiance * 2^exposure, the tone map (default clamp),
 //! the sRGB transfer curve, 8 bits, rounded to nearest ([`crate::display`]).
@@ -120,43 +120,76 @@ pub fn save_image(
 
 static TEMP_COUNTER: AtomicU32 = AtomicU32::new(0);
 
+/// Creates a new temporary for `path`, taking the next name while one exists
+/// (a process of the same id, in another run or container, may have left it).
+fn create_temporary(path: &Path) -> std::io::Result<(PathBuf, std::fs::File)> {
+    // A few hundred names taken in a row means something else is wrong:
+    // report that rather than loop.
+    let mut last = None;
+    for _ in 0..256 {
+        let tmp = temp_path_for(path);
+        match std::fs::File::create_new(&tmp) {
+            Ok(f) => return Ok((tmp, f)),
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => last = Some(e),
+            Err(e) => return Err(e),
+        }
+    }
+    Err(last.unwrap_or_else(|| std::io::Error::other("no free temporary name")))
+}
+
 fn temp_path_for(path: &Path) -> PathBuf {
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     let n = TEMP_COUNTER.fetch_add(1, Ordering::Relaxed);
     path.with_file_name(format!(".{name}.{}.{n}.tmp", std::process::id()))
 }
 
-/// The process id in a temporary's name made by [`temp_path_for`] for `path`
-/// (`.NAME.PID.N.tmp`), or `None` for any other name.
-fn temp_owner(path: &Path, candidate: &str) -> Option<u32> {
-    let name = path.file_name()?.to_string_lossy().into_owned();
-    let rest = candidate.strip_prefix(&format!(".{name}."))?.strip_suffix(".tmp")?;
-    let (pid, n) = rest.split_once('.')?;
-    n.parse::<u32>().ok()?;
-    pid.parse().ok()
+/// Whether `candidate` is the name of a temporary that [`temp_path_for`] makes
+/// for `path` (`.NAME.PID.N.tmp`).
+fn is_temporary_of(path: &Path, candidate: &str) -> bool {
+    let Some(name) = path.file_name() else { return false };
+    let Some(rest) =
+        candidate.strip_prefix(&format!(".{}.", name.to_string_lossy())).and_then(|r| r.strip_suffix(".tmp"))
+    else {
+        return false;
+    };
+    rest.split_once('.').is_some_and(|(pid, n)| pid.parse::<u32>().is_ok() && n.parse::<u32>().is_ok())
 }
 
-/// Whether process `pid` is running. Only Linux can tell (`/proc`); elsewhere
-/// every process counts as running, so nothing is removed.
-fn process_exists(pid: u32) -> bool {
-    if cfg!(target_os = "linux") { Path::new(&format!("/proc/{pid}")).exists() } else { true }
-}
+/// A temporary younger than this is never removed as stale: a writer creates
+/// its temporary and takes the lock on it a moment later, and this keeps that
+/// moment safe with a wide margin (any clock skew of a shared folder included).
+const STALE_AFTER_SECS: u64 = 60;
 
-/// Removes the hidden temporaries that writes to `path` left behind in
-/// processes that no longer run (killed before they could clean up). Returns
-/// how many were removed. Temporaries of running processes (this one included)
-/// are left alone: their writes may still be in progress.
+/// Removes the hidden temporaries that writes to `path` left behind when
+/// their process was killed before it could clean up (SIGKILL, a power cut).
+/// Returns how many were removed.
+///
+/// Every write holds an exclusive lock on its temporary until it is done
+/// (`File::lock`: flock on Unix, LockFileEx on Windows), so a temporary that can
+/// be locked, and is over [`STALE_AFTER_SECS`] old, has no writer: not in this
+/// process, nor in another process, container or machine sharing the folder.
+/// Process ids are not consulted: they are reused, and differ between namespaces.
 pub fn remove_stale_temporaries(path: &Path) -> usize {
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
     let Ok(entries) = std::fs::read_dir(dir) else { return 0 };
+    let old_enough = |meta: &std::fs::Metadata| {
+        meta.modified().ok().and_then(|m| m.elapsed().ok()).is_some_and(|age| age.as_secs() >= STALE_AFTER_SECS)
+    };
     let mut removed = 0;
     for entry in entries.flatten() {
-        let name = entry.file_name().to_string_lossy().into_owned();
-        let Some(pid) = temp_owner(path, &name) else { continue };
-        if pid != std::process::id() && !process_exists(pid) && std::fs::remove_file(entry.path()).is_ok() {
+        if !is_temporary_of(path, &entry.file_name().to_string_lossy()) {
+            continue;
+        }
+        let tmp = entry.path();
+        let Ok(file) = std::fs::File::open(&tmp) else { continue };
+        let unheld = file.metadata().is_ok_and(|m| m.is_file() && old_enough(&m)) && file.try_lock().is_ok();
+        // Closing the file releases the lock; no writer can take the name again
+        // meanwhile, since writers create their temporaries with create_new.
+        drop(file);
+        if unheld && std::fs::remove_file(&tmp).is_ok() {
             removed += 1;
         }
     }
@@ -171,13 +204,16 @@ pub fn write_atomically(path: &Path, bytes: &[u8], overwrite: bool) -> Result<()
         return Err(OutputError::Exists(path.to_owned()));
     }
     remove_stale_temporaries(path);
-    let tmp = temp_path_for(path);
+    let (tmp, mut f) = create_temporary(path).map_err(io)?;
     unfinished().push(tmp.clone());
     let result = (|| {
-        let mut f = std::fs::File::create_new(&tmp).map_err(io)?;
+        // Held until the file is closed, after the move: tells
+        // remove_stale_temporaries that this write is in progress. Best effort:
+        // where the file system has no locks, the write goes on (and the clean-up,
+        // unable to lock either, removes nothing).
+        let _ = f.lock();
         f.write_all(bytes).map_err(io)?;
         f.sync_all().map_err(io)?;
-        drop(f);
         if overwrite {
             std::fs::rename(&tmp, path).map_err(io)
         } else {
@@ -188,6 +224,7 @@ pub fn write_atomically(path: &Path, bytes: &[u8], overwrite: bool) -> Result<()
             }
         }
     })();
+    drop(f);
     // After a rename the temporary name is gone; after a link or a failure remove it.
     let _ = std::fs::remove_file(&tmp);
     unfinished().retain(|p| *p != tmp);
@@ -229,28 +266,38 @@ mod tests {
     }
 
     #[test]
-    fn a_write_removes_the_temporaries_of_dead_writers_only() {
+    fn a_write_removes_only_old_temporaries_no_writer_holds() {
         let dir = std::env::temp_dir().join(format!("volscope-stale-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let out = dir.join("shot.png");
-        // u32::MAX is beyond Linux's largest pid (pid_max is at most 2^22).
-        let dead = dir.join(".shot.png.4294967295.0.tmp");
-        let alive = dir.join(format!(".shot.png.{}.7.tmp", std::process::id()));
-        let other = dir.join(".other.png.4294967295.0.tmp");
-        let unlike = dir.join(".shot.png.4294967295.x.tmp");
-        for p in [&dead, &alive, &other, &unlike] {
-            std::fs::write(p, b"half").unwrap();
-        }
-        assert_eq!(temp_owner(&out, ".shot.png.12.3.tmp"), Some(12));
-        assert_eq!(temp_owner(&out, ".shot.png.12.tmp"), None);
-        assert_eq!(temp_owner(&out, "shot.png.12.3.tmp"), None);
+        let old = std::time::SystemTime::now() - std::time::Duration::from_secs(STALE_AFTER_SECS + 5);
+        let make = |name: &str, age: Option<std::time::SystemTime>| {
+            let p = dir.join(name);
+            let f = std::fs::File::create(&p).unwrap();
+            if let Some(t) = age {
+                f.set_modified(t).unwrap();
+            }
+            (p, f)
+        };
+        // Counters beyond any this test process reaches, and this process's own
+        // id: a killed run of the same id (as in a container) left it.
+        let me = std::process::id();
+        let (dead, _) = make(&format!(".shot.png.{me}.4294967295.tmp"), Some(old));
+        let (held, held_file) = make(&format!(".shot.png.{me}.4294967294.tmp"), Some(old));
+        held_file.lock().unwrap();
+        let (fresh, _) = make(".shot.png.1.4294967293.tmp", None);
+        let (other, _) = make(".other.png.1.0.tmp", Some(old));
+        let (unlike, _) = make(".shot.png.1.x.tmp", Some(old));
+        assert!(is_temporary_of(&out, ".shot.png.12.3.tmp"));
+        assert!(!is_temporary_of(&out, ".shot.png.12.tmp"));
+        assert!(!is_temporary_of(&out, "shot.png.12.3.tmp"));
         write_atomically(&out, b"image", false).unwrap();
         assert_eq!(std::fs::read(&out).unwrap(), b"image");
-        if cfg!(target_os = "linux") {
-            assert!(!dead.exists(), "a dead writer's temporary stays");
-        }
-        assert!(alive.exists(), "a running writer's temporary was removed");
+        assert!(!dead.exists(), "an old temporary no writer holds stays");
+        assert!(held.exists(), "a temporary a writer holds was removed");
+        assert!(fresh.exists(), "a temporary just made was removed");
         assert!(other.exists() && unlike.exists(), "another file was removed");
+        drop(held_file);
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

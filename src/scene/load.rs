@@ -29,8 +29,10 @@ pub fn parse_scene_with_overrides(text: &str, origin: &str, overrides: &[String]
         apply_override(&mut table, o)?;
     }
     toml::Value::Table(table).try_into().map_err(|e: toml::de::Error| {
-        let (setting, message) =
-            named_choice_error(&base, overrides).unwrap_or_else(|| (overrides.join(" "), e.message().to_owned()));
+        // A misspelt name already has serde's best message; look further only
+        // where the type was wrong.
+        let named = (!e.message().starts_with("unknown variant")).then(|| named_choice_error(&base, overrides));
+        let (setting, message) = named.flatten().unwrap_or_else(|| (overrides.join(" "), e.message().to_owned()));
         SceneError::Override { setting, message }
     })
 }
@@ -51,7 +53,10 @@ fn named_choice_error(base: &toml::Table, overrides: &[String]) -> Option<(Strin
             apply_override(&mut table, if i == j { &as_word } else { other }).ok()?;
         }
         let e = toml::Value::Table(table).try_into::<Scene>().err()?;
-        e.message().starts_with("unknown variant").then(|| (o.clone(), e.message().to_owned()))
+        // Only the retried value's own refusal: another override's misspelt
+        // name would fail the same way and must not be blamed on this one.
+        let own = format!("unknown variant `{}`", raw.trim());
+        e.message().starts_with(&own).then(|| (o.clone(), e.message().to_owned()))
     })
 }
 
@@ -95,8 +100,8 @@ fn parse_value(raw: &str) -> Result<toml::Value, String> {
     match toml::from_str::<toml::Table>(&doc) {
         Ok(mut t) if t.len() == 1 => t.remove("v").ok_or_else(|| format!("{raw:?} is not a value")),
         Ok(_) => Err(format!("{raw:?} is more than one value")),
-        // An integer beyond i64 (`10000000000000000000`, as `--exposure 1e19`
-        // prints) is a number all the same: a float, checked by the key's range.
+        // An integer beyond i64 (`--set render.exposure=10000000000000000000`)
+        // is a number all the same: a float, checked by the key's range.
         // Only integer syntax: other words Rust reads as floats (`007`,
         // `Infinity`, `.5`) stay the bare words they were.
         Err(_) if is_big_integer(raw) => raw.parse::<f64>().map(toml::Value::Float).map_err(|e| e.to_string()),
@@ -160,6 +165,18 @@ mod tests {
             let e = parse_scene_with_overrides("", "t", &["render.steps=8".into(), o.into()]).unwrap_err().to_string();
             assert!(e.contains(o) && e.contains(names) && !e.contains("render.steps"), "{e}");
         }
+        // A misspelt name beside a number is blamed on the name, not the number.
+        for order in
+            [["render.tonemap=reinhardt", "render.exposure=1"], ["render.exposure=1", "render.tonemap=reinhardt"]]
+        {
+            let o: Vec<String> = order.iter().map(|s| s.to_string()).collect();
+            let e = parse_scene_with_overrides("", "t", &o).unwrap_err().to_string();
+            assert!(e.contains("`reinhardt`") && !e.contains("unknown variant `1`"), "{e}");
+        }
+        // Two wrong types: the first is named.
+        let o: Vec<String> = vec!["render.march=2".into(), "render.tonemap=1".into()];
+        let e = parse_scene_with_overrides("", "t", &o).unwrap_err().to_string();
+        assert!(e.contains("`forward` or `backward`"), "{e}");
         // Other type errors keep serde's message.
         let e = parse_scene_with_overrides("", "t", &["render.jitter=2".into()]).unwrap_err().to_string();
         assert!(e.contains("expected a boolean"), "{e}");
@@ -183,7 +200,7 @@ mod tests {
 
     #[test]
     fn integers_beyond_i64_are_numbers_not_words() {
-        // `--exposure 1e19` reaches the scene as this; its range is checked later.
+        // `--set render.exposure=1e19` written out; its range is checked later.
         let s = parse_scene_with_overrides("", "t", &["render.exposure=10000000000000000000".into()]).unwrap();
         assert_eq!(s.render.exposure, 1e19);
         let e = parse_scene_with_overrides("", "t", &["render.steps=100000000000000000000".into()]).unwrap_err();
