@@ -209,7 +209,7 @@ fn set_values_with_line_breaks_or_huge_integers_are_checked() {
     // A flag out of range is named as the flag, with the key it sets.
     let mut args = small(&out);
     args.extend(["--exposure".into(), "1e19".into()]);
-    refuses(&args, "--exposure 10000000000000000000: must be from -64 to 64 stops");
+    refuses(&args, "'--exposure <EXPOSURE>': must lie in [-64, 64] stops (it sets render.exposure)");
     // |g| below 1 that rounds to 1 in f32 says so.
     let mut args = small(&out);
     args.extend(["--set".into(), "medium.g=0.99999999".into()]);

@@ -164,6 +164,19 @@ pub fn finite_f64(s: &str) -> Result<f64, String> {
     if v.is_finite() { Ok(v) } else { Err(format!("{s} is not a finite number")) }
 }
 
+/// A clap parser for `--exposure`: a finite number of stops in the range scene
+/// validation accepts for `render.exposure`, so the flag is refused by its own
+/// name before any work starts.
+pub fn exposure_stops(s: &str) -> Result<f64, String> {
+    let v = finite_f64(s)?;
+    let range = &volscope::limits::EXPOSURE_STOPS;
+    if range.contains(&v) {
+        Ok(v)
+    } else {
+        Err(format!("must lie in [{}, {}] stops (it sets render.exposure)", range.start(), range.end()))
+    }
+}
+
 /// Runs a parsed command line.
 pub fn run(cli: Cli) -> Result<()> {
     // No command at all: the viewer on the default scene, with the welcome.

@@ -1,7 +1,7 @@
 //! `volscope render`: progressive rendering to a file on the CPU or the GPU, with a
 //! progress bar.
 
-use super::{SceneArgs, context_for, finite_f64, parse_backend};
+use super::{SceneArgs, context_for, exposure_stops, parse_backend};
 use anyhow::{Context, Result};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -32,7 +32,7 @@ pub struct RenderArgs {
     #[arg(long)]
     seed: Option<u32>,
     /// PNG exposure in stops, radiance * 2^E (overrides render.exposure).
-    #[arg(long, value_parser = finite_f64, allow_hyphen_values = true)]
+    #[arg(long, value_parser = exposure_stops, allow_hyphen_values = true)]
     exposure: Option<f64>,
     /// Replace FILE if it exists (otherwise an existing file is never touched).
     #[arg(long)]
@@ -58,16 +58,6 @@ pub fn run(a: RenderArgs) -> Result<()> {
         extra.push(format!("render.seed={s}"));
     }
     if let Some(e) = a.exposure {
-        // Checked here too, so the message names the flag the user typed rather
-        // than the scene key it overrides.
-        let range = &volscope::limits::EXPOSURE_STOPS;
-        if !range.contains(&e) {
-            anyhow::bail!(
-                "--exposure {e}: must be from {} to {} stops (it sets render.exposure)",
-                range.start(),
-                range.end()
-            );
-        }
         extra.push(format!("render.exposure={e}"));
     }
     let volscope::Loaded { scene, built } = a.scene.load(&extra)?;

@@ -47,9 +47,9 @@ fn named_choice_error(base: &toml::Table, overrides: &[String]) -> Option<(Strin
         if parse_value(raw.trim()).ok()?.is_str() {
             return None;
         }
+        let as_word = format!("{key}={:?}", raw.trim());
         let mut table = base.clone();
         for (j, other) in overrides.iter().enumerate() {
-            let as_word = format!("{key}={:?}", raw.trim());
             apply_override(&mut table, if i == j { &as_word } else { other }).ok()?;
         }
         let e = toml::Value::Table(table).try_into::<Scene>().err()?;
