@@ -1,4 +1,4 @@
-// Henyey-Greenstein phase function, as src/phase.rs: cos_theta is the cosine
+// Henyey-Greenstein phase function, as src/medium/phase.rs: cos_theta is the cosine
 // between the propagation direction and the direction toward the light (g > 0
 // scatters forward, toward the light). The denominator is written so that it
 // never cancels near the forward (g > 0) or backward (g < 0) peak.
@@ -17,7 +17,7 @@ fn henyey_greenstein(g: f32, cos_theta: f32) -> f32 {
 }
 
 // A direction w with density henyey_greenstein(g, dot(ray_dir, w)), from two
-// uniform numbers: src/phase.rs `sample_henyey_greenstein`, operation for
+// uniform numbers: src/medium/phase.rs `sample_henyey_greenstein`, operation for
 // operation (including glam's `any_orthonormal_pair`, the frame of Duff et al.).
 fn sample_henyey_greenstein(ray_dir: vec3<f32>, g: f32, u1: f32, u2: f32) -> vec3<f32> {
     var cos_theta: f32;

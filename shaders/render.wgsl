@@ -10,18 +10,19 @@
 // without emission no emission term, and so on. Branches on them are constant
 // once the pipeline is created, and the driver removes the dead ones.
 
-// Keep in sync with `pipeline_constants` in src/gpu/pipeline.rs.
+// Keep in sync with `pipeline_constants` in src/gpu/pipeline.rs. The enums' values
+// are named in the prelude (DENSITY_KIND_GRID, ...: `WgslCode`, src/wgsl_code.rs).
 override SHAPE_BOX: bool = false;
-// 0: constant, 1: procedural noise, 2: voxel grid, 3: sparse brick grid.
+// Constant, procedural noise, voxel grid or sparse brick grid.
 override DENSITY_KIND: u32 = 0u;
-// With EMIT: 0 constant Le, 1 blackbody of a temperature grid, 2 colour times a grid.
+// With EMIT: constant Le, blackbody of a temperature grid, or colour times a grid.
 override EMISSION_KIND: u32 = 0u;
-// 0: closed form (homogeneous), 1: marched, 2: baked optical depth.
+// Closed form (homogeneous), marched, or baked optical depth.
 override LIGHT_KIND: u32 = 0u;
 override SCATTER: bool = true;
 override EMIT: bool = false;
 override HG: bool = true;
-// 0: none, 1: cut-off, 2: Russian roulette.
+// None, cut-off or Russian roulette.
 override TERMINATION: u32 = 0u;
 override BACKWARD: bool = false;
 override ENERGY_CONSERVING: bool = false;
@@ -74,7 +75,7 @@ fn sparse_index(index: u32) -> u32 {
 // Emitted radiance at p, as `Emission::radiance` in src/emission.rs: scene.emission
 // is the constant, the blackbody intensity or the grid-scale colour.
 fn emission_at(p: vec3<f32>) -> vec3<f32> {
-    if EMISSION_KIND == 1u {
+    if EMISSION_KIND == EMISSION_KIND_BLACKBODY {
         let t = (sparse_lookup(scene.emission_grid, p) - scene.temperature_offset) * scene.temperature_scale;
         // As BlackbodyTable::lookup: 0 below MIN_TEMPERATURE_K (and NaN), linear in T.
         if !(t >= BLACKBODY_MIN_K) {
@@ -88,18 +89,18 @@ fn emission_at(p: vec3<f32>) -> vec3<f32> {
         let a = vec3<f32>(density_data[o], density_data[o + 1u], density_data[o + 2u]);
         let b = vec3<f32>(density_data[o + 4u], density_data[o + 5u], density_data[o + 6u]);
         return scene.emission * mix(a, b, vec3<f32>(frac));
-    } else if EMISSION_KIND == 2u {
+    } else if EMISSION_KIND == EMISSION_KIND_GRID_SCALE {
         return scene.emission * sparse_lookup(scene.emission_grid, p);
     }
     return scene.emission;
 }
 
 fn density_at(p: vec3<f32>) -> f32 {
-    if DENSITY_KIND == 3u {
+    if DENSITY_KIND == DENSITY_KIND_SPARSE {
         return min(sparse_lookup(scene.sparse, p), MAX_DENSITY);
-    } else if DENSITY_KIND == 1u {
+    } else if DENSITY_KIND == DENSITY_KIND_NOISE {
         return min(noise_density(scene, SHAPE_BOX, p), MAX_DENSITY);
-    } else if DENSITY_KIND == 2u {
+    } else if DENSITY_KIND == DENSITY_KIND_GRID {
         return min(grid_lookup(scene.density_grid, 0u, p), MAX_DENSITY);
     }
     return min(scene.density, MAX_DENSITY);
@@ -129,11 +130,11 @@ fn light_sample(p: vec3<f32>, dir: vec3<f32>, t0: f32, dl: f32, stream: u32, j: 
 
 fn light_transmittance(p: vec3<f32>, step: u32, pixel: u32) -> vec3<f32> {
     let dir = scene.dir_to_light;
-    if LIGHT_KIND == 2u {
+    if LIGHT_KIND == LIGHT_KIND_BAKED {
         return exp(-(scene.sigma_t * grid_lookup(scene.light_depth, 1u, p)));
     }
     let t = intersect_shape(scene, SHAPE_BOX, p, dir);
-    if LIGHT_KIND == 0u {
+    if LIGHT_KIND == LIGHT_KIND_CLOSED_FORM {
         let chord = select(0.0, t.y - t.x, t.y > t.x);
         return exp(-((scene.sigma_t * scene.density) * chord));
     }
@@ -170,7 +171,7 @@ fn env_transmittance(ray: Ray, p: vec3<f32>, d: f32, i: u32, pixel: u32) -> vec3
     let u = stream_get_2d(dirs, i);
     let w = sample_henyey_greenstein(ray.dir, g, u.x, u.y);
     let t = intersect_shape(scene, SHAPE_BOX, p, w);
-    if DENSITY_KIND == 0u {
+    if DENSITY_KIND == DENSITY_KIND_CONSTANT {
         let chord = select(0.0, t.y - t.x, t.y > t.x);
         return exp(-(scene.sigma_t * (d * chord)));
     }
@@ -248,7 +249,7 @@ fn subsegment(ray: Ray, t0: f32, dx: f32, i: u32, constant: Factors, pe: vec3<f3
     let p = ray.origin + ray.dir * (t0 + (f32(i) + u) * dx);
     var d: f32;
     var f: Factors;
-    if DENSITY_KIND == 0u {
+    if DENSITY_KIND == DENSITY_KIND_CONSTANT {
         d = min(scene.density, MAX_DENSITY);
         f = constant;
     } else {
@@ -306,8 +307,8 @@ fn forward_step(st: ptr<function, MarchState>, m: MarchInputs, i: u32) {
     let s = subsegment(m.ray, m.t0, m.dx, i, m.constant, m.pe, m.pixel, m.cam);
     (*st).radiance += (*st).transmittance * s.weighted_source;
     (*st).transmittance *= s.attenuation;
-    if TERMINATION != 0u && max3((*st).transmittance) < scene.roulette_threshold {
-        if TERMINATION == 1u {
+    if TERMINATION != TERMINATION_NONE && max3((*st).transmittance) < scene.roulette_threshold {
+        if TERMINATION == TERMINATION_CUTOFF {
             // Cut-off: the rest of the ray is treated as opaque (biased dark).
             (*st).transmittance = vec3<f32>(0.0);
             (*st).done = true;
@@ -350,7 +351,7 @@ fn trace(ray: Ray, pixel: u32) -> vec3<f32> {
     let dx = (t1 - t0) / f32(n);
     let cam = stream_key(pixel, STREAM_CAMERA);
     var constant = Factors(vec3<f32>(1.0), vec3<f32>(0.0));
-    if DENSITY_KIND == 0u {
+    if DENSITY_KIND == DENSITY_KIND_CONSTANT {
         let d0 = min(scene.density, MAX_DENSITY);
         if d0 <= 0.0 {
             // Every subsegment is empty: vacuum.

@@ -8,7 +8,7 @@
 // generated prelude, written from src/rng.rs. The entry-point file declares
 // `blue_noise_mask` (the ranks of src/rng/blue_noise.rs, row-major).
 
-// 0 independent, 1 sobol, 2 blue_noise: SamplerKind::code.
+// SAMPLER_INDEPENDENT, SAMPLER_SOBOL or SAMPLER_BLUE_NOISE (src/wgsl_code.rs).
 override SAMPLER: u32 = 0u;
 
 // What the sobol and blue-noise samplers index by: set once per invocation by
@@ -40,8 +40,8 @@ fn pixel_sampler(xy: vec2<u32>, pixel_index: u32, frame: u32, seed: u32) -> u32 
     rng_frame_reversed = reverseBits(frame);
     rng_pixel = xy;
     switch SAMPLER {
-        case 1u: { return pcg_hash(pixel_index ^ pcg_hash(seed ^ SOBOL_SALT)); }
-        case 2u: { return pcg_hash(seed ^ BLUE_NOISE_SALT); }
+        case SAMPLER_SOBOL: { return pcg_hash(pixel_index ^ pcg_hash(seed ^ SOBOL_SALT)); }
+        case SAMPLER_BLUE_NOISE: { return pcg_hash(seed ^ BLUE_NOISE_SALT); }
         default: { return pixel_key(pixel_index, frame, seed); }
     }
 }
@@ -110,15 +110,15 @@ fn stream_dimension(stream: u32, index: u32) -> u32 {
 fn stream_get(stream: u32, index: u32) -> f32 {
     let dim = stream_dimension(stream, index);
     switch SAMPLER {
-        case 1u: { return unit_f32(scrambled_1d_reversed(rng_frame_reversed, dim)); }
-        case 2u: { return unit_f32(blue_noise_value(rng_pixel, rng_frame_reversed, dim)); }
+        case SAMPLER_SOBOL: { return unit_f32(scrambled_1d_reversed(rng_frame_reversed, dim)); }
+        case SAMPLER_BLUE_NOISE: { return unit_f32(blue_noise_value(rng_pixel, rng_frame_reversed, dim)); }
         default: { return unit_f32(dim); }
     }
 }
 
 // Stream::get_2d.
 fn stream_get_2d(stream: u32, pair: u32) -> vec2<f32> {
-    if SAMPLER == 1u {
+    if SAMPLER == SAMPLER_SOBOL {
         let p = scrambled_2d(rng_frame, stream_dimension(stream, 2u * pair));
         return vec2<f32>(unit_f32(p.x), unit_f32(p.y));
     }

@@ -1,6 +1,6 @@
 // volpath: null-scattering path tracing, a port of src/integrator/volpath.rs
 // (the estimator), src/integrator/tracking.rs (delta tracking and the shadow-ray
-// estimators) and src/majorant/dda.rs (the DDA), with the random numbers of the
+// estimators) and src/medium/majorant/dda.rs (the DDA), with the random numbers of the
 // layout in src/rng.rs, number for number. Part of the render module: it uses
 // its bindings (`majorant_data`), `density_at`, `Ray` and `max3`.
 //
@@ -16,8 +16,8 @@
 // iterations in all (see render.wgsl); the tests' volpath scenes stay far
 // below. Real GPUs have no such limit.
 
-// ESTIMATOR: 0 ratio tracking, 1 delta tracking, 2 residual ratio tracking
-// (`estimator_code` in src/gpu/pipeline.rs).
+// ESTIMATOR: ESTIMATOR_RATIO, ESTIMATOR_DELTA or ESTIMATOR_RESIDUAL_RATIO
+// (the codes of `WgslCode` in src/wgsl_code.rs, named in the prelude).
 override ESTIMATOR: u32 = 0u;
 
 const F32_MAX: f32 = 3.4028234663852886e38;
@@ -30,7 +30,7 @@ struct Segment {
     min_density: f32,
 }
 
-// The DDA's state (src/majorant/dda.rs `Dda`).
+// The DDA's state (src/medium/majorant/dda.rs `Dda`).
 struct Dda {
     cell: vec3<i32>,
     step: vec3<i32>,
@@ -74,7 +74,7 @@ fn majorant_cell(c: vec3<i32>) -> vec2<f32> {
 // density as both bounds.
 fn dda_start(ray: Ray, t0: f32, t1: f32) -> Dda {
     var d = Dda(vec3<i32>(0), vec3<i32>(0), vec3<f32>(F32_MAX), vec3<f32>(F32_MAX), t0, t1, !(t1 > t0));
-    if DENSITY_KIND == 0u {
+    if DENSITY_KIND == DENSITY_KIND_CONSTANT {
         return d;
     }
     let g = scene.majorant;
@@ -94,7 +94,7 @@ fn dda_start(ray: Ray, t0: f32, t1: f32) -> Dda {
 }
 
 fn dda_next(d: ptr<function, Dda>) -> Segment {
-    if DENSITY_KIND == 0u {
+    if DENSITY_KIND == DENSITY_KIND_CONSTANT {
         (*d).done = true;
         return Segment((*d).t, (*d).t_end, scene.majorant_max, scene.majorant_min);
     }
@@ -146,7 +146,7 @@ fn shadow_transmittance(origin: vec3<f32>, dir: vec3<f32>, key: u32) -> vec3<f32
     if !(span.y > span.x) {
         return vec3<f32>(1.0);
     }
-    if DENSITY_KIND == 0u {
+    if DENSITY_KIND == DENSITY_KIND_CONSTANT {
         let d = min(scene.density, MAX_DENSITY);
         return exp(-(scene.sigma_t * (d * (span.y - span.x))));
     }
@@ -163,7 +163,7 @@ fn shadow_transmittance(origin: vec3<f32>, dir: vec3<f32>, key: u32) -> vec3<f32
         }
         let seg = dda_next(&dda);
         var sigma = seg.max_density * scene.sigma_scale;
-        if ESTIMATOR == 2u {
+        if ESTIMATOR == ESTIMATOR_RESIDUAL_RATIO {
             sigma = max(seg.max_density * scene.sigma_scale - seg.min_density * max_sigma_t, 0.0);
             control_depth += seg.min_density * (seg.t1 - seg.t0);
         }
@@ -173,7 +173,7 @@ fn shadow_transmittance(origin: vec3<f32>, dir: vec3<f32>, key: u32) -> vec3<f32
         var t = seg.t0;
         while next_collision(&t, &tau, sigma, seg.t1, &rng) {
             let d = density_at(origin + dir * t);
-            if ESTIMATOR == 1u {
+            if ESTIMATOR == ESTIMATOR_DELTA {
                 let sigma_t = scene.sigma_t * d;
                 let p_real = min((sigma_t.x + sigma_t.y + sigma_t.z) / (3.0 * sigma), 1.0);
                 if cursor_next(&rng) < p_real {
@@ -182,7 +182,7 @@ fn shadow_transmittance(origin: vec3<f32>, dir: vec3<f32>, key: u32) -> vec3<f32
                 tr *= max(vec3<f32>(1.0) - sigma_t / sigma, vec3<f32>(0.0)) / (1.0 - p_real);
             } else {
                 var residual = d;
-                if ESTIMATOR == 2u {
+                if ESTIMATOR == ESTIMATOR_RESIDUAL_RATIO {
                     residual = d - seg.min_density;
                 }
                 tr *= max(vec3<f32>(1.0) - scene.sigma_t * (residual / sigma), vec3<f32>(0.0));
@@ -196,7 +196,7 @@ fn shadow_transmittance(origin: vec3<f32>, dir: vec3<f32>, key: u32) -> vec3<f32
             }
         }
     }
-    if ESTIMATOR == 2u {
+    if ESTIMATOR == ESTIMATOR_RESIDUAL_RATIO {
         tr *= exp(-(scene.sigma_t * min(control_depth, MAX_DENSITY)));
     }
     return tr;

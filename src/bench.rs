@@ -29,7 +29,7 @@ use crate::accumulator::Accumulator;
 use crate::backend::{self, Backend, BackendError, ImageSize, ProgressiveRenderer};
 use crate::gpu::GpuContext;
 use crate::integrator::tracking::{Collision, RayRole, TrackObserver};
-use crate::integrator::{KernelFeatures, KernelPath};
+use crate::integrator::{IntegratorFeatures, KernelFeatures, KernelPath, MarchObserver};
 use crate::output::RgbImage;
 use crate::render_scene::RenderScene;
 use crate::scene::IntegratorKind;
@@ -170,6 +170,11 @@ struct Counter {
     max_bounces: u32,
 }
 
+/// Paths have no subsegments.
+impl MarchObserver for Counter {
+    const OBSERVES: bool = false;
+}
+
 impl TrackObserver for Counter {
     fn collision(&mut self, role: RayRole, _t: f32, what: Collision) {
         match role {
@@ -203,11 +208,13 @@ pub fn lattice(size: ImageSize, max_paths: u64) -> Vec<(u32, u32)> {
 /// with the rays and random numbers the CPU renderer gives those pixels, and
 /// counts what the paths did. Never call it inside a timed loop.
 pub fn count_paths(scene: &RenderScene, size: ImageSize, max_paths: u64) -> PathCounts {
-    let features = KernelFeatures::for_scene(scene, KernelPath::Specialized);
+    let scene_features = KernelFeatures::for_scene(scene, KernelPath::Specialized);
+    let features =
+        KernelFeatures { integrator: IntegratorFeatures::Volpath(scene_features.volpath()), ..scene_features };
     let mut counter = Counter { counts: PathCounts::default(), max_bounces: scene.settings.max_bounces };
     for (x, y) in lattice(size, max_paths) {
         let (ray, sampler) = crate::backend::cpu::camera_sample(scene, x, y, size, 0);
-        crate::integrator::volpath::trace(scene, &features, &ray, &sampler, &mut counter);
+        crate::integrator::trace(scene, &features, &ray, &sampler, &mut counter);
         counter.counts.paths += 1;
     }
     counter.counts
@@ -526,7 +533,7 @@ mod tests {
     fn counts_are_zero_off_the_volume_and_vertices_stay_within_max_bounces() {
         let build = |o: &[&str]| {
             let o: Vec<String> = o.iter().map(|s| s.to_string()).collect();
-            crate::load_preset("homogeneous_sphere", &o).unwrap().built
+            crate::load_preset("homogeneous_sphere", &o).unwrap()
         };
         let size = ImageSize::new(16, 16);
         let one = count_paths(&build(&["render.integrator=volpath", "render.max_bounces=1"]), size, 4096);

@@ -14,7 +14,7 @@
 //! x < width / 2).
 
 use crate::rgb_image::RgbImage;
-use crate::scene::Tonemap;
+use crate::scene::{DisplayDesc, Tonemap};
 use glam::Vec3;
 
 /// How an image is shown against a stored reference.
@@ -27,26 +27,6 @@ pub enum CompareMode {
     Difference,
     /// Reference on the left half, the image on the right.
     Split,
-}
-
-impl CompareMode {
-    /// The value `shaders/display.wgsl` tests against (`COMPARE_*` in the
-    /// generated prelude).
-    pub const fn code(self) -> u32 {
-        match self {
-            CompareMode::Off => 0,
-            CompareMode::Difference => 1,
-            CompareMode::Split => 2,
-        }
-    }
-}
-
-/// The value `shaders/display.wgsl` tests against (`TONEMAP_*` in the prelude).
-pub const fn tonemap_code(tonemap: Tonemap) -> u32 {
-    match tonemap {
-        Tonemap::Clamp => 0,
-        Tonemap::Reinhard => 1,
-    }
 }
 
 /// Everything that turns linear radiance into display colours; changing it never
@@ -67,6 +47,11 @@ impl DisplaySettings {
     /// Exposure and tone map alone, no compare mode (files, screenshots).
     pub fn plain(exposure_stops: f32, tonemap: Tonemap) -> Self {
         Self { exposure_stops, tonemap, compare: CompareMode::Off, difference_gain: 1.0 }
+    }
+
+    /// A scene's `[display]`, no compare mode.
+    pub fn of(display: &DisplayDesc) -> Self {
+        Self::plain(display.exposure as f32, display.tonemap)
     }
 }
 

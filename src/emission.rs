@@ -20,11 +20,11 @@ use std::sync::Arc;
 pub enum EmissionKind {
     /// The same Le everywhere.
     #[default]
-    Constant = 0,
+    Constant,
     /// Le from a temperature grid through the blackbody table.
-    Blackbody = 1,
+    Blackbody,
     /// Le = colour times a grid's value.
-    GridScale = 2,
+    GridScale,
 }
 
 impl EmissionKind {

@@ -23,7 +23,7 @@ pub use volpath::{ProbeCollision, ProbeSegment, VOLPATH_PROBE_FRAMES, VolpathPro
 
 use crate::camera::Ray;
 use crate::density::{DensityField, optical_depth};
-use crate::integrator::{KernelFeatures, KernelPath, Subsegment, trace_observed};
+use crate::integrator::{KernelFeatures, KernelPath, Subsegment, trace};
 use crate::render_scene::RenderScene;
 use crate::scene::IntegratorKind;
 use glam::Vec3;
@@ -130,7 +130,7 @@ fn march_samples(scene: &RenderScene, ray: &Ray, pixel: PixelPlace) -> (Vec<Prob
     let sampler = pixel.sampler(scene, 0);
     let mut records: Vec<Subsegment> = Vec::new();
     let general = KernelFeatures::for_scene(scene, KernelPath::General);
-    let radiance = trace_observed(scene, &general, ray, &sampler, &mut records);
+    let radiance = trace(scene, &general, ray, &sampler, &mut records);
     records.sort_by_key(|r| r.index);
 
     let mut t = Vec3::ONE;

@@ -80,11 +80,6 @@ impl SamplerKind {
             SamplerKind::BlueNoise => "blue_noise",
         }
     }
-
-    /// `SAMPLER` in `shaders/sampler.wgsl`.
-    pub fn code(self) -> u32 {
-        self as u32
-    }
 }
 
 /// The golden-ratio constant that spreads a stream's indices (2^32 / phi).

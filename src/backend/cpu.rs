@@ -42,7 +42,7 @@ pub fn render_pixel(
     frame: u32,
 ) -> Vec3 {
     let (ray, sampler) = camera_sample(scene, x, y, size, frame);
-    trace(scene, features, &ray, &sampler)
+    trace(scene, features, &ray, &sampler, &mut ())
 }
 
 /// A progressive render of one scene at one resolution on the CPU.

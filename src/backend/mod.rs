@@ -16,6 +16,7 @@ pub mod cpu;
 mod gpu;
 
 use crate::accumulator::Accumulator;
+pub use crate::frame::{FrameTiming, ImageSize, RunInputs};
 use crate::gpu::{GpuContext, GpuError, GpuRenderer};
 use crate::integrator::{KernelFeatures, KernelPath};
 use crate::output::RgbImage;
@@ -74,17 +75,6 @@ impl std::fmt::Display for Backend {
     }
 }
 
-/// How long one frame took.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct FrameTiming {
-    /// Wall time from the start of the frame (its submission, on the GPU) to its
-    /// completion, as the CPU saw it.
-    pub wall: Duration,
-    /// Time between the GPU compute pass's start and end timestamps, when the
-    /// backend is the GPU and the adapter has timestamp queries.
-    pub gpu: Option<Duration>,
-}
-
 /// A render that failed. The CPU renderer cannot fail; the GPU one reports
 /// [`GpuError`]s.
 #[derive(Debug, thiserror::Error)]
@@ -92,27 +82,6 @@ pub enum BackendError {
     /// The GPU backend failed.
     #[error(transparent)]
     Gpu(#[from] GpuError),
-}
-
-/// Image size in pixels.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub struct ImageSize {
-    /// Width in pixels.
-    pub width: u32,
-    /// Height in pixels.
-    pub height: u32,
-}
-
-impl ImageSize {
-    /// `width` x `height`.
-    pub fn new(width: u32, height: u32) -> Self {
-        Self { width, height }
-    }
-
-    /// Pixels in the image.
-    pub fn pixels(&self) -> u64 {
-        self.width as u64 * self.height as u64
-    }
 }
 
 /// Checked before each row of a CPU frame: true abandons the frame.
@@ -212,19 +181,6 @@ pub fn render_frames(
         progress(k);
     }
     Ok(())
-}
-
-/// What [`run`] renders.
-#[derive(Clone, Debug)]
-pub struct RunInputs {
-    /// The scene.
-    pub scene: Arc<RenderScene>,
-    /// Image size.
-    pub size: ImageSize,
-    /// Frames to accumulate.
-    pub frames: u32,
-    /// Specialised or general kernel.
-    pub path: KernelPath,
 }
 
 /// Renders `inputs` on `backend` (the GPU one on `gpu`) and returns the

@@ -122,7 +122,15 @@ pub fn run(a: BenchArgs) -> Result<()> {
         return volpath_goals(&a, gpu.as_ref());
     }
     if a.time_to_error {
-        return super::bench_tte::run(&a, &a.presets, gpu.as_ref());
+        let tte = super::bench_tte::TimeToErrorArgs {
+            overrides: &a.overrides,
+            width: a.width,
+            height: a.height,
+            backend: a.backend,
+            max_secs: a.max_secs,
+            reference_frames: a.reference_frames,
+        };
+        return super::bench_tte::run(&tte, &a.presets, gpu.as_ref());
     }
     if a.no_marcher && !a.volpath && !a.bake_accuracy {
         bail!("--no-marcher leaves nothing to measure: add --volpath or --bake-accuracy");
@@ -181,7 +189,7 @@ fn marcher_table(a: &BenchArgs, names: &[String], sizes: &[ImageSize], gpu: Opti
     for (name, overrides) in &mut rows {
         overrides.extend(a.overrides.iter().cloned());
         let start = Instant::now();
-        let built = volscope::load_preset(name, overrides).with_context(|| format!("preset {name}"))?.built;
+        let built = volscope::load_preset(name, overrides).with_context(|| format!("preset {name}"))?;
         let build_ms = start.elapsed().as_secs_f64() * 1e3;
         let scene = Arc::new(built);
         let label = if overrides.is_empty() { name.clone() } else { format!("{name} ({})", overrides.join(", ")) };
@@ -242,8 +250,7 @@ fn variant_table(a: &BenchArgs, names: &[String], sizes: &[ImageSize], gpu: Opti
                 .collect();
             let start = Instant::now();
             let built = volscope::load_preset(name, &overrides)
-                .with_context(|| format!("preset {name}, variant {variant:?}"))?
-                .built;
+                .with_context(|| format!("preset {name}, variant {variant:?}"))?;
             scenes.push((Arc::new(built), start.elapsed().as_secs_f64() * 1e3));
         }
         for &size in sizes {
@@ -271,8 +278,7 @@ fn variant_table(a: &BenchArgs, names: &[String], sizes: &[ImageSize], gpu: Opti
 
 /// A preset's own scene description (not built: no bakes).
 fn preset_scene(name: &str) -> Result<Scene> {
-    let text = volscope::presets::preset_text(name).with_context(|| format!("preset {name}"))?;
-    volscope::scene::load::parse_scene(text, name).with_context(|| format!("preset {name}"))
+    volscope::SceneSource::preset(name).describe(&[]).with_context(|| format!("preset {name}"))
 }
 
 /// What makes a preset a ray-marcher row: nothing, or for a volpath preset
@@ -317,7 +323,7 @@ fn volpath_table(a: &BenchArgs, names: &[String], sizes: &[ImageSize], gpu: Opti
         for (kind, mut overrides) in volpath_rows(&preset_scene(name)?) {
             overrides.extend(a.overrides.iter().cloned());
             let start = Instant::now();
-            let built = volscope::load_preset(name, &overrides).with_context(|| format!("preset {name}"))?.built;
+            let built = volscope::load_preset(name, &overrides).with_context(|| format!("preset {name}"))?;
             let build_ms = start.elapsed().as_secs_f64() * 1e3;
             let scene = Arc::new(built);
             let available = check_volpath(a.backend, gpu, &scene);
@@ -412,7 +418,7 @@ fn goal_time_to_error(a: &BenchArgs, gpu: Option<&GpuContext>, custom: Option<Im
     ]);
     let loaded = volscope::load_preset(name, &reference_o).with_context(|| format!("preset {name}"))?;
     let seed = loaded.scene.render.seed;
-    let reference_scene = Arc::new(loaded.built);
+    let reference_scene = Arc::new(loaded);
     let mask = vb::signal_mask(&reference_scene, size);
     let start = Instant::now();
     let mut r = CpuRenderer::new(reference_scene, size.width, size.height);
@@ -455,7 +461,7 @@ fn goal_time_to_error(a: &BenchArgs, gpu: Option<&GpuContext>, custom: Option<Im
         "render.pixel_jitter=false".into(),
         format!("render.seed={}", seed.wrapping_add(1)),
     ];
-    let scene = Arc::new(volscope::load_preset(name, &overrides).with_context(|| format!("preset {name}"))?.built);
+    let scene = Arc::new(volscope::load_preset(name, &overrides).with_context(|| format!("preset {name}"))?);
     let measured = check_volpath(a.backend, gpu, &scene).map_err(anyhow::Error::from).and_then(|()| {
         let mut r = backend::open(a.backend, gpu, scene, size)?;
         Ok(vb::time_to_error(r.as_mut(), &reference, &mask, target, cap)?)
@@ -478,9 +484,7 @@ fn goal_time_to_error(a: &BenchArgs, gpu: Option<&GpuContext>, custom: Option<Im
 /// noise preset set up the same way (named in the note).
 fn ms_cloud() -> Result<(String, Vec<String>, Option<String>)> {
     if volscope::presets::PRESETS.iter().any(|(n, _)| *n == "ms_cloud") {
-        let text = volscope::presets::preset_text("ms_cloud")?;
-        let scene = volscope::scene::load::parse_scene(text, "ms_cloud")?;
-        if scene.render.integrator == IntegratorKind::Volpath {
+        if preset_scene("ms_cloud")?.render.integrator == IntegratorKind::Volpath {
             return Ok(("ms_cloud".into(), Vec::new(), None));
         }
         let note = "ms_cloud does not select volpath: measured with render.integrator=volpath".to_string();
@@ -526,7 +530,7 @@ fn goal_noise_after(a: &BenchArgs, gpu: Option<&GpuContext>, custom: Option<Imag
     let at = format!("| {label} | {}x{} |", size.width, size.height);
     let loaded = volscope::load_preset(&name, &overrides).with_context(|| format!("preset {name}"))?;
     let second_seed = format!("render.seed={}", loaded.scene.render.seed.wrapping_add(1));
-    let scene = Arc::new(loaded.built);
+    let scene = Arc::new(loaded);
     let mask = vb::signal_mask(&scene, size);
     let all = vec![true; mask.len()];
     let measured = check_volpath(a.backend, gpu, &scene).map_err(anyhow::Error::from).and_then(|()| {
@@ -534,7 +538,7 @@ fn goal_noise_after(a: &BenchArgs, gpu: Option<&GpuContext>, custom: Option<Imag
         let n = vb::noise_after(r.as_mut(), budget, &mask)?;
         let first = r.mean()?;
         let o: Vec<String> = overrides.iter().cloned().chain([second_seed]).collect();
-        let other = Arc::new(volscope::load_preset(&name, &o).with_context(|| format!("preset {name}"))?.built);
+        let other = Arc::new(volscope::load_preset(&name, &o).with_context(|| format!("preset {name}"))?);
         let mut r = backend::open(a.backend, gpu, other, size)?;
         vb::noise_after(r.as_mut(), budget, &mask)?;
         let second = r.mean()?;
@@ -580,8 +584,8 @@ fn bake_accuracy(names: &[String], backend: Backend, gpu: Option<&GpuContext>, w
         }
         let direct_o: Vec<String> =
             fixed.iter().cloned().chain(["render.bake_density=0".into(), "render.bake_light=0".into()]).collect();
-        let direct = volscope::load_preset(name, &direct_o)?.built;
-        let baked = volscope::load_preset(name, &fixed)?.built;
+        let direct = volscope::load_preset(name, &direct_o)?;
+        let baked = volscope::load_preset(name, &fixed)?;
         let time = |s: volscope::RenderScene| -> Result<_> {
             let mut r = backend::open(backend, gpu, Arc::new(s), ImageSize::new(width, height))?;
             let t = measure(r.as_mut(), 1)?;

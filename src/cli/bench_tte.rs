@@ -13,7 +13,6 @@
 //! slope beyond the last one, and said so). The reference keeps the preset's
 //! bakes, so the figures measure sampling, not the bake's resolution.
 
-use super::bench::BenchArgs;
 use anyhow::{Context, Result};
 use std::sync::Arc;
 use std::time::Instant;
@@ -32,8 +31,24 @@ pub const DEFAULT_PRESETS: [(&str, &[&str]); 2] = [("homogeneous_sphere", &[]), 
 /// The targets, relative RMSE.
 pub const TARGETS: [f64; 2] = [0.01, 0.001];
 
+/// What `bench --time-to-error` takes from the command line.
+pub struct TimeToErrorArgs<'a> {
+    /// `--set` overrides, applied to every configuration.
+    pub overrides: &'a [String],
+    /// `--width`, `--height` (default 64 each).
+    pub width: Option<u32>,
+    /// See `width`.
+    pub height: Option<u32>,
+    /// `--backend`.
+    pub backend: Backend,
+    /// `--max-secs`: each configuration stops after this much rendering time.
+    pub max_secs: f64,
+    /// `--reference-frames`: frames of each half of the reference.
+    pub reference_frames: u32,
+}
+
 /// Prints the time-to-error table.
-pub fn run(a: &BenchArgs, names: &[String], gpu: Option<&GpuContext>) -> Result<()> {
+pub fn run(a: &TimeToErrorArgs, names: &[String], gpu: Option<&GpuContext>) -> Result<()> {
     let configs: Vec<(String, Vec<String>)> = if names.is_empty() {
         DEFAULT_PRESETS.iter().map(|(n, o)| (n.to_string(), o.iter().map(|s| s.to_string()).collect())).collect()
     } else {
@@ -69,7 +84,7 @@ pub fn run(a: &BenchArgs, names: &[String], gpu: Option<&GpuContext>) -> Result<
 
 /// The reference and the sampler rows of one preset.
 fn preset_rows(
-    a: &BenchArgs,
+    a: &TimeToErrorArgs,
     name: &str,
     extra: &[String],
     size: ImageSize,
@@ -78,7 +93,7 @@ fn preset_rows(
 ) -> Result<()> {
     let load = |o: &[String]| -> Result<Arc<volscope::RenderScene>> {
         let o: Vec<String> = extra.iter().chain(o).cloned().collect();
-        Ok(Arc::new(volscope::load_preset(name, &o).with_context(|| format!("preset {name}"))?.built))
+        Ok(Arc::new(volscope::load_preset(name, &o).with_context(|| format!("preset {name}"))?))
     };
     let label = if extra.is_empty() { name.to_string() } else { format!("{name} ({})", extra.join(", ")) };
     let base_seed = load(&[])?.settings.seed;

@@ -13,6 +13,7 @@ mod view;
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
+use volscope::SceneSource;
 use volscope::backend::Backend;
 
 /// volscope: physically based volume rendering of participating media.
@@ -66,41 +67,27 @@ pub struct SceneArgs {
 }
 
 impl SceneArgs {
-    /// Where the scene's relative paths resolve.
-    fn assets(&self) -> volscope::AssetSource {
-        match &self.scene {
-            Some(p) => volscope::AssetSource::Dir(p.parent().map(|d| d.to_path_buf()).unwrap_or_default()),
-            None => volscope::AssetSource::Embedded,
-        }
-    }
-
-    /// A short name: the preset's, or the file's stem.
-    fn name(&self) -> String {
+    /// The scene file, or the preset.
+    fn source(&self) -> Result<SceneSource> {
         match (&self.scene, &self.preset) {
-            (Some(p), _) => p.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "scene".into()),
-            (None, Some(n)) => n.clone(),
-            (None, None) => "scene".into(),
+            (Some(path), _) => Ok(SceneSource::File(path.clone())),
+            (None, Some(name)) => Ok(SceneSource::preset(name)),
+            (None, None) => anyhow::bail!("give a scene file or --preset NAME"),
         }
     }
 
     /// Loads, overrides and builds the scene; prints its warnings.
-    fn load(&self, extra: &[String]) -> Result<volscope::Loaded> {
+    fn load(&self, extra: &[String]) -> Result<volscope::RenderScene> {
         let overrides: Vec<String> = self.overrides.iter().chain(extra).cloned().collect();
-        let loaded = match (&self.scene, &self.preset) {
-            (Some(path), _) => volscope::load_scene_file(path, &overrides)
-                .with_context(|| format!("loading scene {}", path.display()))?,
-            (None, Some(name)) => {
-                volscope::load_preset(name, &overrides).with_context(|| format!("loading preset {name}"))?
-            }
-            (None, None) => anyhow::bail!("give a scene file or --preset NAME"),
-        };
-        if let Some(r) = &loaded.built.density_report {
+        let source = self.source()?;
+        let built = source.load(&overrides).with_context(|| format!("loading {}", source.label()))?;
+        if let Some(r) = &built.density_report {
             eprintln!("{r}");
         }
-        for w in loaded.scene.warnings().into_iter().chain(loaded.built.warnings()) {
+        for w in built.scene.warnings().into_iter().chain(built.warnings()) {
             eprintln!("volscope: warning: {w}");
         }
-        Ok(loaded)
+        Ok(built)
     }
 }
 
@@ -165,7 +152,7 @@ pub fn finite_f64(s: &str) -> Result<f64, String> {
 }
 
 /// A clap parser for `--exposure`: a finite number of stops in the range scene
-/// validation accepts for `render.exposure`, so the flag is refused by its own
+/// validation accepts for `display.exposure`, so the flag is refused by its own
 /// name before any work starts.
 pub fn exposure_stops(s: &str) -> Result<f64, String> {
     let v = finite_f64(s)?;
@@ -173,7 +160,7 @@ pub fn exposure_stops(s: &str) -> Result<f64, String> {
     if range.contains(&v) {
         Ok(v)
     } else {
-        Err(format!("must lie in [{}, {}] stops (it sets render.exposure)", range.start(), range.end()))
+        Err(format!("must lie in [{}, {}] stops (it sets display.exposure)", range.start(), range.end()))
     }
 }
 

@@ -31,7 +31,7 @@ pub struct RenderArgs {
     /// Random seed (overrides render.seed).
     #[arg(long)]
     seed: Option<u32>,
-    /// PNG exposure in stops, radiance * 2^E (overrides render.exposure).
+    /// PNG exposure in stops, radiance * 2^E (overrides display.exposure).
     #[arg(long, value_parser = exposure_stops, allow_hyphen_values = true)]
     exposure: Option<f64>,
     /// Replace FILE if it exists (otherwise an existing file is never touched).
@@ -58,9 +58,9 @@ pub fn run(a: RenderArgs) -> Result<()> {
         extra.push(format!("render.seed={s}"));
     }
     if let Some(e) = a.exposure {
-        extra.push(format!("render.exposure={e}"));
+        extra.push(format!("display.exposure={e}"));
     }
-    let volscope::Loaded { scene, built } = a.scene.load(&extra)?;
+    let built = Arc::new(a.scene.load(&extra)?);
     let path = if a.general { KernelPath::General } else { KernelPath::Specialized };
     let bar = if a.quiet { ProgressBar::hidden() } else { ProgressBar::new(a.spp as u64) };
     bar.set_style(
@@ -69,7 +69,7 @@ pub fn run(a: RenderArgs) -> Result<()> {
     );
     let start = std::time::Instant::now();
     let gpu = context_for(a.backend, a.quiet)?;
-    let mut renderer = backend::open(a.backend, gpu.as_ref(), Arc::new(built), ImageSize::new(a.width, a.height))
+    let mut renderer = backend::open(a.backend, gpu.as_ref(), built.clone(), ImageSize::new(a.width, a.height))
         .with_context(|| format!("preparing the {} render", a.backend.label()))?;
     renderer.set_kernel_path(path)?;
     // Batches (one frame on the CPU, many per submission on the GPU), each waited
@@ -78,7 +78,8 @@ pub fn run(a: RenderArgs) -> Result<()> {
     let image = renderer.mean().context("reading the image back")?;
     bar.finish_and_clear();
     let secs = start.elapsed().as_secs_f64();
-    save_image(&image, &a.out, scene.render.exposure as f32, scene.render.tonemap, a.force)
+    let display = &built.scene.display;
+    save_image(&image, &a.out, display.exposure as f32, display.tonemap, a.force)
         .with_context(|| format!("saving {}", a.out.display()))?;
     if !a.quiet {
         let rays = a.width as f64 * a.height as f64 * a.spp as f64;

@@ -67,8 +67,8 @@ fn plot_atomically(path: &Path, draw: impl FnOnce(&Path) -> Result<(), plots::Pl
 
 pub fn run(a: StudyArgs) -> Result<()> {
     let scene = a.scene.load(&[])?.scene;
-    let assets = a.scene.assets();
-    let name = a.scene.name();
+    let source = a.scene.source()?;
+    let (assets, name) = (source.assets(), source.short_name());
     if a.extremes {
         return run_extremes(&scene, &assets, &name, a.width.unwrap_or(24), a.height.unwrap_or(24));
     }

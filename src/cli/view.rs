@@ -3,7 +3,7 @@
 use anyhow::{Context, Result};
 use clap::Args;
 use std::path::PathBuf;
-use volscope::AssetSource;
+use volscope::SceneSource;
 use volscope::backend::Backend;
 use volscope::viewer::{self, ViewerOptions};
 
@@ -69,32 +69,18 @@ pub fn open(o: ViewerOptions) -> Result<()> {
 
 /// The viewer's options from the arguments (the scene loaded and checked).
 pub fn options(a: ViewArgs) -> Result<ViewerOptions> {
-    let mut o = match (&a.scene, &a.preset) {
-        (Some(path), _) => {
-            let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-            let scene = volscope::scene::load::parse_scene(&text, &path.display().to_string())?;
-            let dir = path.parent().map(|p| p.to_path_buf()).unwrap_or_default();
-            // Refuse a scene that cannot render before opening a window for it
-            // (without its bakes: the worker does those in the background).
-            let mut check = scene.clone();
-            (check.render.bake_density, check.render.bake_light) = (0, 0);
-            volscope::RenderScene::build(&check, &AssetSource::Dir(dir.clone()))?;
-            ViewerOptions {
-                scene,
-                assets: AssetSource::Dir(dir),
-                source_label: path.display().to_string(),
-                width: 512,
-                height: 512,
-                screenshot_dir: PathBuf::from("."),
-                measure_changes: None,
-                backend: Backend::Gpu,
-                show_lessons: false,
-                lesson: None,
-                welcome: false,
-            }
-        }
-        (None, name) => ViewerOptions::preset(name.as_deref().unwrap_or(volscope::presets::DEFAULT_PRESET))?,
+    let source = match (&a.scene, &a.preset) {
+        (Some(path), _) => SceneSource::File(path.clone()),
+        (None, name) => SceneSource::preset(name.as_deref().unwrap_or(volscope::presets::DEFAULT_PRESET)),
     };
+    let mut o = ViewerOptions::new(source.clone()).with_context(|| format!("loading {}", source.label()))?;
+    if let SceneSource::File(_) = source {
+        // Refuse a scene that cannot render before opening a window for it
+        // (without its bakes: the worker does those in the background).
+        let mut check = o.scene.clone();
+        (check.render.bake_density, check.render.bake_light) = (0, 0);
+        volscope::RenderScene::build(&check, &source.assets())?;
+    }
     o.width = a.width;
     o.height = a.height;
     o.measure_changes = a.measure;

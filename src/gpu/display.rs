@@ -16,7 +16,8 @@ use super::renderer::GpuRenderer;
 use super::resources::copy_back;
 use super::resources::create_module;
 use super::{GpuContext, GpuError, shaders};
-use crate::display::{DisplaySettings, tonemap_code};
+use crate::display::DisplaySettings;
+use crate::gpu::wgsl_code::WgslCode;
 use crate::limits::WORKGROUP_SIZE;
 use crate::output::RgbImage;
 use std::num::NonZeroU64;
@@ -145,8 +146,8 @@ impl DisplayTarget {
     }
 
     /// Texture size.
-    pub fn size(&self) -> crate::backend::ImageSize {
-        crate::backend::ImageSize::new(self.width, self.height)
+    pub fn size(&self) -> crate::frame::ImageSize {
+        crate::frame::ImageSize::new(self.width, self.height)
     }
 
     /// The view to register with egui's renderer (sampling only).
@@ -176,8 +177,8 @@ impl DisplayTarget {
         }
         let params = DisplayParams {
             exposure_scale: settings.exposure_stops.exp2(),
-            tonemap: tonemap_code(settings.tonemap),
-            compare: settings.compare.code(),
+            tonemap: settings.tonemap.wgsl_code(),
+            compare: settings.compare.wgsl_code(),
             difference_gain: settings.difference_gain,
             width: self.width,
             height: self.height,

@@ -186,7 +186,7 @@ pub struct FrameParams {
 pub struct DisplayParams {
     /// 2^exposure.
     pub exposure_scale: f32,
-    /// `display::tonemap_code` (`TONEMAP_*` in the WGSL prelude).
+    /// `Tonemap::wgsl_code` (`TONEMAP_*` in the WGSL prelude).
     pub tonemap: u32,
     /// `display::CompareMode::code` (`COMPARE_*` in the WGSL prelude).
     pub compare: u32,

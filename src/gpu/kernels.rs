@@ -9,6 +9,8 @@
 use super::gpu_types::SceneParams;
 use super::resources::{copy_back, create_module};
 use super::{GpuContext, GpuError};
+use crate::gpu::wgsl_code::WgslCode;
+use crate::rng::SamplerKind;
 use wgpu::util::DeviceExt;
 
 /// A kernel of shaders/kernels.wgsl.
@@ -25,7 +27,7 @@ pub enum Kernel {
     SampleHg,
     /// in (pixel index, x | y << 16, frame, seed) -> numbers 0 and 37 of
     /// `STREAM_CAMERA` and pair 0 of `STREAM_PIXEL`, by this sampler.
-    Sampler(crate::rng::SamplerKind),
+    Sampler(SamplerKind),
 }
 
 impl Kernel {
@@ -52,7 +54,7 @@ pub fn run_kernel(
     let device = &ctx.device;
     let module = create_module(ctx, "kernels", super::shaders::kernels())?;
     let constants: Vec<(&str, f64)> = match kernel {
-        Kernel::Sampler(kind) => vec![("SAMPLER", kind.code() as f64)],
+        Kernel::Sampler(kind) => vec![(SamplerKind::WGSL_NAME, f64::from(kind.wgsl_code()))],
         _ => Vec::new(),
     };
     let pipeline = ctx

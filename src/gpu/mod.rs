@@ -28,10 +28,12 @@ pub mod gpu_types;
 #[cfg(any(test, feature = "test-support"))]
 pub mod kernels;
 mod pipeline;
+mod prelude;
 mod renderer;
 mod resources;
 mod scene_params;
 pub mod shaders;
+pub mod wgsl_code;
 
 pub use context::{GpuContext, device_descriptor};
 pub use display::DisplayTarget;
@@ -45,15 +47,24 @@ pub use resources::create_module;
 pub use scene_params::scene_params;
 
 use crate::accumulator::Accumulator;
-use crate::backend::{Backend, BackendError, RunInputs};
+use crate::frame::RunInputs;
 
-/// Renders `inputs` on `device` and returns the accumulation: the GPU backend
+/// Renders `inputs` on `device` and returns the accumulation: the GPU renderer
 /// behind one call, for any device a caller (a test, an application) hands in.
+/// Frames go in batches of [`FRAME_SLOTS`], each waited for, as the backend's
+/// progressive loop submits them.
 pub fn run(device: &wgpu::Device, queue: &wgpu::Queue, inputs: &RunInputs) -> Result<Accumulator, GpuError> {
     let ctx = GpuContext::borrowed(device.clone(), queue.clone());
-    crate::backend::run(Backend::Gpu, Some(&ctx), inputs).map_err(|e| match e {
-        BackendError::Gpu(g) => g,
-    })
+    let mut r = GpuRenderer::new(&ctx, inputs.scene.clone(), inputs.size.width, inputs.size.height)?;
+    r.set_path(inputs.path)?;
+    let mut left = inputs.frames;
+    while left > 0 {
+        let k = left.min(FRAME_SLOTS);
+        r.submit_frames(k, false)?;
+        ctx.wait()?;
+        left -= k;
+    }
+    r.read_accumulator()
 }
 
 /// What can go wrong on the GPU.

@@ -4,49 +4,46 @@
 
 #[cfg(any(test, feature = "test-support"))]
 use crate::emission::EmissionKind;
+use crate::gpu::wgsl_code::WgslCode;
 use crate::integrator::KernelFeatures;
 #[cfg(any(test, feature = "test-support"))]
-use crate::integrator::{DensityKind, LightKind};
+use crate::integrator::{
+    DensityKind, IntegratorFeatures, LightKind, RayMarchFeatures, SharedFeatures, VolpathFeatures,
+};
+use crate::scene::IntegratorKind;
 #[cfg(any(test, feature = "test-support"))]
 use crate::scene::SamplerKind;
-use crate::scene::{IntegratorKind, Termination, TransmittanceEstimator};
+#[cfg(any(test, feature = "test-support"))]
+use crate::scene::{Termination, TransmittanceEstimator};
 
 /// The values of the overridable constants in shaders/render.wgsl (keep the names
 /// in sync with its `override` declarations; the naga test builds every value).
 pub fn pipeline_constants(f: &KernelFeatures) -> Vec<(&'static str, f64)> {
     let b = |v: bool| if v { 1.0 } else { 0.0 };
-    let termination = match f.termination {
-        Termination::None => 0.0,
-        Termination::Cutoff => 1.0,
-        Termination::Roulette => 2.0,
-    };
+    let (sh, r, v) = (&f.shared, f.ray_march(), f.volpath());
     vec![
-        ("SHAPE_BOX", b(f.shape_box)),
-        ("DENSITY_KIND", f.density as u32 as f64),
-        ("LIGHT_KIND", f.light as u32 as f64),
-        ("SCATTER", b(f.scatter)),
-        ("EMIT", b(f.emit)),
-        ("EMISSION_KIND", f.emission as u32 as f64),
-        ("HG", b(f.hg)),
-        ("TERMINATION", termination),
-        ("BACKWARD", b(f.backward)),
-        ("ENERGY_CONSERVING", b(f.energy_conserving)),
-        ("JITTER", b(f.jitter)),
-        ("PIXEL_JITTER", b(f.pixel_jitter)),
-        ("VOLPATH", b(f.integrator == IntegratorKind::Volpath)),
-        ("ENV", b(f.env)),
-        ("ESTIMATOR", estimator_code(f.estimator)),
-        ("SAMPLER", f.sampler.code() as f64),
+        ("SHAPE_BOX", b(sh.shape_box)),
+        constant(sh.density),
+        constant(r.light),
+        ("SCATTER", b(sh.scatter)),
+        ("EMIT", b(sh.emit)),
+        constant(sh.emission),
+        ("HG", b(sh.hg)),
+        constant(r.termination),
+        ("BACKWARD", b(r.backward)),
+        ("ENERGY_CONSERVING", b(r.energy_conserving)),
+        ("JITTER", b(r.jitter)),
+        ("PIXEL_JITTER", b(sh.pixel_jitter)),
+        ("VOLPATH", b(f.integrator_kind() == IntegratorKind::Volpath)),
+        ("ENV", b(sh.env)),
+        constant(v.estimator),
+        constant(sh.sampler),
     ]
 }
 
-/// `ESTIMATOR` in shaders/volpath.wgsl.
-fn estimator_code(e: TransmittanceEstimator) -> f64 {
-    match e {
-        TransmittanceEstimator::Ratio => 0.0,
-        TransmittanceEstimator::Delta => 1.0,
-        TransmittanceEstimator::ResidualRatio => 2.0,
-    }
+/// An enum's pipeline constant: its WGSL name and the value's code.
+fn constant<T: WgslCode>(value: T) -> (&'static str, f64) {
+    (T::WGSL_NAME, f64::from(value.wgsl_code()))
 }
 
 /// Specialisations that take every value of every constant, each enum value with
@@ -55,30 +52,36 @@ fn estimator_code(e: TransmittanceEstimator) -> f64 {
 #[cfg(any(test, feature = "test-support"))]
 pub fn covering_set() -> Vec<KernelFeatures> {
     let mut v = Vec::new();
+    let shared = |bits: u32, density, n: usize| {
+        let bit = |i: u32| bits & (1 << i) != 0;
+        SharedFeatures {
+            shape_box: bit(0),
+            density,
+            scatter: bit(1),
+            emit: bit(2),
+            emission: EmissionKind::ALL[n % 3],
+            hg: bit(3),
+            pixel_jitter: bit(7),
+            env: bit(1),
+            sampler: SamplerKind::ALL[n % 3],
+        }
+    };
     for density in [DensityKind::Constant, DensityKind::Noise, DensityKind::Grid, DensityKind::Sparse] {
         for light in [LightKind::ClosedForm, LightKind::Marched, LightKind::Baked] {
             for termination in [Termination::None, Termination::Cutoff, Termination::Roulette] {
                 for bits in [0u32, 0xFF, 0xAA, 0x55] {
                     let bit = |i: u32| bits & (1 << i) != 0;
                     v.push(KernelFeatures {
-                        shape_box: bit(0),
-                        density,
-                        light,
-                        scatter: bit(1),
-                        emit: bit(2),
-                        emission: EmissionKind::ALL[v.len() % 3],
-                        hg: bit(3),
-                        termination,
-                        backward: bit(4),
-                        energy_conserving: bit(5),
-                        jitter: bit(6),
-                        pixel_jitter: bit(7),
-                        integrator: IntegratorKind::RayMarch,
-                        env: bit(1),
-                        sampler: SamplerKind::ALL[v.len() % 3],
-                        // Not a pipeline constant: the GPU never skips.
-                        skip_empty: false,
-                        estimator: TransmittanceEstimator::Ratio,
+                        shared: shared(bits, density, v.len()),
+                        integrator: IntegratorFeatures::RayMarch(RayMarchFeatures {
+                            light,
+                            termination,
+                            backward: bit(4),
+                            energy_conserving: bit(5),
+                            jitter: bit(6),
+                            // Not a pipeline constant: the GPU never skips.
+                            skip_empty: false,
+                        }),
                     });
                 }
             }
@@ -89,25 +92,9 @@ pub fn covering_set() -> Vec<KernelFeatures> {
             [TransmittanceEstimator::Ratio, TransmittanceEstimator::Delta, TransmittanceEstimator::ResidualRatio]
         {
             for bits in [0u32, 0xFF, 0xAA, 0x55] {
-                let bit = |i: u32| bits & (1 << i) != 0;
                 v.push(KernelFeatures {
-                    shape_box: bit(0),
-                    density,
-                    light: LightKind::Marched,
-                    scatter: true,
-                    emit: bit(2),
-                    emission: EmissionKind::ALL[v.len() % 3],
-                    hg: bit(3),
-                    termination: Termination::None,
-                    backward: false,
-                    energy_conserving: true,
-                    jitter: true,
-                    pixel_jitter: bit(7),
-                    integrator: IntegratorKind::Volpath,
-                    env: bit(1),
-                    sampler: SamplerKind::ALL[v.len() % 3],
-                    skip_empty: false,
-                    estimator,
+                    shared: SharedFeatures { scatter: true, ..shared(bits, density, v.len()) },
+                    integrator: IntegratorFeatures::Volpath(VolpathFeatures { estimator }),
                 });
             }
         }

@@ -26,12 +26,13 @@ use super::resources::{
 use super::scene_params::scene_params;
 use super::{GpuContext, GpuError, pipeline_constants, shaders};
 use crate::accumulator::Accumulator;
-use crate::backend::FrameTiming;
 use crate::density::{Density, Grid};
+use crate::frame::FrameTiming;
 use crate::integrator::{KernelFeatures, KernelPath};
 use crate::limits::WORKGROUP_SIZE;
-use crate::majorant::MajorantGrid;
-use crate::render_scene::{Majorant, RenderScene};
+use crate::medium::Majorant;
+use crate::medium::majorant::MajorantGrid;
+use crate::render_scene::RenderScene;
 use std::collections::HashMap;
 use std::num::NonZeroU64;
 use std::sync::Arc;
@@ -82,8 +83,14 @@ pub struct GpuRenderer {
 /// why), so one pipeline serves whatever that switch says.
 fn pipeline_key(features: KernelFeatures) -> KernelFeatures {
     // Without emission, where Le would come from does not matter either.
-    let emission = if features.emit { features.emission } else { crate::emission::EmissionKind::Constant };
-    KernelFeatures { skip_empty: false, emission, ..features }
+    let mut key = features;
+    if !key.shared.emit {
+        key.shared.emission = crate::emission::EmissionKind::Constant;
+    }
+    if let crate::integrator::IntegratorFeatures::RayMarch(r) = &mut key.integrator {
+        r.skip_empty = false;
+    }
+    key
 }
 
 /// The majorant cells of `scene` in a storage buffer.
@@ -101,7 +108,7 @@ fn majorant_buffer(
             usage: wgpu::BufferUsages::STORAGE,
         })
     })?;
-    let grid = match &scene.majorant {
+    let grid = match &scene.medium.majorant {
         Majorant::Grid(g) => Some(g.clone()),
         Majorant::Uniform(_) => None,
     };
@@ -341,8 +348,8 @@ impl GpuRenderer {
     }
 
     /// The image size.
-    pub fn size(&self) -> crate::backend::ImageSize {
-        crate::backend::ImageSize::new(self.width, self.height)
+    pub fn size(&self) -> crate::frame::ImageSize {
+        crate::frame::ImageSize::new(self.width, self.height)
     }
 
     /// Frames accumulated.
@@ -385,7 +392,7 @@ impl GpuRenderer {
         if let Density::Noise(n) = &scene.medium.density {
             self.ctx.queue.write_buffer(&self.perm_buf, 0, bytemuck::cast_slice(&n.permutation()));
         }
-        let unchanged = match (&self.majorant_buf.0, &scene.majorant) {
+        let unchanged = match (&self.majorant_buf.0, &scene.medium.majorant) {
             (Some(a), Majorant::Grid(b)) => Arc::ptr_eq(a, b),
             _ => false,
         };

@@ -4,7 +4,8 @@
 
 use super::gpu_types::{GridParams, SceneParams};
 use crate::density::{Density, Grid};
-use crate::render_scene::{Majorant, RenderScene};
+use crate::medium::Majorant;
+use crate::render_scene::RenderScene;
 use crate::scene::Termination;
 use crate::shape::Shape;
 
@@ -48,7 +49,7 @@ pub fn scene_params(scene: &RenderScene, width: u32, height: u32) -> SceneParams
         sigma_s: m.sigma_s.to_array(),
         light_steps: s.light_steps,
         sigma_t: m.sigma_t.to_array(),
-        g: m.g,
+        g: m.phase.g(),
         emission: m.emission.as_ref().map_or(glam::Vec3::ZERO, |e| e.factor()).to_array(),
         density: 0.0,
         dir_to_light: scene.light.dir_to_light.to_array(),
@@ -87,8 +88,8 @@ pub fn scene_params(scene: &RenderScene, width: u32, height: u32) -> SceneParams
         p.light_depth = grid_params(l);
     }
     p.max_bounces = s.max_bounces;
-    p.sigma_scale = m.sigma_t.max_element() * s.majorant_scale;
-    match &scene.majorant {
+    p.sigma_scale = m.sigma_bar_scale();
+    match &m.majorant {
         Majorant::Uniform(c) => {
             p.majorant_max = c.max;
             p.majorant_min = c.min;
@@ -122,7 +123,7 @@ pub fn scene_params(scene: &RenderScene, width: u32, height: u32) -> SceneParams
 /// The majorant cells to upload, (max, min) per cell: the grid's, or the one
 /// cell of a uniform bound.
 pub fn majorant_cells(scene: &RenderScene) -> Vec<[f32; 2]> {
-    match &scene.majorant {
+    match &scene.medium.majorant {
         Majorant::Uniform(c) => vec![[c.max, c.min]],
         Majorant::Grid(g) => g.cells().to_vec(),
     }

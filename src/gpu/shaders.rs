@@ -1,7 +1,7 @@
 //! The WGSL sources, embedded at build time and composed into modules.
 //!
 //! How it works: WGSL has no includes, so each module is the concatenation of the
-//! generated prelude ([`crate::limits::wgsl_prelude`]: the constants Rust and WGSL
+//! generated prelude ([`super::prelude::wgsl_prelude`]: the constants Rust and WGSL
 //! share, written from the Rust values) and the shared pieces it needs (structs,
 //! RNG, phase function, noise, shapes, grids), followed by its entry points.
 //! Module-scope declarations in WGSL may be used before they appear, so a piece
@@ -17,7 +17,7 @@ macro_rules! shader {
 }
 
 fn compose(pieces: &[&str]) -> String {
-    let mut s = crate::limits::wgsl_prelude();
+    let mut s = super::prelude::wgsl_prelude();
     for p in pieces {
         s.push_str(p);
     }

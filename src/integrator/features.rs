@@ -1,15 +1,18 @@
 //! Which parts of the marcher a scene needs, decided once for both backends.
 //!
-//! How it works: [`KernelFeatures::for_scene`] reads a [`RenderScene`]: the
-//! density source (constant, noise or grid), the light strategy (closed form for a
+//! How it works: [`KernelFeatures::for_scene`] reads a [`RenderScene`] into what
+//! both integrators share ([`SharedFeatures`]: the shape, the density source,
+//! whether the medium scatters and emits, HG or isotropic, the environment, pixel
+//! jitter and the sampler) and the integrator chosen, with what only it reads
+//! ([`IntegratorFeatures`]: the ray marcher's light strategy (closed form for a
 //! homogeneous medium, the baked light depth where the scene has one, marched
-//! otherwise), whether the medium scatters and emits, whether the phase function
-//! is HG or isotropic, and the integrator switches. The CPU dispatches on the
-//! result (`integrator::dispatch`); the GPU turns it into pipeline-overridable
-//! constants (`gpu::pipeline_constants`) and keys its pipeline cache with it. With
-//! [`KernelPath::General`] it keeps only what changes the image (the density
-//! source, shape, light bake and integrator switches) and turns everything else
-//! on, so benchmarks can measure what specialising saves.
+//! otherwise), termination, direction, quadrature, jitter and skipping; volpath's
+//! shadow-ray estimator). Both backends specialise on the result and on nothing
+//! else: the CPU monomorphises its loops on it ([`super::trace`]); the GPU turns
+//! it into pipeline-overridable constants (`gpu::pipeline_constants`) and keys its
+//! pipeline cache with it. With [`KernelPath::General`] it keeps only what changes
+//! the image (the density source, shape, light bake and integrator switches) and
+//! turns everything else on, so benchmarks can measure what specialising saves.
 
 use crate::density::Density;
 use crate::emission::EmissionKind;
@@ -30,35 +33,45 @@ pub enum KernelPath {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum DensityKind {
     /// Homogeneous: no lookup.
-    Constant = 0,
+    Constant,
     /// Procedural fBm noise.
-    Noise = 1,
+    Noise,
     /// A voxel grid (from a file or baked).
-    Grid = 2,
+    Grid,
     /// A sparse grid of bricks (an OpenVDB file).
-    Sparse = 3,
+    Sparse,
 }
 
 /// How transmittance toward the light is found.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum LightKind {
     /// exp(-sigma_t d chord): homogeneous media.
-    ClosedForm = 0,
+    ClosedForm,
     /// Marched with `light_steps` samples.
-    Marched = 1,
+    Marched,
     /// Looked up in the baked optical-depth grid.
-    Baked = 2,
+    Baked,
 }
 
-/// The specialisation of the render pipeline.
+/// The specialisation of the render pipeline: what both integrators share, and
+/// the integrator chosen with its own features. The variant of
+/// [`Self::integrator`] is the one choice of integrator: [`super::trace`] and
+/// the GPU's `VOLPATH` constant both read it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct KernelFeatures {
+    /// What both integrators read.
+    pub shared: SharedFeatures,
+    /// The integrator and what only it reads.
+    pub integrator: IntegratorFeatures,
+}
+
+/// What both integrators read.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct SharedFeatures {
     /// Box volume (else sphere).
     pub shape_box: bool,
     /// Density source.
     pub density: DensityKind,
-    /// Light transmittance strategy.
-    pub light: LightKind,
     /// The medium scatters (sigma_s > 0).
     pub scatter: bool,
     /// The medium emits.
@@ -67,6 +80,28 @@ pub struct KernelFeatures {
     pub emission: EmissionKind,
     /// Henyey-Greenstein (else isotropic).
     pub hg: bool,
+    /// Jittered positions in pixels.
+    pub pixel_jitter: bool,
+    /// The background lights the medium (an environment light).
+    pub env: bool,
+    /// How the random numbers relate across frames and pixels.
+    pub sampler: crate::rng::SamplerKind,
+}
+
+/// The integrator, with the features only it reads.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum IntegratorFeatures {
+    /// The single-scattering ray marcher.
+    RayMarch(RayMarchFeatures),
+    /// Null-scattering path tracing.
+    Volpath(VolpathFeatures),
+}
+
+/// What only the ray marcher reads.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct RayMarchFeatures {
+    /// Light transmittance strategy.
+    pub light: LightKind,
     /// Early termination.
     pub termination: Termination,
     /// Backward marching.
@@ -75,21 +110,41 @@ pub struct KernelFeatures {
     pub energy_conserving: bool,
     /// Jittered samples along rays.
     pub jitter: bool,
-    /// Jittered positions in pixels.
-    pub pixel_jitter: bool,
-    /// Which integrator runs.
-    pub integrator: IntegratorKind,
-    /// The background lights the medium (an environment light).
-    pub env: bool,
-    /// How the random numbers relate across frames and pixels.
-    pub sampler: crate::rng::SamplerKind,
-    /// The ray marcher skips subsegments in empty majorant cells (a heterogeneous
-    /// density whose majorant grid has enough empty cells; the CPU only, the
-    /// GPU marches every subsegment, for the same image).
+    /// Skip subsegments in empty majorant cells (a heterogeneous density whose
+    /// majorant grid has enough empty cells; the CPU only, the GPU marches
+    /// every subsegment, for the same image).
     pub skip_empty: bool,
-    /// Shadow-ray transmittance estimator (volpath, heterogeneous media; else
-    /// always `Ratio`, so that it never splits the pipeline cache for nothing).
+}
+
+impl RayMarchFeatures {
+    /// The quadrature these features name.
+    pub fn quadrature(&self) -> Quadrature {
+        if self.energy_conserving { Quadrature::EnergyConserving } else { Quadrature::Riemann }
+    }
+
+    /// What a volpath pipeline sets the ray marcher's constants to (it never
+    /// reads them; fixed values keep its pipeline cache to one entry).
+    pub const UNUSED: Self = Self {
+        light: LightKind::Marched,
+        termination: Termination::None,
+        backward: false,
+        energy_conserving: true,
+        jitter: true,
+        skip_empty: false,
+    };
+}
+
+/// What only volpath reads.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct VolpathFeatures {
+    /// Shadow-ray transmittance estimator (heterogeneous media; else always
+    /// `Ratio`, so that it never splits the pipeline cache for nothing).
     pub estimator: TransmittanceEstimator,
+}
+
+impl VolpathFeatures {
+    /// What a ray-marching pipeline sets volpath's constants to.
+    pub const UNUSED: Self = Self { estimator: TransmittanceEstimator::Ratio };
 }
 
 impl KernelFeatures {
@@ -104,67 +159,97 @@ impl KernelFeatures {
             Density::Sparse(_) => DensityKind::Sparse,
         };
         let baked = scene.light_depth.is_some();
-        let base = Self {
+        let specialized = path == KernelPath::Specialized;
+        let shared = SharedFeatures {
             shape_box: matches!(scene.shape, crate::shape::Shape::Box { .. }),
             density,
-            light: LightKind::Marched,
-            scatter: true,
-            emit: true,
+            // The general kernel does every feature's work.
+            scatter: !specialized || m.scatters(),
+            emit: !specialized || m.emission.is_some(),
             emission: m.emission.as_ref().map_or(EmissionKind::Constant, |e| e.kind()),
-            hg: true,
-            termination: s.termination,
-            backward: s.march == March::Backward,
-            energy_conserving: s.quadrature == Quadrature::EnergyConserving,
-            jitter: s.jitter,
+            hg: !specialized || !matches!(m.phase, crate::medium::phase::PhaseFunction::Isotropic),
             pixel_jitter: s.pixel_jitter,
-            integrator: s.integrator,
-            env: scene.background_lights,
+            // Nothing to light, or nothing lit: the environment costs nothing.
+            env: scene.background_lights && (!specialized || (m.scatters() && scene.background.max_element() > 0.0)),
             sampler: s.sampler,
-            skip_empty: s.skip_empty
-                && s.integrator == IntegratorKind::RayMarch
-                && matches!(&scene.majorant, crate::render_scene::Majorant::Grid(g)
-                    if g.empty_fraction() >= crate::limits::SKIP_EMPTY_MIN_FRACTION),
-            estimator: if s.integrator == IntegratorKind::Volpath && density != DensityKind::Constant {
-                s.transmittance
-            } else {
-                TransmittanceEstimator::Ratio
-            },
         };
-        match path {
-            KernelPath::General => Self { light: if baked { LightKind::Baked } else { LightKind::Marched }, ..base },
-            KernelPath::Specialized => Self {
-                light: match (density, baked) {
-                    (DensityKind::Constant, _) => LightKind::ClosedForm,
-                    (_, true) => LightKind::Baked,
-                    (_, false) => LightKind::Marched,
+        let integrator = match s.integrator {
+            IntegratorKind::RayMarch => IntegratorFeatures::RayMarch(RayMarchFeatures {
+                light: match (density, baked, specialized) {
+                    (DensityKind::Constant, _, true) => LightKind::ClosedForm,
+                    (_, true, _) => LightKind::Baked,
+                    (_, false, _) => LightKind::Marched,
                 },
-                scatter: m.scatters(),
-                emit: m.emission.is_some(),
-                hg: !matches!(m.phase, crate::phase::PhaseFunction::Isotropic),
-                // Nothing to light, or nothing lit: the environment costs nothing.
-                env: scene.background_lights && m.scatters() && scene.background.max_element() > 0.0,
-                ..base
-            },
+                termination: s.termination,
+                backward: s.march == March::Backward,
+                energy_conserving: s.quadrature == Quadrature::EnergyConserving,
+                jitter: s.jitter,
+                skip_empty: s.skip_empty
+                    && matches!(&m.majorant, crate::medium::Majorant::Grid(g)
+                        if g.empty_fraction() >= crate::limits::SKIP_EMPTY_MIN_FRACTION),
+            }),
+            IntegratorKind::Volpath => IntegratorFeatures::Volpath(VolpathFeatures {
+                estimator: if density != DensityKind::Constant {
+                    s.transmittance
+                } else {
+                    TransmittanceEstimator::Ratio
+                },
+            }),
+        };
+        Self { shared, integrator }
+    }
+
+    /// Which integrator runs.
+    pub fn integrator_kind(&self) -> IntegratorKind {
+        match self.integrator {
+            IntegratorFeatures::RayMarch(_) => IntegratorKind::RayMarch,
+            IntegratorFeatures::Volpath(_) => IntegratorKind::Volpath,
+        }
+    }
+
+    /// The ray marcher's features, or [`RayMarchFeatures::UNUSED`] under volpath.
+    pub fn ray_march(&self) -> RayMarchFeatures {
+        match self.integrator {
+            IntegratorFeatures::RayMarch(r) => r,
+            IntegratorFeatures::Volpath(_) => RayMarchFeatures::UNUSED,
+        }
+    }
+
+    /// volpath's features, or [`VolpathFeatures::UNUSED`] under the ray marcher.
+    pub fn volpath(&self) -> VolpathFeatures {
+        match self.integrator {
+            IntegratorFeatures::Volpath(v) => v,
+            IntegratorFeatures::RayMarch(_) => VolpathFeatures::UNUSED,
         }
     }
 }
 
 impl std::fmt::Display for KernelFeatures {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let s = &self.shared;
+        if let IntegratorFeatures::Volpath(_) = self.integrator {
+            write!(f, "volpath, ")?;
+        }
         write!(
             f,
-            "{}{} {:?} density, {:?} light{}{}{}{}, {:?} termination, {}, {}",
-            if self.integrator == IntegratorKind::Volpath { "volpath, " } else { "" },
-            if self.shape_box { "box" } else { "sphere" },
-            self.density,
-            self.light,
-            if self.scatter { ", scattering" } else { "" },
-            if self.emit { ", emission" } else { "" },
-            if self.hg { ", HG" } else { ", isotropic" },
-            if self.env { ", environment" } else { "" },
-            self.termination,
-            if self.backward { "backward" } else { "forward" },
-            if self.energy_conserving { "energy-conserving" } else { "Riemann" },
-        )
+            "{} {:?} density{}{}{}{}",
+            if s.shape_box { "box" } else { "sphere" },
+            s.density,
+            if s.scatter { ", scattering" } else { "" },
+            if s.emit { ", emission" } else { "" },
+            if s.hg { ", HG" } else { ", isotropic" },
+            if s.env { ", environment" } else { "" },
+        )?;
+        match self.integrator {
+            IntegratorFeatures::RayMarch(r) => write!(
+                f,
+                ", {:?} light, {:?} termination, {}, {}",
+                r.light,
+                r.termination,
+                if r.backward { "backward" } else { "forward" },
+                if r.energy_conserving { "energy-conserving" } else { "Riemann" },
+            ),
+            IntegratorFeatures::Volpath(v) => write!(f, ", {:?} shadow rays", v.estimator),
+        }
     }
 }

@@ -32,7 +32,9 @@
 use crate::camera::Ray;
 use crate::density::DensityField;
 use crate::limits::{MAX_DENSITY, SHADOW_ROULETTE_BELOW, SHADOW_ROULETTE_SURVIVE};
-use crate::majorant::{MajorantSegment, MajorantSource};
+use crate::medium::MediumView;
+use crate::medium::majorant::{MajorantSegment, MajorantSource};
+use crate::medium::sampling::exponential;
 use crate::rng::Cursor;
 use crate::scene::TransmittanceEstimator;
 use glam::Vec3;
@@ -83,26 +85,6 @@ pub trait TrackObserver {
 
 impl TrackObserver for () {}
 
-/// The medium as a tracker sees it.
-#[derive(Clone, Copy, Debug)]
-pub struct TrackedMedium<'a, D: ?Sized> {
-    /// The density field.
-    pub density: &'a D,
-    /// sigma_t at density 1.
-    pub sigma_t: Vec3,
-    /// What a majorant (a density) is multiplied by to give the sampling density:
-    /// max_c sigma_t(c) times `render.majorant_scale`.
-    pub sigma_scale: f32,
-}
-
-impl<D: DensityField + ?Sized> TrackedMedium<'_, D> {
-    /// The density at `p`, clamped as every lookup is.
-    #[inline]
-    pub fn density_at(&self, p: Vec3) -> f32 {
-        self.density.density(p).min(MAX_DENSITY)
-    }
-}
-
 /// Walks tentative collisions along [t0, t1] of `ray`: `sampling(segment)` is the
 /// segment's sampling density; every segment goes to `observer` (as `role`) and
 /// to `on_segment`; `collide(t, sigma, segment, rng, observer)` decides at each
@@ -151,13 +133,6 @@ pub fn track<M: MajorantSource, O: TrackObserver>(
     true
 }
 
-/// An optical depth with density exp(-tau): -ln(1 - u) for u in [0, 1), so
-/// finite (at most 16.6 for the 24-bit numbers of `rng`).
-#[inline]
-pub fn exponential(u: f32) -> f32 {
-    -(1.0 - u).ln()
-}
-
 /// Roulette on a shadow ray's running estimate: false kills the ray.
 #[inline]
 fn shadow_roulette(t: &mut Vec3, rng: &mut Cursor) -> bool {
@@ -175,7 +150,7 @@ fn shadow_roulette(t: &mut Vec3, rng: &mut Cursor) -> bool {
 /// Ratio tracking of T over `span` of `ray`.
 #[inline]
 pub fn ratio_tracking<D: DensityField + ?Sized, M: MajorantSource, O: TrackObserver>(
-    medium: &TrackedMedium<D>,
+    medium: &MediumView<D>,
     majorant: &M,
     ray: &Ray,
     span: (f32, f32),
@@ -189,7 +164,7 @@ pub fn ratio_tracking<D: DensityField + ?Sized, M: MajorantSource, O: TrackObser
 /// Delta tracking of T (binary for a grey medium) over `span` of `ray`.
 #[inline]
 pub fn delta_tracking<D: DensityField + ?Sized, M: MajorantSource, O: TrackObserver>(
-    medium: &TrackedMedium<D>,
+    medium: &MediumView<D>,
     majorant: &M,
     ray: &Ray,
     span: (f32, f32),
@@ -198,12 +173,11 @@ pub fn delta_tracking<D: DensityField + ?Sized, M: MajorantSource, O: TrackObser
     observer: &mut O,
 ) -> Vec3 {
     let mut tr = Vec3::ONE;
-    let scale = medium.sigma_scale;
     let through = track(
         majorant,
         ray,
         span,
-        |s| s.max * scale,
+        |s| medium.sigma_bar(s.max),
         rng,
         role,
         observer,
@@ -227,7 +201,7 @@ pub fn delta_tracking<D: DensityField + ?Sized, M: MajorantSource, O: TrackObser
 /// minorants as the control.
 #[inline]
 pub fn residual_ratio_tracking<D: DensityField + ?Sized, M: MajorantSource, O: TrackObserver>(
-    medium: &TrackedMedium<D>,
+    medium: &MediumView<D>,
     majorant: &M,
     ray: &Ray,
     span: (f32, f32),
@@ -243,7 +217,7 @@ pub fn residual_ratio_tracking<D: DensityField + ?Sized, M: MajorantSource, O: T
 /// tracking: a control of zero, with no work spent on it).
 #[inline]
 fn ratio_tracking_with<const CONTROL: bool, D: DensityField + ?Sized, M: MajorantSource, O: TrackObserver>(
-    medium: &TrackedMedium<D>,
+    medium: &MediumView<D>,
     majorant: &M,
     ray: &Ray,
     span: (f32, f32),
@@ -253,13 +227,12 @@ fn ratio_tracking_with<const CONTROL: bool, D: DensityField + ?Sized, M: Majoran
 ) -> Vec3 {
     let mut tr = Vec3::ONE;
     let mut control_depth = 0.0f32;
-    let scale = medium.sigma_scale;
     let max_sigma_t = medium.sigma_t.max_element();
     // The sampling density: the majorant's, less the control's (minorant * max
     // sigma_t) for the residual. The majorant scale applies to the majorant alone,
     // so a scale of 1 on a homogeneous segment leaves the residual nothing to sample.
     let sampling = |s: &MajorantSegment| {
-        if CONTROL { (s.max * scale - s.min * max_sigma_t).max(0.0) } else { s.max * scale }
+        if CONTROL { (medium.sigma_bar(s.max) - s.min * max_sigma_t).max(0.0) } else { medium.sigma_bar(s.max) }
     };
     let alive = track(
         majorant,
@@ -288,7 +261,7 @@ fn ratio_tracking_with<const CONTROL: bool, D: DensityField + ?Sized, M: Majoran
         return Vec3::ZERO;
     }
     if CONTROL {
-        tr *= crate::integrator::quadrature::attenuation(medium.sigma_t * control_depth.min(MAX_DENSITY));
+        tr *= crate::medium::attenuation(medium.sigma_t * control_depth.min(MAX_DENSITY));
     }
     tr
 }
@@ -298,7 +271,7 @@ fn ratio_tracking_with<const CONTROL: bool, D: DensityField + ?Sized, M: Majoran
 #[allow(clippy::too_many_arguments)]
 pub fn transmittance<D: DensityField + ?Sized, M: MajorantSource, O: TrackObserver>(
     estimator: TransmittanceEstimator,
-    medium: &TrackedMedium<D>,
+    medium: &MediumView<D>,
     majorant: &M,
     ray: &Ray,
     span: (f32, f32),
@@ -319,11 +292,25 @@ pub fn transmittance<D: DensityField + ?Sized, M: MajorantSource, O: TrackObserv
 mod tests {
     use super::*;
     use crate::density::{ConstantDensity, Grid, optical_depth};
-    use crate::majorant::{ConstantMajorant, MajorantGrid};
+    use crate::medium::majorant::{ConstantMajorant, MajorantGrid};
     use crate::rng::PixelSampler;
     use crate::shape::Shape;
     use glam::UVec3;
     use std::sync::Arc;
+
+    /// A medium of extinction `sigma_t` as the trackers see it
+    /// (only the density, sigma_t and the sampling scale matter to them).
+    fn tracked<D: DensityField + ?Sized>(density: &D, sigma_t: Vec3, sigma_scale: f32) -> MediumView<'_, D> {
+        MediumView {
+            density,
+            sigma_a: sigma_t,
+            sigma_s: Vec3::ZERO,
+            sigma_t,
+            sigma_scale,
+            phase: crate::medium::phase::PhaseFunction::Isotropic,
+            emission: None,
+        }
+    }
 
     /// Density a + b s at distance s along `ray` from its origin.
     struct Linear {
@@ -344,7 +331,7 @@ mod tests {
     /// Mean and standard error of `n` estimates (per channel), with independent streams.
     fn estimate<D: DensityField, M: MajorantSource>(
         e: TransmittanceEstimator,
-        medium: &TrackedMedium<D>,
+        medium: &MediumView<D>,
         majorant: &M,
         ray: &Ray,
         span: (f32, f32),
@@ -365,7 +352,7 @@ mod tests {
 
     fn check_unbiased<D: DensityField, M: MajorantSource>(
         what: &str,
-        medium: &TrackedMedium<D>,
+        medium: &MediumView<D>,
         majorant: &M,
         ray: &Ray,
         span: (f32, f32),
@@ -403,7 +390,7 @@ mod tests {
         let exact = (-sigma_t * d * len).exp();
         // A majorant twice the density, so that ratio and delta tracking have
         // null collisions to work with (a tight grey bound is exact at once).
-        let medium = TrackedMedium { density: &density, sigma_t, sigma_scale: sigma_t.max_element() * 2.0 };
+        let medium = tracked(&density, sigma_t, sigma_t.max_element() * 2.0);
         let [ratio, delta, residual] =
             check_unbiased("homogeneous", &medium, &ConstantMajorant::homogeneous(d), &ray(), span, exact);
         assert!(ratio < delta, "ratio tracking ({ratio}) should be less noisy than delta tracking ({delta})");
@@ -411,7 +398,7 @@ mod tests {
         // doubled majorant's residual: still better than plain ratio tracking.
         assert!(residual < ratio, "residual {residual} vs ratio {ratio}");
         // At scale 1, residual ratio tracking is exact: no collision at all.
-        let tight = TrackedMedium { sigma_scale: sigma_t.max_element(), ..medium };
+        let tight = MediumView { sigma_scale: sigma_t.max_element(), ..medium };
         let (mean, se) = estimate(
             TransmittanceEstimator::ResidualRatio,
             &tight,
@@ -429,7 +416,7 @@ mod tests {
         let (a, b, len) = (0.3f32, 1.2f32, 2.0f32);
         let density = Linear { ray: r, a, b };
         let sigma_t = Vec3::new(1.0, 0.6, 0.3);
-        let medium = TrackedMedium { density: &density, sigma_t, sigma_scale: sigma_t.max_element() };
+        let medium = tracked(&density, sigma_t, sigma_t.max_element());
         // exp(-sigma_t (a d + b d^2 / 2)) over [0, d].
         let exact = (-sigma_t * (a * len + b * len * len / 2.0)).exp();
         let bound = ConstantMajorant { max: a + b * len, min: a };
@@ -452,7 +439,7 @@ mod tests {
         let depth = optical_depth(grid.as_ref(), &r, span.0, span.1, 200_000, None) as f64;
         let sigma_t = Vec3::new(0.4, 0.7, 1.0);
         let exact = (-sigma_t.as_dvec3() * depth).exp().as_vec3();
-        let medium = TrackedMedium { density: grid.as_ref(), sigma_t, sigma_scale: sigma_t.max_element() };
+        let medium = tracked(grid.as_ref(), sigma_t, sigma_t.max_element());
         let [ratio, delta, residual] = check_unbiased("grid", &medium, &&majorant, &r, span, exact);
         assert!(ratio < delta, "ratio {ratio} vs delta {delta}");
         assert!(residual < ratio, "residual {residual} vs ratio {ratio}");

@@ -37,14 +37,15 @@
 //! scattering, the ray marcher's physics. Random numbers follow the layout of
 //! [`crate::rng`] (one stream per bounce and purpose).
 
-use super::features::KernelFeatures;
-use super::tracking::{Collision, RayRole, TrackObserver, TrackedMedium, track, transmittance};
+use super::features::{SharedFeatures, VolpathFeatures};
+use super::tracking::{Collision, RayRole, TrackObserver, track, transmittance};
 use crate::camera::Ray;
 use crate::density::{ConstantDensity, Density, DensityField};
 use crate::limits::PATH_ROULETTE_AFTER;
-use crate::majorant::{ConstantMajorant, MajorantSource};
-use crate::phase::{INV_4PI, henyey_greenstein, sample_henyey_greenstein};
-use crate::render_scene::{Majorant, RenderScene};
+use crate::medium::majorant::{ConstantMajorant, MajorantSource};
+use crate::medium::sampling::real_collision_probability;
+use crate::medium::{Majorant, MediumView};
+use crate::render_scene::RenderScene;
 use crate::rng::{Cursor, PATH_DIRECTION, PATH_ENV, PATH_FLIGHT, PATH_SHADOW, PixelSampler, path_stream};
 use crate::scene::TransmittanceEstimator;
 use crate::shape::Shape;
@@ -52,20 +53,13 @@ use glam::Vec3;
 
 /// What is fixed for a scene (the WGSL side's `VolpathParams` and constants).
 pub struct Volpath<'a, D: ?Sized, M> {
-    /// The medium as the trackers see it.
-    pub medium: TrackedMedium<'a, D>,
+    /// The medium with its density as a concrete type (coefficients, phase
+    /// function, emission).
+    pub medium: MediumView<'a, D>,
     /// The majorant.
     pub majorant: M,
     /// The volume.
     pub shape: Shape,
-    /// Absorption at density 1.
-    pub sigma_a: Vec3,
-    /// Scattering at density 1.
-    pub sigma_s: Vec3,
-    /// HG asymmetry; `None` for an isotropic medium.
-    pub hg: Option<f32>,
-    /// Emitted radiance, if the medium emits.
-    pub emission: Option<&'a crate::emission::Emission>,
     /// Toward the directional light.
     pub dir_to_light: Vec3,
     /// Its irradiance; zero skips next-event estimation.
@@ -89,17 +83,9 @@ impl<D: DensityField + ?Sized, M: MajorantSource> Volpath<'_, D, M> {
         };
         if D::CONSTANT {
             let d = self.medium.density_at(ray.origin);
-            return super::quadrature::attenuation(self.medium.sigma_t * (d * (span.1 - span.0)));
+            return crate::medium::attenuation(self.medium.sigma_t * (d * (span.1 - span.0)));
         }
         transmittance(self.estimator, &self.medium, &self.majorant, ray, span, rng, role, observer)
-    }
-
-    #[inline]
-    fn phase(&self, cos_theta: f32) -> f32 {
-        match self.hg {
-            Some(g) => henyey_greenstein(g, cos_theta),
-            None => INV_4PI,
-        }
     }
 
     /// Radiance arriving at the camera along `camera_ray`.
@@ -108,39 +94,38 @@ impl<D: DensityField + ?Sized, M: MajorantSource> Volpath<'_, D, M> {
         let mut beta = Vec3::ONE;
         let mut ray = *camera_ray;
         let mut bounce = 0u32;
-        let (sigma_a, sigma_s) = (self.sigma_a, self.sigma_s);
-        let sigma_t = self.medium.sigma_t;
+        let medium = &self.medium;
+        let sigma_t = medium.sigma_t;
         let mean_t = sigma_t.element_sum() / 3.0;
-        let scatters = sigma_s.max_element() > 0.0;
+        let scatters = medium.sigma_s.max_element() > 0.0;
         loop {
             let role = RayRole::Path { bounce };
             let scattered = match self.shape.intersect(&ray) {
                 None => None,
                 Some(span) => {
                     let mut rng = Cursor::new(sampler.stream(path_stream(bounce, PATH_FLIGHT)));
-                    let mut at = None;
+                    let mut vertex = None;
                     let mut absorbed = false;
-                    let scale = self.medium.sigma_scale;
                     track(
                         &self.majorant,
                         &ray,
                         span,
-                        |s| s.max * scale,
+                        |s| medium.sigma_bar(s.max),
                         &mut rng,
                         role,
                         observer,
                         |_| {},
                         |t, sigma_bar, _, rng, observer| {
                             let p = ray.at(t);
-                            let d = self.medium.density_at(p);
-                            if let Some(e) = self.emission {
-                                radiance += beta * (sigma_a * d) * e.radiance(p) / sigma_bar;
+                            let at = medium.at(p);
+                            if let Some(e) = medium.emission {
+                                radiance += beta * at.sigma_a * e.radiance(p) / sigma_bar;
                             }
                             // Real collisions scatter, weighted by the albedo, rather
                             // than being absorbed with probability P_a: the sample is
                             // not thrown away (emission is counted above either way).
                             // Only a medium that does not scatter at all absorbs.
-                            let p_real = (mean_t * d / sigma_bar).min(1.0);
+                            let p_real = real_collision_probability(mean_t * at.density, sigma_bar);
                             let (p_a, p_s) = if scatters { (0.0, p_real) } else { (p_real, 0.0) };
                             let p_n = 1.0 - p_a - p_s;
                             let u = rng.next();
@@ -149,13 +134,13 @@ impl<D: DensityField + ?Sized, M: MajorantSource> Volpath<'_, D, M> {
                                 observer.collision(role, t, Collision::Absorb);
                                 false
                             } else if u < p_a + p_s {
-                                beta *= (sigma_s * d) / (sigma_bar * p_s);
-                                at = Some(p);
+                                beta *= at.sigma_s / (sigma_bar * p_s);
+                                vertex = Some(p);
                                 observer.collision(role, t, Collision::Scatter);
                                 false
                             } else {
                                 // p_n > 0 here: u < 1 = p_a + p_s + p_n.
-                                beta *= (Vec3::splat(sigma_bar) - sigma_t * d).max(Vec3::ZERO) / (sigma_bar * p_n);
+                                beta *= (Vec3::splat(sigma_bar) - at.sigma_t).max(Vec3::ZERO) / (sigma_bar * p_n);
                                 observer.collision(role, t, Collision::Null);
                                 true
                             }
@@ -164,7 +149,7 @@ impl<D: DensityField + ?Sized, M: MajorantSource> Volpath<'_, D, M> {
                     if absorbed {
                         return radiance;
                     }
-                    at
+                    vertex
                 }
             };
             let Some(p) = scattered else {
@@ -184,7 +169,7 @@ impl<D: DensityField + ?Sized, M: MajorantSource> Volpath<'_, D, M> {
                 let mut rng = Cursor::new(sampler.stream(path_stream(b, PATH_SHADOW)));
                 let to_light = Ray { origin: p, dir: self.dir_to_light };
                 let tr = self.shadow(&to_light, &mut rng, RayRole::Shadow { bounce }, observer);
-                radiance += beta * self.phase(ray.dir.dot(self.dir_to_light)) * self.irradiance * tr;
+                radiance += beta * medium.phase.eval(ray.dir.dot(self.dir_to_light)) * self.irradiance * tr;
             }
             if bounce == self.max_bounces && !self.background_lights {
                 // No light arrives along a next direction that may not scatter again.
@@ -192,7 +177,7 @@ impl<D: DensityField + ?Sized, M: MajorantSource> Volpath<'_, D, M> {
             }
             let dir_rng = sampler.stream(path_stream(b, PATH_DIRECTION));
             let u = dir_rng.get_2d(0);
-            let dir = sample_henyey_greenstein(ray.dir, self.hg.unwrap_or(0.0), u.0, u.1);
+            let dir = medium.phase.sample(ray.dir, u.0, u.1);
             if bounce == self.max_bounces {
                 // The environment along that direction, by a shadow ray.
                 let mut rng = Cursor::new(sampler.stream(path_stream(b, PATH_ENV)));
@@ -216,35 +201,32 @@ impl<D: DensityField + ?Sized, M: MajorantSource> Volpath<'_, D, M> {
 /// volpath for `scene`: the density field and the majorant become concrete types.
 pub fn trace<O: TrackObserver>(
     scene: &RenderScene,
-    features: &KernelFeatures,
+    shared: &SharedFeatures,
+    features: &VolpathFeatures,
     ray: &Ray,
     sampler: &PixelSampler,
     observer: &mut O,
 ) -> Vec3 {
     let m = &scene.medium;
     let s = &scene.settings;
-    let sigma_scale = m.sigma_t.max_element() * s.majorant_scale;
+    let phase = m.phase_for(shared.hg);
     macro_rules! go {
         ($density:expr, $majorant:expr) => {
             Volpath {
-                medium: TrackedMedium { density: $density, sigma_t: m.sigma_t, sigma_scale },
+                medium: m.view($density, phase, shared.emit),
                 majorant: $majorant,
                 shape: scene.shape,
-                sigma_a: m.sigma_a,
-                sigma_s: m.sigma_s,
-                hg: features.hg.then_some(m.g),
-                emission: if features.emit { m.emission.as_ref() } else { None },
                 dir_to_light: scene.light.dir_to_light,
                 irradiance: scene.light.irradiance,
                 background: scene.background,
-                background_lights: features.env,
+                background_lights: shared.env,
                 max_bounces: s.max_bounces,
                 estimator: features.estimator,
             }
             .trace(ray, sampler, observer)
         };
     }
-    match (&m.density, &scene.majorant) {
+    match (&m.density, &m.majorant) {
         (Density::Constant(d), _) => go!(&ConstantDensity(*d), ConstantMajorant::homogeneous(*d)),
         (Density::Grid(g), Majorant::Grid(mg)) => go!(g.as_ref(), mg.as_ref()),
         (Density::Noise(n), Majorant::Grid(mg)) => go!(n.as_ref(), mg.as_ref()),

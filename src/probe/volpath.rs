@@ -15,11 +15,9 @@
 //! sigma_t / sigma_maj made them likely.
 
 use crate::camera::Ray;
-use crate::density::DensityField;
 use crate::integrator::tracking::{Collision, RayRole, TrackObserver};
-use crate::integrator::{KernelFeatures, KernelPath, volpath};
-use crate::limits::MAX_DENSITY;
-use crate::majorant::MajorantSegment;
+use crate::integrator::{self, KernelFeatures, KernelPath, MarchObserver};
+use crate::medium::majorant::MajorantSegment;
 use crate::render_scene::RenderScene;
 use glam::Vec3;
 
@@ -90,6 +88,11 @@ struct Recorder {
     other: u64,
 }
 
+/// The probe of a volpath pixel has no subsegments to record.
+impl MarchObserver for Recorder {
+    const OBSERVES: bool = false;
+}
+
 impl TrackObserver for Recorder {
     fn segment(&mut self, role: RayRole, s: &MajorantSegment, sigma: f32) {
         if role != CAMERA {
@@ -117,25 +120,21 @@ impl TrackObserver for Recorder {
 /// frames.
 pub fn probe_volpath(scene: &RenderScene, ray: &Ray, pixel: crate::probe::PixelPlace) -> (VolpathProbe, Vec3) {
     let features = KernelFeatures::for_scene(scene, KernelPath::Specialized);
+    debug_assert_eq!(features.integrator_kind(), crate::scene::IntegratorKind::Volpath);
     let mut rec = Recorder::default();
     let mut sum = Vec3::ZERO;
     for frame in 0..VOLPATH_PROBE_FRAMES {
         rec.frame = frame;
         rec.walked = 0;
         let sampler = pixel.sampler(scene, frame);
-        sum += volpath::trace(scene, &features, ray, &sampler, &mut rec);
+        sum += integrator::trace(scene, &features, ray, &sampler, &mut rec);
     }
     let sigma_t_max = scene.medium.sigma_t.max_element();
-    let density = &scene.medium.density;
+    let medium = scene.medium.view(&scene.medium.density, scene.medium.phase, false);
     let collisions = rec
         .collisions
         .iter()
-        .map(|&(t, frame, kind)| ProbeCollision {
-            t,
-            frame,
-            kind,
-            sigma_t: density.density(ray.at(t)).min(MAX_DENSITY) * sigma_t_max,
-        })
+        .map(|&(t, frame, kind)| ProbeCollision { t, frame, kind, sigma_t: medium.density_at(ray.at(t)) * sigma_t_max })
         .collect();
     let probe = VolpathProbe {
         frames: VOLPATH_PROBE_FRAMES,

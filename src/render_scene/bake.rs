@@ -4,7 +4,7 @@
 
 use crate::camera::Ray;
 use crate::density::{self, Density, DensityField, Grid, NoiseDensity, optical_depth};
-use crate::majorant::MajorantGrid;
+use crate::medium::majorant::MajorantGrid;
 use crate::scene::DensityDesc;
 use crate::shape::Shape;
 use glam::Vec3;

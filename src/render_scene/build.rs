@@ -1,17 +1,17 @@
 //! [`RenderScene::build`]: validation, density and light bakes, in that order.
 
 use super::bake::{BakeCache, LightBake};
-use super::validate::{
-    bake_fits, bake_res, build_density, build_shape, finite, in_range, int_in_range, point, rgb, steps,
-};
-use super::{DirectionalLight, IntegratorSettings, Majorant, Medium, RenderScene};
+use super::checks::{finite, in_range, int_in_range, point, rgb, steps};
+use super::validate::{bake_fits, bake_res, build_density, build_shape};
+use super::{DirectionalLight, IntegratorSettings, RenderScene};
 use crate::assets::AssetSource;
 use crate::camera::Camera;
 use crate::density::Density;
 use crate::error::SceneError;
 use crate::limits;
-use crate::majorant::ConstantMajorant;
-use crate::phase::PhaseFunction;
+use crate::medium::majorant::ConstantMajorant;
+use crate::medium::phase::PhaseFunction;
+use crate::medium::{Majorant, Medium};
 use crate::scene::Scene;
 
 impl RenderScene {
@@ -118,9 +118,9 @@ impl RenderScene {
             max_bounces: int_in_range("render.max_bounces", r.max_bounces, &limits::MAX_BOUNCES)?,
             transmittance: r.transmittance,
             majorant_res: int_in_range("render.majorant_res", r.majorant_res, &limits::MAJORANT_RES)?,
-            majorant_scale: in_range("render.majorant_scale", r.majorant_scale, &limits::MAJORANT_SCALE)?,
         };
-        in_range("render.exposure", r.exposure, &limits::EXPOSURE_STOPS)?;
+        let majorant_scale = in_range("render.majorant_scale", r.majorant_scale, &limits::MAJORANT_SCALE)?;
+        in_range("display.exposure", scene.display.exposure, &limits::EXPOSURE_STOPS)?;
         let bake_density = bake_res("render.bake_density", r.bake_density)?;
         let bake_light = bake_res("render.bake_light", r.bake_light)?;
 
@@ -163,14 +163,14 @@ impl RenderScene {
                 sigma_s,
                 sigma_t: sigma_a + sigma_s,
                 phase: PhaseFunction::from_g(g),
-                g,
                 emission,
                 density,
+                majorant,
+                majorant_scale,
             },
             light: DirectionalLight { dir_to_light, irradiance },
             background,
             background_lights: scene.background_lights,
-            majorant,
             settings,
             light_depth,
             density_report: vdb.map(|v| v.report),

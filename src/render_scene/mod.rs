@@ -10,6 +10,7 @@
 
 mod bake;
 mod build;
+mod checks;
 mod validate;
 pub mod vdb;
 
@@ -17,40 +18,13 @@ pub use bake::{BakeCache, bake_light_depth};
 pub use validate::build_shape;
 
 use crate::camera::Camera;
-use crate::density::{Density, Grid};
+use crate::density::Grid;
 use crate::limits::MAX_STEPS;
-use crate::majorant::{ConstantMajorant, MajorantGrid};
-use crate::phase::PhaseFunction;
+use crate::medium::{Majorant, Medium};
 use crate::scene::{IntegratorKind, March, Quadrature, Scene, Termination, TransmittanceEstimator};
 use crate::shape::Shape;
 use glam::Vec3;
 use std::sync::Arc;
-
-/// The medium's coefficients and density.
-#[derive(Clone, Debug)]
-pub struct Medium {
-    /// Absorption per unit length at density 1.
-    pub sigma_a: Vec3,
-    /// Scattering per unit length at density 1.
-    pub sigma_s: Vec3,
-    /// sigma_a + sigma_s.
-    pub sigma_t: Vec3,
-    /// Phase function (isotropic when g = 0).
-    pub phase: PhaseFunction,
-    /// HG asymmetry as given (the general path evaluates HG with it even at 0).
-    pub g: f32,
-    /// Emitted radiance Le, if the scene has emission.
-    pub emission: Option<crate::emission::Emission>,
-    /// The density field (a baked grid when the scene baked its noise).
-    pub density: Density,
-}
-
-impl Medium {
-    /// True when there is any scattering to compute.
-    pub fn scatters(&self) -> bool {
-        self.sigma_s.max_element() > 0.0
-    }
-}
 
 /// The directional light.
 #[derive(Clone, Copy, Debug)]
@@ -98,17 +72,6 @@ pub struct IntegratorSettings {
     pub transmittance: TransmittanceEstimator,
     /// Majorant cells along the longest axis.
     pub majorant_res: u32,
-    /// Factor on every majorant (>= 1).
-    pub majorant_scale: f32,
-}
-
-/// Bounds of the density for tracking (volpath; empty-space skipping).
-#[derive(Clone, Debug)]
-pub enum Majorant {
-    /// One bound everywhere: a homogeneous medium.
-    Uniform(ConstantMajorant),
-    /// A grid of per-cell bounds over the volume's bounds.
-    Grid(Arc<MajorantGrid>),
 }
 
 impl IntegratorSettings {
@@ -131,7 +94,7 @@ pub struct RenderScene {
     pub camera: Camera,
     /// The volume's boundary.
     pub shape: Shape,
-    /// The medium.
+    /// The medium (its majorant included).
     pub medium: Medium,
     /// The light.
     pub light: DirectionalLight,
@@ -139,8 +102,6 @@ pub struct RenderScene {
     pub background: Vec3,
     /// The background is an environment that lights the medium too.
     pub background_lights: bool,
-    /// Bounds of the density, cell by cell.
-    pub majorant: Majorant,
     /// Integrator settings.
     pub settings: IntegratorSettings,
     /// The baked light depth: optical depth toward the light per unit of
@@ -183,10 +144,10 @@ impl RenderScene {
         if self.settings.integrator != IntegratorKind::Volpath {
             return None;
         }
-        let Majorant::Grid(g) = &self.majorant else { return None };
+        let Majorant::Grid(g) = &self.medium.majorant else { return None };
         let (lo, hi) = g.bounds_box();
         let diagonal = (hi - lo).length();
-        let sigma_bar = g.max_value() * self.medium.sigma_t.max_element() * self.settings.majorant_scale;
+        let sigma_bar = g.max_value() * self.medium.sigma_bar_scale();
         Some((sigma_bar * diagonal, sigma_bar, diagonal))
     }
 }
@@ -202,7 +163,7 @@ mod tests {
             assert!(e.contains(key) && e.contains("268435456"), "{e}");
         }
         // 645^3 fits, 646^3 does not (the noise preset's volume is a cube).
-        let shape = load_preset("scratchapixel_noise", &[]).unwrap().built.shape;
+        let shape = load_preset("scratchapixel_noise", &[]).unwrap().shape;
         assert!(super::validate::bake_fits("k", 645, shape).is_ok());
         assert!(super::validate::bake_fits("k", 646, shape).is_err());
     }
@@ -210,7 +171,7 @@ mod tests {
     #[test]
     fn volpath_warns_only_where_tracking_would_crawl() {
         for (name, _) in crate::presets::PRESETS {
-            let built = load_preset(name, &["render.integrator=volpath".into()]).unwrap().built;
+            let built = load_preset(name, &["render.integrator=volpath".into()]).unwrap();
             let depth = built.volpath_optical_depth().map_or(0.0, |d| d.0);
             eprintln!("{name}: majorant optical depth across the volume {depth:.1}");
             // Every preset is below a hundredth of the threshold.
@@ -218,7 +179,7 @@ mod tests {
             assert!(built.warnings().is_empty(), "{name}: {:?}", built.warnings());
         }
         let dense = |set: &str| {
-            load_preset("baked_cloud", &["render.integrator=volpath".into(), set.into()]).unwrap().built.warnings()
+            load_preset("baked_cloud", &["render.integrator=volpath".into(), set.into()]).unwrap().warnings()
         };
         let w = dense("medium.sigma_a=1e8");
         assert_eq!(w.len(), 1, "{w:?}");
@@ -226,7 +187,7 @@ mod tests {
         assert!(w[0].contains("is 3.28e9 "), "{w:?}");
         assert_eq!(dense("render.majorant_scale=1e6").len(), 1);
         // The ray marcher's cost does not grow with the depth: no warning.
-        let marched = load_preset("baked_cloud", &["medium.sigma_a=1e8".into()]).unwrap().built;
+        let marched = load_preset("baked_cloud", &["medium.sigma_a=1e8".into()]).unwrap();
         assert!(marched.warnings().is_empty());
     }
 }

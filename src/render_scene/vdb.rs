@@ -179,7 +179,7 @@ pub fn load_emission(
             Emission::Blackbody { temperature: sparse, scale, offset, intensity, table }
         }
         EmissionDesc::GridScale(gs) => {
-            let color = super::validate::rgb("medium.emission.color", &gs.color)?;
+            let color = super::checks::rgb("medium.emission.color", &gs.color)?;
             Emission::GridScale { grid: sparse, color }
         }
         EmissionDesc::Constant(_) => return Err(no_grid()),

@@ -11,7 +11,49 @@ use crate::error::SceneError;
 
 /// Parses scene TOML. `origin` names the text in messages (a path or a preset name).
 pub fn parse_scene(text: &str, origin: &str) -> Result<Scene, SceneError> {
-    toml::from_str(text).map_err(|e| SceneError::Parse { origin: origin.to_owned(), message: e.to_string() })
+    let scene: Scene =
+        toml::from_str(text).map_err(|e| SceneError::Parse { origin: origin.to_owned(), message: e.to_string() })?;
+    if scene.render.exposure.is_none() && scene.render.tonemap.is_none() {
+        return Ok(scene);
+    }
+    let table: toml::Table =
+        toml::from_str(text).map_err(|e| SceneError::Parse { origin: origin.to_owned(), message: e.to_string() })?;
+    move_old_display_keys(scene, &table)
+}
+
+/// `render.exposure` and `render.tonemap`, the old names of `display.exposure`
+/// and `display.tonemap`, moved to `[display]`; `written` is the TOML the scene
+/// came from. A scene that gives both names of one key with different values
+/// is refused: neither can be taken as the one the user meant.
+fn move_old_display_keys(mut scene: Scene, written: &toml::Table) -> Result<Scene, SceneError> {
+    let given = |key: &str| written.get("display").and_then(|d| d.get(key)).is_some();
+    if let Some(e) = scene.render.exposure.take() {
+        if given("exposure") && scene.display.exposure != e {
+            return Err(SceneError::invalid(
+                "render.exposure",
+                e,
+                format!(
+                    "is the old name of display.exposure, which the scene also sets (to {}): keep display.exposure",
+                    scene.display.exposure
+                ),
+            ));
+        }
+        scene.display.exposure = e;
+    }
+    if let Some(t) = scene.render.tonemap.take() {
+        if given("tonemap") && scene.display.tonemap != t {
+            return Err(SceneError::invalid(
+                "render.tonemap",
+                t,
+                format!(
+                    "is the old name of display.tonemap, which the scene also sets (to {:?}): keep display.tonemap",
+                    scene.display.tonemap
+                ),
+            ));
+        }
+        scene.display.tonemap = t;
+    }
+    Ok(scene)
 }
 
 /// Parses scene TOML and applies `overrides`, each `key.path=value` where value is
@@ -28,13 +70,14 @@ pub fn parse_scene_with_overrides(text: &str, origin: &str, overrides: &[String]
     for o in overrides {
         apply_override(&mut table, o)?;
     }
-    toml::Value::Table(table).try_into().map_err(|e: toml::de::Error| {
+    let scene = toml::Value::Table(table.clone()).try_into().map_err(|e: toml::de::Error| {
         // A misspelt name already has serde's best message; look further only
         // where the type was wrong.
         let named = (!e.message().starts_with("unknown variant")).then(|| named_choice_error(&base, overrides));
         let (setting, message) = named.flatten().unwrap_or_else(|| (overrides.join(" "), e.message().to_owned()));
         SceneError::Override { setting, message }
-    })
+    })?;
+    move_old_display_keys(scene, &table)
 }
 
 /// For overrides that failed: the one that gave a number or a boolean to a key
@@ -70,7 +113,12 @@ pub fn apply_overrides(scene: &Scene, overrides: &[String]) -> Result<Scene, Sce
 fn apply_override(table: &mut toml::Table, setting: &str) -> Result<(), SceneError> {
     let bad = |message: &str| SceneError::Override { setting: setting.to_owned(), message: message.to_owned() };
     let (path, raw) = setting.split_once('=').ok_or_else(|| bad("expected KEY=VALUE"))?;
-    let keys: Vec<&str> = path.trim().split('.').map(str::trim).collect();
+    let mut keys: Vec<&str> = path.trim().split('.').map(str::trim).collect();
+    // The old names of the display keys set the new ones: an override wins
+    // over the file, whichever name either uses.
+    if let ["render", key @ ("exposure" | "tonemap")] = keys[..] {
+        keys = vec!["display", key];
+    }
     if keys.iter().any(|k| k.is_empty()) {
         return Err(bad("empty key in the path"));
     }
@@ -158,6 +206,32 @@ mod tests {
     }
 
     #[test]
+    fn the_old_display_keys_still_read_and_set_the_new_ones() {
+        use crate::scene::Tonemap;
+        let old = parse_scene("[render]\nexposure = 1.5\ntonemap = \"reinhard\"\n", "t").unwrap();
+        assert_eq!((old.display.exposure, old.display.tonemap), (1.5, Tonemap::Reinhard));
+        assert_eq!((old.render.exposure, old.render.tonemap), (None, None));
+        // Written back, only the new names appear.
+        let text = old.to_toml().unwrap();
+        assert!(text.contains("[display]") && !text.contains("[render]\nexposure"), "{text}");
+        assert_eq!(parse_scene(&text, "t").unwrap(), old);
+        // Both names with one value: fine; with two: refused, naming both.
+        let same = "[render]\nexposure = 2.0\n[display]\nexposure = 2.0\n";
+        assert_eq!(parse_scene(same, "t").unwrap().display.exposure, 2.0);
+        let e = parse_scene("[render]\nexposure = 1.0\n[display]\nexposure = 2.0\n", "t").unwrap_err().to_string();
+        assert!(e.contains("render.exposure") && e.contains("display.exposure"), "{e}");
+        let e = parse_scene("[render]\ntonemap = \"clamp\"\n[display]\ntonemap = \"reinhard\"\n", "t")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("render.tonemap") && e.contains("display.tonemap"), "{e}");
+        // An override by the old name sets the new key, over what the file says.
+        let s = parse_scene_with_overrides("[display]\nexposure = 2.0\n", "t", &["render.exposure=-1".into()]).unwrap();
+        assert_eq!(s.display.exposure, -1.0);
+        let s = parse_scene_with_overrides("", "t", &["display.tonemap=reinhard".into()]).unwrap();
+        assert_eq!(s.display.tonemap, Tonemap::Reinhard);
+    }
+
+    #[test]
     fn a_number_for_a_named_choice_lists_the_names() {
         for (o, names) in
             [("render.tonemap=1", "`clamp` or `reinhard`"), ("render.march=true", "`forward` or `backward`")]
@@ -201,8 +275,8 @@ mod tests {
     #[test]
     fn integers_beyond_i64_are_numbers_not_words() {
         // `--set render.exposure=1e19` written out; its range is checked later.
-        let s = parse_scene_with_overrides("", "t", &["render.exposure=10000000000000000000".into()]).unwrap();
-        assert_eq!(s.render.exposure, 1e19);
+        let s = parse_scene_with_overrides("", "t", &["display.exposure=10000000000000000000".into()]).unwrap();
+        assert_eq!(s.display.exposure, 1e19);
         let e = parse_scene_with_overrides("", "t", &["render.steps=100000000000000000000".into()]).unwrap_err();
         assert!(!e.to_string().contains("string"), "{e}");
         // Words Rust would read as floats stay words (a grid may be named "007").

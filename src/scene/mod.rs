@@ -37,8 +37,22 @@ pub struct Scene {
     pub medium: MediumDesc,
     /// The directional light.
     pub light: LightDesc,
-    /// Integrator and output settings.
+    /// Integrator settings.
     pub render: RenderSettings,
+    /// How the linear image is shown and written to PNG (never what is rendered).
+    pub display: DisplayDesc,
+}
+
+/// `[display]`: exposure and tone map, applied to the linear image when it is
+/// shown or written to PNG; EXR stays linear and ignores both. Changing them
+/// never restarts accumulation.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DisplayDesc {
+    /// Exposure in stops: radiance is multiplied by 2^exposure; default 0.
+    pub exposure: f64,
+    /// Tone map after exposure; default `"clamp"`.
+    pub tonemap: Tonemap,
 }
 
 impl Default for Rgb {
@@ -221,7 +235,7 @@ pub enum Tonemap {
     Reinhard,
 }
 
-/// `[render]`: integrator settings and display settings.
+/// `[render]`: integrator settings.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct RenderSettings {
@@ -274,10 +288,13 @@ pub struct RenderSettings {
     /// Multiplies every majorant (>= 1): a looser bound, the same image, more null
     /// collisions. A teaching and testing knob; default 1.
     pub majorant_scale: f64,
-    /// PNG exposure in stops: radiance is multiplied by 2^exposure; default 0.
-    pub exposure: f64,
-    /// PNG tone map; default `"clamp"`.
-    pub tonemap: Tonemap,
+    /// The old name of `display.exposure`, still read (and moved there when
+    /// the scene is loaded, so it is `None` in every loaded scene).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub exposure: Option<f64>,
+    /// The old name of `display.tonemap`, still read (see `exposure`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tonemap: Option<Tonemap>,
 }
 
 impl Default for RenderSettings {
@@ -303,8 +320,8 @@ impl Default for RenderSettings {
             transmittance: TransmittanceEstimator::Ratio,
             majorant_res: 32,
             majorant_scale: 1.0,
-            exposure: 0.0,
-            tonemap: Tonemap::Clamp,
+            exposure: None,
+            tonemap: None,
         }
     }
 }

@@ -27,7 +27,6 @@
 use crate::assets::AssetSource;
 use crate::backend::cpu::render_image;
 use crate::error::SceneError;
-use crate::phase::henyey_greenstein;
 use crate::render_scene::{BakeCache, RenderScene};
 use crate::scene::{DensityDesc, IntegratorKind, Scene, Termination};
 use glam::Vec3;
@@ -187,8 +186,8 @@ pub fn run_case_with(
             max_value = max_value.max(v.max_element());
             let ray = built.camera.ray(x as f32 + 0.5, y as f32 + 0.5, width, height);
             if bounded {
-                let bound = built.background
-                    + henyey_greenstein(m.g, ray.dir.dot(built.light.dir_to_light)) * built.light.irradiance;
+                let bound =
+                    built.background + m.phase.eval(ray.dir.dot(built.light.dir_to_light)) * built.light.irradiance;
                 above += (!v.cmple(bound * (1.0 + 1e-5) + 1e-6).all()) as usize;
             }
             let expected =

@@ -28,7 +28,7 @@ use super::state::{CompareState, Notice, OutputSettings, ProbeState, SceneEdit, 
 use super::status_ui::{Status, status_ui};
 use super::welcome_ui::{WelcomeChoice, welcome_ui};
 use super::worker::{GpuTarget, ShownImage, WorkerEvent};
-use crate::assets::AssetSource;
+use crate::SceneSource;
 use crate::backend::Backend;
 use crate::display::{CompareMode, DisplaySettings};
 use crate::output::RgbImage;
@@ -42,12 +42,10 @@ use std::time::{Instant, SystemTime, UNIX_EPOCH};
 /// How the viewer starts.
 #[derive(Clone, Debug)]
 pub struct ViewerOptions {
-    /// The scene.
+    /// The scene as described (overrides applied).
     pub scene: Scene,
-    /// Where its grid paths resolve.
-    pub assets: AssetSource,
-    /// A name for the status bar (file path or preset).
-    pub source_label: String,
+    /// Where it came from (its grid paths resolve there; the status bar names it).
+    pub source: SceneSource,
     /// Render resolution.
     pub width: u32,
     /// Render resolution.
@@ -71,12 +69,15 @@ pub struct ViewerOptions {
 impl ViewerOptions {
     /// Options for an embedded preset at 512x512, screenshots in the current folder.
     pub fn preset(name: &str) -> Result<Self, crate::LoadError> {
-        let text = crate::presets::preset_text(name)?;
-        let scene = crate::scene::load::parse_scene(text, name)?;
+        Self::new(SceneSource::preset(name))
+    }
+
+    /// Options for the scene `source` describes at 512x512, screenshots in the
+    /// current folder, on the GPU.
+    pub fn new(source: SceneSource) -> Result<Self, crate::LoadError> {
         Ok(Self {
-            scene,
-            assets: AssetSource::Embedded,
-            source_label: format!("preset {name}"),
+            scene: source.describe(&[])?,
+            source,
             width: 512,
             height: 512,
             screenshot_dir: PathBuf::from("."),
@@ -115,10 +116,9 @@ pub struct ViewerApp {
 
 fn display_of(scene: &Scene, compare: &CompareState) -> DisplaySettings {
     DisplaySettings {
-        exposure_stops: scene.render.exposure as f32,
-        tonemap: scene.render.tonemap,
         compare: compare.mode,
         difference_gain: compare.difference_gain,
+        ..DisplaySettings::of(&scene.display)
     }
 }
 
@@ -133,7 +133,7 @@ impl ViewerApp {
         let link = WorkerLink::start(display_of(&o.scene, &compare), gpu, move || ctx.request_repaint());
         let (show_lessons, lesson) = (o.show_lessons, o.lesson);
         let mut app = Self {
-            edit: SceneEdit::new(o.scene, o.assets, o.source_label),
+            edit: SceneEdit::new(o.scene, o.source),
             output: OutputSettings {
                 width: o.width,
                 height: o.height,
@@ -170,7 +170,7 @@ impl ViewerApp {
         let Some(l) = lessons::all().get(index) else { return };
         match l.scene() {
             Ok(scene) => {
-                self.scene_loaded(scene, format!("lesson {}", l.label()));
+                self.scene_loaded(scene, SceneSource::preset(l.preset));
                 self.probe.pixel = l.probe_pixel(self.output.width, self.output.height);
                 self.lessons.current = Some(index);
             }
@@ -178,11 +178,13 @@ impl ViewerApp {
         }
     }
 
-    /// Puts `scene` (embedded assets) in the editor, and forgets what belonged to
+    /// Puts `scene` (from `source`) in the editor, and forgets what belonged to
     /// the scene before: the pinned probe, the open lesson and its check, a
     /// split screen being made, the compare reference, the welcome.
-    fn scene_loaded(&mut self, scene: Scene, label: String) {
-        self.edit.load(scene, AssetSource::Embedded, label);
+    fn scene_loaded(&mut self, scene: Scene, source: SceneSource) {
+        let path = std::mem::take(&mut self.edit.scene_path);
+        self.edit = SceneEdit::new(scene, source);
+        self.edit.scene_path = path;
         self.forget_scene_state();
     }
 
@@ -347,9 +349,9 @@ impl ViewerApp {
             }
             Some(WelcomeChoice::Preset(name)) => {
                 self.welcome = false;
-                let scene = crate::presets::preset_text(name).and_then(|t| crate::scene::load::parse_scene(t, name));
-                match scene {
-                    Ok(scene) => self.scene_loaded(scene, format!("preset {name}")),
+                let source = SceneSource::preset(name);
+                match source.describe(&[]) {
+                    Ok(scene) => self.scene_loaded(scene, source),
                     Err(e) => self.notice = Some(Notice::error(format!("preset {name}: {e}"))),
                 }
             }
@@ -421,14 +423,13 @@ impl ViewerApp {
             return;
         };
         let now = SystemTime::now().duration_since(UNIX_EPOCH).map(|d| d.as_secs()).unwrap_or(0);
-        let r = &self.edit.scene.render;
-        let settings = DisplaySettings::plain(r.exposure as f32, r.tonemap);
+        let settings = DisplaySettings::of(&self.edit.scene.display);
         self.notice = Some(
             match save_screenshot(
                 &self.output.screenshot_dir(),
                 &img,
                 &self.edit.scene,
-                &self.edit.assets,
+                &self.edit.assets(),
                 &settings,
                 now,
             ) {
@@ -569,7 +570,7 @@ impl ViewerApp {
     fn sync(&mut self, pointer_down: bool) {
         let request = Request {
             scene: &self.edit.scene,
-            assets: &self.edit.assets,
+            assets: &self.edit.assets(),
             size: self.output.size(),
             max_spp: self.output.max_spp,
             backend: self.output.backend,
@@ -680,7 +681,7 @@ impl eframe::App for ViewerApp {
                 output: &self.output,
                 ui_ms: self.ui_ms,
                 last_latency_ms: self.shown.last_latency_ms,
-                source_label: &self.edit.source_label,
+                source_label: &self.edit.source.label(),
                 warnings: self.edit.scene.warnings(),
                 notice: self.notice.as_ref(),
             };

@@ -6,7 +6,7 @@
 //! a slider is dragged builds nothing. A reference image for the compare modes is
 //! uploaded to a target the first time it is shown after the reference changed.
 
-use super::worker::GpuTarget;
+use super::messages::GpuTarget;
 use crate::backend::ImageSize;
 use crate::display::DisplaySettings;
 use crate::gpu::{DisplayTarget, GpuError, GpuRenderer};

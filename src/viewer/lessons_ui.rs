@@ -55,8 +55,7 @@ pub enum Section {
     Medium,
     /// The integrators' settings (`render.*` but the display's).
     Integrator,
-    /// Light, background and display (`light.*`, `background*`,
-    /// `render.exposure`, `render.tonemap`).
+    /// Light, background and display (`light.*`, `background*`, `display.*`).
     Light,
     /// The camera (`camera.*`).
     Camera,
@@ -67,10 +66,9 @@ pub enum Section {
 impl Section {
     /// The section that holds the control of scene key `key`.
     pub fn of(key: &str) -> Self {
-        let display = ["render.exposure", "render.tonemap"];
         if key.starts_with("medium.") {
             Self::Medium
-        } else if key.starts_with("light.") || key.starts_with("background") || display.contains(&key) {
+        } else if key.starts_with("light.") || key.starts_with("background") || key.starts_with("display.") {
             Self::Light
         } else if key.starts_with("camera.") {
             Self::Camera

@@ -71,17 +71,17 @@ pub fn light_ui(ui: &mut Ui, scene: &mut Scene) {
     });
     mark(ui, "background", background.response);
     let exposure = ui
-        .add(Slider::new(&mut scene.render.exposure, panel::EXPOSURE_STOPS).text("exposure (stops)"))
+        .add(Slider::new(&mut scene.display.exposure, panel::EXPOSURE_STOPS).text("exposure (stops)"))
         .on_hover_text("Display only: radiance * 2^exposure before the tone map; does not restart accumulation");
-    mark(ui, "render.exposure", exposure);
+    mark(ui, "display.exposure", exposure);
     ComboBox::from_label("tone map")
-        .selected_text(match scene.render.tonemap {
+        .selected_text(match scene.display.tonemap {
             Tonemap::Clamp => "clamp",
             Tonemap::Reinhard => "Reinhard",
         })
         .show_ui(ui, |ui| {
-            ui.selectable_value(&mut scene.render.tonemap, Tonemap::Clamp, "clamp");
-            ui.selectable_value(&mut scene.render.tonemap, Tonemap::Reinhard, "Reinhard");
+            ui.selectable_value(&mut scene.display.tonemap, Tonemap::Clamp, "clamp");
+            ui.selectable_value(&mut scene.display.tonemap, Tonemap::Reinhard, "Reinhard");
         });
 }
 

@@ -24,13 +24,10 @@ struct SentJob {
     backend: Backend,
 }
 
-/// The scene as far as rendering is concerned: exposure and tone map only
-/// change the display.
+/// The scene as far as rendering is concerned: `[display]` only changes how
+/// the image is shown.
 pub(super) fn render_part(scene: &Scene) -> Scene {
-    let mut s = scene.clone();
-    s.render.exposure = 0.0;
-    s.render.tonemap = Default::default();
-    s
+    Scene { display: Default::default(), ..scene.clone() }
 }
 
 /// A job sent, and when.

@@ -6,7 +6,7 @@
 use super::highlight::mark;
 use super::state::TEMPERATURE;
 use crate::limits::panel;
-use crate::phase::henyey_greenstein;
+use crate::medium::phase::henyey_greenstein;
 use crate::scene::{BlackbodyDesc, DensityDesc, EmissionDesc, Rgb, Scene, VdbDesc};
 use crate::vdb::{GridInfo, ValueKind};
 use egui::{DragValue, Slider, Ui};

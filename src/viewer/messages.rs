@@ -1,10 +1,11 @@
 //! What crosses between the UI and the render worker: the [`Job`] the UI sends,
 //! the [`Snapshot`] the worker publishes after every batch (immutable once
-//! published), and the one-off [`WorkerEvent`]s.
+//! published), the one-off [`WorkerEvent`]s, and the window's [`GpuTarget`] the
+//! worker renders with.
 
-use super::worker::PREVIEW_DIVISOR;
 use crate::assets::AssetSource;
 use crate::backend::{Backend, ImageSize};
+use crate::gpu::GpuContext;
 use crate::output::RgbImage;
 use crate::render_scene::RenderScene;
 use crate::scene::Scene;
@@ -126,4 +127,26 @@ pub enum WorkerEvent {
         /// The linear image.
         image: Option<Arc<RgbImage>>,
     },
+}
+
+/// Preview images are this many times smaller per axis.
+pub const PREVIEW_DIVISOR: u32 = 4;
+
+/// The window's wgpu state, which the GPU backend renders with.
+#[derive(Clone)]
+pub struct GpuTarget {
+    /// eframe's device and queue, wrapped.
+    pub ctx: GpuContext,
+    /// egui's wgpu renderer, to register the display texture with.
+    pub egui_renderer: Arc<egui::mutex::RwLock<eframe::egui_wgpu::Renderer>>,
+}
+
+impl GpuTarget {
+    /// From eframe's render state.
+    pub fn from_render_state(rs: &eframe::egui_wgpu::RenderState) -> Self {
+        Self {
+            ctx: GpuContext::from_device(rs.device.clone(), rs.queue.clone(), Some(rs.adapter.get_info())),
+            egui_renderer: rs.renderer.clone(),
+        }
+    }
 }

@@ -32,6 +32,7 @@ pub mod state;
 mod status_ui;
 mod volpath_ui;
 mod welcome_ui;
+mod widgets;
 pub mod worker;
 
 pub use crate::backend::Backend;

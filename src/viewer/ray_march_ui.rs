@@ -11,7 +11,7 @@
 //! roulette. Ranges come from [`crate::limits::panel`].
 
 use super::highlight::mark;
-use super::integrator_ui::{bake_ui, choice_ui};
+use super::widgets::{bake_ui, choice_ui};
 use crate::limits::panel;
 use crate::scene::{March, Quadrature, RenderSettings, Termination};
 use egui::{Slider, Ui};

@@ -7,7 +7,7 @@
 //! and what it buys. The combo edits the scene like every other control, so the
 //! worker link sees a changed scene and restarts the accumulation.
 
-use super::integrator_ui::choice_ui;
+use super::widgets::choice_ui;
 use crate::rng::SamplerKind;
 use egui::Ui;
 

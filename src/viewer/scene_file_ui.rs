@@ -1,9 +1,8 @@
 //! The Scene panel: pick a preset, open a scene file or an OpenVDB density,
 //! save the current parameters as a new file (never overwriting one).
 
-use super::app::ViewerOptions;
 use super::state::{Notice, SceneEdit};
-use crate::assets::AssetSource;
+use crate::SceneSource;
 use egui::Ui;
 use std::path::{Path, PathBuf};
 
@@ -21,15 +20,12 @@ pub fn scene_file_ui(ui: &mut Ui, edit: &mut SceneEdit) -> SceneFileOutcome {
     let mut notice = None;
     let mut loaded = false;
     ui.horizontal(|ui| {
-        let current = edit.source_label.clone();
+        let current = edit.source.label();
         egui::ComboBox::from_label("preset").selected_text(current).show_ui(ui, |ui| {
             for (name, _) in crate::presets::PRESETS {
                 if ui.selectable_label(false, *name).clicked() {
-                    match ViewerOptions::preset(name) {
-                        Ok(o) => {
-                            edit.load(o.scene, o.assets, o.source_label);
-                            loaded = true;
-                        }
+                    match edit.load(SceneSource::preset(name)) {
+                        Ok(()) => loaded = true,
                         Err(e) => notice = Some(Notice::error(e.to_string())),
                     }
                 }
@@ -83,15 +79,8 @@ pub fn open_path(edit: &mut SceneEdit, path: &Path) -> SceneFileOutcome {
             Err(e) => SceneFileOutcome { loaded: false, notice: Some(Notice::error(e)) },
         };
     }
-    let parsed = std::fs::read_to_string(path)
-        .map_err(|e| format!("reading {}: {e}", path.display()))
-        .and_then(|t| crate::scene::load::parse_scene(&t, &path.display().to_string()).map_err(|e| e.to_string()));
-    match parsed {
-        Ok(scene) => {
-            let dir = path.parent().map(|p| p.to_path_buf()).unwrap_or_default();
-            edit.load(scene, AssetSource::Dir(dir), path.display().to_string());
-            SceneFileOutcome { loaded: true, notice: None }
-        }
-        Err(e) => SceneFileOutcome { loaded: false, notice: Some(Notice::error(e)) },
+    match edit.load(SceneSource::File(path.to_owned())) {
+        Ok(()) => SceneFileOutcome { loaded: true, notice: None },
+        Err(e) => SceneFileOutcome { loaded: false, notice: Some(Notice::error(e.to_string())) },
     }
 }

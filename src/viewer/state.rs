@@ -3,6 +3,7 @@
 //! probe, the compare mode, a notice, and what is on screen.
 
 use super::worker::Snapshot;
+use crate::SceneSource;
 use crate::assets::AssetSource;
 use crate::backend::{Backend, ImageSize};
 use crate::display::CompareMode;
@@ -20,10 +21,10 @@ pub struct SceneEdit {
     pub scene: Scene,
     /// As loaded (the camera reset goes back to it).
     pub initial_scene: Scene,
-    /// Where its grid paths resolve.
-    pub assets: AssetSource,
-    /// A name for the status bar (file path or preset).
-    pub source_label: String,
+    /// Where it came from: the preset or file it was loaded from (or the
+    /// OpenVDB file opened as its density): its grid paths resolve there, and
+    /// the status bar names it.
+    pub source: SceneSource,
     /// The path typed in the Scene panel.
     pub scene_path: String,
     /// sigma_a edited per channel.
@@ -37,24 +38,31 @@ pub struct SceneEdit {
 
 impl SceneEdit {
     /// Editing `scene`.
-    pub fn new(scene: Scene, assets: AssetSource, source_label: String) -> Self {
+    pub fn new(scene: Scene, source: SceneSource) -> Self {
         Self {
             rgb_a: !scene.medium.sigma_a.is_grey(),
             rgb_s: !scene.medium.sigma_s.is_grey(),
-            vdb_grids: vdb_grids_of(&scene, &assets),
+            vdb_grids: vdb_grids_of(&scene, &source.assets()),
             initial_scene: scene.clone(),
             scene,
-            assets,
-            source_label,
+            source,
             scene_path: String::new(),
         }
     }
 
-    /// Replaces the scene (keeping the typed path).
-    pub fn load(&mut self, scene: Scene, assets: AssetSource, source_label: String) {
+    /// Where the scene's grid paths resolve.
+    pub fn assets(&self) -> AssetSource {
+        self.source.assets()
+    }
+
+    /// Replaces the scene with the one `source` describes (keeping the typed
+    /// path).
+    pub fn load(&mut self, source: SceneSource) -> Result<(), crate::LoadError> {
+        let scene = source.describe(&[])?;
         let path = std::mem::take(&mut self.scene_path);
-        *self = Self::new(scene, assets, source_label);
+        *self = Self::new(scene, source);
         self.scene_path = path;
+        Ok(())
     }
 
     /// Opens the OpenVDB file at `path` as the density, keeping the rest of the
@@ -67,7 +75,6 @@ impl SceneEdit {
         let file = VdbFile::open(&path).map_err(|e| e.to_string())?;
         let (grid, _) = file.choose(None).map_err(|e| format!("{}: {e}", path.display()))?;
         let grid = grid.name.clone();
-        let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
         self.scene.medium.density = DensityDesc::Vdb(VdbDesc {
             path: path.display().to_string(),
             grid: Some(grid.clone()),
@@ -76,8 +83,7 @@ impl SceneEdit {
             fit: false,
         });
         self.scene.volume = Default::default();
-        self.assets = AssetSource::Dir(dir);
-        self.source_label = path.display().to_string();
+        self.source = SceneSource::File(path.clone());
         self.vdb_grids = file.grids().to_vec();
         let mut text = format!("Opened {} (grid {grid:?})", path.display());
         if self.vdb_grids.iter().any(|g| g.name == TEMPERATURE) {

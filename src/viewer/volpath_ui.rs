@@ -10,7 +10,7 @@
 //! exact majorant. Each tooltip says what the setting costs and what it buys.
 
 use super::highlight::mark;
-use super::integrator_ui::choice_ui;
+use super::widgets::choice_ui;
 use crate::limits::{self, panel};
 use crate::scene::{RenderSettings, TransmittanceEstimator};
 use egui::{DragValue, Slider, SliderClamping, Ui};

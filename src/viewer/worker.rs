@@ -29,10 +29,10 @@
 //! the messages are in `messages.rs`, the display texture in `gpu_display.rs`.)
 
 use super::gpu_display::GpuDisplay;
-pub use super::messages::{ConvergencePoint, Job, ShownImage, Snapshot, WorkerEvent};
+pub use super::messages::{ConvergencePoint, GpuTarget, Job, PREVIEW_DIVISOR, ShownImage, Snapshot, WorkerEvent};
 use crate::backend::{Backend, BackendError, ProgressiveRenderer, RendererPool};
 use crate::display::{DisplaySettings, display_rgba8};
-use crate::gpu::{GpuContext, GpuError};
+use crate::gpu::GpuError;
 use crate::metrics::compare;
 use crate::output::RgbImage;
 use crate::render_scene::{BakeCache, RenderScene};
@@ -41,8 +41,6 @@ use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-/// Preview images are this many times smaller per axis.
-pub const PREVIEW_DIVISOR: u32 = 4;
 /// Bake resolution caps while previewing (a 64^3 bake takes tens of milliseconds).
 const PREVIEW_BAKE_DENSITY: u32 = 64;
 const PREVIEW_BAKE_LIGHT: u32 = 32;
@@ -51,25 +49,6 @@ const PREVIEW_BAKE_LIGHT: u32 = 32;
 const GPU_BATCH_TARGET_MS: f64 = 30.0;
 /// The GPU mean is copied back for statistics at most this often.
 const GPU_READBACK_EVERY: Duration = Duration::from_secs(1);
-
-/// The window's wgpu state, which the GPU backend renders with.
-#[derive(Clone)]
-pub struct GpuTarget {
-    /// eframe's device and queue, wrapped.
-    pub ctx: GpuContext,
-    /// egui's wgpu renderer, to register the display texture with.
-    pub egui_renderer: Arc<egui::mutex::RwLock<eframe::egui_wgpu::Renderer>>,
-}
-
-impl GpuTarget {
-    /// From eframe's render state.
-    pub fn from_render_state(rs: &eframe::egui_wgpu::RenderState) -> Self {
-        Self {
-            ctx: GpuContext::from_device(rs.device.clone(), rs.queue.clone(), Some(rs.adapter.get_info())),
-            egui_renderer: rs.renderer.clone(),
-        }
-    }
-}
 
 enum Command {
     Render(Box<Job>),

@@ -115,7 +115,7 @@ pub enum FigureError {
         preset: &'static str,
         /// Why.
         #[source]
-        source: Box<SceneError>,
+        source: Box<crate::LoadError>,
     },
     /// One side of the lesson's comparison does not apply or build.
     #[error("lesson {lesson}: side {side} of its comparison ({overrides}) failed: {source}")]
@@ -546,12 +546,13 @@ fn render_command(preset: &str, shot: &Shot, options: &FigureOptions, file: &str
 fn plan<'l>(lesson: &'l Lesson, options: &FigureOptions) -> Result<Plan<'l>, FigureError> {
     let n = lesson.number;
     let size = options.size_px;
-    let scene_err = |source| FigureError::Scene { lesson: n, preset: lesson.preset, source: Box::new(source) };
+    let scene_err =
+        |source: crate::LoadError| FigureError::Scene { lesson: n, preset: lesson.preset, source: Box::new(source) };
     let scene = lesson.scene().map_err(scene_err)?;
     // One cache for the lesson's builds: A and B rebake only what they change.
     let mut cache = BakeCache::default();
     let assets = crate::AssetSource::Embedded;
-    let built = Arc::new(RenderScene::build_cached(&scene, &assets, &mut cache).map_err(scene_err)?);
+    let built = Arc::new(RenderScene::build_cached(&scene, &assets, &mut cache).map_err(|e| scene_err(e.into()))?);
     let base: Vec<String> = lesson.overrides.iter().map(|s| s.to_string()).collect();
     let mut shots = vec![Shot { scene: scene.clone(), built: built.clone(), overrides: base.clone() }];
     if let Some(c) = &lesson.compare {
@@ -596,7 +597,7 @@ fn plan<'l>(lesson: &'l Lesson, options: &FigureOptions) -> Result<Plan<'l>, Fig
         format!(" with {}", lesson.overrides.iter().map(|o| format!("`{o}`")).collect::<Vec<_>>().join(", "))
     };
     let exposure =
-        |s: &Shot| format!("exposure {} stops, tone map {:?}", s.scene.render.exposure, s.scene.render.tonemap);
+        |s: &Shot| format!("exposure {} stops, tone map {:?}", s.scene.display.exposure, s.scene.display.tonemap);
     shot_file(
         &mut outputs,
         0,
@@ -770,12 +771,12 @@ fn write_plan(plan: &Plan, dir: &Path, options: &FigureOptions) -> Result<Vec<Fi
         let plot_err = |message: String| FigureError::Plot { file: file.clone(), message };
         let bytes = match o.source {
             Source::Shot(i, format) => {
-                let r = &plan.shots[i].scene.render;
-                encode(&images[i], format, r.exposure as f32, r.tonemap, &path).map_err(FigureError::Output)?
+                let d = &plan.shots[i].scene.display;
+                encode(&images[i], format, d.exposure as f32, d.tonemap, &path).map_err(FigureError::Output)?
             }
             Source::Split => {
-                let r = &plan.shots[2].scene.render;
-                let bytes = split(&images[1], &images[2], r.exposure as f32, r.tonemap);
+                let d = &plan.shots[2].scene.display;
+                let bytes = split(&images[1], &images[2], d.exposure as f32, d.tonemap);
                 encode_png_rgb8(size, size, bytes, &path).map_err(FigureError::Output)?
             }
             Source::Plot(i, false) => plot_png(&plan.plots[i]).map_err(plot_err)?,

@@ -38,7 +38,6 @@ use crate::output::RgbImage;
 use crate::probe::Probe;
 use crate::render_scene::RenderScene;
 use crate::scene::Scene;
-use crate::scene::load::parse_scene_with_overrides;
 
 /// Every lesson, in the order the subject is learnt (numbers increase from 1).
 pub static LESSONS: &[Lesson] = &[
@@ -157,10 +156,9 @@ pub fn no_plots(_: &RenderScene) -> Vec<LessonPlot> {
 
 impl Lesson {
     /// The lesson's scene: its preset with its overrides.
-    pub fn scene(&self) -> Result<Scene, crate::error::SceneError> {
-        let text = crate::presets::preset_text(self.preset)?;
+    pub fn scene(&self) -> Result<Scene, crate::LoadError> {
         let overrides: Vec<String> = self.overrides.iter().map(|s| s.to_string()).collect();
-        parse_scene_with_overrides(text, self.preset, &overrides)
+        crate::SceneSource::preset(self.preset).describe(&overrides)
     }
 
     /// The pixel to pin in a `width` x `height` image, if the lesson pins one.

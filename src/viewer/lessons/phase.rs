@@ -10,7 +10,7 @@
 
 use super::plots::phase_polar_plot;
 use super::{AbCompare, CheckInput, CheckResult, Lesson, LessonPlot, mean_over, render_with, volume_pixels};
-use crate::phase::PhaseFunction;
+use crate::medium::phase::PhaseFunction;
 use crate::render_scene::RenderScene;
 
 /// Midpoints in cos θ of the check's integrals.
@@ -52,7 +52,7 @@ pub const LESSON: Lesson = Lesson {
 
 /// The polar plot of the scene's phase function.
 fn plots(scene: &RenderScene) -> Vec<LessonPlot> {
-    vec![phase_polar_plot(scene.medium.g)]
+    vec![phase_polar_plot(scene.medium.phase.g())]
 }
 
 /// ∫ p dω and ∫ p cos θ dω of `phase`, by the midpoint rule in u on
@@ -80,13 +80,12 @@ pub fn normalisation_and_mean_cosine(phase: &PhaseFunction) -> (f64, f64) {
 
 /// Normalisation and mean cosine within 1e-3; reports the brightening.
 fn check(i: &CheckInput<'_>) -> Option<CheckResult> {
-    let g = f64::from(i.scene.medium.g);
+    let g = f64::from(i.scene.medium.phase.g());
     let (total, mean_cos) = normalisation_and_mean_cosine(&i.scene.medium.phase);
     let pixels = volume_pixels(i.scene, 32, 32);
     let with_g = mean_over(&render_with(i.scene, |_| {}, 32, 1), &pixels);
     let mut isotropic = i.scene.clone();
     isotropic.medium.phase = PhaseFunction::Isotropic;
-    isotropic.medium.g = 0.0;
     let without = mean_over(&render_with(&isotropic, |_| {}, 32, 1), &pixels);
     // Seen toward the light (cos > 0 between the view and the light) forward
     // scattering (g > 0) brightens the cloud, away from it darkens it; near

@@ -9,7 +9,7 @@
 //! function of a scene's g (and the isotropic circle to compare) as a polar
 //! curve, p(θ)·(cos θ, sin θ), with θ measured from the direction of travel.
 
-use crate::phase::{INV_4PI, henyey_greenstein};
+use crate::medium::phase::{INV_4PI, henyey_greenstein};
 use crate::probe::Probe;
 
 /// How a series is drawn.

@@ -17,9 +17,10 @@
 use super::{CheckInput, CheckResult, Lesson, no_plots};
 use crate::camera::Ray;
 use crate::density::optical_depth;
-use crate::integrator::tracking::{RayRole, TrackedMedium, delta_tracking, ratio_tracking};
-use crate::majorant::MajorantSource;
-use crate::render_scene::{Majorant, RenderScene};
+use crate::integrator::tracking::{RayRole, delta_tracking, ratio_tracking};
+use crate::medium::Majorant;
+use crate::medium::majorant::MajorantSource;
+use crate::render_scene::RenderScene;
 use crate::rng::{Cursor, PixelSampler};
 
 /// Shadow rays the check estimates.
@@ -92,11 +93,7 @@ struct Tally {
 /// holds, and the figures.
 fn estimate<M: MajorantSource>(s: &RenderScene, majorant: &M) -> Option<(bool, String)> {
     let sigma_t = s.medium.sigma_t;
-    let medium = TrackedMedium {
-        density: &s.medium.density,
-        sigma_t,
-        sigma_scale: sigma_t.max_element() * s.settings.majorant_scale,
-    };
+    let medium = s.medium.view(&s.medium.density, s.medium.phase, false);
     let rays = shadow_rays(s);
     if rays.is_empty() {
         return None;
@@ -143,7 +140,7 @@ fn estimate<M: MajorantSource>(s: &RenderScene, majorant: &M) -> Option<(bool, S
 /// Both trackers unbiased on the scene's shadow rays, ratio the less noisy.
 fn check(i: &CheckInput<'_>) -> Option<CheckResult> {
     let s = i.scene;
-    let result = match &s.majorant {
+    let result = match &s.medium.majorant {
         Majorant::Uniform(m) => estimate(s, m),
         Majorant::Grid(g) => estimate(s, &g.as_ref()),
     };

@@ -7,13 +7,14 @@
 //! `dx` exactly when sigma_t = 0. A grey sigma_t (the common case) costs one
 //! evaluation instead of three.
 //!
-//! The attenuation is a plain `exp` here. The GPU's `attenuation()` switches to
-//! the Taylor series below the same [`SERIES_BELOW`]: Vulkan allows its `exp` an
-//! error of 3 + 2|x| ulp, which compounds over thousands of thin subsegments,
+//! The attenuation is Beer-Lambert's plain `exp` ([`crate::medium::attenuation`]).
+//! The GPU's `attenuation()` switches to the Taylor series below the same
+//! [`SERIES_BELOW`]: Vulkan allows its `exp` an error of 3 + 2|x| ulp, which compounds over thousands of thin subsegments,
 //! whereas the CPU's `expf` is correctly rounded in practice. The two therefore
 //! differ by rounding only, and the CPU-GPU agreement tests bound that.
 
 use crate::limits::SERIES_BELOW;
+use crate::medium::attenuation;
 use crate::scene::Quadrature;
 use glam::Vec3;
 
@@ -46,16 +47,6 @@ fn energy_conserving_weight_from(sigma_t: Vec3, dx: f32, att: Vec3) -> Vec3 {
         return Vec3::splat(w(sigma_t.x, att.x));
     }
     Vec3::new(w(sigma_t.x, att.x), w(sigma_t.y, att.y), w(sigma_t.z, att.z))
-}
-
-/// Per-channel exp(-optical_depth); one exp for a grey value.
-#[inline]
-pub fn attenuation(optical_depth: Vec3) -> Vec3 {
-    let v = optical_depth;
-    if v.x == v.y && v.y == v.z {
-        return Vec3::splat((-v.x).exp());
-    }
-    Vec3::new((-v.x).exp(), (-v.y).exp(), (-v.z).exp())
 }
 
 /// A subsegment's attenuation and the weight its source is multiplied by.

@@ -33,6 +33,15 @@ impl PhaseFunction {
         if g == 0.0 { Self::Isotropic } else { Self::HenyeyGreenstein { g } }
     }
 
+    /// The asymmetry g, the mean cosine of the scattering angle (0 for isotropic).
+    #[inline]
+    pub fn g(&self) -> f32 {
+        match *self {
+            Self::Isotropic => 0.0,
+            Self::HenyeyGreenstein { g } => g,
+        }
+    }
+
     /// Value for `cos_theta = dot(ray_dir, dir_to_light)`, per steradian.
     #[inline]
     pub fn eval(&self, cos_theta: f32) -> f32 {
@@ -40,6 +49,21 @@ impl PhaseFunction {
             Self::Isotropic => INV_4PI,
             Self::HenyeyGreenstein { g } => henyey_greenstein(g, cos_theta),
         }
+    }
+
+    /// A direction `w` for a ray travelling along `ray_dir`, with density
+    /// [`Self::pdf`] (the phase function itself: the sampler is exact, so a
+    /// sampled direction's weight p / pdf is 1), from two uniform numbers in [0, 1).
+    #[inline]
+    pub fn sample(&self, ray_dir: Vec3, u1: f32, u2: f32) -> Vec3 {
+        sample_henyey_greenstein(ray_dir, self.g(), u1, u2)
+    }
+
+    /// The density per steradian with which [`Self::sample`] returns `w` for a
+    /// ray along `ray_dir`: the value at `cos_theta = dot(ray_dir, w)`.
+    #[inline]
+    pub fn pdf(&self, ray_dir: Vec3, w: Vec3) -> f32 {
+        self.eval(ray_dir.dot(w))
     }
 }
 
@@ -134,6 +158,28 @@ mod tests {
         assert!(henyey_greenstein(-0.8, -1.0) > INV_4PI * 10.0);
         assert_eq!(henyey_greenstein(0.0, 0.3), INV_4PI);
         assert_eq!(PhaseFunction::from_g(0.0), PhaseFunction::Isotropic);
+    }
+
+    #[test]
+    fn the_enum_evaluates_and_samples_as_the_functions() {
+        // `Medium::phase_for` gives the general kernel HG at g = 0 in place of
+        // isotropic: the two must agree to the bit, or its image would change.
+        for c in [-1.0f32, -0.3, 0.0, 0.7, 1.0] {
+            assert_eq!(PhaseFunction::HenyeyGreenstein { g: 0.0 }.eval(c).to_bits(), INV_4PI.to_bits());
+            assert_eq!(PhaseFunction::Isotropic.eval(c), INV_4PI);
+        }
+        let d = Vec3::new(0.2, -0.4, 0.9).normalize();
+        let s = PixelSampler::new(3, 2, 1).stream(STREAM_CAMERA);
+        for g in GS {
+            let p = PhaseFunction::from_g(g);
+            assert_eq!(p.g(), g);
+            for i in 0..64 {
+                let (u1, u2) = (s.get(2 * i), s.get(2 * i + 1));
+                let w = p.sample(d, u1, u2);
+                assert_eq!(w, sample_henyey_greenstein(d, g, u1, u2));
+                assert_eq!(p.pdf(d, w), henyey_greenstein(g, d.dot(w)));
+            }
+        }
     }
 
     #[test]

@@ -1,6 +1,6 @@
 //! Empty-space skipping for the ray marcher (`render.skip_empty`): which camera
 //! subsegments may contain density, from the majorant grid volpath tracks
-//! against (the same grid, [`crate::majorant::MajorantGrid`]).
+//! against (the same grid, [`crate::medium::majorant::MajorantGrid`]).
 //!
 //! How it works: the ray's subsegments keep their places (subsegment i covers
 //! [t0 + i dx, t0 + (i + 1) dx], dx the step of the whole ray), so the image is
@@ -31,7 +31,7 @@
 //! is known; docs/sampling.md has the measurements.
 
 use crate::camera::Ray;
-use crate::majorant::{Dda, MajorantGrid};
+use crate::medium::majorant::{Dda, MajorantGrid};
 
 /// How far (in t) an occupied cell's marks reach beyond its faces: 1e-5 of the
 /// ray's parameter range. The DDA finds a face by adding one cell's t-length per

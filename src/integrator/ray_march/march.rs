@@ -17,11 +17,12 @@ use super::skip::Occupancy;
 use crate::camera::Ray;
 use crate::density::DensityField;
 use crate::density::chunk::{CHUNK, PointChunk};
-use crate::limits::MAX_DENSITY;
-use crate::majorant::MajorantGrid;
+use crate::integrator::features::RayMarchFeatures;
+use crate::medium::MediumView;
+use crate::medium::majorant::MajorantGrid;
 use crate::render_scene::IntegratorSettings;
 use crate::rng::{PixelSampler, STREAM_CAMERA, STREAM_ENV_DIR, STREAM_ENV_LIGHT_BASE, STREAM_ROULETTE, Stream};
-use crate::scene::{March, Termination};
+use crate::scene::Termination;
 use crate::shape::Shape;
 use glam::Vec3;
 
@@ -35,8 +36,6 @@ pub struct EnvLight {
     pub radiance: Vec3,
     /// The volume, whose exit along w ends the transmittance.
     pub shape: Shape,
-    /// HG asymmetry; `None` for an isotropic medium.
-    pub hg: Option<f32>,
 }
 
 /// One camera-ray subsegment as the marcher computed it (the ray probe shows these).
@@ -63,7 +62,7 @@ pub trait MarchObserver {
     const OBSERVES: bool = true;
 
     /// Called once per subsegment, in marching order.
-    fn subsegment(&mut self, s: &Subsegment);
+    fn subsegment(&mut self, _s: &Subsegment) {}
 }
 
 impl MarchObserver for () {
@@ -79,22 +78,21 @@ impl MarchObserver for Vec<Subsegment> {
     }
 }
 
+/// A list of subsegments watches nothing of the trackers (volpath leaves it empty).
+impl crate::integrator::TrackObserver for Vec<Subsegment> {}
+
 /// What is fixed for a scene: the WGSL side's `scene` uniform and constants.
 pub struct Marcher<'a, D: ?Sized, L> {
-    /// Density field.
-    pub density: &'a D,
+    /// The medium with its density as a concrete type (coefficients, phase
+    /// function, emission).
+    pub medium: MediumView<'a, D>,
     /// Light transmittance strategy.
     pub light: L,
-    /// Absorption at density 1.
-    pub sigma_a: Vec3,
-    /// Scattering at density 1.
-    pub sigma_s: Vec3,
-    /// Extinction at density 1.
-    pub sigma_t: Vec3,
-    /// Emitted radiance (a constant zero Le where the medium emits nothing).
-    pub emission: &'a crate::emission::Emission,
-    /// Integrator settings.
+    /// Integrator settings (the numbers: steps, roulette threshold and d).
     pub settings: &'a IntegratorSettings,
+    /// The switches the kernel is specialised on (jitter, direction,
+    /// quadrature, termination), which the GPU's pipeline constants carry too.
+    pub features: RayMarchFeatures,
     /// The environment light, where the background lights the medium.
     pub env: Option<EnvLight>,
     /// The majorant grid whose empty cells the march skips
@@ -153,7 +151,7 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Marcher<'_, D, L> {
     #[inline]
     pub fn subsegment<const SCATTER: bool, const EMIT: bool>(&self, m: &MarchInputs, i: u32) -> Subsegment {
         let (t, p) = self.sample_point(m, i);
-        let d = if D::CONSTANT { m.constant.density } else { self.density.density(p).min(MAX_DENSITY) };
+        let d = if D::CONSTANT { m.constant.density } else { self.medium.density_at(p) };
         let light_t = self.light_at::<SCATTER>(m, i, p, d);
         self.subsegment_at::<SCATTER, EMIT>(m, i, t, p, d, light_t)
     }
@@ -199,7 +197,7 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Marcher<'_, D, L> {
     /// The ray parameter and position of camera sample `i`.
     #[inline(always)]
     fn sample_point(&self, m: &MarchInputs, i: u32) -> (f32, Vec3) {
-        self.sample_point_at(m, i, if self.settings.jitter { m.cam.get(i) } else { 0.5 })
+        self.sample_point_at(m, i, if self.features.jitter { m.cam.get(i) } else { 0.5 })
     }
 
     /// [`Self::sample_point`] at jitter `u` (0.5 without jitter).
@@ -221,7 +219,6 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Marcher<'_, D, L> {
         d: f32,
         light_t: Vec3,
     ) -> Subsegment {
-        let s = self.settings;
         let empty = Subsegment {
             index: i,
             t,
@@ -233,18 +230,26 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Marcher<'_, D, L> {
         if d <= 0.0 {
             return empty;
         }
-        let f = if D::CONSTANT { m.constant.factors } else { factors(self.sigma_t, d, m.dx, s.quadrature) };
+        let f = if D::CONSTANT {
+            m.constant.factors
+        } else {
+            factors(self.medium.sigma_t, d, m.dx, self.features.quadrature())
+        };
         let mut src = Vec3::ZERO;
         if SCATTER {
             // (w * d sigma_s) <= 1 first, so huge coefficients never meet a
             // huge phase value in one product.
-            src += (f.weight * (self.sigma_s * d)) * m.phase_irradiance * light_t;
+            src += (f.weight * (self.medium.sigma_s * d)) * m.phase_irradiance * light_t;
             if let Some(env) = &self.env {
-                src += (f.weight * (self.sigma_s * d)) * env.radiance * self.env_transmittance(env, m, p, d, i);
+                src += (f.weight * (self.medium.sigma_s * d)) * env.radiance * self.env_transmittance(env, m, p, d, i);
             }
         }
         if EMIT {
-            src += (f.weight * (self.sigma_a * d)) * self.emission.radiance(p);
+            // The general kernel runs this for a medium that emits nothing: Le
+            // is then zero, which adds nothing.
+            if let Some(e) = self.medium.emission {
+                src += (f.weight * (self.medium.sigma_a * d)) * e.radiance(p);
+            }
         }
         Subsegment {
             index: i,
@@ -262,9 +267,9 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Marcher<'_, D, L> {
     fn env_transmittance(&self, env: &EnvLight, m: &MarchInputs, p: Vec3, d: f32, i: u32) -> Vec3 {
         let dirs = m.sampler.stream(STREAM_ENV_DIR);
         let (u1, u2) = dirs.get_2d(i);
-        let w = crate::phase::sample_henyey_greenstein(m.ray.dir, env.hg.unwrap_or(0.0), u1, u2);
+        let w = self.medium.phase.sample(m.ray.dir, u1, u2);
         if D::CONSTANT {
-            return crate::integrator::quadrature::attenuation(self.sigma_t * (d * env.shape.exit_distance(p, w)));
+            return crate::medium::attenuation(self.medium.sigma_t * (d * env.shape.exit_distance(p, w)));
         }
         let ray = Ray { origin: p, dir: w };
         let Some((t0, t1)) = env.shape.intersect(&ray) else {
@@ -272,9 +277,15 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Marcher<'_, D, L> {
         };
         let s = self.settings;
         let stream = m.sampler.stream(STREAM_ENV_LIGHT_BASE.wrapping_add(i));
-        let depth =
-            crate::density::optical_depth(self.density, &ray, t0, t1, s.light_steps, s.jitter.then_some(&stream));
-        crate::integrator::quadrature::attenuation(self.sigma_t * depth)
+        let depth = crate::density::optical_depth(
+            self.medium.density,
+            &ray,
+            t0,
+            t1,
+            s.light_steps,
+            self.features.jitter.then_some(&stream),
+        );
+        crate::medium::attenuation(self.medium.sigma_t * depth)
     }
 
     /// Marches [t0, t1] of `ray`, reporting every subsegment to `observer`.
@@ -292,16 +303,16 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Marcher<'_, D, L> {
         let n = s.step_count(t1 - t0);
         let dx = (t1 - t0) / n as f32;
         let constant = if D::CONSTANT {
-            let d = self.density.density(ray.origin).min(MAX_DENSITY);
-            ConstantSubsegment { density: d, factors: factors(self.sigma_t, d, dx, s.quadrature) }
+            let d = self.medium.density_at(ray.origin);
+            ConstantSubsegment { density: d, factors: factors(self.medium.sigma_t, d, dx, self.features.quadrature()) }
         } else {
             ConstantSubsegment { density: 0.0, factors: Factors { attenuation: Vec3::ONE, weight: Vec3::ZERO } }
         };
         let m = MarchInputs { ray, t0, dx, constant, phase_irradiance, sampler, cam: sampler.stream(STREAM_CAMERA) };
-        let mut occupancy = self.skip.map(|g| Occupancy::new(g, ray, (t0, t1), dx, n, s.march == March::Backward));
+        let mut occupancy = self.skip.map(|g| Occupancy::new(g, ray, (t0, t1), dx, n, self.features.backward));
         let mut st = MarchState { radiance: Vec3::ZERO, transmittance: Vec3::ONE };
-        match s.march {
-            March::Forward => {
+        match self.features.backward {
+            false => {
                 // A chunk's jitter numbers and positions first, then its
                 // densities, then its light transmittances, then the rest of each
                 // subsegment in order: the lookups of a chunk wait neither on one
@@ -320,7 +331,7 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Marcher<'_, D, L> {
                 let mut i0 = 0;
                 'march: while i0 < n {
                     let len = (n - i0).min(CHUNK as u32) as usize;
-                    if s.jitter {
+                    if self.features.jitter {
                         m.cam.get_chunk(i0, &mut jitter);
                     }
                     for (k, (t, u)) in ts.iter_mut().zip(jitter).enumerate() {
@@ -332,10 +343,7 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Marcher<'_, D, L> {
                     // eight at a time anyway, and a sample in an empty cell
                     // looks up 0 (the majorant bounds every value there).
                     if occupancy.as_mut().is_none_or(|o| o.any_occupied(i0, i0 + len as u32)) {
-                        self.density.density_chunk(&points, len, &mut densities);
-                        for d in &mut densities[..len] {
-                            *d = d.min(MAX_DENSITY);
-                        }
+                        self.medium.density_chunk(&points, len, &mut densities);
                         if SCATTER {
                             self.light.transmittance_chunk(&points, &densities, (i0, len), sampler, &mut light);
                         }
@@ -347,14 +355,14 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Marcher<'_, D, L> {
                         let sub =
                             self.subsegment_at::<SCATTER, EMIT>(&m, i, ts[k], points.get(k), densities[k], light[k]);
                         observer.subsegment(&sub);
-                        if !forward_step(&mut st, &sub, s, &roulette, i) {
+                        if !forward_step(&mut st, &sub, self.features.termination, s, &roulette, i) {
                             break 'march;
                         }
                     }
                     i0 += len as u32;
                 }
             }
-            March::Backward => {
+            true => {
                 for i in (0..n).rev() {
                     let sub = self.subsegment_or_skip::<SCATTER, EMIT>(&m, i, &mut occupancy, O::OBSERVES);
                     observer.subsegment(&sub);
@@ -370,11 +378,18 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Marcher<'_, D, L> {
 /// `i` of its stream). Returns false when the ray is terminated (cut off, or
 /// killed by roulette).
 #[inline(always)]
-fn forward_step(st: &mut MarchState, sub: &Subsegment, s: &IntegratorSettings, roulette: &Stream, i: u32) -> bool {
+fn forward_step(
+    st: &mut MarchState,
+    sub: &Subsegment,
+    termination: Termination,
+    s: &IntegratorSettings,
+    roulette: &Stream,
+    i: u32,
+) -> bool {
     st.radiance += st.transmittance * sub.weighted_source;
     st.transmittance *= sub.attenuation;
-    if s.termination != Termination::None && st.transmittance.max_element() < s.roulette_threshold {
-        if s.termination == Termination::Cutoff {
+    if termination != Termination::None && st.transmittance.max_element() < s.roulette_threshold {
+        if termination == Termination::Cutoff {
             // Treat the rest of the ray as opaque: what lies behind (medium and
             // background) is dropped, the bias roulette removes.
             st.transmittance = Vec3::ZERO;

@@ -9,10 +9,10 @@
 //! the baked optical depth per unit extinction ([`BakedLight`]). A medium that does
 //! not scatter never asks ([`NoLight`]).
 
-use super::quadrature::attenuation;
 use crate::camera::Ray;
 use crate::density::chunk::{CHUNK, PointChunk};
 use crate::density::{DensityField, Grid, optical_depth};
+use crate::medium::attenuation;
 use crate::rng::{PixelSampler, STREAM_LIGHT_BASE};
 use crate::shape::Shape;
 use glam::Vec3;
