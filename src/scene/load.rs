@@ -85,19 +85,19 @@ pub fn parse_scene_with_overrides(text: &str, origin: &str, overrides: &[String]
 /// own message there ("invalid type: unit variant, expected string only")
 /// names neither; the same value given as a word gets the list of choices.
 fn named_choice_error(base: &toml::Table, overrides: &[String]) -> Option<(String, String)> {
-    overrides.iter().enumerate().find_map(|(i, o)| {
+    overrides.iter().find_map(|o| {
         let (key, raw) = o.split_once('=')?;
         if parse_value(raw.trim()).ok()?.is_str() {
             return None;
         }
         let as_word = format!("{key}={:?}", raw.trim());
+        // The retried override alone on the file: another override's wrong
+        // type or misspelt name, which the table may check first (tables are
+        // checked in key order), must not hide or take this one's refusal.
         let mut table = base.clone();
-        for (j, other) in overrides.iter().enumerate() {
-            apply_override(&mut table, if i == j { &as_word } else { other }).ok()?;
-        }
+        apply_override(&mut table, &as_word).ok()?;
         let e = toml::Value::Table(table).try_into::<Scene>().err()?;
-        // Only the retried value's own refusal: another override's misspelt
-        // name would fail the same way and must not be blamed on this one.
+        // Only the retried value's own refusal.
         let own = format!("unknown variant `{}`", raw.trim());
         e.message().starts_with(&own).then(|| (o.clone(), e.message().to_owned()))
     })
