@@ -139,16 +139,22 @@ pub fn path_stream(bounce: u32, kind: u32) -> u32 {
     STREAM_PATH_BASE.wrapping_add(bounce.wrapping_mul(PATH_STREAMS)).wrapping_add(kind)
 }
 
-/// The random numbers of one pixel in one frame.
+/// Which sample of which pixel: what every stream of a pixel's frame shares.
 #[derive(Clone, Copy, Debug)]
-pub struct PixelSampler {
-    key: u32,
+struct SamplePlace {
     kind: SamplerKind,
     frame: u32,
     /// `frame` with its bits reversed, once for every dimension.
     frame_reversed: u32,
     x: u32,
     y: u32,
+}
+
+/// The random numbers of one pixel in one frame.
+#[derive(Clone, Copy, Debug)]
+pub struct PixelSampler {
+    key: u32,
+    place: SamplePlace,
 }
 
 impl PixelSampler {
@@ -168,20 +174,14 @@ impl PixelSampler {
             SamplerKind::Sobol => pcg_hash(pixel_index ^ pcg_hash(seed ^ SOBOL_SALT)),
             SamplerKind::BlueNoise => pcg_hash(seed ^ BLUE_NOISE_SALT),
         };
-        Self { key, kind: sampler, frame, frame_reversed: frame.reverse_bits(), x: xy.0, y: xy.1 }
+        let place = SamplePlace { kind: sampler, frame, frame_reversed: frame.reverse_bits(), x: xy.0, y: xy.1 };
+        Self { key, place }
     }
 
     /// One independent stream of numbers.
     #[inline]
     pub fn stream(&self, id: u32) -> Stream {
-        Stream {
-            key: pcg_hash(self.key ^ pcg_hash(id)),
-            kind: self.kind,
-            frame: self.frame,
-            frame_reversed: self.frame_reversed,
-            x: self.x,
-            y: self.y,
-        }
+        Stream { key: pcg_hash(self.key ^ pcg_hash(id)), place: self.place }
     }
 }
 
@@ -189,11 +189,7 @@ impl PixelSampler {
 #[derive(Clone, Copy, Debug)]
 pub struct Stream {
     key: u32,
-    kind: SamplerKind,
-    frame: u32,
-    frame_reversed: u32,
-    x: u32,
-    y: u32,
+    place: SamplePlace,
 }
 
 impl Stream {
@@ -207,10 +203,12 @@ impl Stream {
     #[inline(always)]
     pub fn get(&self, index: u32) -> f32 {
         let dim = self.dimension(index);
-        match self.kind {
+        match self.place.kind {
             SamplerKind::Independent => unit_f32(dim),
-            SamplerKind::Sobol => unit_f32(sobol::scrambled_1d_reversed(self.frame_reversed, dim)),
-            SamplerKind::BlueNoise => unit_f32(blue_noise_value(self.x, self.y, self.frame_reversed, dim)),
+            SamplerKind::Sobol => unit_f32(sobol::scrambled_1d_reversed(self.place.frame_reversed, dim)),
+            SamplerKind::BlueNoise => {
+                unit_f32(blue_noise_value(self.place.x, self.place.y, self.place.frame_reversed, dim))
+            }
         }
     }
 
@@ -221,7 +219,7 @@ impl Stream {
     #[inline]
     pub fn get_chunk(&self, first: u32, out: &mut [f32; crate::density::chunk::CHUNK]) {
         #[cfg(target_arch = "x86_64")]
-        if self.kind != SamplerKind::BlueNoise && crate::density::chunk::avx2() {
+        if self.place.kind != SamplerKind::BlueNoise && crate::density::chunk::avx2() {
             // SAFETY: AVX2 was detected.
             unsafe { self.get_chunk_avx2(first, out) };
             return;
@@ -240,7 +238,7 @@ impl Stream {
     /// that they vectorise.
     #[inline(always)]
     fn get_chunk_lanes(&self, first: u32, out: &mut [f32; crate::density::chunk::CHUNK]) {
-        match self.kind {
+        match self.place.kind {
             SamplerKind::Independent => {
                 for (k, v) in out.iter_mut().enumerate() {
                     *v = unit_f32(self.dimension(first.wrapping_add(k as u32)));
@@ -249,7 +247,7 @@ impl Stream {
             SamplerKind::Sobol => {
                 for (k, v) in out.iter_mut().enumerate() {
                     let dim = self.dimension(first.wrapping_add(k as u32));
-                    *v = unit_f32(sobol::scrambled_1d_reversed(self.frame_reversed, dim));
+                    *v = unit_f32(sobol::scrambled_1d_reversed(self.place.frame_reversed, dim));
                 }
             }
             SamplerKind::BlueNoise => {
@@ -264,9 +262,9 @@ impl Stream {
     /// `sobol`, where the two are one point of a 2D (0, 2)-sequence.
     #[inline]
     pub fn get_2d(&self, pair: u32) -> (f32, f32) {
-        match self.kind {
+        match self.place.kind {
             SamplerKind::Sobol => {
-                let (u, v) = sobol::scrambled_2d(self.frame, self.dimension(2 * pair));
+                let (u, v) = sobol::scrambled_2d(self.place.frame, self.dimension(2 * pair));
                 (unit_f32(u), unit_f32(v))
             }
             _ => (self.get(2 * pair), self.get(2 * pair + 1)),
