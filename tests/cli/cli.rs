@@ -201,14 +201,14 @@ fn set_values_with_line_breaks_or_huge_integers_are_checked() {
     }
     // An integer beyond i64 is a number, refused by its range, not called a string.
     let mut args = small(&out);
-    args.extend(["--set".into(), "render.exposure=10000000000000000000".into()]);
-    refuses(&args, "render.exposure");
+    args.extend(["--set".into(), "display.exposure=10000000000000000000".into()]);
+    refuses(&args, "display.exposure");
     let err = String::from_utf8_lossy(&volscope(&args).stderr).into_owned();
     assert!(!err.contains("string"), "{err}");
     // A flag out of range is named as the flag, with the key it sets.
     let mut args = small(&out);
     args.extend(["--exposure".into(), "1e19".into()]);
-    refuses(&args, "'--exposure <EXPOSURE>': must lie in [-64, 64] stops (it sets render.exposure)");
+    refuses(&args, "'--exposure <EXPOSURE>': must lie in [-64, 64] stops (it sets display.exposure)");
     // |g| below 1 that rounds to 1 in f32 says so.
     let mut args = small(&out);
     args.extend(["--set".into(), "medium.g=0.99999999".into()]);

@@ -32,7 +32,7 @@ pub fn scene(text: &str, overrides: &[&str]) -> RenderScene {
 /// Builds an embedded preset with overrides.
 pub fn preset(name: &str, overrides: &[&str]) -> RenderScene {
     let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
-    volscope::load_preset(name, &o).unwrap().built
+    volscope::load_preset(name, &o).unwrap()
 }
 
 /// A preset's scene description with small bakes (32-cell density, 16-cell light),

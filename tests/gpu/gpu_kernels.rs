@@ -7,7 +7,7 @@ use noise::{NoiseFn, Perlin};
 use volscope::density::DensityField;
 use volscope::gpu::kernels::{Kernel, run_kernel};
 use volscope::gpu::scene_params;
-use volscope::phase::henyey_greenstein;
+use volscope::medium::phase::henyey_greenstein;
 use volscope::rng::PixelSampler;
 
 fn bits(v: [f32; 4]) -> [u32; 4] {
@@ -88,7 +88,7 @@ fn perlin_noise_and_fbm_match_the_noise_crate() {
     // The noise of the Scratchapixel preset, with another seed, unbaked: the
     // scene uniforms are built the way the renderer builds them.
     let o = ["medium.density.seed=7".to_string(), "render.bake_density=0".to_string()];
-    let scene = volscope::load_preset("scratchapixel_noise", &o).unwrap().built;
+    let scene = volscope::load_preset("scratchapixel_noise", &o).unwrap();
     let volscope::density::Density::Noise(density) = &scene.medium.density else { panic!("not noise") };
     let params = scene_params(&scene, 1, 1);
     let perm = density.permutation();
@@ -143,7 +143,7 @@ fn henyey_greenstein_samples_match_to_float_rounding() {
     let mut worst = 0.0f32;
     for (i, ((d, g), o)) in dirs.iter().zip(&out).enumerate() {
         let s = PixelSampler::new(i as u32, 0, 0).stream(0);
-        let e = volscope::phase::sample_henyey_greenstein(*d, *g, s.get(0), s.get(1));
+        let e = volscope::medium::phase::sample_henyey_greenstein(*d, *g, s.get(0), s.get(1));
         let err = (Vec3::new(o[0], o[1], o[2]) - e).length();
         worst = worst.max(err);
         // cos, sin and the HG inversion at a few ulp each: 1e-4 is far below any

@@ -30,7 +30,7 @@ fn every_specialisation_of_the_render_shader_validates() {
     // 4 densities x (36 marcher + 12 volpath), each emission kind among them.
     assert_eq!(set.len(), 192);
     for kind in volscope::emission::EmissionKind::ALL {
-        assert!(set.iter().any(|f| f.emit && f.emission == kind), "{kind:?}");
+        assert!(set.iter().any(|f| f.shared.emit && f.shared.emission == kind), "{kind:?}");
     }
     for f in set {
         let mut constants = naga::back::PipelineConstants::default();

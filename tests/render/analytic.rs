@@ -71,7 +71,7 @@ fn grid_scene(overrides: &[&str]) -> RenderScene {
 fn along_x(s: &RenderScene, y: f32, z: f32, frame: u32) -> Vec3 {
     let ray = Ray { origin: Vec3::new(-1.0, y, z), dir: Vec3::X };
     let f = KernelFeatures::for_scene(s, KernelPath::Specialized);
-    trace(s, &f, &ray, &PixelSampler::new(7, frame, s.settings.seed))
+    trace(s, &f, &ray, &PixelSampler::new(7, frame, s.settings.seed), &mut ())
 }
 
 #[test]

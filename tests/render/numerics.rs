@@ -193,6 +193,7 @@ fn errors_for(quadrature: &str, steps: &[u32]) -> Vec<(u32, f64)> {
                         &KernelFeatures::for_scene(&s, KernelPath::Specialized),
                         r,
                         &PixelSampler::new(0, 0, 0),
+                        &mut (),
                     )
                     .x as f64;
                     let want = analytic_single_scatter(r.origin.as_dvec3(), r.dir.as_dvec3());

@@ -75,7 +75,7 @@ fn skipping_empty_space_leaves_every_image_bit_identical() {
     // baked_cloud has the empty cells (55 % of its subsegments lie in them); a
     // cloud whose grid is nearly full is not walked at all.
     let dense = common::preset("dense_cloud", &[]);
-    assert!(!volscope::integrator::KernelFeatures::for_scene(&dense, Default::default()).skip_empty);
+    assert!(!volscope::integrator::KernelFeatures::for_scene(&dense, Default::default()).ray_march().skip_empty);
     for name in ["baked_cloud"] {
         for extra in [
             &[][..],
@@ -89,7 +89,7 @@ fn skipping_empty_space_leaves_every_image_bit_identical() {
             off.push("render.skip_empty=false");
             let scene_on = common::preset(name, &on);
             assert!(
-                volscope::integrator::KernelFeatures::for_scene(&scene_on, Default::default()).skip_empty,
+                volscope::integrator::KernelFeatures::for_scene(&scene_on, Default::default()).ray_march().skip_empty,
                 "{name} {extra:?}: skip_empty should be in effect"
             );
             let a = common::render(scene_on, 32, 24, 2);

@@ -45,7 +45,7 @@ fn presets_match_the_conventions_reference_parameters() {
     assert_eq!(s.light.irradiance, Vec3::splat(13.0));
     let s = preset("scratchapixel_noise", &[]);
     assert_eq!(s.light.irradiance, Vec3::splat(20.0));
-    assert_eq!(preset("backlit_anisotropic", &[]).medium.g, 0.8);
+    assert_eq!(preset("backlit_anisotropic", &[]).medium.phase.g(), 0.8);
     assert!(preset("emissive", &[]).medium.emission.is_some());
 }
 

@@ -180,7 +180,7 @@ fn the_non_uniform_scale_renders_the_reference_placement() {
         .unwrap();
     let mut b_scene = with(vdb("nonuniform_scale.vdb"));
     b_scene.medium.density = volscope::density::Density::Grid(Arc::new(grid));
-    b_scene.majorant = with(vol()).majorant;
+    b_scene.medium.majorant = with(vol()).medium.majorant;
     let b = render(Backend::Cpu, b_scene);
     assert!(b.pixels.iter().any(|p| p.max_element() > 0.01));
     check("vdb-nonuniform", &a, &b, TWIN_TOL);
@@ -222,8 +222,8 @@ fn far_apart_scene() -> volscope::RenderScene {
     );
     s.medium.density = volscope::density::Density::Sparse(Arc::new(grid));
     let shape = s.shape;
-    s.majorant = volscope::render_scene::Majorant::Grid(Arc::new(
-        volscope::majorant::MajorantGrid::build(&s.medium.density, shape, 16).unwrap(),
+    s.medium.majorant = volscope::medium::Majorant::Grid(Arc::new(
+        volscope::medium::majorant::MajorantGrid::build(&s.medium.density, shape, 16).unwrap(),
     ));
     s
 }

@@ -213,6 +213,8 @@ fn a_constant_grid_equals_the_homogeneous_medium() {
 #[derive(Default)]
 struct Lookups(u64);
 
+impl volscope::integrator::MarchObserver for Lookups {}
+
 impl TrackObserver for Lookups {
     fn collision(&mut self, _role: RayRole, _t: f32, _what: Collision) {
         self.0 += 1;
@@ -225,7 +227,7 @@ fn count_lookups(s: &RenderScene, w: u32, h: u32) -> u64 {
     for y in 0..h {
         for x in 0..w {
             let (ray, sampler) = volscope::backend::cpu::camera_sample(s, x, y, ImageSize::new(w, h), 0);
-            volscope::integrator::volpath::trace(s, &f, &ray, &sampler, &mut count);
+            volscope::integrator::trace(s, &f, &ray, &sampler, &mut count);
         }
     }
     count.0

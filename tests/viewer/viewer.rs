@@ -48,7 +48,7 @@ fn exposure_changes_the_display_without_restarting() {
         let s = a.snapshot();
         let (Some(ShownImage::Cpu { size, rgba }), Some(linear)) = (&s.image, &s.linear) else { return None };
         let i = (size[1] / 2) * size[0] + size[0] / 2;
-        let expected = volscope::display::display_u8(linear.pixels[i].y, stops.exp2(), a.scene().render.tonemap);
+        let expected = volscope::display::display_u8(linear.pixels[i].y, stops.exp2(), a.scene().display.tonemap);
         Some((rgba[i * 4 + 1], expected))
     };
     let (shown, _) = centre(h.state(), 0.0).unwrap();
@@ -123,7 +123,7 @@ fn screenshots_write_three_files_and_never_overwrite() {
     }
     // The saved scene re-renders through the CLI's loader.
     let toml = names.iter().find(|n| n.ends_with(".toml")).unwrap();
-    volscope::load_scene_file(&dir.join(toml), &[]).unwrap();
+    volscope::SceneSource::File(dir.join(toml)).load(&[]).unwrap();
     let png = image::open(dir.join(names.iter().find(|n| n.ends_with(".png")).unwrap())).unwrap();
     assert_eq!(png.width(), 48);
     // A missing folder is reported, not a panic.

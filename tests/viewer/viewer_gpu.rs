@@ -35,8 +35,8 @@ fn the_gpu_image_is_shown_from_its_texture() {
     // part of the window: the texture the compute shader wrote is what egui drew.
     let scene = h.state().scene().clone();
     let bg = scene.background.to_vec3();
-    let scale = (scene.render.exposure as f32).exp2();
-    let expected = [bg.x, bg.y, bg.z].map(|c| volscope::display::display_u8(c, scale, scene.render.tonemap));
+    let scale = (scene.display.exposure as f32).exp2();
+    let expected = [bg.x, bg.y, bg.z].map(|c| volscope::display::display_u8(c, scale, scene.display.tonemap));
     let shot = h.render().expect("render the UI");
     let matching = shot.pixels().filter(|p| (0..3).all(|i| (p.0[i] as i32 - expected[i] as i32).abs() <= 2)).count();
     let area = shot.width() as usize * shot.height() as usize;

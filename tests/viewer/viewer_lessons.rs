@@ -272,7 +272,7 @@ fn the_split_screen_ignores_display_edits_turns_off_and_cancels_on_scene_edits()
     h.get_by_label_contains("Split screen: jitter off | jitter on").click_accesskit();
     h.step();
     // Exposure only changes the display: A's render goes on and B follows.
-    h.state_mut().scene_mut().render.exposure = 1.0;
+    h.state_mut().scene_mut().display.exposure = 1.0;
     common::wait_for(&mut h, "A stored and B applied", Duration::from_secs(120), |a| a.scene().render.jitter);
     h.run_steps(2);
     assert_eq!(h.state().compare_mode(), CompareMode::Split);
