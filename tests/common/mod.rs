@@ -1,5 +1,11 @@
 //! Helpers shared by the integration tests.
 //!
+//! Each test binary (`tests/<concern>/main.rs`) includes this file as
+//! `#[path = "../common/mod.rs"] mod common;` and its modules reach it as
+//! `crate::common`; Cargo builds only `tests/*.rs` and `tests/*/main.rs` as test
+//! binaries, so this folder is not one. Each binary uses only some helpers,
+//! hence `allow(dead_code)`.
+//!
 //! Tests that need a GPU adapter or a display are marked
 //! `#[ignore = "needs a GPU adapter ..."]`: `cargo test` lists them as ignored
 //! where a reader sees it, and CI runs them with `-- --include-ignored`, where a

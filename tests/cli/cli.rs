@@ -1,9 +1,8 @@
 //! The `volscope` binary end to end: renders that work, and refusals that print a
 //! clear message, exit non-zero, never panic and never touch existing files.
 
-mod common;
-
-use common::volscope;
+use crate::common;
+use crate::common::volscope;
 use std::path::{Path, PathBuf};
 use std::process::Output;
 

@@ -8,9 +8,8 @@
 //! renders' own noise explains (an unbiased pair gives about 1; a bias of the
 //! size of the noise gives sqrt(2) and more).
 
-mod common;
-
-use common::{accumulate, preset_with_small_bakes, scene};
+use crate::common;
+use crate::common::{accumulate, preset_with_small_bakes, scene};
 use std::sync::Arc;
 use volscope::backend::Backend;
 use volscope::backend::ImageSize;

@@ -1,9 +1,7 @@
 //! Numerical tests of the CPU integrator against analytic answers and against
 //! itself: Beer-Lambert, quadrature order, marching direction, jitter, roulette.
 
-mod common;
-
-use common::*;
+use crate::common::*;
 use glam::{DVec3, Vec3};
 use volscope::backend::ProgressiveRenderer;
 use volscope::integrator::{KernelFeatures, KernelPath, trace};

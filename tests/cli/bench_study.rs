@@ -3,9 +3,8 @@
 //! written; no timing is asserted), and the study's handling of volpath scenes:
 //! the reference stays the ray marcher, the bounce sweep has its own.
 
-mod common;
-
-use common::volscope;
+use crate::common;
+use crate::common::volscope;
 use std::process::Output;
 use volscope::study::{self, Group, ReferenceKind, StudyOptions};
 

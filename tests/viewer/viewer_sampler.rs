@@ -3,8 +3,7 @@
 //! egui_kittest. The CPU backend renders (no GPU or display needed: the harness
 //! has no wgpu renderer, so the viewer starts on the CPU).
 
-mod common;
-
+use crate::common;
 use egui::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::{NodeT, Queryable};

@@ -13,8 +13,7 @@
 //!   form and measured;
 //! - backward marching ignores termination, and says so.
 
-mod common;
-
+use crate::common;
 use glam::{UVec3, Vec3};
 use volscope::camera::Ray;
 use volscope::density::{Grid, optical_depth, vol_file};

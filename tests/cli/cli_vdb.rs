@@ -1,8 +1,7 @@
 //! The OpenVDB commands and bad files through the binary: `info` and `convert`
 //! work on the fixtures, and a bad file is a clear error that writes nothing.
 
-mod common;
-
+use crate::common;
 use std::path::PathBuf;
 
 fn fixture(name: &str) -> PathBuf {

@@ -1,8 +1,7 @@
 //! The WGSL random numbers, phase function and noise, evaluated on the GPU by the
 //! kernels of shaders/kernels.wgsl, against the Rust functions they port.
 
-mod common;
-
+use crate::common;
 use glam::Vec3;
 use noise::{NoiseFn, Perlin};
 use volscope::density::DensityField;

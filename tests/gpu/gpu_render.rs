@@ -14,8 +14,7 @@
 //! mean d below 2e-5 m, and the 99th percentile below 2e-4 m.
 //! On failure the actual (GPU), expected (CPU) and difference images are written.
 
-mod common;
-
+use crate::common;
 use std::sync::Arc;
 use volscope::RenderScene;
 use volscope::backend::{Backend, ImageSize, RunInputs};

@@ -3,8 +3,7 @@
 //! the same image at both settings (so equal errors, checkpoint by checkpoint),
 //! and the CSV carries each row's time to 1 % and 0.1 %, slope and curve.
 
-mod common;
-
+use crate::common;
 use volscope::rng::SamplerKind;
 use volscope::study::{self, Group, StudyOptions};
 

@@ -9,8 +9,7 @@
 //! VDB blends toward its background), so the volume here is the box between
 //! those centres: [-1 + h, 1 - h]^3 with h half a voxel.
 
-mod common;
-
+use crate::common;
 use std::sync::Arc;
 use volscope::backend::Backend;
 use volscope::output::RgbImage;

@@ -1,9 +1,8 @@
 //! `volscope render --backend gpu` and `volscope bench --backend gpu` end to end,
 //! and the clear refusal when there is no adapter.
 
-mod common;
-
-use common::volscope_env as volscope;
+use crate::common;
+use crate::common::volscope_env as volscope;
 
 #[test]
 #[ignore = "needs a GPU adapter (lavapipe: mesa-vulkan-drivers); run with --include-ignored"]
@@ -39,7 +38,7 @@ fn gpu_render_writes_the_cpu_image() {
     let b = image::open(&cpu).unwrap().into_rgb32f();
     let max =
         a.pixels().zip(b.pixels()).flat_map(|(p, q)| (0..3).map(move |i| (p.0[i] - q.0[i]).abs())).fold(0.0, f32::max);
-    // Same samples on both backends: f32 rounding only (see tests/gpu_render.rs).
+    // Same samples on both backends: f32 rounding only (see tests/gpu/gpu_render.rs).
     assert!(max < 1e-4, "GPU and CPU files differ by {max}");
 }
 

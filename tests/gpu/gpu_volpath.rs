@@ -2,13 +2,12 @@
 //! collision a ulp earlier or later picks another event), so the two agree
 //! statistically, not bit for bit: on every preset, with max_bounces 1 and 8,
 //! image means within 4 standard errors of their difference and a per-pixel RMS
-//! difference within 1.5x the combined noise (see tests/volpath.rs for why these
-//! thresholds). The renders use different seeds, so that shared random numbers
-//! cannot make them agree better than their noise.
+//! difference within 1.5x the combined noise (see tests/render/volpath.rs for why
+//! these thresholds). The renders use different seeds, so that shared random
+//! numbers cannot make them agree better than their noise.
 
-mod common;
-
-use common::{accumulate, preset_with_small_bakes};
+use crate::common;
+use crate::common::{accumulate, preset_with_small_bakes};
 use std::sync::Arc;
 use volscope::backend::Backend;
 use volscope::metrics::compare_noisy;

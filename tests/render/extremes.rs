@@ -3,9 +3,8 @@
 //! `background + phase(cos) * E`, whatever the coefficients, asymmetry, step
 //! counts, thresholds, geometry or grid contents.
 
-mod common;
-
-use common::*;
+use crate::common;
+use crate::common::*;
 use glam::{UVec3, Vec3};
 use volscope::camera::Ray;
 use volscope::density::{Grid, vol_file};

@@ -2,8 +2,7 @@
 //! renderer (lavapipe in CI): the image comes straight from the GPU's texture, the
 //! backend switches live, and a GPU failure falls back to the CPU with a notice.
 
-mod common;
-
+use crate::common;
 use egui::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;

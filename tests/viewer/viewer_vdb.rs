@@ -2,8 +2,7 @@
 //! `.vdb` through the Scene panel's Open button, the grid chooser, and the status
 //! bar's voxel count (CPU rendering).
 
-mod common;
-
+use crate::common;
 use egui::Role;
 use egui_kittest::kittest::Queryable;
 use std::path::PathBuf;

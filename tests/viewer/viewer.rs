@@ -1,8 +1,7 @@
 //! The viewer driven headlessly through egui_kittest: the real `ViewerApp` with
 //! its real render worker, on a small image so frames come quickly.
 
-mod common;
-
+use crate::common;
 use egui::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;

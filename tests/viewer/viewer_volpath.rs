@@ -5,8 +5,7 @@
 //! collisions. The CPU backend renders (no GPU needed); the last test repeats the
 //! switch on the GPU backend and is ignored without an adapter.
 
-mod common;
-
+use crate::common;
 use egui::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;

@@ -5,8 +5,7 @@
 //! without them folded away; let it render until the live check has a result,
 //! and assert that it passes and is shown.
 
-mod common;
-
+use crate::common;
 use egui::Role;
 use egui_kittest::kittest::Queryable;
 use std::collections::BTreeSet;

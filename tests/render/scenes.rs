@@ -2,9 +2,7 @@
 //! grid of constant density renders like the homogeneous medium, and baking a
 //! noise density costs only a bounded error.
 
-mod common;
-
-use common::*;
+use crate::common::*;
 use glam::{UVec3, Vec3};
 use volscope::density::{Grid, vol_file};
 use volscope::metrics::compare;

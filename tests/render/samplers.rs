@@ -10,8 +10,7 @@
 //! z, over thousands of pixels and 256 frames, still catches a bias of a small
 //! fraction of a percent.
 
-mod common;
-
+use crate::common;
 use std::sync::Arc;
 use volscope::backend::Backend;
 use volscope::metrics::compare_noisy;

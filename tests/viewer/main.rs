@@ -1,0 +1,22 @@
+//! The viewer: the real `ViewerApp` and its render worker driven headlessly
+//! through egui_kittest (CPU rendering, and the GPU backend where an adapter is
+//! found), and the real window under Xvfb (`window`, through
+//! `tests/window-screenshot.sh`). GPU and display tests are ignored without an
+//! adapter or the X tools; CI runs them with `--include-ignored`.
+//!
+//! The integration tests are grouped into one test binary per concern
+//! (`tests/render`, `tests/gpu`, `tests/cli`, `tests/viewer`) rather than one per
+//! file: every binary links eframe and wgpu, so each one more is a slow link step.
+//! Each file below is a module (test names read `viewer_lessons::...`); the
+//! helpers in `tests/common` are `crate::common`.
+
+#[path = "../common/mod.rs"]
+mod common;
+
+mod viewer;
+mod viewer_gpu;
+mod viewer_lessons;
+mod viewer_sampler;
+mod viewer_vdb;
+mod viewer_volpath;
+mod window;
