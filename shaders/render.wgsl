@@ -220,7 +220,7 @@ struct Factors {
 // subsegments (where n is large) a biased ulp compounds: 1e5 steps of a 1e-6
 // relative bias are 10%. Below x = SERIES_BELOW the Taylor series to x^4
 // (truncation x^5 / 120 = 2e-10 relative) is correctly rounded in practice, as
-// the CPU's `expf` is. The CPU (src/integrator/quadrature.rs `attenuation`) calls
+// the CPU's `expf` is. The CPU (src/medium/mod.rs `attenuation`) calls
 // `exp` throughout: the two differ by rounding only, which the agreement tests bound.
 fn attenuation(x: vec3<f32>) -> vec3<f32> {
     let series = 1.0 - x * (1.0 - x * (0.5 - x * (1.0 / 6.0 - x * (1.0 / 24.0))));

@@ -1326,7 +1326,7 @@ re-encoded by the script and read back identically by OpenVDB.
 
 Error fixtures (listed under `error_fixtures` in `manifest.json`; written by
 pyopenvdb too, but outside what volscope reads, so a reader must refuse them
-with a clean error; `tests/vdb.rs` checks the error variants and messages):
+with a clean error; `tests/render/vdb.rs` checks the error variants and messages):
 
 | file | grids | expected error | file bytes |
 |---|---|---|---|

@@ -5,7 +5,7 @@
 //! bytes long, so it is always followed by one 4-byte scalar here). The
 //! compile-time asserts below pin every size and the offset of every field, so a
 //! change on one side that is not made on the other fails the build; the naga test
-//! (`tests/shaders.rs`) checks the WGSL side against the same numbers.
+//! (`tests/gpu/shaders.rs`) checks the WGSL side against the same numbers.
 //!
 //! Keep in sync with `shaders/gpu_types.wgsl`: same struct names, same field names,
 //! same order.

@@ -17,7 +17,7 @@
 //! The random numbers (the counter-based PCG hash of `src/rng.rs`) and the noise
 //! (the `noise` crate's Perlin with the same permutation and gradients) are ported
 //! bit for bit, so the two backends render the same image up to float rounding;
-//! `tests/gpu_render.rs` holds them to it. Every GPU call that can fail runs inside an
+//! `tests/gpu/gpu_render.rs` holds them to it. Every GPU call that can fail runs inside an
 //! error scope and comes back as a [`GpuError`]; nothing here panics on a missing
 //! adapter, a shader that does not build or a lost device.
 

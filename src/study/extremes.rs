@@ -3,7 +3,7 @@
 //! thresholds 0 and 1; d 1 and 1e6; grazing rays; the camera inside), with per
 //! case the count of NaN/Inf pixels, whether the energy stays below what is
 //! physically possible, and the deviation from the analytic answer where one
-//! exists. `volscope study --extremes` prints it; `tests/extremes.rs` asserts it.
+//! exists. `volscope study --extremes` prints it; `tests/render/extremes.rs` asserts it.
 //!
 //! How it works: rays go through pixel centres without jitter, so each pixel is
 //! one deterministic ray whose bound is known: a non-emissive medium under a light
