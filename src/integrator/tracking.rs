@@ -13,14 +13,14 @@
 //! Transmittance T = exp(-integral of sigma_t), per RGB channel, with the scalar
 //! sampling density `sigma_bar = majorant * max_c sigma_t(c)` (at least every
 //! channel's sigma_t):
-//! - [`ratio_tracking`]: T = product over tentative collisions of
+//! - ratio tracking ([`TransmittanceEstimator::Ratio`]): T = product over tentative collisions of
 //!   (1 - sigma_t(x) / sigma_bar); unbiased, never 0 unless the medium is as dense
 //!   as its bound;
-//! - [`delta_tracking`]: the binary estimator: at a tentative collision a real
+//! - delta tracking ([`TransmittanceEstimator::Delta`]): the binary estimator: at a tentative collision a real
 //!   one with probability P = mean_c sigma_t(c) / sigma_bar ends the ray (T = 0),
 //!   a null one multiplies by (1 - sigma_t(c)/sigma_bar) / (1 - P) (exactly 1 for a
 //!   grey medium: T is 0 or 1);
-//! - [`residual_ratio_tracking`]: with the control sigma_c = minorant * sigma_t
+//! - residual ratio tracking ([`TransmittanceEstimator::ResidualRatio`]): with the control sigma_c = minorant * sigma_t
 //!   per segment, T = exp(-integral sigma_c) * ratio tracking of the residual
 //!   sigma_t - sigma_c against (majorant - minorant) * max_c sigma_t; a medium as
 //!   dense as its minorant is then exact with no collision at all.
@@ -72,6 +72,18 @@ pub enum RayRole {
         /// The scattering vertex it leaves.
         bounce: u32,
     },
+}
+
+/// A ray whose transmittance an estimator finds: the ray, the span of it in
+/// the volume, and its role in the path (for the observer).
+#[derive(Clone, Copy, Debug)]
+pub struct ShadowRay<'r> {
+    /// The ray.
+    pub ray: &'r Ray,
+    /// [t0, t1] of it inside the volume.
+    pub span: (f32, f32),
+    /// Which ray of the path it is.
+    pub role: RayRole,
 }
 
 /// Receives what trackers do; `()` receives nothing and costs nothing. The ray
@@ -147,31 +159,16 @@ fn shadow_roulette(t: &mut Vec3, rng: &mut Cursor) -> bool {
     true
 }
 
-/// Ratio tracking of T over `span` of `ray`.
+/// Delta tracking of T (binary for a grey medium) over the shadow ray.
 #[inline]
-pub fn ratio_tracking<D: DensityField + ?Sized, M: MajorantSource, O: TrackObserver>(
+fn delta_tracking<D: DensityField + ?Sized, M: MajorantSource, O: TrackObserver>(
     medium: &MediumView<D>,
     majorant: &M,
-    ray: &Ray,
-    span: (f32, f32),
+    shadow: ShadowRay,
     rng: &mut Cursor,
-    role: RayRole,
     observer: &mut O,
 ) -> Vec3 {
-    ratio_tracking_with::<false, D, M, O>(medium, majorant, ray, span, rng, role, observer)
-}
-
-/// Delta tracking of T (binary for a grey medium) over `span` of `ray`.
-#[inline]
-pub fn delta_tracking<D: DensityField + ?Sized, M: MajorantSource, O: TrackObserver>(
-    medium: &MediumView<D>,
-    majorant: &M,
-    ray: &Ray,
-    span: (f32, f32),
-    rng: &mut Cursor,
-    role: RayRole,
-    observer: &mut O,
-) -> Vec3 {
+    let ShadowRay { ray, span, role } = shadow;
     let mut tr = Vec3::ONE;
     let through = track(
         majorant,
@@ -197,21 +194,6 @@ pub fn delta_tracking<D: DensityField + ?Sized, M: MajorantSource, O: TrackObser
     if through { tr } else { Vec3::ZERO }
 }
 
-/// Residual ratio tracking of T over `span` of `ray`, with the segments'
-/// minorants as the control.
-#[inline]
-pub fn residual_ratio_tracking<D: DensityField + ?Sized, M: MajorantSource, O: TrackObserver>(
-    medium: &MediumView<D>,
-    majorant: &M,
-    ray: &Ray,
-    span: (f32, f32),
-    rng: &mut Cursor,
-    role: RayRole,
-    observer: &mut O,
-) -> Vec3 {
-    ratio_tracking_with::<true, D, M, O>(medium, majorant, ray, span, rng, role, observer)
-}
-
 /// Ratio tracking, of the residual over the minorant control when `CONTROL`
 /// (residual ratio tracking), else of the whole extinction (plain ratio
 /// tracking: a control of zero, with no work spent on it).
@@ -219,12 +201,11 @@ pub fn residual_ratio_tracking<D: DensityField + ?Sized, M: MajorantSource, O: T
 fn ratio_tracking_with<const CONTROL: bool, D: DensityField + ?Sized, M: MajorantSource, O: TrackObserver>(
     medium: &MediumView<D>,
     majorant: &M,
-    ray: &Ray,
-    span: (f32, f32),
+    shadow: ShadowRay,
     rng: &mut Cursor,
-    role: RayRole,
     observer: &mut O,
 ) -> Vec3 {
+    let ShadowRay { ray, span, role } = shadow;
     let mut tr = Vec3::ONE;
     let mut control_depth = 0.0f32;
     let max_sigma_t = medium.sigma_t.max_element();
@@ -266,24 +247,21 @@ fn ratio_tracking_with<const CONTROL: bool, D: DensityField + ?Sized, M: Majoran
     tr
 }
 
-/// The estimator a scene chose.
+/// T along `shadow` by the estimator `estimator` names.
 #[inline]
-#[allow(clippy::too_many_arguments)]
 pub fn transmittance<D: DensityField + ?Sized, M: MajorantSource, O: TrackObserver>(
     estimator: TransmittanceEstimator,
     medium: &MediumView<D>,
     majorant: &M,
-    ray: &Ray,
-    span: (f32, f32),
+    shadow: ShadowRay,
     rng: &mut Cursor,
-    role: RayRole,
     observer: &mut O,
 ) -> Vec3 {
     match estimator {
-        TransmittanceEstimator::Ratio => ratio_tracking(medium, majorant, ray, span, rng, role, observer),
-        TransmittanceEstimator::Delta => delta_tracking(medium, majorant, ray, span, rng, role, observer),
+        TransmittanceEstimator::Ratio => ratio_tracking_with::<false, D, M, O>(medium, majorant, shadow, rng, observer),
+        TransmittanceEstimator::Delta => delta_tracking(medium, majorant, shadow, rng, observer),
         TransmittanceEstimator::ResidualRatio => {
-            residual_ratio_tracking(medium, majorant, ray, span, rng, role, observer)
+            ratio_tracking_with::<true, D, M, O>(medium, majorant, shadow, rng, observer)
         }
     }
 }
@@ -340,8 +318,8 @@ mod tests {
         let (mut sum, mut sq) = (glam::DVec3::ZERO, glam::DVec3::ZERO);
         for i in 0..n {
             let mut rng = Cursor::new(PixelSampler::new(i, 0, 5).stream(1));
-            let t = transmittance(e, medium, majorant, ray, span, &mut rng, RayRole::Shadow { bounce: 1 }, &mut ())
-                .as_dvec3();
+            let shadow = ShadowRay { ray, span, role: RayRole::Shadow { bounce: 1 } };
+            let t = transmittance(e, medium, majorant, shadow, &mut rng, &mut ()).as_dvec3();
             sum += t;
             sq += t * t;
         }

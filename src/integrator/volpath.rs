@@ -38,7 +38,7 @@
 //! [`crate::rng`] (one stream per bounce and purpose).
 
 use super::features::{SharedFeatures, VolpathFeatures};
-use super::tracking::{Collision, RayRole, TrackObserver, track, transmittance};
+use super::tracking::{Collision, RayRole, ShadowRay, TrackObserver, track, transmittance};
 use crate::camera::Ray;
 use crate::density::{ConstantDensity, Density, DensityField};
 use crate::limits::PATH_ROULETTE_AFTER;
@@ -85,7 +85,7 @@ impl<D: DensityField + ?Sized, M: MajorantSource> Volpath<'_, D, M> {
             let d = self.medium.density_at(ray.origin);
             return crate::medium::attenuation(self.medium.sigma_t * (d * (span.1 - span.0)));
         }
-        transmittance(self.estimator, &self.medium, &self.majorant, ray, span, rng, role, observer)
+        transmittance(self.estimator, &self.medium, &self.majorant, ShadowRay { ray, span, role }, rng, observer)
     }
 
     /// Radiance arriving at the camera along `camera_ray`.

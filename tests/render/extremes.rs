@@ -9,8 +9,8 @@ use glam::{UVec3, Vec3};
 use volscope::camera::Ray;
 use volscope::density::{Grid, vol_file};
 use volscope::integrator::{KernelFeatures, KernelPath, trace};
-use volscope::output::RgbImage;
 use volscope::medium::phase::henyey_greenstein;
+use volscope::output::RgbImage;
 use volscope::rng::PixelSampler;
 
 const BASE: &str = "background = [0.2, 0.3, 0.4]\n[light]\ndir_to_light = [0.3, 0.5, -1.0]\nirradiance = 4.0\n";
@@ -117,7 +117,13 @@ fn grazing_rays_and_a_camera_inside() {
         for y in [1.0f32, -1.0] {
             // Tangent to the unit sphere at (0, +-1, 0), and a hair either side.
             let r = Ray { origin: Vec3::new(0.0, y + dy, 4.0), dir: Vec3::NEG_Z };
-            let v = trace(&s, &KernelFeatures::for_scene(&s, KernelPath::Specialized), &r, &PixelSampler::new(0, 0, 0), &mut ());
+            let v = trace(
+                &s,
+                &KernelFeatures::for_scene(&s, KernelPath::Specialized),
+                &r,
+                &PixelSampler::new(0, 0, 0),
+                &mut (),
+            );
             assert!(v.is_finite() && v.min_element() >= 0.0, "grazing at {y}+{dy}: {v}");
         }
     }

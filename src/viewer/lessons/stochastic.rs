@@ -17,11 +17,12 @@
 use super::{CheckInput, CheckResult, Lesson, no_plots};
 use crate::camera::Ray;
 use crate::density::optical_depth;
-use crate::integrator::tracking::{RayRole, delta_tracking, ratio_tracking};
+use crate::integrator::tracking::{RayRole, ShadowRay, transmittance};
 use crate::medium::Majorant;
 use crate::medium::majorant::MajorantSource;
 use crate::render_scene::RenderScene;
 use crate::rng::{Cursor, PixelSampler};
+use crate::scene::TransmittanceEstimator;
 
 /// Shadow rays the check estimates.
 const RAYS: usize = 32;
@@ -107,12 +108,10 @@ fn estimate<M: MajorantSource>(s: &RenderScene, majorant: &M) -> Option<(bool, S
             let mut estimates = crate::stats::RunningStats::default();
             for rep in 0..REPEATS {
                 let mut rng = Cursor::new(PixelSampler::new(k as u32, rep, s.settings.seed).stream(tracker));
-                let role = RayRole::Shadow { bounce: 1 };
-                let t = if tracker == 0 {
-                    ratio_tracking(&medium, majorant, ray, *span, &mut rng, role, &mut ())
-                } else {
-                    delta_tracking(&medium, majorant, ray, *span, &mut rng, role, &mut ())
-                };
+                let shadow = ShadowRay { ray, span: *span, role: RayRole::Shadow { bounce: 1 } };
+                let estimator =
+                    if tracker == 0 { TransmittanceEstimator::Ratio } else { TransmittanceEstimator::Delta };
+                let t = transmittance(estimator, &medium, majorant, shadow, &mut rng, &mut ());
                 estimates.push(f64::from(t.y));
             }
             tally.bias_sum += estimates.mean() - exact;
