@@ -22,6 +22,11 @@
 //! block, then unshuffled into the output; blocks without a shuffle are
 //! decoded into the output directly.
 //!
+//! Where the pieces are: this file holds the header, the errors and the walk
+//! over the blocks; `codec` the codecs, their expansion bounds and the
+//! decoding of one block's streams (with the LZ4 and zlib glue); `blosclz`
+//! the BloscLZ decoder; `shuffle` the byte and bit unshuffle filters.
+//!
 //! # The format (c-blosc 1.x, format version 2)
 //!
 //! Facts read from c-blosc 1.x's `blosc/blosc.c` (`blosc_d`,
@@ -88,12 +93,18 @@
 //!
 //! LZ4 and LZ4HC are decoded by `lz4_flex` (block format), Zlib streams
 //! (zlib header, as written by zlib's `compress2`) by `flate2`, and BloscLZ,
-//! a FastLZ-like LZ77 format, by `blosclz_decompress` below. Snappy and
+//! a FastLZ-like LZ77 format, by `blosclz::blosclz_decompress`. Snappy and
 //! Zstd are refused with [`BloscError::UnsupportedCodec`]; OpenVDB writes LZ4.
 //! Blosc2 frames and chunks (format versions 3 and up) are refused with
 //! [`BloscError::UnsupportedVersion`].
 
-use flate2::{Decompress, FlushDecompress, Status};
+mod blosclz;
+mod codec;
+mod shuffle;
+
+use codec::{BlockCtx, Codec};
+use flate2::Decompress;
+use shuffle::{bit_unshuffle, byte_unshuffle};
 
 /// Size of the Blosc 1 header (`BLOSC_MIN_HEADER_LENGTH` in c-blosc).
 const HEADER_LEN: usize = 16;
@@ -118,18 +129,6 @@ const MAX_BUFFERSIZE: usize = i32::MAX as usize - HEADER_LEN;
 /// c-blosc's `BLOSC_MAX_BLOCKSIZE`, `(INT_MAX - 255 * 4) / 3`: c-blosc
 /// refuses larger blocks, so do we.
 const MAX_BLOCKSIZE: usize = (i32::MAX as usize - 255 * 4) / 3;
-
-/// Largest expansion of LZ4 and BloscLZ: both extend a match length with
-/// bytes worth at most 255 output bytes each, so one input byte never yields
-/// more than 255 output bytes (256 leaves room for the short fixed parts).
-const MAX_RATIO_LZ: usize = 256;
-/// Largest expansion of Deflate: a 258-byte match coded in 2 bits (1-bit
-/// length and distance codes), 258 * 8 / 2 = 1032 output bytes per byte.
-const MAX_RATIO_DEFLATE: usize = 1032;
-
-/// BloscLZ's `MAX_DISTANCE` (blosclz.c): the longest distance of a near
-/// match; far matches store `distance - MAX_DISTANCE - 1` in 16 bits.
-const BLOSCLZ_MAX_DISTANCE: usize = 8191;
 
 /// Errors of [`decompress`], each naming what is wrong with the values seen.
 #[derive(Debug, thiserror::Error, PartialEq)]
@@ -189,42 +188,6 @@ pub enum BloscError {
     /// or a codec stream that does not decode to its exact size.
     #[error("corrupt Blosc buffer: {0}")]
     Corrupt(String),
-}
-
-/// The codecs a Blosc 1 buffer can name (flag bits 5 to 7).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Codec {
-    BloscLz,
-    Lz4,
-    Zlib,
-}
-
-impl Codec {
-    fn from_code(code: u8) -> Result<Self, BloscError> {
-        match code {
-            0 => Ok(Codec::BloscLz),
-            1 => Ok(Codec::Lz4),
-            3 => Ok(Codec::Zlib),
-            2 => Err(BloscError::UnsupportedCodec { code, name: "snappy" }),
-            4 => Err(BloscError::UnsupportedCodec { code, name: "zstd" }),
-            _ => Err(BloscError::UnsupportedCodec { code, name: "unknown" }),
-        }
-    }
-
-    fn name(self) -> &'static str {
-        match self {
-            Codec::BloscLz => "blosclz",
-            Codec::Lz4 => "lz4",
-            Codec::Zlib => "zlib",
-        }
-    }
-
-    fn max_ratio(self) -> usize {
-        match self {
-            Codec::BloscLz | Codec::Lz4 => MAX_RATIO_LZ,
-            Codec::Zlib => MAX_RATIO_DEFLATE,
-        }
-    }
 }
 
 /// The 16-byte header, sizes widened to `usize`.
@@ -395,242 +358,6 @@ pub fn decompress(src: &[u8], expected_len: usize) -> Result<Vec<u8>, BloscError
     Ok(out)
 }
 
-/// What decoding one block's streams needs to know.
-struct BlockCtx<'a> {
-    /// The whole buffer, header included, cut at its compressed size.
-    buf: &'a [u8],
-    codec: Codec,
-    /// Block index, for error messages.
-    block: usize,
-    nsplits: usize,
-    /// The inflate state, for zlib buffers.
-    zlib: &'a mut Option<Decompress>,
-}
-
-impl BlockCtx<'_> {
-    /// Decodes the `nsplits` streams starting at `pos` into `dest`, each
-    /// filling `dest.len() / nsplits` bytes.
-    fn decode_streams(&mut self, mut pos: usize, dest: &mut [u8]) -> Result<(), BloscError> {
-        let j = self.block;
-        if dest.is_empty() || !dest.len().is_multiple_of(self.nsplits) {
-            return Err(BloscError::Corrupt(format!(
-                "block {j} of {} bytes cannot be split into {} streams",
-                dest.len(),
-                self.nsplits
-            )));
-        }
-        let neblock = dest.len() / self.nsplits;
-        for (s, part) in dest.chunks_exact_mut(neblock).enumerate() {
-            let size_end = pos.saturating_add(4);
-            let csize =
-                read_u32(self.buf, pos).ok_or(BloscError::Truncated { needed: size_end, available: self.buf.len() })?;
-            let csize = i32::from_le_bytes(csize.to_le_bytes());
-            let csize = usize::try_from(csize).map_err(|_| {
-                BloscError::Corrupt(format!("block {j} stream {s} has negative compressed size {csize}"))
-            })?;
-            let data_end = size_end.saturating_add(csize);
-            let data = self
-                .buf
-                .get(size_end..data_end)
-                .ok_or(BloscError::Truncated { needed: data_end, available: self.buf.len() })?;
-            if csize == neblock {
-                // Incompressible stream stored as it is.
-                part.copy_from_slice(data);
-            } else {
-                self.decode_one(data, part)
-                    .map_err(|why| BloscError::Corrupt(format!(
-                        "block {j} stream {s}: {} stream of {csize} bytes, expected to decode to {neblock} bytes: {why}",
-                        self.codec.name()
-                    )))?;
-            }
-            pos = data_end;
-        }
-        Ok(())
-    }
-
-    /// Decodes one codec stream that must fill `out` exactly.
-    fn decode_one(&mut self, data: &[u8], out: &mut [u8]) -> Result<(), String> {
-        match self.codec {
-            Codec::Lz4 => {
-                let n = lz4_flex::block::decompress_into(data, out).map_err(|e| e.to_string())?;
-                if n != out.len() {
-                    return Err(format!("decoded {n} bytes"));
-                }
-                Ok(())
-            }
-            Codec::Zlib => {
-                // One call with the whole input: zlib's `uncompress` semantics.
-                let z = self.zlib.get_or_insert_with(|| Decompress::new(true));
-                z.reset(true);
-                let status = z.decompress(data, out, FlushDecompress::Finish).map_err(|e| e.to_string())?;
-                let n = z.total_out();
-                if status != Status::StreamEnd || n != out.len() as u64 {
-                    return Err(format!("zlib stream incomplete after {n} bytes ({status:?})"));
-                }
-                Ok(())
-            }
-            Codec::BloscLz => {
-                let n = blosclz_decompress(data, out)?;
-                if n != out.len() {
-                    return Err(format!("decoded {n} bytes"));
-                }
-                Ok(())
-            }
-        }
-    }
-}
-
-/// Decodes one BloscLZ stream into `out`, returning the bytes written.
-///
-/// The format (blosclz.c, BloscLZ 1.x and 2.x share it): the low 5 bits of
-/// the first byte are a literal-run control (its top 3 bits are a format
-/// marker). Each control byte `c` is then either
-/// * `c < 32`: a literal run of `c + 1` bytes that follow;
-/// * `c >= 32`: a match of length `(c >> 5) + 2`, where a length field of 7
-///   is extended by the following bytes (added while they are 255), then a
-///   distance byte `d`: the match copies from `((c & 31) << 8) + d + 1`
-///   bytes back; when `c & 31 == 31` and `d == 255` two more bytes give a
-///   big-endian 16-bit distance `D`, the match copying from `D + 8192` back.
-///
-/// A control byte follows every instruction until the input ends. Matches
-/// may overlap what they produce (byte-by-byte copy semantics).
-fn blosclz_decompress(input: &[u8], out: &mut [u8]) -> Result<usize, String> {
-    let mut ip = 0usize;
-    let next = |ip: &mut usize| -> Option<usize> {
-        let b = input.get(*ip)?;
-        *ip += 1;
-        Some(usize::from(*b))
-    };
-    let Some(first) = next(&mut ip) else {
-        return Err("empty blosclz stream".to_string());
-    };
-    let mut ctrl = first & 31;
-    let mut op = 0usize;
-    let truncated = |ip: usize| format!("blosclz stream truncated at byte {ip}");
-    loop {
-        if ctrl >= 32 {
-            // Match: length field 1..=7, 7 extended by following bytes.
-            let mut len = (ctrl >> 5) - 1;
-            if len == 6 {
-                loop {
-                    let code = next(&mut ip).ok_or_else(|| truncated(ip))?;
-                    len += code;
-                    if code != 255 {
-                        break;
-                    }
-                }
-            }
-            len += 3;
-            let hi = (ctrl & 31) << 8;
-            let code = next(&mut ip).ok_or_else(|| truncated(ip))?;
-            let distance = if code == 255 && hi == 31 << 8 {
-                let d_hi = next(&mut ip).ok_or_else(|| truncated(ip))?;
-                let d_lo = next(&mut ip).ok_or_else(|| truncated(ip))?;
-                ((d_hi << 8) | d_lo) + BLOSCLZ_MAX_DISTANCE + 1
-            } else {
-                hi + code + 1
-            };
-            if distance > op {
-                return Err(format!("blosclz match at output {op} reaches {distance} bytes back"));
-            }
-            let end = op
-                .checked_add(len)
-                .filter(|&e| e <= out.len())
-                .ok_or_else(|| format!("blosclz match of {len} bytes at output {op} overflows {} bytes", out.len()))?;
-            if distance == 1 {
-                // A run of the previous byte.
-                let b = out[op - 1];
-                out[op..end].fill(b);
-            } else {
-                // LZ77 semantics, out[i] = out[i - distance] in order: copy
-                // at most `distance` bytes at a time so that no copy reads
-                // bytes it has not written yet.
-                let mut at = op;
-                while at < end {
-                    let n = distance.min(end - at);
-                    out.copy_within(at - distance..at - distance + n, at);
-                    at += n;
-                }
-            }
-            op = end;
-        } else {
-            let run = ctrl + 1;
-            let lit = input.get(ip..ip + run).ok_or_else(|| truncated(input.len()))?;
-            let dst = out
-                .get_mut(op..op + run)
-                .ok_or_else(|| format!("blosclz literal run of {run} bytes at output {op} overflows"))?;
-            dst.copy_from_slice(lit);
-            ip += run;
-            op += run;
-        }
-        match next(&mut ip) {
-            Some(c) => ctrl = c,
-            None => break,
-        }
-    }
-    Ok(op)
-}
-
-/// Undoes c-blosc's byte shuffle of one block: `src` holds byte 0 of every
-/// element, then byte 1 of every element, ...; trailing bytes that do not
-/// fill an element are copied as they are.
-fn byte_unshuffle(typesize: usize, src: &[u8], dst: &mut [u8]) {
-    let n = src.len() / typesize;
-    let body = n * typesize;
-    for (k, row) in src[..body].chunks_exact(n.max(1)).enumerate() {
-        for (elem, &b) in dst[..body].chunks_exact_mut(typesize).zip(row) {
-            elem[k] = b;
-        }
-    }
-    dst[body..].copy_from_slice(&src[body..]);
-}
-
-/// Transposes the 8x8 bit matrix held in `x` (row `r` is byte `r`, column
-/// `c` bit `c`): bit `8r + c` moves to bit `8c + r`. Three rounds of swaps
-/// between 1x1, 2x2 and 4x4 sub-blocks (the classic recursive transpose);
-/// the shifts 7, 14, 28 are the index distances between the swapped bits.
-fn transpose_8x8(mut x: u64) -> u64 {
-    let mut t = (x ^ (x >> 7)) & 0x00AA_00AA_00AA_00AA;
-    x ^= t ^ (t << 7);
-    t = (x ^ (x >> 14)) & 0x0000_CCCC_0000_CCCC;
-    x ^= t ^ (t << 14);
-    t = (x ^ (x >> 28)) & 0x0000_0000_F0F0_F0F0;
-    x ^= t ^ (t << 28);
-    x
-}
-
-/// Undoes c-blosc's bit shuffle of one block (see the module doc for the
-/// layout); blocks whose element count is not a multiple of 8 were stored
-/// unshuffled, and trailing bytes that do not fill an element are copied.
-fn bit_unshuffle(typesize: usize, src: &[u8], dst: &mut [u8]) {
-    let n = src.len() / typesize;
-    if !n.is_multiple_of(8) {
-        dst.copy_from_slice(src);
-        return;
-    }
-    let body = n * typesize;
-    let row = n / 8;
-    if row > 0 {
-        // `rows[8 * k + b]` holds bit `b` of byte `k` of every element.
-        // Rows 8k..8k+8 (`bit_rows`) hold the 8 bits of byte k of every element.
-        for (k, bit_rows) in src[..body].chunks_exact(8 * row).enumerate() {
-            for (g, group) in dst[..body].chunks_exact_mut(8 * typesize).enumerate() {
-                // Byte b of x: bit b of byte k of the 8 elements of group g.
-                let mut x = 0u64;
-                for (b, r) in bit_rows.chunks_exact(row).enumerate() {
-                    x |= u64::from(r[g]) << (8 * b);
-                }
-                // Byte e of the transpose: the 8 bits of byte k of element e.
-                let y = transpose_8x8(x).to_le_bytes();
-                for (elem, &v) in group.chunks_exact_mut(typesize).zip(y.iter()) {
-                    elem[k] = v;
-                }
-            }
-        }
-    }
-    dst[body..].copy_from_slice(&src[body..]);
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -709,58 +436,6 @@ mod tests {
         let big = &fixture("big.lz4.shuffle.blosc");
         let blocksize = read_u32(big, 8).unwrap() as usize;
         assert!(big_input().len() / blocksize >= 16 && !big_input().len().is_multiple_of(blocksize));
-    }
-
-    #[test]
-    fn bit_unshuffle_matches_the_bitwise_definition() {
-        for typesize in [1usize, 2, 3, 4, 8] {
-            for n in [8usize, 16, 64] {
-                let extra = 3 % typesize;
-                let len = n * typesize + extra;
-                let src: Vec<u8> = (0..len).map(|i| (i * 37 + 11) as u8 ^ (i >> 3) as u8).collect();
-                let mut expect = vec![0u8; len];
-                for e in 0..n {
-                    for k in 0..typesize {
-                        for b in 0..8 {
-                            let r = 8 * k + b;
-                            let bit = (src[r * (n / 8) + e / 8] >> (e % 8)) & 1;
-                            expect[e * typesize + k] |= bit << b;
-                        }
-                    }
-                }
-                expect[n * typesize..].copy_from_slice(&src[n * typesize..]);
-                let mut got = vec![0u8; len];
-                bit_unshuffle(typesize, &src, &mut got);
-                assert_eq!(got, expect, "typesize {typesize}, {n} elements");
-            }
-        }
-        // Element counts not a multiple of 8: stored unshuffled.
-        let src: Vec<u8> = (0..36u8).collect();
-        let mut got = vec![0u8; 36];
-        bit_unshuffle(4, &src, &mut got);
-        assert_eq!(got, src);
-    }
-
-    #[test]
-    fn byte_unshuffle_layout() {
-        let src = [0u8, 1, 2, 10, 11, 12, 99];
-        let mut dst = [0u8; 7];
-        byte_unshuffle(2, &src, &mut dst);
-        assert_eq!(dst, [0, 10, 1, 11, 2, 12, 99]);
-    }
-
-    #[test]
-    fn blosclz_hand_made_streams() {
-        // Literal run of 3, then a match of length 3 at distance 3, then a
-        // run (distance 1) of length 9 + 2 = 11 (extended length field).
-        let stream = [0x20 | 2, b'a', b'b', b'c', 1 << 5, 2, 7 << 5, 2, 0];
-        let mut out = [0u8; 17];
-        assert_eq!(blosclz_decompress(&stream, &mut out), Ok(17));
-        assert_eq!(&out, b"abcabcccccccccccc");
-        // Distance past the start is refused, so is a too long match.
-        assert!(blosclz_decompress(&[0, b'a', 1 << 5, 5], &mut [0u8; 8]).is_err());
-        assert!(blosclz_decompress(&[0, b'a', 1 << 5, 0], &mut [0u8; 3]).is_err());
-        assert!(blosclz_decompress(&[], &mut [0u8; 3]).is_err());
     }
 
     fn header(flags: u8, typesize: u8, nbytes: u32, blocksize: u32, cbytes: u32) -> Vec<u8> {
