@@ -4,6 +4,7 @@ mod bake;
 mod bench;
 mod bench_tte;
 mod bench_vdb;
+mod bench_volpath;
 mod lesson;
 mod render;
 mod study;
@@ -162,6 +163,16 @@ pub fn exposure_stops(s: &str) -> Result<f64, String> {
     } else {
         Err(format!("must lie in [{}, {}] stops (it sets display.exposure)", range.start(), range.end()))
     }
+}
+
+/// A preset's own scene description (not built: no bakes).
+pub fn preset_scene(name: &str) -> Result<volscope::scene::Scene> {
+    volscope::SceneSource::preset(name).describe(&[]).with_context(|| format!("preset {name}"))
+}
+
+/// The strings of `v`, owned (override lists).
+pub fn strings(v: &[&str]) -> Vec<String> {
+    v.iter().map(|s| s.to_string()).collect()
 }
 
 /// Runs a parsed command line.
