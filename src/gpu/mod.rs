@@ -21,6 +21,7 @@
 //! error scope and comes back as a [`GpuError`]; nothing here panics on a missing
 //! adapter, a shader that does not build or a lost device.
 
+mod bindings;
 mod context;
 mod density_data;
 mod display;
@@ -33,6 +34,7 @@ mod renderer;
 mod resources;
 mod scene_params;
 pub mod shaders;
+mod timestamps;
 pub mod wgsl_code;
 
 pub use context::{GpuContext, device_descriptor};

@@ -1,8 +1,9 @@
 //! The progressive GPU renderer: a scene's buffers, its specialised pipeline and
 //! the accumulation buffer.
 //!
-//! How it works: [`GpuRenderer::new`] uploads [`SceneParams`], the density grid
-//! and the baked light-depth grid (a 16-byte placeholder where a scene has none:
+//! How it works: [`GpuRenderer::new`] uploads
+//! [`SceneParams`](super::gpu_types::SceneParams), the density grid and the
+//! baked light-depth grid (a 16-byte placeholder where a scene has none:
 //! bindings cannot be empty), the noise permutation, and a zeroed
 //! [`AccumPixel`] buffer. Frame indices live in a ring of [`FRAME_SLOTS`] uniform
 //! slots read through a dynamic offset, so [`GpuRenderer::submit_frames`] records
@@ -14,16 +15,18 @@
 //! accumulation. The renderer is driven through
 //! [`crate::backend::ProgressiveRenderer`] (implemented in `backend/gpu.rs`).
 //!
-//! (About 425 lines: the buffers, bind group and pipeline cache of one renderer
-//! change together; uniforms are in `scene_params.rs`, shared helpers in
-//! `resources.rs`.)
+//! Where the pieces are: this file holds the buffers and the pipeline cache of
+//! one renderer, which change together; the bind group layout, the bind group
+//! and the majorant upload are in `bindings.rs`, the timestamp queries in
+//! `timestamps.rs`, the uniforms in `scene_params.rs`, shared helpers in
+//! `resources.rs`.
 
+use super::bindings::{self, majorant_buffer};
 use super::density_data::DensitySources;
-use super::gpu_types::{AccumPixel, FrameParams, SceneParams};
-use super::resources::{
-    check_size, copy_back, create_module, density_buffer, grid_buffer, read_buffer, storage_entry, uniform_entry,
-};
+use super::gpu_types::{AccumPixel, FrameParams};
+use super::resources::{check_size, copy_back, create_module, density_buffer, grid_buffer};
 use super::scene_params::scene_params;
+use super::timestamps::Timestamps;
 use super::{GpuContext, GpuError, pipeline_constants, shaders};
 use crate::accumulator::Accumulator;
 use crate::density::{Density, Grid};
@@ -34,21 +37,14 @@ use crate::medium::Majorant;
 use crate::medium::majorant::MajorantGrid;
 use crate::render_scene::RenderScene;
 use std::collections::HashMap;
-use std::num::NonZeroU64;
 use std::sync::Arc;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 use wgpu::util::DeviceExt;
 
 /// Frames one submission can record (one uniform slot each).
 pub const FRAME_SLOTS: u32 = 64;
 /// Bytes between frame slots: WebGPU's largest minimum uniform offset alignment.
 const FRAME_SLOT_STRIDE: u64 = 256;
-struct Timestamps {
-    queries: wgpu::QuerySet,
-    resolve: wgpu::Buffer,
-    readback: wgpu::Buffer,
-    period_ns: f64,
-}
 
 /// A scene on the GPU with its accumulation.
 pub struct GpuRenderer {
@@ -93,28 +89,6 @@ fn pipeline_key(features: KernelFeatures) -> KernelFeatures {
     key
 }
 
-/// The majorant cells of `scene` in a storage buffer.
-fn majorant_buffer(
-    ctx: &GpuContext,
-    scene: &RenderScene,
-) -> Result<(Option<Arc<MajorantGrid>>, wgpu::Buffer), GpuError> {
-    let cells = super::scene_params::majorant_cells(scene);
-    let bytes = std::mem::size_of_val(cells.as_slice()) as u64;
-    check_size(ctx, format!("the majorant grid ({} cells)", cells.len()), bytes)?;
-    let buffer = ctx.scoped("uploading the majorant grid", || {
-        ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("majorant grid"),
-            contents: bytemuck::cast_slice(&cells),
-            usage: wgpu::BufferUsages::STORAGE,
-        })
-    })?;
-    let grid = match &scene.medium.majorant {
-        Majorant::Grid(g) => Some(g.clone()),
-        Majorant::Uniform(_) => None,
-    };
-    Ok((grid, buffer))
-}
-
 impl GpuRenderer {
     /// Uploads `scene` for a `width` x `height` image.
     pub fn new(ctx: &GpuContext, scene: Arc<RenderScene>, width: u32, height: u32) -> Result<Self, GpuError> {
@@ -132,20 +106,7 @@ impl GpuRenderer {
         }
         let device = &ctx.device;
         let module = create_module(ctx, "render", shaders::render())?;
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("render"),
-            entries: &[
-                uniform_entry(0, false, size_of::<SceneParams>() as u64),
-                uniform_entry(1, true, size_of::<FrameParams>() as u64),
-                storage_entry(2, false),
-                storage_entry(3, true),
-                storage_entry(4, true),
-                storage_entry(5, true),
-                storage_entry(6, true),
-                storage_entry(7, true),
-                storage_entry(8, true),
-            ],
-        });
+        let layout = bindings::bind_group_layout(device);
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("render"),
             bind_group_layouts: &[Some(&layout)],
@@ -191,27 +152,8 @@ impl GpuRenderer {
             contents: bytemuck::cast_slice(&crate::rng::blue_noise::mask_u32()),
             usage: wgpu::BufferUsages::STORAGE,
         });
-        let timestamps = ctx.has_timestamps().then(|| Timestamps {
-            queries: device.create_query_set(&wgpu::QuerySetDescriptor {
-                label: Some("frame timestamps"),
-                ty: wgpu::QueryType::Timestamp,
-                count: 2,
-            }),
-            resolve: device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("timestamp resolve"),
-                size: 16,
-                usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
-                mapped_at_creation: false,
-            }),
-            readback: device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("timestamp readback"),
-                size: 16,
-                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            }),
-            period_ns: ctx.queue.get_timestamp_period() as f64,
-        });
-        let bind_group = Self::make_bind_group(
+        let timestamps = Timestamps::new(ctx);
+        let bind_group = bindings::bind_group(
             device,
             &layout,
             [
@@ -253,33 +195,8 @@ impl GpuRenderer {
         Ok(r)
     }
 
-    fn make_bind_group(
-        device: &wgpu::Device,
-        layout: &wgpu::BindGroupLayout,
-        b: [&wgpu::Buffer; 8],
-    ) -> wgpu::BindGroup {
-        let frame =
-            wgpu::BufferBinding { buffer: b[1], offset: 0, size: NonZeroU64::new(size_of::<FrameParams>() as u64) };
-        device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("render"),
-            layout,
-            entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: b[0].as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::Buffer(frame) },
-                wgpu::BindGroupEntry { binding: 2, resource: b[2].as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 3, resource: b[3].as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 4, resource: b[4].as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 5, resource: b[5].as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 6, resource: b[6].as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 7, resource: b[7].as_entire_binding() },
-                // The density buffer's second view (`density_words`).
-                wgpu::BindGroupEntry { binding: 8, resource: b[3].as_entire_binding() },
-            ],
-        })
-    }
-
     fn rebind(&mut self) {
-        self.bind_group = Self::make_bind_group(
+        self.bind_group = bindings::bind_group(
             &self.ctx.device,
             &self.layout,
             [
@@ -440,11 +357,7 @@ impl GpuRenderer {
             {
                 let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                     label: Some("render_frame"),
-                    timestamp_writes: ts.map(|t| wgpu::ComputePassTimestampWrites {
-                        query_set: &t.queries,
-                        beginning_of_pass_write_index: Some(0),
-                        end_of_pass_write_index: Some(1),
-                    }),
+                    timestamp_writes: ts.map(Timestamps::pass_writes),
                 });
                 pass.set_pipeline(pipeline);
                 for k in 0..count {
@@ -453,8 +366,7 @@ impl GpuRenderer {
                 }
             }
             if let Some(t) = ts {
-                enc.resolve_query_set(&t.queries, 0..2, &t.resolve, 0);
-                enc.copy_buffer_to_buffer(&t.resolve, 0, &t.readback, 0, 16);
+                t.resolve(&mut enc);
             }
             self.ctx.queue.submit([enc.finish()]);
         })?;
@@ -470,11 +382,7 @@ impl GpuRenderer {
         self.ctx.wait()?;
         let wall = start.elapsed();
         let gpu = match &self.timestamps {
-            Some(t) => {
-                let bytes = read_buffer(&self.ctx, &t.readback, 16)?;
-                let ticks: [u64; 2] = bytemuck::pod_read_unaligned(&bytes);
-                Some(Duration::from_nanos((ticks[1].saturating_sub(ticks[0]) as f64 * t.period_ns) as u64))
-            }
+            Some(t) => Some(t.read(&self.ctx)?),
             None => None,
         };
         Ok(FrameTiming { wall, gpu })
