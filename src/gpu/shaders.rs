@@ -28,9 +28,9 @@ fn compose(pieces: &[&str]) -> String {
 const MARCHER_PIECES: [&str; 5] = [
     shader!("gpu_types.wgsl"),
     shader!("rng.wgsl"),
-    shader!("phase.wgsl"),
+    shader!("medium/phase.wgsl"),
     shader!("shape.wgsl"),
-    shader!("noise.wgsl"),
+    shader!("density/noise.wgsl"),
 ];
 
 static RENDER: LazyLock<String> = LazyLock::new(|| {
@@ -41,10 +41,10 @@ static RENDER: LazyLock<String> = LazyLock::new(|| {
         c,
         d,
         e,
-        shader!("grid.wgsl"),
-        shader!("sparse.wgsl"),
-        shader!("render.wgsl"),
-        shader!("volpath.wgsl"),
+        shader!("density/grid.wgsl"),
+        shader!("density/sparse.wgsl"),
+        shader!("integrator/ray_march.wgsl"),
+        shader!("integrator/volpath.wgsl"),
     ])
 });
 
