@@ -2,13 +2,14 @@
 // src/rng.rs and src/rng/sobol.rs: a PCG hash of (pixel, frame, seed) keys a
 // pixel, a stream id keys a stream, an index picks a dimension; the sampler
 // (`SAMPLER`, see SamplerKind in rng.rs) turns the dimension into a number.
+// Volpath's streams (`path_stream`) are read in order through a `Cursor`.
 // u32 arithmetic wraps in WGSL exactly as `wrapping_mul`/`wrapping_add`.
 
 // The stream ids (STREAM_PIXEL, STREAM_CAMERA, ...) and the salts come from the
 // generated prelude, written from src/rng.rs. The entry-point file declares
 // `blue_noise_mask` (the ranks of src/rng/blue_noise.rs, row-major).
 
-// SAMPLER_INDEPENDENT, SAMPLER_SOBOL or SAMPLER_BLUE_NOISE (src/wgsl_code.rs).
+// SAMPLER_INDEPENDENT, SAMPLER_SOBOL or SAMPLER_BLUE_NOISE (src/gpu/wgsl_code.rs).
 override SAMPLER: u32 = 0u;
 
 // What the sobol and blue-noise samplers index by: set once per invocation by
@@ -123,4 +124,23 @@ fn stream_get_2d(stream: u32, pair: u32) -> vec2<f32> {
         return vec2<f32>(unit_f32(p.x), unit_f32(p.y));
     }
     return vec2<f32>(stream_get(stream, 2u * pair), stream_get(stream, 2u * pair + 1u));
+}
+
+// src/rng.rs `path_stream`: the stream of purpose `kind` (PATH_FLIGHT, ...) of
+// path segment `bounce`.
+fn path_stream(bounce: u32, kind: u32) -> u32 {
+    return STREAM_PATH_BASE + bounce * PATH_STREAMS + kind;
+}
+
+// A stream read in order (src/rng.rs `Cursor`); `Cursor::next` is `cursor_next()`.
+struct Cursor {
+    // The stream's key (`stream_key()`): Rust's `Stream`.
+    stream: u32,
+    index: u32,
+}
+
+fn cursor_next(c: ptr<function, Cursor>) -> f32 {
+    let v = stream_get((*c).stream, (*c).index);
+    (*c).index += 1u;
+    return v;
 }

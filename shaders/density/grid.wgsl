@@ -3,8 +3,9 @@
 // clamped to the edge voxels out to the box faces, zero outside the box; data x
 // fastest, then y, then z.
 //
-// The including module defines `grid_fetch(which: u32, index: u32) -> f32`,
-// `which` being a constant that picks the buffer.
+// The entry-point file (render_entry.wgsl) defines
+// `grid_fetch(which: u32, index: u32) -> f32`, `which` being a constant that
+// picks the buffer.
 
 fn grid_lerp(a: f32, b: f32, t: f32) -> f32 {
     return a + (b - a) * t;

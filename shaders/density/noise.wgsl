@@ -5,7 +5,8 @@
 // (coordinates <= 0 truncate and subtract one). The CPU works in f64, this in
 // f32: the two agree to float rounding (about 1e-6 at the frequencies scenes use).
 //
-// The including module declares `perm_table: array<u32, 256>`.
+// The entry-point file (render_entry.wgsl, kernels.wgsl) declares
+// `perm_table: array<u32, 256>`.
 
 // 2 / sqrt(3): scales the interpolated gradients to [-1, 1].
 const PERLIN_SCALE: f32 = 1.1547005383792515;

@@ -4,8 +4,9 @@
 // of 4096 brick numbers (x fastest), bricks of 512 values (x fastest); chunk 0 and
 // brick 0 are the background. SparseParams: see gpu_types.rs.
 //
-// The including module defines `sparse_value(index: u32) -> f32` and
-// `sparse_index(index: u32) -> u32`, two views of the density buffer.
+// The entry-point file (render_entry.wgsl) defines
+// `sparse_value(index: u32) -> f32` and `sparse_index(index: u32) -> u32`, two
+// views of the density buffer.
 
 // Continuous index coordinates beyond this are outside any top table (as
 // INDEX_LIMIT in sparse.rs): the background, and no i32 overflow in floor + 1.

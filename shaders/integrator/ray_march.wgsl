@@ -1,50 +1,18 @@
-// The progressive renderer: one camera ray per pixel per frame through the
-// single-scattering ray marcher, added into the accumulation buffer. A port of
-// src/integrator/ and src/backend/cpu.rs (read their `//!` docs for the maths,
-// and the Rust <-> WGSL name table in src/integrator/mod.rs); the structs are in
-// gpu_types.wgsl (see src/gpu/gpu_types.rs).
+// The single-scattering ray marcher, a port of src/integrator/ray_march/ (read
+// its `//!` docs for the maths, and the Rust <-> WGSL name table in
+// src/integrator/ray_march/mod.rs): the quadrature (quadrature.rs: `Factors`,
+// `factors()`, `energy_conserving_weight()`), the light transmittance (light.rs:
+// `light_transmittance()`, by the strategy `LIGHT_KIND` names), the march
+// (march.rs: `MarchInputs`, `subsegment()`, `MarchState`, `forward_step()`,
+// `backward_step()`, `env_transmittance()`) and `ray_march_trace()` (mod.rs
+// `trace`, with the loops of `Marcher::march`).
 //
-// Specialisation: the pipeline-overridable constants below are set per scene from
-// the one `KernelFeatures` of src/integrator/features.rs (src/gpu/pipeline.rs), so a homogeneous medium compiles no density lookup and uses
-// the closed-form light transmittance, an isotropic medium compiles no HG, a medium
-// without emission no emission term, and so on. Branches on them are constant
-// once the pipeline is created, and the driver removes the dead ones.
-
-// Keep in sync with `pipeline_constants` in src/gpu/pipeline.rs. The enums' values
-// are named in the prelude (DENSITY_KIND_GRID, ...: `WgslCode`, src/wgsl_code.rs).
-override SHAPE_BOX: bool = false;
-// Constant, procedural noise, voxel grid or sparse brick grid.
-override DENSITY_KIND: u32 = 0u;
-// With EMIT: constant Le, blackbody of a temperature grid, or colour times a grid.
-override EMISSION_KIND: u32 = 0u;
-// Closed form (homogeneous), marched, or baked optical depth.
-override LIGHT_KIND: u32 = 0u;
-override SCATTER: bool = true;
-override EMIT: bool = false;
-override HG: bool = true;
-// None, cut-off or Russian roulette.
-override TERMINATION: u32 = 0u;
-override BACKWARD: bool = false;
-override ENERGY_CONSERVING: bool = false;
-override JITTER: bool = true;
-override PIXEL_JITTER: bool = true;
-// volpath (volpath.wgsl) instead of the ray marcher.
-override VOLPATH: bool = false;
-// The background lights the medium (`background_lights`).
-override ENV: bool = false;
-
-@group(0) @binding(0) var<uniform> scene: SceneParams;
-@group(0) @binding(1) var<uniform> frame_params: FrameParams;
-@group(0) @binding(2) var<storage, read_write> accum: array<AccumPixel>;
-@group(0) @binding(3) var<storage, read> density_data: array<f32>;
-@group(0) @binding(4) var<storage, read> light_depth_data: array<f32>;
-@group(0) @binding(5) var<storage, read> perm_table: array<u32, 256>;
-// (max, min) density per majorant cell, x fastest (volpath).
-@group(0) @binding(6) var<storage, read> majorant_data: array<vec2<f32>>;
-// The blue-noise mask's ranks (src/rng/blue_noise.rs), read by rng.wgsl.
-@group(0) @binding(7) var<storage, read> blue_noise_mask: array<u32>;
-// The density buffer again, as words: the sparse grids' tables (sparse.wgsl).
-@group(0) @binding(8) var<storage, read> density_words: array<u32>;
+// How it works: [t0, t1] of the camera ray is cut into n equal subsegments, one
+// sample each; `subsegment()` gives a subsegment's attenuation and weighted
+// source, and the march combines them forward (carrying T, with termination) or
+// backward (compositing). What the CPU decides by monomorphising (density field,
+// light strategy, scatter, emit, quadrature, direction, termination) the
+// pipeline constants of integrator/features.wgsl decide here.
 
 // MAX_DENSITY (the density clamp), SERIES_BELOW (where the energy-conserving
 // weight and `attenuation()` switch to their series) and MAX_STEPS come from the
@@ -56,55 +24,6 @@ override ENV: bool = false;
 // with 32 light steps of 5-octave noise, stay under it. Real GPUs have no such
 // limit, and the unrolling costs nothing there.
 const UNROLL: u32 = 4u;
-
-fn grid_fetch(which: u32, index: u32) -> f32 {
-    if which == 0u {
-        return density_data[index];
-    }
-    return light_depth_data[index];
-}
-
-fn sparse_value(index: u32) -> f32 {
-    return density_data[index];
-}
-
-fn sparse_index(index: u32) -> u32 {
-    return density_words[index];
-}
-
-// Emitted radiance at p, as `Emission::radiance` in src/emission.rs: scene.emission
-// is the constant, the blackbody intensity or the grid-scale colour.
-fn emission_at(p: vec3<f32>) -> vec3<f32> {
-    if EMISSION_KIND == EMISSION_KIND_BLACKBODY {
-        let t = (sparse_lookup(scene.emission_grid, p) - scene.temperature_offset) * scene.temperature_scale;
-        // As BlackbodyTable::lookup: 0 below MIN_TEMPERATURE_K (and NaN), linear in T.
-        if !(t >= BLACKBODY_MIN_K) {
-            return vec3<f32>(0.0);
-        }
-        let last = f32(BLACKBODY_ENTRIES - 1u);
-        let f = min(t * scene.blackbody_entries_per_kelvin, last);
-        let i = min(u32(f), BLACKBODY_ENTRIES - 2u);
-        let frac = f - f32(i);
-        let o = scene.blackbody_offset + 4u * i;
-        let a = vec3<f32>(density_data[o], density_data[o + 1u], density_data[o + 2u]);
-        let b = vec3<f32>(density_data[o + 4u], density_data[o + 5u], density_data[o + 6u]);
-        return scene.emission * mix(a, b, vec3<f32>(frac));
-    } else if EMISSION_KIND == EMISSION_KIND_GRID_SCALE {
-        return scene.emission * sparse_lookup(scene.emission_grid, p);
-    }
-    return scene.emission;
-}
-
-fn density_at(p: vec3<f32>) -> f32 {
-    if DENSITY_KIND == DENSITY_KIND_SPARSE {
-        return min(sparse_lookup(scene.sparse, p), MAX_DENSITY);
-    } else if DENSITY_KIND == DENSITY_KIND_NOISE {
-        return min(noise_density(scene, SHAPE_BOX, p), MAX_DENSITY);
-    } else if DENSITY_KIND == DENSITY_KIND_GRID {
-        return min(grid_lookup(scene.density_grid, 0u, p), MAX_DENSITY);
-    }
-    return min(scene.density, MAX_DENSITY);
-}
 
 // (1 - exp(-s dx)) / s, finite for every s >= 0.
 fn ec_weight_1(s: f32, dx: f32) -> f32 {
@@ -205,6 +124,7 @@ fn step_count(length: f32) -> u32 {
 }
 
 // Attenuation and weighted source w * S of one subsegment.
+
 struct Subsegment {
     attenuation: vec3<f32>,
     weighted_source: vec3<f32>,
@@ -215,17 +135,6 @@ struct Factors {
     weight: vec3<f32>,
 }
 
-// exp(-x) per channel for the subsegment attenuation. Vulkan lets `exp` be off
-// by 3 + 2|x| ulp, and the march multiplies n attenuations together, so for thin
-// subsegments (where n is large) a biased ulp compounds: 1e5 steps of a 1e-6
-// relative bias are 10%. Below x = SERIES_BELOW the Taylor series to x^4
-// (truncation x^5 / 120 = 2e-10 relative) is correctly rounded in practice, as
-// the CPU's `expf` is. The CPU (src/integrator/quadrature.rs `attenuation`) calls
-// `exp` throughout: the two differ by rounding only, which the agreement tests bound.
-fn attenuation(x: vec3<f32>) -> vec3<f32> {
-    let series = 1.0 - x * (1.0 - x * (0.5 - x * (1.0 / 6.0 - x * (1.0 / 24.0))));
-    return select(exp(-x), series, x < vec3<f32>(SERIES_BELOW));
-}
 
 fn factors(d: f32, dx: f32) -> Factors {
     let sigma_t = scene.sigma_t * d;
@@ -236,12 +145,7 @@ fn factors(d: f32, dx: f32) -> Factors {
     return Factors(att, att * dx);
 }
 
-struct Ray {
-    origin: vec3<f32>,
-    dir: vec3<f32>,
-}
-
-fn subsegment(ray: Ray, t0: f32, dx: f32, i: u32, constant: Factors, pe: vec3<f32>, pixel: u32, cam: u32) -> Subsegment {
+fn subsegment(ray: Ray, t0: f32, dx: f32, i: u32, constant: Factors, phase_irradiance: vec3<f32>, pixel: u32, cam: u32) -> Subsegment {
     var u = 0.5;
     if JITTER {
         u = stream_get(cam, i);
@@ -264,19 +168,15 @@ fn subsegment(ray: Ray, t0: f32, dx: f32, i: u32, constant: Factors, pe: vec3<f3
         let light_t = light_transmittance(p, i, pixel);
         // (w * d sigma_s) <= 1 first, so huge coefficients never meet a huge
         // phase value in one product.
-        src += (f.weight * (scene.sigma_s * d)) * pe * light_t;
+        src += (f.weight * (scene.sigma_s * d)) * phase_irradiance * light_t;
         if ENV {
             src += (f.weight * (scene.sigma_s * d)) * scene.background * env_transmittance(ray, p, d, i, pixel);
         }
     }
     if EMIT {
-        src += (f.weight * (scene.sigma_a * d)) * emission_at(p);
+        src += (f.weight * (scene.sigma_a * d)) * emission_radiance(p);
     }
     return Subsegment(f.attenuation, src);
-}
-
-fn max3(v: vec3<f32>) -> f32 {
-    return max(v.x, max(v.y, v.z));
 }
 
 // What a march carries from subsegment to subsegment.
@@ -293,7 +193,7 @@ struct MarchInputs {
     t0: f32,
     dx: f32,
     constant: Factors,
-    pe: vec3<f32>,
+    phase_irradiance: vec3<f32>,
     pixel: u32,
     cam: u32,
     roulette: u32,
@@ -304,7 +204,7 @@ fn forward_step(st: ptr<function, MarchState>, m: MarchInputs, i: u32) {
     if (*st).done {
         return;
     }
-    let s = subsegment(m.ray, m.t0, m.dx, i, m.constant, m.pe, m.pixel, m.cam);
+    let s = subsegment(m.ray, m.t0, m.dx, i, m.constant, m.phase_irradiance, m.pixel, m.cam);
     (*st).radiance += (*st).transmittance * s.weighted_source;
     (*st).transmittance *= s.attenuation;
     if TERMINATION != TERMINATION_NONE && max3((*st).transmittance) < scene.roulette_threshold {
@@ -326,26 +226,26 @@ fn forward_step(st: ptr<function, MarchState>, m: MarchInputs, i: u32) {
 
 // Backward marching: composite L = L * att + w S from t1 toward t0.
 fn backward_step(st: ptr<function, MarchState>, m: MarchInputs, i: u32) {
-    let s = subsegment(m.ray, m.t0, m.dx, i, m.constant, m.pe, m.pixel, m.cam);
+    let s = subsegment(m.ray, m.t0, m.dx, i, m.constant, m.phase_irradiance, m.pixel, m.cam);
     (*st).radiance = (*st).radiance * s.attenuation + s.weighted_source;
     (*st).transmittance *= s.attenuation;
 }
 
-// Radiance arriving at the ray's origin.
-fn trace(ray: Ray, pixel: u32) -> vec3<f32> {
+// Radiance arriving at the ray's origin (ray_march/mod.rs `trace`).
+fn ray_march_trace(ray: Ray, pixel: u32) -> vec3<f32> {
     let hit = intersect_shape(scene, SHAPE_BOX, ray.origin, ray.dir);
     if !(hit.y > hit.x) {
         return scene.background;
     }
     let t0 = hit.x;
     let t1 = hit.y;
-    var pe = vec3<f32>(0.0);
+    var phase_irradiance = vec3<f32>(0.0);
     if SCATTER {
         var phase = INV_4PI;
         if HG {
             phase = henyey_greenstein(scene.g, dot(ray.dir, scene.dir_to_light));
         }
-        pe = phase * scene.irradiance;
+        phase_irradiance = phase * scene.irradiance;
     }
     let n = step_count(t1 - t0);
     let dx = (t1 - t0) / f32(n);
@@ -360,7 +260,7 @@ fn trace(ray: Ray, pixel: u32) -> vec3<f32> {
         constant = factors(d0, dx);
     }
     var st = MarchState(vec3<f32>(0.0), vec3<f32>(1.0), false);
-    let m = MarchInputs(ray, t0, dx, constant, pe, pixel, cam, stream_key(pixel, STREAM_ROULETTE));
+    let m = MarchInputs(ray, t0, dx, constant, phase_irradiance, pixel, cam, stream_key(pixel, STREAM_ROULETTE));
     if BACKWARD {
         for (var k = 0u; k < n; k += UNROLL) {
             backward_step(&st, m, n - 1u - k);
@@ -391,48 +291,4 @@ fn trace(ray: Ray, pixel: u32) -> vec3<f32> {
     let radiance = st.radiance;
     let transmittance = st.transmittance;
     return scene.background * transmittance + radiance;
-}
-
-fn camera_ray(x_px: f32, y_px: f32) -> Ray {
-    let w = f32(scene.width);
-    let h = f32(scene.height);
-    let aspect = w / h;
-    let ndc_x = 2.0 * x_px / w - 1.0;
-    let ndc_y = 1.0 - 2.0 * y_px / h;
-    let local = vec3<f32>(ndc_x * scene.tan_half_fov_y * aspect, ndc_y * scene.tan_half_fov_y, 1.0);
-    let dir = scene.cam_right * local.x + scene.cam_up * local.y + scene.cam_forward * local.z;
-    return Ray(scene.eye, normalize(dir));
-}
-
-@compute @workgroup_size(WORKGROUP_SIZE, WORKGROUP_SIZE, 1)
-fn render_frame(@builtin(global_invocation_id) id: vec3<u32>) {
-    if id.x >= scene.width || id.y >= scene.height {
-        return;
-    }
-    let index = id.y * scene.width + id.x;
-    let pixel = pixel_sampler(id.xy, index, frame_params.frame, scene.seed);
-    var u = 0.5;
-    var v = 0.5;
-    if PIXEL_JITTER {
-        let uv = stream_get_2d(stream_key(pixel, STREAM_PIXEL), 0u);
-        u = uv.x;
-        v = uv.y;
-    }
-    let ray = camera_ray(f32(id.x) + u, f32(id.y) + v);
-    var radiance: vec3<f32>;
-    if VOLPATH {
-        radiance = trace_volpath(ray, pixel);
-    } else {
-        radiance = trace(ray, pixel);
-    }
-    // Kahan summation: `compensation` carries what the f32 sum rounded away. A
-    // compiler that reassociates floats (lavapipe's LLVM does) folds
-    // (t - sum) - y to 0, since t = sum + y; routing t through a select on a
-    // uniform it cannot know (`_pad0` is always 0) keeps the subtraction real.
-    let a = accum[index];
-    let sample = vec4<f32>(radiance, 0.0);
-    let y = sample - a.compensation;
-    let t = a.sum + y;
-    let t_opaque = select(t, y, frame_params._pad0 != 0u);
-    accum[index] = AccumPixel(t, (t_opaque - a.sum) - y, a.sum_sq + sample * sample);
 }

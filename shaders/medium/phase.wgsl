@@ -2,6 +2,9 @@
 // between the propagation direction and the direction toward the light (g > 0
 // scatters forward, toward the light). The denominator is written so that it
 // never cancels near the forward (g > 0) or backward (g < 0) peak.
+// `PhaseFunction::eval` with the kernel's choice of phase function is
+// medium/medium.wgsl `phase_eval()` (this file is shared with the test kernels,
+// which have no `HG` constant).
 
 const INV_4PI: f32 = 0.07957747154594767;
 

@@ -5,8 +5,8 @@
 //! How it works: [`DensitySources`] names what the scene has (a dense grid, a
 //! sparse density, an emission grid, a blackbody table); [`layout`] decides
 //! where each goes, in this order: the dense grid at offset 0 (x fastest, as
-//! `grid.wgsl` reads it), then each sparse grid's top table, chunk table and
-//! bricks (`sparse.wgsl`), then the table's `[r, g, b, 0]` entries. The scene
+//! `density/grid.wgsl` reads it), then each sparse grid's top table, chunk table and
+//! bricks (`density/sparse.wgsl`), then the table's `[r, g, b, 0]` entries. The scene
 //! uniform ([`super::scene_params`]) takes its offsets from the same layout,
 //! so the two cannot disagree.
 

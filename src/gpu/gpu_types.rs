@@ -170,7 +170,7 @@ pub struct FrameParams {
     /// Index of the frame being rendered (0 for the first), which keys the RNG.
     pub frame: u32,
     /// Padding to 16 bytes (three scalars: a `vec3<u32>` would be 16-byte aligned).
-    /// Always 0: the Kahan step of shaders/render.wgsl reads it as a value the
+    /// Always 0: the Kahan step of shaders/render_entry.wgsl reads it as a value the
     /// compiler cannot know, so that it cannot fold the compensation away.
     pub _pad0: u32,
     /// Padding.

@@ -1,6 +1,6 @@
 //! The GPU side of the one specialisation decision: a [`KernelFeatures`] (decided
 //! in the core, `integrator::features`) as the pipeline-overridable constants of
-//! `shaders/render.wgsl`.
+//! `shaders/integrator/features.wgsl`.
 
 #[cfg(any(test, feature = "test-support"))]
 use crate::emission::EmissionKind;
@@ -16,8 +16,9 @@ use crate::scene::SamplerKind;
 #[cfg(any(test, feature = "test-support"))]
 use crate::scene::{Termination, TransmittanceEstimator};
 
-/// The values of the overridable constants in shaders/render.wgsl (keep the names
-/// in sync with its `override` declarations; the naga test builds every value).
+/// The values of the overridable constants in shaders/integrator/features.wgsl
+/// and `SAMPLER` in shaders/rng.wgsl (keep the names in sync with their
+/// `override` declarations; the naga test builds every value).
 pub fn pipeline_constants(f: &KernelFeatures) -> Vec<(&'static str, f64)> {
     let b = |v: bool| if v { 1.0 } else { 0.0 };
     let (sh, r, v) = (&f.shared, f.ray_march(), f.volpath());

@@ -22,7 +22,7 @@ pub(crate) fn grid_buffer(
     label: &'static str,
     grid: Option<&Arc<Grid>>,
 ) -> Result<wgpu::Buffer, GpuError> {
-    // The GPU reads the x-fastest layout (`shaders/grid.wgsl`).
+    // The GPU reads the x-fastest layout (`shaders/density/grid.wgsl`).
     let data: Vec<f32> = grid.map(|g| g.to_linear()).unwrap_or_else(|| vec![0.0; 4]);
     let bytes = std::mem::size_of_val(data.as_slice()) as u64;
     if let Some(g) = grid {

@@ -1,4 +1,4 @@
-//! A [`RenderScene`] as the uniforms of `shaders/render.wgsl`: camera, shape,
+//! A [`RenderScene`] as the uniforms of `shaders/render_entry.wgsl`: camera, shape,
 //! coefficients, light, settings, noise parameters and grid placements, in the
 //! layout of [`SceneParams`] (see `gpu_types.rs`).
 

@@ -28,6 +28,28 @@
 //! Ratio and residual ratio tracking play roulette once every channel of the
 //! running product is below [`SHADOW_ROULETTE_BELOW`] (unbiased: survivors are
 //! divided by the survival probability).
+//!
+//! Names are the same in Rust and in `shaders/integrator/tracking.wgsl`. WGSL has
+//! no closures, so [`track`] is one step there (true at the next tentative
+//! collision of a segment), and its callers write the walk over the segments out;
+//! and the estimator is a pipeline constant, so the three estimators are the
+//! branches of one `transmittance()`, operation for operation:
+//!
+//! | Rust | WGSL |
+//! |---|---|
+//! | [`track`] (`tau`, `sigma`, `budget`) | `track()` (`tau`, `sigma`, `budget`), called in a loop over `dda_next()` segments |
+//! | [`transmittance`], with [`TransmittanceEstimator`] | `transmittance()`, with `ESTIMATOR` |
+//! | [`ratio_tracking`] | `transmittance()` with `ESTIMATOR_RATIO` |
+//! | [`delta_tracking`] | the `ESTIMATOR_DELTA` branch of `transmittance()` |
+//! | [`residual_ratio_tracking`] | `transmittance()` with `ESTIMATOR_RESIDUAL_RATIO` |
+//! | `ratio_tracking_with` (`CONTROL`: residual ratio tracking) | the other branch, with `ESTIMATOR == ESTIMATOR_RESIDUAL_RATIO` where Rust has CONTROL |
+//! | `tr`, `control_depth`, `max_sigma_t`, `residual`, `p_real`, `sigma_t` | `tr`, `control_depth`, `max_sigma_t`, `residual`, `p_real`, `sigma_t` |
+//! | `shadow_roulette` | the test against `SHADOW_ROULETTE_BELOW` (then `SHADOW_ROULETTE_SURVIVE`) in `transmittance()` |
+//! | [`MajorantSegment`], [`MajorantSource::segments`] | `MajorantSegment`, `dda_new()` and `dda_next()` |
+//! | [`crate::medium::MediumView::sigma_bar`], [`crate::medium::MediumView::density_at`] | `sigma_bar()`, `density_at()` |
+//! | [`exponential`] | `exponential()` |
+//! | [`Cursor`], [`Cursor::next`] | `Cursor`, `cursor_next()` |
+//! | [`Collision`], [`RayRole`], [`TrackObserver`] | none: the GPU has no observer (the probes run on the CPU) |
 
 use crate::camera::Ray;
 use crate::density::DensityField;

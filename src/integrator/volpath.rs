@@ -36,6 +36,32 @@
 //! `max_bounces = 0` leaves emission and the attenuated background; 1 is single
 //! scattering, the ray marcher's physics. Random numbers follow the layout of
 //! [`crate::rng`] (one stream per bounce and purpose).
+//!
+//! Names are the same in Rust and in `shaders/integrator/volpath.wgsl` (the path
+//! loop; the tracking it does is `shaders/integrator/tracking.wgsl`, see
+//! [`super::tracking`], the medium and majorant are `shaders/medium/`, see
+//! [`crate::medium`]). The GPU specialises on the density and the majorant with
+//! pipeline constants, so [`trace`] and [`Volpath::trace`] are one function;
+//! where a bare name would clash in WGSL's one namespace the type becomes a prefix:
+//!
+//! | Rust | WGSL |
+//! |---|---|
+//! | [`Volpath`] (what is fixed for a scene) | `scene: SceneParams` (`scene.dir_to_light`, `scene.irradiance`, `scene.background`, `scene.max_bounces`) and the constants `SHAPE_BOX`, `ENV`, `EMIT`, `HG`, `ESTIMATOR` |
+//! | [`trace`], [`Volpath::trace`] | `volpath_trace()` |
+//! | `Volpath::shadow` | `volpath_shadow()` |
+//! | `radiance`, `beta`, `ray`, `bounce`, `mean_t`, `scatters` | `radiance`, `beta`, `ray`, `bounce`, `mean_t`, `scatters` |
+//! | [`super::tracking::track`] with the closure at each tentative collision | a loop over `dda_next()` segments, and over `track()` within each, whose body is the closure |
+//! | the closure's `sigma_bar`, `p_real`, `p_a`, `p_s`, `p_n`, `absorbed` | `sigma_bar`, `p_real`, `p_a`, `p_s`, `p_n`, `absorbed` |
+//! | `vertex` (the scattering point, if any) | `scattered` with `p` |
+//! | [`crate::medium::MediumView::sigma_bar`] | `sigma_bar()` |
+//! | [`crate::medium::sampling::real_collision_probability`] | `real_collision_probability()` |
+//! | [`crate::emission::Emission::radiance`] | `emission_radiance()` |
+//! | [`crate::medium::phase::PhaseFunction::eval`] | `phase_eval()` |
+//! | [`crate::medium::phase::PhaseFunction::sample`] | `sample_henyey_greenstein()` (g = 0 without `HG`) |
+//! | `to_light`, `env`, `dir_rng`, `dir`, `b` | `to_light`, `env`, `dir_rng`, `dir`, `b` |
+//! | [`crate::rng::Cursor`], [`crate::rng::Cursor::next`] | `Cursor`, `cursor_next()` |
+//! | [`crate::rng::path_stream`] | `path_stream()` |
+//! | [`PATH_ROULETTE_AFTER`] | `PATH_ROULETTE_AFTER` |
 
 use super::features::{SharedFeatures, VolpathFeatures};
 use super::tracking::{Collision, RayRole, TrackObserver, track, transmittance};
@@ -51,7 +77,7 @@ use crate::scene::TransmittanceEstimator;
 use crate::shape::Shape;
 use glam::Vec3;
 
-/// What is fixed for a scene (the WGSL side's `VolpathParams` and constants).
+/// What is fixed for a scene (the WGSL side's `scene` uniform and constants).
 pub struct Volpath<'a, D: ?Sized, M> {
     /// The medium with its density as a concrete type (coefficients, phase
     /// function, emission).

@@ -15,6 +15,32 @@
 //! the one place where a majorant (a density bound) becomes a sampling density
 //! (`max_c sigma_t(c) * majorant_scale`). The samples integrators draw from
 //! these quantities, with their pdfs, are in [`sampling`].
+//!
+//! Names are the same in Rust and in `shaders/medium/` (`medium.wgsl` for this
+//! file, `phase.wgsl`, `sampling.wgsl`, `dda.wgsl` for [`majorant::dda`]). The
+//! medium's coefficients are in the `scene` uniform, and a method becomes a
+//! function with its type as a prefix where the bare name would be ambiguous
+//! (`Dda::next` is `dda_next()`):
+//!
+//! | Rust | WGSL |
+//! |---|---|
+//! | [`Medium`]'s `sigma_a`, `sigma_s`, `sigma_t` (at density 1) | `scene.sigma_a`, `scene.sigma_s`, `scene.sigma_t` |
+//! | [`Medium::sigma_bar_scale`], [`MediumView::sigma_scale`] | `scene.sigma_scale` |
+//! | [`MediumView::density_at`] (the clamp to [`MAX_DENSITY`]) | `density_at()` (the clamp to `MAX_DENSITY`), over `noise_density()`, `grid_lookup()`, `sparse_lookup()` by `DENSITY_KIND` |
+//! | [`MediumView::at`], [`MediumProperties`] | none: the integrators multiply `scene.sigma_a`, `scene.sigma_s`, `scene.sigma_t` by `density_at()` where they use them |
+//! | [`MediumView::sigma_bar`] | `sigma_bar()` |
+//! | [`attenuation`] (the GPU's differs, see [`crate::integrator::ray_march::quadrature`]) | `attenuation()` (with a series below `SERIES_BELOW`) |
+//! | [`Medium::phase_for`] then [`phase::PhaseFunction::eval`] | `phase_eval()`, by `HG` |
+//! | [`phase::INV_4PI`], [`phase::henyey_greenstein`] | `INV_4PI`, `henyey_greenstein()` |
+//! | [`phase::sample_henyey_greenstein`] ([`phase::PhaseFunction::sample`]) | `sample_henyey_greenstein()` |
+//! | [`phase::PhaseFunction::pdf`], [`sampling::exponential_pdf`] | none: the GPU's weights p / pdf are 1 |
+//! | [`sampling::exponential`] | `exponential()` |
+//! | [`sampling::real_collision_probability`] | `real_collision_probability()` |
+//! | [`majorant::MajorantSegment`] (`t0`, `t1`, `max`, `min`) | `MajorantSegment` (`MajorantSegment.t0`, `MajorantSegment.t1`, `MajorantSegment.max`, `MajorantSegment.min`) |
+//! | [`majorant::Dda`], [`majorant::Dda::new`], its `Iterator::next` | `Dda`, `dda_new()`, `dda_next()` |
+//! | `f32::INFINITY` (a zero direction component in the DDA) | `F32_MAX` |
+//! | [`majorant::MajorantGrid`], [`majorant::MajorantGrid::cell`], [`majorant::MajorantGrid::resolution`] | `scene.majorant` with `majorant_data`, `majorant_cell()`, `majorant_resolution()` |
+//! | [`majorant::ConstantMajorant`] (`max`, `min`) | `scene.majorant_max`, `scene.majorant_min` |
 
 pub mod majorant;
 pub mod phase;

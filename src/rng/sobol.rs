@@ -1,6 +1,6 @@
 //! Owen-scrambled, shuffled Sobol points: the stratified sequence of the
 //! `sobol` sampler, one per pixel and dimension, in 32-bit integer arithmetic
-//! that WGSL repeats bit for bit (`shaders/sampler.wgsl`).
+//! that WGSL repeats bit for bit (`shaders/rng.wgsl`).
 //!
 //! How it works. The first two dimensions of the Sobol sequence are a
 //! (0, 2)-sequence in base 2: every aligned run of 2^m points puts exactly one

@@ -37,21 +37,31 @@
 //! [`march`] (the loop over subsegments) and [`skip`] (which subsegments
 //! empty-space skipping may leave out, from the majorant grid).
 //!
-//! Names are the same in Rust and in `shaders/render.wgsl`, in the same order:
+//! Names are the same in Rust and in `shaders/integrator/ray_march.wgsl` (the
+//! quadrature, the light transmittance and the march, in that order), with the
+//! pipeline constants in `shaders/integrator/features.wgsl` and `attenuation()`
+//! in `shaders/medium/medium.wgsl`. WGSL has one namespace, so where a bare Rust
+//! name would clash the module becomes a prefix (`trace` is `ray_march_trace()`,
+//! beside volpath's `volpath_trace()`):
 //!
 //! | Rust | WGSL |
 //! |---|---|
-//! | [`march::Marcher`] (coefficients, settings) | `scene: SceneParams` and the override constants |
-//! | [`march::MarchInputs`] (what every subsegment of one ray shares) | `MarchInputs` |
+//! | [`march::Marcher`] (coefficients, settings) | `scene: SceneParams` |
+//! | [`super::RayMarchFeatures`] (`light`, `termination`, `backward`, `energy_conserving`, `jitter`; `skip_empty` is CPU-only) | `LIGHT_KIND`, `TERMINATION`, `BACKWARD`, `ENERGY_CONSERVING`, `JITTER` |
+//! | [`march::MarchInputs`] (what every subsegment of one ray shares) | `MarchInputs` (`MarchInputs.ray`, `MarchInputs.t0`, `MarchInputs.dx`, `MarchInputs.phase_irradiance`, `MarchInputs.cam`; the sampler is `MarchInputs.pixel`, the roulette stream `MarchInputs.roulette`) |
+//! | [`march::ConstantSubsegment`] (`density`, `factors`) | `MarchInputs.constant` (the factors; the density is `scene.density` clamped to `MAX_DENSITY`) |
 //! | [`march::Marcher::subsegment`] | `subsegment()` |
-//! | [`march::Subsegment`] | `Subsegment` (the WGSL struct keeps attenuation and weighted source; the probe's extra fields are CPU-only) |
+//! | [`march::Subsegment`] | `Subsegment` (the WGSL struct keeps `Subsegment.attenuation` and `Subsegment.weighted_source`; the probe's extra fields are CPU-only) |
 //! | [`quadrature::Factors`], [`quadrature::factors`] | `Factors`, `factors()` |
-//! | [`march::MarchState`], `forward_step`, `backward_step` | `MarchState`, `forward_step()`, `backward_step()` |
+//! | [`quadrature::energy_conserving_weight`] and its `ec_weight_1` (`factors` calls `energy_conserving_weight_from`, which reuses the attenuation: the same bits) | `energy_conserving_weight()`, `ec_weight_1()` |
+//! | [`march::MarchState`], `forward_step`, `backward_step` (which returns false when the ray is terminated) | `MarchState`, `forward_step()`, `backward_step()` (`MarchState.done`: terminated) |
 //! | [`crate::medium::attenuation`] | `attenuation()` |
-//! | [`quadrature::energy_conserving_weight`] | `energy_conserving_weight()` |
-//! | [`light::LightTransmittance::transmittance`] | `light_transmittance()` |
-//! | [`crate::density::optical_depth`] | the `LIGHT_KIND == 1` loop of `light_transmittance()` |
-//! | [`trace`] | `trace()` |
+//! | [`light::LightTransmittance::transmittance`] ([`light::ClosedFormLight`], [`light::MarchedLight`], [`light::BakedLight`]) | `light_transmittance()` (`LIGHT_KIND_CLOSED_FORM`, `LIGHT_KIND_MARCHED`, `LIGHT_KIND_BAKED`) |
+//! | [`crate::density::optical_depth`] | the `LIGHT_KIND_MARCHED` loop of `light_transmittance()` and the loop of `env_transmittance()`, over `light_sample()` |
+//! | `Marcher::env_transmittance`, [`march::EnvLight`] | `env_transmittance()`, with `ENV` |
+//! | [`crate::render_scene::IntegratorSettings::step_count`] | `step_count()` |
+//! | [`march::Marcher::march`] | the loops of `ray_march_trace()`, unrolled `UNROLL` times |
+//! | [`trace`] | `ray_march_trace()` |
 
 pub mod light;
 pub mod march;

@@ -1,7 +1,8 @@
 //! Majorant grids: a coarse grid over the volume's bounds whose cells hold an
 //! upper bound (and a lower bound) of the density anywhere inside them, so that
 //! delta and ratio tracking can sample tentative collisions against a
-//! piecewise-constant sigma_maj that is never below the true sigma_t.
+//! piecewise-constant sampling density sigma_bar (a bound times max_c sigma_t,
+//! [`super::MediumView::sigma_bar`]) that is never below the true sigma_t.
 //!
 //! How it works: [`MajorantGrid::build`] bounds each cell from what the density
 //! can return there, never from sampled points:
