@@ -8,8 +8,11 @@
 //! which kernel the scene needs; a [`backend::ProgressiveRenderer`] (the CPU
 //! one, or the GPU one in [`gpu`]) accumulates frames of one sample per pixel
 //! with that kernel, and [`display`] turns the mean into display colours. The
-//! CLI, the study ([`study`]) and the viewer ([`viewer`]) drive renders only
-//! through [`backend`]. Nothing below the viewer knows about a user interface.
+//! CLI, the study ([`study`]), the course ([`lessons`]) and the viewer
+//! ([`viewer`]) drive renders only through [`backend`]; the study's and the
+//! lessons' charts go through one chart layer, [`plot`]. Nothing below the
+//! viewer knows about a user interface: the viewer draws a lesson session
+//! ([`lessons::LessonSession`]) and forwards the user's actions to it.
 
 #![warn(missing_docs)]
 
@@ -27,10 +30,12 @@ pub mod error;
 pub mod frame;
 pub mod gpu;
 pub mod integrator;
+pub mod lessons;
 pub mod limits;
 pub mod medium;
 pub mod metrics;
 pub mod output;
+pub mod plot;
 pub mod presets;
 pub mod probe;
 pub mod render_scene;

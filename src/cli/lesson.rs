@@ -10,8 +10,8 @@ use anyhow::{Context, Result};
 use clap::Args;
 use std::path::{Path, PathBuf};
 use volscope::backend::Backend;
-use volscope::viewer::lessons;
-use volscope::viewer::lessons::figures::{self, FigureOptions};
+use volscope::lessons;
+use volscope::lessons::figures::{self, FigureOptions};
 
 /// Arguments of `volscope lesson`.
 #[derive(Debug, Args)]

@@ -57,12 +57,10 @@ const FILES: [&str; 7] = [
     "bounces.png",
 ];
 
-fn plot_atomically(path: &Path, draw: impl FnOnce(&Path) -> Result<(), plots::PlotError>) -> Result<()> {
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    let tmp = path.with_file_name(format!(".{name}.{}.tmp.png", std::process::id()));
-    let r = draw(&tmp).map_err(anyhow::Error::from).and_then(|()| std::fs::rename(&tmp, path).map_err(Into::into));
-    let _ = std::fs::remove_file(&tmp);
-    r.with_context(|| format!("writing {}", path.display()))
+/// Draws `chart` as PNG and writes it to `path` atomically.
+fn write_plot(path: &Path, chart: &volscope::plot::Chart, overwrite: bool) -> Result<()> {
+    let bytes = volscope::plot::png(chart).with_context(|| format!("drawing {}", path.display()))?;
+    write_atomically(path, &bytes, overwrite).with_context(|| format!("writing {}", path.display()))
 }
 
 pub fn run(a: StudyArgs) -> Result<()> {
@@ -164,13 +162,13 @@ pub fn run(a: StudyArgs) -> Result<()> {
     write_atomically(&dir.join("study.md"), md.as_bytes(), overwrite)?;
     write_atomically(&dir.join("study.csv"), study::csv(&rows).as_bytes(), overwrite)?;
     let inputs = plots::RowsPlot { rows: &rows, reference: &reference, title: &name, frames: o.frames };
-    plot_atomically(&dir.join("error_vs_time.png"), |p| plots::error_vs_time(p, &inputs))?;
-    plot_atomically(&dir.join("error_vs_steps.png"), |p| plots::error_vs_steps(p, &convergence, &name))?;
-    plot_atomically(&dir.join("termination_bias.png"), |p| plots::termination_bias(p, &inputs))?;
-    plot_atomically(&dir.join("time_to_1pct.png"), |p| plots::time_to(p, &inputs, study::TIME_TO_TARGETS[0]))?;
+    write_plot(&dir.join("error_vs_time.png"), &plots::error_vs_time(&inputs), overwrite)?;
+    write_plot(&dir.join("error_vs_steps.png"), &plots::error_vs_steps(&convergence, &name), overwrite)?;
+    write_plot(&dir.join("termination_bias.png"), &plots::termination_bias(&inputs), overwrite)?;
+    write_plot(&dir.join("time_to_1pct.png"), &plots::time_to(&inputs, study::TIME_TO_TARGETS[0]), overwrite)?;
     let mut written: Vec<&str> = FILES[..6].to_vec();
     if let Some(b) = &bounce_reference {
-        plot_atomically(&dir.join("bounces.png"), |p| plots::bounces(p, &rows, b, &name))?;
+        write_plot(&dir.join("bounces.png"), &plots::bounces(&rows, b, &name), overwrite)?;
         written.push("bounces.png");
     }
     println!("{md}");

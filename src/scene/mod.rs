@@ -327,6 +327,12 @@ impl Default for RenderSettings {
 }
 
 impl Scene {
+    /// The scene as far as rendering is concerned: `[display]` (exposure, tone
+    /// map) only changes how the image is shown, so it is reset to its default.
+    pub fn render_part(&self) -> Scene {
+        Scene { display: Default::default(), ..self.clone() }
+    }
+
     /// Things the scene asks for that the renderer cannot honour, said plainly
     /// (the CLI prints them, the viewer shows them next to the control).
     pub fn warnings(&self) -> Vec<String> {

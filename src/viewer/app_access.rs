@@ -80,12 +80,12 @@ impl ViewerApp {
 
     /// The number of the open lesson, if any.
     pub fn lesson(&self) -> Option<u32> {
-        self.lessons.current.and_then(|i| super::super::lessons::all().get(i)).map(|l| l.number)
+        self.lessons.lesson().map(|l| l.number)
     }
 
-    /// Whether the Lessons window is shown.
+    /// Whether the Lessons panel is shown.
     pub fn lessons_shown(&self) -> bool {
-        self.lessons.shown
+        self.lessons_view.shown
     }
 
     /// The open lesson's controls that the last frame drew framed, in the order drawn.
@@ -96,7 +96,7 @@ impl ViewerApp {
     /// Shows every section of the controls panel during a lesson (the "show all
     /// controls" switch).
     pub fn set_show_all_controls(&mut self, on: bool) {
-        self.lessons.show_all = on;
+        self.lessons_view.show_all = on;
     }
 
     /// The compare mode in use (a lesson's split screen sets it).
@@ -105,7 +105,7 @@ impl ViewerApp {
     }
 
     /// The open lesson's last check result.
-    pub fn lesson_check(&self) -> Option<&super::super::lessons::CheckResult> {
-        self.lessons.result.as_ref()
+    pub fn lesson_check(&self) -> Option<&crate::lessons::CheckResult> {
+        self.lessons.result()
     }
 }

@@ -1,51 +1,28 @@
-//! The Lessons window: the list of lessons in order, and the open lesson's text,
-//! formula, "what to try" list and live check result (green when the lesson's
-//! point holds, red when not), its figures, and its split-screen button. It only
-//! draws: clicking an entry (or "Restart lesson", or the split screen) returns a
-//! [`LessonsAction`], and the app loads the scene or makes the comparison.
+//! The Lessons panel, docked right of the image: the list of lessons in order,
+//! and the open lesson's text, formula, "what to try" list and figures, with
+//! its split-screen button and live check result (green when the lesson's
+//! point holds, red when not) kept in view at the panel's foot.
+//!
+//! How it works: it only draws. [`lessons_ui`] reads the session
+//! ([`LessonSession`]: the open lesson, its check result, whether a check
+//! runs) and returns what was clicked as a [`LessonsAction`] (open or restart a
+//! lesson, start or end the split screen), which the app forwards to the
+//! session. [`LessonsView`] is the panel's own state (shown, and whether the
+//! controls panel shows every section during a lesson); [`Section`] says which
+//! section of the controls panel holds a lesson's control.
 
-use super::lessons::{CheckResult, Lesson, LessonPlot, SeriesStyle};
+use crate::lessons::{LessonPlot, LessonSession, SplitState};
+use crate::plot::Style;
 use egui::{Color32, RichText, Ui};
 
-/// The state of the Lessons window, owned by the app.
-#[derive(Debug, Default)]
-pub struct LessonsState {
-    /// The window is shown.
+/// The Lessons panel's own state, owned by the app.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct LessonsView {
+    /// The panel is shown.
     pub shown: bool,
-    /// The index in [`super::lessons::all`] of the open lesson.
-    pub current: Option<usize>,
-    /// The open lesson's last check result (`None` also when the last check
-    /// had nothing to measure).
-    pub result: Option<CheckResult>,
-    /// What the last check measured (set also when it had nothing to measure,
-    /// so that it is not run again on the same image).
-    pub checked_for: Option<CheckKey>,
     /// Show every section of the controls panel while a lesson is open (else
     /// only those holding the lesson's controls).
     pub show_all: bool,
-    /// The check running on its thread, if one is.
-    pub pending: Option<PendingCheck>,
-    /// A split-screen comparison waiting for A to render.
-    pub ab: Option<AbPending>,
-}
-
-/// A split-screen comparison waiting for A's image.
-#[derive(Clone, Debug)]
-pub struct AbPending {
-    /// A's scene: the lesson's scene as edited, with A's overrides.
-    pub a: crate::scene::Scene,
-}
-
-/// A check running on a thread of its own.
-#[derive(Debug)]
-pub struct PendingCheck {
-    /// What it measures.
-    pub key: CheckKey,
-    /// The index of the lesson it checks (a result for a lesson closed
-    /// meanwhile is dropped).
-    pub lesson: usize,
-    /// Where its result arrives (`None`: nothing to measure yet).
-    pub result: std::sync::mpsc::Receiver<Option<CheckResult>>,
 }
 
 /// The sections of the controls panel that a lesson can fold away.
@@ -80,13 +57,7 @@ impl Section {
     }
 }
 
-/// What a check result was measured on: the job generation, the (generation,
-/// pixel) of the probe it read, when it read one, and log2 of the frames for a
-/// check that reads the accumulation (`u32::MAX` at the job's last frame; 0 for
-/// other checks).
-pub type CheckKey = (u64, Option<(u64, (u32, u32))>, u32);
-
-/// What the user asked for in the Lessons window.
+/// What the user asked for in the Lessons panel.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct LessonsAction {
     /// Open (or restart) the lesson of this index.
@@ -95,40 +66,35 @@ pub struct LessonsAction {
     pub compare: bool,
     /// Turn the split screen off.
     pub split_off: bool,
+    /// Hide the panel.
+    pub hide: bool,
 }
 
-/// Where the open lesson's split screen stands.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum SplitState {
-    /// Not shown.
-    Off,
-    /// A is rendering; B follows.
-    RenderingA,
-    /// A on the left, B on the right.
-    On,
+/// The "Lessons" switch that shows and hides the panel, at the top of the
+/// controls panel; returns whether it was clicked.
+pub fn lessons_toggle_ui(ui: &mut Ui, shown: bool) -> bool {
+    ui.selectable_label(shown, "Lessons")
+        .on_hover_text("Guided lessons: each loads a scene and checks its point on the live render")
+        .clicked()
 }
 
-/// What the Lessons window shows of the open lesson beside its text.
-pub struct LessonShown<'a> {
-    /// Its last check result.
-    pub result: Option<&'a CheckResult>,
-    /// A check is running.
-    pub checking: bool,
-    /// Its figures of the scene on screen.
-    pub plots: &'a [LessonPlot],
-    /// Its split screen.
-    pub split: SplitState,
-}
-
-/// Draws the list of `lessons` and the open one (`current`, with what `shown`
-/// holds of it); returns what was clicked.
-pub fn lessons_ui(ui: &mut Ui, lessons: &[Lesson], current: Option<usize>, shown: &LessonShown<'_>) -> LessonsAction {
+/// Draws the list of lessons and the open one of `session`, with `plots` (its
+/// figures of the scene on screen) and where its split screen stands; returns
+/// what was clicked.
+pub fn lessons_ui(ui: &mut Ui, session: &LessonSession, split: SplitState, plots: &[LessonPlot]) -> LessonsAction {
     let mut action = LessonsAction::default();
+    let current = session.index();
+    ui.horizontal(|ui| {
+        ui.strong("Guided lessons");
+        ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
+            action.hide = ui.button("Hide").on_hover_text("Hide the Lessons panel").clicked();
+        });
+    });
     // Folded while a lesson is open (a new id per lesson: each starts folded).
     egui::CollapsingHeader::new("All lessons").id_salt(("lesson list", current)).default_open(current.is_none()).show(
         ui,
         |ui| {
-            for (i, l) in lessons.iter().enumerate() {
+            for (i, l) in crate::lessons::all().iter().enumerate() {
                 if ui
                     .selectable_label(current == Some(i), l.label())
                     .on_hover_text("Open this lesson: loads its scene")
@@ -140,17 +106,24 @@ pub fn lessons_ui(ui: &mut Ui, lessons: &[Lesson], current: Option<usize>, shown
         },
     );
     ui.separator();
-    let Some(l) = current.and_then(|i| lessons.get(i)) else {
+    let Some(l) = session.lesson() else {
         ui.label("Choose a lesson: its scene is loaded and the probe pinned where it needs it.");
         return action;
     };
-    ui.horizontal(|ui| {
+    ui.horizontal_wrapped(|ui| {
         ui.heading(l.label());
         if ui.button("Restart lesson").on_hover_text("Load the lesson's scene again, undoing your edits").clicked() {
             action.open = current;
         }
     });
-    egui::ScrollArea::vertical().max_height(250.0).show(ui, |ui| {
+    // The split screen and the check stay in view at the foot; the text scrolls.
+    egui::Panel::bottom("lesson check").show(ui, |ui| {
+        if let Some(ab) = &l.compare {
+            split_ui(ui, ab, split, &mut action);
+        }
+        check_ui(ui, session, l.probe_at.is_some());
+    });
+    egui::ScrollArea::vertical().auto_shrink([false, false]).show(ui, |ui| {
         for paragraph in l.text.split("\n\n") {
             ui.label(paragraph);
         }
@@ -161,41 +134,48 @@ pub fn lessons_ui(ui: &mut Ui, lessons: &[Lesson], current: Option<usize>, shown
         for t in l.what_to_try {
             ui.label(format!("• {t}"));
         }
-        for plot in shown.plots {
+        for plot in plots {
             lesson_plot_ui(ui, plot);
         }
     });
-    if let Some(ab) = &l.compare {
-        ui.horizontal(|ui| {
-            let tip = format!(
-                "Render A ({}) until it settles, store it, then switch to B ({}): the image shows A on the \
-                 left half and B on the right",
-                ab.a_label, ab.b_label
-            );
-            if ui.button(format!("Split screen: {} | {}", ab.a_label, ab.b_label)).on_hover_text(tip).clicked() {
-                action.compare = true;
+    action
+}
+
+/// The split screen's button and state.
+fn split_ui(ui: &mut Ui, ab: &crate::lessons::AbCompare, split: SplitState, action: &mut LessonsAction) {
+    ui.horizontal_wrapped(|ui| {
+        let tip = format!(
+            "Render A ({}) until it settles, store it, then switch to B ({}): the image shows A on the \
+             left half and B on the right",
+            ab.a_label, ab.b_label
+        );
+        if ui.button(format!("Split screen: {} | {}", ab.a_label, ab.b_label)).on_hover_text(tip).clicked() {
+            action.compare = true;
+        }
+        match split {
+            SplitState::Off => {}
+            SplitState::RenderingA => {
+                ui.label("rendering A...");
             }
-            match shown.split {
-                SplitState::Off => {}
-                SplitState::RenderingA => {
-                    ui.label("rendering A...");
-                }
-                SplitState::On => {
-                    if ui.button("Split screen off").clicked() {
-                        action.split_off = true;
-                    }
+            SplitState::On => {
+                if ui.button("Split screen off").clicked() {
+                    action.split_off = true;
                 }
             }
-        });
-    }
+        }
+    });
     ui.separator();
+}
+
+/// The live check: its last result, or what it waits for.
+fn check_ui(ui: &mut Ui, session: &LessonSession, probe_pinned: bool) {
     ui.horizontal(|ui| {
         ui.strong("Live check");
-        if shown.checking {
+        if session.checking() {
             ui.weak("checking...");
         }
     });
-    match shown.result {
+    match session.result() {
         Some(r) => {
             let (mark, colour) = if r.pass {
                 ("passes", Color32::from_rgb(60, 180, 75))
@@ -204,35 +184,36 @@ pub fn lessons_ui(ui: &mut Ui, lessons: &[Lesson], current: Option<usize>, shown
             };
             ui.label(RichText::new(format!("{mark}: {}", r.text)).color(colour));
         }
-        None if l.probe_at.is_some() => {
+        None if probe_pinned => {
             ui.label("waiting for the render, with the probe pinned on the volume...");
         }
         None => {
             ui.label("waiting for the render...");
         }
     }
-    action
 }
 
-/// Draws one lesson figure with egui_plot, under its title.
+/// Draws one lesson figure with egui_plot, under its title: the chart's series
+/// as lines, or as points where they are markers.
 pub fn lesson_plot_ui(ui: &mut Ui, plot: &LessonPlot) {
     use egui_plot::{Legend, Line, Plot, PlotPoints, Points};
-    ui.label(RichText::new(&plot.title).strong());
+    let chart = &plot.chart;
+    ui.label(RichText::new(&chart.title).strong());
     let mut p = Plot::new(plot.name)
         .height(200.0)
         .legend(Legend::default())
-        .x_axis_label(plot.x_label.clone())
-        .y_axis_label(plot.y_label.clone())
+        .x_axis_label(chart.x.label.clone())
+        .y_axis_label(chart.y.label.clone())
         .allow_scroll(false);
-    if plot.equal_aspect {
+    if chart.equal_aspect {
         p = p.data_aspect(1.0);
     }
     p.show(ui, |p| {
-        for s in &plot.series {
+        for s in &chart.series {
             let points = PlotPoints::from(s.points.clone());
             match s.style {
-                SeriesStyle::Line => p.line(Line::new(s.label.clone(), points)),
-                SeriesStyle::Points => p.points(Points::new(s.label.clone(), points).radius(3.0)),
+                Style::Markers(_) => p.points(Points::new(s.label.clone(), points).radius(3.0)),
+                _ => p.line(Line::new(s.label.clone(), points)),
             }
         }
     });

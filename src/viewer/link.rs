@@ -24,12 +24,6 @@ struct SentJob {
     backend: Backend,
 }
 
-/// The scene as far as rendering is concerned: `[display]` only changes how
-/// the image is shown.
-pub(super) fn render_part(scene: &Scene) -> Scene {
-    Scene { display: Default::default(), ..scene.clone() }
-}
-
 /// A job sent, and when.
 #[derive(Clone, Copy, Debug)]
 pub struct Change {
@@ -101,7 +95,7 @@ impl WorkerLink {
             self.worker.set_display(r.display);
             self.sent_display = r.display;
         }
-        let key = SentJob { scene: render_part(r.scene), size: r.size, max_spp: r.max_spp, backend: r.backend };
+        let key = SentJob { scene: r.scene.render_part(), size: r.size, max_spp: r.max_spp, backend: r.backend };
         let changed = self.sent.as_ref() != Some(&key);
         let preview = changed && pointer_down && self.sent.is_some();
         let release = !pointer_down && self.sent_preview;

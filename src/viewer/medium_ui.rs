@@ -222,7 +222,7 @@ pub fn phase_plot_ui(ui: &mut Ui, g: f32) {
     use egui_plot::{Line, Plot, PlotPoints};
     let pmax = henyey_greenstein(g, if g >= 0.0 { 1.0 } else { -1.0 });
     // The lessons' polar curve (one source for it), scaled to a peak of 1.
-    let curve = super::lessons::plots::phase_polar_plot(g).series.swap_remove(0);
+    let curve = crate::lessons::phase_polar_plot(g).chart.series.swap_remove(0);
     let pts: Vec<[f64; 2]> = curve.points.iter().map(|p| [p[0] / f64::from(pmax), p[1] / f64::from(pmax)]).collect();
     ui.label(format!("phase function, g = {g:.3} (max {pmax:.3} / sr)"))
         .on_hover_text("p(theta) / p_max in polar form; theta = 0 (right) is scattering straight on along the ray");

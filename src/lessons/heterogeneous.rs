@@ -74,7 +74,7 @@ fn check(i: &CheckInput<'_>) -> Option<CheckResult> {
         s.jitter = false;
         s.pixel_jitter = false;
     };
-    let baked = (render_with(i.scene, flat, SIZE, 1), start.elapsed().as_secs_f64() * 1e3);
+    let baked = (render_with(i.scene, SIZE, 1, flat), start.elapsed().as_secs_f64() * 1e3);
     // The direct render marches the light with enough steps that its own error
     // is not blamed on the bakes.
     let light_steps = format!("render.light_steps={}", r.light_steps.max(DIRECT_LIGHT_STEPS));

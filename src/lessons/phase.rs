@@ -83,10 +83,10 @@ fn check(i: &CheckInput<'_>) -> Option<CheckResult> {
     let g = f64::from(i.scene.medium.phase.g());
     let (total, mean_cos) = normalisation_and_mean_cosine(&i.scene.medium.phase);
     let pixels = volume_pixels(i.scene, 32, 32);
-    let with_g = mean_over(&render_with(i.scene, |_| {}, 32, 1), &pixels);
+    let with_g = mean_over(&render_with(i.scene, 32, 1, |_| {}), &pixels);
     let mut isotropic = i.scene.clone();
     isotropic.medium.phase = PhaseFunction::Isotropic;
-    let without = mean_over(&render_with(&isotropic, |_| {}, 32, 1), &pixels);
+    let without = mean_over(&render_with(&isotropic, 32, 1, |_| {}), &pixels);
     // Seen toward the light (cos > 0 between the view and the light) forward
     // scattering (g > 0) brightens the cloud, away from it darkens it; near
     // g·cos = 0 the rendered ratio has no predicted side.

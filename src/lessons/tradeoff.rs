@@ -54,17 +54,12 @@ pub const LESSON: Lesson = Lesson {
 fn check(i: &CheckInput<'_>) -> Option<CheckResult> {
     let render = |steps: u32| {
         let start = Instant::now();
-        let image = render_with(
-            i.scene,
-            |s| {
-                s.steps = steps;
-                s.step_length = None;
-                s.jitter = false;
-                s.pixel_jitter = false;
-            },
-            SIZE,
-            1,
-        );
+        let image = render_with(i.scene, SIZE, 1, |s| {
+            s.steps = steps;
+            s.step_length = None;
+            s.jitter = false;
+            s.pixel_jitter = false;
+        });
         (image, start.elapsed().as_secs_f64() * 1e3)
     };
     let (reference, _) = render(REFERENCE_STEPS);

@@ -76,16 +76,11 @@ fn check(i: &CheckInput<'_>) -> Option<CheckResult> {
     let blended = trilinear(grid, grid.index_of(x));
     let interp_err = (blended - mid.density).abs() / blended.abs().max(mid.density.abs()).max(1e-6);
     let render = |skip: bool| {
-        render_with(
-            i.scene,
-            |s| {
-                s.skip_empty = skip;
-                s.jitter = false;
-                s.pixel_jitter = false;
-            },
-            32,
-            1,
-        )
+        render_with(i.scene, 32, 1, |s| {
+            s.skip_empty = skip;
+            s.jitter = false;
+            s.pixel_jitter = false;
+        })
     };
     let skip_diff = max_relative_difference(&render(false), &render(true), 1e-6)?;
     let stats = grid.stats();

@@ -68,20 +68,15 @@ fn check(i: &CheckInput<'_>) -> Option<CheckResult> {
     };
     // `None`: the scene's own steps (a count or a fixed length).
     let render = |q: Quadrature, reference: bool| {
-        render_with(
-            i.scene,
-            |s| {
-                s.quadrature = q;
-                if reference {
-                    s.steps = REFERENCE_STEPS;
-                    s.step_length = None;
-                }
-                s.jitter = false;
-                s.pixel_jitter = false;
-            },
-            SIZE,
-            1,
-        )
+        render_with(i.scene, SIZE, 1, |s| {
+            s.quadrature = q;
+            if reference {
+                s.steps = REFERENCE_STEPS;
+                s.step_length = None;
+            }
+            s.jitter = false;
+            s.pixel_jitter = false;
+        })
     };
     let reference = render(Quadrature::EnergyConserving, true);
     let pixels = volume_pixels(i.scene, SIZE, SIZE);

@@ -1,24 +1,27 @@
-//! Guided lessons, egui-demo style: each lesson is data plus a live check, in a
-//! file of its own, and [`LESSONS`] is the one list that registers them in the
-//! order the subject is learnt.
+//! The course: guided lessons, egui-demo style, each data plus a live check in
+//! a file of its own, and [`LESSONS`], the one list that registers them in the
+//! order the subject is learnt. Nothing here draws: the viewer's Lessons panel
+//! shows a lesson and `volscope lesson --figures` writes its figures.
 //!
 //! How it works: a [`Lesson`] names its scene (a preset plus `--set`-style
-//! overrides, parsed by [`parse_scene_with_overrides`] as the CLI does), where
-//! to pin the ray probe, its text and "what to try" list, and a check. The
-//! Lessons window (`lessons_ui.rs`) loads the scene into the viewer when a
-//! lesson opens; once the latest job has a full-resolution image (and again for
-//! each new probe, or as the frames double for a check that reads them), the
-//! app hands the check a [`CheckInput`] (the scene being rendered, the linear
-//! mean, the frames, the pinned probe) on a thread of its own and shows the
-//! [`CheckResult`] it returns. The library knows nothing of lessons: they only
-//! read what the viewer already has, and render small images through
-//! [`crate::backend::cpu::render_image`] when they need a comparison.
+//! overrides, parsed as the CLI does), where to pin the ray probe, its text and
+//! "what to try" list, the controls it introduces, an optional A/B comparison,
+//! its figures ([`plots`]) and a check. A [`LessonSession`] ([`session`]) is
+//! one open lesson in the viewer: once the latest job has a full-resolution
+//! image (and again for each new probe, or as the frames double for a check
+//! that reads them) it hands the check a [`CheckInput`] (the scene being
+//! rendered, the linear mean, the frames, the pinned probe) on a thread of its
+//! own and keeps the [`CheckResult`]; it also runs the A/B split screen. The
+//! checks render small comparison images through the helpers of [`checks`].
+//! [`figures`] renders a lesson's figures headless for slides. The renderer
+//! knows nothing of lessons.
 //!
 //! To add a lesson: write `<name>.rs` with a `pub const LESSON: Lesson`, declare
 //! the module below and add one line to [`LESSONS`].
 
 mod absorption;
 mod banding;
+pub mod checks;
 pub mod figures;
 mod furnace;
 mod grids;
@@ -27,12 +30,18 @@ mod inscattering;
 mod marching;
 mod phase;
 pub mod plots;
+pub mod session;
 mod stochastic;
 mod stopping;
 mod subsegments;
 mod tradeoff;
 
-pub use plots::{LessonPlot, PlotSeries, SeriesStyle, phase_polar_plot, probe_plot};
+pub use checks::{
+    max_relative_difference, mean_and_standard_error, mean_over, relative_rmse, render_variant, render_with,
+    volume_pixels,
+};
+pub use plots::{LessonPlot, phase_polar_plot, probe_plot};
+pub use session::{AbStep, LessonError, LessonSession, OnScreen, Opening, SplitState};
 
 use crate::output::RgbImage;
 use crate::probe::Probe;
@@ -172,86 +181,6 @@ impl Lesson {
     pub fn label(&self) -> String {
         format!("{}. {}", self.number, self.title)
     }
-}
-
-/// The largest relative difference between two images of one size, per channel:
-/// |a − b| / max(|a|, |b|), where either exceeds `floor` (pixels black in both
-/// count as equal). `None` when the sizes differ.
-pub fn max_relative_difference(a: &RgbImage, b: &RgbImage, floor: f32) -> Option<f32> {
-    if (a.width, a.height) != (b.width, b.height) {
-        return None;
-    }
-    let mut worst = 0.0f32;
-    for (p, q) in a.pixels.iter().zip(&b.pixels) {
-        for c in 0..3 {
-            let scale = p[c].abs().max(q[c].abs());
-            if scale > floor {
-                worst = worst.max((p[c] - q[c]).abs() / scale);
-            }
-        }
-    }
-    Some(worst)
-}
-
-/// Renders `scene` changed by `overrides` at `size` x `size` for `frames` frames
-/// on the CPU, for checks that compare settings.
-pub fn render_variant(scene: &RenderScene, overrides: &[&str], size: u32, frames: u32) -> Result<RgbImage, String> {
-    let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
-    let changed = crate::scene::load::apply_overrides(&scene.scene, &overrides).map_err(|e| e.to_string())?;
-    let built = RenderScene::build(&changed, &crate::AssetSource::Embedded).map_err(|e| e.to_string())?;
-    Ok(crate::backend::cpu::render_image(std::sync::Arc::new(built), size, size, frames))
-}
-
-/// Renders the running `scene` with its integrator settings changed by `change`
-/// at `size` x `size` for `frames` frames on the CPU. Nothing is rebuilt (no
-/// bake, no grid): for the settings the renderer reads per frame (steps,
-/// quadrature, march, termination, jitter, seed, sampler, skip_empty,
-/// integrator, bounces, transmittance estimator).
-pub fn render_with(
-    scene: &RenderScene,
-    change: impl FnOnce(&mut crate::render_scene::IntegratorSettings),
-    size: u32,
-    frames: u32,
-) -> RgbImage {
-    let mut changed = scene.clone();
-    change(&mut changed.settings);
-    crate::backend::cpu::render_image(std::sync::Arc::new(changed), size, size, frames)
-}
-
-/// The pixels of a `width` x `height` image of `scene` whose centre rays hit
-/// the volume ([`crate::bench::signal_mask`]), as row-major indices.
-pub fn volume_pixels(scene: &RenderScene, width: u32, height: u32) -> Vec<usize> {
-    let mask = crate::bench::signal_mask(scene, crate::backend::ImageSize::new(width, height));
-    mask.iter().enumerate().filter(|(_, hit)| **hit).map(|(i, _)| i).collect()
-}
-
-/// The mean of the channel means of `image` over `pixels`; 0 without pixels.
-pub fn mean_over(image: &RgbImage, pixels: &[usize]) -> f64 {
-    let mut stats = crate::stats::RunningStats::default();
-    for p in pixels.iter().filter_map(|&i| image.pixels.get(i)) {
-        stats.push(f64::from(p.x + p.y + p.z) / 3.0);
-    }
-    stats.mean()
-}
-
-/// [`crate::bench::relative_rmse`] of `image` against `reference` over
-/// `pixels` (every channel); `None` without pixels or for a black reference.
-pub fn relative_rmse(image: &RgbImage, reference: &RgbImage, pixels: &[usize]) -> Option<f64> {
-    let mut mask = vec![false; reference.pixels.len().min(image.pixels.len())];
-    for &i in pixels {
-        if let Some(m) = mask.get_mut(i) {
-            *m = true;
-        }
-    }
-    Some(crate::bench::relative_rmse(image, reference, &mask)).filter(|e| e.is_finite())
-}
-
-/// The mean of `values` and its standard error ([`crate::stats::RunningStats`]);
-/// the error is 0 for fewer than two values.
-pub fn mean_and_standard_error(values: &[f64]) -> (f64, f64) {
-    let mut stats = crate::stats::RunningStats::default();
-    values.iter().for_each(|v| stats.push(*v));
-    (stats.mean(), stats.std_error())
 }
 
 #[cfg(test)]

@@ -74,16 +74,11 @@ fn check(i: &CheckInput<'_>) -> Option<CheckResult> {
     }
     let pixels = volume_pixels(i.scene, SIZE, SIZE);
     let mean_of = |termination: Termination, seed: u32| {
-        let image = render_with(
-            i.scene,
-            |s| {
-                s.termination = termination;
-                s.jitter = true;
-                s.seed = seed;
-            },
-            SIZE,
-            1,
-        );
+        let image = render_with(i.scene, SIZE, 1, |s| {
+            s.termination = termination;
+            s.jitter = true;
+            s.seed = seed;
+        });
         mean_over(&image, &pixels)
     };
     let (mut cut, mut roulette, mut reference) = (Vec::new(), Vec::new(), 0.0);

@@ -69,7 +69,7 @@ fn check(i: &CheckInput<'_>) -> Option<CheckResult> {
     let (m, se) = mean_and_standard_error(&values);
     let (m, se) = (m / sky.max(f64::MIN_POSITIVE), se / sky.max(f64::MIN_POSITIVE));
     let one_bounce_pixels = volume_pixels(s, 24, 24);
-    let single = mean_over(&render_with(s, |r| r.max_bounces = 1, 24, 4), &one_bounce_pixels) / sky;
+    let single = mean_over(&render_with(s, 24, 4, |r| r.max_bounces = 1), &one_bounce_pixels) / sky;
     Some(CheckResult::new(
         (m - 1.0).abs() <= (3.0 * se).max(FLOAT_TOLERANCE),
         format!(

@@ -1,0 +1,153 @@
+//! The lessons in [`ViewerApp`]: what the app forwards between the Lessons
+//! panel, the welcome window and the [`crate::lessons::LessonSession`], and
+//! what it does with the session's answers. A child module of `app`, so it
+//! sees the app's sub-states.
+//!
+//! How it works: each UI frame the app polls the session's check and tells it
+//! what is on screen ([`ViewerApp::check_lesson`], from the worker's snapshot
+//! and the probe); [`ViewerApp::lessons_panel_ui`] docks the panel right of the
+//! image, draws it ([`lessons_ui`]) and forwards the click: a lesson to open
+//! ([`ViewerApp::open_lesson`] loads the scene the session returns and pins
+//! the probe), the split screen to start or end; then it takes the split
+//! screen a step on. An [`AbStep`] is carried out by [`ViewerApp::apply_ab`]:
+//! the scene edited, the compare reference stored or dropped, a notice.
+
+use super::super::lessons_ui::{LessonsAction, lessons_ui};
+use super::super::state::{Notice, OutputSettings, ProbeState, Shown};
+use super::super::welcome_ui::{WelcomeChoice, welcome_ui};
+use super::ViewerApp;
+use crate::SceneSource;
+use crate::display::CompareMode;
+use crate::lessons::{AbStep, OnScreen};
+use egui::Ui;
+
+impl ViewerApp {
+    /// Opens lesson `index` of [`crate::lessons::all`]: loads its scene as the
+    /// Scene panel's preset chooser does and pins the probe where it needs it.
+    pub(super) fn open_lesson(&mut self, index: usize) {
+        match self.lessons.open(index, (self.output.width, self.output.height)) {
+            Ok(o) => {
+                self.replace_scene(o.scene, o.source);
+                self.probe.pixel = o.probe_pixel;
+            }
+            Err(e) => self.notice = Some(Notice::error(e.to_string())),
+        }
+    }
+
+    /// Takes the open lesson's check result when it arrives, and starts its
+    /// check on the image on screen when it has not measured it yet.
+    pub(super) fn check_lesson(&mut self, ctx: &egui::Context) {
+        self.lessons.poll_check();
+        let ctx = ctx.clone();
+        let shown = on_screen(&self.shown, &self.output, &self.probe, self.link.generation());
+        self.lessons.frame_shown(&shown, move || ctx.request_repaint());
+    }
+
+    /// Does what the split screen's step asks.
+    fn apply_ab(&mut self, step: AbStep) {
+        match step {
+            AbStep::Wait => {}
+            AbStep::RenderA(a) => {
+                self.clear_compare();
+                self.edit.scene = a;
+            }
+            AbStep::ShowB { reference, reference_label, b, notice } => {
+                self.compare.reference_label = Some(reference_label);
+                self.link.worker.set_reference(Some(reference));
+                self.compare.mode = CompareMode::Split;
+                self.edit.scene = b;
+                self.notice = Some(Notice::info(notice));
+            }
+            AbStep::Failed(message) => self.notice = Some(Notice::error(message)),
+        }
+    }
+
+    /// The Lessons panel, docked right of the image while shown, and what its
+    /// clicks do; then the split screen's next step.
+    pub(super) fn lessons_panel_ui(&mut self, ui: &mut Ui) {
+        let mut action = LessonsAction::default();
+        if self.lessons_view.shown {
+            // The lesson's figures, computed only while the panel shows them.
+            let plots = match (self.lessons.lesson(), self.shown.snapshot.scene.as_ref()) {
+                (Some(l), Some(scene)) => (l.plots)(scene),
+                _ => Vec::new(),
+            };
+            let split = self.lessons.split_state(self.compare.mode == CompareMode::Split);
+            action = egui::Panel::right("lessons")
+                .resizable(true)
+                .default_size(300.0)
+                .min_size(220.0)
+                .show(ui, |ui| lessons_ui(ui, &self.lessons, split, &plots))
+                .inner;
+        }
+        if action.hide {
+            self.lessons_view.shown = false;
+        }
+        if let Some(i) = action.open {
+            self.open_lesson(i);
+        } else if action.compare {
+            let step = self.lessons.start_ab(&self.edit.scene);
+            self.apply_ab(step);
+        } else if action.split_off {
+            self.lessons.cancel_ab();
+            self.clear_compare();
+        }
+        let shown = on_screen(&self.shown, &self.output, &self.probe, self.link.generation());
+        let step = self.lessons.advance_ab(&self.edit.scene, &shown);
+        self.apply_ab(step);
+    }
+
+    /// The welcome window, and what its choice does.
+    pub(super) fn welcome_window_ui(&mut self, ctx: &egui::Context) {
+        let choice = egui::Window::new("Welcome to volscope")
+            .anchor(egui::Align2::CENTER_CENTER, [0.0, 0.0])
+            .collapsible(false)
+            .resizable(false)
+            .default_width(520.0)
+            .show(ctx, welcome_ui)
+            .and_then(|r| r.inner)
+            .flatten();
+        match choice {
+            None => {}
+            Some(WelcomeChoice::Close) => self.welcome = false,
+            Some(WelcomeChoice::StartLessons) => {
+                self.welcome = false;
+                self.lessons_view.shown = true;
+                self.open_lesson(0);
+            }
+            Some(WelcomeChoice::Preset(name)) => {
+                self.welcome = false;
+                let source = SceneSource::preset(name);
+                match source.describe(&[]) {
+                    Ok(scene) => self.scene_loaded(scene, source),
+                    Err(e) => self.notice = Some(Notice::error(format!("preset {name}: {e}"))),
+                }
+            }
+        }
+    }
+}
+
+/// What the session reads of the image on screen: the worker's snapshot in
+/// `shown`, with `latest_generation` the latest job sent, the output size and
+/// limit, and the pinned probe.
+fn on_screen<'a>(
+    shown: &'a Shown,
+    output: &OutputSettings,
+    probe: &'a ProbeState,
+    latest_generation: u64,
+) -> OnScreen<'a> {
+    let snap = &shown.snapshot;
+    OnScreen {
+        scene: snap.scene.as_ref(),
+        generation: snap.generation,
+        latest_generation,
+        preview: snap.preview,
+        frames: snap.linear_frames,
+        mean: snap.linear.as_ref(),
+        max_frames: output.max_spp,
+        error: snap.error.as_deref(),
+        probe: probe.probe.as_ref(),
+        probe_for: probe.computed_for,
+        image_size: (output.width, output.height),
+    }
+}
