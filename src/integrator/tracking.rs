@@ -39,9 +39,9 @@
 //! |---|---|
 //! | [`track`] (`tau`, `sigma`, `budget`) | `track()` (`tau`, `sigma`, `budget`), called in a loop over `dda_next()` segments |
 //! | [`transmittance`], with [`TransmittanceEstimator`] | `transmittance()`, with `ESTIMATOR` |
-//! | [`ratio_tracking`] | `transmittance()` with `ESTIMATOR_RATIO` |
-//! | [`delta_tracking`] | the `ESTIMATOR_DELTA` branch of `transmittance()` |
-//! | [`residual_ratio_tracking`] | `transmittance()` with `ESTIMATOR_RESIDUAL_RATIO` |
+//! | [`transmittance`] with [`TransmittanceEstimator::Ratio`] | `transmittance()` with `ESTIMATOR_RATIO` |
+//! | `delta_tracking` (private; [`TransmittanceEstimator::Delta`]) | the `ESTIMATOR_DELTA` branch of `transmittance()` |
+//! | [`transmittance`] with [`TransmittanceEstimator::ResidualRatio`] | `transmittance()` with `ESTIMATOR_RESIDUAL_RATIO` |
 //! | `ratio_tracking_with` (`CONTROL`: residual ratio tracking) | the other branch, with `ESTIMATOR == ESTIMATOR_RESIDUAL_RATIO` where Rust has CONTROL |
 //! | `tr`, `control_depth`, `max_sigma_t`, `residual`, `p_real`, `sigma_t` | `tr`, `control_depth`, `max_sigma_t`, `residual`, `p_real`, `sigma_t` |
 //! | `shadow_roulette` | the test against `SHADOW_ROULETTE_BELOW` (then `SHADOW_ROULETTE_SURVIVE`) in `transmittance()` |

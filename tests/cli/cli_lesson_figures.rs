@@ -8,7 +8,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::SystemTime;
-use volscope::viewer::lessons::{self, figures};
+use volscope::lessons::{self, figures};
 
 /// The size the test renders at.
 const SIZE: u32 = 48;

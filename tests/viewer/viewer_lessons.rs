@@ -13,7 +13,7 @@ use std::time::Duration;
 use volscope::display::CompareMode;
 use volscope::scene::{March, Rgb};
 use volscope::viewer::ViewerApp;
-use volscope::viewer::lessons;
+use volscope::lessons;
 
 type H = egui_kittest::Harness<'static, ViewerApp>;
 
