@@ -6,8 +6,8 @@
 //! changed.
 //!
 //! How it works: the panels dock around the image: the status bar at the
-//! bottom, the controls on the left (with the Lessons switch at their top), the
-//! ray probe and the Lessons panel on the right; the image takes what is left.
+//! bottom, the controls on the left, the ray probe and the Lessons panel on the
+//! right; the image takes what is left.
 //! CPU images arrive as display bytes and are uploaded to one egui texture; GPU
 //! images are already in a wgpu texture that the worker registered with egui's
 //! renderer, and only its id crosses over. What arrives from the worker is
@@ -20,7 +20,7 @@ pub use super::options::ViewerOptions;
 use super::convergence_ui::{compare_ui, convergence_plots_ui};
 use super::image_ui::image_ui;
 use super::integrator_ui::integrator_ui;
-use super::lessons_ui::{LessonsView, Section, lessons_toggle_ui};
+use super::lessons_ui::{LessonsView, Section};
 use super::light_ui::{camera_ui, light_ui};
 use super::link::{Request, WorkerLink};
 use super::measure::{Measure, MeasureStep, PendingChange};
@@ -331,9 +331,6 @@ impl eframe::App for ViewerApp {
             status_ui(ui, &status)
         });
         egui::Panel::left("controls").resizable(true).default_size(340.0).show(ui, |ui| {
-            if lessons_toggle_ui(ui, self.lessons_view.shown) {
-                self.lessons_view.shown = !self.lessons_view.shown;
-            }
             egui::ScrollArea::vertical().show(ui, |ui| self.controls_ui(ui));
         });
         self.highlighted = super::highlight::drawn_highlights(&ctx);

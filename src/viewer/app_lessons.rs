@@ -12,7 +12,7 @@
 //! screen a step on. An [`AbStep`] is carried out by [`ViewerApp::apply_ab`]:
 //! the scene edited, the compare reference stored or dropped, a notice.
 
-use super::super::lessons_ui::{LessonsAction, lessons_ui};
+use super::super::lessons_ui::{LessonsAction, lessons_toggle_ui, lessons_ui};
 use super::super::state::{Notice, OutputSettings, ProbeState, Shown};
 use super::super::welcome_ui::{WelcomeChoice, welcome_ui};
 use super::ViewerApp;
@@ -66,7 +66,14 @@ impl ViewerApp {
     /// clicks do; then the split screen's next step.
     pub(super) fn lessons_panel_ui(&mut self, ui: &mut Ui) {
         let mut action = LessonsAction::default();
-        if self.lessons_view.shown {
+        if !self.lessons_view.shown {
+            // Hidden, the switch floats at the window's top right (over the probe
+            // panel's header or the image's margin): a bar of its own would take
+            // height from the panels. Shown, it heads the panel.
+            egui::Area::new(egui::Id::unique("lessons toggle"))
+                .anchor(egui::Align2::RIGHT_TOP, [-8.0, 6.0])
+                .show(ui.ctx(), |ui| self.lessons_view.shown = lessons_toggle_ui(ui, false));
+        } else {
             // The lesson's figures, computed only while the panel shows them.
             let plots = match (self.lessons.lesson(), self.shown.snapshot.scene.as_ref()) {
                 (Some(l), Some(scene)) => (l.plots)(scene),

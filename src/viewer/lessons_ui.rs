@@ -1,7 +1,8 @@
 //! The Lessons panel, docked right of the image: the list of lessons in order,
 //! and the open lesson's text, formula, "what to try" list and figures, with
 //! its split-screen button and live check result (green when the lesson's
-//! point holds, red when not) kept in view at the panel's foot.
+//! point holds, red when not) kept in view at the panel's foot; and the
+//! "Lessons" switch that shows and hides it.
 //!
 //! How it works: it only draws. [`lessons_ui`] reads the session
 //! ([`LessonSession`]: the open lesson, its check result, whether a check
@@ -70,8 +71,9 @@ pub struct LessonsAction {
     pub hide: bool,
 }
 
-/// The "Lessons" switch that shows and hides the panel, at the top of the
-/// controls panel; returns whether it was clicked.
+/// The "Lessons" switch that shows the panel (floating at the window's top
+/// right while the panel is hidden) and hides it (in the panel's header);
+/// returns whether it was clicked.
 pub fn lessons_toggle_ui(ui: &mut Ui, shown: bool) -> bool {
     ui.selectable_label(shown, "Lessons")
         .on_hover_text("Guided lessons: each loads a scene and checks its point on the live render")
@@ -87,7 +89,7 @@ pub fn lessons_ui(ui: &mut Ui, session: &LessonSession, split: SplitState, plots
     ui.horizontal(|ui| {
         ui.strong("Guided lessons");
         ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
-            action.hide = ui.button("Hide").on_hover_text("Hide the Lessons panel").clicked();
+            action.hide = lessons_toggle_ui(ui, true);
         });
     });
     // Folded while a lesson is open (a new id per lesson: each starts folded).
