@@ -203,6 +203,9 @@ fn delta_tracking<D: DensityField + ?Sized, M: MajorantSource, O: TrackObserver>
         |_| {},
         |t, sigma, _, rng, observer| {
             let sigma_t = medium.sigma_t * medium.density_at(ray.at(t));
+            // The real-collision probability of `sampling::real_collision_probability`,
+            // written as the sum over 3 sigma_bar: the same value, but a rounding
+            // of its own that the delta estimator's images (CPU and GPU) keep.
             let p_real = (sigma_t.element_sum() / (3.0 * sigma)).min(1.0);
             if rng.next() < p_real {
                 observer.collision(role, t, Collision::Blocked);
