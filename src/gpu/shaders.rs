@@ -121,35 +121,6 @@ mod tests {
         (module, info)
     }
 
-    /// The unit-test twin of `tests/shaders.rs`: every module parses and
-    /// validates, and so does the render module under every specialisation of
-    /// `covering_set` (the constants processed as a pipeline would).
-    #[test]
-    fn every_module_and_every_render_specialisation_validates() {
-        for (name, source) in all() {
-            let (module, _) = parse(name, source);
-            assert!(!module.entry_points.is_empty(), "{name} has no entry point");
-        }
-        let (module, info) = parse("render", render());
-        for f in crate::gpu::covering_set() {
-            let mut constants = naga::back::PipelineConstants::default();
-            for (k, v) in crate::gpu::pipeline_constants(&f) {
-                constants.insert(k.to_string(), v);
-            }
-            assert_eq!(constants.len(), module.overrides.len(), "{f}");
-            let (m, _) = naga::back::pipeline_constants::process_overrides(
-                &module,
-                &info,
-                Some((naga::ShaderStage::Compute, "render_frame")),
-                &constants,
-            )
-            .unwrap_or_else(|e| panic!("{f}: {e}"));
-            Validator::new(ValidationFlags::all(), Capabilities::default())
-                .validate(&m)
-                .unwrap_or_else(|e| panic!("{f}: {}", e.emit_to_string(render())));
-        }
-    }
-
     /// The Rust modules whose `//!` docs carry a Rust <-> WGSL name table.
     const NAME_TABLES: [(&str, &str); 4] = [
         ("src/integrator/ray_march/mod.rs", include_str!("../integrator/ray_march/mod.rs")),

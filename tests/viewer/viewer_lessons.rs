@@ -11,9 +11,9 @@ use egui_kittest::kittest::Queryable;
 use std::collections::BTreeSet;
 use std::time::Duration;
 use volscope::display::CompareMode;
+use volscope::lessons;
 use volscope::scene::{March, Rgb};
 use volscope::viewer::ViewerApp;
-use volscope::lessons;
 
 type H = egui_kittest::Harness<'static, ViewerApp>;
 
