@@ -29,6 +29,7 @@ pub mod emission;
 pub mod error;
 pub mod frame;
 pub mod gpu;
+pub mod grid_scene;
 pub mod integrator;
 pub mod lessons;
 pub mod limits;

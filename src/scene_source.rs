@@ -1,4 +1,5 @@
-//! Where a scene comes from: an embedded preset or a file. The one place that
+//! Where a scene comes from: an embedded preset, a scene file, or a grid file
+//! opened alone (see [`crate::grid_scene`]). The one place that
 //! reads a scene's text, parses it with overrides, resolves the files it names
 //! and names the scene in messages; the library, the CLI, the viewer, the
 //! lessons and the bench all load through it.
@@ -11,6 +12,7 @@
 
 use crate::assets::AssetSource;
 use crate::error::SceneError;
+use crate::grid_scene::{GridFormat, grid_file_scene};
 use crate::render_scene::RenderScene;
 use crate::scene::Scene;
 use crate::scene::load::parse_scene_with_overrides;
@@ -24,6 +26,9 @@ pub enum SceneSource {
     Preset(String),
     /// A TOML scene file; relative grid paths resolve against its folder.
     File(PathBuf),
+    /// An OpenVDB (`.vdb`) or Mitsuba (`.vol`) grid file, shown by a scene of
+    /// its own ([`crate::grid_scene::grid_file_scene`]).
+    GridFile(PathBuf),
 }
 
 impl SceneSource {
@@ -32,11 +37,23 @@ impl SceneSource {
         Self::Preset(name.to_owned())
     }
 
+    /// The source of a file the user named: a scene file (`.toml`) or a grid
+    /// file (`.vdb`, `.vol`); any other extension is refused, naming what opens.
+    pub fn from_path(path: &Path) -> Result<Self, LoadError> {
+        if GridFormat::of(path).is_some() {
+            return Ok(Self::GridFile(path.to_owned()));
+        }
+        match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
+            Some("toml") => Ok(Self::File(path.to_owned())),
+            _ => Err(LoadError::NotAScene { path: path.to_owned() }),
+        }
+    }
+
     /// The scene in messages and the viewer's title: "preset NAME" or the path.
     pub fn label(&self) -> String {
         match self {
             Self::Preset(name) => format!("preset {name}"),
-            Self::File(path) => path.display().to_string(),
+            Self::File(path) | Self::GridFile(path) => path.display().to_string(),
         }
     }
 
@@ -44,7 +61,7 @@ impl SceneSource {
     pub fn short_name(&self) -> String {
         match self {
             Self::Preset(name) => name.clone(),
-            Self::File(path) => {
+            Self::File(path) | Self::GridFile(path) => {
                 path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "scene".into())
             }
         }
@@ -54,13 +71,21 @@ impl SceneSource {
     pub fn assets(&self) -> AssetSource {
         match self {
             Self::Preset(_) => AssetSource::Embedded,
-            Self::File(path) => AssetSource::Dir(path.parent().map(Path::to_path_buf).unwrap_or_default()),
+            Self::File(path) | Self::GridFile(path) => {
+                AssetSource::Dir(path.parent().map(Path::to_path_buf).unwrap_or_default())
+            }
         }
     }
 
-    /// The scene's TOML text.
+    /// The scene's TOML text (a grid file's: the scene made for it).
     pub fn text(&self) -> Result<Cow<'static, str>, LoadError> {
         match self {
+            Self::GridFile(path) => {
+                let scene = self.describe(&[])?;
+                let text =
+                    scene.to_toml().map_err(|e| LoadError::GridFile { path: path.clone(), message: e.to_string() })?;
+                Ok(Cow::Owned(text))
+            }
             Self::Preset(name) => Ok(Cow::Borrowed(crate::presets::preset_text(name)?)),
             Self::File(path) => std::fs::read_to_string(path)
                 .map(Cow::Owned)
@@ -70,6 +95,11 @@ impl SceneSource {
 
     /// The description: the text parsed, `overrides` applied.
     pub fn describe(&self, overrides: &[String]) -> Result<Scene, LoadError> {
+        if let Self::GridFile(path) = self {
+            let format = GridFormat::of(path).ok_or_else(|| LoadError::NotAScene { path: path.clone() })?;
+            let scene = grid_file_scene(path, format)?;
+            return Ok(crate::scene::load::apply_overrides(&scene, overrides)?);
+        }
         Ok(parse_scene_with_overrides(&self.text()?, &self.label(), overrides)?)
     }
 
@@ -95,6 +125,23 @@ pub enum LoadError {
     /// The scene is malformed or invalid.
     #[error(transparent)]
     Scene(#[from] SceneError),
+    /// A grid file opened alone could not be read.
+    #[error("{path}: {message}")]
+    GridFile {
+        /// The grid file.
+        path: PathBuf,
+        /// Why.
+        message: String,
+    },
+    /// The file is neither a scene file nor a grid file.
+    #[error(
+        "{path}: volscope opens scene files (.toml), OpenVDB files (.vdb) and Mitsuba grid files (.vol), \
+         not this file"
+    )]
+    NotAScene {
+        /// The file.
+        path: PathBuf,
+    },
 }
 
 #[cfg(test)]

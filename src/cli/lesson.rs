@@ -9,7 +9,6 @@
 use anyhow::{Context, Result};
 use clap::Args;
 use std::path::{Path, PathBuf};
-use volscope::backend::Backend;
 use volscope::lessons;
 use volscope::lessons::figures::{self, FigureOptions};
 
@@ -25,13 +24,13 @@ pub struct LessonArgs {
     /// Render height in pixels.
     #[arg(long, default_value_t = 512, value_parser = clap::value_parser!(u32).range(super::view::MIN_PX..=super::view::MAX_PX))]
     height: u32,
-    /// Folder for screenshots (default: the current folder).
+    /// Folder for screenshots (default: the current folder); created if missing.
     #[arg(long, value_name = "DIR")]
     screenshot_dir: Option<PathBuf>,
-    /// Backend to start on: gpu (the default; the CPU when the window has no wgpu
-    /// device) or cpu.
-    #[arg(long, default_value = "gpu", value_parser = super::parse_backend)]
-    backend: Backend,
+    /// Backend to start on: auto (the default: a hardware GPU, else the CPU),
+    /// gpu or cpu, as for `volscope view`.
+    #[arg(long, default_value = "auto")]
+    backend: volscope::viewer::BackendChoice,
     /// Write the figures for slides into DIR instead of opening the window: lesson
     /// N's images (PNG, EXR, A/B and split screen), plots (PNG, SVG) and a Markdown
     /// list with each image's scene; without N, every lesson's, with an index

@@ -55,7 +55,8 @@ enum Command {
 /// Which scene a command works on: a file or an embedded preset, plus overrides.
 #[derive(Debug, Args)]
 pub struct SceneArgs {
-    /// Scene file (TOML). Grid paths in it are relative to its folder.
+    /// Scene file (TOML; grid paths in it are relative to its folder), or a grid
+    /// file (.vdb, .vol) rendered by a scene of its own (the volume fitted to the grid).
     #[arg(value_name = "SCENE.toml", conflicts_with = "preset", required_unless_present = "preset")]
     scene: Option<PathBuf>,
     /// An embedded preset instead of a file (see `volscope presets`).
@@ -71,6 +72,10 @@ impl SceneArgs {
     /// The scene file, or the preset.
     fn source(&self) -> Result<SceneSource> {
         match (&self.scene, &self.preset) {
+            // A grid file renders through the scene made for it; anything else is read as TOML.
+            (Some(path), _) if volscope::grid_scene::GridFormat::of(path).is_some() => {
+                Ok(SceneSource::GridFile(path.clone()))
+            }
             (Some(path), _) => Ok(SceneSource::File(path.clone())),
             (None, Some(name)) => Ok(SceneSource::preset(name)),
             (None, None) => anyhow::bail!("give a scene file or --preset NAME"),

@@ -4,8 +4,7 @@ use anyhow::{Context, Result};
 use clap::Args;
 use std::path::PathBuf;
 use volscope::SceneSource;
-use volscope::backend::Backend;
-use volscope::viewer::{self, ViewerOptions};
+use volscope::viewer::{self, BackendChoice, ViewerOptions};
 
 /// The viewer's resolution range (the panel's, from `limits::panel`).
 pub(super) const MIN_PX: i64 = *volscope::limits::panel::RESOLUTION_PX.start() as i64;
@@ -14,8 +13,9 @@ pub(super) const MAX_PX: i64 = *volscope::limits::panel::RESOLUTION_PX.end() as 
 /// Arguments of `volscope view`.
 #[derive(Debug, Args)]
 pub struct ViewArgs {
-    /// Scene file (TOML) to open.
-    #[arg(value_name = "SCENE.toml", conflicts_with = "preset")]
+    /// Scene file (.toml) to open, or a grid file (OpenVDB .vdb, Mitsuba .vol)
+    /// to open as a scene of its own (the volume fitted to the grid).
+    #[arg(value_name = "FILE", conflicts_with = "preset")]
     pub(super) scene: Option<PathBuf>,
     /// An embedded preset instead of a file (default: homogeneous_sphere).
     #[arg(long, value_name = "NAME")]
@@ -26,17 +26,19 @@ pub struct ViewArgs {
     /// Render height in pixels.
     #[arg(long, default_value_t = 512, value_parser = clap::value_parser!(u32).range(MIN_PX..=MAX_PX))]
     pub(super) height: u32,
-    /// Folder for screenshots (default: the current folder).
+    /// Folder for screenshots (default: the current folder); created if missing.
     #[arg(long, value_name = "DIR")]
     pub(super) screenshot_dir: Option<PathBuf>,
     /// Measure UI frame time and change-to-image latency over N parameter changes,
     /// print the figures and exit.
     #[arg(long, value_name = "N")]
     pub(super) measure: Option<u32>,
-    /// Backend to start on: gpu (the default; the CPU when the window has no wgpu
-    /// device) or cpu. Switchable live in the panel.
-    #[arg(long, default_value = "gpu", value_parser = super::parse_backend)]
-    pub(super) backend: Backend,
+    /// Backend to start on: auto (the default: a hardware GPU when the window
+    /// has one, else the CPU, also when the only adapter is a software renderer
+    /// such as lavapipe), gpu (the window's wgpu device, whatever it is) or cpu.
+    /// Switchable live in the panel.
+    #[arg(long, default_value = "auto")]
+    pub(super) backend: BackendChoice,
     /// Show the welcome window (volscope run with no command at all).
     #[arg(skip)]
     pub(super) welcome: bool,
@@ -52,7 +54,7 @@ impl Default for ViewArgs {
             height: 512,
             screenshot_dir: None,
             measure: None,
-            backend: Backend::Gpu,
+            backend: BackendChoice::Auto,
             welcome: false,
         }
     }
@@ -70,7 +72,7 @@ pub fn open(o: ViewerOptions) -> Result<()> {
 /// The viewer's options from the arguments (the scene loaded and checked).
 pub fn options(a: ViewArgs) -> Result<ViewerOptions> {
     let source = match (&a.scene, &a.preset) {
-        (Some(path), _) => SceneSource::File(path.clone()),
+        (Some(path), _) => SceneSource::from_path(path)?,
         (None, name) => SceneSource::preset(name.as_deref().unwrap_or(volscope::presets::DEFAULT_PRESET)),
     };
     let mut o = ViewerOptions::new(source.clone()).with_context(|| format!("loading {}", source.label()))?;
@@ -87,6 +89,9 @@ pub fn options(a: ViewArgs) -> Result<ViewerOptions> {
     o.backend = a.backend;
     o.welcome = a.welcome;
     if let Some(d) = a.screenshot_dir {
+        // Made now, not at the first press of Ctrl+S: a folder that cannot be
+        // made is said before the window opens.
+        std::fs::create_dir_all(&d).with_context(|| format!("--screenshot-dir {}: cannot create it", d.display()))?;
         o.screenshot_dir = d;
     }
     Ok(o)

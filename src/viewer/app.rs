@@ -17,6 +17,7 @@
 
 pub use super::options::ViewerOptions;
 
+use super::backend_choice::{AdapterSummary, resolve};
 use super::convergence_ui::{compare_ui, convergence_plots_ui};
 use super::image_ui::image_ui;
 use super::integrator_ui::integrator_ui;
@@ -32,11 +33,10 @@ use super::state::{CompareState, Notice, OutputSettings, ProbeState, SceneEdit, 
 use super::status_ui::{Status, status_ui};
 use super::worker::{GpuTarget, ShownImage};
 use crate::SceneSource;
-use crate::backend::Backend;
 use crate::display::{CompareMode, DisplaySettings};
 use crate::lessons::LessonSession;
 use crate::scene::Scene;
-use egui::{Key, Ui};
+use egui::{Key, KeyboardShortcut, Modifiers, Ui};
 use std::time::Instant;
 
 /// The viewer application.
@@ -76,7 +76,11 @@ impl ViewerApp {
         let ctx = cc.egui_ctx.clone();
         let gpu = cc.wgpu_render_state.as_ref().map(GpuTarget::from_render_state);
         let gpu_unavailable = gpu.is_none().then(|| "needs the wgpu renderer; this window runs on OpenGL".to_string());
-        let backend = if gpu.is_some() { o.backend } else { Backend::Cpu };
+        let rs = cc.wgpu_render_state.as_ref();
+        let window_adapter = rs.map(|rs| AdapterSummary::of(&rs.adapter.get_info()));
+        let adapters: Vec<AdapterSummary> =
+            rs.iter().flat_map(|rs| &rs.available_adapters).map(|a| AdapterSummary::of(&a.get_info())).collect();
+        let resolved = resolve(o.backend, window_adapter.as_ref(), &adapters);
         let compare = CompareState::default();
         let link = WorkerLink::start(display_of(&o.scene, &compare), gpu, move || ctx.request_repaint());
         let (show_lessons, lesson) = (o.show_lessons, o.lesson);
@@ -87,7 +91,8 @@ impl ViewerApp {
                 height: o.height,
                 fit: true,
                 max_spp: 4096,
-                backend,
+                backend: resolved.backend,
+                backend_why: resolved.why,
                 gpu_unavailable,
                 screenshot_dir: o.screenshot_dir.display().to_string(),
             },
@@ -295,13 +300,11 @@ impl eframe::App for ViewerApp {
         self.receive(&ctx);
         // Read outside `input`: the context's locks are not re-entrant.
         let typing = ctx.egui_wants_keyboard_input();
-        let (reset, shot, unpin) = ui.input(|i| {
-            (
-                !typing && i.key_pressed(Key::R),
-                i.modifiers.command && i.key_pressed(Key::S),
-                !typing && i.key_pressed(Key::Escape),
-            )
-        });
+        let (reset, unpin) = ui.input(|i| (!typing && i.key_pressed(Key::R), !typing && i.key_pressed(Key::Escape)));
+        // The modifiers of the key event itself, not those held at the end of the
+        // frame: a quick Ctrl+S (xdotool, a fast typist) releases Ctrl within the
+        // same frame, and `i.modifiers` then no longer has it.
+        let shot = ctx.input_mut(|i| i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::S)));
         if reset {
             self.edit.scene.camera = self.edit.initial_scene.camera.clone();
         }
@@ -324,7 +327,10 @@ impl eframe::App for ViewerApp {
                 output: &self.output,
                 ui_ms: self.ui_ms,
                 last_latency_ms: self.shown.last_latency_ms,
-                source_label: &self.edit.source.label(),
+                source_label: &match self.lessons.lesson() {
+                    Some(l) => format!("lesson {} ({})", l.label(), self.edit.source.label()),
+                    None => self.edit.source.label(),
+                },
                 warnings: self.edit.scene.warnings(),
                 notice: self.notice.as_ref(),
             };

@@ -10,7 +10,7 @@
 //! beside them (`<name>_probe.png`, through [`crate::plot`]); a notice says
 //! what was saved.
 
-use super::super::screenshot::save_screenshot;
+use super::super::screenshot::{Capture, save_screenshot};
 use super::super::state::Notice;
 use super::super::worker::{ShownImage, WorkerEvent};
 use super::ViewerApp;
@@ -44,6 +44,7 @@ impl ViewerApp {
             match e {
                 WorkerEvent::FellBack { reason, gpu_gone } => {
                     self.output.backend = Backend::Cpu;
+                    self.output.backend_why = format!("the GPU failed: {reason}");
                     self.link.fell_back_to_cpu();
                     if gpu_gone {
                         self.output.gpu_unavailable = Some(format!("is gone: {reason}"));
@@ -51,9 +52,9 @@ impl ViewerApp {
                     self.notice =
                         Some(Notice::error(format!("GPU backend unavailable, rendering on the CPU: {reason}")));
                 }
-                WorkerEvent::ReadBack { image } => {
+                WorkerEvent::ReadBack { image, frames, backend } => {
                     if std::mem::take(&mut self.pending_screenshot) {
-                        self.write_screenshot(image);
+                        self.write_screenshot(image.map(|i| (i, Capture { spp: frames, backend })));
                     }
                 }
             }
@@ -97,10 +98,11 @@ impl ViewerApp {
         self.link.worker.request_readback();
     }
 
-    /// Writes the screenshot of `image` (the worker's read-back) with its scene,
+    /// Writes the screenshot of `image` (the worker's read-back, and how it was
+    /// made) with its scene,
     /// and the probe plot in a lesson; says how it went in a notice.
-    fn write_screenshot(&mut self, image: Option<Arc<RgbImage>>) {
-        let Some(img) = image else {
+    fn write_screenshot(&mut self, image: Option<(Arc<RgbImage>, Capture)>) {
+        let Some((img, capture)) = image else {
             self.notice = Some(Notice::error("Nothing rendered yet to save"));
             return;
         };
@@ -110,6 +112,7 @@ impl ViewerApp {
             match save_screenshot(
                 &self.output.screenshot_dir(),
                 &img,
+                capture,
                 &self.edit.scene,
                 &self.edit.assets(),
                 &settings,

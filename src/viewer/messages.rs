@@ -126,6 +126,10 @@ pub enum WorkerEvent {
     ReadBack {
         /// The linear image.
         image: Option<Arc<RgbImage>>,
+        /// Frames accumulated in it.
+        frames: u32,
+        /// The backend that rendered it.
+        backend: Backend,
     },
 }
 

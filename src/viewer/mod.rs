@@ -8,6 +8,7 @@
 //! renders and publishes snapshots; [`measure`] is the `--measure` harness.
 
 mod app;
+pub mod backend_choice;
 mod convergence_ui;
 mod gpu_display;
 mod highlight;
@@ -37,6 +38,7 @@ pub mod worker;
 
 pub use crate::backend::Backend;
 pub use app::{ViewerApp, ViewerOptions};
+pub use backend_choice::BackendChoice;
 
 /// Opens the window and runs until it is closed. Tries the wgpu renderer first
 /// and falls back to OpenGL (glow) if no wgpu adapter or surface is available.

@@ -7,8 +7,8 @@
 //! to start on, and what to show at start (the Lessons panel, a lesson, the
 //! welcome); `ViewerApp::new` reads them once.
 
+use super::backend_choice::BackendChoice;
 use crate::SceneSource;
-use crate::backend::Backend;
 use crate::scene::Scene;
 use std::path::PathBuf;
 
@@ -27,10 +27,10 @@ pub struct ViewerOptions {
     pub screenshot_dir: PathBuf,
     /// Run the built-in timing measurement with this many changes, print it, exit.
     pub measure_changes: Option<u32>,
-    /// The backend to start on ([`Backend::Gpu`] for [`Self::preset`] and
-    /// `volscope view`); the GPU falls back to the CPU when the window has no wgpu
-    /// device.
-    pub backend: Backend,
+    /// The backend to start on ([`BackendChoice::Auto`] unless set: a hardware
+    /// GPU when the window has one, else the CPU); the GPU falls back to the CPU
+    /// when the window has no wgpu device.
+    pub backend: BackendChoice,
     /// Show the Lessons panel at start.
     pub show_lessons: bool,
     /// Open the lesson of this number at start (its scene replaces [`Self::scene`]).
@@ -46,7 +46,7 @@ impl ViewerOptions {
     }
 
     /// Options for the scene `source` describes at 512x512, screenshots in the
-    /// current folder, on the GPU.
+    /// current folder, on the backend `auto` picks.
     pub fn new(source: SceneSource) -> Result<Self, crate::LoadError> {
         Ok(Self {
             scene: source.describe(&[])?,
@@ -55,7 +55,7 @@ impl ViewerOptions {
             height: 512,
             screenshot_dir: PathBuf::from("."),
             measure_changes: None,
-            backend: Backend::Gpu,
+            backend: BackendChoice::Auto,
             show_lessons: false,
             lesson: None,
             welcome: false,

@@ -26,6 +26,7 @@ pub fn output_ui(ui: &mut Ui, out: &mut OutputSettings) -> bool {
         .on_hover_text("Scale the image to the panel; off shows one image pixel per screen pixel");
     ui.add(egui::Slider::new(&mut out.max_spp, panel::MAX_SPP).logarithmic(true).text("max spp"))
         .on_hover_text("Stop accumulating after this many samples per pixel");
+    let before = out.backend;
     ui.horizontal(|ui| {
         egui::ComboBox::from_label("backend").selected_text(backend_name(out.backend)).show_ui(ui, |ui| {
             ui.selectable_value(&mut out.backend, Backend::Cpu, backend_name(Backend::Cpu))
@@ -44,6 +45,9 @@ pub fn output_ui(ui: &mut Ui, out: &mut OutputSettings) -> bool {
     })
     .response
     .on_hover_text("Which renderer accumulates the image; both give the same image");
+    if out.backend != before {
+        out.backend_why = "chosen in the panel".into();
+    }
     ui.separator();
     ui.horizontal(|ui| {
         let l = ui.label("screenshots to");

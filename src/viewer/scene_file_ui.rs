@@ -1,8 +1,10 @@
-//! The Scene panel: pick a preset, open a scene file or an OpenVDB density,
+//! The Scene panel: pick a preset, open a scene file or a grid file (`.vdb`,
+//! `.vol`, shown by a scene of its own),
 //! save the current parameters as a new file (never overwriting one).
 
-use super::state::{Notice, SceneEdit};
+use super::state::{Notice, SceneEdit, TEMPERATURE};
 use crate::SceneSource;
+use crate::scene::DensityDesc;
 use egui::Ui;
 use std::path::{Path, PathBuf};
 
@@ -36,12 +38,12 @@ pub fn scene_file_ui(ui: &mut Ui, edit: &mut SceneEdit) -> SceneFileOutcome {
         let l = ui.label("file");
         ui.text_edit_singleline(&mut edit.scene_path)
             .labelled_by(l.id)
-            .on_hover_text("Path of a scene TOML file, or of an OpenVDB .vdb file to use as the density");
+            .on_hover_text("Path of a scene file (.toml), or of a grid file (OpenVDB .vdb, Mitsuba .vol) to open as a scene of its own");
     });
     ui.horizontal(|ui| {
         if ui
             .button("Open")
-            .on_hover_text("Load the scene file (.toml) or OpenVDB density (.vdb) named above")
+            .on_hover_text("Open the scene file (.toml) or grid file (.vdb, .vol) named above")
             .clicked()
         {
             let o = open_path(edit, &PathBuf::from(&edit.scene_path));
@@ -69,18 +71,31 @@ pub fn scene_file_ui(ui: &mut Ui, edit: &mut SceneEdit) -> SceneFileOutcome {
     SceneFileOutcome { loaded, notice }
 }
 
-/// What the Open button does with `path`: a `.vdb` file replaces the density
-/// of the scene being edited ([`SceneEdit::open_vdb`]); anything else is read
-/// as a scene TOML file and replaces the whole scene.
+/// What the Open button does with `path`: a scene file (`.toml`) replaces
+/// the scene, a grid file (`.vdb`, `.vol`) opens as a scene of its own (see
+/// [`crate::grid_scene`]); anything else is refused with a message naming what
+/// opens. A failure leaves the scene as it was.
 pub fn open_path(edit: &mut SceneEdit, path: &Path) -> SceneFileOutcome {
-    if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("vdb")) {
-        return match edit.open_vdb(path) {
-            Ok(text) => SceneFileOutcome { loaded: true, notice: Some(Notice::info(text)) },
-            Err(e) => SceneFileOutcome { loaded: false, notice: Some(Notice::error(e)) },
-        };
+    let failed = |e: crate::LoadError| SceneFileOutcome { loaded: false, notice: Some(Notice::error(e.to_string())) };
+    if path.as_os_str().is_empty() {
+        let notice = Notice::error("Type the path of a scene (.toml) or grid file (.vdb, .vol) to open");
+        return SceneFileOutcome { loaded: false, notice: Some(notice) };
     }
-    match edit.load(SceneSource::File(path.to_owned())) {
-        Ok(()) => SceneFileOutcome { loaded: true, notice: None },
-        Err(e) => SceneFileOutcome { loaded: false, notice: Some(Notice::error(e.to_string())) },
+    let source = match SceneSource::from_path(path) {
+        Ok(s) => s,
+        Err(e) => return failed(e),
+    };
+    if let Err(e) = edit.load(source) {
+        return failed(e);
     }
+    let mut text = format!("Opened {}", path.display());
+    if let DensityDesc::Vdb(v) = &edit.scene.medium.density
+        && matches!(edit.source, SceneSource::GridFile(_))
+    {
+        text.push_str(&format!(" (grid {:?})", v.grid.as_deref().unwrap_or("density")));
+        if edit.vdb_grids.iter().any(|g| g.name == TEMPERATURE) {
+            text.push_str("; it has a \"temperature\" grid: blackbody emission is offered in the Medium panel");
+        }
+    }
+    SceneFileOutcome { loaded: true, notice: Some(Notice::info(text)) }
 }

@@ -5,8 +5,11 @@
 //! How it works: the name is `volscope-YYYYMMDD-HHMMSS` (UTC) plus `-N` when that
 //! name is taken; all three files are written atomically without overwrite (see
 //! [`crate::output::write_atomically`]), so a name taken between the check and the
-//! write fails cleanly and the next N is tried.
+//! write fails cleanly and the next N is tried. The folder is made when missing.
+//! The TOML's header records how the image was made (its samples per pixel, the
+//! seed and the backend, [`Capture`]) and the command that renders it again.
 
+use crate::backend::Backend;
 use crate::display::DisplaySettings;
 use crate::error::OutputError;
 use crate::output::{Format, RgbImage, encode, write_atomically};
@@ -66,31 +69,46 @@ pub(crate) fn portable_scene(scene: &Scene, assets: &crate::AssetSource, dir: &P
     Ok(s)
 }
 
-/// Saves a screenshot in `dir`; `now_unix_secs` names it.
+/// How the image of a screenshot was made.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Capture {
+    /// Samples per pixel accumulated in it.
+    pub spp: u32,
+    /// The renderer that accumulated it.
+    pub backend: Backend,
+}
+
+/// The header of a screenshot's TOML: how the image was made, and the command
+/// that renders it again (`render.seed` is in the scene itself).
+pub fn capture_header(capture: Capture, seed: u32, width: u32, height: u32) -> String {
+    let Capture { spp, backend } = capture;
+    format!(
+        "# Saved by the volscope viewer: {spp} spp, seed {seed}, backend {backend}, {width}x{height}.\n\
+         # Re-render with:\n\
+         #   volscope render THIS.toml --width {width} --height {height} --spp {spp} --seed {seed} \
+         --backend {backend} --out image.exr\n"
+    )
+}
+
+/// Saves a screenshot in `dir` (made when missing) of `image`, made as
+/// `capture` says; `now_unix_secs` names it.
 pub fn save_screenshot(
     dir: &Path,
     image: &RgbImage,
+    capture: Capture,
     scene: &Scene,
     assets: &crate::AssetSource,
     display: &DisplaySettings,
     now_unix_secs: u64,
 ) -> Result<Saved, OutputError> {
-    if !dir.is_dir() {
-        return Err(OutputError::Io {
-            path: dir.to_owned(),
-            source: std::io::Error::new(std::io::ErrorKind::NotFound, "screenshot folder does not exist"),
-        });
-    }
+    std::fs::create_dir_all(dir).map_err(|source| OutputError::Io { path: dir.to_owned(), source })?;
     let stamp = utc_stamp(now_unix_secs);
     let png_bytes = encode(image, Format::Png, display.exposure_stops, display.tonemap, Path::new("screenshot.png"))?;
     let exr_bytes = encode(image, Format::Exr, 0.0, display.tonemap, Path::new("screenshot.exr"))?;
     let toml = portable_scene(scene, assets, dir)?
         .to_toml()
         .map_err(|e| OutputError::Encode { path: dir.join("scene.toml"), message: e.to_string() })?;
-    let header = format!(
-        "# Saved by the volscope viewer. Re-render with:\n#   volscope render THIS.toml --width {} --height {} --out image.exr\n",
-        image.width, image.height
-    );
+    let header = capture_header(capture, scene.render.seed, image.width, image.height);
     for n in 0..10_000u32 {
         let base = if n == 0 { format!("volscope-{stamp}") } else { format!("volscope-{stamp}-{n}") };
         let saved = Saved {
@@ -123,5 +141,13 @@ mod tests {
         assert_eq!(utc_stamp(1_797_085_328), "20261212-142208");
         // A leap day.
         assert_eq!(utc_stamp(951_782_400), "20000229-000000");
+    }
+
+    #[test]
+    fn the_header_records_spp_seed_and_backend_in_a_command_that_parses() {
+        let h = capture_header(Capture { spp: 37, backend: Backend::Gpu }, 9, 64, 48);
+        assert!(h.starts_with("# Saved by the volscope viewer: 37 spp, seed 9, backend gpu, 64x48."), "{h}");
+        assert!(h.contains("--spp 37 --seed 9 --backend gpu"), "{h}");
+        assert!(h.lines().all(|l| l.starts_with('#')), "a TOML comment, line by line: {h}");
     }
 }

@@ -8,9 +8,9 @@ use crate::assets::AssetSource;
 use crate::backend::{Backend, ImageSize};
 use crate::display::CompareMode;
 use crate::probe::Probe;
-use crate::scene::{DensityDesc, Scene, VdbDesc};
-use crate::vdb::{GridInfo, VdbFile};
-use std::path::{Path, PathBuf};
+use crate::scene::{DensityDesc, Scene};
+use crate::vdb::GridInfo;
+use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -64,36 +64,9 @@ impl SceneEdit {
         self.scene_path = path;
         Ok(())
     }
-
-    /// Opens the OpenVDB file at `path` as the density, keeping the rest of the
-    /// scene (camera, light, coefficients...): the density becomes its first
-    /// choice of grid ("density", else the first float grid), the volume is unset
-    /// (so it defaults to the grid's box), and the file's grids are listed for the
-    /// grid chooser. Returns a message for the status bar.
-    pub fn open_vdb(&mut self, path: &Path) -> Result<String, String> {
-        let path = std::path::absolute(path).map_err(|e| format!("{}: {e}", path.display()))?;
-        let file = VdbFile::open(&path).map_err(|e| e.to_string())?;
-        let (grid, _) = file.choose(None).map_err(|e| format!("{}: {e}", path.display()))?;
-        let grid = grid.name.clone();
-        self.scene.medium.density = DensityDesc::Vdb(VdbDesc {
-            path: path.display().to_string(),
-            grid: Some(grid.clone()),
-            scale: 1.0,
-            transform: None,
-            fit: false,
-        });
-        self.scene.volume = Default::default();
-        self.source = SceneSource::File(path.clone());
-        self.vdb_grids = file.grids().to_vec();
-        let mut text = format!("Opened {} (grid {grid:?})", path.display());
-        if self.vdb_grids.iter().any(|g| g.name == TEMPERATURE) {
-            text.push_str("; it has a \"temperature\" grid: blackbody emission is offered in the Medium panel");
-        }
-        Ok(text)
-    }
 }
 
-/// The grid name [`SceneEdit::open_vdb`] offers blackbody emission for.
+/// The grid name the Medium panel offers blackbody emission for.
 pub const TEMPERATURE: &str = "temperature";
 
 /// The grids of `scene`'s vdb density file (empty for other densities or an
@@ -120,6 +93,9 @@ pub struct OutputSettings {
     pub max_spp: u32,
     /// The backend chosen.
     pub backend: Backend,
+    /// Why it was chosen, for the status bar ("the only GPU adapter is a
+    /// software renderer, llvmpipe").
+    pub backend_why: String,
     /// Why the GPU backend cannot be chosen, when it cannot.
     pub gpu_unavailable: Option<String>,
     /// Folder for screenshots.

@@ -41,7 +41,13 @@ pub fn status_ui(ui: &mut Ui, s: &Status) {
         ui.separator();
         ui.label(res);
         ui.separator();
-        ui.label(snap.backend.label()).on_hover_text("The backend that rendered the image on screen");
+        // Why this backend, while the image on screen is the chosen one's (a
+        // fallback says why in its notice).
+        let backend = match snap.backend == out.backend {
+            true => format!("{}: {}", snap.backend.label(), out.backend_why),
+            false => snap.backend.label().to_string(),
+        };
+        ui.label(backend).on_hover_text("The backend that rendered the image on screen, and why it was chosen");
         ui.separator();
         ui.label(format!("UI {:.1} ms", s.ui_ms)).on_hover_text("Time spent building this UI frame");
         if let Some(l) = s.last_latency_ms {

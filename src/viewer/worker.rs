@@ -340,17 +340,17 @@ impl Worker<'_> {
     /// rendered, or when the read-back failed and the job fell back to the CPU:
     /// the fresh CPU renderer has nothing yet).
     fn read_back(&mut self, a: Option<&mut Active>) {
-        let image = match a {
+        let (image, frames, backend) = match a {
             Some(a) => match a.renderer.mean() {
-                Ok(img) => Some(Arc::new(img)),
+                Ok(img) => (Some(Arc::new(img)), a.renderer.frames(), a.renderer.backend()),
                 Err(e) => {
                     self.fall_back(a, e);
-                    None
+                    (None, 0, Backend::Cpu)
                 }
             },
-            None => None,
+            None => (None, 0, Backend::Cpu),
         };
-        self.event(WorkerEvent::ReadBack { image });
+        self.event(WorkerEvent::ReadBack { image, frames, backend });
     }
 
     fn run(&mut self, rx: Receiver<Command>, latest: &AtomicU64) {

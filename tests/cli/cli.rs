@@ -228,3 +228,47 @@ fn help_and_presets_list() {
         assert!(list.contains(name));
     }
 }
+
+#[test]
+fn view_refuses_what_it_cannot_open_before_opening_a_window() {
+    let dir = temp_dir("view-refusals");
+    let readme = format!("{}/assets/vdb/README.md", env!("CARGO_MANIFEST_DIR"));
+    refuses(
+        &["view", &readme],
+        "volscope opens scene files (.toml), OpenVDB files (.vdb) and Mitsuba grid files (.vol)",
+    );
+    refuses(&["view", "--backend", "cuda"], "expected \"auto\", \"cpu\" or \"gpu\"");
+    // A screenshot folder that cannot be made (a file is in the way) is said at start.
+    let file = dir.join("a-file");
+    std::fs::write(&file, b"keep").unwrap();
+    let inside = file.join("shots");
+    refuses(&["view", "--screenshot-dir", inside.to_str().unwrap()], "--screenshot-dir");
+    assert_eq!(std::fs::read(&file).unwrap(), b"keep");
+}
+
+#[test]
+fn a_grid_file_renders_by_the_scene_made_for_it() {
+    let dir = temp_dir("grid-file-render");
+    for grid in ["assets/vdb/two_grids.vdb", "assets/grids/cloud64.vol"] {
+        let out = dir.join(format!("{}.png", grid.replace('/', "_")));
+        let path = format!("{}/{grid}", env!("CARGO_MANIFEST_DIR"));
+        let st = volscope(&[
+            "render",
+            &path,
+            "--width",
+            "24",
+            "--height",
+            "24",
+            "--spp",
+            "2",
+            "-q",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(st.status.success(), "{grid}: {}", String::from_utf8_lossy(&st.stderr));
+        // The volume is in view: the image is not the flat background.
+        let img = image::open(&out).unwrap().into_rgb8();
+        let first = *img.get_pixel(0, 0);
+        assert!(img.pixels().any(|p| p.0.iter().zip(first.0).any(|(a, b)| a.abs_diff(b) > 8)), "{grid}: a flat image");
+    }
+}

@@ -126,11 +126,6 @@ fn screenshots_write_three_files_and_never_overwrite() {
     volscope::SceneSource::File(dir.join(toml)).load(&[]).unwrap();
     let png = image::open(dir.join(names.iter().find(|n| n.ends_with(".png")).unwrap())).unwrap();
     assert_eq!(png.width(), 48);
-    // A missing folder is reported, not a panic.
-    h.state_mut().set_screenshot_dir(&dir.join("nope"));
-    h.get_by_label("Save screenshot (Ctrl+S)").click();
-    wait_for(&mut h, "the refusal", |a| a.notice().is_some_and(|n| n.error));
-    assert!(h.state().notice().unwrap().text.contains("does not exist"), "{:?}", h.state().notice());
 }
 
 #[test]

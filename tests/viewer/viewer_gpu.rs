@@ -7,11 +7,16 @@ use egui::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use std::time::Duration;
-use volscope::viewer::{Backend, ViewerApp, ViewerOptions};
+use volscope::viewer::{Backend, BackendChoice, ViewerApp, ViewerOptions};
 
 fn harness(preset: &str, w: u32, h: u32, overrides: &[&str]) -> Harness<'static, ViewerApp> {
+    harness_on(BackendChoice::Gpu, preset, w, h, overrides)
+}
+
+fn harness_on(choice: BackendChoice, preset: &str, w: u32, h: u32, overrides: &[&str]) -> Harness<'static, ViewerApp> {
     common::gpu();
     let mut o = ViewerOptions::preset(preset).unwrap();
+    o.backend = choice;
     o.width = w;
     o.height = h;
     let set: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
@@ -27,7 +32,7 @@ fn wait_for(h: &mut Harness<'static, ViewerApp>, what: &str, cond: impl Fn(&View
 #[ignore = "needs a GPU adapter (lavapipe: mesa-vulkan-drivers); run with --include-ignored"]
 fn the_gpu_image_is_shown_from_its_texture() {
     let mut h = harness("scratchapixel_homogeneous", 64, 64, &[]);
-    assert_eq!(h.state().backend(), Backend::Gpu, "the viewer starts on the GPU when the window has wgpu");
+    assert_eq!(h.state().backend(), Backend::Gpu, "--backend gpu starts on the GPU when the window has wgpu");
     wait_for(&mut h, "GPU frames", |a| {
         (a.shown().backend, a.shown().from_gpu_texture) == (Backend::Gpu, true) && a.shown().frames >= 4
     });
@@ -113,4 +118,24 @@ fn a_gpu_screenshot_saves_the_image_on_screen() {
     let bg = h.state().scene().background.to_vec3();
     let p = img.get_pixel(0, 0).0;
     assert!((p[0] - bg.x).abs() < 1e-6 && (p[2] - bg.z).abs() < 1e-6, "{p:?} vs {bg}");
+}
+
+#[test]
+#[ignore = "needs a GPU adapter (lavapipe: mesa-vulkan-drivers); run with --include-ignored"]
+fn auto_renders_on_the_cpu_when_the_only_adapter_is_a_software_one() {
+    let software = common::gpu().adapter_info.is_some_and(|i| i.device_type == wgpu::DeviceType::Cpu);
+    let mut h = harness_on(BackendChoice::Auto, "homogeneous_sphere", 32, 32, &[]);
+    wait_for(&mut h, "a frame", |a| a.shown().frames >= 1);
+    h.step();
+    if software {
+        // lavapipe (CI, this machine): the CPU, and the status bar says why.
+        assert_eq!(h.state().backend(), Backend::Cpu);
+        assert!(
+            h.query_by_label_contains("CPU: the only GPU adapter is a software renderer").is_some(),
+            "the status bar names the backend and why"
+        );
+    } else {
+        assert_eq!(h.state().backend(), Backend::Gpu, "a hardware adapter: the GPU");
+        assert!(h.query_by_label_contains("GPU: hardware adapter").is_some());
+    }
 }

@@ -32,7 +32,7 @@ fn opening_a_vdb_lists_its_grids_and_shows_its_voxels() {
     assert!(PathBuf::from(&v.path).is_absolute(), "{}", v.path);
     assert_eq!(v.grid.as_deref(), Some("density"), "the first choice");
     assert_eq!(h.state().scene().volume, Default::default(), "the volume defaults to the grid's box");
-    assert_eq!(h.state().scene().camera, camera, "the camera is kept");
+    assert_ne!(h.state().scene().camera, camera, "a scene of its own: the camera frames the grid");
     let names: Vec<&str> = h.state().vdb_grids().iter().map(|g| g.name.as_str()).collect();
     assert_eq!(names, ["density", "temperature"]);
     // The file has a temperature grid: blackbody emission is offered.

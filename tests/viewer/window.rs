@@ -13,6 +13,11 @@ fn have(tool: &str) -> bool {
 /// Runs `tests/window-screenshot.sh` on `what` (a preset, or `lesson=N`) for 15 s
 /// and returns the screenshot and where it was written.
 fn screenshot(what: &str, file: &str) -> (image::RgbImage, PathBuf) {
+    screenshot_with(what, file, &[])
+}
+
+/// [`screenshot`] with the script's environment `env` (`KEYS`, `SHOTS`).
+fn screenshot_with(what: &str, file: &str, env: &[(&str, &str)]) -> (image::RgbImage, PathBuf) {
     let missing: Vec<&str> = ["Xvfb", "import", "xdpyinfo"].into_iter().filter(|t| !have(t)).collect();
     assert!(missing.is_empty(), "{missing:?} not installed (apt-get install xvfb imagemagick x11-utils)");
     let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(file);
@@ -20,10 +25,30 @@ fn screenshot(what: &str, file: &str) -> (image::RgbImage, PathBuf) {
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/window-screenshot.sh");
     let st = Command::new("bash")
         .args([script, env!("CARGO_BIN_EXE_volscope"), out.to_str().unwrap(), what, "15"])
+        .envs(env.iter().copied())
         .output()
         .unwrap();
     assert!(st.status.success(), "{}\n{}", String::from_utf8_lossy(&st.stdout), String::from_utf8_lossy(&st.stderr));
     (image::open(&out).unwrap().into_rgb8(), out)
+}
+
+/// The render's extent in `shot`: the first and last columns and rows holding
+/// at least 200 pixels of the background (`is_background`; a small swatch of
+/// its colour in the panel does not count), and how many such pixels there are.
+fn extent(shot: &image::RgbImage, is_background: impl Fn(&image::Rgb<u8>) -> bool) -> ((u32, u32), (u32, u32), u64) {
+    let (w, h) = shot.dimensions();
+    let (mut cols, mut rows, mut count) = (vec![0u32; w as usize], vec![0u32; h as usize], 0u64);
+    for (x, y, p) in shot.enumerate_pixels() {
+        if is_background(p) {
+            cols[x as usize] += 1;
+            rows[y as usize] += 1;
+            count += 1;
+        }
+    }
+    let span = |v: &[u32]| {
+        (v.iter().position(|&c| c >= 200).unwrap_or(0) as u32, v.iter().rposition(|&c| c >= 200).unwrap_or(0) as u32)
+    };
+    (span(&cols), span(&rows), count)
 }
 
 #[test]
@@ -33,25 +58,7 @@ fn the_viewer_window_shows_the_volume() {
     // The preset's sky-blue background (0.572, 0.772, 0.921) is sRGB (199, 228, 245).
     let sky = [199i32, 228, 245];
     let is_sky = |p: &image::Rgb<u8>| p.0.iter().zip(sky).all(|(c, s)| (*c as i32 - s).abs() <= 6);
-    // The render's extent: rows and columns with many sky pixels (a small colour
-    // swatch of the background in the panel does not count).
-    let (w, h) = shot.dimensions();
-    let mut cols = vec![0u32; w as usize];
-    let mut rows = vec![0u32; h as usize];
-    let mut count = 0u64;
-    for (x, y, p) in shot.enumerate_pixels() {
-        if is_sky(p) {
-            cols[x as usize] += 1;
-            rows[y as usize] += 1;
-            count += 1;
-        }
-    }
-    let span = |v: &[u32]| {
-        let first = v.iter().position(|&c| c >= 200).unwrap_or(0) as u32;
-        let last = v.iter().rposition(|&c| c >= 200).unwrap_or(0) as u32;
-        (first, last)
-    };
-    let ((x0, x1), (y0, y1)) = (span(&cols), span(&rows));
+    let ((x0, x1), (y0, y1), count) = extent(&shot, is_sky);
     assert!(
         count > 50_000,
         "the rendered background should fill a large area of the window; {count} sky pixels in {}",
@@ -81,24 +88,12 @@ fn the_lessons_window_opens_on_lesson_1_in_the_real_window() {
     // sphere whose centre lets e^-1.6 = 0.20 through, sRGB 124. White fills
     // the render around the sphere, and a grey disc of about that value sits in it.
     let is_white = |p: &image::Rgb<u8>| p.0.iter().all(|&c| c >= 250);
-    let (w, h) = shot.dimensions();
-    let (mut cols, mut rows, mut count) = (vec![0u32; w as usize], vec![0u32; h as usize], 0u64);
-    for (x, y, p) in shot.enumerate_pixels() {
-        if is_white(p) {
-            cols[x as usize] += 1;
-            rows[y as usize] += 1;
-            count += 1;
-        }
-    }
+    let ((x0, x1), (y0, y1), count) = extent(&shot, is_white);
     assert!(
         count > 50_000,
         "the lesson's white background should fill the render: {count} white pixels in {}",
         out.display()
     );
-    let span = |v: &[u32]| {
-        (v.iter().position(|&c| c >= 200).unwrap_or(0) as u32, v.iter().rposition(|&c| c >= 200).unwrap_or(0) as u32)
-    };
-    let ((x0, x1), (y0, y1)) = (span(&cols), span(&rows));
     let (cx, cy, r) = ((x0 + x1) / 2, (y0 + y1) / 2, ((x1 - x0) / 16).max(3));
     let (mut inside, mut grey) = (0u32, 0u32);
     for y in cy - r..cy + r {
@@ -112,4 +107,34 @@ fn the_lessons_window_opens_on_lesson_1_in_the_real_window() {
         "the sphere's core (T = 0.2, sRGB about 124) should fill the render's centre: {grey}/{inside} in {}",
         out.display()
     );
+}
+
+#[test]
+#[ignore = "needs Xvfb, openbox, xdotool, ImageMagick and x11-utils (and a Vulkan driver); run with --include-ignored"]
+fn ctrl_s_in_the_real_window_under_a_window_manager_saves_a_screenshot() {
+    let missing: Vec<&str> = ["openbox", "xdotool"].into_iter().filter(|t| !have(t)).collect();
+    assert!(missing.is_empty(), "{missing:?} not installed (apt-get install openbox xdotool)");
+    // A folder that does not exist yet: the viewer makes it at start.
+    let shots = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("window-ctrl-s").join("shots");
+    let _ = std::fs::remove_dir_all(shots.parent().unwrap());
+    let (_, out) = screenshot_with(
+        "homogeneous_sphere",
+        "window-ctrl-s.png",
+        &[("KEYS", "ctrl+s"), ("SHOTS", shots.to_str().unwrap())],
+    );
+    let names: Vec<String> = std::fs::read_dir(&shots)
+        .map(|d| d.map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect())
+        .unwrap_or_default();
+    for ext in ["png", "exr", "toml"] {
+        assert_eq!(
+            names.iter().filter(|n| n.starts_with("volscope-") && n.ends_with(ext)).count(),
+            1,
+            "Ctrl+S in the window should save one .{ext}: {names:?} in {} (screen: {})",
+            shots.display(),
+            out.display()
+        );
+    }
+    let toml = names.iter().find(|n| n.ends_with(".toml")).unwrap();
+    let text = std::fs::read_to_string(shots.join(toml)).unwrap();
+    assert!(text.starts_with("# Saved by the volscope viewer: ") && text.contains(" spp, seed 0, backend "), "{text}");
 }

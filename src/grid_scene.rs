@@ -1,0 +1,144 @@
+//! A scene of its own for a grid file opened alone (`volscope view
+//! smoke.vdb`, `volscope view cloud.vol`, or the viewer's Open button): the
+//! grid is the density, the volume is the grid's box, and the camera, light
+//! and coefficients are chosen to show it.
+//!
+//! How it works: the density points at the file by its absolute path. An
+//! OpenVDB grid places itself by the file's transform and, with no volume key,
+//! the volume is the box around its active voxels; a `.vol` grid fills the
+//! volume, which is set to the box the file's header records. The scene is
+//! built once without bakes to learn that box. The camera looks at the box's
+//! centre from the front and a little above, at the distance where the box's
+//! bounding sphere fits the field of view. The coefficients give an optical
+//! depth of [`OPTICAL_DEPTH`] across the longest side at density 1 (files from
+//! other tools keep densities near [0, 1] but boxes of any size), with albedo
+//! [`ALBEDO`]. The light comes from above, in front and to the left.
+
+use crate::assets::AssetSource;
+use crate::render_scene::RenderScene;
+use crate::scene::{DensityDesc, GridDesc, Rgb, Scene, ShapeKind, VdbDesc, VolumeDesc};
+use glam::DVec3;
+use std::path::Path;
+
+/// Optical depth across the box's longest side at density 1: thick enough to
+/// show the grid's shape and self-shadowing, thin enough to see into it.
+pub const OPTICAL_DEPTH: f64 = 4.0;
+/// sigma_s / sigma_t: a bright smoke.
+pub const ALBEDO: f64 = 0.8;
+/// The camera's direction from the box centre (normalised when used).
+const VIEW_DIR: [f64; 3] = [0.0, 0.35, 1.0];
+/// The bounding sphere fills this fraction of the field of view's height.
+const FILL: f64 = 0.85;
+
+/// Which grid file format `path` names by its extension, if any.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GridFormat {
+    /// OpenVDB (`.vdb`).
+    Vdb,
+    /// Mitsuba's dense grid (`.vol`).
+    Vol,
+}
+
+impl GridFormat {
+    /// The format of `path`, from its extension (any case).
+    pub fn of(path: &Path) -> Option<Self> {
+        let ext = path.extension()?.to_str()?.to_ascii_lowercase();
+        match ext.as_str() {
+            "vdb" => Some(Self::Vdb),
+            "vol" => Some(Self::Vol),
+            _ => None,
+        }
+    }
+}
+
+/// The scene that shows the grid file at `path` (see the module doc).
+pub fn grid_file_scene(path: &Path, format: GridFormat) -> Result<Scene, crate::LoadError> {
+    let path = std::path::absolute(path).map_err(|source| crate::LoadError::Read { path: path.to_owned(), source })?;
+    let mut scene = Scene { background: Rgb([0.03, 0.035, 0.045]), ..Scene::default() };
+    let file = path.display().to_string();
+    match format {
+        GridFormat::Vdb => {
+            // The grid named now (the chooser shows it): "density", else the first float grid.
+            let vdb = crate::vdb::VdbFile::open(&path)
+                .map_err(|e| crate::LoadError::GridFile { path: path.clone(), message: e.to_string() })?;
+            let grid = vdb
+                .choose(None)
+                .map_err(|e| crate::LoadError::GridFile { path: path.clone(), message: e.to_string() })?;
+            let grid = Some(grid.0.name.clone());
+            scene.medium.density =
+                DensityDesc::Vdb(VdbDesc { path: file, grid, scale: 1.0, transform: None, fit: false });
+        }
+        GridFormat::Vol => {
+            let grid = crate::density::vol_file::read_vol(&path)
+                .map_err(|e| crate::LoadError::GridFile { path: path.clone(), message: e.to_string() })?;
+            let (min, max) = grid.bounds();
+            scene.volume = VolumeDesc {
+                shape: Some(ShapeKind::Box),
+                min: Some(min.as_dvec3().to_array()),
+                max: Some(max.as_dvec3().to_array()),
+                ..VolumeDesc::default()
+            };
+            scene.medium.density = DensityDesc::Grid(GridDesc { path: file, scale: 1.0 });
+        }
+    }
+    let mut probe = scene.clone();
+    (probe.render.bake_density, probe.render.bake_light) = (0, 0);
+    let built =
+        RenderScene::build(&probe, &AssetSource::Dir(path.parent().map(Path::to_path_buf).unwrap_or_default()))?;
+    let (lo, hi) = built.shape.bounds();
+    let (lo, hi) = (lo.as_dvec3(), hi.as_dvec3());
+    let centre = (lo + hi) * 0.5;
+    let radius = ((hi - lo).length() * 0.5).max(f64::MIN_POSITIVE);
+    let longest = (hi - lo).max_element().max(f64::MIN_POSITIVE);
+    let half_fov = (scene.camera.fov_y_deg * 0.5).to_radians();
+    let distance = radius / (half_fov.tan() * FILL);
+    scene.camera.eye = (centre + DVec3::from(VIEW_DIR).normalize() * distance).to_array();
+    scene.camera.target = centre.to_array();
+    let sigma_t = OPTICAL_DEPTH / longest;
+    scene.medium.sigma_s = Rgb::grey(sigma_t * ALBEDO);
+    scene.medium.sigma_a = Rgb::grey(sigma_t * (1.0 - ALBEDO));
+    scene.light.dir_to_light = [-0.4, 1.0, 0.5];
+    // Steps scale with the box: the default count spans it whatever its size.
+    scene.render.bake_light = 128;
+    Ok(scene)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::PathBuf;
+
+    fn asset(name: &str) -> PathBuf {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(name)
+    }
+
+    #[test]
+    fn a_vdb_scene_frames_the_grid_box_and_scales_its_coefficients() {
+        let scene = grid_file_scene(&asset("assets/vdb/two_grids.vdb"), GridFormat::Vdb).unwrap();
+        let built = RenderScene::build(&scene, &AssetSource::Embedded).unwrap();
+        let (lo, hi) = built.shape.bounds();
+        let (lo, hi) = (lo.as_dvec3(), hi.as_dvec3());
+        let centre = (lo + hi) * 0.5;
+        assert!((DVec3::from(scene.camera.target) - centre).length() < 1e-9);
+        // The box's bounding sphere is inside the field of view, and fills most of it.
+        let eye = DVec3::from(scene.camera.eye);
+        let angle = ((hi - lo).length() * 0.5 / (eye - centre).length()).asin().to_degrees();
+        let half = scene.camera.fov_y_deg * 0.5;
+        assert!(angle < half && angle > 0.6 * half, "the sphere spans {angle} of {half} degrees");
+        let sigma_t = scene.medium.sigma_a.0[0] + scene.medium.sigma_s.0[0];
+        assert!((sigma_t * (hi - lo).max_element() - OPTICAL_DEPTH).abs() < 1e-9);
+        assert!(matches!(scene.medium.density, DensityDesc::Vdb(_)));
+    }
+
+    #[test]
+    fn a_vol_scene_is_the_file_box_and_a_bad_file_names_itself() {
+        let scene = grid_file_scene(&asset("assets/grids/cloud64.vol"), GridFormat::Vol).unwrap();
+        assert_eq!(scene.volume.shape, Some(ShapeKind::Box));
+        assert_eq!((scene.volume.min, scene.volume.max), (Some([-1.0; 3]), Some([1.0; 3])));
+        let e = grid_file_scene(&asset("assets/vdb/README.md"), GridFormat::Vol).unwrap_err().to_string();
+        assert!(e.contains("README.md"), "{e}");
+        assert_eq!(GridFormat::of(Path::new("a/B.VDB")), Some(GridFormat::Vdb));
+        assert_eq!(GridFormat::of(Path::new("a.vol")), Some(GridFormat::Vol));
+        assert_eq!(GridFormat::of(Path::new("a.toml")), None);
+    }
+}
