@@ -32,7 +32,7 @@ fn screenshot_with(what: &str, file: &str, env: &[(&str, &str)]) -> (image::RgbI
     (image::open(&out).unwrap().into_rgb8(), out)
 }
 
-/// The render's extent in `shot`: the first and last columns and rows holding
+/// The render's extent in `shot`: the columns and rows, from first to last, holding
 /// at least 200 pixels of the background (`is_background`; a small swatch of
 /// its colour in the panel does not count), and how many such pixels there are.
 fn extent(shot: &image::RgbImage, is_background: impl Fn(&image::Rgb<u8>) -> bool) -> ((u32, u32), (u32, u32), u64) {
@@ -45,8 +45,13 @@ fn extent(shot: &image::RgbImage, is_background: impl Fn(&image::Rgb<u8>) -> boo
             count += 1;
         }
     }
+    // From the first to the last run of at least 4 such columns (rows): a
+    // window manager's frame can add a stray line of the colour elsewhere.
     let span = |v: &[u32]| {
-        (v.iter().position(|&c| c >= 200).unwrap_or(0) as u32, v.iter().rposition(|&c| c >= 200).unwrap_or(0) as u32)
+        let ok = |i: usize| v.get(i..i + 4).is_some_and(|w| w.iter().all(|&c| c >= 200));
+        let first = (0..v.len()).find(|&i| ok(i)).unwrap_or(0);
+        let last = (0..v.len()).rev().find(|&i| ok(i)).map_or(0, |i| i + 3);
+        (first as u32, last as u32)
     };
     (span(&cols), span(&rows), count)
 }
