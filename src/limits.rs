@@ -110,26 +110,62 @@ pub const KERNEL_WORKGROUP_SIZE: u32 = 64;
 
 /// The ranges the viewer's controls offer: each inside what validation accepts
 /// (a test checks it), narrower where a slider would be unusable otherwise.
+/// Quantities that span decades get a [`panel::LogRail`] (the viewer's
+/// logarithmic slider); the others a plain range.
 pub mod panel {
     use std::ops::RangeInclusive;
 
-    /// sigma_a, sigma_s and density sliders (logarithmic).
-    pub const COEFFICIENT: RangeInclusive<f64> = 0.0..=100.0;
-    /// Per-channel drag values of RGB coefficients and emission.
-    pub const CHANNEL: RangeInclusive<f64> = 0.0..=1e4;
+    /// What a logarithmic control (the viewer's `log_slider`) may reach: equal
+    /// drags multiply the value by equal ratios between `min_positive` and
+    /// `max`, 0 sits at the rail's left end when `zero` allows it, and the rail
+    /// shows `decades` of that reach at once, placed around the value of the
+    /// scene as loaded (so that a drag moves the value a few percent per pixel
+    /// whatever its magnitude).
+    #[derive(Clone, Copy, Debug, PartialEq)]
+    pub struct LogRail {
+        /// Smallest positive value the rail shows.
+        pub min_positive: f64,
+        /// Largest value the rail shows and a typed value may take.
+        pub max: f64,
+        /// Whether 0 is offered: at the rail's left end, and typed.
+        pub zero: bool,
+        /// Decades the rail shows at once; `f64::INFINITY` shows the whole reach
+        /// whatever the scene (a count or length whose reach fits every preset).
+        pub decades: f64,
+    }
+
+    impl LogRail {
+        /// What may be typed into the control: from 0 (or the smallest positive
+        /// value) to the largest.
+        pub const fn typed(&self) -> RangeInclusive<f64> {
+            RangeInclusive::new(if self.zero { 0.0 } else { self.min_positive }, self.max)
+        }
+    }
+
+    /// Three decades around the loaded value: 24 px of drag on egui's 100 px
+    /// slider (86 px of travel) is then at most 0.84 decade (x6.9), where the
+    /// eight decades of a 0..100 slider made it x200. Typing reaches the rest.
+    const DECADES_SHOWN: f64 = 3.0;
+
+    /// sigma_a and sigma_s (grey and per channel), the density and the density
+    /// scales, emission strength, irradiance, the background's radiance and the
+    /// blackbody intensity: all per-unit-length or radiometric magnitudes that
+    /// the presets spread from 0.01 to 26, with 0 meaning none. Eight decades
+    /// of reach, three shown around the scene's value.
+    pub const VALUE: LogRail = LogRail { min_positive: 1e-4, max: 1e4, zero: true, decades: DECADES_SHOWN };
     /// Largest |g| the slider offers (the renderer accepts any |g| < 1).
     pub const G_ABS_MAX: f64 = 0.999;
     /// Camera steps.
-    pub const STEPS: RangeInclusive<u32> = 1..=4096;
+    pub const STEPS: LogRail = LogRail { min_positive: 1.0, max: 4096.0, zero: false, decades: f64::INFINITY };
     /// A fixed step length, in scene units (the presets' volumes are about 2
     /// across: from 1000 steps per chord to 1).
-    pub const STEP_LENGTH: RangeInclusive<f64> = 0.002..=2.0;
+    pub const STEP_LENGTH: LogRail = LogRail { min_positive: 0.002, max: 2.0, zero: false, decades: f64::INFINITY };
     /// Light steps.
-    pub const LIGHT_STEPS: RangeInclusive<u32> = 1..=512;
-    /// Bake resolutions, when baking is on.
-    pub const BAKE_RES: RangeInclusive<u32> = 2..=512;
-    /// Noise frequency.
-    pub const NOISE_FREQUENCY: RangeInclusive<f64> = 0.1..=20.0;
+    pub const LIGHT_STEPS: LogRail = LogRail { min_positive: 1.0, max: 512.0, zero: false, decades: f64::INFINITY };
+    /// Bake resolutions, when baking is on (off is a checkbox, not 0 cells).
+    pub const BAKE_RES: LogRail = LogRail { min_positive: 2.0, max: 512.0, zero: false, decades: f64::INFINITY };
+    /// Noise frequency, cycles per scene unit.
+    pub const NOISE_FREQUENCY: LogRail = LogRail { min_positive: 0.1, max: 20.0, zero: false, decades: f64::INFINITY };
     /// Noise octaves.
     pub const NOISE_OCTAVES: RangeInclusive<u32> = 1..=10;
     /// Noise lacunarity.
@@ -140,28 +176,33 @@ pub mod panel {
     pub const NOISE_OFFSET: RangeInclusive<f64> = -1.0..=1.0;
     /// Falloff radii.
     pub const NOISE_FALLOFF: RangeInclusive<f64> = 0.0..=2.0;
-    /// Termination threshold.
-    pub const ROULETTE_THRESHOLD: RangeInclusive<f64> = 0.0..=1.0;
+    /// Termination threshold: a transmittance, but one whose useful values
+    /// span decades (the default 0.001, lesson 7's 0.1), so logarithmic, with
+    /// 0 (never terminate) at the left end.
+    pub const ROULETTE_THRESHOLD: LogRail = LogRail { min_positive: 1e-4, max: 1.0, zero: true, decades: DECADES_SHOWN };
     /// Roulette d.
-    pub const ROULETTE_D: RangeInclusive<f64> = 1.0..=100.0;
+    pub const ROULETTE_D: LogRail = LogRail { min_positive: 1.0, max: 100.0, zero: false, decades: f64::INFINITY };
+    /// Kelvin per grid unit of blackbody emission (T = (value - offset) * scale).
+    pub const KELVIN_SCALE: LogRail = LogRail { min_positive: 1e-2, max: 1e4, zero: false, decades: DECADES_SHOWN };
+    /// The blackbody offset, in grid units (linear: an offset).
+    pub const KELVIN_OFFSET: RangeInclusive<f64> = -5e3..=5e3;
     /// Exposure in stops.
     pub const EXPOSURE_STOPS: RangeInclusive<f64> = -10.0..=10.0;
-    /// Irradiance (largest channel).
-    pub const IRRADIANCE: RangeInclusive<f64> = 0.0..=100.0;
     /// Vertical field of view in degrees.
     pub const FOV_Y_DEG: RangeInclusive<f64> = 5.0..=120.0;
     /// Render resolution per axis, in pixels.
     pub const RESOLUTION_PX: RangeInclusive<u32> = 16..=4096;
     /// Samples per pixel to stop at.
     pub const MAX_SPP: RangeInclusive<u32> = 1..=65536;
-    /// Max bounces slider (logarithmic); larger values can be typed in.
-    pub const MAX_BOUNCES: RangeInclusive<i64> = 0..=100_000;
+    /// Max bounces slider, 0 at its left end; larger values can be typed into
+    /// volpath's own field.
+    pub const MAX_BOUNCES: LogRail = LogRail { min_positive: 1.0, max: 100_000.0, zero: true, decades: f64::INFINITY };
     /// Majorant resolution slider.
-    pub const MAJORANT_RES: RangeInclusive<i64> = 1..=128;
+    pub const MAJORANT_RES: LogRail = LogRail { min_positive: 1.0, max: 128.0, zero: false, decades: f64::INFINITY };
     /// Majorant scale slider.
-    pub const MAJORANT_SCALE: RangeInclusive<f64> = 1.0..=100.0;
+    pub const MAJORANT_SCALE: LogRail = LogRail { min_positive: 1.0, max: 100.0, zero: false, decades: f64::INFINITY };
     /// Gain of the difference view.
-    pub const DIFFERENCE_GAIN: RangeInclusive<f32> = 1.0..=1000.0;
+    pub const DIFFERENCE_GAIN: LogRail = LogRail { min_positive: 1.0, max: 1000.0, zero: false, decades: f64::INFINITY };
 }
 
 #[cfg(test)]
@@ -175,35 +216,47 @@ mod tests {
         );
     }
 
+    /// A u32 range as reals, for comparing with a rail's reach.
+    fn reals(r: &RangeInclusive<u32>) -> RangeInclusive<f64> {
+        f64::from(*r.start())..=f64::from(*r.end())
+    }
+
     #[test]
     fn every_panel_range_lies_inside_what_validation_accepts() {
-        let counts = [
-            ("steps", &panel::STEPS, &STEPS),
-            ("light steps", &panel::LIGHT_STEPS, &STEPS),
-            ("bake resolution", &panel::BAKE_RES, &BAKE_RES),
-            ("octaves", &panel::NOISE_OCTAVES, &NOISE_OCTAVES),
-        ];
-        for (name, p, a) in counts {
-            inside(name, p, a);
-        }
-        inside("max bounces", &panel::MAX_BOUNCES, &MAX_BOUNCES);
-        inside("majorant resolution", &panel::MAJORANT_RES, &MAJORANT_RES);
+        inside("octaves", &panel::NOISE_OCTAVES, &NOISE_OCTAVES);
         let values = 0.0..=MAX_VALUE;
+        let bounces = *MAX_BOUNCES.start() as f64..=*MAX_BOUNCES.end() as f64;
+        let majorant_res = *MAJORANT_RES.start() as f64..=*MAJORANT_RES.end() as f64;
+        let rails = [
+            ("values", panel::VALUE, values.clone()),
+            ("steps", panel::STEPS, reals(&STEPS)),
+            ("light steps", panel::LIGHT_STEPS, reals(&STEPS)),
+            ("step length", panel::STEP_LENGTH, STEP_LENGTH),
+            ("bake resolution", panel::BAKE_RES, reals(&BAKE_RES)),
+            ("frequency", panel::NOISE_FREQUENCY, NOISE_FREQUENCY),
+            ("threshold", panel::ROULETTE_THRESHOLD, ROULETTE_THRESHOLD),
+            ("d", panel::ROULETTE_D, ROULETTE_D),
+            ("kelvin scale", panel::KELVIN_SCALE, values.clone()),
+            ("max bounces", panel::MAX_BOUNCES, bounces),
+            ("majorant resolution", panel::MAJORANT_RES, majorant_res),
+            ("majorant scale", panel::MAJORANT_SCALE, MAJORANT_SCALE),
+            ("difference gain", panel::DIFFERENCE_GAIN, 0.0..=f64::from(f32::MAX)),
+        ];
+        for (name, rail, accepted) in rails {
+            assert!(
+                rail.min_positive > 0.0 && rail.max > rail.min_positive && rail.decades > 0.0,
+                "the {name} rail {rail:?} has no logarithmic reach"
+            );
+            inside(name, &rail.typed(), &accepted);
+        }
         let reals = [
-            ("frequency", &panel::NOISE_FREQUENCY, &NOISE_FREQUENCY),
             ("lacunarity", &panel::NOISE_LACUNARITY, &NOISE_LACUNARITY),
             ("gain", &panel::NOISE_GAIN, &NOISE_GAIN),
             ("offset", &panel::NOISE_OFFSET, &NOISE_OFFSET),
             ("falloff", &panel::NOISE_FALLOFF, &NOISE_FALLOFF),
-            ("threshold", &panel::ROULETTE_THRESHOLD, &ROULETTE_THRESHOLD),
-            ("d", &panel::ROULETTE_D, &ROULETTE_D),
             ("exposure", &panel::EXPOSURE_STOPS, &EXPOSURE_STOPS),
             ("fov", &panel::FOV_Y_DEG, &FOV_Y_DEG),
-            ("majorant scale", &panel::MAJORANT_SCALE, &MAJORANT_SCALE),
-            ("step length", &panel::STEP_LENGTH, &STEP_LENGTH),
-            ("coefficients", &panel::COEFFICIENT, &values),
-            ("channels", &panel::CHANNEL, &values),
-            ("irradiance", &panel::IRRADIANCE, &values),
+            ("kelvin offset", &panel::KELVIN_OFFSET, &(-MAX_VALUE..=MAX_VALUE)),
         ];
         for (name, p, a) in reals {
             inside(name, p, a);

@@ -196,15 +196,17 @@ impl ViewerApp {
         if shows(Section::Medium) {
             egui::CollapsingHeader::new("Medium")
                 .default_open(true)
-                .show(ui, |ui| medium_ui(ui, &mut e.scene, &mut e.rgb_a, &mut e.rgb_s, &e.vdb_grids));
+                .show(ui, |ui| medium_ui(ui, &mut e.scene, &e.initial_scene, &mut e.rgb_a, &mut e.rgb_s, &e.vdb_grids));
         }
         if shows(Section::Integrator) {
-            egui::CollapsingHeader::new("Integrator").default_open(true).show(ui, |ui| integrator_ui(ui, &mut e.scene));
+            egui::CollapsingHeader::new("Integrator")
+                .default_open(true)
+                .show(ui, |ui| integrator_ui(ui, &mut e.scene, &e.initial_scene));
         }
         if shows(Section::Light) {
             egui::CollapsingHeader::new("Light and display")
                 .default_open(true)
-                .show(ui, |ui| light_ui(ui, &mut e.scene));
+                .show(ui, |ui| light_ui(ui, &mut e.scene, &e.initial_scene));
         }
         if shows(Section::Camera) {
             egui::CollapsingHeader::new("Camera").default_open(false).show(ui, |ui| {

@@ -14,6 +14,7 @@
 //! cannot show what a stratified sampler gains; the RMSE's slope can. The fit is
 //! one pass over the history (a few thousand points at most) per redraw.
 
+use super::log_slider::{NO_REFERENCE, log_slider_ui};
 use super::worker::ConvergencePoint;
 use crate::convergence::Curve;
 use crate::display::CompareMode;
@@ -123,12 +124,8 @@ pub fn compare_ui(
                         .on_hover_text("Reference on the left half, current image on the right");
                 });
             if *mode == CompareMode::Difference {
-                ui.add(
-                    egui::Slider::new(gain, crate::limits::panel::DIFFERENCE_GAIN)
-                        .logarithmic(true)
-                        .text("difference gain"),
-                )
-                .on_hover_text("Multiplies the difference before display");
+                let tip = "Multiplies the difference before display";
+                log_slider_ui(ui, gain, "difference gain", &crate::limits::panel::DIFFERENCE_GAIN, NO_REFERENCE, tip);
             }
         }
         None => {

@@ -18,8 +18,9 @@ use super::widgets::{bake_ui, choice_ui};
 use crate::scene::{DensityDesc, IntegratorKind, Scene};
 use egui::{DragValue, Ui};
 
-/// Integrator settings.
-pub fn integrator_ui(ui: &mut Ui, scene: &mut Scene) {
+/// Integrator settings; `loaded` is the scene as loaded (around whose values
+/// the logarithmic rails that depend on the scene are fitted).
+pub fn integrator_ui(ui: &mut Ui, scene: &mut Scene, loaded: &Scene) {
     let heterogeneous = !matches!(scene.medium.density, DensityDesc::Constant(_));
     let integrator = choice_ui(
         ui,
@@ -45,7 +46,7 @@ pub fn integrator_ui(ui: &mut Ui, scene: &mut Scene) {
     .on_hover_text("Which estimator renders the scene; each option's tooltip says what it costs and buys");
     mark(ui, "render.integrator", integrator);
     match scene.render.integrator {
-        IntegratorKind::RayMarch => ray_march_ui(ui, &mut scene.render, heterogeneous),
+        IntegratorKind::RayMarch => ray_march_ui(ui, &mut scene.render, &loaded.render, heterogeneous),
         IntegratorKind::Volpath => volpath_ui(ui, &mut scene.render, heterogeneous),
     }
     let r = &mut scene.render;

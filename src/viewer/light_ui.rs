@@ -1,18 +1,26 @@
 //! The Light and display panel (light direction as angles and a drag pad,
 //! irradiance, background and whether it lights the medium, exposure, tone map)
 //! and the Camera panel. Ranges come from [`crate::limits::panel`].
+//!
+//! How it works: the irradiance and the background are each a colour and a
+//! strength ([`colour_strength_ui`]) on a logarithmic rail fitted around the
+//! loaded scene's value; angles, exposure (already in stops, a logarithm) and
+//! the field of view stay linear.
 
 use super::highlight::mark;
 use super::orbit::{angles_of, dir_of};
+use super::widgets::colour_strength_ui;
 use crate::limits::panel;
-use crate::scene::{Rgb, Scene, Tonemap};
+use crate::scene::{Scene, Tonemap};
 use egui::{ComboBox, Slider, Ui};
 
 /// Light direction (angles and a drag pad), irradiance, background (and whether
-/// it lights the medium), exposure.
-pub fn light_ui(ui: &mut Ui, scene: &mut Scene) {
+/// it lights the medium), exposure; `loaded` is the scene as loaded, around
+/// whose irradiance and background the rails are fitted.
+pub fn light_ui(ui: &mut Ui, scene: &mut Scene, loaded: &Scene) {
     let (mut az, mut el) = angles_of(scene.light.dir_to_light);
     let before = (az, el);
+    // Linear: angles, equal drags turning the light by equal angles.
     let azimuth = ui
         .add(Slider::new(&mut az, -180.0..=180.0).text("light azimuth °"))
         .on_hover_text("Direction toward the light: angle about +y, 0 = toward the camera's default side (+z)");
@@ -39,28 +47,27 @@ pub fn light_ui(ui: &mut Ui, scene: &mut Scene) {
         scene.light.dir_to_light = dir_of(az, el);
     }
 
-    let e = &mut scene.light.irradiance;
-    let mut intensity = e.max_channel();
-    let mut colour = if intensity > 0.0 { e.0.map(|c| (c / intensity) as f32) } else { [1.0; 3] };
-    let irradiance = ui.horizontal(|ui| {
-        let changed_c =
-            ui.color_edit_button_rgb(&mut colour).on_hover_text("Colour of the light's irradiance").changed();
-        let changed_i = ui
-            .add(Slider::new(&mut intensity, panel::IRRADIANCE).logarithmic(true).text("irradiance"))
-            .on_hover_text("Irradiance E on a plane perpendicular to the light (largest channel)")
-            .changed();
-        if changed_c || changed_i {
-            *e = Rgb(colour.map(|c| c as f64 * intensity));
-        }
-    });
-    mark(ui, "light.irradiance", irradiance.response);
-    let mut bg = scene.background.0.map(|c| c as f32);
-    let background = ui.horizontal(|ui| {
-        if ui.color_edit_button_rgb(&mut bg).on_hover_text("Radiance behind the volume, seen through it").changed() {
-            scene.background = Rgb(bg.map(|c| c as f64));
-        }
-        ui.label("background");
-        // On the background's row: "background [x] lights the medium".
+    let irradiance = colour_strength_ui(
+        ui,
+        &mut scene.light.irradiance,
+        "irradiance",
+        &panel::VALUE,
+        loaded.light.irradiance.max_channel(),
+        "Irradiance E on a plane perpendicular to the light (largest channel; the button sets the colour)",
+    );
+    mark(ui, "light.irradiance", irradiance);
+    let background = colour_strength_ui(
+        ui,
+        &mut scene.background,
+        "background",
+        &panel::VALUE,
+        loaded.background.max_channel(),
+        "Radiance behind the volume, seen through it (largest channel; the button sets the colour); with \
+         \"lights the medium\", the strength of the environment",
+    );
+    let lights = ui.horizontal(|ui| {
+        // Under the background's row, indented: "[x] lights the medium".
+        ui.add_space(ui.spacing().indent);
         ui.checkbox(&mut scene.background_lights, "lights the medium").on_hover_text(
             "The background becomes a uniform environment (a sky) that lights the medium too, as in the \
              white furnace; off, it is only seen through the volume. Buys the sky's soft fill light in \
@@ -69,7 +76,8 @@ pub fn light_ui(ui: &mut Ui, scene: &mut Scene) {
              allowed bounce",
         );
     });
-    mark(ui, "background", background.response);
+    mark(ui, "background", background | lights.response);
+    // Linear: stops are already the logarithm (base 2) of the display's scale.
     let exposure = ui
         .add(Slider::new(&mut scene.display.exposure, panel::EXPOSURE_STOPS).text("exposure (stops)"))
         .on_hover_text("Display only: radiance * 2^exposure before the tone map; does not restart accumulation");

@@ -2,48 +2,79 @@
 //! its parameters, emission. Only the controls the scene's density uses are shown
 //! (no noise controls without a noise density). Ranges come from
 //! [`crate::limits::panel`], inside what the renderer accepts.
+//!
+//! How it works: every quantity that spans decades (the coefficients, grey or
+//! per channel, the density and its scale, the noise frequency, emission and
+//! the blackbody's intensity and kelvin scale) is a [`log_slider_ui`] whose
+//! rail is fitted around the value of the scene as loaded (`loaded`), not the
+//! value being edited, so it stays put while dragged; a coefficient loaded as 0
+//! is fitted around the medium's other one. g, the noise's octaves, ratios,
+//! offset and falloff radii stay linear (each says why).
 
 use super::highlight::mark;
+use super::log_slider::{NO_REFERENCE, log_slider_ui};
 use super::state::TEMPERATURE;
+use super::widgets::colour_strength_ui;
 use crate::limits::panel;
 use crate::medium::phase::henyey_greenstein;
 use crate::scene::{BlackbodyDesc, DensityDesc, EmissionDesc, Rgb, Scene, VdbDesc};
 use crate::vdb::{GridInfo, ValueKind};
 use egui::{DragValue, Slider, Ui};
 
-fn coefficient_ui(ui: &mut Ui, label: &str, v: &mut Rgb, rgb: &mut bool, tip: &str) -> egui::Response {
-    ui.horizontal(|ui| {
-        if *rgb {
-            ui.label(label).on_hover_text(tip);
-            for (c, name) in v.0.iter_mut().zip(["r", "g", "b"]) {
-                ui.add(DragValue::new(c).speed(0.01).range(panel::CHANNEL).prefix(format!("{name} ")))
-                    .on_hover_text(tip);
-            }
-        } else {
-            let mut grey = v.0[0];
-            if ui
-                .add(Slider::new(&mut grey, panel::COEFFICIENT).logarithmic(true).text(label))
-                .on_hover_text(tip)
-                .changed()
-            {
-                *v = Rgb::grey(grey);
-            }
+/// A positive reference for a rail: `v` when it is one, else `fallback` (a
+/// coefficient loaded as 0 takes the medium's other one, which sets the
+/// magnitudes worth trying).
+fn or_else(v: f64, fallback: f64) -> f64 {
+    if v > 0.0 { v } else { fallback }
+}
+
+/// A coefficient on logarithmic sliders, grey or one per channel, their rails
+/// fitted around `loaded` (the loaded scene's value of it), or around `scale`
+/// where that is 0.
+fn coefficient_ui(ui: &mut Ui, label: &str, v: &mut Rgb, loaded: &Rgb, scale: f64, rgb: &mut bool, tip: &str) -> egui::Response {
+    let grey_ref = or_else(loaded.max_channel(), scale);
+    let mut row = ui.horizontal(|ui| {
+        let mut grey = v.0[0];
+        let head = if *rgb { ui.label(label) } else { log_slider_ui(ui, &mut grey, label, &panel::VALUE, grey_ref, tip) };
+        if !*rgb && head.changed() {
+            *v = Rgb::grey(grey);
         }
-        if ui.checkbox(rgb, "RGB").on_hover_text("Edit the three channels separately").changed() && !*rgb {
+        let toggle = ui.checkbox(rgb, "RGB").on_hover_text("Edit the three channels separately");
+        if toggle.changed() && !*rgb {
             *v = Rgb::grey(v.0[0]);
         }
-    })
-    .response
+        head | toggle
+    });
+    if *rgb {
+        for ((c, l), name) in v.0.iter_mut().zip(loaded.0).zip(["r", "g", "b"]) {
+            row.inner |= log_slider_ui(ui, c, &format!("{label} {name}"), &panel::VALUE, or_else(l, grey_ref), tip);
+        }
+    }
+    row.inner
 }
 
 /// Medium: coefficients, asymmetry, density and its parameters, emission.
-/// `vdb_grids` lists the grids of a vdb density's file (for the grid chooser).
-pub fn medium_ui(ui: &mut Ui, scene: &mut Scene, rgb_a: &mut bool, rgb_s: &mut bool, vdb_grids: &[GridInfo]) {
+/// `loaded` is the scene as loaded, around whose values the logarithmic rails
+/// are fitted (so they stay put while a value is dragged); `vdb_grids` lists
+/// the grids of a vdb density's file (for the grid chooser).
+pub fn medium_ui(
+    ui: &mut Ui,
+    scene: &mut Scene,
+    loaded: &Scene,
+    rgb_a: &mut bool,
+    rgb_s: &mut bool,
+    vdb_grids: &[GridInfo],
+) {
     let m = &mut scene.medium;
+    let l = &loaded.medium;
+    // The medium's magnitude: a coefficient loaded as 0 is fitted around it.
+    let scale = or_else(l.sigma_a.max_channel().max(l.sigma_s.max_channel()), 1.0);
     let sigma_a = coefficient_ui(
         ui,
         "sigma_a",
         &mut m.sigma_a,
+        &l.sigma_a,
+        scale,
         rgb_a,
         "sigma_a: absorption coefficient per unit length at density 1",
     );
@@ -52,32 +83,35 @@ pub fn medium_ui(ui: &mut Ui, scene: &mut Scene, rgb_a: &mut bool, rgb_s: &mut b
         ui,
         "sigma_s",
         &mut m.sigma_s,
+        &l.sigma_s,
+        scale,
         rgb_s,
         "sigma_s: scattering coefficient per unit length at density 1",
     );
     mark(ui, "medium.sigma_s", sigma_s);
+    // Linear: g is a mean cosine in (-1, 1), and its sign matters as much as its size.
     let g = ui.add(Slider::new(&mut m.g, -panel::G_ABS_MAX..=panel::G_ABS_MAX).text("g")).on_hover_text(
         "g: Henyey-Greenstein asymmetry, the mean cosine of the scattering angle. 0 is isotropic, \
          > 0 scatters forward (a view toward the light brightens)",
     );
     mark(ui, "medium.g", g);
+    let loaded_scale = density_scale(&l.density);
     match &mut m.density {
         DensityDesc::Constant(d) => {
-            let density = ui
-                .add(Slider::new(d, panel::COEFFICIENT).logarithmic(true).text("density"))
-                .on_hover_text("Constant density d: sigma_a and sigma_s are multiplied by it everywhere");
+            let tip = "Constant density d: sigma_a and sigma_s are multiplied by it everywhere";
+            let density = log_slider_ui(ui, d, "density", &panel::VALUE, loaded_scale, tip);
             mark(ui, "medium.density", density);
         }
         DensityDesc::Noise(n) => {
             ui.label("Noise density (fBm of Perlin noise)");
-            let scale = ui
-                .add(Slider::new(&mut n.scale, panel::COEFFICIENT).logarithmic(true).text("density scale"))
-                .on_hover_text("Multiplies the noise: the density where the fBm is 1");
+            let tip = "Multiplies the noise: the density where the fBm is 1";
+            let scale = log_slider_ui(ui, &mut n.scale, "density scale", &panel::VALUE, loaded_scale, tip);
             mark(ui, "medium.density.scale", scale);
-            let frequency = ui
-                .add(Slider::new(&mut n.frequency, panel::NOISE_FREQUENCY).logarithmic(true).text("frequency"))
-                .on_hover_text("Spatial frequency of the first octave, cycles per scene unit");
+            let tip = "Spatial frequency of the first octave, cycles per scene unit";
+            let frequency = log_slider_ui(ui, &mut n.frequency, "frequency", &panel::NOISE_FREQUENCY, NO_REFERENCE, tip);
             mark(ui, "medium.density.frequency", frequency);
+            // Linear from here: a count of octaves, ratios and offsets over short
+            // ranges, and radii that are fractions of the volume's.
             let octaves = ui
                 .add(Slider::new(&mut n.octaves, panel::NOISE_OCTAVES).text("octaves"))
                 .on_hover_text("Number of noise octaves summed");
@@ -101,9 +135,8 @@ pub fn medium_ui(ui: &mut Ui, scene: &mut Scene, rgb_a: &mut bool, rgb_s: &mut b
         }
         DensityDesc::Grid(g) => {
             ui.label(format!("Grid density: {}", g.path)).on_hover_text("A Mitsuba .vol grid filling the box volume");
-            let scale = ui
-                .add(Slider::new(&mut g.scale, panel::COEFFICIENT).logarithmic(true).text("density scale"))
-                .on_hover_text("Multiplies every voxel value");
+            let tip = "Multiplies every voxel value";
+            let scale = log_slider_ui(ui, &mut g.scale, "density scale", &panel::VALUE, loaded_scale, tip);
             mark(ui, "medium.density.scale", scale);
         }
         DensityDesc::Vdb(v) => {
@@ -111,9 +144,8 @@ pub fn medium_ui(ui: &mut Ui, scene: &mut Scene, rgb_a: &mut bool, rgb_s: &mut b
             ui.label(format!("OpenVDB density: {} [{grid}]", v.path))
                 .on_hover_text("A float grid of an OpenVDB file, placed by the file's own transform");
             vdb_grid_ui(ui, v, vdb_grids);
-            let scale = ui
-                .add(Slider::new(&mut v.scale, panel::COEFFICIENT).logarithmic(true).text("density scale"))
-                .on_hover_text("Multiplies every voxel value");
+            let tip = "Multiplies every voxel value";
+            let scale = log_slider_ui(ui, &mut v.scale, "density scale", &panel::VALUE, loaded_scale, tip);
             mark(ui, "medium.density.scale", scale);
             ui.checkbox(&mut v.fit, "fit into the unit volume").on_hover_text(
                 "Scale and centre the grid's active voxels into [-1, 1]^3, in front of the canonical camera, \
@@ -138,16 +170,20 @@ pub fn medium_ui(ui: &mut Ui, scene: &mut Scene, rgb_a: &mut bool, rgb_s: &mut b
             intensity: 1.0,
         }));
     }
-    emission_ui(ui, &mut m.emission);
+    emission_ui(ui, &mut m.emission, l.emission.as_ref());
     phase_plot_ui(ui, m.g as f32);
 }
 
-/// Kelvin per grid unit offered by the blackbody `scale` slider.
-const KELVIN_SCALE: std::ops::RangeInclusive<f64> = 1e-2..=1e4;
-/// The blackbody `offset` slider's range (grid units).
-const KELVIN_OFFSET: std::ops::RangeInclusive<f64> = -5e3..=5e3;
-/// The blackbody `intensity` slider's range (logarithmic).
-const BLACKBODY_INTENSITY: std::ops::RangeInclusive<f64> = 1e-4..=1e4;
+/// The density's scale (a constant density's value), around which its rail is
+/// fitted.
+fn density_scale(d: &DensityDesc) -> f64 {
+    match d {
+        DensityDesc::Constant(d) => *d,
+        DensityDesc::Noise(n) => n.scale,
+        DensityDesc::Grid(g) => g.scale,
+        DensityDesc::Vdb(v) => v.scale,
+    }
+}
 
 /// The grid chooser of a vdb density: the file's float grids (others are
 /// listed disabled with their type), setting [`VdbDesc::grid`].
@@ -176,44 +212,50 @@ pub fn vdb_grid_ui(ui: &mut Ui, v: &mut VdbDesc, grids: &[GridInfo]) {
         .on_hover_text("Which grid of the file is the density");
 }
 
-/// Emission's controls: RGB drags for constant emission and a grid's colour,
-/// sliders for blackbody emission.
-pub fn emission_ui(ui: &mut Ui, emission: &mut Option<EmissionDesc>) {
+/// Emission's controls: a colour and strength for constant emission and for a
+/// grid's colour, sliders for blackbody emission; the rails are fitted around
+/// `loaded` (the loaded scene's emission; without one, around the values the
+/// blackbody button sets).
+pub fn emission_ui(ui: &mut Ui, emission: &mut Option<EmissionDesc>, loaded: Option<&EmissionDesc>) {
+    let loaded_strength = match loaded {
+        Some(EmissionDesc::Constant(e)) => e.max_channel(),
+        Some(EmissionDesc::GridScale(g)) => g.color.max_channel(),
+        _ => NO_REFERENCE,
+    };
     match emission {
         None => {}
         Some(EmissionDesc::Constant(e)) => {
-            rgb_drag_ui(ui, "emission Le", e, "Emitted radiance: adds sigma_a * d * Le per unit length");
+            let tip = "Emitted radiance Le (its largest channel; the button sets the colour): adds sigma_a * d * Le \
+                       per unit length";
+            colour_strength_ui(ui, e, "emission Le", &panel::VALUE, loaded_strength, tip);
         }
         Some(EmissionDesc::GridScale(g)) => {
             ui.label(format!("emission from grid {:?}", g.grid))
                 .on_hover_text("Le(x) = color * value(x) of that grid of the density's file");
-            rgb_drag_ui(ui, "emission color", &mut g.color, "Le(x) = color * value(x): emitted radiance per grid unit");
+            let tip = "Le(x) = color * value(x): emitted radiance per grid unit (its largest channel; the button \
+                       sets the colour)";
+            colour_strength_ui(ui, &mut g.color, "emission color", &panel::VALUE, loaded_strength, tip);
         }
         Some(EmissionDesc::Blackbody(b)) => {
+            let (intensity, kelvin) = match loaded {
+                Some(EmissionDesc::Blackbody(l)) => (l.intensity, l.scale),
+                // What the "Emit blackbody" button sets.
+                _ => (1.0, 1.0),
+            };
             ui.label(format!("blackbody emission from grid {:?}", b.grid)).on_hover_text(
                 "Emitted radiance from the temperature T = (value - offset) * scale kelvin through the \
                  blackbody spectrum (none below 100 K)",
             );
-            ui.add(Slider::new(&mut b.intensity, BLACKBODY_INTENSITY).logarithmic(true).text("intensity"))
-                .on_hover_text(
-                    "Multiplies the radiance: luminance = intensity * sigma T^4 / pi * 1e-6 (Blender's \
-                     convention; 1 is Blender's blackbody intensity 1)",
-                );
-            ui.add(Slider::new(&mut b.scale, KELVIN_SCALE).logarithmic(true).text("kelvin scale"))
-                .on_hover_text("Kelvin per grid unit: T = (value - offset) * scale");
-            ui.add(Slider::new(&mut b.offset, KELVIN_OFFSET).text("kelvin offset"))
+            let tip = "Multiplies the radiance: luminance = intensity * sigma T^4 / pi * 1e-6 (Blender's \
+                       convention; 1 is Blender's blackbody intensity 1)";
+            log_slider_ui(ui, &mut b.intensity, "intensity", &panel::VALUE, intensity, tip);
+            let tip = "Kelvin per grid unit: T = (value - offset) * scale";
+            log_slider_ui(ui, &mut b.scale, "kelvin scale", &panel::KELVIN_SCALE, kelvin, tip);
+            // Linear: an offset in grid units, which may be negative.
+            ui.add(Slider::new(&mut b.offset, panel::KELVIN_OFFSET).text("kelvin offset"))
                 .on_hover_text("Subtracted from the grid value before scaling: T = (value - offset) * scale");
         }
     }
-}
-
-fn rgb_drag_ui(ui: &mut Ui, label: &str, v: &mut Rgb, tip: &str) {
-    ui.horizontal(|ui| {
-        ui.label(label).on_hover_text(tip);
-        for (c, name) in v.0.iter_mut().zip(["r", "g", "b"]) {
-            ui.add(DragValue::new(c).speed(0.02).range(panel::CHANNEL).prefix(format!("{name} "))).on_hover_text(tip);
-        }
-    });
 }
 
 /// A polar plot of the phase function for the current g: radius p(theta) / p_max

@@ -15,6 +15,7 @@ mod image_ui;
 mod integrator_ui;
 mod lessons_ui;
 mod light_ui;
+mod log_slider;
 pub mod link;
 pub mod measure;
 mod medium_ui;

@@ -8,23 +8,26 @@
 //! for a heterogeneous medium (a homogeneous one has closed-form light
 //! transmittance and no empty cells to skip), termination settings only for
 //! forward marching, the threshold only with termination on and d only for
-//! roulette. Ranges come from [`crate::limits::panel`].
+//! roulette. Ranges come from [`crate::limits::panel`]; the counts, the step
+//! length, the threshold and d are [`log_slider_ui`]s (each spans decades: the
+//! threshold is a transmittance, but its useful values run from 0.001 to 0.1).
 
 use super::highlight::mark;
+use super::log_slider::{NO_REFERENCE, log_slider_ui};
 use super::widgets::{bake_ui, choice_ui};
 use crate::limits::panel;
 use crate::scene::{March, Quadrature, RenderSettings, Termination};
-use egui::{Slider, Ui};
+use egui::Ui;
 
-/// The ray marcher's settings; `heterogeneous` when the density is not constant.
-pub fn ray_march_ui(ui: &mut Ui, r: &mut RenderSettings, heterogeneous: bool) {
+/// The ray marcher's settings; `heterogeneous` when the density is not constant,
+/// `loaded` the settings as loaded (around which the threshold's rail is fitted).
+pub fn ray_march_ui(ui: &mut Ui, r: &mut RenderSettings, loaded: &RenderSettings, heterogeneous: bool) {
     steps_ui(ui, r);
     if heterogeneous {
         let skip = ui.checkbox(&mut r.skip_empty, "skip empty space").on_hover_text(skip_empty_tip(r.majorant_res));
         mark(ui, "render.skip_empty", skip);
-        let light = ui
-            .add(Slider::new(&mut r.light_steps, panel::LIGHT_STEPS).logarithmic(true).text("light steps"))
-            .on_hover_text("Subsegments per ray toward the light where its transmittance is marched");
+        let tip = "Subsegments per ray toward the light where its transmittance is marched";
+        let light = log_slider_ui(ui, &mut r.light_steps, "light steps", &panel::LIGHT_STEPS, NO_REFERENCE, tip);
         mark(ui, "render.light_steps", light);
     }
     let jitter = ui.checkbox(&mut r.jitter, "jitter").on_hover_text(
@@ -63,7 +66,7 @@ pub fn ray_march_ui(ui: &mut Ui, r: &mut RenderSettings, heterogeneous: bool) {
         ui.label("Backward marching cannot terminate early: it starts at the far end.")
             .on_hover_text("Termination settings apply to forward marching only");
     } else {
-        termination_ui(ui, r);
+        termination_ui(ui, r, loaded.roulette_threshold);
     }
     if heterogeneous {
         let bake = bake_ui(
@@ -93,22 +96,15 @@ fn steps_ui(ui: &mut Ui, r: &mut RenderSettings) {
     }
     match &mut r.step_length {
         Some(length) => {
-            // Edits clamp to the slider's range; a scene's own length outside it
+            // Edits stay in the rail's reach; a scene's own length outside it
             // (a vdb in world units) is kept until the slider is dragged.
-            let slider = ui
-                .add(
-                    Slider::new(length, panel::STEP_LENGTH)
-                        .logarithmic(true)
-                        .clamping(egui::SliderClamping::Edits)
-                        .text("step length"),
-                )
-                .on_hover_text("Length Δs of each subsegment in scene units; a ray takes ceil(d / Δs) steps");
+            let tip = "Length Δs of each subsegment in scene units; a ray takes ceil(d / Δs) steps";
+            let slider = log_slider_ui(ui, length, "step length", &panel::STEP_LENGTH, NO_REFERENCE, tip);
             mark(ui, "render.step_length", toggle.union(slider));
         }
         None => {
-            let slider = ui.add(Slider::new(&mut r.steps, panel::STEPS).logarithmic(true).text("steps")).on_hover_text(
-                "Subsegments per camera ray between its entry t0 and exit t1; more is slower and more accurate",
-            );
+            let tip = "Subsegments per camera ray between its entry t0 and exit t1; more is slower and more accurate";
+            let slider = log_slider_ui(ui, &mut r.steps, "steps", &panel::STEPS, NO_REFERENCE, tip);
             mark(ui, "render.steps", slider);
         }
     }
@@ -127,8 +123,9 @@ fn skip_empty_tip(majorant_res: i64) -> String {
     )
 }
 
-/// Termination, its threshold and roulette's d (forward marching).
-fn termination_ui(ui: &mut Ui, r: &mut RenderSettings) {
+/// Termination, its threshold (its rail fitted around `loaded_threshold`, the
+/// loaded scene's) and roulette's d (forward marching).
+fn termination_ui(ui: &mut Ui, r: &mut RenderSettings, loaded_threshold: f64) {
     let termination = choice_ui(
         ui,
         "termination",
@@ -145,15 +142,14 @@ fn termination_ui(ui: &mut Ui, r: &mut RenderSettings) {
     );
     mark(ui, "render.termination", termination);
     if r.termination != Termination::None {
-        let threshold = ui
-            .add(Slider::new(&mut r.roulette_threshold, panel::ROULETTE_THRESHOLD).logarithmic(true).text("threshold"))
-            .on_hover_text("Transmittance below which termination acts");
+        let tip = "Transmittance below which termination acts (0: never)";
+        let threshold =
+            log_slider_ui(ui, &mut r.roulette_threshold, "threshold", &panel::ROULETTE_THRESHOLD, loaded_threshold, tip);
         mark(ui, "render.roulette_threshold", threshold);
     }
     if r.termination == Termination::Roulette {
-        let d = ui
-            .add(Slider::new(&mut r.roulette_d, panel::ROULETTE_D).logarithmic(true).text("d"))
-            .on_hover_text("Survive with probability 1/d and multiply the transmittance by d");
+        let tip = "Survive with probability 1/d and multiply the transmittance by d";
+        let d = log_slider_ui(ui, &mut r.roulette_d, "d", &panel::ROULETTE_D, NO_REFERENCE, tip);
         mark(ui, "render.roulette_d", d);
     }
 }

@@ -2,18 +2,21 @@
 //! transmittance estimator, and the majorant grid's resolution and scale.
 //!
 //! How it works: drawn by `integrator_ui` only while `render.integrator` is
-//! volpath. Max bounces is a logarithmic slider over the panel's range plus a
-//! number field that takes any count the renderer accepts (up to 1,000,000); the
-//! slider only clamps what is dragged, so a typed count beyond its end stays. The
+//! volpath. Max bounces is a logarithmic slider ([`log_slider_ui`], 0 at its
+//! left end) over the panel's range plus a number field that takes any count
+//! the renderer accepts (up to 1,000,000); the slider only clamps what is
+//! dragged, so a typed count beyond its end stays. The majorant cells and scale
+//! are logarithmic sliders too (each step a ratio). The
 //! estimator and the majorant controls appear only for a heterogeneous density:
 //! a homogeneous medium has closed-form transmittance on its shadow rays and one
 //! exact majorant. Each tooltip says what the setting costs and what it buys.
 
 use super::highlight::mark;
+use super::log_slider::{NO_REFERENCE, log_slider_ui};
 use super::widgets::choice_ui;
 use crate::limits::{self, panel};
 use crate::scene::{RenderSettings, TransmittanceEstimator};
-use egui::{DragValue, Slider, SliderClamping, Ui};
+use egui::{DragValue, Ui};
 
 const MAX_BOUNCES_TIP: &str = "Scattering events per path: 0 leaves emission and the background seen through \
     the medium, 1 is single scattering (the ray marcher's physics), and each further order adds the light \
@@ -35,21 +38,14 @@ const MAJORANT_SCALE_TIP: &str = "Multiplies every majorant (a teaching knob): t
 
 /// volpath's settings; `heterogeneous` when the density is not constant.
 pub fn volpath_ui(ui: &mut Ui, r: &mut RenderSettings, heterogeneous: bool) {
-    let bounces = ui
-        .add(
-            Slider::new(&mut r.max_bounces, panel::MAX_BOUNCES)
-                .logarithmic(true)
-                .clamping(SliderClamping::Edits)
-                .text("max bounces"),
-        )
-        .on_hover_text(MAX_BOUNCES_TIP);
+    let bounces = log_slider_ui(ui, &mut r.max_bounces, "max bounces", &panel::MAX_BOUNCES, NO_REFERENCE, MAX_BOUNCES_TIP);
     mark(ui, "render.max_bounces", bounces);
     ui.horizontal(|ui| {
         let l = ui.label("max bounces, typed");
         ui.add(DragValue::new(&mut r.max_bounces).range(limits::MAX_BOUNCES)).labelled_by(l.id).on_hover_text(format!(
             "Type any count from 0 to {}: the slider stops at {}. {MAX_BOUNCES_TIP}",
             limits::MAX_BOUNCES.end(),
-            panel::MAX_BOUNCES.end()
+            panel::MAX_BOUNCES.max
         ));
     });
     if !heterogeneous {
@@ -88,22 +84,16 @@ pub fn volpath_ui(ui: &mut Ui, r: &mut RenderSettings, heterogeneous: bool) {
     )
     .on_hover_text(ESTIMATOR_TIP);
     mark(ui, "render.transmittance", estimator);
-    let cells = ui
-        .add(
-            Slider::new(&mut r.majorant_res, panel::MAJORANT_RES)
-                .logarithmic(true)
-                .clamping(SliderClamping::Edits)
-                .text("majorant cells"),
-        )
-        .on_hover_text(MAJORANT_RES_TIP);
+    let cells =
+        log_slider_ui(ui, &mut r.majorant_res, "majorant cells", &panel::MAJORANT_RES, NO_REFERENCE, MAJORANT_RES_TIP);
     mark(ui, "render.majorant_res", cells);
-    let scale = ui
-        .add(
-            Slider::new(&mut r.majorant_scale, panel::MAJORANT_SCALE)
-                .logarithmic(true)
-                .clamping(SliderClamping::Edits)
-                .text("majorant scale"),
-        )
-        .on_hover_text(MAJORANT_SCALE_TIP);
+    let scale = log_slider_ui(
+        ui,
+        &mut r.majorant_scale,
+        "majorant scale",
+        &panel::MAJORANT_SCALE,
+        NO_REFERENCE,
+        MAJORANT_SCALE_TIP,
+    );
     mark(ui, "render.majorant_scale", scale);
 }

@@ -17,6 +17,7 @@ mod viewer;
 mod viewer_gpu;
 mod viewer_lessons;
 mod viewer_sampler;
+mod viewer_sliders;
 mod viewer_vdb;
 mod viewer_volpath;
 mod window;
