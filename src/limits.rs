@@ -142,9 +142,10 @@ pub mod panel {
         }
     }
 
-    /// Three decades around the loaded value: 24 px of drag on egui's 100 px
-    /// slider (86 px of travel) is then at most 0.84 decade (x6.9), where the
-    /// eight decades of a 0..100 slider made it x200. Typing reaches the rest.
+    /// Three decades around the loaded value: 24 points of drag on egui's
+    /// 100-point slider (84 points of travel between the handle's end
+    /// positions) are then 0.86 decade (x7.2), where the eight decades of the
+    /// old 0..100 slider made them x200. Typing reaches the rest.
     const DECADES_SHOWN: f64 = 3.0;
 
     /// sigma_a and sigma_s (grey and per channel), the density and the density

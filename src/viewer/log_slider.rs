@@ -340,7 +340,7 @@ mod tests {
     fn the_aimed_value_is_round_and_near() {
         let r = LogRange::fitted(&REACH, 4.0);
         let p = r.position_of(3.1416);
-        let v = r.aimed(p, 0.5 / 86.0);
+        let v = r.aimed(p, 0.5 / 84.0);
         assert!((v / 3.1416 - 1.0).abs() < 0.05, "{v}");
         assert!(format!("{v}").len() <= 4, "a round number: {v}");
         // Integer controls round to whole numbers.

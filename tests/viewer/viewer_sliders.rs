@@ -5,8 +5,8 @@
 //! rails fitted around the loaded scene's values.
 //!
 //! The bound on a drag: the rail shows three decades over its travel (egui's
-//! slider width less a handle radius at either end, 86 points at the default
-//! style), so 24 points multiply the value by 1000^(24 / travel), x6.9; the
+//! slider width less a handle radius at either end, 84 points at the default
+//! style), so 24 points multiply the value by 1000^(24 / travel), x7.2; the
 //! test allows up to one decade (x10), where the old slider, eight decades over
 //! the same travel, moved it x200. With Shift the drag moves a tenth as far
 //! along the rail: the logarithm of the ratio is a tenth of the full drag's.
@@ -14,7 +14,7 @@
 use crate::common;
 use egui::{Event, Modifiers, PointerButton, Pos2, Role, vec2};
 use egui_kittest::Harness;
-use egui_kittest::kittest::Queryable;
+use egui_kittest::kittest::{NodeT, Queryable};
 use volscope::scene::Rgb;
 use volscope::viewer::ViewerApp;
 
@@ -72,6 +72,7 @@ fn a_24_point_drag_on_sigma_s_changes_it_by_at_most_a_decade() {
     assert!((pressed / 10f64.sqrt() - 1.0).abs() < 0.05, "the press at the middle gave {pressed}");
     let ratio = pressed / dragged;
     let expected = 1000f64.powf(f64::from(DRAG_PX / travel_px));
+    eprintln!("24 points of drag on a {travel_px}-point travel: sigma_s {pressed} -> {dragged}, x{ratio:.3}");
     assert!(ratio <= 10.0, "24 points took sigma_s from {pressed} to {dragged}: x{ratio:.2}, over a decade");
     // Half a point of rounding (the roundest value near the pointer) either end.
     let slack = 1000f64.powf(f64::from(1.0 / travel_px)) * 1.001;
@@ -91,6 +92,7 @@ fn with_shift_held_the_same_drag_moves_a_tenth_as_far() {
     let full = 1000f64.powf(f64::from(DRAG_PX / travel_px));
     assert!(ratio > 1.0, "the fine drag moved sigma_s: {pressed} to {dragged}");
     let tenth = ratio.ln() / full.ln();
+    eprintln!("24 points of Shift drag: sigma_s {pressed} -> {dragged}, x{ratio:.4} ({tenth:.3} of x{full:.3} in log)");
     assert!((0.07..=0.13).contains(&tenth), "x{ratio:.4} with Shift is {tenth:.3} of a full drag's x{full:.3} in log");
 }
 
