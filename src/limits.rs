@@ -180,7 +180,8 @@ pub mod panel {
     /// Termination threshold: a transmittance, but one whose useful values
     /// span decades (the default 0.001, lesson 7's 0.1), so logarithmic, with
     /// 0 (never terminate) at the left end.
-    pub const ROULETTE_THRESHOLD: LogRail = LogRail { min_positive: 1e-4, max: 1.0, zero: true, decades: DECADES_SHOWN };
+    pub const ROULETTE_THRESHOLD: LogRail =
+        LogRail { min_positive: 1e-4, max: 1.0, zero: true, decades: DECADES_SHOWN };
     /// Roulette d.
     pub const ROULETTE_D: LogRail = LogRail { min_positive: 1.0, max: 100.0, zero: false, decades: f64::INFINITY };
     /// Kelvin per grid unit of blackbody emission (T = (value - offset) * scale).
@@ -203,7 +204,8 @@ pub mod panel {
     /// Majorant scale slider.
     pub const MAJORANT_SCALE: LogRail = LogRail { min_positive: 1.0, max: 100.0, zero: false, decades: f64::INFINITY };
     /// Gain of the difference view.
-    pub const DIFFERENCE_GAIN: LogRail = LogRail { min_positive: 1.0, max: 1000.0, zero: false, decades: f64::INFINITY };
+    pub const DIFFERENCE_GAIN: LogRail =
+        LogRail { min_positive: 1.0, max: 1000.0, zero: false, decades: f64::INFINITY };
 }
 
 #[cfg(test)]

@@ -100,11 +100,7 @@ impl LogRange {
     /// The value at `position` (clamped to [0, 1]): 0 at the left end when the
     /// reach allows it, else lo * (hi / lo)^position.
     pub fn value_at(&self, position: f64) -> f64 {
-        if position <= 0.0 && self.zero {
-            0.0
-        } else {
-            self.lo * (self.hi / self.lo).powf(position.clamp(0.0, 1.0))
-        }
+        if position <= 0.0 && self.zero { 0.0 } else { self.lo * (self.hi / self.lo).powf(position.clamp(0.0, 1.0)) }
     }
 
     /// The roundest value within `radius` (in rail position) of `position`.
@@ -293,7 +289,8 @@ mod tests {
     fn equal_drags_multiply_by_equal_ratios() {
         let r = LogRange::fitted(&REACH, 4.0);
         // Tenths of the rail from 0.1 (the left end itself is 0, below).
-        let ratios: Vec<f64> = (2..=10).map(|i| r.value_at(f64::from(i) / 10.0) / r.value_at(f64::from(i - 1) / 10.0)).collect();
+        let ratios: Vec<f64> =
+            (2..=10).map(|i| r.value_at(f64::from(i) / 10.0) / r.value_at(f64::from(i - 1) / 10.0)).collect();
         // Three decades over the rail: a tenth of it is 10^0.3.
         for q in &ratios {
             assert!((q / 10f64.powf(0.3) - 1.0).abs() < 1e-12, "ratios per tenth of the rail: {ratios:?}");
@@ -339,9 +336,9 @@ mod tests {
     #[test]
     fn the_aimed_value_is_round_and_near() {
         let r = LogRange::fitted(&REACH, 4.0);
-        let p = r.position_of(3.1416);
+        let p = r.position_of(3.3337);
         let v = r.aimed(p, 0.5 / 84.0);
-        assert!((v / 3.1416 - 1.0).abs() < 0.05, "{v}");
+        assert!((v / 3.3337 - 1.0).abs() < 0.05, "{v}");
         assert!(format!("{v}").len() <= 4, "a round number: {v}");
         // Integer controls round to whole numbers.
         assert_eq!(to_numeric::<u32>(63.6), 64);

@@ -31,11 +31,20 @@ fn or_else(v: f64, fallback: f64) -> f64 {
 /// A coefficient on logarithmic sliders, grey or one per channel, their rails
 /// fitted around `loaded` (the loaded scene's value of it), or around `scale`
 /// where that is 0.
-fn coefficient_ui(ui: &mut Ui, label: &str, v: &mut Rgb, loaded: &Rgb, scale: f64, rgb: &mut bool, tip: &str) -> egui::Response {
+fn coefficient_ui(
+    ui: &mut Ui,
+    label: &str,
+    v: &mut Rgb,
+    loaded: &Rgb,
+    scale: f64,
+    rgb: &mut bool,
+    tip: &str,
+) -> egui::Response {
     let grey_ref = or_else(loaded.max_channel(), scale);
     let mut row = ui.horizontal(|ui| {
         let mut grey = v.0[0];
-        let head = if *rgb { ui.label(label) } else { log_slider_ui(ui, &mut grey, label, &panel::VALUE, grey_ref, tip) };
+        let head =
+            if *rgb { ui.label(label) } else { log_slider_ui(ui, &mut grey, label, &panel::VALUE, grey_ref, tip) };
         if !*rgb && head.changed() {
             *v = Rgb::grey(grey);
         }
@@ -108,7 +117,8 @@ pub fn medium_ui(
             let scale = log_slider_ui(ui, &mut n.scale, "density scale", &panel::VALUE, loaded_scale, tip);
             mark(ui, "medium.density.scale", scale);
             let tip = "Spatial frequency of the first octave, cycles per scene unit";
-            let frequency = log_slider_ui(ui, &mut n.frequency, "frequency", &panel::NOISE_FREQUENCY, NO_REFERENCE, tip);
+            let frequency =
+                log_slider_ui(ui, &mut n.frequency, "frequency", &panel::NOISE_FREQUENCY, NO_REFERENCE, tip);
             mark(ui, "medium.density.frequency", frequency);
             // Linear from here: a count of octaves, ratios and offsets over short
             // ranges, and radii that are fractions of the volume's.

@@ -143,8 +143,14 @@ fn termination_ui(ui: &mut Ui, r: &mut RenderSettings, loaded_threshold: f64) {
     mark(ui, "render.termination", termination);
     if r.termination != Termination::None {
         let tip = "Transmittance below which termination acts (0: never)";
-        let threshold =
-            log_slider_ui(ui, &mut r.roulette_threshold, "threshold", &panel::ROULETTE_THRESHOLD, loaded_threshold, tip);
+        let threshold = log_slider_ui(
+            ui,
+            &mut r.roulette_threshold,
+            "threshold",
+            &panel::ROULETTE_THRESHOLD,
+            loaded_threshold,
+            tip,
+        );
         mark(ui, "render.roulette_threshold", threshold);
     }
     if r.termination == Termination::Roulette {

@@ -38,7 +38,8 @@ const MAJORANT_SCALE_TIP: &str = "Multiplies every majorant (a teaching knob): t
 
 /// volpath's settings; `heterogeneous` when the density is not constant.
 pub fn volpath_ui(ui: &mut Ui, r: &mut RenderSettings, heterogeneous: bool) {
-    let bounces = log_slider_ui(ui, &mut r.max_bounces, "max bounces", &panel::MAX_BOUNCES, NO_REFERENCE, MAX_BOUNCES_TIP);
+    let bounces =
+        log_slider_ui(ui, &mut r.max_bounces, "max bounces", &panel::MAX_BOUNCES, NO_REFERENCE, MAX_BOUNCES_TIP);
     mark(ui, "render.max_bounces", bounces);
     ui.horizontal(|ui| {
         let l = ui.label("max bounces, typed");

@@ -139,7 +139,12 @@ fn the_rails_fit_the_loaded_scene_and_stay_put_while_dragged() {
     // value would now end at 10^4).
     let (rect, _) = rail(&h, "sigma_s");
     let right = rect.right_center() - vec2(2.0, 0.0);
-    let button = |pos, pressed| Event::PointerButton { pos, button: PointerButton::Primary, pressed, modifiers: Modifiers::NONE };
+    let button = |pos, pressed| Event::PointerButton {
+        pos,
+        button: PointerButton::Primary,
+        pressed,
+        modifiers: Modifiers::NONE,
+    };
     h.event(Event::PointerMoved(rect.center()));
     h.event(button(rect.center(), true));
     h.step();
