@@ -96,24 +96,24 @@ fn with_shift_held_the_same_drag_moves_a_tenth_as_far() {
     assert!((0.07..=0.13).contains(&tenth), "x{ratio:.4} with Shift is {tenth:.3} of a full drag's x{full:.3} in log");
 }
 
+/// Clicks the number box of the slider `label`, types `text` and presses Enter.
+fn type_into(h: &mut Harness<'static, ViewerApp>, label: &str, text: &str) {
+    h.get_by_role_and_label(Role::SpinButton, label).click();
+    h.run_steps(3);
+    // The click selected the box's text: typing replaces it.
+    h.event(Event::Text(text.into()));
+    h.run_steps(2);
+    h.key_press(egui::Key::Enter);
+    h.run_steps(3);
+}
+
 #[test]
 fn a_typed_value_is_set_exactly() {
     let mut h = ms_cloud();
-    h.get_by_role_and_label(Role::SpinButton, "sigma_s").click();
-    h.run_steps(3);
-    // The click selected the box's text: typing replaces it.
-    h.event(Event::Text("0.37".into()));
-    h.run_steps(2);
-    h.key_press(egui::Key::Enter);
-    h.run_steps(3);
+    type_into(&mut h, "sigma_s", "0.37");
     assert_eq!(h.state().scene().medium.sigma_s, Rgb::grey(0.37));
     // Beyond the rail (0.1 to 100 for ms_cloud), within what may be typed.
-    h.get_by_role_and_label(Role::SpinButton, "sigma_s").click();
-    h.run_steps(3);
-    h.event(Event::Text("2500".into()));
-    h.run_steps(2);
-    h.key_press(egui::Key::Enter);
-    h.run_steps(3);
+    type_into(&mut h, "sigma_s", "2500");
     assert_eq!(h.state().scene().medium.sigma_s, Rgb::grey(2500.0));
 }
 
