@@ -17,6 +17,7 @@ mod integrator_ui;
 mod lessons_ui;
 mod light_ui;
 pub mod link;
+mod log_slider;
 pub mod measure;
 mod medium_ui;
 pub mod messages;

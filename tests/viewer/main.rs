@@ -18,6 +18,7 @@ mod viewer_files;
 mod viewer_gpu;
 mod viewer_lessons;
 mod viewer_sampler;
+mod viewer_sliders;
 mod viewer_vdb;
 mod viewer_volpath;
 mod window;
