@@ -31,6 +31,7 @@ pub const LESSON: Lesson = Lesson {
     controls: &["medium.sigma_a", "medium.sigma_s"],
     compare: None,
     plots: no_plots,
+    figure_pair: None,
 };
 
 /// The probed pixel over the background against e^(−σ_t d); passes within 1 %.

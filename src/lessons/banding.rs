@@ -57,6 +57,7 @@ pub const LESSON: Lesson = Lesson {
         b: &["render.jitter=true"],
     }),
     plots: no_plots,
+    figure_pair: None,
 };
 
 /// The mean absolute second difference of the centre row of `image` minus

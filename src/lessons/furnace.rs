@@ -11,7 +11,7 @@
 //! double.
 
 use super::{
-    CheckInput, CheckResult, Lesson, mean_and_standard_error, mean_over, no_plots, render_with, volume_pixels,
+    AbCompare, CheckInput, CheckResult, FigurePair, Lesson, mean_and_standard_error, mean_over, no_plots, render_with, volume_pixels,
 };
 use crate::scene::IntegratorKind;
 
@@ -46,6 +46,19 @@ pub const LESSON: Lesson = Lesson {
     controls: &["render.max_bounces", "medium.sigma_s", "medium.sigma_a", "background"],
     compare: None,
     plots: no_plots,
+    figure_pair: Some(FigurePair {
+        name: "bounces",
+        caption: "the bright cloud of `ms_cloud` (albedo 0.9975, g 0.8) with one bounce, single scattering alone, \
+                  against 64: the light that the furnace's flat grey shows was kept is what the one-bounce cloud \
+                  lacks",
+        preset: "ms_cloud",
+        sides: AbCompare {
+            a_label: "1 bounce",
+            a: &["render.max_bounces=1"],
+            b_label: "64 bounces",
+            b: &["render.max_bounces=64"],
+        },
+    }),
 };
 
 /// The running mean is 1 within 3 standard errors; reports one bounce's loss.

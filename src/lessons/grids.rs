@@ -46,6 +46,7 @@ pub const LESSON: Lesson = Lesson {
         b: &["render.skip_empty=true"],
     }),
     plots: no_plots,
+    figure_pair: None,
 };
 
 /// The trilinear blend of the eight voxels around index point `g`, by the

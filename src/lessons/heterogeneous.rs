@@ -57,6 +57,7 @@ pub const LESSON: Lesson = Lesson {
     ],
     compare: None,
     plots: no_plots,
+    figure_pair: None,
 };
 
 /// The scene as it is against no bakes; passes within [`BAKE_TOLERANCE`].

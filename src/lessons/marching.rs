@@ -38,6 +38,7 @@ pub const LESSON: Lesson = Lesson {
         b: &["render.march=backward"],
     }),
     plots: no_plots,
+    figure_pair: None,
 };
 
 /// The largest relative difference of a forward and a backward render; passes at <= 1e-5.

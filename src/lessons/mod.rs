@@ -6,7 +6,8 @@
 //! How it works: a [`Lesson`] names its scene (a preset plus `--set`-style
 //! overrides, parsed as the CLI does), where to pin the ray probe, its text and
 //! "what to try" list, the controls it introduces, an optional A/B comparison,
-//! its figures ([`plots`]) and a check. A [`LessonSession`] ([`session`]) is
+//! its figures ([`plots`]), an optional pair of pictures for slides from
+//! another scene ([`FigurePair`]) and a check. A [`LessonSession`] ([`session`]) is
 //! one open lesson in the viewer: once the latest job has a full-resolution
 //! image (and again for each new probe, or as the frames double for a check
 //! that reads them) it hands the check a [`CheckInput`] (the scene being
@@ -41,7 +42,7 @@ pub use checks::{
     volume_pixels,
 };
 pub use plots::{LessonPlot, phase_polar_plot, probe_plot};
-pub use session::{AbStep, LessonError, LessonSession, OnScreen, Opening, SplitState};
+pub use session::{AbProgress, AbStep, LessonError, LessonSession, OnScreen, Opening, SplitState};
 
 use crate::output::RgbImage;
 use crate::probe::Probe;
@@ -139,6 +140,9 @@ pub struct Lesson {
     pub controls: &'static [&'static str],
     /// A split-screen comparison of two settings, when the lesson makes one.
     pub compare: Option<AbCompare>,
+    /// Two pictures of another scene that `--figures` writes side by side,
+    /// when the lesson's own scene cannot show its point in a still image.
+    pub figure_pair: Option<FigurePair>,
     /// The lesson's own figures of its scene (the phase function's polar plot),
     /// beyond the probe plot every lesson with a probe has.
     pub plots: fn(&RenderScene) -> Vec<LessonPlot>,
@@ -156,6 +160,22 @@ pub struct AbCompare {
     pub b_label: &'static str,
     /// B's overrides.
     pub b: &'static [&'static str],
+}
+
+/// Two settings of one preset, rendered by `--figures` side by side (A left,
+/// B right): the picture that teaches a lesson whose own scene is, by design,
+/// no picture (the white furnace is flat grey where it is right).
+#[derive(Clone, Copy, Debug)]
+pub struct FigurePair {
+    /// Names the files: `lesson_NN_<name>.png` (the pair), `_<name>_a.png`
+    /// and `_<name>_b.png` (each side); letters, digits and `_`.
+    pub name: &'static str,
+    /// What the pair shows, in a sentence (its caption).
+    pub caption: &'static str,
+    /// The embedded preset both sides start from.
+    pub preset: &'static str,
+    /// The two settings, each as overrides of the preset.
+    pub sides: AbCompare,
 }
 
 /// A lesson without figures of its own.

@@ -48,6 +48,7 @@ pub const LESSON: Lesson = Lesson {
         b: &["medium.g=0.8"],
     }),
     plots,
+    figure_pair: None,
 };
 
 /// The polar plot of the scene's phase function.

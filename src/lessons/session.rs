@@ -22,8 +22,11 @@
 //!   hands over that image as the compare reference with B's scene
 //!   ([`AbStep::ShowB`]); it gives up with a message ([`AbStep::Failed`]) when
 //!   the scene is edited away from A (what renders: exposure and tone map do
-//!   not count) or A cannot be rendered. [`LessonSession::split_state`] says
-//!   where it stands, for the Lessons panel.
+//!   not count) or A cannot be rendered. Each step it also notes how far A
+//!   has got ([`AbProgress`]: its full-resolution frames, or its preview), and
+//!   once B shows, how many frames A was stored with.
+//!   [`LessonSession::split_state`] says where it stands, for the Lessons panel
+//!   and the labels on the image.
 
 use super::{CheckInput, CheckResult, Lesson, all};
 use crate::SceneSource;
@@ -124,15 +127,39 @@ pub enum AbStep {
     Failed(String),
 }
 
+/// How far A has got while a split screen waits for it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct AbProgress {
+    /// Full-resolution frames of A on screen (0 while the image is an older
+    /// job's or A's preview).
+    pub frames: u32,
+    /// The frames A is stored at: [`AB_FRAMES`], or the sample limit when lower.
+    pub target: u32,
+    /// A's reduced-resolution preview is on screen (its first image).
+    pub preview: bool,
+}
+
 /// Where the open lesson's split screen stands.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SplitState {
     /// Not shown.
     Off,
-    /// A is rendering; B follows.
-    RenderingA,
-    /// A on the left, B on the right.
-    On,
+    /// A is rendering, this far; B follows.
+    RenderingA(AbProgress),
+    /// A on the left, stored at `a_frames` frames; B on the right.
+    On {
+        /// The frames of A's stored image.
+        a_frames: u32,
+    },
+}
+
+/// A split screen waiting for A.
+#[derive(Debug)]
+struct PendingAb {
+    /// A's scene.
+    scene: Scene,
+    /// How far its render has got.
+    progress: AbProgress,
 }
 
 /// A check running on a thread of its own.
@@ -159,8 +186,10 @@ pub struct LessonSession {
     checked_for: Option<CheckKey>,
     /// The check running on its thread, if one is.
     pending: Option<PendingCheck>,
-    /// A's scene while a split screen waits for A to render.
-    ab: Option<Scene>,
+    /// A split screen waiting for A to render.
+    ab: Option<PendingAb>,
+    /// The frames A was stored with, once the split screen shows B.
+    shown_ab: Option<u32>,
 }
 
 impl LessonSession {
@@ -203,6 +232,7 @@ impl LessonSession {
         self.result = None;
         self.checked_for = None;
         self.ab = None;
+        self.shown_ab = None;
     }
 
     /// Takes the running check's result, if it has arrived.
@@ -267,9 +297,11 @@ impl LessonSession {
     pub fn start_ab(&mut self, edited: &Scene) -> AbStep {
         let Some(ab) = self.lesson().and_then(|l| l.compare) else { return AbStep::Wait };
         let a: Vec<String> = ab.a.iter().map(|s| s.to_string()).collect();
+        self.shown_ab = None;
         match apply_overrides(edited, &a) {
             Ok(scene) => {
-                self.ab = Some(scene.clone());
+                let progress = AbProgress { frames: 0, target: AB_FRAMES, preview: false };
+                self.ab = Some(PendingAb { scene: scene.clone(), progress });
                 AbStep::RenderA(scene)
             }
             Err(e) => AbStep::Failed(format!("split screen: {e}")),
@@ -280,13 +312,16 @@ impl LessonSession {
     /// being edited and `shown` the image on screen: B once A has settled, a
     /// message when it is given up, else nothing.
     pub fn advance_ab(&mut self, edited: &Scene, shown: &OnScreen<'_>) -> AbStep {
-        let Some(pending) = &self.ab else { return AbStep::Wait };
+        if self.ab.is_none() {
+            return AbStep::Wait;
+        }
         let Some(ab) = self.lesson().and_then(|l| l.compare) else {
             self.ab = None;
             return AbStep::Wait;
         };
+        let Some(pending) = &mut self.ab else { return AbStep::Wait };
         // Display settings (exposure, tone map) send no job: compare what renders.
-        let a = pending.render_part();
+        let a = pending.scene.render_part();
         if edited.render_part() != a {
             self.ab = None;
             return AbStep::Failed("Split screen cancelled: the scene changed while A was rendering".into());
@@ -295,12 +330,18 @@ impl LessonSession {
             self.ab = None;
             return AbStep::Failed(format!("Split screen cancelled: A could not be rendered: {e}"));
         }
-        let settled = shown.scene.is_some_and(|s| s.scene.render_part() == a)
-            && shown.generation == shown.latest_generation
-            && !shown.preview
-            && shown.frames >= AB_FRAMES.min(shown.max_frames);
+        let is_a =
+            shown.scene.is_some_and(|s| s.scene.render_part() == a) && shown.generation == shown.latest_generation;
+        let target = AB_FRAMES.min(shown.max_frames);
+        pending.progress = AbProgress {
+            frames: if is_a && !shown.preview { shown.frames } else { 0 },
+            target,
+            preview: is_a && shown.preview,
+        };
+        let settled = is_a && !shown.preview && shown.frames >= target;
         let Some(reference) = shown.mean.cloned().filter(|_| settled) else { return AbStep::Wait };
         self.ab = None;
+        self.shown_ab = Some(shown.frames);
         let b: Vec<String> = ab.b.iter().map(|s| s.to_string()).collect();
         match apply_overrides(edited, &b) {
             Ok(b) => AbStep::ShowB {
@@ -313,17 +354,18 @@ impl LessonSession {
         }
     }
 
-    /// Gives up a split screen waiting for A.
+    /// Gives up a split screen waiting for A, or forgets the one shown.
     pub fn cancel_ab(&mut self) {
         self.ab = None;
+        self.shown_ab = None;
     }
 
     /// Where the split screen stands, `split_shown` when the viewer shows the
-    /// split compare mode.
+    /// split compare mode (on only for the split screen this session made).
     pub fn split_state(&self, split_shown: bool) -> SplitState {
-        match (&self.ab, split_shown) {
-            (Some(_), _) => SplitState::RenderingA,
-            (None, true) => SplitState::On,
+        match (&self.ab, self.shown_ab.filter(|_| split_shown)) {
+            (Some(p), _) => SplitState::RenderingA(p.progress),
+            (None, Some(a_frames)) => SplitState::On { a_frames },
             _ => SplitState::Off,
         }
     }
@@ -375,15 +417,21 @@ mod tests {
         let scene = s.open(banding(), (16, 16)).unwrap().scene;
         let AbStep::RenderA(a) = s.start_ab(&scene) else { panic!("no A") };
         assert!(!a.render.jitter);
-        assert_eq!(s.split_state(false), SplitState::RenderingA);
+        let progress = |frames, preview| SplitState::RenderingA(AbProgress { frames, target: AB_FRAMES, preview });
+        assert_eq!(s.split_state(false), progress(0, false));
         let built = Arc::new(RenderScene::build(&a, &AssetSource::Embedded).unwrap());
         let mean = Arc::new(crate::backend::cpu::render_image(built.clone(), 16, 16, 1));
-        let mut shown = OnScreen { frames: 4, ..latest(&built, &mean) };
+        let mut shown = OnScreen { frames: 1, preview: true, ..latest(&built, &mean) };
+        assert!(matches!(s.advance_ab(&a, &shown), AbStep::Wait), "A's preview is not stored");
+        assert_eq!(s.split_state(false), progress(0, true), "A's preview shows");
+        shown = OnScreen { frames: 4, ..latest(&built, &mean) };
         assert!(matches!(s.advance_ab(&a, &shown), AbStep::Wait), "A has too few frames");
+        assert_eq!(s.split_state(false), progress(4, false), "A's frames are counted");
         shown.frames = AB_FRAMES;
         let AbStep::ShowB { b, reference_label, .. } = s.advance_ab(&a, &shown) else { panic!("no B") };
         assert!(b.render.jitter && reference_label.contains("16 spp"), "{reference_label}");
-        assert_eq!(s.split_state(true), SplitState::On);
+        assert_eq!(s.split_state(true), SplitState::On { a_frames: AB_FRAMES });
+        assert_eq!(s.split_state(false), SplitState::Off, "the compare mode was turned off");
         let AbStep::RenderA(a) = s.start_ab(&scene) else { panic!("no A") };
         let mut edited = a.clone();
         edited.render.steps += 1;

@@ -62,6 +62,7 @@ pub const LESSON: Lesson = Lesson {
     controls: &["render.integrator", "render.transmittance", "render.majorant_scale", "render.max_bounces"],
     compare: None,
     plots: no_plots,
+    figure_pair: None,
 };
 
 /// The shadow rays of the check: from the middle of the chords of pixels spread

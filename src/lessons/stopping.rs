@@ -65,6 +65,7 @@ pub const LESSON: Lesson = Lesson {
         b: &["render.termination=roulette"],
     }),
     plots: no_plots,
+    figure_pair: None,
 };
 
 /// Cut-off's and roulette's paired biases against no termination.

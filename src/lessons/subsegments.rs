@@ -57,6 +57,7 @@ pub const LESSON: Lesson = Lesson {
         b: &["render.quadrature=energy_conserving"],
     }),
     plots: no_plots,
+    figure_pair: None,
 };
 
 /// The Riemann and energy-conserving errors at the scene's steps; passes when

@@ -48,6 +48,7 @@ pub const LESSON: Lesson = Lesson {
     controls: &["render.steps", "render.jitter", "render.sampler", "convergence"],
     compare: None,
     plots: no_plots,
+    figure_pair: None,
 };
 
 /// Error and time per rung; passes when the error falls rung by rung.

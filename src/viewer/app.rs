@@ -60,6 +60,8 @@ pub struct ViewerApp {
     highlighted: Vec<&'static str>,
     /// The welcome window is shown.
     welcome: bool,
+    /// Where the image was drawn in the last frame, for overlays.
+    image_rect: Option<egui::Rect>,
 }
 
 fn display_of(scene: &Scene, compare: &CompareState) -> DisplaySettings {
@@ -100,9 +102,10 @@ impl ViewerApp {
             ui_ms: 0.0,
             measure: o.measure_changes.map(Measure::new),
             lessons: LessonSession::default(),
-            lessons_view: LessonsView { shown: show_lessons || lesson.is_some(), show_all: false },
+            lessons_view: LessonsView { shown: show_lessons || lesson.is_some(), ..Default::default() },
             highlighted: Vec::new(),
             welcome: o.welcome,
+            image_rect: None,
         };
         if let Some(n) = lesson {
             match crate::lessons::all().iter().position(|l| l.number == n) {
@@ -351,8 +354,10 @@ impl eframe::App for ViewerApp {
         self.lessons_panel_ui(ui);
         let texture = self.texture_id();
         let placeholder = self.shown.snapshot.error.clone().unwrap_or_else(|| "Rendering...".into());
-        egui::CentralPanel::default()
-            .show(ui, |ui| image_ui(ui, texture, &placeholder, &self.output, &mut self.edit.scene, &mut self.probe));
+        self.image_rect = egui::CentralPanel::default()
+            .show(ui, |ui| image_ui(ui, texture, &placeholder, &self.output, &mut self.edit.scene, &mut self.probe))
+            .inner;
+        self.split_labels_ui(&ctx);
 
         let measuring_drag = self.measure.as_ref().is_some_and(Measure::holds_pointer);
         let pointer_down = ui.input(|i| i.pointer.any_down()) || measuring_drag;

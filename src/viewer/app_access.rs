@@ -108,4 +108,22 @@ impl ViewerApp {
     pub fn lesson_check(&self) -> Option<&crate::lessons::CheckResult> {
         self.lessons.result()
     }
+
+    /// Where the image was drawn in the last frame (`None` while the
+    /// placeholder shows).
+    pub fn image_rect(&self) -> Option<egui::Rect> {
+        self.image_rect
+    }
+
+    /// Where the Lessons panel was drawn in the last frame (`None` while hidden).
+    pub fn lessons_panel_rect(&self) -> Option<egui::Rect> {
+        self.lessons_view.panel_rect
+    }
+
+    /// The open lesson's framed controls that `ctx`'s last frame drew, each
+    /// with the screen rectangle of its frame (`ctx`: the app's context, the
+    /// harness' in tests).
+    pub fn framed_control_rects(ctx: &egui::Context) -> Vec<(&'static str, egui::Rect)> {
+        super::super::highlight::drawn_highlight_rects(ctx)
+    }
 }

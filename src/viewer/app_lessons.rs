@@ -11,8 +11,11 @@
 //! the probe), the split screen to start or end; then it takes the split
 //! screen a step on. An [`AbStep`] is carried out by [`ViewerApp::apply_ab`]:
 //! the scene edited, the compare reference stored or dropped, a notice.
+//! [`ViewerApp::split_labels_ui`], called once the image is drawn, labels its
+//! halves and shows the split screen's progress on it.
 
 use super::super::lessons_ui::{LessonsAction, lessons_toggle_ui, lessons_ui};
+use super::super::split_overlay_ui::{SplitView, split_overlay_ui};
 use super::super::state::{Notice, OutputSettings, ProbeState, Shown};
 use super::super::welcome_ui::{WelcomeChoice, welcome_ui};
 use super::ViewerApp;
@@ -62,10 +65,31 @@ impl ViewerApp {
         }
     }
 
+    /// Where the open lesson's split screen stands, with the frames and frame
+    /// time of the image on screen (a preview counts no frames).
+    fn split_view(&self) -> SplitView {
+        let snap = &self.shown.snapshot;
+        SplitView {
+            state: self.lessons.split_state(self.compare.mode == CompareMode::Split),
+            frame_ms: snap.frame_ms,
+            frames: if snap.preview { 0 } else { snap.frames },
+        }
+    }
+
+    /// The split screen's labels and progress over the image drawn this frame,
+    /// while the open lesson's split screen renders A or shows A and B.
+    pub(super) fn split_labels_ui(&self, ctx: &egui::Context) {
+        let ab = self.lessons.lesson().and_then(|l| l.compare);
+        if let (Some(image), Some(ab)) = (self.image_rect, ab) {
+            split_overlay_ui(ctx, image, &ab, &self.split_view());
+        }
+    }
+
     /// The Lessons panel, docked right of the image while shown, and what its
     /// clicks do; then the split screen's next step.
     pub(super) fn lessons_panel_ui(&mut self, ui: &mut Ui) {
         let mut action = LessonsAction::default();
+        self.lessons_view.panel_rect = None;
         if !self.lessons_view.shown {
             // Hidden, the switch floats at the window's top right (over the probe
             // panel's header or the image's margin): a bar of its own would take
@@ -79,13 +103,14 @@ impl ViewerApp {
                 (Some(l), Some(scene)) => (l.plots)(scene),
                 _ => Vec::new(),
             };
-            let split = self.lessons.split_state(self.compare.mode == CompareMode::Split);
-            action = egui::Panel::right("lessons")
+            let split = self.split_view();
+            let panel = egui::Panel::right("lessons")
                 .resizable(true)
                 .default_size(300.0)
                 .min_size(220.0)
-                .show(ui, |ui| lessons_ui(ui, &self.lessons, split, &plots))
-                .inner;
+                .show(ui, |ui| lessons_ui(ui, &self.lessons, &split, &plots));
+            self.lessons_view.panel_rect = Some(panel.response.rect);
+            action = panel.inner;
         }
         if action.hide {
             self.lessons_view.shown = false;

@@ -7,7 +7,8 @@ use crate::scene::Scene;
 use egui::{Sense, Ui};
 
 /// Draws `texture` (or `placeholder` when there is none yet) and applies the
-/// camera and probe interactions to `scene` and `probe`.
+/// camera and probe interactions to `scene` and `probe`; returns where the
+/// image was drawn (`None` for the placeholder).
 pub fn image_ui(
     ui: &mut Ui,
     texture: Option<egui::TextureId>,
@@ -15,10 +16,10 @@ pub fn image_ui(
     out: &OutputSettings,
     scene: &mut Scene,
     probe: &mut ProbeState,
-) {
+) -> Option<egui::Rect> {
     let Some(id) = texture else {
         ui.centered_and_justified(|ui| ui.label(placeholder));
-        return;
+        return None;
     };
     let aspect = out.width as f32 / out.height as f32;
     let avail = ui.available_size();
@@ -64,4 +65,5 @@ pub fn image_ui(
             );
         ui.painter().circle_stroke(at, 5.0, egui::Stroke::new(1.5, egui::Color32::YELLOW));
     }
+    Some(resp.rect)
 }

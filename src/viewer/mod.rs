@@ -28,6 +28,7 @@ mod ray_march_ui;
 mod sampler_ui;
 mod scene_file_ui;
 pub mod screenshot;
+mod split_overlay_ui;
 pub mod state;
 mod status_ui;
 mod volpath_ui;

@@ -1,8 +1,10 @@
 //! `volscope lesson [N] --figures DIR` end to end: one run writes every lesson's
 //! figures, and every file the Markdown lists name exists and opens (PNG and
-//! EXR at the asked size, plots at their own, SVG documents with lines), each
-//! scene TOML in them parses; a second run without `--overwrite` is refused
-//! naming a file and changes nothing; bad values are refused with a message.
+//! EXR at the asked size, a figure pair twice as wide, plots at their own, SVG
+//! documents with lines), each scene TOML in them parses, and lesson 12's pair
+//! shows the cloud darker with one bounce than with many; a second run without
+//! `--overwrite` is refused naming a file and changes nothing; bad values are
+//! refused with a message.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -78,13 +80,48 @@ fn is_render(file: &str) -> bool {
     !digits.is_empty() && ["", "_a", "_b", "_ab"].contains(&tail)
 }
 
+/// The stems of every lesson's figure pair (`lesson_12_bounces`).
+fn pair_stems() -> Vec<String> {
+    let pairs = lessons::all().iter().filter_map(|l| l.figure_pair.map(|p| (l.number, p.name)));
+    pairs.map(|(n, name)| format!("{}_{name}", figures::lesson_stem(n))).collect()
+}
+
+/// The size a PNG or EXR `file` must have: a rendered image (a lesson's, or
+/// one side of a figure pair) the asked size, a pair two of them and a
+/// column, a plot its own.
+fn expected_size(file: &str) -> (u32, u32) {
+    let stem = file.trim_end_matches(".png").trim_end_matches(".exr");
+    let pairs = pair_stems();
+    if pairs.iter().any(|p| p == stem) {
+        (figures::pair_width_px(SIZE), SIZE)
+    } else if is_render(file) || pairs.iter().any(|p| [format!("{p}_a"), format!("{p}_b")].iter().any(|s| s == stem)) {
+        (SIZE, SIZE)
+    } else {
+        figures::PLOT_SIZE
+    }
+}
+
+/// The mean of the left and of the right image of the figure pair `path`
+/// (8-bit values, the white column left out).
+fn pair_halves_mean(path: &Path) -> (f64, f64) {
+    let img = image::open(path).unwrap().into_rgb8();
+    let mean = |xs: std::ops::Range<u32>| {
+        let n = f64::from(xs.len() as u32 * img.height() * 3);
+        let sum: u64 = xs.flat_map(|x| (0..img.height()).map(move |y| (x, y)))
+            .map(|(x, y)| img.get_pixel(x, y).0.iter().map(|&c| u64::from(c)).sum::<u64>())
+            .sum();
+        sum as f64 / n
+    };
+    (mean(0..SIZE), mean(img.width() - SIZE..img.width()))
+}
+
 /// Asserts `file` in `dir` exists and opens as what its extension says.
 fn check_file(dir: &Path, file: &str) {
     let path = dir.join(file);
     assert!(path.is_file(), "{file} is listed but missing");
     if file.ends_with(".png") || file.ends_with(".exr") {
         let img = image::open(&path).unwrap_or_else(|e| panic!("{file}: {e}"));
-        let want = if is_render(file) { (SIZE, SIZE) } else { figures::PLOT_SIZE };
+        let want = expected_size(file);
         assert_eq!((img.width(), img.height()), want, "{file}");
         if file.ends_with(".exr") {
             assert!(img.into_rgb32f().pixels().all(|p| p.0.iter().all(|c| c.is_finite())), "{file}: non-finite");
@@ -136,6 +173,15 @@ fn writes_every_lessons_figures_that_open_and_never_overwrites() {
         listed.push(list.clone());
         listed.extend(files);
     }
+    // Lesson 12's pair teaches what its flat furnace cannot: one bounce leaves
+    // the bright cloud darker than 64 do.
+    let pairs = pair_stems();
+    assert_eq!(pairs, ["lesson_12_bounces"], "lesson 12 has its pair");
+    assert!(listed.contains(&format!("{}.png", pairs[0])), "the pair is listed");
+    let (one, many) = pair_halves_mean(&dir.join(format!("{}.png", pairs[0])));
+    eprintln!("lesson 12's pair: mean {one:.1} with one bounce, {many:.1} with 64");
+    assert!(one < 0.9 * many, "one bounce {one:.1} should be darker than 64 bounces {many:.1}");
+
     // Nothing unlisted, no temporary files left behind.
     let mut on_disk: Vec<String> = snapshot(&dir).into_keys().collect();
     on_disk.sort();

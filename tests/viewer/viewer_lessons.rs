@@ -1,12 +1,15 @@
-//! The Lessons window driven headlessly through egui_kittest: the real
+//! The Lessons panel driven headlessly through egui_kittest: the real
 //! `ViewerApp` and its render worker (CPU rendering, no GPU or display needed).
 //! For every lesson: click the Lessons button, then the lesson's entry; check
 //! its scene was loaded, its probe pinned, its controls framed and the sections
 //! without them folded away; let it render until the live check has a result,
-//! and assert that it passes and is shown.
+//! and assert that it passes and is shown. At the window sizes of a laptop
+//! (1280x800, 1024x700), every lesson's panel lies beside the image and its
+//! framed controls, its text within its width, its check in the window; the
+//! split screen labels the image's halves and counts A's frames.
 
 use crate::common;
-use egui::Role;
+use egui::{Rect, Role};
 use egui_kittest::kittest::Queryable;
 use std::collections::BTreeSet;
 use std::time::Duration;
@@ -135,16 +138,61 @@ fn lesson_6_jitter_lowers_banding() {
     assert!(!r.jitter, "the lesson starts with the bands showing");
 }
 
+/// Clicks lesson 6's split-screen button (jitter off | jitter on).
+fn start_split(h: &mut H) {
+    h.get_by_label_contains("Split screen: jitter off | jitter on").click_accesskit();
+    h.step();
+}
+
+/// The labels of the nodes whose label contains `text` and which lie on the
+/// image, with their rectangles.
+fn on_image(h: &H, text: &'static str) -> Vec<(String, Rect)> {
+    let Some(image) = h.state().image_rect() else { return Vec::new() };
+    h.query_all_by_label_contains(text)
+        .filter(|n| image.contains_rect(n.rect()))
+        .map(|n| (n.accesskit_node().label().unwrap_or_default(), n.rect()))
+        .collect()
+}
+
+/// Steps until lesson 6's split screen has stored A and shows B; returns the
+/// progress lines A showed on the image meanwhile ("A: k/16 spp..."), in order.
+fn wait_for_b(h: &mut H) -> Vec<String> {
+    let mut progress: Vec<String> = Vec::new();
+    let start = std::time::Instant::now();
+    while !h.state().scene().render.jitter {
+        assert!(start.elapsed() < Duration::from_secs(120), "timed out waiting for A stored and B applied");
+        h.step();
+        for (text, _) in on_image(h, "/16 spp") {
+            if progress.last() != Some(&text) {
+                progress.push(text);
+            }
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    h.run_steps(2);
+    assert_eq!(h.state().compare_mode(), CompareMode::Split, "A on the left, B on the right");
+    progress
+}
+
 #[test]
 fn lesson_6_split_screen_shows_jitter_off_against_on() {
     let mut h = open_lesson(6);
-    h.get_by_label_contains("Split screen: jitter off | jitter on").click_accesskit();
-    h.step();
+    start_split(&mut h);
     assert!(!h.state().scene().render.jitter, "A first: jitter off");
-    common::wait_for(&mut h, "A stored and B applied", Duration::from_secs(120), |a| a.scene().render.jitter);
-    h.run_steps(2);
-    assert_eq!(h.state().compare_mode(), CompareMode::Split, "A on the left, B on the right");
+    let progress = wait_for_b(&mut h);
     assert!(h.state().notice().is_some_and(|n| n.text.contains("Split screen")), "{:?}", h.state().notice());
+    // While A rendered, the image counted its frames out of 16.
+    assert!(!progress.is_empty() && progress.iter().all(|p| p.starts_with("A: ")), "{progress:?}");
+    // Then each half is labelled over itself, and both halves' frames are counted.
+    let image = h.state().image_rect().expect("the image is drawn");
+    let label = |text| match on_image(&h, text).as_slice() {
+        [(_, r)] => *r,
+        other => panic!("{text:?} should be shown once on the image: {other:?}"),
+    };
+    let (a, b) = (label("A: jitter off"), label("B: jitter on"));
+    assert!(a.max.x <= image.center().x && b.min.x >= image.center().x, "A {a:?}, B {b:?} on {image:?}");
+    let both = on_image(&h, " spp | B: ");
+    assert!(both.len() == 1 && both[0].0.starts_with("A: 16 spp"), "{both:?}");
 }
 
 #[test]
@@ -231,13 +279,19 @@ fn a_screenshot_in_a_lesson_also_saves_the_probe_plot() {
     assert_eq!((img.width(), img.height()), (900, 600));
 }
 
+/// A harness of the viewer at `width` x `height` points on `preset`, with the
+/// welcome window when `welcome`.
+fn harness_at(preset: &str, width: f32, height: f32, welcome: bool) -> H {
+    let mut o = common::viewer_options(preset, SIZE);
+    o.welcome = welcome;
+    egui_kittest::Harness::builder()
+        .with_size(egui::vec2(width, height))
+        .build_eframe(move |cc| ViewerApp::new(cc, o.clone()))
+}
+
 #[test]
 fn the_welcome_offers_the_lessons_and_the_presets() {
-    let mut o = common::viewer_options("homogeneous_sphere", SIZE);
-    o.welcome = true;
-    let mut h = egui_kittest::Harness::builder()
-        .with_size(egui::vec2(1280.0, 860.0))
-        .build_eframe(move |cc| ViewerApp::new(cc, o.clone()));
+    let mut h = harness_at("homogeneous_sphere", 1280.0, 860.0, true);
     h.run_steps(2);
     assert!(h.query_by_label("Welcome to volscope").is_some(), "the welcome is shown");
     for (name, _) in volscope::presets::PRESETS {
@@ -252,11 +306,7 @@ fn the_welcome_offers_the_lessons_and_the_presets() {
 
 #[test]
 fn the_welcome_loads_a_chosen_preset() {
-    let mut o = common::viewer_options("homogeneous_sphere", SIZE);
-    o.welcome = true;
-    let mut h = egui_kittest::Harness::builder()
-        .with_size(egui::vec2(1280.0, 860.0))
-        .build_eframe(move |cc| ViewerApp::new(cc, o.clone()));
+    let mut h = harness_at("homogeneous_sphere", 1280.0, 860.0, true);
     h.run_steps(2);
     h.get_by_role_and_label(Role::Button, "white_furnace").click_accesskit();
     h.run_steps(2);
@@ -269,19 +319,15 @@ fn the_welcome_loads_a_chosen_preset() {
 #[test]
 fn the_split_screen_ignores_display_edits_turns_off_and_cancels_on_scene_edits() {
     let mut h = open_lesson(6);
-    h.get_by_label_contains("Split screen: jitter off | jitter on").click_accesskit();
-    h.step();
+    start_split(&mut h);
     // Exposure only changes the display: A's render goes on and B follows.
     h.state_mut().scene_mut().display.exposure = 1.0;
-    common::wait_for(&mut h, "A stored and B applied", Duration::from_secs(120), |a| a.scene().render.jitter);
-    h.run_steps(2);
-    assert_eq!(h.state().compare_mode(), CompareMode::Split);
+    wait_for_b(&mut h);
     h.get_by_label("Split screen off").click_accesskit();
     h.run_steps(2);
     assert_eq!(h.state().compare_mode(), CompareMode::Off, "the button turns the split screen off");
     // An edit of what renders while A renders cancels, with a notice.
-    h.get_by_label_contains("Split screen: jitter off | jitter on").click_accesskit();
-    h.step();
+    start_split(&mut h);
     h.state_mut().scene_mut().render.seed += 1;
     h.run_steps(3);
     assert!(
@@ -296,4 +342,76 @@ fn the_split_screen_ignores_display_edits_turns_off_and_cancels_on_scene_edits()
     h.get_by_role_and_label(Role::Button, &lessons::by_number(5).unwrap().label()).click_accesskit();
     h.run_steps(2);
     assert_eq!((h.state().lesson(), h.state().compare_mode()), (Some(5), CompareMode::Off));
+}
+
+/// Overlap of `a` and `b` with an area (panels that merely touch do not overlap).
+fn overlaps(a: Rect, b: Rect) -> bool {
+    let i = a.intersect(b);
+    i.width() > 0.0 && i.height() > 0.0
+}
+
+/// Opens every lesson in turn in a `width` x `height` window, with its probe
+/// pinned where it pins one and "All lessons" expanded, and asserts the
+/// panel's layout: the image beside the panel and at least `min_image_px`
+/// wide, the framed controls in the window and off the panel, the check (and
+/// the split-screen button) in the window, the text within the panel's width,
+/// the panel where it was a few frames before.
+fn every_lesson_is_laid_out_beside_the_image(width: f32, height: f32, min_image_px: f32) {
+    let window = Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(width, height));
+    let mut h = harness_at("scratchapixel_noise", width, height, false);
+    h.step();
+    h.get_by_role_and_label(Role::Button, "Lessons").click_accesskit();
+    h.run_steps(2);
+    for lesson in lessons::all() {
+        let n = lesson.number;
+        if h.query_by_role_and_label(Role::Button, &lesson.label()).is_none() {
+            h.get_by_label("All lessons").click_accesskit();
+            h.run_steps(2);
+        }
+        h.get_by_role_and_label(Role::Button, &lesson.label()).click_accesskit();
+        h.run_steps(2);
+        assert_eq!(h.state().lesson(), Some(n));
+        let pinned = |a: &ViewerApp| lesson.probe_at.is_none() || a.probe().is_some();
+        common::wait_for(&mut h, "the image and the pinned probe", Duration::from_secs(60), |a| {
+            a.image_rect().is_some() && pinned(a)
+        });
+        // Opening a lesson folds the list: expand it, the worst case for the foot.
+        h.get_by_label("All lessons").click_accesskit();
+        h.run_steps(3);
+        assert!(h.query_by_role_and_label(Role::Button, &lessons::all()[0].label()).is_some(), "lesson {n}: list");
+        let panel = h.state().lessons_panel_rect().expect("the panel is shown");
+        let image = h.state().image_rect().expect("the image is drawn");
+        let at = format!("lesson {n} at {width}x{height}: panel {panel:?}, image {image:?}");
+        assert!(!overlaps(panel, image), "{at}: the panel covers the image");
+        assert!(image.width() >= min_image_px && window.contains_rect(image), "{at}: the image is hidden");
+        let framed = ViewerApp::framed_control_rects(&h.ctx);
+        assert_eq!(framed.len(), lesson.controls.len(), "{at}: framed {framed:?}");
+        for (key, r) in framed {
+            assert!(window.contains_rect(r) && !overlaps(r, panel), "{at}: {key} framed at {r:?}");
+        }
+        let mut foot = vec![h.get_by_label("Live check").rect()];
+        if let Some(ab) = &lesson.compare {
+            foot.push(h.get_by_label(&format!("Split screen: {} | {}", ab.a_label, ab.b_label)).rect());
+        }
+        for r in foot {
+            assert!(window.contains_rect(r) && panel.contains_rect(r), "{at}: the foot is at {r:?}");
+        }
+        let tries: Vec<String> = lesson.what_to_try.iter().map(|t| format!("• {t}")).collect();
+        for text in tries.iter().map(String::as_str).chain([lesson.formula]) {
+            let r = h.get_by_label(text).rect();
+            assert!(panel.x_range().contains(r.min.x) && panel.x_range().contains(r.max.x), "{at}: {text:?} at {r:?}");
+        }
+        h.run_steps(3);
+        assert_eq!(h.state().lessons_panel_rect(), Some(panel), "{at}: the panel moved by itself");
+    }
+}
+
+#[test]
+fn every_lessons_panel_lies_beside_the_image_and_its_controls_at_1280x800() {
+    every_lesson_is_laid_out_beside_the_image(1280.0, 800.0, 300.0);
+}
+
+#[test]
+fn every_lessons_panel_lies_beside_the_image_and_its_controls_at_1024x700() {
+    every_lesson_is_laid_out_beside_the_image(1024.0, 700.0, 150.0);
 }

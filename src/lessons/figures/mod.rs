@@ -29,6 +29,11 @@
 //!   screen `lesson_NN_ab.png` (A on the left half, B on the right, each with
 //!   its own exposure and tone map, a thin white column between, composed as
 //!   the viewer's split compare mode shows them);
+//! - with a figure pair ([`super::FigurePair`], another preset with two
+//!   settings: lesson 12's cloud with one bounce and with 64):
+//!   `lesson_NN_<name>_a.png`, `lesson_NN_<name>_b.png` and the two whole
+//!   images next to each other, `lesson_NN_<name>.png` ([`pair_width_px`]
+//!   wide, a white column between);
 //! - with a pinned probe that hits the volume: `lesson_NN_probe.png` and `.svg`
 //!   ([`super::plots::probe_plot`]);
 //! - each of the lesson's own plots: `lesson_NN_<name>.png` and `.svg`;
@@ -48,6 +53,8 @@
 mod markdown;
 mod plan;
 mod write;
+
+pub use write::pair_width_px;
 
 use super::Lesson;
 use crate::error::{OutputError, SceneError};

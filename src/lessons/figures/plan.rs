@@ -3,7 +3,8 @@
 //!
 //! How it works: [`plan`] parses and builds the lesson's scene and, for an A/B
 //! comparison, each side (one [`BakeCache`] for the three, so a side rebakes
-//! only the grids it changes); traces the pinned probe (one ray) for its plot
+//! only the grids it changes), then each side of its [`FigurePair`] (its own
+//! preset, both sides through one cache); traces the pinned probe (one ray) for its plot
 //! and computes the lesson's own plots, whose names must be file stems; then
 //! names every file with its caption, its scene TOML and, for a rendered image,
 //! the `volscope render` command that makes it again ([`render_command`]), and
@@ -12,16 +13,18 @@
 
 use super::{Figure, FigureError, FigureOptions, INDEX_FILE, lesson_stem, markdown_file};
 use crate::lessons::plots::probe_plot;
-use crate::lessons::{Lesson, LessonPlot};
+use crate::lessons::{FigurePair, Lesson, LessonPlot};
 use crate::output::Format;
 use crate::render_scene::{BakeCache, RenderScene};
 use crate::scene::Scene;
 use crate::scene::load::apply_overrides;
 use std::sync::Arc;
 
-/// A scene to render: its description, built, and the `--set` overrides of its
-/// preset that give it.
+/// A scene to render: its description, built, its preset and the `--set`
+/// overrides of it that give it.
 pub(super) struct Shot {
+    /// The preset it starts from.
+    pub(super) preset: &'static str,
     /// The scene as described.
     pub(super) scene: Scene,
     /// The scene built.
@@ -37,6 +40,8 @@ pub(super) enum Source {
     Shot(usize, Format),
     /// Shots 1 (A, left) and 2 (B, right) side by side.
     Split,
+    /// Shots `i` (left) and `i + 1` (right) next to each other, whole.
+    Pair(usize),
     /// Plot `i` as PNG (`false`) or SVG (`true`).
     Plot(usize, bool),
     /// The list of figures.
@@ -57,7 +62,8 @@ pub(super) struct Planned {
 pub(super) struct Plan<'l> {
     /// The lesson.
     pub(super) lesson: &'l Lesson,
-    /// The lesson's scene, then A and B when it compares.
+    /// The lesson's scene, then A and B when it compares, then the two sides
+    /// of its figure pair when it has one.
     pub(super) shots: Vec<Shot>,
     /// The probe plot and the lesson's own.
     pub(super) plots: Vec<LessonPlot>,
@@ -71,7 +77,7 @@ fn valid_name(name: &str) -> bool {
 }
 
 /// `volscope render` reproducing `shot` at the options' size into `file`.
-fn render_command(preset: &str, shot: &Shot, options: &FigureOptions, file: &str) -> String {
+fn render_command(shot: &Shot, options: &FigureOptions, file: &str) -> String {
     let quote = |s: &str| {
         if s.chars().all(|c| c.is_ascii_alphanumeric() || "._-=/,:".contains(c)) {
             s.to_string()
@@ -79,13 +85,31 @@ fn render_command(preset: &str, shot: &Shot, options: &FigureOptions, file: &str
             format!("'{}'", s.replace('\'', r"'\''"))
         }
     };
-    let mut c = format!("volscope render --preset {}", quote(preset));
+    let mut c = format!("volscope render --preset {}", quote(shot.preset));
     for o in &shot.overrides {
         c.push_str(&format!(" --set {}", quote(o)));
     }
     let s = options.size_px;
     c.push_str(&format!(" --width {s} --height {s} --spp {} --backend cpu --out {}", options.frames, quote(file)));
     c
+}
+
+/// The two sides of lesson `n`'s figure `pair`, built through one cache.
+fn pair_shots(n: u32, pair: &FigurePair) -> Result<Vec<Shot>, FigureError> {
+    if !valid_name(pair.name) {
+        return Err(FigureError::PlotName { lesson: n, name: pair.name.to_string() });
+    }
+    let mut cache = BakeCache::default();
+    let mut shots = Vec::new();
+    for overrides in [pair.sides.a, pair.sides.b] {
+        let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+        let err = |source: crate::LoadError| FigureError::Scene { lesson: n, preset: pair.preset, source: Box::new(source) };
+        let scene = crate::SceneSource::preset(pair.preset).describe(&o).map_err(err)?;
+        let built = RenderScene::build_cached(&scene, &crate::AssetSource::Embedded, &mut cache)
+            .map_err(|e| err(e.into()))?;
+        shots.push(Shot { preset: pair.preset, scene, built: Arc::new(built), overrides: o });
+    }
+    Ok(shots)
 }
 
 /// Plans `lesson`'s figures: builds its scenes, computes its plots and names
@@ -101,7 +125,8 @@ pub(super) fn plan<'l>(lesson: &'l Lesson, options: &FigureOptions) -> Result<Pl
     let assets = crate::AssetSource::Embedded;
     let built = Arc::new(RenderScene::build_cached(&scene, &assets, &mut cache).map_err(|e| scene_err(e.into()))?);
     let base: Vec<String> = lesson.overrides.iter().map(|s| s.to_string()).collect();
-    let mut shots = vec![Shot { scene: scene.clone(), built: built.clone(), overrides: base.clone() }];
+    let preset = lesson.preset;
+    let mut shots = vec![Shot { preset, scene: scene.clone(), built: built.clone(), overrides: base.clone() }];
     if let Some(c) = &lesson.compare {
         for (side, overrides) in [('A', c.a), ('B', c.b)] {
             let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
@@ -109,8 +134,13 @@ pub(super) fn plan<'l>(lesson: &'l Lesson, options: &FigureOptions) -> Result<Pl
                 |source| FigureError::Compare { lesson: n, side, overrides: o.join(" "), source: Box::new(source) };
             let s = apply_overrides(&scene, &o).map_err(err)?;
             let b = RenderScene::build_cached(&s, &assets, &mut cache).map_err(err)?;
-            shots.push(Shot { scene: s, built: Arc::new(b), overrides: base.iter().chain(&o).cloned().collect() });
+            let overrides = base.iter().chain(&o).cloned().collect();
+            shots.push(Shot { preset, scene: s, built: Arc::new(b), overrides });
         }
+    }
+    let pair_at = shots.len();
+    if let Some(pair) = &lesson.figure_pair {
+        shots.extend(pair_shots(n, pair)?);
     }
     let mut plots = Vec::new();
     if let Some(probe) =
@@ -134,7 +164,7 @@ pub(super) fn plan<'l>(lesson: &'l Lesson, options: &FigureOptions) -> Result<Pl
     let shot_file = |outputs: &mut Vec<Planned>, i: usize, file: String, format: Format, caption: String| {
         let shot: &Shot = &shots[i];
         let figure = Figure { scene_toml: Some(toml(&shot.scene, &file)?), caption, file: file.clone() };
-        let command = Some(render_command(lesson.preset, shot, options, &file));
+        let command = Some(render_command(shot, options, &file));
         outputs.push(Planned { figure, source: Source::Shot(i, format), command });
         Ok::<(), FigureError>(())
     };
@@ -186,6 +216,28 @@ pub(super) fn plan<'l>(lesson: &'l Lesson, options: &FigureOptions) -> Result<Pl
             source: Source::Split,
             command: None,
         });
+    }
+    if let Some(pair) = &lesson.figure_pair {
+        let (name, sides) = (pair.name, &pair.sides);
+        for (i, side, label) in [(pair_at, 'a', sides.a_label), (pair_at + 1, 'b', sides.b_label)] {
+            let caption = format!(
+                "Lesson {n}, {} ({}): {label}, preset `{}` with {}, {render_note} ({} spp), {}.",
+                name,
+                side.to_ascii_uppercase(),
+                pair.preset,
+                shots[i].overrides.iter().map(|o| format!("`{o}`")).collect::<Vec<_>>().join(", "),
+                options.frames,
+                exposure(&shots[i])
+            );
+            shot_file(&mut outputs, i, format!("{stem}_{name}_{side}.png"), Format::Png, caption)?;
+        }
+        let caption = format!(
+            "Lesson {n}: {}. Left, {} (`{stem}_{name}_a.png`); right, {} (`{stem}_{name}_b.png`); {render_note} \
+             ({} spp) each, a white column between.",
+            pair.caption, sides.a_label, sides.b_label, options.frames
+        );
+        let figure = Figure { file: format!("{stem}_{name}.png"), caption, scene_toml: None };
+        outputs.push(Planned { figure, source: Source::Pair(pair_at), command: None });
     }
     let main_toml = toml(&scene, &stem)?;
     for (i, p) in plots.iter().enumerate() {

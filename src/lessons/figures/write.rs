@@ -3,7 +3,8 @@
 //!
 //! How it works: [`write_plan`] renders every shot on the CPU at the options'
 //! size and frames, then makes each planned file's bytes (an image encoded with
-//! its scene's exposure and tone map, the A/B [`split`] screen, a plot through
+//! its scene's exposure and tone map, the A/B [`split`] screen, a figure
+//! pair [`side_by_side`], a plot through
 //! [`crate::plot`], the Markdown list of the other files) and writes it with [`write_file`]
 //! ([`write_atomically`]: never half-written, and never over a file that
 //! appeared since the check unless overwriting).
@@ -47,6 +48,14 @@ pub(super) fn write_plan(plan: &Plan, dir: &Path, options: &FigureOptions) -> Re
                 let bytes = split(&images[1], &images[2], d.exposure as f32, d.tonemap);
                 encode_png_rgb8(size, size, bytes, &path).map_err(FigureError::Output)?
             }
+            Source::Pair(i) => {
+                let shown = |k: usize| {
+                    let d = &plan.shots[k].scene.display;
+                    display_rgb8(&images[k], d.exposure as f32, d.tonemap)
+                };
+                let (width, bytes) = side_by_side(&shown(i), &shown(i + 1), size, size);
+                encode_png_rgb8(width, size, bytes, &path).map_err(FigureError::Output)?
+            }
             Source::Plot(i, false) => crate::plot::png(&plan.plots[i].chart).map_err(plot_err)?,
             Source::Plot(i, true) => crate::plot::svg(&plan.plots[i].chart).map_err(plot_err)?.into_bytes(),
             Source::Markdown => {
@@ -84,9 +93,37 @@ fn split(a: &RgbImage, b: &RgbImage, exposure: f32, tonemap: crate::scene::Tonem
     out
 }
 
+/// The width of a [`side_by_side`] pair of `size_px` wide images, in pixels.
+pub fn pair_width_px(size_px: u32) -> u32 {
+    2 * size_px + divider_px(size_px)
+}
+
+/// Two 8-bit RGB images of `width` x `height` next to each other, `left` then
+/// `right`, with a white column [`divider_px`] wide between; returns the
+/// width ([`pair_width_px`]) and the pixels.
+fn side_by_side(left: &[u8], right: &[u8], width: u32, height: u32) -> (u32, Vec<u8>) {
+    let (w, d) = (width as usize * 3, divider_px(width) as usize * 3);
+    let mut out = Vec::with_capacity((2 * w + d) * height as usize);
+    for (l, r) in left.chunks_exact(w).zip(right.chunks_exact(w)) {
+        out.extend_from_slice(l);
+        out.resize(out.len() + d, 255);
+        out.extend_from_slice(r);
+    }
+    (pair_width_px(width), out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn side_by_side_puts_left_then_a_white_column_then_right_on_every_row() {
+        let (left, right) = (vec![10u8; 2 * 2 * 3], vec![20u8; 2 * 2 * 3]);
+        let (w, out) = side_by_side(&left, &right, 2, 2);
+        assert_eq!(w, 5);
+        let row: Vec<u8> = out.chunks(3).map(|p| p[0]).collect();
+        assert_eq!(row, [10, 10, 255, 20, 20, 10, 10, 255, 20, 20]);
+    }
 
     #[test]
     fn split_has_a_left_half_a_right_half_and_a_white_column() {
