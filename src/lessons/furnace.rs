@@ -43,7 +43,10 @@ pub const LESSON: Lesson = Lesson {
     probe_at: None,
     check,
     reads_accumulation: true,
-    controls: &["render.max_bounces", "medium.sigma_s", "medium.sigma_a", "background"],
+    // The sky (`background`, in Light and display) is left unframed: with it,
+    // the framed controls of three sections span 834 px, more than a laptop
+    // window shows at once (measured at 1280x800).
+    controls: &["render.max_bounces", "medium.sigma_s", "medium.sigma_a"],
     compare: None,
     plots: no_plots,
     figure_pair: Some(FigurePair {

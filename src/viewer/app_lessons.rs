@@ -24,6 +24,17 @@ use crate::display::CompareMode;
 use crate::lessons::{AbStep, OnScreen};
 use egui::Ui;
 
+/// The Lessons panel's width unless the window is narrow, in points.
+const PANEL_PX: f32 = 300.0;
+/// The narrowest the Lessons panel gets, in points: about 25 characters a
+/// line, still a readable column of text.
+const MIN_PANEL_PX: f32 = 180.0;
+/// The width the Lessons panel always leaves of what it is docked in, in
+/// points: the image's 128 px at the least plus the central panel's margins,
+/// so that in a narrow window with the probe pinned the image shrinks but
+/// never disappears.
+const IMAGE_RESERVE_PX: f32 = 144.0;
+
 impl ViewerApp {
     /// Opens lesson `index` of [`crate::lessons::all`]: loads its scene as the
     /// Scene panel's preset chooser does and pins the probe where it needs it.
@@ -104,10 +115,12 @@ impl ViewerApp {
                 _ => Vec::new(),
             };
             let split = self.split_view();
+            let max_px = (ui.available_width() - IMAGE_RESERVE_PX).max(MIN_PANEL_PX);
             let panel = egui::Panel::right("lessons")
                 .resizable(true)
-                .default_size(300.0)
-                .min_size(220.0)
+                .default_size(PANEL_PX.min(max_px))
+                .min_size(MIN_PANEL_PX)
+                .max_size(max_px)
                 .show(ui, |ui| lessons_ui(ui, &self.lessons, &split, &plots));
             self.lessons_view.panel_rect = Some(panel.response.rect);
             action = panel.inner;

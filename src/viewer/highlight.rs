@@ -8,19 +8,32 @@
 //! the list gets a rounded frame painted around the control, and is recorded
 //! as drawn with where its frame went, so tests can ask which highlighted
 //! controls really are on screen and where ([`drawn_highlights`],
-//! [`drawn_highlight_rects`]). The panels know nothing of lessons: only keys.
+//! [`drawn_highlight_rects`]). For the first [`SCROLL_FRAMES`] frames with
+//! new keys (a lesson just opened), each mark also asks the scroll area
+//! around the controls to bring every frame drawn so far into view, the first
+//! at its top, so a lesson's controls low in a long panel are on screen
+//! without a search. The panels know nothing of
+//! lessons: only keys.
 
 use egui::{Context, Id, Rect, Response, Stroke, StrokeKind, Ui};
 
 /// The colour of a highlight frame.
 const HIGHLIGHT: egui::Color32 = egui::Color32::from_rgb(255, 190, 40);
 
-/// What the context holds: the keys to highlight, and those drawn this frame
-/// with the screen rectangle of their frame (the first, for a key drawn twice).
+/// For how many frames after the keys change the frames are scrolled into
+/// view: the sections a lesson folds or unfolds move the controls for egui's
+/// collapse animation (a twelfth of a second, 5 frames at 60 Hz), and the
+/// scroll must follow them until they settle; after that the user scrolls.
+pub const SCROLL_FRAMES: u32 = 30;
+
+/// What the context holds: the keys to highlight, those drawn this frame
+/// with the screen rectangle of their frame (the first, for a key drawn
+/// twice), and how many more frames scroll them into view.
 #[derive(Clone, Default)]
 struct Highlights {
     keys: &'static [&'static str],
     drawn: Vec<(&'static str, Rect)>,
+    scroll_frames: u32,
 }
 
 fn id() -> Id {
@@ -28,9 +41,14 @@ fn id() -> Id {
 }
 
 /// Sets the keys to highlight from now on (empty: none) and forgets which were
-/// drawn; call once per frame before the panels draw.
+/// drawn; call once per frame before the panels draw. Keys other than the last
+/// frame's are scrolled into view as they are drawn, this frame and the next
+/// [`SCROLL_FRAMES`] − 1.
 pub fn set_highlights(ctx: &Context, keys: &'static [&'static str]) {
-    ctx.data_mut(|d| d.insert_temp(id(), Highlights { keys, drawn: Vec::new() }));
+    let before = ctx.data(|d| d.get_temp::<Highlights>(id())).unwrap_or_default();
+    let scroll_frames = if keys == before.keys { before.scroll_frames.saturating_sub(1) } else { SCROLL_FRAMES };
+    let scroll_frames = if keys.is_empty() { 0 } else { scroll_frames };
+    ctx.data_mut(|d| d.insert_temp(id(), Highlights { keys, drawn: Vec::new(), scroll_frames }));
 }
 
 /// The highlighted keys whose controls were drawn since [`set_highlights`].
@@ -53,6 +71,20 @@ pub fn mark(ui: &Ui, key: &'static str, response: Response) -> Response {
         ui.painter().rect_stroke(frame, 4.0, Stroke::new(2.0, HIGHLIGHT), StrokeKind::Outside);
         if !h.drawn.iter().any(|(k, _)| *k == key) {
             h.drawn.push((key, frame));
+            if h.scroll_frames > 0 {
+                // Every frame drawn so far, at once (the last request of the
+                // frame wins, so it must hold the earlier ones), from the top
+                // of the scroll area, when some are out of view. The top: a
+                // position in the panel, the same however often it is asked
+                // for while the last request is still being applied, and the
+                // first control in view when they are taller than the area.
+                let all = h.drawn.iter().fold(Rect::NOTHING, |u, (_, r)| u.union(*r));
+                let clip = ui.clip_rect();
+                if !clip.y_range().contains(all.min.y) || !clip.y_range().contains(all.max.y) {
+                    let (top, none) = (Some(egui::Align::TOP), egui::style::ScrollAnimation::none());
+                    ui.scroll_to_rect_animation(all, top, none);
+                }
+            }
             ctx.data_mut(|d| d.insert_temp(id(), h));
         }
     }
