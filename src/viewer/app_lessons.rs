@@ -77,13 +77,15 @@ impl ViewerApp {
     }
 
     /// Where the open lesson's split screen stands, with the frames and frame
-    /// time of the image on screen (a preview counts no frames).
+    /// time of the image on screen (no frames for a preview, or for an image
+    /// of an older job: B's count starts when B's image shows).
     fn split_view(&self) -> SplitView {
         let snap = &self.shown.snapshot;
+        let latest = snap.generation == self.link.generation() && !snap.preview;
         SplitView {
             state: self.lessons.split_state(self.compare.mode == CompareMode::Split),
             frame_ms: snap.frame_ms,
-            frames: if snap.preview { 0 } else { snap.frames },
+            frames: if latest { snap.frames } else { 0 },
         }
     }
 

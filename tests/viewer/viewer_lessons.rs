@@ -138,31 +138,44 @@ fn lesson_6_jitter_lowers_banding() {
     assert!(!r.jitter, "the lesson starts with the bands showing");
 }
 
-/// Clicks lesson 6's split-screen button (jitter off | jitter on).
-fn start_split(h: &mut H) {
+/// Clicks lesson 6's split-screen button (jitter off | jitter on); returns
+/// the progress line A shows in that frame (in the Lessons panel, and on the
+/// image once there is one).
+fn start_split(h: &mut H) -> Vec<String> {
     h.get_by_label_contains("Split screen: jitter off | jitter on").click_accesskit();
     h.step();
+    let mut progress: Vec<String> = shown_texts(h, "/16 spp").into_iter().map(|(text, _)| text).collect();
+    progress.dedup();
+    progress
 }
 
-/// The labels of the nodes whose label contains `text` and which lie on the
+/// The texts of the nodes whose label contains `text` and which lie on the
 /// image, with their rectangles.
 fn on_image(h: &H, text: &'static str) -> Vec<(String, Rect)> {
     let Some(image) = h.state().image_rect() else { return Vec::new() };
+    shown_texts(h, text).into_iter().filter(|(_, r)| image.contains_rect(*r)).collect()
+}
+
+/// The texts of the nodes whose label contains `text`, with their rectangles.
+fn shown_texts(h: &H, text: &'static str) -> Vec<(String, Rect)> {
     h.query_all_by_label_contains(text)
-        .filter(|n| image.contains_rect(n.rect()))
-        .map(|n| (n.accesskit_node().label().unwrap_or_default(), n.rect()))
+        .map(|n| {
+            // A label's text is its accesskit value.
+            let node = n.accesskit_node();
+            (node.label().filter(|l| !l.is_empty()).or_else(|| node.value()).unwrap_or_default(), n.rect())
+        })
         .collect()
 }
 
-/// Steps until lesson 6's split screen has stored A and shows B; returns the
-/// progress lines A showed on the image meanwhile ("A: k/16 spp..."), in order.
-fn wait_for_b(h: &mut H) -> Vec<String> {
-    let mut progress: Vec<String> = Vec::new();
+/// Steps until lesson 6's split screen has stored A and shows B; returns
+/// `progress` with the progress lines A showed meanwhile ("A: k/16 spp..."),
+/// in order.
+fn wait_for_b(h: &mut H, mut progress: Vec<String>) -> Vec<String> {
     let start = std::time::Instant::now();
     while !h.state().scene().render.jitter {
         assert!(start.elapsed() < Duration::from_secs(120), "timed out waiting for A stored and B applied");
         h.step();
-        for (text, _) in on_image(h, "/16 spp") {
+        for (text, _) in shown_texts(h, "/16 spp") {
             if progress.last() != Some(&text) {
                 progress.push(text);
             }
@@ -177,12 +190,16 @@ fn wait_for_b(h: &mut H) -> Vec<String> {
 #[test]
 fn lesson_6_split_screen_shows_jitter_off_against_on() {
     let mut h = open_lesson(6);
-    start_split(&mut h);
+    // Jitter on first, so that A (jitter off) is a new job whose count starts at 0.
+    h.state_mut().scene_mut().render.jitter = true;
+    h.step();
+    let first = start_split(&mut h);
     assert!(!h.state().scene().render.jitter, "A first: jitter off");
-    let progress = wait_for_b(&mut h);
+    let progress = wait_for_b(&mut h, first);
     assert!(h.state().notice().is_some_and(|n| n.text.contains("Split screen")), "{:?}", h.state().notice());
-    // While A rendered, the image counted its frames out of 16.
-    assert!(!progress.is_empty() && progress.iter().all(|p| p.starts_with("A: ")), "{progress:?}");
+    // While A rendered, its frames were counted out of 16, from 0.
+    assert!(progress.first().is_some_and(|p| p.starts_with("A: 0/16 spp")), "{progress:?}");
+    assert!(progress.iter().all(|p| p.starts_with("A: ")), "{progress:?}");
     // Then each half is labelled over itself, and both halves' frames are counted.
     let image = h.state().image_rect().expect("the image is drawn");
     let label = |text| match on_image(&h, text).as_slice() {
@@ -192,7 +209,8 @@ fn lesson_6_split_screen_shows_jitter_off_against_on() {
     let (a, b) = (label("A: jitter off"), label("B: jitter on"));
     assert!(a.max.x <= image.center().x && b.min.x >= image.center().x, "A {a:?}, B {b:?} on {image:?}");
     let both = on_image(&h, " spp | B: ");
-    assert!(both.len() == 1 && both[0].0.starts_with("A: 16 spp"), "{both:?}");
+    let a_frames = both.first().and_then(|(t, _)| t.strip_prefix("A: ")?.split(' ').next()?.parse::<u32>().ok());
+    assert!(both.len() == 1 && a_frames >= Some(16), "A stored at 16 frames or more: {both:?}");
 }
 
 #[test]
@@ -319,10 +337,10 @@ fn the_welcome_loads_a_chosen_preset() {
 #[test]
 fn the_split_screen_ignores_display_edits_turns_off_and_cancels_on_scene_edits() {
     let mut h = open_lesson(6);
-    start_split(&mut h);
+    let first = start_split(&mut h);
     // Exposure only changes the display: A's render goes on and B follows.
     h.state_mut().scene_mut().display.exposure = 1.0;
-    wait_for_b(&mut h);
+    wait_for_b(&mut h, first);
     h.get_by_label("Split screen off").click_accesskit();
     h.run_steps(2);
     assert_eq!(h.state().compare_mode(), CompareMode::Off, "the button turns the split screen off");
