@@ -11,7 +11,8 @@
 //! double.
 
 use super::{
-    AbCompare, CheckInput, CheckResult, FigurePair, Lesson, mean_and_standard_error, mean_over, no_plots, render_with, volume_pixels,
+    AbCompare, CheckInput, CheckResult, FigurePair, Lesson, mean_and_standard_error, mean_over, no_plots, render_with,
+    volume_pixels,
 };
 use crate::scene::IntegratorKind;
 
@@ -51,9 +52,9 @@ pub const LESSON: Lesson = Lesson {
     plots: no_plots,
     figure_pair: Some(FigurePair {
         name: "bounces",
-        caption: "the bright cloud of `ms_cloud` (albedo 0.9975, g 0.8) with one bounce, single scattering alone, \
-                  against 64: the light that the furnace's flat grey shows was kept is what the one-bounce cloud \
-                  lacks",
+        caption: "the bright cloud of `ms_cloud` (albedo 0.9975, g 0.8) with one bounce, single scattering \
+                  alone (dark grey), against 64 bounces (white): the light the furnace's flat image shows kept is \
+                  the light single scattering loses",
         preset: "ms_cloud",
         sides: AbCompare {
             a_label: "1 bounce",

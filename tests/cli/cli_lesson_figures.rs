@@ -107,7 +107,8 @@ fn pair_halves_mean(path: &Path) -> (f64, f64) {
     let img = image::open(path).unwrap().into_rgb8();
     let mean = |xs: std::ops::Range<u32>| {
         let n = f64::from(xs.len() as u32 * img.height() * 3);
-        let sum: u64 = xs.flat_map(|x| (0..img.height()).map(move |y| (x, y)))
+        let sum: u64 = xs
+            .flat_map(|x| (0..img.height()).map(move |y| (x, y)))
             .map(|(x, y)| img.get_pixel(x, y).0.iter().map(|&c| u64::from(c)).sum::<u64>())
             .sum();
         sum as f64 / n

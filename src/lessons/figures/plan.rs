@@ -103,10 +103,11 @@ fn pair_shots(n: u32, pair: &FigurePair) -> Result<Vec<Shot>, FigureError> {
     let mut shots = Vec::new();
     for overrides in [pair.sides.a, pair.sides.b] {
         let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
-        let err = |source: crate::LoadError| FigureError::Scene { lesson: n, preset: pair.preset, source: Box::new(source) };
+        let err =
+            |source: crate::LoadError| FigureError::Scene { lesson: n, preset: pair.preset, source: Box::new(source) };
         let scene = crate::SceneSource::preset(pair.preset).describe(&o).map_err(err)?;
-        let built = RenderScene::build_cached(&scene, &crate::AssetSource::Embedded, &mut cache)
-            .map_err(|e| err(e.into()))?;
+        let built =
+            RenderScene::build_cached(&scene, &crate::AssetSource::Embedded, &mut cache).map_err(|e| err(e.into()))?;
         shots.push(Shot { preset: pair.preset, scene, built: Arc::new(built), overrides: o });
     }
     Ok(shots)
