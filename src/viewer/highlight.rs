@@ -23,7 +23,9 @@ const HIGHLIGHT: egui::Color32 = egui::Color32::from_rgb(255, 190, 40);
 /// For how many frames after the keys change the frames are scrolled into
 /// view: the sections a lesson folds or unfolds move the controls for egui's
 /// collapse animation (a twelfth of a second, 5 frames at 60 Hz), and the
-/// scroll must follow them until they settle; after that the user scrolls.
+/// scroll must follow them until they settle (in the tests, within 8 frames of
+/// opening a lesson); 30 frames, half a second at 60 Hz, leave room for that,
+/// and after that the user scrolls.
 pub const SCROLL_FRAMES: u32 = 30;
 
 /// What the context holds: the keys to highlight, those drawn this frame
