@@ -11,7 +11,8 @@
 //! double.
 
 use super::{
-    CheckInput, CheckResult, Lesson, mean_and_standard_error, mean_over, no_plots, render_with, volume_pixels,
+    AbCompare, CheckInput, CheckResult, FigurePair, Lesson, mean_and_standard_error, mean_over, no_plots, render_with,
+    volume_pixels,
 };
 use crate::scene::IntegratorKind;
 
@@ -43,9 +44,25 @@ pub const LESSON: Lesson = Lesson {
     probe_at: None,
     check,
     reads_accumulation: true,
-    controls: &["render.max_bounces", "medium.sigma_s", "medium.sigma_a", "background"],
+    // The sky (`background`, in Light and display) is left unframed: with it,
+    // the framed controls of three sections span 834 px, more than a laptop
+    // window shows at once (measured at 1280x800).
+    controls: &["render.max_bounces", "medium.sigma_s", "medium.sigma_a"],
     compare: None,
     plots: no_plots,
+    figure_pair: Some(FigurePair {
+        name: "bounces",
+        caption: "the bright cloud of `ms_cloud` (albedo 0.9975, g 0.8) with one bounce, single scattering \
+                  alone (dark grey), against 64 bounces (white): the light the furnace's flat image shows kept is \
+                  the light single scattering loses",
+        preset: "ms_cloud",
+        sides: AbCompare {
+            a_label: "1 bounce",
+            a: &["render.max_bounces=1"],
+            b_label: "64 bounces",
+            b: &["render.max_bounces=64"],
+        },
+    }),
 };
 
 /// The running mean is 1 within 3 standard errors; reports one bounce's loss.
