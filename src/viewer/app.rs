@@ -18,7 +18,7 @@
 pub use super::options::ViewerOptions;
 
 use super::convergence_ui::{compare_ui, convergence_plots_ui};
-use super::image_ui::image_ui;
+use super::image_ui::{ImageShown, image_ui};
 use super::integrator_ui::integrator_ui;
 use super::lessons_ui::{LessonsView, Section};
 use super::light_ui::{camera_ui, light_ui};
@@ -35,7 +35,7 @@ use crate::SceneSource;
 use crate::backend::Backend;
 use crate::display::{CompareMode, DisplaySettings};
 use crate::lessons::LessonSession;
-use crate::scene::Scene;
+use crate::scene::{DensityDesc, Scene};
 use egui::{Key, Ui};
 use std::time::Instant;
 
@@ -60,6 +60,8 @@ pub struct ViewerApp {
     highlighted: Vec<&'static str>,
     /// The welcome window is shown.
     welcome: bool,
+    /// Where the image was drawn in the last frame, for overlays.
+    image_rect: Option<egui::Rect>,
 }
 
 fn display_of(scene: &Scene, compare: &CompareState) -> DisplaySettings {
@@ -103,6 +105,7 @@ impl ViewerApp {
             lessons_view: LessonsView { shown: show_lessons || lesson.is_some(), show_all: false },
             highlighted: Vec::new(),
             welcome: o.welcome,
+            image_rect: None,
         };
         if let Some(n) = lesson {
             match crate::lessons::all().iter().position(|l| l.number == n) {
@@ -247,7 +250,7 @@ impl ViewerApp {
                 // Send now, as a drag (preview) or a release (full) would.
                 self.sync(preview);
                 if let Some(m) = &mut self.measure {
-                    m.pending = Some(PendingChange { generation: self.link.generation(), at: Instant::now(), preview });
+                    m.pending = Some(PendingChange::new(self.link.generation(), preview));
                 }
             }
         }
@@ -263,8 +266,51 @@ impl ViewerApp {
             max_spp: self.output.max_spp,
             backend: self.output.backend,
             display: display_of(&self.edit.scene, &self.compare),
+            probe_pixel: self.probe.pixel,
+            loaded: &self.edit.initial_scene,
         };
         self.link.sync(&request, pointer_down);
+    }
+
+    /// What the stale-image mark says while the image on screen belongs to the
+    /// scene loaded before (the new one is being built or rendered), if it does.
+    fn stale_label(&self) -> Option<String> {
+        let snap = &self.shown.snapshot;
+        // A scene loaded this frame is synced at its end: its job is as good as sent.
+        let first = if self.link.new_scene(&self.edit.initial_scene) {
+            self.link.generation() + 1
+        } else {
+            self.link.scene_generation()
+        };
+        // A failed build leaves the old image, with the error said: nothing is under way.
+        if snap.generation >= first || (snap.error.is_some() && snap.building.is_none()) {
+            return None;
+        }
+        let name = self.edit.source.short_name();
+        if snap.built_generation >= first {
+            return Some(format!("{name}: rendering the first frame"));
+        }
+        let medium = &self.edit.scene.medium;
+        let r = &self.edit.scene.render;
+        let bakes = (matches!(medium.density, DensityDesc::Noise(_)) && r.bake_density > 0)
+            || (!matches!(medium.density, DensityDesc::Constant(_)) && r.bake_light > 0);
+        Some(format!("{name}: {}", if bakes { "building and baking" } else { "building" }))
+    }
+
+    /// The ray probe panel, while the pinned pixel's probe is in the worker's
+    /// snapshot; greyed while it belongs to the scene loaded before.
+    fn probe_panel_ui(&mut self, ui: &mut Ui) {
+        let snap = self.shown.snapshot.clone();
+        let Some(result) = self.probe.of(&snap) else { return };
+        let Some(p) = &result.probe else { return };
+        let stale = result.generation < self.link.scene_generation();
+        // Narrower beside the Lessons panel, so that the image keeps room.
+        let width = if self.lessons_view.shown { 300.0 } else { 380.0 };
+        let unpin =
+            egui::Panel::right("probe").resizable(true).default_size(width).show(ui, |ui| probe_ui(ui, p, stale));
+        if unpin.inner {
+            self.probe.unpin();
+        }
     }
 
     /// The texture of the image on screen.
@@ -334,25 +380,16 @@ impl eframe::App for ViewerApp {
             egui::ScrollArea::vertical().show(ui, |ui| self.controls_ui(ui));
         });
         self.highlighted = super::highlight::drawn_highlights(&ctx);
-        if let Some(p) = self.probe.probe.clone() {
-            // Narrower beside the Lessons panel, so that the image keeps room.
-            let width = if self.lessons_view.shown { 300.0 } else { 380.0 };
-            egui::Panel::right("probe").resizable(true).default_size(width).show(ui, |ui| {
-                ui.horizontal(|ui| {
-                    ui.heading("Ray probe");
-                    if ui.button("Unpin (Esc)").clicked() {
-                        self.probe.unpin();
-                    }
-                });
-                egui::ScrollArea::vertical().show(ui, |ui| probe_ui(ui, &p));
-            });
-        }
+        self.probe_panel_ui(ui);
         // Docked between the image and the probe: beside the image, never on it.
         self.lessons_panel_ui(ui);
         let texture = self.texture_id();
         let placeholder = self.shown.snapshot.error.clone().unwrap_or_else(|| "Rendering...".into());
-        egui::CentralPanel::default()
-            .show(ui, |ui| image_ui(ui, texture, &placeholder, &self.output, &mut self.edit.scene, &mut self.probe));
+        let stale = self.stale_label();
+        let shown = ImageShown { texture, placeholder: &placeholder, stale: stale.as_deref() };
+        self.image_rect = egui::CentralPanel::default()
+            .show(ui, |ui| image_ui(ui, &shown, &self.output, &mut self.edit.scene, &mut self.probe))
+            .inner;
 
         let measuring_drag = self.measure.as_ref().is_some_and(Measure::holds_pointer);
         let pointer_down = ui.input(|i| i.pointer.any_down()) || measuring_drag;

@@ -53,14 +53,36 @@ impl ViewerApp {
         &self.shown.snapshot.history
     }
 
-    /// The pinned probe, if any.
+    /// The probe of the pinned pixel, as the worker computed it (none while
+    /// unpinned, before the worker has probed the pixel, or when its ray misses).
     pub fn probe(&self) -> Option<&Probe> {
-        self.probe.probe.as_ref()
+        self.probe.probe(&self.shown.snapshot)
+    }
+
+    /// The pixel pinned for the probe.
+    pub fn probe_pixel(&self) -> Option<(u32, u32)> {
+        self.probe.pixel
+    }
+
+    /// What the stale-image mark says (the image belongs to the scene loaded
+    /// before), if it is shown.
+    pub fn stale_image(&self) -> Option<String> {
+        self.stale_label()
+    }
+
+    /// Where the image was drawn in the last frame.
+    pub fn image_rect(&self) -> Option<egui::Rect> {
+        self.image_rect
     }
 
     /// The last notice.
     pub fn notice(&self) -> Option<&Notice> {
         self.notice.as_ref()
+    }
+
+    /// Sets the samples per pixel at which the accumulation stops.
+    pub fn set_max_spp(&mut self, spp: u32) {
+        self.output.max_spp = spp;
     }
 
     /// Sets the screenshot folder.

@@ -135,8 +135,8 @@ impl ViewerApp {
 }
 
 /// What the session reads of the image on screen: the worker's snapshot in
-/// `shown`, with `latest_generation` the latest job sent, the output size and
-/// limit, and the pinned probe.
+/// `shown` (the probe of the pinned pixel included, computed by the worker),
+/// with `latest_generation` the latest job sent, the output size and limit.
 fn on_screen<'a>(
     shown: &'a Shown,
     output: &OutputSettings,
@@ -153,8 +153,8 @@ fn on_screen<'a>(
         mean: snap.linear.as_ref(),
         max_frames: output.max_spp,
         error: snap.error.as_deref(),
-        probe: probe.probe.as_ref(),
-        probe_for: probe.computed_for,
+        probe: probe.probe(snap),
+        probe_for: probe.of(snap).map(|r| (r.generation, r.pixel)),
         image_size: (output.width, output.height),
     }
 }

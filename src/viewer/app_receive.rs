@@ -1,7 +1,7 @@
 //! What arrives from the render worker, for [`ViewerApp`]: its events (a
 //! fallback to the CPU, the read-back a screenshot waits for) and its latest
-//! snapshot (uploaded as the texture, the probe recomputed), and the
-//! screenshots that read-back completes. A child module of `app`, so it sees
+//! snapshot (its image uploaded as the texture; the ray probe comes computed
+//! in it, by the worker), and the screenshots that read-back completes. A child module of `app`, so it sees
 //! the app's sub-states.
 //!
 //! How it works: [`ViewerApp::screenshot`] asks the worker for a read-back of
@@ -20,7 +20,6 @@ use crate::error::OutputError;
 use crate::lessons::probe_plot;
 use crate::output::RgbImage;
 use crate::plot::PlotError;
-use crate::probe::probe_pixel;
 use egui::TextureOptions;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -77,16 +76,8 @@ impl ViewerApp {
                 self.link.changed_at = None;
             }
             if let Some(m) = &mut self.measure {
-                m.image_shown(snap.generation);
+                m.image_shown(snap.generation, snap.preview);
             }
-        }
-        // Recompute the probe when the pixel or the rendered scene changed.
-        if let (Some(px), Some(scene)) = (self.probe.pixel, snap.scene.as_ref())
-            && self.probe.computed_for != Some((snap.generation, px))
-            && !snap.preview
-        {
-            self.probe.probe = probe_pixel(scene, px.0, px.1, self.output.width, self.output.height);
-            self.probe.computed_for = Some((snap.generation, px));
         }
         self.shown.snapshot = snap;
     }
@@ -135,7 +126,9 @@ impl ViewerApp {
     /// screenshot `png` as `<name>_probe.png` (never over an existing file);
     /// returns its path, or `None` outside a lesson or without a probe.
     fn save_lesson_probe_plot(&self, png: &Path) -> Result<Option<PathBuf>, ProbePlotError> {
-        let (Some(_), Some(probe)) = (self.lessons.lesson(), self.probe.probe.as_ref()) else { return Ok(None) };
+        let (Some(_), Some(probe)) = (self.lessons.lesson(), self.probe.probe(&self.shown.snapshot)) else {
+            return Ok(None);
+        };
         let stem = png.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
         let path = png.with_file_name(format!("{stem}_probe.png"));
         let bytes = crate::plot::png(&probe_plot(probe).chart)?;

@@ -4,8 +4,12 @@
 //! (without its display-only keys, exposure and tone map), the size, the spp cap
 //! and the backend with what was last sent, and submits a new [`Job`] at once when
 //! any of them changed: a preview job while the pointer is held down on a
-//! control, the full job when it is released. Display settings go over on their
-//! own, so changing them never restarts accumulation.
+//! control, the full job when it is released. Display settings and the pinned
+//! probe pixel go over on their own, so changing them never restarts
+//! accumulation (a job carries the pixel too, for its own probe). A new scene
+//! (the scene as loaded differs from the last one's) is remembered with the
+//! generation of its first job, so the UI can mark the old image stale until
+//! an image of the new scene arrives.
 
 use super::worker::{GpuTarget, Job, RenderWorker};
 use crate::assets::AssetSource;
@@ -48,6 +52,10 @@ pub struct Request<'a> {
     pub backend: Backend,
     /// How to show the image.
     pub display: DisplaySettings,
+    /// The pixel pinned for the ray probe, if any.
+    pub probe_pixel: Option<(u32, u32)>,
+    /// The scene as loaded, before edits: when it changes, a new scene was loaded.
+    pub loaded: &'a Scene,
 }
 
 /// The worker handle and what was last sent to it.
@@ -58,6 +66,9 @@ pub struct WorkerLink {
     sent: Option<SentJob>,
     sent_preview: bool,
     sent_display: DisplaySettings,
+    sent_probe: Option<(u32, u32)>,
+    loaded: Option<Scene>,
+    scene_generation: u64,
     /// The last change, until its first image is shown (for the change-to-image
     /// latency).
     pub changed_at: Option<Change>,
@@ -72,6 +83,9 @@ impl WorkerLink {
             sent: None,
             sent_preview: false,
             sent_display: display,
+            sent_probe: None,
+            loaded: None,
+            scene_generation: 0,
             changed_at: None,
         }
     }
@@ -79,6 +93,18 @@ impl WorkerLink {
     /// Generation of the latest job sent.
     pub fn generation(&self) -> u64 {
         self.generation
+    }
+
+    /// Generation of the first job of the scene loaded last: an image of an
+    /// older generation belongs to the scene before.
+    pub fn scene_generation(&self) -> u64 {
+        self.scene_generation
+    }
+
+    /// True when `loaded` (the scene as loaded) is not the one the last sync
+    /// saw: a scene was loaded this frame, and its first job is not sent yet.
+    pub fn new_scene(&self, loaded: &Scene) -> bool {
+        self.loaded.as_ref() != Some(loaded)
     }
 
     /// Records that the worker went on with the last job on the CPU, so that the
@@ -95,11 +121,19 @@ impl WorkerLink {
             self.worker.set_display(r.display);
             self.sent_display = r.display;
         }
+        let new_scene = self.loaded.as_ref() != Some(r.loaded);
+        if new_scene {
+            self.loaded = Some(r.loaded.clone());
+        }
         let key = SentJob { scene: r.scene.render_part(), size: r.size, max_spp: r.max_spp, backend: r.backend };
         let changed = self.sent.as_ref() != Some(&key);
         let preview = changed && pointer_down && self.sent.is_some();
         let release = !pointer_down && self.sent_preview;
         if !(changed || release) {
+            if r.probe_pixel != self.sent_probe {
+                self.worker.set_probe_pixel(r.probe_pixel);
+                self.sent_probe = r.probe_pixel;
+            }
             return false;
         }
         self.generation += 1;
@@ -111,7 +145,13 @@ impl WorkerLink {
             preview,
             max_spp: r.max_spp,
             generation: self.generation,
+            probe_pixel: r.probe_pixel,
         });
+        self.sent_probe = r.probe_pixel;
+        // A new scene that renders as the old one sent no job: nothing is stale.
+        if new_scene {
+            self.scene_generation = self.generation;
+        }
         self.sent = Some(key);
         self.sent_preview = preview;
         self.changed_at = Some(Change { generation: self.generation, at: Instant::now() });

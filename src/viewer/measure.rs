@@ -1,7 +1,9 @@
 //! `volscope view --measure N`: the built-in measurement of UI frame time and
 //! change-to-image latency. It makes N parameter changes (sigma_s up and down by
 //! 5 %), alternately as a drag (preview) and a release (full image), waits for the
-//! first image of each, then prints the figures and closes the window.
+//! first image of each (for a release, its first full-resolution image; the
+//! preview-size frame a full job shows first is timed too), then prints the
+//! figures and closes the window.
 
 use std::time::{Duration, Instant};
 
@@ -14,6 +16,15 @@ pub struct PendingChange {
     pub at: Instant,
     /// Sent as a drag (preview).
     pub preview: bool,
+    /// A full change's first image (at the preview size) was timed.
+    first_timed: bool,
+}
+
+impl PendingChange {
+    /// A change of `generation` made now, as a drag (`preview`) or a release.
+    pub fn new(generation: u64, preview: bool) -> Self {
+        Self { generation, at: Instant::now(), preview, first_timed: false }
+    }
 }
 
 /// The measurement in progress.
@@ -24,6 +35,7 @@ pub struct Measure {
     pub pending: Option<PendingChange>,
     latencies_full_ms: Vec<f64>,
     latencies_preview_ms: Vec<f64>,
+    latencies_full_first_ms: Vec<f64>,
     ui_ms: Vec<f64>,
     next_change_at: Instant,
 }
@@ -58,6 +70,7 @@ impl Measure {
             pending: None,
             latencies_full_ms: Vec::new(),
             latencies_preview_ms: Vec::new(),
+            latencies_full_first_ms: Vec::new(),
             ui_ms: Vec::new(),
             next_change_at: Instant::now() + Duration::from_secs(3),
         }
@@ -68,12 +81,20 @@ impl Measure {
         self.ui_ms.push(ms);
     }
 
-    /// A new image of `generation` arrived.
-    pub fn image_shown(&mut self, generation: u64) {
-        if let Some(p) = self.pending
-            && p.generation == generation
-        {
-            let ms = p.at.elapsed().as_secs_f64() * 1e3;
+    /// A new image of `generation` arrived (a `preview` one, or at full
+    /// resolution). A full change waits for its first full-resolution image: a
+    /// full job shows a frame at the preview size first.
+    pub fn image_shown(&mut self, generation: u64, preview: bool) {
+        let Some(p) = &mut self.pending else { return };
+        if p.generation != generation {
+            return;
+        }
+        let ms = p.at.elapsed().as_secs_f64() * 1e3;
+        if !p.preview && !p.first_timed {
+            self.latencies_full_first_ms.push(ms);
+            p.first_timed = true;
+        }
+        if p.preview || !preview {
             if p.preview {
                 self.latencies_preview_ms.push(ms)
             } else {
@@ -94,6 +115,10 @@ impl Measure {
             println!("ui frame time while rendering: {}", stats(&mut self.ui_ms));
             println!("change to first full-resolution image: {}", stats(&mut self.latencies_full_ms));
             println!("change to first preview image: {}", stats(&mut self.latencies_preview_ms));
+            println!(
+                "release to its first image (the preview-size frame): {}",
+                stats(&mut self.latencies_full_first_ms)
+            );
             println!("render: {render}");
             return MeasureStep::Finished;
         }

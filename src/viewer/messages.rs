@@ -1,12 +1,13 @@
 //! What crosses between the UI and the render worker: the [`Job`] the UI sends,
 //! the [`Snapshot`] the worker publishes after every batch (immutable once
-//! published), the one-off [`WorkerEvent`]s, and the window's [`GpuTarget`] the
-//! worker renders with.
+//! published) with the ray probe it computed ([`ProbeResult`]), the one-off
+//! [`WorkerEvent`]s, and the window's [`GpuTarget`] the worker renders with.
 
 use crate::assets::AssetSource;
 use crate::backend::{Backend, ImageSize};
 use crate::gpu::GpuContext;
 use crate::output::RgbImage;
+use crate::probe::Probe;
 use crate::render_scene::RenderScene;
 use crate::scene::Scene;
 use std::sync::Arc;
@@ -28,16 +29,21 @@ pub struct Job {
     pub max_spp: u32,
     /// Increases with every job; snapshots carry it.
     pub generation: u64,
+    /// The pixel pinned for the ray probe (full-image coordinates), if any: the
+    /// worker probes it once the job's scene is built.
+    pub probe_pixel: Option<(u32, u32)>,
 }
 
 impl Job {
     /// The size actually rendered: the full size, or the preview's.
     pub fn render_size(&self) -> ImageSize {
-        if self.preview {
-            ImageSize::new((self.size.width / PREVIEW_DIVISOR).max(1), (self.size.height / PREVIEW_DIVISOR).max(1))
-        } else {
-            self.size
-        }
+        if self.preview { self.preview_size() } else { self.size }
+    }
+
+    /// The preview's size: [`PREVIEW_DIVISOR`] times smaller per axis, at least
+    /// one pixel.
+    pub fn preview_size(&self) -> ImageSize {
+        ImageSize::new((self.size.width / PREVIEW_DIVISOR).max(1), (self.size.height / PREVIEW_DIVISOR).max(1))
     }
 }
 
@@ -53,6 +59,17 @@ pub struct ConvergencePoint {
     pub noise_rms: f64,
     /// RMSE against the stored reference, if one is stored and the sizes match.
     pub reference_rmse: Option<f64>,
+}
+
+/// The ray probe the worker computed, with what it was computed for.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ProbeResult {
+    /// Generation of the job whose scene was probed.
+    pub generation: u64,
+    /// The pixel probed (full-image coordinates).
+    pub pixel: (u32, u32),
+    /// The probe, or `None` when the pixel's ray misses the volume.
+    pub probe: Option<Probe>,
 }
 
 /// The image a snapshot shows.
@@ -82,7 +99,8 @@ pub struct Snapshot {
     pub serial: u64,
     /// Generation of the job the image belongs to.
     pub generation: u64,
-    /// True when the image is a preview.
+    /// True when the image is a preview: a preview job's, or the first frame of
+    /// a full job rendered at the preview size.
     pub preview: bool,
     /// The image to show.
     pub image: Option<ShownImage>,
@@ -92,8 +110,17 @@ pub struct Snapshot {
     /// Frames accumulated in [`Self::linear`] (on the GPU it can lag
     /// [`Self::frames`] by up to a second of frames).
     pub linear_frames: u32,
-    /// The scene being rendered (for the probe).
+    /// The scene being rendered (the status bar and the lessons' plots read it).
     pub scene: Option<Arc<RenderScene>>,
+    /// Generation of the job whose scene [`Self::scene`] is (its image may not
+    /// be shown yet).
+    pub built_generation: u64,
+    /// The generation of the job whose scene the worker is building (validating
+    /// and baking) now; `None` once it is built.
+    pub building: Option<u64>,
+    /// The ray probe of the pinned pixel in the latest full job's scene, if a
+    /// pixel is pinned.
+    pub probe: Option<Arc<ProbeResult>>,
     /// Frames accumulated.
     pub frames: u32,
     /// Milliseconds per frame of the last batch.

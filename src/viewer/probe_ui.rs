@@ -1,7 +1,10 @@
-//! Plots of the pinned ray probe along t from t0 to t1: density, transmittance
-//! T(t), light transmittance at each sample, and each sample's contribution with
-//! the running sum. The fine curves show what the samples estimate; the markers
-//! show where the current settings put the samples.
+//! The ray probe panel: its heading and unpin button, and plots of the pinned
+//! ray along t from t0 to t1: density, transmittance T(t), light transmittance
+//! at each sample, and each sample's contribution with the running sum. The
+//! fine curves show what the samples estimate; the markers show where the
+//! current settings put the samples. The render worker computes the probe; while
+//! the one on hand belongs to the scene loaded before, the panel greys it and
+//! says the new one is being probed.
 //!
 //! For volpath there are no marched samples: the density and transmittance
 //! curves stay, and the light and contribution plots give way to the camera
@@ -17,8 +20,27 @@ fn plot(ui: &mut Ui, id: &str, title: &str, build: impl FnOnce(&mut egui_plot::P
     Plot::new(id).height(120.0).legend(Legend::default()).allow_scroll(false).show(ui, build);
 }
 
+/// The panel: heading, unpin button and the plots of `p`, greyed when `stale`.
+/// Returns true when the unpin button was clicked.
+pub fn probe_ui(ui: &mut Ui, p: &Probe, stale: bool) -> bool {
+    let unpin = ui
+        .horizontal(|ui| {
+            ui.heading("Ray probe");
+            ui.button("Unpin (Esc)").clicked()
+        })
+        .inner;
+    if stale {
+        ui.horizontal(|ui| {
+            ui.spinner();
+            ui.label("of the scene before: probing the new one");
+        });
+    }
+    egui::ScrollArea::vertical().show(ui, |ui| ui.add_enabled_ui(!stale, |ui| probe_plots_ui(ui, p)));
+    unpin
+}
+
 /// All probe plots (green channel, the middle of RGB, where coefficients are coloured).
-pub fn probe_ui(ui: &mut Ui, p: &Probe) {
+fn probe_plots_ui(ui: &mut Ui, p: &Probe) {
     let estimate = match &p.volpath {
         Some(v) => format!("volpath, mean of {} frames", v.frames),
         None => format!("{} samples", p.samples.len()),

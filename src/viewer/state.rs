@@ -2,7 +2,7 @@
 //! panel that shows it: the scene being edited, the output settings, the pinned
 //! probe, the compare mode, a notice, and what is on screen.
 
-use super::worker::Snapshot;
+use super::worker::{ProbeResult, Snapshot};
 use crate::SceneSource;
 use crate::assets::AssetSource;
 use crate::backend::{Backend, ImageSize};
@@ -138,21 +138,29 @@ impl OutputSettings {
     }
 }
 
-/// The pinned ray probe.
+/// The pinned ray probe: the UI owns the pixel; the render worker computes
+/// the probe and publishes it in its snapshot.
 #[derive(Clone, Debug, Default)]
 pub struct ProbeState {
-    /// The pixel pinned.
+    /// The pixel pinned (full-image coordinates).
     pub pixel: Option<(u32, u32)>,
-    /// The probe of the pixel in the scene on screen.
-    pub probe: Option<Probe>,
-    /// The generation and pixel the probe was computed for.
-    pub computed_for: Option<(u64, (u32, u32))>,
 }
 
 impl ProbeState {
     /// Unpins the probe.
     pub fn unpin(&mut self) {
         *self = Self::default();
+    }
+
+    /// The worker's probe in `snapshot`, when it was computed for the pixel
+    /// pinned now (a probe of the pixel pinned before is not shown).
+    pub fn of<'a>(&self, snapshot: &'a Snapshot) -> Option<&'a ProbeResult> {
+        snapshot.probe.as_deref().filter(|r| self.pixel == Some(r.pixel))
+    }
+
+    /// The probe of the pinned pixel in `snapshot`, when its ray meets the volume.
+    pub fn probe<'a>(&self, snapshot: &'a Snapshot) -> Option<&'a Probe> {
+        self.of(snapshot).and_then(|r| r.probe.as_ref())
     }
 }
 

@@ -12,10 +12,16 @@
 //! never mutates worker state. One-off answers (a read-back for a screenshot, a
 //! fallback to the CPU) come back as [`WorkerEvent`]s on a second channel.
 //!
-//! A preview job (sent while a slider is being dragged) renders a
-//! quarter-resolution image with small bakes and stops there until the next job.
-//! On the CPU a frame in flight is abandoned at its next row when a newer job
-//! arrives. On the GPU the worker renders batches of frames on eframe's own wgpu
+//! A preview job (sent while a slider is being dragged) renders one
+//! quarter-resolution frame with small bakes and stops there until the next job.
+//! That frame is never abandoned: during a drag a newer job arrives with nearly
+//! every UI frame, and abandoning each preview for the next left the old image on
+//! screen until the pointer was released. A full job first renders one frame at the
+//! preview size on a renderer of its own (published as a preview, never added to
+//! the full accumulation), then accumulates at full size; on the CPU a full-size
+//! frame in flight is abandoned at its next row when a newer job arrives. The
+//! worker also computes the ray probe of the pinned pixel (`worker_probe.rs`),
+//! off the UI thread. On the GPU the worker renders batches of frames on eframe's own wgpu
 //! device and runs the display pass into a texture registered with egui's
 //! renderer, so a frame reaches the screen without leaving the GPU; the snapshot
 //! carries only the texture's id. The mean is copied back at most once a second
@@ -24,37 +30,41 @@
 //! device), the job falls back to the CPU renderer and a [`WorkerEvent::FellBack`]
 //! says why.
 //!
-//! (About 460 lines: the loop, its batch scheduling and the fallback are one
-//! state machine, kept in one file so the order of its steps reads top to bottom;
-//! the messages are in `messages.rs`, the display texture in `gpu_display.rs`.)
+//! This file holds the handle and the loop; one job's render (its renderers,
+//! batches, published images and fallback) is in `worker_job.rs`, the probe in
+//! `worker_probe.rs`, the messages in `messages.rs`, the display texture in
+//! `gpu_display.rs`.
 
 use super::gpu_display::GpuDisplay;
-pub use super::messages::{ConvergencePoint, GpuTarget, Job, PREVIEW_DIVISOR, ShownImage, Snapshot, WorkerEvent};
-use crate::backend::{Backend, BackendError, ProgressiveRenderer, RendererPool};
-use crate::display::{DisplaySettings, display_rgba8};
-use crate::gpu::GpuError;
-use crate::metrics::compare;
+pub use super::messages::{
+    ConvergencePoint, GpuTarget, Job, PREVIEW_DIVISOR, ProbeResult, ShownImage, Snapshot, WorkerEvent,
+};
+use crate::backend::RendererPool;
+use crate::display::DisplaySettings;
 use crate::output::RgbImage;
 use crate::render_scene::{BakeCache, RenderScene};
+
+#[path = "worker_job.rs"]
+mod job;
+#[path = "worker_probe.rs"]
+mod probe;
+
+use job::Active;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
 use std::sync::{Arc, Mutex};
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 /// Bake resolution caps while previewing (a 64^3 bake takes tens of milliseconds).
 const PREVIEW_BAKE_DENSITY: u32 = 64;
 const PREVIEW_BAKE_LIGHT: u32 = 32;
-/// Milliseconds one GPU batch aims at: long enough that submission overhead is
-/// small, short enough that a change of parameters is picked up quickly.
-const GPU_BATCH_TARGET_MS: f64 = 30.0;
-/// The GPU mean is copied back for statistics at most this often.
-const GPU_READBACK_EVERY: Duration = Duration::from_secs(1);
 
 enum Command {
     Render(Box<Job>),
     Readback,
     Redisplay(DisplaySettings),
     SetReference(Option<Arc<RgbImage>>),
+    SetProbe(Option<(u32, u32)>),
 }
 
 /// Handle to the worker thread; dropping it stops the thread.
@@ -90,6 +100,7 @@ impl RenderWorker {
                     gpu,
                     gpu_display: GpuDisplay::default(),
                     pool: RendererPool::default(),
+                    probe: probe::ProbeTarget::default(),
                     repaint: &repaint,
                 };
                 w.run(rx, &l);
@@ -121,6 +132,13 @@ impl RenderWorker {
         self.send(Command::SetReference(reference));
     }
 
+    /// Pins the ray probe on `pixel` (full-image coordinates), or unpins it,
+    /// without restarting the accumulation: the worker probes the latest full
+    /// job's scene and publishes the probe in the snapshot.
+    pub fn set_probe_pixel(&self, pixel: Option<(u32, u32)>) {
+        self.send(Command::SetProbe(pixel));
+    }
+
     /// Asks for the current mean; it arrives as [`WorkerEvent::ReadBack`].
     pub fn request_readback(&self) {
         self.send(Command::Readback);
@@ -146,22 +164,6 @@ impl Drop for RenderWorker {
     }
 }
 
-/// The render of the current job.
-struct Active {
-    renderer: Box<dyn ProgressiveRenderer>,
-    job: Job,
-    /// Frames per GPU batch, adapted toward [`GPU_BATCH_TARGET_MS`].
-    batch: u32,
-    last_readback: Option<Instant>,
-}
-
-impl Active {
-    fn wants_frames(&self) -> bool {
-        let f = self.renderer.frames();
-        f < self.job.max_spp && (!self.job.preview || f == 0)
-    }
-}
-
 struct Worker<'a> {
     cell: Arc<Mutex<Arc<Snapshot>>>,
     events: Sender<WorkerEvent>,
@@ -174,6 +176,7 @@ struct Worker<'a> {
     gpu: Option<GpuTarget>,
     gpu_display: GpuDisplay,
     pool: RendererPool,
+    probe: probe::ProbeTarget,
     repaint: &'a dyn Fn(),
 }
 
@@ -201,139 +204,6 @@ impl Worker<'_> {
     fn event(&self, e: WorkerEvent) {
         let _ = self.events.send(e);
         (self.repaint)();
-    }
-
-    fn record(&mut self, frames: u32, img: &RgbImage, noise_rms: f64) {
-        let reference_rmse = self
-            .reference
-            .as_deref()
-            .filter(|r| r.width == img.width && r.height == img.height)
-            .map(|r| compare(img, r).rmse);
-        self.history.push(ConvergencePoint {
-            frames,
-            secs: self.job_start.elapsed().as_secs_f64(),
-            noise_rms,
-            reference_rmse,
-        });
-    }
-
-    /// Puts the current image of `a` into the snapshot and publishes it;
-    /// `batch` is the frames and time of the batch just rendered (none for a
-    /// re-display).
-    fn show(&mut self, a: &mut Active, batch: Option<(u32, Duration)>) -> Result<(), BackendError> {
-        let r = a.renderer.as_ref();
-        let frames = r.frames();
-        let size = r.size();
-        let dims = [size.width as usize, size.height as usize];
-        match (r.as_gpu(), &self.gpu) {
-            (Some(g), Some(target)) => {
-                let texture = self.gpu_display.show(target, g, &self.display, self.reference.as_deref())?;
-                self.snapshot.image = Some(ShownImage::Gpu { size: dims, texture });
-                let finished = frames >= a.job.max_spp;
-                let due = a.last_readback.is_none_or(|t| t.elapsed() >= GPU_READBACK_EVERY);
-                if batch.is_some() && (due || finished) {
-                    let acc = r.accumulator()?;
-                    let img = acc.mean();
-                    let noise = acc.noise_rms();
-                    self.record(frames, &img, noise);
-                    self.snapshot.linear = Some(Arc::new(img));
-                    self.snapshot.linear_frames = frames;
-                    a.last_readback = Some(Instant::now());
-                }
-            }
-            _ => {
-                let acc = r.accumulator()?;
-                let img = acc.mean();
-                if batch.is_some() {
-                    let noise = acc.noise_rms();
-                    self.record(frames, &img, noise);
-                }
-                let rgba = display_rgba8(&img, &self.display, self.reference.as_deref());
-                self.snapshot.image = Some(ShownImage::Cpu { size: dims, rgba: Arc::new(rgba) });
-                self.snapshot.linear = Some(Arc::new(img));
-                self.snapshot.linear_frames = frames;
-            }
-        }
-        self.snapshot.serial += 1;
-        self.snapshot.frames = frames;
-        self.snapshot.backend = r.backend();
-        if let Some((count, elapsed)) = batch {
-            let ms = elapsed.as_secs_f64() * 1e3 / count.max(1) as f64;
-            self.snapshot.frame_ms = ms;
-            self.snapshot.samples_per_sec = size.pixels() as f64 / (ms / 1e3);
-        }
-        self.publish();
-        Ok(())
-    }
-
-    /// Replaces a failed GPU renderer by the CPU renderer for the same job.
-    fn fall_back(&mut self, a: &mut Active, e: BackendError) {
-        let BackendError::Gpu(g) = &e;
-        let gpu_gone = matches!(g, GpuError::DeviceLost(_));
-        if gpu_gone {
-            self.gpu = None;
-            self.pool.drop_gpu();
-            self.gpu_display = GpuDisplay::default();
-        }
-        let scene = a.renderer.scene().clone();
-        let size = a.renderer.size();
-        // The failed GPU renderer is dropped, not pooled: it may be on a lost device.
-        if let Ok(cpu) = self.pool.take(Backend::Cpu, None, scene, size) {
-            a.renderer = cpu;
-        }
-        self.history.clear();
-        self.snapshot.backend = Backend::Cpu;
-        self.event(WorkerEvent::FellBack { reason: e.to_string(), gpu_gone });
-    }
-
-    /// Starts rendering `job` with `scene`, keeping the previous renderer for reuse.
-    fn start(&mut self, job: Job, scene: Arc<RenderScene>, previous: Option<Active>) -> Active {
-        if let Some(p) = previous {
-            self.pool.put(p.renderer);
-        }
-        let size = job.render_size();
-        let ctx = self.gpu.as_ref().map(|g| g.ctx.clone());
-        let renderer = match (job.backend, &ctx) {
-            (Backend::Gpu, None) => {
-                Err(BackendError::Gpu(GpuError::NoAdapter("this window runs on OpenGL, not wgpu".into())))
-            }
-            (b, ctx) => self.pool.take(b, ctx.as_ref(), scene.clone(), size),
-        };
-        let renderer = match renderer {
-            Ok(r) => r,
-            Err(e) => {
-                let gpu_gone = self.gpu.is_none();
-                self.event(WorkerEvent::FellBack { reason: e.to_string(), gpu_gone });
-                Box::new(crate::backend::CpuRenderer::new(scene, size.width, size.height))
-            }
-        };
-        Active { renderer, job, batch: 1, last_readback: None }
-    }
-
-    /// Renders the next batch of `a`.
-    fn step(&mut self, a: &mut Active, latest: &AtomicU64) {
-        let generation = a.job.generation;
-        let stale = || latest.load(Ordering::Relaxed) > generation;
-        let left = a.job.max_spp.saturating_sub(a.renderer.frames());
-        let k = a.batch.min(a.renderer.max_batch()).min(left).max(1);
-        match a.renderer.render_batch(k, &stale) {
-            Ok(Some(elapsed)) => {
-                if a.renderer.backend() == Backend::Gpu {
-                    // Grow or shrink the batch toward the target time.
-                    let ms = elapsed.as_secs_f64() * 1e3;
-                    if ms < GPU_BATCH_TARGET_MS * 0.5 {
-                        a.batch = (a.batch * 2).min(a.renderer.max_batch());
-                    } else if ms > GPU_BATCH_TARGET_MS * 2.0 {
-                        a.batch = (a.batch / 2).max(1);
-                    }
-                }
-                if let Err(e) = self.show(a, Some((k, elapsed))) {
-                    self.fall_back(a, e);
-                }
-            }
-            Ok(None) => {} // abandoned for a newer job
-            Err(e) => self.fall_back(a, e),
-        }
     }
 
     /// Answers a read-back request with the mean of `a` (none when nothing is
@@ -379,7 +249,11 @@ impl Worker<'_> {
             let (mut next_job, mut redisplay, mut readback) = (None, false, false);
             for c in commands {
                 match c {
-                    Command::Render(j) => next_job = Some(j),
+                    Command::Render(j) => {
+                        // In order: a pin command sent after the job overrides its pixel.
+                        self.probe.pixel = j.probe_pixel;
+                        next_job = Some(j);
+                    }
                     Command::Readback => readback = true,
                     Command::Redisplay(d) => {
                         self.display = d;
@@ -390,31 +264,41 @@ impl Worker<'_> {
                         self.gpu_display.reference_changed();
                         redisplay = true;
                     }
+                    Command::SetProbe(p) => self.probe.pixel = p,
                 }
             }
             if let Some(job) = next_job {
+                // Says at once that the newest job is being built (a bake takes seconds).
+                self.snapshot.building = Some(job.generation);
+                self.publish();
                 let cache = if job.preview { &mut cache_preview } else { &mut cache_full };
-                match build(&job, cache) {
+                let built = build(&job, cache);
+                self.snapshot.building = None;
+                match built {
                     Ok((scene, build_ms)) => {
                         let scene = Arc::new(scene);
-                        self.snapshot.generation = job.generation;
-                        self.snapshot.preview = job.preview;
+                        // The image, its generation and its frames stay those of
+                        // the old job until the first frame of this one is shown.
                         self.snapshot.scene = Some(scene.clone());
-                        self.snapshot.frames = 0;
-                        // The old job's mean is not this job's.
-                        self.snapshot.linear = None;
-                        self.snapshot.linear_frames = 0;
+                        self.snapshot.built_generation = job.generation;
                         self.snapshot.build_ms = build_ms;
                         self.snapshot.error = None;
                         self.history.clear();
                         self.job_start = Instant::now();
+                        // A preview's scene has small bakes: its probe would not be
+                        // the one of the image refined on release.
+                        if !job.preview {
+                            self.probe.scene_built(job.generation, scene.clone(), job.size);
+                        }
+                        self.probe.update(&mut self.snapshot);
+                        self.publish();
                         active = Some(self.start(*job, scene, active.take()));
                     }
                     Err(e) => {
                         // The image on screen stays, under its own generation.
                         self.snapshot.error = Some(e);
                         if let Some(a) = active.take() {
-                            self.pool.put(a.renderer);
+                            self.retire(a);
                         }
                         self.publish();
                         if readback {
@@ -425,10 +309,13 @@ impl Worker<'_> {
                 }
             } else if redisplay
                 && let Some(a) = &mut active
-                && a.renderer.frames() > 0
+                && a.has_image()
                 && let Err(e) = self.show(a, None)
             {
                 self.fall_back(a, e);
+            }
+            if self.probe.update(&mut self.snapshot) {
+                self.publish();
             }
             if readback {
                 self.read_back(active.as_mut());

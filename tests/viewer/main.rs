@@ -16,6 +16,7 @@ mod common;
 mod viewer;
 mod viewer_gpu;
 mod viewer_lessons;
+mod viewer_preview;
 mod viewer_sampler;
 mod viewer_vdb;
 mod viewer_volpath;

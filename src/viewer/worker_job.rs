@@ -1,0 +1,238 @@
+//! One job's render in the worker: its renderers (the first frame at the
+//! preview size, then the full-size accumulation), its batches, the image each
+//! batch publishes, and the fallback to the CPU. A child module of `worker`.
+//!
+//! How it works: [`Worker::start`] takes a full-size renderer for the job from
+//! the pool and, for a full job, a second one at the preview size.
+//! [`Worker::step`] renders that one's single frame first and shows it as a
+//! preview (so a new scene shows something after one small frame), then
+//! batches of the full-size accumulation, which starts from zero: the preview
+//! frame is never added to it, so the image at N spp is the one it always was.
+//! CPU frames are cancellable at each row; the preview job's frame and the
+//! first frame of a full job run to their end unless a newer job makes the
+//! full job's stale. GPU batches grow or shrink toward [`GPU_BATCH_TARGET_MS`].
+
+use super::{ConvergencePoint, GpuDisplay, Job, ShownImage, Worker, WorkerEvent};
+use crate::backend::{Backend, BackendError, ProgressiveRenderer};
+use crate::display::display_rgba8;
+use crate::gpu::GpuError;
+use crate::metrics::compare;
+use crate::output::RgbImage;
+use crate::render_scene::RenderScene;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::{Duration, Instant};
+
+/// Milliseconds one GPU batch aims at: long enough that submission overhead is
+/// small, short enough that a change of parameters is picked up quickly.
+const GPU_BATCH_TARGET_MS: f64 = 30.0;
+/// The GPU mean is copied back for statistics at most this often.
+const GPU_READBACK_EVERY: Duration = Duration::from_secs(1);
+/// The render of the current job.
+pub(super) struct Active {
+    /// The full-size renderer.
+    pub renderer: Box<dyn ProgressiveRenderer>,
+    /// A full job's first frame at the preview size, until its first full-size
+    /// frame is shown (its own accumulation: never added to `renderer`'s).
+    first: Option<Box<dyn ProgressiveRenderer>>,
+    /// The job rendered.
+    pub job: Job,
+    /// Frames per GPU batch, adapted toward [`GPU_BATCH_TARGET_MS`].
+    batch: u32,
+    last_readback: Option<Instant>,
+}
+
+impl Active {
+    /// True while the job has frames left to render.
+    pub fn wants_frames(&self) -> bool {
+        let f = self.renderer.frames();
+        f < self.job.max_spp && (!self.job.preview || f == 0)
+    }
+
+    /// True once the job has an image to show (its first frame at the preview
+    /// size counts).
+    pub fn has_image(&self) -> bool {
+        self.renderer.frames() > 0 || self.first.as_ref().is_some_and(|f| f.frames() > 0)
+    }
+}
+
+impl Worker<'_> {
+    fn record(&mut self, frames: u32, img: &RgbImage, noise_rms: f64) {
+        let reference_rmse = self
+            .reference
+            .as_deref()
+            .filter(|r| r.width == img.width && r.height == img.height)
+            .map(|r| compare(img, r).rmse);
+        self.history.push(ConvergencePoint {
+            frames,
+            secs: self.job_start.elapsed().as_secs_f64(),
+            noise_rms,
+            reference_rmse,
+        });
+    }
+
+    /// Puts the current image of `a` into the snapshot and publishes it:
+    /// its full-size accumulation, or before that its first frame at the
+    /// preview size; `batch` is the frames and time of the batch just rendered
+    /// (none for a re-display).
+    pub(super) fn show(&mut self, a: &mut Active, batch: Option<(u32, Duration)>) -> Result<(), BackendError> {
+        let first = a.first.as_deref().filter(|_| a.renderer.frames() == 0);
+        let mut own_readback = None;
+        let (r, last_readback) = match first {
+            // The first frame's read-back does not delay the full image's.
+            Some(f) => (f, &mut own_readback),
+            None => (a.renderer.as_ref(), &mut a.last_readback),
+        };
+        // The first frame's mean is not a point of the full accumulation's history.
+        let record = batch.is_some() && first.is_none();
+        self.snapshot.generation = a.job.generation;
+        self.snapshot.preview = a.job.preview || first.is_some();
+        let frames = r.frames();
+        let size = r.size();
+        let dims = [size.width as usize, size.height as usize];
+        match (r.as_gpu(), &self.gpu) {
+            (Some(g), Some(target)) => {
+                let texture = self.gpu_display.show(target, g, &self.display, self.reference.as_deref())?;
+                self.snapshot.image = Some(ShownImage::Gpu { size: dims, texture });
+                let finished = frames >= a.job.max_spp;
+                let due = last_readback.is_none_or(|t| t.elapsed() >= GPU_READBACK_EVERY);
+                if batch.is_some() && (due || finished) {
+                    let acc = r.accumulator()?;
+                    let img = acc.mean();
+                    if record {
+                        self.record(frames, &img, acc.noise_rms());
+                    }
+                    self.snapshot.linear = Some(Arc::new(img));
+                    self.snapshot.linear_frames = frames;
+                    *last_readback = Some(Instant::now());
+                }
+            }
+            _ => {
+                let acc = r.accumulator()?;
+                let img = acc.mean();
+                if record {
+                    self.record(frames, &img, acc.noise_rms());
+                }
+                let rgba = display_rgba8(&img, &self.display, self.reference.as_deref());
+                self.snapshot.image = Some(ShownImage::Cpu { size: dims, rgba: Arc::new(rgba) });
+                self.snapshot.linear = Some(Arc::new(img));
+                self.snapshot.linear_frames = frames;
+            }
+        }
+        self.snapshot.serial += 1;
+        self.snapshot.frames = frames;
+        self.snapshot.backend = r.backend();
+        if let Some((count, elapsed)) = batch {
+            let ms = elapsed.as_secs_f64() * 1e3 / count.max(1) as f64;
+            self.snapshot.frame_ms = ms;
+            self.snapshot.samples_per_sec = size.pixels() as f64 / (ms / 1e3);
+        }
+        self.publish();
+        Ok(())
+    }
+
+    /// Replaces a failed GPU renderer by the CPU renderer for the same job.
+    pub(super) fn fall_back(&mut self, a: &mut Active, e: BackendError) {
+        let BackendError::Gpu(g) = &e;
+        let gpu_gone = matches!(g, GpuError::DeviceLost(_));
+        if gpu_gone {
+            self.gpu = None;
+            self.pool.drop_gpu();
+            self.gpu_display = GpuDisplay::default();
+        }
+        let scene = a.renderer.scene().clone();
+        let size = a.renderer.size();
+        // The failed GPU renderers are dropped, not pooled: they may be on a lost
+        // device. The first frame at the preview size is skipped.
+        a.first = None;
+        if let Ok(cpu) = self.pool.take(Backend::Cpu, None, scene, size) {
+            a.renderer = cpu;
+        }
+        self.history.clear();
+        self.snapshot.backend = Backend::Cpu;
+        self.event(WorkerEvent::FellBack { reason: e.to_string(), gpu_gone });
+    }
+
+    /// Keeps the renderers of a job that is over, for the next.
+    pub(super) fn retire(&mut self, a: Active) {
+        self.pool.put(a.renderer);
+        if let Some(f) = a.first {
+            self.pool.put(f);
+        }
+    }
+
+    /// Starts rendering `job` with `scene`, keeping the previous renderer for reuse.
+    pub(super) fn start(&mut self, job: Job, scene: Arc<RenderScene>, previous: Option<Active>) -> Active {
+        if let Some(p) = previous {
+            self.retire(p);
+        }
+        let size = job.render_size();
+        let ctx = self.gpu.as_ref().map(|g| g.ctx.clone());
+        let renderer = match (job.backend, &ctx) {
+            (Backend::Gpu, None) => {
+                Err(BackendError::Gpu(GpuError::NoAdapter("this window runs on OpenGL, not wgpu".into())))
+            }
+            (b, ctx) => self.pool.take(b, ctx.as_ref(), scene.clone(), size),
+        };
+        let renderer = match renderer {
+            Ok(r) => r,
+            Err(e) => {
+                let gpu_gone = self.gpu.is_none();
+                self.event(WorkerEvent::FellBack { reason: e.to_string(), gpu_gone });
+                Box::new(crate::backend::CpuRenderer::new(scene.clone(), size.width, size.height))
+            }
+        };
+        // The first frame at the preview size, on the backend that renders; a
+        // failure here only skips it (the full renderer reports its own).
+        let small = job.preview_size();
+        let first = (!job.preview && small != size)
+            .then(|| self.pool.take(renderer.backend(), ctx.as_ref(), scene, small).ok())
+            .flatten();
+        Active { renderer, first, job, batch: 1, last_readback: None }
+    }
+
+    /// Renders the next batch of `a`: the first frame at the preview size, or
+    /// a batch of the full-size accumulation.
+    pub(super) fn step(&mut self, a: &mut Active, latest: &AtomicU64) {
+        let generation = a.job.generation;
+        // A preview frame is short (a sixteenth of the pixels) and runs to its
+        // end: abandoning it for each newer drag position starved the preview.
+        let abandons = !a.job.preview;
+        let stale = || abandons && latest.load(Ordering::Relaxed) > generation;
+        if let Some(f) = a.first.as_mut().filter(|f| f.frames() == 0) {
+            match f.render_batch(1, &stale) {
+                Ok(Some(elapsed)) => {
+                    if let Err(e) = self.show(a, Some((1, elapsed))) {
+                        self.fall_back(a, e);
+                    }
+                }
+                Ok(None) => {}            // abandoned for a newer job
+                Err(_) => a.first = None, // the full-size renderer reports its own failure
+            }
+            return;
+        }
+        let left = a.job.max_spp.saturating_sub(a.renderer.frames());
+        let k = a.batch.min(a.renderer.max_batch()).min(left).max(1);
+        match a.renderer.render_batch(k, &stale) {
+            Ok(Some(elapsed)) => {
+                if a.renderer.backend() == Backend::Gpu {
+                    // Grow or shrink the batch toward the target time.
+                    let ms = elapsed.as_secs_f64() * 1e3;
+                    if ms < GPU_BATCH_TARGET_MS * 0.5 {
+                        a.batch = (a.batch * 2).min(a.renderer.max_batch());
+                    } else if ms > GPU_BATCH_TARGET_MS * 2.0 {
+                        a.batch = (a.batch / 2).max(1);
+                    }
+                }
+                if let Err(e) = self.show(a, Some((k, elapsed))) {
+                    self.fall_back(a, e);
+                }
+                if let Some(f) = a.first.take() {
+                    self.pool.put(f);
+                }
+            }
+            Ok(None) => {} // abandoned for a newer job
+            Err(e) => self.fall_back(a, e),
+        }
+    }
+}
