@@ -73,9 +73,11 @@ fn slider_at(h: &H, label: &str, f: f32) -> egui::Pos2 {
 
 #[test]
 fn a_held_slider_drag_shows_previews_that_follow_it_then_the_full_image() {
-    // ms_cloud (volpath) at 512x512: a full frame takes about a second here, a
-    // preview frame (128x128) a sixteenth of that, far longer than a UI step.
-    let mut h = common::viewer_harness("ms_cloud", 512);
+    // The ray marcher at 512x512 with 256 steps a ray: a preview frame (128x128)
+    // takes tens of milliseconds, as on the busy machine of the issue, while a
+    // UI step takes a few: every step of the drag sends a newer job.
+    let mut h = common::viewer_harness("scratchapixel_noise", 512);
+    h.state_mut().scene_mut().render.steps = 256;
     wait_for(&mut h, "a full frame", |a| a.shown().frames >= 1 && !a.shown().preview);
     let start = slider_at(&h, "sigma_s", 0.5);
     h.hover_at(start);
@@ -101,11 +103,11 @@ fn a_held_slider_drag_shows_previews_that_follow_it_then_the_full_image() {
         if s.preview && previews.last() != Some(&s.generation) {
             previews.push(s.generation);
         }
-        std::thread::sleep(Duration::from_millis(10));
+        std::thread::sleep(Duration::from_millis(1));
     }
     let sent_during_drag = h.state().generation();
     assert!(
-        previews.len() >= 3,
+        previews.len() >= 5,
         "preview images arrive while the pointer is held ({} UI frames, jobs up to {sent_during_drag}): {previews:?}",
         i
     );
