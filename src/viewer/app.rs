@@ -282,14 +282,12 @@ impl ViewerApp {
         } else {
             self.link.scene_generation()
         };
-        // A failed build leaves the old image, with the error said: nothing is under way.
-        if snap.generation >= first || (snap.error.is_some() && snap.building.is_none()) {
+        // A failed build leaves the old image, with the error said: nothing is
+        // under way (an error is cleared when a later job builds).
+        if snap.generation >= first || snap.error.is_some() {
             return None;
         }
         let name = self.edit.source.short_name();
-        if snap.built_generation >= first {
-            return Some(format!("{name}: rendering the first frame"));
-        }
         let medium = &self.edit.scene.medium;
         let r = &self.edit.scene.render;
         let bakes = (matches!(medium.density, DensityDesc::Noise(_)) && r.bake_density > 0)

@@ -112,12 +112,6 @@ pub struct Snapshot {
     pub linear_frames: u32,
     /// The scene being rendered (the status bar and the lessons' plots read it).
     pub scene: Option<Arc<RenderScene>>,
-    /// Generation of the job whose scene [`Self::scene`] is (its image may not
-    /// be shown yet).
-    pub built_generation: u64,
-    /// The generation of the job whose scene the worker is building (validating
-    /// and baking) now; `None` once it is built.
-    pub building: Option<u64>,
     /// The ray probe of the pinned pixel in the latest full job's scene, if a
     /// pixel is pinned.
     pub probe: Option<Arc<ProbeResult>>,

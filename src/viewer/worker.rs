@@ -268,19 +268,14 @@ impl Worker<'_> {
                 }
             }
             if let Some(job) = next_job {
-                // Says at once that the newest job is being built (a bake takes seconds).
-                self.snapshot.building = Some(job.generation);
-                self.publish();
                 let cache = if job.preview { &mut cache_preview } else { &mut cache_full };
-                let built = build(&job, cache);
-                self.snapshot.building = None;
-                match built {
+                match build(&job, cache) {
                     Ok((scene, build_ms)) => {
                         let scene = Arc::new(scene);
                         // The image, its generation and its frames stay those of
-                        // the old job until the first frame of this one is shown.
+                        // the old job until the first frame of this one is shown
+                        // (published then: each publish costs the UI a frame).
                         self.snapshot.scene = Some(scene.clone());
-                        self.snapshot.built_generation = job.generation;
                         self.snapshot.build_ms = build_ms;
                         self.snapshot.error = None;
                         self.history.clear();
@@ -291,7 +286,6 @@ impl Worker<'_> {
                             self.probe.scene_built(job.generation, scene.clone(), job.size);
                         }
                         self.probe.update(&mut self.snapshot);
-                        self.publish();
                         active = Some(self.start(*job, scene, active.take()));
                     }
                     Err(e) => {
