@@ -23,7 +23,7 @@ use super::integrator_ui::integrator_ui;
 use super::lessons_ui::{LessonsView, Section};
 use super::light_ui::{camera_ui, light_ui};
 use super::link::{Request, WorkerLink};
-use super::measure::{Measure, MeasureStep, PendingChange};
+use super::measure::{Measure, MeasureStep};
 use super::medium_ui::medium_ui;
 use super::output_ui::output_ui;
 use super::probe_ui::probe_ui;
@@ -35,7 +35,7 @@ use crate::SceneSource;
 use crate::backend::Backend;
 use crate::display::{CompareMode, DisplaySettings};
 use crate::lessons::LessonSession;
-use crate::scene::{DensityDesc, Scene};
+use crate::scene::Scene;
 use egui::{Key, Ui};
 use std::time::Instant;
 
@@ -250,7 +250,7 @@ impl ViewerApp {
                 // Send now, as a drag (preview) or a release (full) would.
                 self.sync(preview);
                 if let Some(m) = &mut self.measure {
-                    m.pending = Some(PendingChange::new(self.link.generation(), preview));
+                    m.changed(self.link.generation(), preview);
                 }
             }
         }
@@ -270,29 +270,6 @@ impl ViewerApp {
             loaded: &self.edit.initial_scene,
         };
         self.link.sync(&request, pointer_down);
-    }
-
-    /// What the stale-image mark says while the image on screen belongs to the
-    /// scene loaded before (the new one is being built or rendered), if it does.
-    fn stale_label(&self) -> Option<String> {
-        let snap = &self.shown.snapshot;
-        // A scene loaded this frame is synced at its end: its job is as good as sent.
-        let first = if self.link.new_scene(&self.edit.initial_scene) {
-            self.link.generation() + 1
-        } else {
-            self.link.scene_generation()
-        };
-        // A failed build leaves the old image, with the error said: nothing is
-        // under way (an error is cleared when a later job builds).
-        if snap.generation >= first || snap.error.is_some() {
-            return None;
-        }
-        let name = self.edit.source.short_name();
-        let medium = &self.edit.scene.medium;
-        let r = &self.edit.scene.render;
-        let bakes = (matches!(medium.density, DensityDesc::Noise(_)) && r.bake_density > 0)
-            || (!matches!(medium.density, DensityDesc::Constant(_)) && r.bake_light > 0);
-        Some(format!("{name}: {}", if bakes { "building and baking" } else { "building" }))
     }
 
     /// The ray probe panel, while the pinned pixel's probe is in the worker's

@@ -1,7 +1,9 @@
 //! What arrives from the render worker, for [`ViewerApp`]: its events (a
 //! fallback to the CPU, the read-back a screenshot waits for) and its latest
 //! snapshot (its image uploaded as the texture; the ray probe comes computed
-//! in it, by the worker), and the screenshots that read-back completes. A child module of `app`, so it sees
+//! in it, by the worker), whether the image on screen belongs to the scene
+//! loaded before (the stale-image mark), and the screenshots that read-back
+//! completes. A child module of `app`, so it sees
 //! the app's sub-states.
 //!
 //! How it works: [`ViewerApp::screenshot`] asks the worker for a read-back of
@@ -20,6 +22,7 @@ use crate::error::OutputError;
 use crate::lessons::probe_plot;
 use crate::output::RgbImage;
 use crate::plot::PlotError;
+use crate::scene::DensityDesc;
 use egui::TextureOptions;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -80,6 +83,29 @@ impl ViewerApp {
             }
         }
         self.shown.snapshot = snap;
+    }
+
+    /// What the stale-image mark says while the image on screen belongs to the
+    /// scene loaded before (the new one is being built or rendered), if it does.
+    pub(super) fn stale_label(&self) -> Option<String> {
+        let snap = &self.shown.snapshot;
+        // A scene loaded this frame is synced at its end: its job is as good as sent.
+        let first = if self.link.new_scene(&self.edit.initial_scene) {
+            self.link.generation() + 1
+        } else {
+            self.link.scene_generation()
+        };
+        // A failed build leaves the old image, with the error said: nothing is
+        // under way (an error is cleared when a later job builds).
+        if snap.generation >= first || snap.error.is_some() {
+            return None;
+        }
+        let name = self.edit.source.short_name();
+        let medium = &self.edit.scene.medium;
+        let r = &self.edit.scene.render;
+        let bakes = (matches!(medium.density, DensityDesc::Noise(_)) && r.bake_density > 0)
+            || (!matches!(medium.density, DensityDesc::Constant(_)) && r.bake_light > 0);
+        Some(format!("{name}: {}", if bakes { "building and baking" } else { "building" }))
     }
 
     /// Saves a screenshot once the worker has read the current image back.

@@ -2,10 +2,14 @@
 //! change-to-image latency. It makes N parameter changes (sigma_s up and down by
 //! 5 %), alternately as a drag (preview) and a release (full image), waits for the
 //! first image of each (for a release, its first full-resolution image; the
-//! preview-size frame a full job shows first is timed too), then prints the
-//! figures and closes the window.
+//! preview-size frame a full job shows first is timed too), then holds a drag
+//! for two seconds with a change at every UI frame (`measure_drag.rs`), prints
+//! the figures and closes the window.
 
 use std::time::{Duration, Instant};
+
+#[path = "measure_drag.rs"]
+mod drag;
 
 /// A change whose first image is awaited.
 #[derive(Clone, Copy, Debug)]
@@ -38,6 +42,7 @@ pub struct Measure {
     latencies_full_first_ms: Vec<f64>,
     ui_ms: Vec<f64>,
     next_change_at: Instant,
+    drag: drag::Drag,
 }
 
 /// What the app should do next for the measurement.
@@ -73,6 +78,7 @@ impl Measure {
             latencies_full_first_ms: Vec::new(),
             ui_ms: Vec::new(),
             next_change_at: Instant::now() + Duration::from_secs(3),
+            drag: drag::Drag::default(),
         }
     }
 
@@ -85,6 +91,7 @@ impl Measure {
     /// resolution). A full change waits for its first full-resolution image: a
     /// full job shows a frame at the preview size first.
     pub fn image_shown(&mut self, generation: u64, preview: bool) {
+        self.drag.image_shown(generation);
         let Some(p) = &mut self.pending else { return };
         if p.generation != generation {
             return;
@@ -111,23 +118,46 @@ impl Measure {
         if self.pending.is_some() || Instant::now() < self.next_change_at || frames == 0 {
             return MeasureStep::Wait;
         }
-        if self.changes_left == 0 {
-            println!("ui frame time while rendering: {}", stats(&mut self.ui_ms));
-            println!("change to first full-resolution image: {}", stats(&mut self.latencies_full_ms));
-            println!("change to first preview image: {}", stats(&mut self.latencies_preview_ms));
-            println!(
-                "release to its first image (the preview-size frame): {}",
-                stats(&mut self.latencies_full_first_ms)
-            );
-            println!("render: {render}");
-            return MeasureStep::Finished;
+        if self.changes_left > 0 {
+            self.changes_left -= 1;
+            return MeasureStep::Change { preview: self.changes_left % 2 == 1, up: self.changes_left % 4 < 2 };
         }
-        self.changes_left -= 1;
-        MeasureStep::Change { preview: self.changes_left % 2 == 1, up: self.changes_left % 4 < 2 }
+        // The single changes are done: the held drag, then the report.
+        self.drag.start_once();
+        if self.drag.holding() {
+            return MeasureStep::Change { preview: true, up: self.drag.up() };
+        }
+        if !self.drag.done() {
+            return MeasureStep::Wait;
+        }
+        println!("ui frame time while rendering: {}", stats(&mut self.ui_ms));
+        println!("change to first full-resolution image: {}", stats(&mut self.latencies_full_ms));
+        println!("change to first preview image: {}", stats(&mut self.latencies_preview_ms));
+        println!(
+            "release to its first image (the preview-size frame): {}",
+            stats(&mut self.latencies_full_first_ms)
+        );
+        println!(
+            "{}; change to the first image at least as new: {}",
+            self.drag.summary(),
+            stats(&mut self.drag.latencies_ms)
+        );
+        println!("render: {render}");
+        MeasureStep::Finished
     }
 
-    /// A measured drag holds the pointer down until its preview arrives.
+    /// A change was sent as job `generation`, as a drag (`preview`) or a release.
+    pub fn changed(&mut self, generation: u64, preview: bool) {
+        if self.drag.holding() {
+            self.drag.changed(generation);
+        } else {
+            self.pending = Some(PendingChange::new(generation, preview));
+        }
+    }
+
+    /// A measured drag holds the pointer down until its preview arrives, and
+    /// all through the held drag.
     pub fn holds_pointer(&self) -> bool {
-        self.pending.is_some_and(|p| p.preview)
+        self.pending.is_some_and(|p| p.preview) || self.drag.holding()
     }
 }
