@@ -236,8 +236,8 @@ impl ViewerApp {
     fn measure_step(&mut self, ctx: &egui::Context) {
         let Some(m) = &mut self.measure else { return };
         let s = &self.shown.snapshot;
-        let render = format!("{:.1} ms/frame at {}x{}", s.frame_ms, self.output.width, self.output.height);
-        match m.next(s.frames, &render) {
+        let size = format!("{}x{}", self.output.width, self.output.height);
+        match m.next(s.frames, &size) {
             MeasureStep::Wait => {}
             MeasureStep::Finished => {
                 ctx.send_viewport_cmd(egui::ViewportCommand::Close);

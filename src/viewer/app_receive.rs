@@ -79,7 +79,7 @@ impl ViewerApp {
                 self.link.changed_at = None;
             }
             if let Some(m) = &mut self.measure {
-                m.image_shown(snap.generation, snap.preview);
+                m.image_shown(snap.generation, snap.preview, snap.frame_ms);
             }
         }
         self.shown.snapshot = snap;

@@ -43,6 +43,8 @@ pub struct Measure {
     ui_ms: Vec<f64>,
     next_change_at: Instant,
     drag: drag::Drag,
+    /// Milliseconds per frame of the last full-resolution image.
+    full_frame_ms: f64,
 }
 
 /// What the app should do next for the measurement.
@@ -79,6 +81,7 @@ impl Measure {
             ui_ms: Vec::new(),
             next_change_at: Instant::now() + Duration::from_secs(3),
             drag: drag::Drag::default(),
+            full_frame_ms: f64::NAN,
         }
     }
 
@@ -88,9 +91,13 @@ impl Measure {
     }
 
     /// A new image of `generation` arrived (a `preview` one, or at full
-    /// resolution). A full change waits for its first full-resolution image: a
-    /// full job shows a frame at the preview size first.
-    pub fn image_shown(&mut self, generation: u64, preview: bool) {
+    /// resolution), its last frame rendered in `frame_ms`. A full change waits
+    /// for its first full-resolution image: a full job shows a frame at the
+    /// preview size first.
+    pub fn image_shown(&mut self, generation: u64, preview: bool, frame_ms: f64) {
+        if !preview {
+            self.full_frame_ms = frame_ms;
+        }
         self.drag.image_shown(generation);
         let Some(p) = &mut self.pending else { return };
         if p.generation != generation {
@@ -112,9 +119,9 @@ impl Measure {
         }
     }
 
-    /// What to do now; `frames` is the frame count on screen, `render` a line on
-    /// the render speed for the report.
-    pub fn next(&mut self, frames: u32, render: &str) -> MeasureStep {
+    /// What to do now; `frames` is the frame count on screen, `size` the full
+    /// image size for the report ("512x512").
+    pub fn next(&mut self, frames: u32, size: &str) -> MeasureStep {
         if self.pending.is_some() || Instant::now() < self.next_change_at || frames == 0 {
             return MeasureStep::Wait;
         }
@@ -133,16 +140,13 @@ impl Measure {
         println!("ui frame time while rendering: {}", stats(&mut self.ui_ms));
         println!("change to first full-resolution image: {}", stats(&mut self.latencies_full_ms));
         println!("change to first preview image: {}", stats(&mut self.latencies_preview_ms));
-        println!(
-            "release to its first image (the preview-size frame): {}",
-            stats(&mut self.latencies_full_first_ms)
-        );
+        println!("release to its first image (the preview-size frame): {}", stats(&mut self.latencies_full_first_ms));
         println!(
             "{}; change to the first image at least as new: {}",
             self.drag.summary(),
             stats(&mut self.drag.latencies_ms)
         );
-        println!("render: {render}");
+        println!("render: {:.1} ms per full-resolution frame at {size}", self.full_frame_ms);
         MeasureStep::Finished
     }
 
