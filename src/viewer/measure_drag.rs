@@ -87,3 +87,28 @@ impl Drag {
         )
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_image_answers_every_change_up_to_its_generation() {
+        let mut d = Drag::default();
+        d.image_shown(1);
+        assert!(d.latencies_ms.is_empty(), "nothing is timed before the drag starts");
+        d.start_once();
+        assert!(d.holding() && !d.done());
+        for g in 3..=6 {
+            d.changed(g);
+        }
+        d.image_shown(2);
+        assert!(d.latencies_ms.is_empty(), "an older image answers nothing");
+        d.image_shown(4);
+        assert_eq!(d.latencies_ms.len(), 2, "3 and 4 answered by the image of 4");
+        d.image_shown(6);
+        assert_eq!(d.latencies_ms.len(), 4);
+        assert!(d.summary().contains("4 changes, 2 new images, 0 changes never answered"), "{}", d.summary());
+        assert!(d.up(), "ten changes up first");
+    }
+}
