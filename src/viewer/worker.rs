@@ -225,13 +225,15 @@ impl Worker<'_> {
 
     fn run(&mut self, rx: Receiver<Command>, latest: &AtomicU64) {
         let mut active: Option<Active> = None;
+        // Commands that arrived while a frame rendered, in order, for the next turn.
+        let mut deferred = Vec::new();
         // Full-size and preview bakes are kept apart so a drag does not evict the full one.
         let (mut cache_full, mut cache_preview) = (BakeCache::default(), BakeCache::default());
         loop {
             let busy = active.as_ref().is_some_and(Active::wants_frames);
             // Newest command wins; block only when there is nothing to render.
-            let mut commands = Vec::new();
-            if busy {
+            let mut commands = std::mem::take(&mut deferred);
+            if busy || !commands.is_empty() {
                 loop {
                     match rx.try_recv() {
                         Ok(c) => commands.push(c),
@@ -317,7 +319,7 @@ impl Worker<'_> {
             if let Some(a) = &mut active
                 && a.wants_frames()
             {
-                self.step(a, latest);
+                self.step(a, latest, &rx, &mut deferred);
             }
         }
     }

@@ -8,12 +8,13 @@
 //! preview (so a new scene shows something after one small frame), then
 //! batches of the full-size accumulation, which starts from zero: the preview
 //! frame is never added to it, so the image at N spp is the one it always was.
-//! CPU frames are cancellable at each row; the preview job's frame and the
-//! first frame of a full job run to their end unless a newer job makes the
-//! full job's stale. GPU batches grow or shrink toward [`GPU_BATCH_TARGET_MS`].
+//! CPU frames are cancellable at each row; the preview job's frame runs to its
+//! end, a full job's frames (its first one included) stop when a newer job
+//! makes them stale. A CPU frame renders on a scoped thread while the worker's
+//! own thread answers a moved pin at once (the probe never waits for a frame). GPU batches grow or shrink toward [`GPU_BATCH_TARGET_MS`].
 
-use super::{ConvergencePoint, GpuDisplay, Job, ShownImage, Worker, WorkerEvent};
-use crate::backend::{Backend, BackendError, ProgressiveRenderer};
+use super::{Command, ConvergencePoint, GpuDisplay, Job, ShownImage, Worker, WorkerEvent};
+use crate::backend::{Backend, BackendError, Cancel, ProgressiveRenderer};
 use crate::display::display_rgba8;
 use crate::gpu::GpuError;
 use crate::metrics::compare;
@@ -21,6 +22,7 @@ use crate::output::RgbImage;
 use crate::render_scene::RenderScene;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::mpsc::{Receiver, RecvTimeoutError};
 use std::time::{Duration, Instant};
 
 /// Milliseconds one GPU batch aims at: long enough that submission overhead is
@@ -28,6 +30,9 @@ use std::time::{Duration, Instant};
 const GPU_BATCH_TARGET_MS: f64 = 30.0;
 /// The GPU mean is copied back for statistics at most this often.
 const GPU_READBACK_EVERY: Duration = Duration::from_secs(1);
+/// How often the worker looks for a pin command and for the end of a CPU
+/// frame: a millisecond is nothing against a frame, and wakes nobody else.
+const PIN_POLL: Duration = Duration::from_millis(1);
 /// The render of the current job.
 pub(super) struct Active {
     /// The full-size renderer.
@@ -191,16 +196,59 @@ impl Worker<'_> {
         Active { renderer, first, job, batch: 1, last_readback: None }
     }
 
+    /// Renders `count` frames on `r`. A CPU frame (up to seconds) renders on a
+    /// scoped thread while this one answers pin commands from `rx` at once (the
+    /// probe of the new pixel is published mid-frame); every other command, and
+    /// a pin sent after a job that waits, is kept in `deferred`, in order, for
+    /// the loop. A GPU batch (about 30 ms) renders here.
+    fn render_answering_pins(
+        &mut self,
+        r: &mut dyn ProgressiveRenderer,
+        count: u32,
+        stale: Cancel,
+        rx: &Receiver<Command>,
+        deferred: &mut Vec<Command>,
+    ) -> Result<Option<Duration>, BackendError> {
+        if r.backend() != Backend::Cpu {
+            return r.render_batch(count, stale);
+        }
+        std::thread::scope(|s| {
+            let batch = s.spawn(|| r.render_batch(count, stale));
+            while !batch.is_finished() {
+                match rx.recv_timeout(PIN_POLL) {
+                    Ok(Command::SetProbe(p)) if !deferred.iter().any(|c| matches!(c, Command::Render(_))) => {
+                        self.probe.pixel = p;
+                        if self.probe.update(&mut self.snapshot) {
+                            self.publish();
+                        }
+                    }
+                    Ok(c) => deferred.push(c),
+                    Err(RecvTimeoutError::Timeout) => {}
+                    // The handle is gone: the loop ends after this batch.
+                    Err(RecvTimeoutError::Disconnected) => break,
+                }
+            }
+            batch.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+        })
+    }
+
     /// Renders the next batch of `a`: the first frame at the preview size, or
-    /// a batch of the full-size accumulation.
-    pub(super) fn step(&mut self, a: &mut Active, latest: &AtomicU64) {
+    /// a batch of the full-size accumulation; commands that arrive meanwhile
+    /// are answered or kept as [`Self::render_answering_pins`] says.
+    pub(super) fn step(
+        &mut self,
+        a: &mut Active,
+        latest: &AtomicU64,
+        rx: &Receiver<Command>,
+        deferred: &mut Vec<Command>,
+    ) {
         let generation = a.job.generation;
         // A preview frame is short (a sixteenth of the pixels) and runs to its
         // end: abandoning it for each newer drag position starved the preview.
         let abandons = !a.job.preview;
         let stale = || abandons && latest.load(Ordering::Relaxed) > generation;
         if let Some(f) = a.first.as_mut().filter(|f| f.frames() == 0) {
-            match f.render_batch(1, &stale) {
+            match self.render_answering_pins(f.as_mut(), 1, &stale, rx, deferred) {
                 Ok(Some(elapsed)) => {
                     if let Err(e) = self.show(a, Some((1, elapsed))) {
                         self.fall_back(a, e);
@@ -213,7 +261,7 @@ impl Worker<'_> {
         }
         let left = a.job.max_spp.saturating_sub(a.renderer.frames());
         let k = a.batch.min(a.renderer.max_batch()).min(left).max(1);
-        match a.renderer.render_batch(k, &stale) {
+        match self.render_answering_pins(a.renderer.as_mut(), k, &stale, rx, deferred) {
             Ok(Some(elapsed)) => {
                 if a.renderer.backend() == Backend::Gpu {
                     // Grow or shrink the batch toward the target time.

@@ -7,8 +7,8 @@
 //! and from each pin command. [`ProbeTarget::update`] probes when the pair
 //! (generation, pixel) differs from the one the snapshot's probe was computed
 //! for, so a pin moved or cleared costs one probe and never restarts the
-//! accumulation; it runs between batches on the worker's thread, never on the
-//! UI's.
+//! accumulation; it runs on the worker's thread (between batches, or while a
+//! CPU frame renders on a thread of its own), never on the UI's.
 
 use super::ProbeResult;
 use crate::backend::ImageSize;

@@ -4,7 +4,7 @@
 //! held with the pointer, the full image after release (and at N spp exactly the
 //! image a plain render gives, so the preview frame a full job shows first is not
 //! in it), and the ray probe computed by the worker without restarting the
-//! accumulation when the pin moves.
+//! accumulation when the pin moves, nor waiting for the frame in flight.
 
 use crate::common;
 use egui::Role;
@@ -179,4 +179,24 @@ fn the_worker_probes_the_pinned_pixel_and_moving_it_keeps_the_accumulation() {
     h.key_press(egui::Key::Escape);
     wait_for(&mut h, "the probe cleared", |a| a.snapshot().probe.is_none());
     assert!(h.query_by_label("Ray probe").is_none());
+}
+
+#[test]
+fn a_pin_is_probed_at_once_even_in_the_middle_of_a_long_cpu_frame() {
+    // 256 steps a ray at 512x512: a full frame takes several hundred milliseconds.
+    let mut h = common::viewer_harness("scratchapixel_noise", 512);
+    h.state_mut().scene_mut().render.steps = 256;
+    wait_for(&mut h, "a full frame", |a| a.shown().frames >= 1 && !a.shown().preview);
+    // Just after a frame is shown, the next one has only begun.
+    let frames = h.state().shown().frames;
+    wait_for(&mut h, "the next frame", |a| a.shown().frames > frames);
+    let frame_ms = h.state().snapshot().frame_ms;
+    let clicked = Instant::now();
+    click_image(&mut h, 0.5, 0.5);
+    wait_for(&mut h, "the probe", |a| a.probe().is_some());
+    let probe_ms = clicked.elapsed().as_secs_f64() * 1e3;
+    assert!(
+        probe_ms < 0.5 * frame_ms,
+        "the probe came {probe_ms:.0} ms after the click, with frames of {frame_ms:.0} ms: it waited for the frame"
+    );
 }
