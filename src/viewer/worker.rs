@@ -3,8 +3,8 @@
 //! waits for one.
 //!
 //! How it works: data flows one way. The UI sends commands (a [`Job`]: the whole
-//! scene description plus the size; new display settings; a reference image; a
-//! read-back request) over a channel. The worker always takes the newest job,
+//! scene description plus the size and the pinned pixel; new display settings; a
+//! reference image; a moved pin; a read-back request) over a channel. The worker always takes the newest job,
 //! builds the [`RenderScene`] (baking included) on its own thread, and renders
 //! batches of frames. After each batch it publishes an immutable [`Snapshot`] (the
 //! image to show, the statistics, the convergence history) by replacing the one in
@@ -19,10 +19,11 @@
 //! screen until the pointer was released. A full job first renders one frame at the
 //! preview size on a renderer of its own (published as a preview, never added to
 //! the full accumulation), then accumulates at full size; on the CPU a full-size
-//! frame in flight is abandoned at its next row when a newer job arrives. The
-//! worker also computes the ray probe of the pinned pixel (`worker_probe.rs`),
-//! off the UI thread. On the GPU the worker renders batches of frames on eframe's own wgpu
-//! device and runs the display pass into a texture registered with egui's
+//! frame in flight is abandoned at its next row when a newer job arrives, and
+//! renders on a scoped thread while the worker's thread answers a moved pin. The
+//! worker computes the ray probe of the pinned pixel (`worker_probe.rs`), off
+//! the UI thread. On the GPU the worker renders batches of frames on eframe's own
+//! wgpu device and runs the display pass into a texture registered with egui's
 //! renderer, so a frame reaches the screen without leaving the GPU; the snapshot
 //! carries only the texture's id. The mean is copied back at most once a second
 //! (and when the accumulation stops) for the convergence plot. If the GPU fails (a
