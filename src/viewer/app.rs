@@ -19,12 +19,12 @@ pub use super::options::ViewerOptions;
 
 use super::backend_choice::{AdapterSummary, resolve};
 use super::convergence_ui::{compare_ui, convergence_plots_ui};
-use super::image_ui::image_ui;
+use super::image_ui::{ImageShown, image_ui};
 use super::integrator_ui::integrator_ui;
 use super::lessons_ui::{LessonsView, Section};
 use super::light_ui::{camera_ui, light_ui};
 use super::link::{Request, WorkerLink};
-use super::measure::{Measure, MeasureStep, PendingChange};
+use super::measure::{Measure, MeasureStep};
 use super::medium_ui::medium_ui;
 use super::output_ui::output_ui;
 use super::probe_ui::probe_ui;
@@ -243,8 +243,8 @@ impl ViewerApp {
     fn measure_step(&mut self, ctx: &egui::Context) {
         let Some(m) = &mut self.measure else { return };
         let s = &self.shown.snapshot;
-        let render = format!("{:.1} ms/frame at {}x{}", s.frame_ms, self.output.width, self.output.height);
-        match m.next(s.frames, &render) {
+        let size = format!("{}x{}", self.output.width, self.output.height);
+        match m.next(s.frames, &size) {
             MeasureStep::Wait => {}
             MeasureStep::Finished => {
                 ctx.send_viewport_cmd(egui::ViewportCommand::Close);
@@ -257,7 +257,7 @@ impl ViewerApp {
                 // Send now, as a drag (preview) or a release (full) would.
                 self.sync(preview);
                 if let Some(m) = &mut self.measure {
-                    m.pending = Some(PendingChange { generation: self.link.generation(), at: Instant::now(), preview });
+                    m.changed(self.link.generation(), preview);
                 }
             }
         }
@@ -273,8 +273,26 @@ impl ViewerApp {
             max_spp: self.output.max_spp,
             backend: self.output.backend,
             display: display_of(&self.edit.scene, &self.compare),
+            probe_pixel: self.probe.pixel,
+            loaded: &self.edit.initial_scene,
         };
         self.link.sync(&request, pointer_down);
+    }
+
+    /// The ray probe panel, while the pinned pixel's probe is in the worker's
+    /// snapshot; greyed while it belongs to the scene loaded before.
+    fn probe_panel_ui(&mut self, ui: &mut Ui) {
+        let snap = self.shown.snapshot.clone();
+        let Some(result) = self.probe.of(&snap) else { return };
+        let Some(p) = &result.probe else { return };
+        let stale = result.generation < self.link.scene_generation();
+        // Narrower beside the Lessons panel, so that the image keeps room.
+        let width = if self.lessons_view.shown { 300.0 } else { 380.0 };
+        let unpin =
+            egui::Panel::right("probe").resizable(true).default_size(width).show(ui, |ui| probe_ui(ui, p, stale));
+        if unpin.inner {
+            self.probe.unpin();
+        }
     }
 
     /// The texture of the image on screen.
@@ -345,25 +363,15 @@ impl eframe::App for ViewerApp {
             egui::ScrollArea::vertical().show(ui, |ui| self.controls_ui(ui));
         });
         self.highlighted = super::highlight::drawn_highlights(&ctx);
-        if let Some(p) = self.probe.probe.clone() {
-            // Narrower beside the Lessons panel, so that the image keeps room.
-            let width = if self.lessons_view.shown { 300.0 } else { 380.0 };
-            egui::Panel::right("probe").resizable(true).default_size(width).show(ui, |ui| {
-                ui.horizontal(|ui| {
-                    ui.heading("Ray probe");
-                    if ui.button("Unpin (Esc)").clicked() {
-                        self.probe.unpin();
-                    }
-                });
-                egui::ScrollArea::vertical().show(ui, |ui| probe_ui(ui, &p));
-            });
-        }
+        self.probe_panel_ui(ui);
         // Docked between the image and the probe: beside the image, never on it.
         self.lessons_panel_ui(ui);
         let texture = self.texture_id();
         let placeholder = self.shown.snapshot.error.clone().unwrap_or_else(|| "Rendering...".into());
+        let stale = self.stale_label();
+        let shown = ImageShown { texture, placeholder: &placeholder, stale: stale.as_deref() };
         self.image_rect = egui::CentralPanel::default()
-            .show(ui, |ui| image_ui(ui, texture, &placeholder, &self.output, &mut self.edit.scene, &mut self.probe))
+            .show(ui, |ui| image_ui(ui, &shown, &self.output, &mut self.edit.scene, &mut self.probe))
             .inner;
         self.split_labels_ui(&ctx);
 

@@ -17,6 +17,7 @@ mod viewer;
 mod viewer_files;
 mod viewer_gpu;
 mod viewer_lessons;
+mod viewer_preview;
 mod viewer_sampler;
 mod viewer_sliders;
 mod viewer_vdb;
