@@ -120,7 +120,9 @@ impl ViewerApp {
     /// and the probe plot in a lesson; says how it went in a notice.
     fn write_screenshot(&mut self, image: Option<(Arc<RgbImage>, Capture)>) {
         let Some((img, capture)) = image else {
-            self.notice = Some(Notice::error("Nothing rendered yet to save"));
+            self.notice = Some(Notice::error(
+                "Nothing to save yet: the first full-resolution frame is still rendering; press Ctrl+S again in a moment",
+            ));
             return;
         };
         let now = SystemTime::now().duration_since(UNIX_EPOCH).map(|d| d.as_secs()).unwrap_or(0);

@@ -208,10 +208,13 @@ impl Worker<'_> {
     }
 
     /// Answers a read-back request with the mean of `a` (none when nothing is
-    /// rendered, or when the read-back failed and the job fell back to the CPU:
-    /// the fresh CPU renderer has nothing yet).
+    /// rendered, as in a job's first moments while only its preview-size frame
+    /// is shown: a mean of no frames is black, not an image; or when the
+    /// read-back failed and the job fell back to the CPU: the fresh CPU renderer
+    /// has nothing yet).
     fn read_back(&mut self, a: Option<&mut Active>) {
         let (image, frames, backend) = match a {
+            Some(a) if a.renderer.frames() == 0 => (None, 0, a.renderer.backend()),
             Some(a) => match a.renderer.mean() {
                 Ok(img) => (Some(Arc::new(img)), a.renderer.frames(), a.renderer.backend()),
                 Err(e) => {

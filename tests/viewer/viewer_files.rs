@@ -130,3 +130,34 @@ fn ctrl_s_saves_into_a_new_folder_and_the_toml_renders_the_same_image() {
     assert!(h.state().notice().unwrap().text.contains("a-file"), "{:?}", h.state().notice());
     assert_eq!(std::fs::read(&blocked).unwrap(), b"keep me");
 }
+
+#[test]
+fn a_screenshot_before_the_first_full_frame_saves_nothing_and_says_so() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("viewer-too-early");
+    let _ = std::fs::remove_dir_all(&dir);
+    // Volpath at 160x160 with many bounces: the first full-resolution frame takes
+    // hundreds of milliseconds, the preview-size frame before it a few dozen.
+    let mut h = common::viewer_harness("ms_cloud", 160);
+    h.state_mut().set_screenshot_dir(&dir);
+    common::wait_for(&mut h, "the preview-size first frame", Duration::from_secs(60), |a| {
+        a.shown().preview && a.snapshot().image.is_some()
+    });
+    h.key_combination_modifiers(egui::Modifiers::COMMAND, &[egui::Key::S]);
+    h.step();
+    common::wait_for(&mut h, "the answer", Duration::from_secs(60), |a| a.notice().is_some());
+    let notice = h.state().notice().cloned().unwrap();
+    // The read-back can only be answered with an image once a full frame exists;
+    // if the frame finished in between, a saved screenshot is the right answer.
+    if notice.error {
+        assert!(notice.text.contains("Nothing to save yet"), "{notice:?}");
+        assert_eq!(std::fs::read_dir(&dir).map(|d| d.count()).unwrap_or(0), 0, "no black image is written");
+    } else {
+        let toml = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .find(|p| p.extension().is_some_and(|e| e == "toml"))
+            .unwrap();
+        let text = std::fs::read_to_string(toml).unwrap();
+        assert!(!text.starts_with("# Saved by the volscope viewer: 0 spp"), "a screenshot of no frames:\n{text}");
+    }
+}

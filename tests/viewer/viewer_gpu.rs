@@ -105,7 +105,8 @@ fn a_gpu_screenshot_saves_the_image_on_screen() {
     wait_for(&mut h, "GPU frames", |a| {
         (a.shown().backend, a.shown().from_gpu_texture) == (Backend::Gpu, true) && a.shown().frames >= 3
     });
-    h.get_by_label("Save screenshot (Ctrl+S)").click();
+    // The shortcut: the panel's button may be scrolled below this window's edge.
+    h.key_combination_modifiers(egui::Modifiers::COMMAND, &[egui::Key::S]);
     // The worker copies the current GPU image back first; the files follow.
     wait_for(&mut h, "the saved notice", |a| a.notice().is_some_and(|n| !n.error && n.text.starts_with("Saved")));
     let names: Vec<String> =

@@ -38,7 +38,11 @@ const SHARED: &[(Role, &str)] =
     &[(Role::CheckBox, "pixel jitter"), (Role::CheckBox, "bake density"), (Role::CheckBox, "lights the medium")];
 
 fn harness(preset: &str, size: u32, wgpu: bool) -> Harness<'static, ViewerApp> {
-    let o = common::viewer_options(preset, size);
+    let mut o = common::viewer_options(preset, size);
+    if wgpu {
+        // The GPU backend itself, also on a software adapter (auto would take the CPU).
+        o.backend = volscope::viewer::BackendChoice::Gpu;
+    }
     let b = Harness::builder().with_size(egui::vec2(1300.0, 1000.0));
     let b = if wgpu {
         common::gpu();
