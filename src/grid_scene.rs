@@ -12,7 +12,8 @@
 //! bounding sphere fits the field of view. The coefficients give an optical
 //! depth of [`OPTICAL_DEPTH`] across the longest side at density 1 (files from
 //! other tools keep densities near [0, 1] but boxes of any size), with albedo
-//! [`ALBEDO`]. The light comes from above, in front and to the left.
+//! [`ALBEDO`]. The light comes from above, in front and to the left, with
+//! irradiance [`IRRADIANCE`].
 
 use crate::assets::AssetSource;
 use crate::render_scene::RenderScene;
@@ -25,6 +26,8 @@ use std::path::Path;
 pub const OPTICAL_DEPTH: f64 = 4.0;
 /// sigma_s / sigma_t: a bright smoke.
 pub const ALBEDO: f64 = 0.8;
+/// The light's irradiance (see [`grid_file_scene`]).
+pub const IRRADIANCE: f64 = 8.0;
 /// The camera's direction from the box centre (normalised when used).
 const VIEW_DIR: [f64; 3] = [0.0, 0.35, 1.0];
 /// The bounding sphere fills this fraction of the field of view's height.
@@ -98,6 +101,9 @@ pub fn grid_file_scene(path: &Path, format: GridFormat) -> Result<Scene, crate::
     scene.medium.sigma_s = Rgb::grey(sigma_t * ALBEDO);
     scene.medium.sigma_a = Rgb::grey(sigma_t * (1.0 - ALBEDO));
     scene.light.dir_to_light = [-0.4, 1.0, 0.5];
+    // An optically thick isotropic medium sends back about albedo E / (4 pi) by
+    // single scattering: 0.5 at E = 8, a bright cloud rather than a grey one.
+    scene.light.irradiance = Rgb::grey(IRRADIANCE);
     // Steps scale with the box: the default count spans it whatever its size.
     scene.render.bake_light = 128;
     Ok(scene)
