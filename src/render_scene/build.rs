@@ -126,8 +126,8 @@ impl RenderScene {
 
         // Both sizes are checked before either bake is made (a baked noise is as
         // constant as the noise: `is_constant` answers the same before and after).
-        let bakes_density = matches!(density, Density::Noise(_)) && bake_density > 0;
-        let bakes_light = bake_light > 0 && !density.is_constant() && sigma_s.max_element() > 0.0;
+        let bakes = scene.bakes();
+        let (bakes_density, bakes_light) = (bakes.density, bakes.light);
         if bakes_density {
             bake_fits("render.bake_density", bake_density, shape)?;
         }

@@ -93,6 +93,15 @@ pub enum ShapeKind {
     Box,
 }
 
+/// The bakes a scene's build makes ([`Scene::bakes`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Bakes {
+    /// The noise density is baked into a grid.
+    pub density: bool,
+    /// The optical depth toward the light is baked into a grid.
+    pub light: bool,
+}
+
 /// `[volume]`: the boundary outside which space is vacuum. Keys that the chosen
 /// shape does not use are refused when the scene is built.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -333,6 +342,22 @@ impl Scene {
         Scene { display: Default::default(), ..self.clone() }
     }
 
+    /// Which bakes building this scene makes: the density bake for a noise
+    /// density with `render.bake_density`, the light bake for a heterogeneous
+    /// density that scatters with `render.bake_light` (an absorbing-only medium
+    /// never looks toward the light). The one rule: the build follows it, and
+    /// the viewer's "building and baking" mark says it before the build starts.
+    pub fn bakes(&self) -> Bakes {
+        let (m, r) = (&self.medium, &self.render);
+        Bakes {
+            density: matches!(m.density, DensityDesc::Noise(_)) && r.bake_density > 0,
+            // As f32, the renderer's precision: a sigma_s below f32's range is 0 there.
+            light: r.bake_light > 0
+                && !matches!(m.density, DensityDesc::Constant(_))
+                && (m.sigma_s.max_channel() as f32) > 0.0,
+        }
+    }
+
     /// Things the scene asks for that the renderer cannot honour, said plainly
     /// (the CLI prints them, the viewer shows them next to the control).
     pub fn warnings(&self) -> Vec<String> {
@@ -387,5 +412,28 @@ impl Scene {
     /// The scene as TOML text that [`load::parse_scene`] reads back to the same scene.
     pub fn to_toml(&self) -> Result<String, toml::ser::Error> {
         toml::to_string_pretty(self)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bakes_follow_the_density_and_what_scatters() {
+        let mut s = Scene::default();
+        (s.render.bake_density, s.render.bake_light) = (64, 32);
+        // A constant density has closed-form transmittance: nothing to bake.
+        assert_eq!(s.bakes(), Bakes { density: false, light: false });
+        s.medium.density = DensityDesc::Noise(NoiseDesc::default());
+        assert_eq!(s.bakes(), Bakes { density: true, light: true });
+        // Absorption alone never looks toward the light; a sigma_s below f32's
+        // range is 0 to the renderer.
+        for sigma_s in [0.0, 1e-50] {
+            s.medium.sigma_s = Rgb::grey(sigma_s);
+            assert_eq!(s.bakes(), Bakes { density: true, light: false }, "sigma_s {sigma_s}");
+        }
+        s.render.bake_density = 0;
+        assert_eq!(s.bakes(), Bakes { density: false, light: false });
     }
 }

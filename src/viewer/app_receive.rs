@@ -22,7 +22,6 @@ use crate::error::OutputError;
 use crate::lessons::probe_plot;
 use crate::output::RgbImage;
 use crate::plot::PlotError;
-use crate::scene::DensityDesc;
 use egui::TextureOptions;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -102,10 +101,8 @@ impl ViewerApp {
             return None;
         }
         let name = self.edit.source.short_name();
-        let medium = &self.edit.scene.medium;
-        let r = &self.edit.scene.render;
-        let bakes = (matches!(medium.density, DensityDesc::Noise(_)) && r.bake_density > 0)
-            || (!matches!(medium.density, DensityDesc::Constant(_)) && r.bake_light > 0);
+        let bakes = self.edit.scene.bakes();
+        let bakes = bakes.density || bakes.light;
         Some(format!("{name}: {}", if bakes { "building and baking" } else { "building" }))
     }
 
