@@ -6,8 +6,9 @@
 //! How it works: the density points at the file by its absolute path. An
 //! OpenVDB grid places itself by the file's transform and, with no volume key,
 //! the volume is the box around its active voxels; a `.vol` grid fills the
-//! volume, which is set to the box the file's header records. The scene is
-//! built once without bakes to learn that box. The camera looks at the box's
+//! volume, which is set to the box the file's header records. Only what
+//! places the grid is read here (the `.vdb`'s grid, as the build reads it; the
+//! `.vol`'s header); the voxels are read when the scene is built. The camera looks at the box's
 //! centre from the front and a little above, at the distance where the box's
 //! bounding sphere fits the field of view. The coefficients give an optical
 //! depth of [`OPTICAL_DEPTH`] across the longest side at density 1 (files from
@@ -16,7 +17,7 @@
 //! irradiance [`IRRADIANCE`].
 
 use crate::assets::AssetSource;
-use crate::render_scene::RenderScene;
+use crate::density::vol_file::{HEADER_BYTES, VolHeader, parse_header};
 use crate::scene::{DensityDesc, GridDesc, Rgb, Scene, ShapeKind, VdbDesc, VolumeDesc};
 use glam::DVec3;
 use std::path::Path;
@@ -59,37 +60,33 @@ pub fn grid_file_scene(path: &Path, format: GridFormat) -> Result<Scene, crate::
     let path = std::path::absolute(path).map_err(|source| crate::LoadError::Read { path: path.to_owned(), source })?;
     let mut scene = Scene { background: Rgb([0.03, 0.035, 0.045]), ..Scene::default() };
     let file = path.display().to_string();
-    match format {
+    let grid_error = |message: String| crate::LoadError::GridFile { path: path.clone(), message };
+    let (lo, hi) = match format {
         GridFormat::Vdb => {
-            // The grid named now (the chooser shows it): "density", else the first float grid.
-            let vdb = crate::vdb::VdbFile::open(&path)
-                .map_err(|e| crate::LoadError::GridFile { path: path.clone(), message: e.to_string() })?;
-            let grid = vdb
-                .choose(None)
-                .map_err(|e| crate::LoadError::GridFile { path: path.clone(), message: e.to_string() })?;
-            let grid = Some(grid.0.name.clone());
-            scene.medium.density =
-                DensityDesc::Vdb(VdbDesc { path: file, grid, scale: 1.0, transform: None, fit: false });
+            // Read once, as the build reads it: the grid named now (the chooser
+            // shows it: "density", else the first float grid) and its world box.
+            let desc = VdbDesc { path: file, grid: None, scale: 1.0, transform: None, fit: false };
+            let dir = AssetSource::Dir(path.parent().map(Path::to_path_buf).unwrap_or_default());
+            let vdb = crate::render_scene::vdb::load(&desc, &dir)?;
+            let grid = Some(vdb.name.clone());
+            scene.medium.density = DensityDesc::Vdb(VdbDesc { grid, ..desc });
+            // A grid without active voxels has no box: the default volume's, as built.
+            vdb.grid.world_bounds().map_or((DVec3::NEG_ONE, DVec3::ONE), |(lo, hi)| (lo.as_dvec3(), hi.as_dvec3()))
         }
         GridFormat::Vol => {
-            let grid = crate::density::vol_file::read_vol(&path)
-                .map_err(|e| crate::LoadError::GridFile { path: path.clone(), message: e.to_string() })?;
-            let (min, max) = grid.bounds();
+            // The header alone: the voxels are read when the scene is built.
+            let header = read_vol_header(&path).map_err(grid_error)?;
+            let (lo, hi) = (header.min.as_dvec3(), header.max.as_dvec3());
             scene.volume = VolumeDesc {
                 shape: Some(ShapeKind::Box),
-                min: Some(min.as_dvec3().to_array()),
-                max: Some(max.as_dvec3().to_array()),
+                min: Some(lo.to_array()),
+                max: Some(hi.to_array()),
                 ..VolumeDesc::default()
             };
             scene.medium.density = DensityDesc::Grid(GridDesc { path: file, scale: 1.0 });
+            (lo, hi)
         }
-    }
-    let mut probe = scene.clone();
-    (probe.render.bake_density, probe.render.bake_light) = (0, 0);
-    let built =
-        RenderScene::build(&probe, &AssetSource::Dir(path.parent().map(Path::to_path_buf).unwrap_or_default()))?;
-    let (lo, hi) = built.shape.bounds();
-    let (lo, hi) = (lo.as_dvec3(), hi.as_dvec3());
+    };
     let centre = (lo + hi) * 0.5;
     let radius = ((hi - lo).length() * 0.5).max(f64::MIN_POSITIVE);
     let longest = (hi - lo).max_element().max(f64::MIN_POSITIVE);
@@ -109,9 +106,21 @@ pub fn grid_file_scene(path: &Path, format: GridFormat) -> Result<Scene, crate::
     Ok(scene)
 }
 
+/// The header of the `.vol` file at `path` (its first 48 bytes), checked
+/// against the file's length.
+fn read_vol_header(path: &Path) -> Result<VolHeader, String> {
+    use std::io::Read;
+    let file = std::fs::File::open(path).map_err(|e| e.to_string())?;
+    let len = file.metadata().map_err(|e| e.to_string())?.len();
+    let mut head = Vec::with_capacity(HEADER_BYTES as usize);
+    file.take(HEADER_BYTES).read_to_end(&mut head).map_err(|e| e.to_string())?;
+    parse_header(&head, len).map_err(|e| e.to_string())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::render_scene::RenderScene;
     use std::path::PathBuf;
 
     fn asset(name: &str) -> PathBuf {
@@ -143,6 +152,14 @@ mod tests {
         assert_eq!((scene.volume.min, scene.volume.max), (Some([-1.0; 3]), Some([1.0; 3])));
         let e = grid_file_scene(&asset("assets/vdb/README.md"), GridFormat::Vol).unwrap_err().to_string();
         assert!(e.contains("README.md"), "{e}");
+        // A header promising more voxels than the file holds is refused from the header alone.
+        let mut bytes = std::fs::read(asset("assets/grids/cloud64.vol")).unwrap();
+        bytes.truncate(1000);
+        let cut = std::env::temp_dir().join(format!("volscope-grid-scene-cut-{}.vol", std::process::id()));
+        std::fs::write(&cut, &bytes).unwrap();
+        let e = grid_file_scene(&cut, GridFormat::Vol).unwrap_err().to_string();
+        let _ = std::fs::remove_file(&cut);
+        assert!(e.contains("volscope-grid-scene-cut") && e.contains("1000"), "{e}");
         assert_eq!(GridFormat::of(Path::new("a/B.VDB")), Some(GridFormat::Vdb));
         assert_eq!(GridFormat::of(Path::new("a.vol")), Some(GridFormat::Vol));
         assert_eq!(GridFormat::of(Path::new("a.toml")), None);

@@ -76,7 +76,7 @@ pub fn options(a: ViewArgs) -> Result<ViewerOptions> {
         (None, name) => SceneSource::preset(name.as_deref().unwrap_or(volscope::presets::DEFAULT_PRESET)),
     };
     let mut o = ViewerOptions::new(source.clone()).with_context(|| format!("loading {}", source.label()))?;
-    if let SceneSource::File(_) = source {
+    if let SceneSource::File(_) | SceneSource::GridFile(_) = source {
         // Refuse a scene that cannot render before opening a window for it
         // (without its bakes: the worker does those in the background).
         let mut check = o.scene.clone();
