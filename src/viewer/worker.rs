@@ -90,7 +90,15 @@ impl RenderWorker {
         let thread = std::thread::Builder::new()
             .name("volscope-render".into())
             .spawn(move || {
+                // The worker's own rayon threads (see `Worker::threads`); without
+                // them (a failed spawn), rayon's global pool.
+                let threads = rayon::ThreadPoolBuilder::new()
+                    .thread_name(|i| format!("volscope-render-{i}"))
+                    .build()
+                    .ok()
+                    .map(Arc::new);
                 let mut w = Worker {
+                    threads,
                     cell,
                     events: events_tx,
                     snapshot: Snapshot::default(),
@@ -166,6 +174,12 @@ impl Drop for RenderWorker {
 }
 
 struct Worker<'a> {
+    /// The rayon threads the worker's CPU frames and bakes run on, its own: in
+    /// rayon's global pool a preview frame queues behind whatever else runs
+    /// there (a lesson's check rendering its comparison images, another
+    /// viewer's frames) and the image stops following the mouse; own threads
+    /// share the cores with them through the OS instead.
+    threads: Option<Arc<rayon::ThreadPool>>,
     cell: Arc<Mutex<Arc<Snapshot>>>,
     events: Sender<WorkerEvent>,
     /// The state being built up; published as a copy.
@@ -275,7 +289,11 @@ impl Worker<'_> {
             }
             if let Some(job) = next_job {
                 let cache = if job.preview { &mut cache_preview } else { &mut cache_full };
-                match build(&job, cache) {
+                let built = match self.threads.clone() {
+                    Some(t) => t.install(|| build(&job, cache)),
+                    None => build(&job, cache),
+                };
+                match built {
                     Ok((scene, build_ms)) => {
                         let scene = Arc::new(scene);
                         // The image, its generation and its frames stay those of

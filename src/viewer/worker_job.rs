@@ -11,7 +11,9 @@
 //! CPU frames are cancellable at each row; the preview job's frame runs to its
 //! end, a full job's frames (its first one included) stop when a newer job
 //! makes them stale. A CPU frame renders on a scoped thread while the worker's
-//! own thread answers a moved pin at once (the probe never waits for a frame). GPU batches grow or shrink toward [`GPU_BATCH_TARGET_MS`].
+//! own thread answers a moved pin at once (the probe never waits for a frame),
+//! on the worker's own rayon threads. GPU batches grow or shrink toward
+//! [`GPU_BATCH_TARGET_MS`].
 
 use super::{Command, ConvergencePoint, GpuDisplay, Job, ShownImage, Worker, WorkerEvent};
 use crate::backend::{Backend, BackendError, Cancel, ProgressiveRenderer};
@@ -212,8 +214,12 @@ impl Worker<'_> {
         if r.backend() != Backend::Cpu {
             return r.render_batch(count, stale);
         }
+        let threads = self.threads.clone();
         std::thread::scope(|s| {
-            let batch = s.spawn(|| r.render_batch(count, stale));
+            let batch = s.spawn(|| match &threads {
+                Some(t) => t.install(|| r.render_batch(count, stale)),
+                None => r.render_batch(count, stale),
+            });
             while !batch.is_finished() {
                 match rx.recv_timeout(PIN_POLL) {
                     Ok(Command::SetProbe(p)) if !deferred.iter().any(|c| matches!(c, Command::Render(_))) => {
