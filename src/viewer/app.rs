@@ -286,13 +286,8 @@ impl ViewerApp {
         let Some(result) = self.probe.of(&snap) else { return };
         let Some(p) = &result.probe else { return };
         let stale = result.generation < self.link.scene_generation();
-        // A share of the room the controls leave, narrower beside the Lessons
-        // panel, so that a narrow window keeps room for the image (at 1024 px
-        // with the Lessons panel the probe takes 220 px, not 300); 220 px is
-        // the narrowest at which the plots' axes and legends stay readable.
-        let room = ui.available_width();
-        let (share, widest) = if self.lessons_view.shown { (0.35, 300.0) } else { (0.45, 380.0) };
-        let width = (room * share).clamp(220.0, widest);
+        // Narrower beside the Lessons panel, so that the image keeps room.
+        let width = if self.lessons_view.shown { 300.0 } else { 380.0 };
         let unpin =
             egui::Panel::right("probe").resizable(true).default_size(width).show(ui, |ui| probe_ui(ui, p, stale));
         if unpin.inner {
