@@ -17,6 +17,7 @@ pub const PRESETS: &[(&str, &str)] = &[
     ("emissive", include_str!("../assets/scenes/emissive.toml")),
     ("baked_cloud", include_str!("../assets/scenes/baked_cloud.toml")),
     ("ms_cloud", include_str!("../assets/scenes/ms_cloud.toml")),
+    ("backlit_cloud", include_str!("../assets/scenes/backlit_cloud.toml")),
     ("white_furnace", include_str!("../assets/scenes/white_furnace.toml")),
     ("vdb_plume", include_str!("../assets/scenes/vdb_plume.toml")),
 ];

@@ -31,6 +31,7 @@
 //! re-exported here.
 
 mod goals;
+pub mod ms_goals;
 mod paths;
 
 pub use crate::metrics::{image_mean, relative_noise, relative_rmse, two_run_relative_error};

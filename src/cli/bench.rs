@@ -10,7 +10,8 @@
 //!
 //! This file holds the arguments, the dispatch, the ray marcher's table, the
 //! `--variant` table and the bake accuracy; the volpath rows and goals are in
-//! `bench_volpath`, `--time-to-error` in `bench_tte`, `--vdb` in `bench_vdb`.
+//! `bench_volpath`, `--time-to-error` in `bench_tte`, `--ms-goals` in `bench_ms`,
+//! `--vdb` in `bench_vdb`.
 
 use super::bench_volpath::{self, VolpathArgs};
 use super::{context_for, finite_f64, parse_backend, preset_scene, strings};
@@ -101,9 +102,19 @@ pub struct BenchArgs {
     /// Seconds of rendering per configuration with --time-to-error.
     #[arg(long, default_value_t = 30.0, value_parser = positive_secs, requires = "time_to_error")]
     pub(super) max_secs: f64,
-    /// Frames of each half of the reference with --time-to-error.
-    #[arg(long, default_value_t = 512, value_parser = clap::value_parser!(u32).range(2..=1_000_000), requires = "time_to_error")]
-    pub(super) reference_frames: u32,
+    /// Frames of each half of the reference with --time-to-error (default 512)
+    /// and --ms-goals (default 128).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(2..=1_000_000))]
+    pub(super) reference_frames: Option<u32>,
+    /// Instead of frame times, the multiple-scattering goals: the error against a
+    /// converged reference after 1, 2, 5 and 10 s, raw and denoised, bias and
+    /// noise apart (default scenes ms_cloud, vdb_plume with volpath, backlit_cloud,
+    /// at 512x512).
+    #[arg(long, conflicts_with_all = ["goal", "no_general", "bake_accuracy", "volpath", "no_marcher", "volpath_goals", "time_to_error", "vdb"])]
+    ms_goals: bool,
+    /// Where --ms-goals caches its references (default target/ms-goals).
+    #[arg(long, value_name = "DIR", requires = "ms_goals")]
+    reference_dir: Option<PathBuf>,
 }
 
 fn positive_secs(s: &str) -> Result<f64, String> {
@@ -131,6 +142,15 @@ pub fn run(a: BenchArgs) -> Result<()> {
     if a.volpath_goals {
         return bench_volpath::volpath_goals(&volpath, gpu.as_ref());
     }
+    if a.ms_goals {
+        let ms = super::bench_ms::MsGoalsArgs {
+            common: &volpath,
+            presets: &a.presets,
+            reference_frames: a.reference_frames.unwrap_or(128),
+            reference_dir: a.reference_dir.clone().unwrap_or_else(|| PathBuf::from("target/ms-goals")),
+        };
+        return super::bench_ms::run(&ms, &[], gpu.as_ref());
+    }
     if a.time_to_error {
         let tte = super::bench_tte::TimeToErrorArgs {
             overrides: &a.overrides,
@@ -138,7 +158,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
             height: a.height,
             backend: a.backend,
             max_secs: a.max_secs,
-            reference_frames: a.reference_frames,
+            reference_frames: a.reference_frames.unwrap_or(512),
         };
         return super::bench_tte::run(&tte, &a.presets, gpu.as_ref());
     }
