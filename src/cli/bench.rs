@@ -149,7 +149,13 @@ pub fn run(a: BenchArgs) -> Result<()> {
             reference_frames: a.reference_frames.unwrap_or(128),
             reference_dir: a.reference_dir.clone().unwrap_or_else(|| PathBuf::from("target/ms-goals")),
         };
-        return super::bench_ms::run(&ms, &[], gpu.as_ref());
+        // The denoiser at its defaults: what the viewer shows for volpath.
+        let settings = volscope::denoise::DenoiseSettings::default();
+        let denoised = super::bench_ms::Processor {
+            name: "denoised",
+            run: Box::new(move |acc| volscope::denoise::denoise(acc, &settings)),
+        };
+        return super::bench_ms::run(&ms, &[denoised], gpu.as_ref());
     }
     if a.time_to_error {
         let tte = super::bench_tte::TimeToErrorArgs {

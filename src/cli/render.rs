@@ -1,5 +1,6 @@
 //! `volscope render`: progressive rendering to a file on the CPU or the GPU, with a
-//! progress bar.
+//! progress bar; `--denoise` writes the denoised image instead of, or beside,
+//! the raw one (the scene's `[denoise]` settings, `volscope::denoise`).
 
 use super::{SceneArgs, context_for, exposure_stops, parse_backend};
 use anyhow::{Context, Result};
@@ -47,12 +48,38 @@ pub struct RenderArgs {
     /// rounding, slower. For comparisons.
     #[arg(long)]
     general: bool,
+    /// What to write: raw (the unbiased mean, comparable pixel by pixel with other
+    /// renderers), denoised (the scene's `[denoise]` settings), or both (FILE raw,
+    /// and STEM.denoised.EXT beside it).
+    #[arg(long, value_enum, default_value_t = Written::Raw)]
+    denoise: Written,
+}
+
+/// What `--denoise` writes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum Written {
+    /// The raw mean.
+    Raw,
+    /// The denoised image.
+    Denoised,
+    /// Both, the denoised one as STEM.denoised.EXT.
+    Both,
+}
+
+/// Where `--denoise both` writes the denoised image: `STEM.denoised.EXT` beside `out`.
+fn denoised_path(out: &std::path::Path) -> PathBuf {
+    let stem = out.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let ext = out.extension().map(|e| e.to_string_lossy().into_owned()).unwrap_or_default();
+    out.with_file_name(format!("{stem}.denoised.{ext}"))
 }
 
 pub fn run(a: RenderArgs) -> Result<()> {
     // Refuse what would fail at the end before spending the render time.
     Format::from_path(&a.out)?;
     super::check_output(&a.out, a.force, None)?;
+    if a.denoise == Written::Both {
+        super::check_output(&denoised_path(&a.out), a.force, None)?;
+    }
     let mut extra = Vec::new();
     if let Some(s) = a.seed {
         extra.push(format!("render.seed={s}"));
@@ -75,12 +102,33 @@ pub fn run(a: RenderArgs) -> Result<()> {
     // Batches (one frame on the CPU, many per submission on the GPU), each waited
     // for so the bar moves.
     backend::render_frames(renderer.as_mut(), a.spp, |k| bar.inc(k as u64))?;
-    let image = renderer.mean().context("reading the image back")?;
+    let acc = renderer.accumulator().context("reading the image back")?;
+    let denoised = match a.denoise {
+        Written::Raw => None,
+        // The build refused settings out of range, naming the key.
+        _ => Some(volscope::denoise::denoise(&acc, &volscope::denoise::settings_for(&built.scene)?)),
+    };
     bar.finish_and_clear();
     let secs = start.elapsed().as_secs_f64();
     let display = &built.scene.display;
-    save_image(&image, &a.out, display.exposure as f32, display.tonemap, a.force)
-        .with_context(|| format!("saving {}", a.out.display()))?;
+    let save = |image: &volscope::output::RgbImage, out: &std::path::Path| {
+        save_image(image, out, display.exposure as f32, display.tonemap, a.force)
+            .with_context(|| format!("saving {}", out.display()))
+    };
+    match (&denoised, a.denoise) {
+        (Some(d), Written::Denoised) => save(d, &a.out)?,
+        (Some(d), _) => {
+            save(&acc.mean(), &a.out)?;
+            save(d, &denoised_path(&a.out))?;
+        }
+        (None, _) => save(&acc.mean(), &a.out)?,
+    }
+    if denoised.is_some() && !a.quiet && acc.frames() < 2 {
+        eprintln!("note: with 1 spp there is no noise estimate to denoise by; the denoised image is the raw one");
+    }
+    if a.denoise == Written::Both && !a.quiet {
+        eprintln!("wrote {} (denoised)", denoised_path(&a.out).display());
+    }
     if !a.quiet {
         let rays = a.width as f64 * a.height as f64 * a.spp as f64;
         eprintln!(

@@ -19,6 +19,7 @@ pub use super::options::ViewerOptions;
 
 use super::backend_choice::{AdapterSummary, resolve};
 use super::convergence_ui::{compare_ui, convergence_plots_ui};
+use super::denoise_ui::{denoise_shown_for, denoise_ui, denoise_view};
 use super::image_ui::{ImageShown, image_ui};
 use super::integrator_ui::integrator_ui;
 use super::lessons_ui::{LessonsView, Section};
@@ -47,6 +48,8 @@ pub struct ViewerApp {
     shown: Shown,
     probe: ProbeState,
     compare: CompareState,
+    /// The denoised image is shown as a raw | denoised split.
+    denoise_split: bool,
     notice: Option<Notice>,
     /// A screenshot waits for the worker's read-back of the current image.
     pending_screenshot: bool,
@@ -102,6 +105,7 @@ impl ViewerApp {
             shown: Shown::default(),
             probe: ProbeState::default(),
             compare,
+            denoise_split: false,
             notice: None,
             pending_screenshot: false,
             ui_ms: 0.0,
@@ -211,6 +215,12 @@ impl ViewerApp {
                 .default_open(true)
                 .show(ui, |ui| integrator_ui(ui, &mut e.scene, &e.initial_scene));
         }
+        if shows(Section::Integrator) && denoise_shown_for(&e.scene) {
+            let split = &mut self.denoise_split;
+            egui::CollapsingHeader::new("Denoise")
+                .default_open(true)
+                .show(ui, |ui| denoise_ui(ui, &mut e.scene, split));
+        }
         if shows(Section::Light) {
             egui::CollapsingHeader::new("Light and display")
                 .default_open(true)
@@ -273,6 +283,7 @@ impl ViewerApp {
             max_spp: self.output.max_spp,
             backend: self.output.backend,
             display: display_of(&self.edit.scene, &self.compare),
+            denoise: denoise_view(&self.edit.scene, self.denoise_split),
             probe_pixel: self.probe.pixel,
             loaded: &self.edit.initial_scene,
         };

@@ -53,9 +53,9 @@ impl ViewerApp {
                     self.notice =
                         Some(Notice::error(format!("GPU backend unavailable, rendering on the CPU: {reason}")));
                 }
-                WorkerEvent::ReadBack { image, frames, backend } => {
+                WorkerEvent::ReadBack { image, denoised, frames, backend } => {
                     if std::mem::take(&mut self.pending_screenshot) {
-                        self.write_screenshot(image.map(|i| (i, Capture { spp: frames, backend })));
+                        self.write_screenshot(image.map(|i| (i, Capture { spp: frames, backend })), denoised);
                     }
                 }
             }
@@ -113,9 +113,9 @@ impl ViewerApp {
     }
 
     /// Writes the screenshot of `image` (the worker's read-back, and how it was
-    /// made) with its scene,
+    /// made; `denoised` beside it when the image shown is denoised) with its scene,
     /// and the probe plot in a lesson; says how it went in a notice.
-    fn write_screenshot(&mut self, image: Option<(Arc<RgbImage>, Capture)>) {
+    fn write_screenshot(&mut self, image: Option<(Arc<RgbImage>, Capture)>, denoised: Option<Arc<RgbImage>>) {
         let Some((img, capture)) = image else {
             self.notice = Some(Notice::error(
                 "Nothing to save yet: the first full-resolution frame is still rendering; press Ctrl+S again in a moment",
@@ -128,23 +128,28 @@ impl ViewerApp {
             match save_screenshot(
                 &self.output.screenshot_dir(),
                 &img,
+                denoised.as_deref(),
                 capture,
                 &self.edit.scene,
                 &self.edit.assets(),
                 &settings,
                 now,
             ) {
-                Ok(s) => match self.save_lesson_probe_plot(&s.png) {
-                    Ok(None) => Notice::info(format!("Saved {}, .exr and .toml", s.png.display())),
-                    Ok(Some(plot)) => Notice::info(format!(
-                        "Saved {}, .exr, .toml and the probe plot {}",
-                        s.png.display(),
-                        plot.display()
-                    )),
-                    Err(e) => {
-                        Notice::error(format!("Saved {}, .exr and .toml; not the probe plot: {e}", s.png.display()))
+                Ok(s) => {
+                    let exr = if s.denoised_exr.is_some() { ".exr (raw), .denoised.exr" } else { ".exr" };
+                    match self.save_lesson_probe_plot(&s.png) {
+                        Ok(None) => Notice::info(format!("Saved {}, {exr} and .toml", s.png.display())),
+                        Ok(Some(plot)) => Notice::info(format!(
+                            "Saved {}, {exr}, .toml and the probe plot {}",
+                            s.png.display(),
+                            plot.display()
+                        )),
+                        Err(e) => Notice::error(format!(
+                            "Saved {}, {exr} and .toml; not the probe plot: {e}",
+                            s.png.display()
+                        )),
                     }
-                },
+                }
                 Err(e) => Notice::error(format!("Screenshot not saved: {e}")),
             },
         );

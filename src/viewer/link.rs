@@ -1,17 +1,17 @@
 //! The UI's end of the render worker: what was sent, and when to send again.
 //!
 //! How it works: each UI frame, [`WorkerLink::sync`] compares the edited scene
-//! (without its display-only keys, exposure and tone map), the size, the spp cap
+//! (without its display-only keys: exposure, tone map, `[denoise]`), the size, the spp cap
 //! and the backend with what was last sent, and submits a new [`Job`] at once when
 //! any of them changed: a preview job while the pointer is held down on a
-//! control, the full job when it is released. Display settings and the pinned
-//! probe pixel go over on their own, so changing them never restarts
+//! control, the full job when it is released. Display and denoise settings and
+//! the pinned probe pixel go over on their own, so changing them never restarts
 //! accumulation (a job carries the pixel too, for its own probe). A new scene
 //! (the scene as loaded differs from the last one's) is remembered with the
 //! generation of its first job, so the UI can mark the old image stale until
 //! an image of the new scene arrives.
 
-use super::worker::{GpuTarget, Job, RenderWorker};
+use super::worker::{DenoiseView, GpuTarget, Job, RenderWorker};
 use crate::assets::AssetSource;
 use crate::backend::{Backend, ImageSize};
 use crate::display::DisplaySettings;
@@ -52,6 +52,8 @@ pub struct Request<'a> {
     pub backend: Backend,
     /// How to show the image.
     pub display: DisplaySettings,
+    /// How to denoise the image shown (`None`: raw).
+    pub denoise: Option<DenoiseView>,
     /// The pixel pinned for the ray probe, if any.
     pub probe_pixel: Option<(u32, u32)>,
     /// The scene as loaded, before edits: when it changes, a new scene was loaded.
@@ -66,6 +68,7 @@ pub struct WorkerLink {
     sent: Option<SentJob>,
     sent_preview: bool,
     sent_display: DisplaySettings,
+    sent_denoise: Option<DenoiseView>,
     sent_probe: Option<(u32, u32)>,
     loaded: Option<Scene>,
     scene_generation: u64,
@@ -83,6 +86,7 @@ impl WorkerLink {
             sent: None,
             sent_preview: false,
             sent_display: display,
+            sent_denoise: None,
             sent_probe: None,
             loaded: None,
             scene_generation: 0,
@@ -120,6 +124,10 @@ impl WorkerLink {
         if r.display != self.sent_display {
             self.worker.set_display(r.display);
             self.sent_display = r.display;
+        }
+        if r.denoise != self.sent_denoise {
+            self.worker.set_denoise(r.denoise);
+            self.sent_denoise = r.denoise;
         }
         let new_scene = self.loaded.as_ref() != Some(r.loaded);
         if new_scene {

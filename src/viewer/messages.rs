@@ -1,10 +1,12 @@
 //! What crosses between the UI and the render worker: the [`Job`] the UI sends,
 //! the [`Snapshot`] the worker publishes after every batch (immutable once
-//! published) with the ray probe it computed ([`ProbeResult`]), the one-off
+//! published) with the ray probe it computed ([`ProbeResult`]) and how its
+//! image was denoised ([`DenoiseView`] asked, [`DenoisedInfo`] done), the one-off
 //! [`WorkerEvent`]s, and the window's [`GpuTarget`] the worker renders with.
 
 use crate::assets::AssetSource;
 use crate::backend::{Backend, ImageSize};
+use crate::denoise::DenoiseSettings;
 use crate::gpu::GpuContext;
 use crate::output::RgbImage;
 use crate::probe::Probe;
@@ -129,6 +131,30 @@ pub struct Snapshot {
     pub backend: Backend,
     /// Estimated error of the accumulation against frames and seconds.
     pub history: Arc<Vec<ConvergencePoint>>,
+    /// When the image shown is denoised: how (the status bar says so).
+    pub denoised: Option<DenoisedInfo>,
+}
+
+/// How the denoise stage should treat the image shown.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DenoiseView {
+    /// The denoiser's settings (checked).
+    pub settings: DenoiseSettings,
+    /// Raw on the left half of the image, denoised on the right.
+    pub split: bool,
+}
+
+/// What the denoiser made of the image shown.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DenoisedInfo {
+    /// Frames of the accumulation that was denoised (it may lag the raw
+    /// accumulation by a few frames: denoising is redone only as often as its cost
+    /// allows).
+    pub frames: u32,
+    /// Milliseconds the last denoise took.
+    pub ms: f64,
+    /// Shown as a raw | denoised split.
+    pub split: bool,
 }
 
 /// One-off answers from the worker.
@@ -145,8 +171,10 @@ pub enum WorkerEvent {
     /// The answer to [`RenderWorker::request_readback`]: the mean now on screen
     /// (`None` before anything was rendered).
     ReadBack {
-        /// The linear image.
+        /// The linear image (raw: the accumulator's mean).
         image: Option<Arc<RgbImage>>,
+        /// The same image denoised, when the image shown is denoised.
+        denoised: Option<Arc<RgbImage>>,
         /// Frames accumulated in it.
         frames: u32,
         /// The backend that rendered it.

@@ -10,6 +10,7 @@
 mod app;
 pub mod backend_choice;
 mod convergence_ui;
+mod denoise_ui;
 mod gpu_display;
 mod highlight;
 mod image_ui;

@@ -1,6 +1,8 @@
 //! Saving what the viewer shows: a PNG of the display image, an EXR of the linear
 //! radiance and the scene TOML of the exact parameters, side by side under one
-//! timestamped name that never overwrites anything.
+//! timestamped name that never overwrites anything. When the image shown is
+//! denoised, the PNG is the denoised image and a second EXR (`NAME.denoised.exr`)
+//! holds it beside the raw one (`NAME.exr`, the accumulator's unbiased mean).
 //!
 //! How it works: the name is `volscope-YYYYMMDD-HHMMSS` (UTC) plus `-N` when that
 //! name is taken; all three files are written atomically without overwrite (see
@@ -38,8 +40,10 @@ pub fn utc_stamp(unix_secs: u64) -> String {
 pub struct Saved {
     /// Display image.
     pub png: PathBuf,
-    /// Linear radiance.
+    /// Linear radiance: the raw mean.
     pub exr: PathBuf,
+    /// The denoised linear radiance, when the image shown was denoised.
+    pub denoised_exr: Option<PathBuf>,
     /// Scene parameters.
     pub toml: PathBuf,
 }
@@ -90,11 +94,14 @@ pub fn capture_header(capture: Capture, seed: u32, width: u32, height: u32) -> S
     )
 }
 
-/// Saves a screenshot in `dir` (made when missing) of `image`, made as
-/// `capture` says; `now_unix_secs` names it.
+/// Saves a screenshot in `dir` (made when missing) of `image` (the raw mean)
+/// and, when shown denoised, of `denoised`, made as `capture` says;
+/// `now_unix_secs` names it.
+#[allow(clippy::too_many_arguments)]
 pub fn save_screenshot(
     dir: &Path,
     image: &RgbImage,
+    denoised: Option<&RgbImage>,
     capture: Capture,
     scene: &Scene,
     assets: &crate::AssetSource,
@@ -103,8 +110,13 @@ pub fn save_screenshot(
 ) -> Result<Saved, OutputError> {
     std::fs::create_dir_all(dir).map_err(|source| OutputError::Io { path: dir.to_owned(), source })?;
     let stamp = utc_stamp(now_unix_secs);
-    let png_bytes = encode(image, Format::Png, display.exposure_stops, display.tonemap, Path::new("screenshot.png"))?;
+    let shown = denoised.unwrap_or(image);
+    let png_bytes = encode(shown, Format::Png, display.exposure_stops, display.tonemap, Path::new("screenshot.png"))?;
     let exr_bytes = encode(image, Format::Exr, 0.0, display.tonemap, Path::new("screenshot.exr"))?;
+    let denoised_bytes = match denoised {
+        Some(d) => Some(encode(d, Format::Exr, 0.0, display.tonemap, Path::new("screenshot.denoised.exr"))?),
+        None => None,
+    };
     let toml = portable_scene(scene, assets, dir)?
         .to_toml()
         .map_err(|e| OutputError::Encode { path: dir.join("scene.toml"), message: e.to_string() })?;
@@ -114,9 +126,11 @@ pub fn save_screenshot(
         let saved = Saved {
             png: dir.join(format!("{base}.png")),
             exr: dir.join(format!("{base}.exr")),
+            denoised_exr: denoised_bytes.as_ref().map(|_| dir.join(format!("{base}.denoised.exr"))),
             toml: dir.join(format!("{base}.toml")),
         };
-        if saved.png.exists() || saved.exr.exists() || saved.toml.exists() {
+        let denoised_taken = saved.denoised_exr.as_ref().is_some_and(|p| p.exists());
+        if saved.png.exists() || saved.exr.exists() || saved.toml.exists() || denoised_taken {
             continue;
         }
         match write_atomically(&saved.png, &png_bytes, false) {
@@ -124,6 +138,9 @@ pub fn save_screenshot(
             other => other?,
         }
         write_atomically(&saved.exr, &exr_bytes, false)?;
+        if let (Some(path), Some(bytes)) = (&saved.denoised_exr, &denoised_bytes) {
+            write_atomically(path, bytes, false)?;
+        }
         write_atomically(&saved.toml, format!("{header}{toml}").as_bytes(), false)?;
         return Ok(saved);
     }

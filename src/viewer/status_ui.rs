@@ -1,4 +1,4 @@
-//! The status bar: frames, speed, size, backend, UI time, latency, build time,
+//! The status bar: frames, speed, size, whether the image is denoised, backend, UI time, latency, build time,
 //! a vdb density's voxels and memory, the scene's source, and errors, warnings and notices.
 
 use super::state::{Notice, OutputSettings};
@@ -41,6 +41,14 @@ pub fn status_ui(ui: &mut Ui, s: &Status) {
         ui.separator();
         ui.label(res);
         ui.separator();
+        if let Some(d) = &snap.denoised {
+            let what = if d.split { "raw | denoised split" } else { "denoised" };
+            ui.label(format!("{what} ({} spp, {:.0} ms)", d.frames, d.ms)).on_hover_text(
+                "The image shown is filtered for display; the accumulation stays raw and unbiased. The \
+                 denoised image is remade as often as its cost allows, from the frames it names",
+            );
+            ui.separator();
+        }
         // Why this backend, while the image on screen is the chosen one's (a
         // fallback says why in its notice).
         let backend = match snap.backend == out.backend {

@@ -3,7 +3,7 @@
 //! waits for one.
 //!
 //! How it works: data flows one way. The UI sends commands (a [`Job`]: the whole
-//! scene description plus the size and the pinned pixel; new display settings; a
+//! scene description plus the size and the pinned pixel; new display or denoise settings; a
 //! reference image; a moved pin; a read-back request) over a channel. The worker always takes the newest job,
 //! builds the [`RenderScene`] (baking included) on its own thread, and renders
 //! batches of frames. After each batch it publishes an immutable [`Snapshot`] (the
@@ -32,19 +32,23 @@
 //! says why.
 //!
 //! This file holds the handle and the loop; one job's render (its renderers,
-//! batches, published images and fallback) is in `worker_job.rs`, the probe in
+//! batches, published images and fallback) is in `worker_job.rs`, the denoise
+//! stage of the image shown in `worker_denoise.rs`, the probe in
 //! `worker_probe.rs`, the messages in `messages.rs`, the display texture in
 //! `gpu_display.rs`.
 
 use super::gpu_display::GpuDisplay;
 pub use super::messages::{
-    ConvergencePoint, GpuTarget, Job, PREVIEW_DIVISOR, ProbeResult, ShownImage, Snapshot, WorkerEvent,
+    ConvergencePoint, DenoiseView, DenoisedInfo, GpuTarget, Job, PREVIEW_DIVISOR, ProbeResult, ShownImage, Snapshot,
+    WorkerEvent,
 };
 use crate::backend::{Backend, RendererPool};
 use crate::display::DisplaySettings;
 use crate::output::RgbImage;
 use crate::render_scene::{BakeCache, RenderScene};
 
+#[path = "worker_denoise.rs"]
+mod denoise_stage;
 #[path = "worker_job.rs"]
 mod job;
 #[path = "worker_probe.rs"]
@@ -64,6 +68,7 @@ enum Command {
     Render(Box<Job>),
     Readback,
     Redisplay(DisplaySettings),
+    SetDenoise(Option<DenoiseView>),
     SetReference(Option<Arc<RgbImage>>),
     SetProbe(Option<(u32, u32)>),
 }
@@ -104,6 +109,8 @@ impl RenderWorker {
                     snapshot: Snapshot::default(),
                     history: Vec::new(),
                     display,
+                    denoise: None,
+                    denoise_stage: Default::default(),
                     reference: None,
                     job_start: Instant::now(),
                     gpu,
@@ -134,6 +141,11 @@ impl RenderWorker {
     /// Changes how the image is shown, keeping the accumulation.
     pub fn set_display(&self, display: DisplaySettings) {
         self.send(Command::Redisplay(display));
+    }
+
+    /// Shows the image denoised as `view` says (`None`: raw), keeping the accumulation.
+    pub fn set_denoise(&self, view: Option<DenoiseView>) {
+        self.send(Command::SetDenoise(view));
     }
 
     /// Stores (or clears) the reference image that compare modes show against.
@@ -186,6 +198,9 @@ struct Worker<'a> {
     snapshot: Snapshot,
     history: Vec<ConvergencePoint>,
     display: DisplaySettings,
+    /// How the image shown is denoised (`None`: raw).
+    denoise: Option<DenoiseView>,
+    denoise_stage: denoise_stage::DenoiseStage,
     reference: Option<Arc<RgbImage>>,
     job_start: Instant,
     gpu: Option<GpuTarget>,
@@ -227,18 +242,28 @@ impl Worker<'_> {
     /// read-back failed and the job fell back to the CPU: the fresh CPU renderer
     /// has nothing yet).
     fn read_back(&mut self, a: Option<&mut Active>) {
-        let (image, frames, backend) = match a {
-            Some(a) if a.renderer.frames() == 0 => (None, 0, a.renderer.backend()),
-            Some(a) => match a.renderer.mean() {
-                Ok(img) => (Some(Arc::new(img)), a.renderer.frames(), a.renderer.backend()),
+        let (image, denoised, frames, backend) = match a {
+            Some(a) if a.renderer.frames() == 0 => (None, None, 0, a.renderer.backend()),
+            Some(a) => match a.renderer.accumulator() {
+                Ok(acc) => {
+                    // Denoised afresh from the same frames as the raw image.
+                    let denoised = self.denoise.filter(|_| acc.frames() >= 2).map(|v| {
+                        let run = || crate::denoise::denoise(&acc, &v.settings);
+                        Arc::new(match &self.threads {
+                            Some(t) => t.install(run),
+                            None => run(),
+                        })
+                    });
+                    (Some(Arc::new(acc.mean())), denoised, a.renderer.frames(), a.renderer.backend())
+                }
                 Err(e) => {
                     self.fall_back(a, e);
-                    (None, 0, Backend::Cpu)
+                    (None, None, 0, Backend::Cpu)
                 }
             },
-            None => (None, 0, Backend::Cpu),
+            None => (None, None, 0, Backend::Cpu),
         };
-        self.event(WorkerEvent::ReadBack { image, frames, backend });
+        self.event(WorkerEvent::ReadBack { image, denoised, frames, backend });
     }
 
     fn run(&mut self, rx: Receiver<Command>, latest: &AtomicU64) {
@@ -277,6 +302,10 @@ impl Worker<'_> {
                     Command::Readback => readback = true,
                     Command::Redisplay(d) => {
                         self.display = d;
+                        redisplay = true;
+                    }
+                    Command::SetDenoise(v) => {
+                        self.denoise = v;
                         redisplay = true;
                     }
                     Command::SetReference(r) => {

@@ -15,9 +15,9 @@
 //! on the worker's own rayon threads. GPU batches grow or shrink toward
 //! [`GPU_BATCH_TARGET_MS`].
 
-use super::{Command, ConvergencePoint, GpuDisplay, Job, ShownImage, Worker, WorkerEvent};
+use super::{Command, ConvergencePoint, DenoisedInfo, GpuDisplay, Job, ShownImage, Worker, WorkerEvent};
 use crate::backend::{Backend, BackendError, Cancel, ProgressiveRenderer};
-use crate::display::display_rgba8;
+use crate::display::{CompareMode, DisplaySettings, display_rgba8};
 use crate::gpu::GpuError;
 use crate::metrics::compare;
 use crate::output::RgbImage;
@@ -101,6 +101,7 @@ impl Worker<'_> {
             (Some(g), Some(target)) => {
                 let texture = self.gpu_display.show(target, g, &self.display, self.reference.as_deref())?;
                 self.snapshot.image = Some(ShownImage::Gpu { size: dims, texture });
+                self.snapshot.denoised = None;
                 let finished = frames >= a.job.max_spp;
                 let due = last_readback.is_none_or(|t| t.elapsed() >= GPU_READBACK_EVERY);
                 if batch.is_some() && (due || finished) {
@@ -116,13 +117,40 @@ impl Worker<'_> {
             }
             _ => {
                 let acc = r.accumulator()?;
-                let img = acc.mean();
+                let img = Arc::new(acc.mean());
                 if record {
                     self.record(frames, &img, acc.noise_rms());
                 }
-                let rgba = display_rgba8(&img, &self.display, self.reference.as_deref());
+                // Previews (a first frame, a drag) are one frame: shown raw.
+                let denoised = match self.denoise.filter(|_| !self.snapshot.preview) {
+                    Some(v) => {
+                        let finished = frames >= a.job.max_spp;
+                        let made = self.denoise_stage.image(
+                            &acc,
+                            a.job.generation,
+                            &v.settings,
+                            finished,
+                            self.threads.as_deref(),
+                        );
+                        made.map(|(image, info)| (image, DenoisedInfo { split: v.split, ..info }))
+                    }
+                    None => {
+                        self.denoise_stage.clear();
+                        None
+                    }
+                };
+                let rgba = match &denoised {
+                    // The split shows the raw mean as the left half's "reference".
+                    Some((d, info)) if info.split => {
+                        let split = DisplaySettings { compare: CompareMode::Split, ..self.display };
+                        display_rgba8(d, &split, Some(&img))
+                    }
+                    Some((d, _)) => display_rgba8(d, &self.display, self.reference.as_deref()),
+                    None => display_rgba8(&img, &self.display, self.reference.as_deref()),
+                };
+                self.snapshot.denoised = denoised.map(|(_, info)| info);
                 self.snapshot.image = Some(ShownImage::Cpu { size: dims, rgba: Arc::new(rgba) });
-                self.snapshot.linear = Some(Arc::new(img));
+                self.snapshot.linear = Some(img);
                 self.snapshot.linear_frames = frames;
             }
         }

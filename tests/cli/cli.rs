@@ -272,3 +272,29 @@ fn a_grid_file_renders_by_the_scene_made_for_it() {
         assert!(img.pixels().any(|p| p.0.iter().zip(first.0).any(|(a, b)| a.abs_diff(b) > 8)), "{grid}: a flat image");
     }
 }
+
+#[test]
+fn render_denoise_writes_the_denoised_image_beside_the_raw_one_and_refuses_bad_settings() {
+    let dir = temp_dir("denoise");
+    let out = dir.join("cloud.exr");
+    let args = |extra: &[&str]| -> Vec<String> {
+        ["render", "--preset", "ms_cloud", "--width", "24", "--height", "24", "--spp", "4", "-q", "--out"]
+            .iter()
+            .map(|s| s.to_string())
+            .chain([out.display().to_string()])
+            .chain(extra.iter().map(|s| s.to_string()))
+            .collect()
+    };
+    let done = volscope(&args(&["--denoise", "both", "--set", "render.bake_density=32"]));
+    assert!(done.status.success(), "{}", String::from_utf8_lossy(&done.stderr));
+    let read = |p: &Path| image::open(p).unwrap().into_rgb32f().into_raw();
+    let (raw, denoised) = (read(&out), read(&dir.join("cloud.denoised.exr")));
+    assert_eq!(raw.len(), denoised.len());
+    assert_ne!(raw, denoised, "the denoised image differs from the raw mean");
+    // Neither is overwritten without --force: the refusal comes before the render.
+    std::fs::remove_file(&out).unwrap();
+    refuses(&args(&["--denoise", "both"]), "cloud.denoised.exr already exists");
+    assert!(!out.exists(), "nothing was written");
+    refuses(&args(&["--denoise", "denoised", "--set", "denoise.strength=100"]), "denoise.strength");
+    refuses(&args(&["--denoise", "sharp"]), "invalid value 'sharp'");
+}
