@@ -1,13 +1,15 @@
 // The accumulated mean as display colours, written straight into the texture
 // that egui shows (no copy to the CPU): the compare modes, exposure, tone map and
 // sRGB encoding of src/display.rs (`shown_radiance`, `display_u8`), line for
-// line. The structs are in gpu_types.wgsl (see src/gpu/gpu_types.rs); the
+// line. `resolve_denoised` shows the denoiser's output (src/gpu/denoise.rs)
+// instead of the mean, the same way. The structs are in gpu_types.wgsl (see src/gpu/gpu_types.rs); the
 // COMPARE_* and TONEMAP_* codes come from the generated prelude.
 
 @group(0) @binding(0) var<uniform> display: DisplayParams;
 @group(0) @binding(1) var<storage, read> accum: array<AccumPixel>;
 @group(0) @binding(2) var<storage, read> reference: array<vec4<f32>>;
 @group(0) @binding(3) var output: texture_storage_2d<rgba8unorm, write>;
+@group(0) @binding(4) var<storage, read> denoised: array<vec4<f32>>;
 
 fn is_nan(x: f32) -> bool {
     // By bits: a compiler may fold `x != x` to false.
@@ -33,17 +35,8 @@ fn display_channel(radiance: f32) -> f32 {
     return srgb_encode(mapped);
 }
 
-@compute @workgroup_size(WORKGROUP_SIZE, WORKGROUP_SIZE, 1)
-fn resolve_display(@builtin(global_invocation_id) id: vec3<u32>) {
-    if id.x >= display.width || id.y >= display.height {
-        return;
-    }
-    let index = id.y * display.width + id.x;
-    let a = accum[index];
-    var mean = vec3<f32>(0.0);
-    if display.frames > 0u {
-        mean = (a.sum.xyz - a.compensation.xyz) / f32(display.frames);
-    }
+// Stores `mean` (of pixel `index` at `id`) as shown by the compare mode.
+fn store_shown(id: vec3<u32>, index: u32, mean: vec3<f32>) {
     var shown = mean;
     if display.has_reference == 1u {
         let r = reference[index].xyz;
@@ -55,4 +48,27 @@ fn resolve_display(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     let c = vec3<f32>(display_channel(shown.x), display_channel(shown.y), display_channel(shown.z));
     textureStore(output, vec2<i32>(id.xy), vec4<f32>(c, 1.0));
+}
+
+@compute @workgroup_size(WORKGROUP_SIZE, WORKGROUP_SIZE, 1)
+fn resolve_display(@builtin(global_invocation_id) id: vec3<u32>) {
+    if id.x >= display.width || id.y >= display.height {
+        return;
+    }
+    let index = id.y * display.width + id.x;
+    let a = accum[index];
+    var mean = vec3<f32>(0.0);
+    if display.frames > 0u {
+        mean = (a.sum.xyz - a.compensation.xyz) / f32(display.frames);
+    }
+    store_shown(id, index, mean);
+}
+
+@compute @workgroup_size(WORKGROUP_SIZE, WORKGROUP_SIZE, 1)
+fn resolve_denoised(@builtin(global_invocation_id) id: vec3<u32>) {
+    if id.x >= display.width || id.y >= display.height {
+        return;
+    }
+    let index = id.y * display.width + id.x;
+    store_shown(id, index, denoised[index].xyz);
 }

@@ -94,6 +94,18 @@ struct DisplayParams {
     has_reference: u32,
 }
 
+// One pass of the denoiser (see gpu_types.rs).
+struct DenoiseParams {
+    width: u32,
+    height: u32,
+    frames: u32,
+    step_px: u32,
+    inv_strength_sq: f32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
+}
+
 // One pixel of the accumulation: Kahan-compensated sum and sum of squares
 // (see gpu_types.rs).
 struct AccumPixel {

@@ -113,6 +113,15 @@ impl Accumulator {
             .collect();
         RgbImage { width: self.width, height: self.height, pixels }
     }
+
+    /// Per-pixel variance of the mean (per channel): the square of
+    /// [`Self::std_error`] (within an f32 rounding), zero below two frames. The
+    /// denoiser weighs pixels by it.
+    pub fn variance_of_mean(&self) -> RgbImage {
+        let mut img = self.std_error();
+        img.pixels.iter_mut().for_each(|p| *p *= *p);
+        img
+    }
 }
 
 #[cfg(test)]
@@ -142,6 +151,8 @@ mod tests {
         // sample std = sqrt(100/99), standard error = that / 10.
         let se = acc.std_error().pixels[0].x as f64;
         assert!((se - (100.0f64 / 99.0).sqrt() / 10.0).abs() < 1e-6, "{se}");
+        let var = acc.variance_of_mean().pixels[0].x as f64;
+        assert!((var - 100.0 / 99.0 / 100.0).abs() < 1e-7, "{var}");
         assert!((acc.noise_rms() - (100.0f64 / 99.0).sqrt() / 10.0).abs() < 1e-6);
         acc.clear();
         assert_eq!(acc.frames(), 0);

@@ -23,6 +23,7 @@ pub mod bench;
 pub mod blackbody;
 pub mod camera;
 pub mod convergence;
+pub mod denoise;
 pub mod density;
 pub mod display;
 pub mod emission;

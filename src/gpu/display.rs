@@ -8,8 +8,11 @@
 //! keeps its own textures the same way (sRGB-encoded bytes in `Rgba8Unorm`, as
 //! its renderer requires of native textures), so the image looks exactly as the
 //! CPU backend's uploaded bytes do. Compare modes read a reference image uploaded
-//! once.
+//! once. [`DisplayTarget::resolve_denoised`] shows a [`GpuDenoiser`]'s output
+//! instead of the mean, through a second entry point of the same shader
+//! (`resolve_denoised`), with the same compare modes and mapping.
 
+use super::denoise::GpuDenoiser;
 use super::gpu_types::DisplayParams;
 use super::renderer::GpuRenderer;
 #[cfg(any(test, feature = "test-support"))]
@@ -37,6 +40,10 @@ pub struct DisplayTarget {
     has_reference: bool,
     layout: wgpu::BindGroupLayout,
     pipeline: wgpu::ComputePipeline,
+    /// The layout and pipeline of `resolve_denoised` (the denoised buffer at
+    /// binding 4 instead of the accumulation at 1).
+    denoised_layout: wgpu::BindGroupLayout,
+    denoised_pipeline: wgpu::ComputePipeline,
 }
 
 impl DisplayTarget {
@@ -75,41 +82,54 @@ impl DisplayTarget {
             ty: wgpu::BindingType::Buffer { ty, has_dynamic_offset: false, min_binding_size: None },
             count: None,
         };
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("display"),
-            entries: &[
-                buffer(0, wgpu::BufferBindingType::Uniform),
-                buffer(1, wgpu::BufferBindingType::Storage { read_only: true }),
-                buffer(2, wgpu::BufferBindingType::Storage { read_only: true }),
-                wgpu::BindGroupLayoutEntry {
-                    binding: 3,
-                    visibility: wgpu::ShaderStages::COMPUTE,
-                    ty: wgpu::BindingType::StorageTexture {
-                        access: wgpu::StorageTextureAccess::WriteOnly,
-                        format: wgpu::TextureFormat::Rgba8Unorm,
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                    },
-                    count: None,
-                },
-            ],
-        });
-        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("display"),
-            bind_group_layouts: &[Some(&layout)],
-            immediate_size: 0,
-        });
-        let pipeline = ctx
-            .scoped("creating the display pipeline", || {
+        let texture_entry = wgpu::BindGroupLayoutEntry {
+            binding: 3,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::StorageTexture {
+                access: wgpu::StorageTextureAccess::WriteOnly,
+                format: wgpu::TextureFormat::Rgba8Unorm,
+                view_dimension: wgpu::TextureViewDimension::D2,
+            },
+            count: None,
+        };
+        // Binding 1 (the accumulation) for `resolve_display`, 4 (the denoised
+        // image) for `resolve_denoised`.
+        let layout_with = |source| {
+            device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("display"),
+                entries: &[
+                    buffer(0, wgpu::BufferBindingType::Uniform),
+                    buffer(source, wgpu::BufferBindingType::Storage { read_only: true }),
+                    buffer(2, wgpu::BufferBindingType::Storage { read_only: true }),
+                    texture_entry,
+                ],
+            })
+        };
+        let (layout, denoised_layout) = (layout_with(1), layout_with(4));
+        let pipeline_for = |entry: &'static str, layout: &wgpu::BindGroupLayout| {
+            let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("display"),
+                bind_group_layouts: &[Some(layout)],
+                immediate_size: 0,
+            });
+            ctx.scoped("creating the display pipeline", || {
                 device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                    label: Some("resolve_display"),
+                    label: Some(entry),
                     layout: Some(&pipeline_layout),
                     module: &module,
-                    entry_point: Some("resolve_display"),
+                    entry_point: Some(entry),
                     compilation_options: Default::default(),
                     cache: None,
                 })
             })
-            .map_err(|e| GpuError::Shader { module: "display", features: "display".into(), message: e.to_string() })?;
+            .map_err(|e| GpuError::Shader {
+                module: "display",
+                features: entry.into(),
+                message: e.to_string(),
+            })
+        };
+        let pipeline = pipeline_for("resolve_display", &layout)?;
+        let denoised_pipeline = pipeline_for("resolve_denoised", &denoised_layout)?;
         let params_buf = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("display params"),
             size: size_of::<DisplayParams>() as u64,
@@ -129,6 +149,8 @@ impl DisplayTarget {
             has_reference: false,
             layout,
             pipeline,
+            denoised_layout,
+            denoised_pipeline,
         })
     }
 
@@ -165,15 +187,47 @@ impl DisplayTarget {
     /// Writes `renderer`'s current mean into the texture, shown by `settings`
     /// (its compare mode applies only while a reference is set).
     pub fn resolve(&self, renderer: &GpuRenderer, settings: &DisplaySettings) -> Result<(), GpuError> {
+        self.resolve_from(renderer, settings, (&self.pipeline, &self.layout), (1, renderer.accum_buffer()))
+    }
+
+    /// Writes `denoiser`'s output into the texture instead of the mean, shown
+    /// the same way; run the denoiser on `renderer` first
+    /// ([`GpuDenoiser::run`]), in the same queue, so it is its latest image.
+    pub fn resolve_denoised(
+        &self,
+        renderer: &GpuRenderer,
+        denoiser: &GpuDenoiser,
+        settings: &DisplaySettings,
+    ) -> Result<(), GpuError> {
+        if denoiser.size() != self.size() {
+            return Err(self.misfit("denoised image", denoiser.size()));
+        }
+        let source = (4, denoiser.denoised_buffer());
+        self.resolve_from(renderer, settings, (&self.denoised_pipeline, &self.denoised_layout), source)
+    }
+
+    fn misfit(&self, what: &str, size: crate::frame::ImageSize) -> GpuError {
+        GpuError::Operation {
+            operation: "display",
+            message: format!(
+                "{what} {} x {} does not fit the {} x {} display texture",
+                size.width, size.height, self.width, self.height
+            ),
+        }
+    }
+
+    /// One dispatch of `pass` (pipeline and layout) with `source` (binding and
+    /// buffer) as the image to show.
+    fn resolve_from(
+        &self,
+        renderer: &GpuRenderer,
+        settings: &DisplaySettings,
+        pass: (&wgpu::ComputePipeline, &wgpu::BindGroupLayout),
+        source: (u32, &wgpu::Buffer),
+    ) -> Result<(), GpuError> {
         let size = renderer.size();
-        if (size.width, size.height) != (self.width, self.height) {
-            return Err(GpuError::Operation {
-                operation: "display",
-                message: format!(
-                    "image {} x {} does not fit the {} x {} display texture",
-                    size.width, size.height, self.width, self.height
-                ),
-            });
+        if size != self.size() {
+            return Err(self.misfit("image", size));
         }
         let params = DisplayParams {
             exposure_scale: settings.exposure_stops.exp2(),
@@ -189,7 +243,7 @@ impl DisplayTarget {
         self.ctx.scoped("showing the image", || {
             let bind_group = self.ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("display"),
-                layout: &self.layout,
+                layout: pass.1,
                 entries: &[
                     wgpu::BindGroupEntry {
                         binding: 0,
@@ -199,7 +253,7 @@ impl DisplayTarget {
                             size: NonZeroU64::new(size_of::<DisplayParams>() as u64),
                         }),
                     },
-                    wgpu::BindGroupEntry { binding: 1, resource: renderer.accum_buffer().as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: source.0, resource: source.1.as_entire_binding() },
                     wgpu::BindGroupEntry { binding: 2, resource: self.reference_buf.as_entire_binding() },
                     wgpu::BindGroupEntry {
                         binding: 3,
@@ -209,8 +263,9 @@ impl DisplayTarget {
             });
             let mut enc = self.ctx.device.create_command_encoder(&Default::default());
             {
+                let pipeline = pass.0;
                 let mut pass = enc.begin_compute_pass(&Default::default());
-                pass.set_pipeline(&self.pipeline);
+                pass.set_pipeline(pipeline);
                 pass.set_bind_group(0, &bind_group, &[]);
                 pass.dispatch_workgroups(self.width.div_ceil(WORKGROUP_SIZE), self.height.div_ceil(WORKGROUP_SIZE), 1);
             }

@@ -202,6 +202,29 @@ pub struct DisplayParams {
     pub has_reference: u32,
 }
 
+/// One pass of the denoiser (`shaders/denoise.wgsl`, src/gpu/denoise.rs).
+/// Keep in sync with `DenoiseParams` in shaders/gpu_types.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct DenoiseParams {
+    /// Image width in pixels.
+    pub width: u32,
+    /// Image height in pixels.
+    pub height: u32,
+    /// Frames accumulated (the divisor of the mean).
+    pub frames: u32,
+    /// Spacing of the a-trous taps in pixels: 2^pass.
+    pub step_px: u32,
+    /// 1 / strength^2 of the range weight.
+    pub inv_strength_sq: f32,
+    /// Padding to 16 bytes.
+    pub _pad0: u32,
+    /// Padding.
+    pub _pad1: u32,
+    /// Padding.
+    pub _pad2: u32,
+}
+
 /// One pixel of the accumulation buffer: a compensated (Kahan) f32 sum, so that
 /// the mean of a million frames loses no more than an f32 can show, and the sum of
 /// squares for the noise estimate. Keep in sync with `AccumPixel` in
@@ -269,18 +292,22 @@ const _: () = {
     assert!(size_of::<DisplayParams>() == 32);
     assert!(offset_of!(DisplayParams, width) == 16);
     assert!(offset_of!(DisplayParams, has_reference) == 28);
+    assert!(size_of::<DenoiseParams>() == 32);
+    assert!(offset_of!(DenoiseParams, step_px) == 12);
+    assert!(offset_of!(DenoiseParams, inv_strength_sq) == 16);
     assert!(size_of::<AccumPixel>() == 48);
     assert!(offset_of!(AccumPixel, compensation) == 16);
     assert!(offset_of!(AccumPixel, sum_sq) == 32);
 };
 
 /// Sizes of the shared structs, which the naga test compares with the WGSL side.
-pub const SHARED_STRUCT_SIZES: [(&str, usize); 6] = [
+pub const SHARED_STRUCT_SIZES: [(&str, usize); 7] = [
     ("GridParams", size_of::<GridParams>()),
     ("SparseParams", size_of::<SparseParams>()),
     ("SceneParams", size_of::<SceneParams>()),
     ("FrameParams", size_of::<FrameParams>()),
     ("DisplayParams", size_of::<DisplayParams>()),
+    ("DenoiseParams", size_of::<DenoiseParams>()),
     ("AccumPixel", size_of::<AccumPixel>()),
 ];
 
@@ -310,5 +337,6 @@ field_offsets! {
     }
     FrameParams { frame, _pad0, _pad1, _pad2 }
     DisplayParams { exposure_scale, tonemap, compare, difference_gain, width, height, frames, has_reference }
+    DenoiseParams { width, height, frames, step_px, inv_strength_sq, _pad0, _pad1, _pad2 }
     AccumPixel { sum, compensation, sum_sq }
 }

@@ -10,7 +10,8 @@
 //! ([`pipeline_constants`]), and accumulates one sample per pixel per frame in a
 //! GPU buffer. It is driven through [`crate::backend::ProgressiveRenderer`], like
 //! the CPU renderer. [`DisplayTarget`] turns the mean into display colours in a
-//! texture on the GPU, and [`GpuRenderer::read_accumulator`] copies the sums back
+//! texture on the GPU ([`GpuDenoiser`] denoises it there first, for the display
+//! to show), and [`GpuRenderer::read_accumulator`] copies the sums back
 //! when the CPU needs them (files, statistics, tests). [`run`] is the whole path
 //! behind one call, for any device.
 //!
@@ -23,6 +24,7 @@
 
 mod bindings;
 mod context;
+mod denoise;
 mod density_data;
 mod display;
 pub mod gpu_types;
@@ -38,6 +40,7 @@ mod timestamps;
 pub mod wgsl_code;
 
 pub use context::{GpuContext, device_descriptor};
+pub use denoise::GpuDenoiser;
 pub use display::DisplayTarget;
 #[cfg(any(test, feature = "test-support"))]
 pub use pipeline::covering_set;

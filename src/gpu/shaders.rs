@@ -18,7 +18,8 @@
 //! `emission.wgsl`, `shape.wgsl`, `rng.wgsl` and `gpu_types.wgsl` are
 //! `src/camera.rs`, `src/emission.rs`, `src/shape.rs`, `src/rng.rs` and
 //! `src/gpu/gpu_types.rs`. `render_entry.wgsl` has the renderer's entry point
-//! and bindings, `display.wgsl` the display pass, `kernels.wgsl` the test kernels.
+//! and bindings, `display.wgsl` the display pass, `denoise.wgsl` the denoiser
+//! of `src/denoise/`, `kernels.wgsl` the test kernels.
 //! WGSL has one namespace: a Rust item keeps its bare name unless that would
 //! clash or say too little, and then takes its type or module as a prefix
 //! (`Stream::get` is `stream_get`, `volpath::trace` is `volpath_trace`). The
@@ -78,6 +79,8 @@ static RENDER: LazyLock<String> = LazyLock::new(|| {
 
 static DISPLAY: LazyLock<String> = LazyLock::new(|| compose(&[shader!("gpu_types.wgsl"), shader!("display.wgsl")]));
 
+static DENOISE: LazyLock<String> = LazyLock::new(|| compose(&[shader!("gpu_types.wgsl"), shader!("denoise.wgsl")]));
+
 #[cfg(any(test, feature = "test-support"))]
 static KERNELS: LazyLock<String> = LazyLock::new(|| {
     let [a, b, c, d, e] = MARCHER_PIECES;
@@ -94,6 +97,11 @@ pub fn display() -> &'static str {
     &DISPLAY
 }
 
+/// The denoiser (`denoise_load`, `prefilter_variance`, `atrous_step`).
+pub fn denoise() -> &'static str {
+    &DENOISE
+}
+
 /// The test kernels (`rng_kernel`, `phase_kernel`, `noise_kernel`).
 #[cfg(any(test, feature = "test-support"))]
 pub fn kernels() -> &'static str {
@@ -102,8 +110,8 @@ pub fn kernels() -> &'static str {
 
 /// Every module with its name, for validation.
 #[cfg(any(test, feature = "test-support"))]
-pub fn all() -> [(&'static str, &'static str); 3] {
-    [("render", render()), ("display", display()), ("kernels", kernels())]
+pub fn all() -> [(&'static str, &'static str); 4] {
+    [("render", render()), ("display", display()), ("denoise", denoise()), ("kernels", kernels())]
 }
 
 #[cfg(test)]

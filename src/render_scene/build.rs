@@ -121,6 +121,7 @@ impl RenderScene {
         };
         let majorant_scale = in_range("render.majorant_scale", r.majorant_scale, &limits::MAJORANT_SCALE)?;
         in_range("display.exposure", scene.display.exposure, &limits::EXPOSURE_STOPS)?;
+        crate::denoise::settings_for(scene)?;
         let bake_density = bake_res("render.bake_density", r.bake_density)?;
         let bake_light = bake_res("render.bake_light", r.bake_light)?;
 

@@ -41,6 +41,10 @@ pub struct Scene {
     pub render: RenderSettings,
     /// How the linear image is shown and written to PNG (never what is rendered).
     pub display: DisplayDesc,
+    /// `[denoise]`: how the shown image is denoised (never what is rendered);
+    /// absent: the defaults of [`crate::denoise::DenoiseDesc`].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub denoise: Option<crate::denoise::DenoiseDesc>,
 }
 
 /// `[display]`: exposure and tone map, applied to the linear image when it is
@@ -337,9 +341,10 @@ impl Default for RenderSettings {
 
 impl Scene {
     /// The scene as far as rendering is concerned: `[display]` (exposure, tone
-    /// map) only changes how the image is shown, so it is reset to its default.
+    /// map) and `[denoise]` only change how the image is shown, so they are
+    /// reset to their defaults.
     pub fn render_part(&self) -> Scene {
-        Scene { display: Default::default(), ..self.clone() }
+        Scene { display: Default::default(), denoise: None, ..self.clone() }
     }
 
     /// Which bakes building this scene makes: the density bake for a noise

@@ -12,6 +12,7 @@
 #[path = "../common/mod.rs"]
 mod common;
 
+mod gpu_denoise;
 mod gpu_kernels;
 mod gpu_render;
 mod gpu_volpath;

@@ -117,8 +117,38 @@ fn the_generated_prelude_gives_wgsl_the_rust_values() {
     let (display, _) = parse("display", shaders::display());
     let entry = display.entry_points.iter().find(|e| e.name == "resolve_display").unwrap();
     assert_eq!(entry.workgroup_size, [n, n, 1]);
+    let (denoise, _) = parse("denoise", shaders::denoise());
+    for name in ["denoise_load", "prefilter_variance", "atrous_step"] {
+        let entry = denoise.entry_points.iter().find(|e| e.name == name).unwrap();
+        assert_eq!(entry.workgroup_size, [n, n, 1], "{name}");
+    }
     let (kernels, _) = parse("kernels", shaders::kernels());
     for e in &kernels.entry_points {
         assert_eq!(e.workgroup_size, [volscope::limits::KERNEL_WORKGROUP_SIZE, 1, 1], "{}", e.name);
+    }
+}
+
+#[test]
+fn the_denoise_shader_has_the_rust_constants() {
+    // shaders/denoise.wgsl writes its constants out; they must be src/denoise/atrous.rs's.
+    use volscope::denoise::atrous;
+    let (module, _) = parse("denoise", shaders::denoise());
+    let init = |name: &str| {
+        let (_, c) =
+            module.constants.iter().find(|(_, c)| c.name.as_deref() == Some(name)).unwrap_or_else(|| panic!("{name}"));
+        c.init
+    };
+    let literal = |h: naga::Handle<naga::Expression>| match module.global_expressions[h] {
+        naga::Expression::Literal(naga::Literal::F32(v)) => v,
+        ref e => panic!("{e:?}"),
+    };
+    assert_eq!(literal(init("EXACT_RELATIVE_ERROR")), atrous::EXACT_RELATIVE_ERROR);
+    assert_eq!(literal(init("F32_MIN_POSITIVE")), f32::MIN_POSITIVE);
+    for (name, rust) in [("B3_TAPS", &atrous::B3_TAPS[..]), ("PREFILTER_TAPS", &atrous::PREFILTER_TAPS[..])] {
+        let naga::Expression::Compose { ref components, .. } = module.global_expressions[init(name)] else {
+            panic!("{name} is not an array literal")
+        };
+        let wgsl: Vec<f32> = components.iter().map(|h| literal(*h)).collect();
+        assert_eq!(wgsl, rust, "{name}");
     }
 }
