@@ -72,3 +72,23 @@ fn resolve_denoised(@builtin(global_invocation_id) id: vec3<u32>) {
     let index = id.y * display.width + id.x;
     store_shown(id, index, denoised[index].xyz);
 }
+
+// The raw mean on the left half, the denoised image on the right
+// (`resolve_denoised_split`; the CPU's split of the denoised image against the
+// raw mean, `display_rgba8` with CompareMode::Split).
+@compute @workgroup_size(WORKGROUP_SIZE, WORKGROUP_SIZE, 1)
+fn resolve_denoised_split(@builtin(global_invocation_id) id: vec3<u32>) {
+    if id.x >= display.width || id.y >= display.height {
+        return;
+    }
+    let index = id.y * display.width + id.x;
+    var shown = denoised[index].xyz;
+    if id.x < display.width / 2u {
+        let a = accum[index];
+        shown = vec3<f32>(0.0);
+        if display.frames > 0u {
+            shown = (a.sum.xyz - a.compensation.xyz) / f32(display.frames);
+        }
+    }
+    store_shown(id, index, shown);
+}

@@ -44,6 +44,9 @@ pub struct DisplayTarget {
     /// binding 4 instead of the accumulation at 1).
     denoised_layout: wgpu::BindGroupLayout,
     denoised_pipeline: wgpu::ComputePipeline,
+    /// The layout and pipeline of `resolve_denoised_split` (both buffers).
+    split_layout: wgpu::BindGroupLayout,
+    split_pipeline: wgpu::ComputePipeline,
 }
 
 impl DisplayTarget {
@@ -93,19 +96,20 @@ impl DisplayTarget {
             count: None,
         };
         // Binding 1 (the accumulation) for `resolve_display`, 4 (the denoised
-        // image) for `resolve_denoised`.
-        let layout_with = |source| {
+        // image) for `resolve_denoised`, both for `resolve_denoised_split`.
+        let layout_with = |sources: &[u32]| {
+            let mut entries = vec![
+                buffer(0, wgpu::BufferBindingType::Uniform),
+                buffer(2, wgpu::BufferBindingType::Storage { read_only: true }),
+                texture_entry,
+            ];
+            entries.extend(sources.iter().map(|&b| buffer(b, wgpu::BufferBindingType::Storage { read_only: true })));
             device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("display"),
-                entries: &[
-                    buffer(0, wgpu::BufferBindingType::Uniform),
-                    buffer(source, wgpu::BufferBindingType::Storage { read_only: true }),
-                    buffer(2, wgpu::BufferBindingType::Storage { read_only: true }),
-                    texture_entry,
-                ],
+                entries: &entries,
             })
         };
-        let (layout, denoised_layout) = (layout_with(1), layout_with(4));
+        let (layout, denoised_layout, split_layout) = (layout_with(&[1]), layout_with(&[4]), layout_with(&[1, 4]));
         let pipeline_for = |entry: &'static str, layout: &wgpu::BindGroupLayout| {
             let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                 label: Some("display"),
@@ -130,6 +134,7 @@ impl DisplayTarget {
         };
         let pipeline = pipeline_for("resolve_display", &layout)?;
         let denoised_pipeline = pipeline_for("resolve_denoised", &denoised_layout)?;
+        let split_pipeline = pipeline_for("resolve_denoised_split", &split_layout)?;
         let params_buf = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("display params"),
             size: size_of::<DisplayParams>() as u64,
@@ -151,6 +156,8 @@ impl DisplayTarget {
             pipeline,
             denoised_layout,
             denoised_pipeline,
+            split_layout,
+            split_pipeline,
         })
     }
 
@@ -187,7 +194,7 @@ impl DisplayTarget {
     /// Writes `renderer`'s current mean into the texture, shown by `settings`
     /// (its compare mode applies only while a reference is set).
     pub fn resolve(&self, renderer: &GpuRenderer, settings: &DisplaySettings) -> Result<(), GpuError> {
-        self.resolve_from(renderer, settings, (&self.pipeline, &self.layout), (1, renderer.accum_buffer()))
+        self.resolve_from(renderer, settings, (&self.pipeline, &self.layout), &[(1, renderer.accum_buffer())])
     }
 
     /// Writes `denoiser`'s output into the texture instead of the mean, shown
@@ -202,8 +209,27 @@ impl DisplayTarget {
         if denoiser.size() != self.size() {
             return Err(self.misfit("denoised image", denoiser.size()));
         }
-        let source = (4, denoiser.denoised_buffer());
-        self.resolve_from(renderer, settings, (&self.denoised_pipeline, &self.denoised_layout), source)
+        let source = [(4, denoiser.denoised_buffer())];
+        self.resolve_from(renderer, settings, (&self.denoised_pipeline, &self.denoised_layout), &source)
+    }
+
+    /// The raw mean on the left half (columns x < width / 2), `denoiser`'s
+    /// output on the right, shown by `settings`' exposure and tone map (no
+    /// compare mode: the split is one); the CPU shows the same as
+    /// [`crate::display::display_rgba8`] of the denoised image in
+    /// [`crate::display::CompareMode::Split`] against the raw mean.
+    pub fn resolve_denoised_split(
+        &self,
+        renderer: &GpuRenderer,
+        denoiser: &GpuDenoiser,
+        settings: &DisplaySettings,
+    ) -> Result<(), GpuError> {
+        if denoiser.size() != self.size() {
+            return Err(self.misfit("denoised image", denoiser.size()));
+        }
+        let plain = DisplaySettings { compare: crate::display::CompareMode::Off, ..*settings };
+        let sources = [(1, renderer.accum_buffer()), (4, denoiser.denoised_buffer())];
+        self.resolve_from(renderer, &plain, (&self.split_pipeline, &self.split_layout), &sources)
     }
 
     fn misfit(&self, what: &str, size: crate::frame::ImageSize) -> GpuError {
@@ -223,7 +249,7 @@ impl DisplayTarget {
         renderer: &GpuRenderer,
         settings: &DisplaySettings,
         pass: (&wgpu::ComputePipeline, &wgpu::BindGroupLayout),
-        source: (u32, &wgpu::Buffer),
+        sources: &[(u32, &wgpu::Buffer)],
     ) -> Result<(), GpuError> {
         let size = renderer.size();
         if size != self.size() {
@@ -241,25 +267,25 @@ impl DisplayTarget {
         };
         self.ctx.queue.write_buffer(&self.params_buf, 0, bytemuck::bytes_of(&params));
         self.ctx.scoped("showing the image", || {
+            let mut entries = vec![
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                        buffer: &self.params_buf,
+                        offset: 0,
+                        size: NonZeroU64::new(size_of::<DisplayParams>() as u64),
+                    }),
+                },
+                wgpu::BindGroupEntry { binding: 2, resource: self.reference_buf.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&self.storage_view) },
+            ];
+            entries.extend(
+                sources.iter().map(|(b, buf)| wgpu::BindGroupEntry { binding: *b, resource: buf.as_entire_binding() }),
+            );
             let bind_group = self.ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("display"),
                 layout: pass.1,
-                entries: &[
-                    wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                            buffer: &self.params_buf,
-                            offset: 0,
-                            size: NonZeroU64::new(size_of::<DisplayParams>() as u64),
-                        }),
-                    },
-                    wgpu::BindGroupEntry { binding: source.0, resource: source.1.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 2, resource: self.reference_buf.as_entire_binding() },
-                    wgpu::BindGroupEntry {
-                        binding: 3,
-                        resource: wgpu::BindingResource::TextureView(&self.storage_view),
-                    },
-                ],
+                entries: &entries,
             });
             let mut enc = self.ctx.device.create_command_encoder(&Default::default());
             {

@@ -5,11 +5,16 @@
 //! size, for the full image and the preview, so that switching between them while
 //! a slider is dragged builds nothing. A reference image for the compare modes is
 //! uploaded to a target the first time it is shown after the reference changed.
+//! With the denoise stage on, a slot's [`GpuDenoiser`] (made the first time it
+//! is asked for) runs on the accumulation from two frames on, before the display
+//! pass shows its output (or the raw | denoised split): each time the image is
+//! shown, since on a GPU a denoise costs far less than the batch before it.
 
+use super::messages::DenoiseView;
 use super::messages::GpuTarget;
 use crate::backend::ImageSize;
 use crate::display::DisplaySettings;
-use crate::gpu::{DisplayTarget, GpuError, GpuRenderer};
+use crate::gpu::{DisplayTarget, GpuDenoiser, GpuError, GpuRenderer};
 use crate::output::RgbImage;
 
 /// Targets kept: the full image and the preview.
@@ -21,6 +26,8 @@ struct Slot {
     texture_id: egui::TextureId,
     /// The current reference was uploaded to this target.
     reference_sent: bool,
+    /// The denoiser of this size, once denoising was asked for.
+    denoiser: Option<GpuDenoiser>,
 }
 
 /// The display textures of the GPU backend and their egui ids.
@@ -37,14 +44,17 @@ impl GpuDisplay {
         }
     }
 
-    /// Runs the display pass of `renderer` into the texture of its size.
+    /// Runs the display pass of `renderer` into the texture of its size, of
+    /// the denoised image when `denoise` asks for it and there are two frames
+    /// (then the second value is true).
     pub(super) fn show(
         &mut self,
         gpu: &GpuTarget,
         renderer: &GpuRenderer,
         d: &DisplaySettings,
         reference: Option<&RgbImage>,
-    ) -> Result<egui::TextureId, GpuError> {
+        denoise: Option<&DenoiseView>,
+    ) -> Result<(egui::TextureId, bool), GpuError> {
         let size = renderer.size();
         let i = match self.slots.iter().position(|s| s.size == size) {
             Some(i) => i,
@@ -65,7 +75,7 @@ impl GpuDisplay {
                 } else {
                     egui_renderer.register_native_texture(&gpu.ctx.device, target.view(), filter)
                 };
-                self.slots.push(Slot { size, target, texture_id, reference_sent: false });
+                self.slots.push(Slot { size, target, texture_id, reference_sent: false, denoiser: None });
                 self.slots.len() - 1
             }
         };
@@ -74,7 +84,20 @@ impl GpuDisplay {
             slot.target.set_reference(reference);
             slot.reference_sent = true;
         }
-        slot.target.resolve(renderer, d)?;
-        Ok(slot.texture_id)
+        let Some(view) = denoise.filter(|_| renderer.frames() >= 2) else {
+            slot.target.resolve(renderer, d)?;
+            return Ok((slot.texture_id, false));
+        };
+        let denoiser = match &mut slot.denoiser {
+            Some(dn) => dn,
+            none => none.insert(GpuDenoiser::new(&gpu.ctx, size.width, size.height)?),
+        };
+        denoiser.run(renderer, &view.settings)?;
+        if view.split {
+            slot.target.resolve_denoised_split(renderer, denoiser, d)?;
+        } else {
+            slot.target.resolve_denoised(renderer, denoiser, d)?;
+        }
+        Ok((slot.texture_id, true))
     }
 }

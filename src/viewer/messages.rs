@@ -151,8 +151,9 @@ pub struct DenoisedInfo {
     /// accumulation by a few frames: denoising is redone only as often as its cost
     /// allows).
     pub frames: u32,
-    /// Milliseconds the last denoise took.
-    pub ms: f64,
+    /// Milliseconds the last denoise took on the CPU (`None` on the GPU, whose
+    /// passes are not timed one by one).
+    pub ms: Option<f64>,
     /// Shown as a raw | denoised split.
     pub split: bool,
 }

@@ -43,7 +43,8 @@ pub fn status_ui(ui: &mut Ui, s: &Status) {
         ui.separator();
         if let Some(d) = &snap.denoised {
             let what = if d.split { "raw | denoised split" } else { "denoised" };
-            ui.label(format!("{what} ({} spp, {:.0} ms)", d.frames, d.ms)).on_hover_text(
+            let made = d.ms.map_or_else(|| "on the GPU".to_string(), |ms| format!("{ms:.0} ms"));
+            ui.label(format!("{what} ({} spp, {made})", d.frames)).on_hover_text(
                 "The image shown is filtered for display; the accumulation stays raw and unbiased. The \
                  denoised image is remade as often as its cost allows, from the frames it names",
             );

@@ -82,7 +82,7 @@ impl DenoiseStage {
             });
         }
         let m = self.made.as_ref()?;
-        let info = DenoisedInfo { frames: m.frames, ms: m.cost.as_secs_f64() * 1e3, split: false };
+        let info = DenoisedInfo { frames: m.frames, ms: Some(m.cost.as_secs_f64() * 1e3), split: false };
         Some((m.image.clone(), info))
     }
 }

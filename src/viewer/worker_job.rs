@@ -99,9 +99,14 @@ impl Worker<'_> {
         let dims = [size.width as usize, size.height as usize];
         match (r.as_gpu(), &self.gpu) {
             (Some(g), Some(target)) => {
-                let texture = self.gpu_display.show(target, g, &self.display, self.reference.as_deref())?;
+                let denoise = self.denoise.filter(|_| !self.snapshot.preview);
+                let (texture, denoised) =
+                    self.gpu_display.show(target, g, &self.display, self.reference.as_deref(), denoise.as_ref())?;
                 self.snapshot.image = Some(ShownImage::Gpu { size: dims, texture });
-                self.snapshot.denoised = None;
+                // On the GPU the denoiser runs with every image shown (its time
+                // is the GPU's, not measured here).
+                self.snapshot.denoised =
+                    denoise.filter(|_| denoised).map(|v| DenoisedInfo { frames, ms: None, split: v.split });
                 let finished = frames >= a.job.max_spp;
                 let due = last_readback.is_none_or(|t| t.elapsed() >= GPU_READBACK_EVERY);
                 if batch.is_some() && (due || finished) {
