@@ -35,6 +35,7 @@ pub mod lessons;
 pub mod limits;
 pub mod medium;
 pub mod metrics;
+pub mod order_accumulator;
 pub mod output;
 pub mod plot;
 pub mod presets;

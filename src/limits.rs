@@ -73,10 +73,25 @@ pub const MAJORANT_SCALE: RangeInclusive<f64> = 1.0..=1e6;
 /// at 512x512 by pixel count), 0.21 s at 3.3e6 and 1.5 s at 3.3e7.
 pub const VOLPATH_WARN_OPTICAL_DEPTH: f32 = 1e5;
 /// Scattering events after which volpath plays Russian roulette on the path
-/// throughput (survival probability min(1, max channel of the throughput)).
-/// Three bounces carry most of the light of a thin medium at full weight; after
-/// them a dim path is ended early at no bias.
+/// throughput (survival probability min(1, max channel of the throughput with
+/// the albedo left out: see `integrator::volpath`). Three bounces carry most of
+/// the light of a thin medium at full weight; after them a dim path is ended
+/// early at no bias.
 pub const PATH_ROULETTE_AFTER: u32 = 3;
+/// K, the highest scattering order an `OrderAccumulator` keeps in a layer of
+/// its own (orders above it share one "rest" layer). A layer is an f64 RGB sum,
+/// 24 bytes a pixel, and there are K + 2 of them per kind (light, and emission
+/// where the medium emits): K = 64 is 1.6 KB a pixel for light, 415 MB at
+/// 512x512. 64 is `ms_cloud`'s `render.max_bounces` (TODO-MEASURED).
+pub const ORDER_MAX: RangeInclusive<u32> = 0..=64;
+/// The K that viewers and tools use unless told otherwise: the smallest of 4,
+/// 8, 16, 32, 64 whose rest layer holds under 1 % of `ms_cloud`'s light
+/// (measured at 128x128: docs/volpath.md, "Orders and albedo").
+pub const ORDER_DEFAULT: u32 = 16;
+/// Largest allocation of order layers accepted (4 GiB): a resolution and K
+/// that ask for more are refused with their sizes in the message rather than
+/// failing in the allocator (4 GiB holds K = 64 at 1646x1646, light only).
+pub const ORDER_MAX_BYTES: usize = 4 << 30;
 /// Ratio tracking plays roulette once every channel of its running
 /// transmittance estimate is below this (survive with [`SHADOW_ROULETTE_SURVIVE`],
 /// divided by it): the rest of a nearly opaque shadow ray is not worth its lookups.

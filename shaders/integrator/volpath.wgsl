@@ -39,6 +39,8 @@ fn volpath_shadow(ray: Ray, key: u32) -> vec3<f32> {
 fn volpath_trace(camera_ray: Ray, pixel: u32) -> vec3<f32> {
     var radiance = vec3<f32>(0.0);
     var beta = vec3<f32>(1.0);
+    // beta with every albedo factor left out: what roulette reads (volpath.rs).
+    var beta_free = vec3<f32>(1.0);
     var ray = camera_ray;
     var bounce = 0u;
     let mean_t = (scene.sigma_t.x + scene.sigma_t.y + scene.sigma_t.z) / 3.0;
@@ -88,11 +90,14 @@ fn volpath_trace(camera_ray: Ray, pixel: u32) -> vec3<f32> {
                     }
                     if u < p_a + p_s {
                         beta *= (scene.sigma_s * d) / (sigma_bar * p_s);
+                        beta_free *= (scene.sigma_t * d) / (sigma_bar * p_s);
                         p = x;
                         scattered = true;
                         break;
                     }
-                    beta *= max(vec3<f32>(sigma_bar) - scene.sigma_t * d, vec3<f32>(0.0)) / (sigma_bar * p_n);
+                    let w = max(vec3<f32>(sigma_bar) - scene.sigma_t * d, vec3<f32>(0.0)) / (sigma_bar * p_n);
+                    beta *= w;
+                    beta_free *= w;
                 }
             }
         }
@@ -128,11 +133,12 @@ fn volpath_trace(camera_ray: Ray, pixel: u32) -> vec3<f32> {
             return radiance;
         }
         if bounce >= PATH_ROULETTE_AFTER {
-            let q = min(max3(beta), 1.0);
+            let q = min(max3(beta_free), 1.0);
             if !(stream_get(dir_rng, 2u) < q) {
                 return radiance;
             }
             beta /= q;
+            beta_free /= q;
         }
         ray = Ray(p, dir);
     }

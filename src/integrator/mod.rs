@@ -17,6 +17,7 @@
 //! Each integrator's module doc carries its Rust <-> WGSL name table.
 
 pub mod features;
+pub mod orders;
 pub mod ray_march;
 pub mod tracking;
 pub mod volpath;
@@ -51,6 +52,6 @@ pub fn trace<O: Observer>(
 ) -> Vec3 {
     match &features.integrator {
         IntegratorFeatures::RayMarch(f) => ray_march::trace(scene, &features.shared, f, ray, sampler, observer),
-        IntegratorFeatures::Volpath(f) => volpath::trace(scene, &features.shared, f, ray, sampler, observer),
+        IntegratorFeatures::Volpath(f) => volpath::trace(scene, &features.shared, f, ray, sampler, observer, &mut ()),
     }
 }

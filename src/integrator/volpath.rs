@@ -31,7 +31,27 @@
 //!    environment is reached by phase sampling. At the last allowed bounce the
 //!    environment is instead estimated by a shadow ray along the sampled
 //!    direction (same expectation, less variance than a binary escape).
-//! 4. After [`PATH_ROULETTE_AFTER`] bounces, Russian roulette on beta.
+//! 4. After [`PATH_ROULETTE_AFTER`] bounces, Russian roulette survives with
+//!    q = min(1, max_c beta_free), and the survivors' beta (and beta_free) are
+//!    divided by q. beta_free is beta with every albedo factor left out (a real
+//!    collision multiplies it by sigma_t / (sigma_bar P_r) instead of sigma_s /
+//!    (sigma_bar P_r)), so which paths survive depends on sigma_t and g only,
+//!    never on how sigma_t splits into absorption and scattering. Why not beta,
+//!    as before: roulette on beta is unbiased too (1/q is in the weights), and
+//!    reweighting its image to another albedo stays unbiased, but its paths
+//!    change with the albedo, and reweighting up (a' > a) multiplies the few
+//!    long paths that survived a's roulette by (a'/a)^k, a variance that grows
+//!    with the order. With q free of the albedo a render at a, reweighted to a'
+//!    ([`crate::order_accumulator`]), follows the paths of a render at a' with
+//!    the same seed and equals it to rounding, with its variance; the tests hold
+//!    it to that. The price: a grey medium (beta_free = 1) is never rouletted,
+//!    so a dim, low-albedo medium traces its long paths to the end
+//!    (`render.max_bounces` or escape) where beta would have cut them.
+//!
+//! Every contribution also goes to an [`OrderSink`] with its scattering order
+//! (the number of real collisions before it) and kind: light (next-event
+//! estimates, background, environment), and emission reported without its
+//! (1 - albedo) factor ([`super::orders`]). The plain render passes `()`.
 //!
 //! `max_bounces = 0` leaves emission and the attenuated background; 1 is single
 //! scattering, the ray marcher's physics. Random numbers follow the layout of
@@ -49,7 +69,9 @@
 //! | [`Volpath`] (what is fixed for a scene) | `scene: SceneParams` (`scene.dir_to_light`, `scene.irradiance`, `scene.background`, `scene.max_bounces`) and the constants `SHAPE_BOX`, `ENV`, `EMIT`, `HG`, `ESTIMATOR` |
 //! | [`trace`], [`Volpath::trace`] | `volpath_trace()` |
 //! | `Volpath::shadow` | `volpath_shadow()` |
-//! | `radiance`, `beta`, `ray`, `bounce`, `mean_t`, `scatters` | `radiance`, `beta`, `ray`, `bounce`, `mean_t`, `scatters` |
+//! | `radiance`, `beta`, `beta_free`, `ray`, `bounce`, `mean_t`, `scatters` | `radiance`, `beta`, `beta_free`, `ray`, `bounce`, `mean_t`, `scatters` |
+//! | the null weight `w` | `w` |
+//! | [`OrderSink`] (`sink.add(...)` beside each `radiance +=`) | none: the GPU returns only the radiance |
 //! | [`super::tracking::track`] with the closure at each tentative collision | a loop over `dda_next()` segments, and over `track()` within each, whose body is the closure |
 //! | the closure's `sigma_bar`, `p_real`, `p_a`, `p_s`, `p_n`, `absorbed` | `sigma_bar`, `p_real`, `p_a`, `p_s`, `p_n`, `absorbed` |
 //! | `vertex` (the scattering point, if any) | `scattered` with `p` |
@@ -64,6 +86,7 @@
 //! | [`PATH_ROULETTE_AFTER`] | `PATH_ROULETTE_AFTER` |
 
 use super::features::{SharedFeatures, VolpathFeatures};
+use super::orders::{Contribution, OrderSink};
 use super::tracking::{Collision, RayRole, ShadowRay, TrackObserver, track, transmittance};
 use crate::camera::Ray;
 use crate::density::{ConstantDensity, Density, DensityField};
@@ -114,10 +137,19 @@ impl<D: DensityField + ?Sized, M: MajorantSource> Volpath<'_, D, M> {
         transmittance(self.estimator, &self.medium, &self.majorant, ShadowRay { ray, span, role }, rng, observer)
     }
 
-    /// Radiance arriving at the camera along `camera_ray`.
-    pub fn trace<O: TrackObserver>(&self, camera_ray: &Ray, sampler: &PixelSampler, observer: &mut O) -> Vec3 {
+    /// Radiance arriving at the camera along `camera_ray`; each contribution
+    /// also goes to `sink` with its scattering order (`&mut ()`: none).
+    pub fn trace<O: TrackObserver, S: OrderSink>(
+        &self,
+        camera_ray: &Ray,
+        sampler: &PixelSampler,
+        observer: &mut O,
+        sink: &mut S,
+    ) -> Vec3 {
         let mut radiance = Vec3::ZERO;
         let mut beta = Vec3::ONE;
+        // beta with every albedo factor left out: what roulette reads.
+        let mut beta_free = Vec3::ONE;
         let mut ray = *camera_ray;
         let mut bounce = 0u32;
         let medium = &self.medium;
@@ -146,6 +178,13 @@ impl<D: DensityField + ?Sized, M: MajorantSource> Volpath<'_, D, M> {
                             let at = medium.at(p);
                             if let Some(e) = medium.emission {
                                 radiance += beta * at.sigma_a * e.radiance(p) / sigma_bar;
+                                if S::ACTIVE {
+                                    sink.add(
+                                        bounce,
+                                        Contribution::Emission,
+                                        beta * at.sigma_t * e.radiance(p) / sigma_bar,
+                                    );
+                                }
                             }
                             // Real collisions scatter, weighted by the albedo, rather
                             // than being absorbed with probability P_a: the sample is
@@ -161,12 +200,15 @@ impl<D: DensityField + ?Sized, M: MajorantSource> Volpath<'_, D, M> {
                                 false
                             } else if u < p_a + p_s {
                                 beta *= at.sigma_s / (sigma_bar * p_s);
+                                beta_free *= at.sigma_t / (sigma_bar * p_s);
                                 vertex = Some(p);
                                 observer.collision(role, t, Collision::Scatter);
                                 false
                             } else {
                                 // p_n > 0 here: u < 1 = p_a + p_s + p_n.
-                                beta *= (Vec3::splat(sigma_bar) - at.sigma_t).max(Vec3::ZERO) / (sigma_bar * p_n);
+                                let w = (Vec3::splat(sigma_bar) - at.sigma_t).max(Vec3::ZERO) / (sigma_bar * p_n);
+                                beta *= w;
+                                beta_free *= w;
                                 observer.collision(role, t, Collision::Null);
                                 true
                             }
@@ -180,7 +222,9 @@ impl<D: DensityField + ?Sized, M: MajorantSource> Volpath<'_, D, M> {
             };
             let Some(p) = scattered else {
                 if bounce == 0 || self.background_lights {
-                    radiance += beta * self.background;
+                    let l = beta * self.background;
+                    radiance += l;
+                    sink.add(bounce, Contribution::Light, l);
                 }
                 return radiance;
             };
@@ -195,7 +239,9 @@ impl<D: DensityField + ?Sized, M: MajorantSource> Volpath<'_, D, M> {
                 let mut rng = Cursor::new(sampler.stream(path_stream(b, PATH_SHADOW)));
                 let to_light = Ray { origin: p, dir: self.dir_to_light };
                 let tr = self.shadow(&to_light, &mut rng, RayRole::Shadow { bounce }, observer);
-                radiance += beta * medium.phase.eval(ray.dir.dot(self.dir_to_light)) * self.irradiance * tr;
+                let l = beta * medium.phase.eval(ray.dir.dot(self.dir_to_light)) * self.irradiance * tr;
+                radiance += l;
+                sink.add(bounce, Contribution::Light, l);
             }
             if bounce == self.max_bounces && !self.background_lights {
                 // No light arrives along a next direction that may not scatter again.
@@ -209,15 +255,19 @@ impl<D: DensityField + ?Sized, M: MajorantSource> Volpath<'_, D, M> {
                 let mut rng = Cursor::new(sampler.stream(path_stream(b, PATH_ENV)));
                 let env = Ray { origin: p, dir };
                 let tr = self.shadow(&env, &mut rng, RayRole::Environment { bounce }, observer);
-                return radiance + beta * self.background * tr;
+                let l = beta * self.background * tr;
+                sink.add(bounce, Contribution::Light, l);
+                return radiance + l;
             }
             if bounce >= PATH_ROULETTE_AFTER {
-                let q = beta.max_element().min(1.0);
-                // u >= q ends the path (q is never NaN: beta is finite).
+                // On the albedo-free throughput: the same paths at every albedo.
+                let q = beta_free.max_element().min(1.0);
+                // u >= q ends the path (q is never NaN: beta_free is finite).
                 if dir_rng.get(2) >= q {
                     return radiance;
                 }
                 beta /= q;
+                beta_free /= q;
             }
             ray = Ray { origin: p, dir };
         }
@@ -225,13 +275,15 @@ impl<D: DensityField + ?Sized, M: MajorantSource> Volpath<'_, D, M> {
 }
 
 /// volpath for `scene`: the density field and the majorant become concrete types.
-pub fn trace<O: TrackObserver>(
+#[allow(clippy::too_many_arguments)]
+pub fn trace<O: TrackObserver, S: OrderSink>(
     scene: &RenderScene,
     shared: &SharedFeatures,
     features: &VolpathFeatures,
     ray: &Ray,
     sampler: &PixelSampler,
     observer: &mut O,
+    sink: &mut S,
 ) -> Vec3 {
     let m = &scene.medium;
     let s = &scene.settings;
@@ -249,7 +301,7 @@ pub fn trace<O: TrackObserver>(
                 max_bounces: s.max_bounces,
                 estimator: features.estimator,
             }
-            .trace(ray, sampler, observer)
+            .trace(ray, sampler, observer, sink)
         };
     }
     match (&m.density, &m.majorant) {

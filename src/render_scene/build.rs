@@ -59,6 +59,16 @@ impl RenderScene {
         }
         let shape = build_shape(scene, grid_box)?;
         let m = &scene.medium;
+        if m.sigma_t.is_some() || m.albedo.is_some() {
+            // Scene text has them resolved when read (scene::load); in code
+            // sigma_a and sigma_s would be given beside them.
+            return Err(SceneError::invalid(
+                "medium.sigma_t / medium.albedo",
+                (m.sigma_t, m.albedo),
+                "are read from scene text into sigma_a and sigma_s; a scene made in code gives the medium with \
+                 MediumDesc::set_extinction",
+            ));
+        }
         let sigma_a = rgb("medium.sigma_a", &m.sigma_a)?;
         let sigma_s = rgb("medium.sigma_s", &m.sigma_s)?;
         let g = finite("medium.g", m.g)? as f32;

@@ -13,12 +13,21 @@ use crate::error::SceneError;
 pub fn parse_scene(text: &str, origin: &str) -> Result<Scene, SceneError> {
     let scene: Scene =
         toml::from_str(text).map_err(|e| SceneError::Parse { origin: origin.to_owned(), message: e.to_string() })?;
-    if scene.render.exposure.is_none() && scene.render.tonemap.is_none() {
+    let (m, r) = (&scene.medium, &scene.render);
+    if r.exposure.is_none() && r.tonemap.is_none() && m.sigma_t.is_none() && m.albedo.is_none() {
         return Ok(scene);
     }
     let table: toml::Table =
         toml::from_str(text).map_err(|e| SceneError::Parse { origin: origin.to_owned(), message: e.to_string() })?;
-    move_old_display_keys(scene, &table)
+    finish(scene, &table)
+}
+
+/// What a scene read from `written` needs after serde: the old display keys
+/// moved, sigma_t and albedo turned into sigma_a and sigma_s.
+fn finish(scene: Scene, written: &toml::Table) -> Result<Scene, SceneError> {
+    let mut scene = move_old_display_keys(scene, written)?;
+    super::extinction::resolve(&mut scene, written)?;
+    Ok(scene)
 }
 
 /// `render.exposure` and `render.tonemap`, the old names of `display.exposure`
@@ -77,7 +86,7 @@ pub fn parse_scene_with_overrides(text: &str, origin: &str, overrides: &[String]
         let (setting, message) = named.flatten().unwrap_or_else(|| (overrides.join(" "), e.message().to_owned()));
         SceneError::Override { setting, message }
     })?;
-    move_old_display_keys(scene, &table)
+    finish(scene, &table)
 }
 
 /// For overrides that failed: the one that gave a number or a boolean to a key
@@ -124,6 +133,10 @@ fn apply_override(table: &mut toml::Table, setting: &str) -> Result<(), SceneErr
     }
     let value = parse_value(raw.trim()).map_err(|m| bad(&m))?;
     let (last, parents) = keys.split_last().ok_or_else(|| bad("empty key"))?;
+    // A key of sigma_t / albedo on a medium of sigma_a / sigma_s (or the reverse).
+    if parents == ["medium"] {
+        super::extinction::rewrite_for_override(table, last);
+    }
     let mut node = table;
     for k in parents {
         let entry = node.entry(k.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()));

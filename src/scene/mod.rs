@@ -8,11 +8,13 @@
 
 mod density_desc;
 mod emission_desc;
+mod extinction;
 pub mod load;
 mod rgb;
 
 pub use density_desc::{DensityDesc, GridDesc, NoiseDesc, TransformDesc, VdbDesc};
 pub use emission_desc::{BlackbodyDesc, EmissionDesc, GridScaleDesc};
+pub use extinction::{extinction_of, split_extinction};
 pub use rgb::Rgb;
 
 use serde::{Deserialize, Serialize};
@@ -133,6 +135,15 @@ pub struct MediumDesc {
     pub sigma_a: Rgb,
     /// Scattering coefficient sigma_s (scalar or RGB); default 1.0.
     pub sigma_s: Rgb,
+    /// Extinction sigma_t, the other way to give the medium with
+    /// [`Self::albedo`] (never with sigma_a or sigma_s). Read from scene text
+    /// and turned into sigma_a and sigma_s there, so `None` in every scene
+    /// [`load`] returns; a scene made in code calls [`Self::set_extinction`].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sigma_t: Option<Rgb>,
+    /// Albedo sigma_s / sigma_t per channel, in [0, 1]: see [`Self::sigma_t`].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub albedo: Option<Rgb>,
     /// Henyey-Greenstein asymmetry, |g| < 1; default 0 (isotropic).
     pub g: f64,
     /// Density field; default the constant 1.
@@ -147,6 +158,8 @@ impl Default for MediumDesc {
         Self {
             sigma_a: Rgb::grey(0.5),
             sigma_s: Rgb::grey(1.0),
+            sigma_t: None,
+            albedo: None,
             g: 0.0,
             density: DensityDesc::default(),
             emission: None,
