@@ -206,6 +206,10 @@ impl CpuRenderer {
 }
 
 impl ProgressiveRenderer for CpuRenderer {
+    fn as_cpu_mut(&mut self) -> Option<&mut CpuRenderer> {
+        Some(self)
+    }
+
     fn backend(&self) -> Backend {
         Backend::Cpu
     }

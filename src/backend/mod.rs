@@ -146,6 +146,12 @@ pub trait ProgressiveRenderer: Send {
     fn as_gpu(&self) -> Option<&GpuRenderer> {
         None
     }
+
+    /// The CPU renderer behind this, for what only it has (order layers);
+    /// `None` on the GPU.
+    fn as_cpu_mut(&mut self) -> Option<&mut CpuRenderer> {
+        None
+    }
 }
 
 /// The renderer of `backend` for `scene` at `size`. The GPU backend renders on

@@ -25,6 +25,8 @@ use volscope::backend::{self, ImageSize};
 use volscope::bench::ms_goals::{ErrorSplit, Reference, State, at_budget, record_states};
 use volscope::bench::signal_mask;
 use volscope::gpu::GpuContext;
+use volscope::limits::ORDER_DEFAULT;
+use volscope::order_accumulator::{OrderAccumulator, medium_albedo};
 use volscope::output::RgbImage;
 
 /// The scenes measured by default: (preset, overrides).
@@ -85,11 +87,52 @@ pub fn run(a: &MsGoalsArgs, processors: &[Processor], gpu: Option<&GpuContext>) 
         size.height,
         BUDGETS_SECS
     );
+    let mut albedo_rows = Vec::new();
     for (name, mut overrides) in scenes {
         overrides.extend(c.overrides.iter().cloned());
         scene_rows(a, &name, &overrides, size, processors, gpu)?;
+        albedo_rows.push(albedo_edit_row(&name, &overrides, size)?);
+    }
+    println!(
+        "\nAlbedo edits (CPU): order layers 0..={ORDER_DEFAULT} and the rest kept beside {ALBEDO_FRAMES} frames; the \
+         time to reweight them to the albedo times 0.98 (the image a drag shows at once; median of 5), and the \
+         share of the light in the rest layer (orders above K, only approximately reweighted).\n"
+    );
+    println!("| scene | layers MB | reweight (ms) | light above order K |");
+    println!("|---|---:|---:|---:|");
+    for row in albedo_rows {
+        println!("{row}");
     }
     Ok(())
+}
+
+/// Frames rendered with order layers for the albedo-edit row.
+const ALBEDO_FRAMES: u32 = 4;
+
+/// `name`'s albedo-edit row: layers' size, reweighting time, rest share.
+fn albedo_edit_row(name: &str, overrides: &[String], size: ImageSize) -> Result<String> {
+    let scene = Arc::new(volscope::load_preset(name, overrides).with_context(|| format!("preset {name}"))?);
+    let mut r = volscope::backend::CpuRenderer::new(scene.clone(), size.width, size.height);
+    r.set_orders(Some(ORDER_DEFAULT))?;
+    backend::render_frames(&mut r, ALBEDO_FRAMES, |_| {})?;
+    let Some(orders) = r.orders() else {
+        return Ok(format!("| {name} | - | not volpath | - |"));
+    };
+    let from = medium_albedo(&scene.medium);
+    let mut times: Vec<f64> = (0..5)
+        .map(|_| {
+            let t = Instant::now();
+            let _ = orders.reweighted(from, from * 0.98);
+            t.elapsed().as_secs_f64() * 1e3
+        })
+        .collect();
+    let bytes = size.pixels() as f64 * OrderAccumulator::bytes_per_pixel(ORDER_DEFAULT, orders.has_emission()) as f64;
+    Ok(format!(
+        "| {name} | {:.0} | {:.1} | {:.3} % |",
+        bytes / 1e6,
+        volscope::bench::median(&mut times),
+        orders.rest_share() * 100.0
+    ))
 }
 
 /// The reference of `name` with `overrides`: cached, or rendered and cached.

@@ -208,7 +208,7 @@ impl ViewerApp {
         if shows(Section::Medium) {
             egui::CollapsingHeader::new("Medium")
                 .default_open(true)
-                .show(ui, |ui| medium_ui(ui, &mut e.scene, &e.initial_scene, &mut e.rgb_a, &mut e.rgb_s, &e.vdb_grids));
+                .show(ui, |ui| medium_ui(ui, &mut e.scene, &e.initial_scene, &mut e.coefficients, &e.vdb_grids));
         }
         if shows(Section::Integrator) {
             egui::CollapsingHeader::new("Integrator")

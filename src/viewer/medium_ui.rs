@@ -11,9 +11,10 @@
 //! is fitted around the medium's other one. g, the noise's octaves, ratios,
 //! offset and falloff radii stay linear (each says why).
 
+use super::extinction_ui::extinction_ui;
 use super::highlight::mark;
 use super::log_slider::{NO_REFERENCE, log_slider_ui};
-use super::state::TEMPERATURE;
+use super::state::{CoefficientEdit, TEMPERATURE};
 use super::widgets::colour_strength_ui;
 use crate::limits::panel;
 use crate::medium::phase::henyey_greenstein;
@@ -66,16 +67,31 @@ fn coefficient_ui(
 /// `loaded` is the scene as loaded, around whose values the logarithmic rails
 /// are fitted (so they stay put while a value is dragged); `vdb_grids` lists
 /// the grids of a vdb density's file (for the grid chooser).
-pub fn medium_ui(
-    ui: &mut Ui,
-    scene: &mut Scene,
-    loaded: &Scene,
-    rgb_a: &mut bool,
-    rgb_s: &mut bool,
-    vdb_grids: &[GridInfo],
-) {
+pub fn medium_ui(ui: &mut Ui, scene: &mut Scene, loaded: &Scene, edit: &mut CoefficientEdit, vdb_grids: &[GridInfo]) {
     let m = &mut scene.medium;
     let l = &loaded.medium;
+    ui.horizontal(|ui| {
+        ui.selectable_value(&mut edit.as_extinction, false, "sigma_a, sigma_s")
+            .on_hover_text("Give the medium by its absorption and scattering coefficients");
+        ui.selectable_value(&mut edit.as_extinction, true, "extinction, albedo")
+            .on_hover_text("Give the medium by its extinction sigma_t and albedo sigma_s / sigma_t");
+    });
+    if edit.as_extinction {
+        extinction_ui(ui, m, l, &mut edit.rgb_albedo);
+    } else {
+        absorption_scattering_ui(ui, m, l, &mut edit.rgb_a, &mut edit.rgb_s);
+    }
+    rest_ui(ui, m, l, vdb_grids);
+}
+
+/// sigma_a and sigma_s on their logarithmic rails.
+fn absorption_scattering_ui(
+    ui: &mut Ui,
+    m: &mut crate::scene::MediumDesc,
+    l: &crate::scene::MediumDesc,
+    rgb_a: &mut bool,
+    rgb_s: &mut bool,
+) {
     // The medium's magnitude: a coefficient loaded as 0 is fitted around it.
     let scale = or_else(l.sigma_a.max_channel().max(l.sigma_s.max_channel()), 1.0);
     let sigma_a = coefficient_ui(
@@ -98,6 +114,10 @@ pub fn medium_ui(
         "sigma_s: scattering coefficient per unit length at density 1",
     );
     mark(ui, "medium.sigma_s", sigma_s);
+}
+
+/// g, the density and its parameters, emission.
+fn rest_ui(ui: &mut Ui, m: &mut crate::scene::MediumDesc, l: &crate::scene::MediumDesc, vdb_grids: &[GridInfo]) {
     // Linear: g is a mean cosine in (-1, 1), and its sign matters as much as its size.
     let g = ui.add(Slider::new(&mut m.g, -panel::G_ABS_MAX..=panel::G_ABS_MAX).text("g")).on_hover_text(
         "g: Henyey-Greenstein asymmetry, the mean cosine of the scattering angle. 0 is isotropic, \

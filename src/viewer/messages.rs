@@ -133,6 +133,18 @@ pub struct Snapshot {
     pub history: Arc<Vec<ConvergencePoint>>,
     /// When the image shown is denoised: how (the status bar says so).
     pub denoised: Option<DenoisedInfo>,
+    /// When the image shown is an earlier render's reweighted to this job's
+    /// albedo (an albedo edit, shown at once): what it was made from.
+    pub reweighted: Option<ReweightedInfo>,
+}
+
+/// The render an albedo edit's image was reweighted from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ReweightedInfo {
+    /// Its frames (samples per pixel).
+    pub frames: u32,
+    /// The albedo it was rendered at, per channel.
+    pub from_albedo: [f32; 3],
 }
 
 /// How the denoise stage should treat the image shown.

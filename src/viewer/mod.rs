@@ -11,6 +11,7 @@ mod app;
 pub mod backend_choice;
 mod convergence_ui;
 mod denoise_ui;
+mod extinction_ui;
 mod gpu_display;
 mod highlight;
 mod image_ui;

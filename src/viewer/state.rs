@@ -27,21 +27,37 @@ pub struct SceneEdit {
     pub source: SceneSource,
     /// The path typed in the Scene panel.
     pub scene_path: String,
+    /// How the Medium panel edits the coefficients.
+    pub coefficients: CoefficientEdit,
+    /// The grids of the vdb density's file, read once when the scene or file was
+    /// loaded (empty without a vdb density or when the file cannot be read).
+    pub vdb_grids: Vec<GridInfo>,
+}
+
+/// How the panel edits the coefficients: as sigma_a and sigma_s (each grey or
+/// per channel) or as extinction and albedo.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct CoefficientEdit {
     /// sigma_a edited per channel.
     pub rgb_a: bool,
     /// sigma_s edited per channel.
     pub rgb_s: bool,
-    /// The grids of the vdb density's file, read once when the scene or file was
-    /// loaded (empty without a vdb density or when the file cannot be read).
-    pub vdb_grids: Vec<GridInfo>,
+    /// Edited as extinction and albedo.
+    pub as_extinction: bool,
+    /// The albedo edited per channel.
+    pub rgb_albedo: bool,
 }
 
 impl SceneEdit {
     /// Editing `scene`.
     pub fn new(scene: Scene, source: SceneSource) -> Self {
         Self {
-            rgb_a: !scene.medium.sigma_a.is_grey(),
-            rgb_s: !scene.medium.sigma_s.is_grey(),
+            coefficients: CoefficientEdit {
+                rgb_a: !scene.medium.sigma_a.is_grey(),
+                rgb_s: !scene.medium.sigma_s.is_grey(),
+                as_extinction: false,
+                rgb_albedo: !scene.medium.extinction().1.is_grey(),
+            },
             vdb_grids: vdb_grids_of(&scene, &source.assets()),
             initial_scene: scene.clone(),
             scene,

@@ -41,6 +41,15 @@ pub fn status_ui(ui: &mut Ui, s: &Status) {
         ui.separator();
         ui.label(res);
         ui.separator();
+        if let Some(r) = &snap.reweighted {
+            let a = r.from_albedo;
+            let from = if a[0] == a[1] && a[1] == a[2] { format!("{:.4}", a[0]) } else { format!("{a:.4?}") };
+            ui.label(format!("albedo edit: reweighted from {} spp at albedo {from}", r.frames)).on_hover_text(
+                "The image at the new albedo, made at once from the earlier render's accumulation by scattering \
+                 order; the render at the new albedo takes over once it has as many frames",
+            );
+            ui.separator();
+        }
         if let Some(d) = &snap.denoised {
             let what = if d.split { "raw | denoised split" } else { "denoised" };
             let made = d.ms.map_or_else(|| "on the GPU".to_string(), |ms| format!("{ms:.0} ms"));

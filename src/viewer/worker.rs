@@ -33,20 +33,23 @@
 //!
 //! This file holds the handle and the loop; one job's render (its renderers,
 //! batches, published images and fallback) is in `worker_job.rs`, the denoise
-//! stage of the image shown in `worker_denoise.rs`, the probe in
+//! stage of the image shown in `worker_denoise.rs`, instant albedo edits in
+//! `worker_albedo.rs`, the probe in
 //! `worker_probe.rs`, the messages in `messages.rs`, the display texture in
 //! `gpu_display.rs`.
 
 use super::gpu_display::GpuDisplay;
 pub use super::messages::{
-    ConvergencePoint, DenoiseView, DenoisedInfo, GpuTarget, Job, PREVIEW_DIVISOR, ProbeResult, ShownImage, Snapshot,
-    WorkerEvent,
+    ConvergencePoint, DenoiseView, DenoisedInfo, GpuTarget, Job, PREVIEW_DIVISOR, ProbeResult, ReweightedInfo,
+    ShownImage, Snapshot, WorkerEvent,
 };
 use crate::backend::{Backend, RendererPool};
 use crate::display::DisplaySettings;
 use crate::output::RgbImage;
 use crate::render_scene::{BakeCache, RenderScene};
 
+#[path = "worker_albedo.rs"]
+mod albedo;
 #[path = "worker_denoise.rs"]
 mod denoise_stage;
 #[path = "worker_job.rs"]
@@ -111,6 +114,7 @@ impl RenderWorker {
                     display,
                     denoise: None,
                     denoise_stage: Default::default(),
+                    albedo_base: None,
                     reference: None,
                     job_start: Instant::now(),
                     gpu,
@@ -201,6 +205,8 @@ struct Worker<'a> {
     /// How the image shown is denoised (`None`: raw).
     denoise: Option<DenoiseView>,
     denoise_stage: denoise_stage::DenoiseStage,
+    /// The order layers of an ended volpath job, for instant albedo edits.
+    albedo_base: Option<albedo::AlbedoBase>,
     reference: Option<Arc<RgbImage>>,
     job_start: Instant,
     gpu: Option<GpuTarget>,

@@ -15,7 +15,10 @@
 //! on the worker's own rayon threads. GPU batches grow or shrink toward
 //! [`GPU_BATCH_TARGET_MS`].
 
-use super::{Command, ConvergencePoint, DenoisedInfo, GpuDisplay, Job, ShownImage, Worker, WorkerEvent};
+use super::{
+    Command, ConvergencePoint, DenoiseView, DenoisedInfo, GpuDisplay, Job, ReweightedInfo, ShownImage, Worker,
+    WorkerEvent,
+};
 use crate::backend::{Backend, BackendError, Cancel, ProgressiveRenderer};
 use crate::display::{CompareMode, DisplaySettings, display_rgba8};
 use crate::gpu::GpuError;
@@ -47,13 +50,18 @@ pub(super) struct Active {
     /// Frames per GPU batch, adapted toward [`GPU_BATCH_TARGET_MS`].
     batch: u32,
     last_readback: Option<Instant>,
+    /// An albedo edit's image, reweighted from an earlier render, shown until
+    /// this job's own accumulation holds as many frames (and its denoised
+    /// image, once made, with the settings it was made with).
+    reweighted: Option<(super::albedo::Reweighted, Option<(DenoiseView, Arc<RgbImage>)>)>,
 }
 
 impl Active {
     /// True while the job has frames left to render.
     pub fn wants_frames(&self) -> bool {
         let f = self.renderer.frames();
-        f < self.job.max_spp && (!self.job.preview || f == 0)
+        // A drag of the albedo shows the reweighted image: no preview frame.
+        f < self.job.max_spp && (!self.job.preview || (f == 0 && self.reweighted.is_none()))
     }
 
     /// True once the job has an image to show (its first frame at the preview
@@ -83,6 +91,12 @@ impl Worker<'_> {
     /// preview size; `batch` is the frames and time of the batch just rendered
     /// (none for a re-display).
     pub(super) fn show(&mut self, a: &mut Active, batch: Option<(u32, Duration)>) -> Result<(), BackendError> {
+        if a.reweighted.as_ref().is_some_and(|(r, _)| a.renderer.frames() < r.frames) {
+            self.show_reweighted(a);
+            return Ok(());
+        }
+        a.reweighted = None;
+        self.snapshot.reweighted = None;
         let first = a.first.as_deref().filter(|_| a.renderer.frames() == 0);
         let mut own_readback = None;
         let (r, last_readback) = match first {
@@ -201,9 +215,53 @@ impl Worker<'_> {
         }
     }
 
-    /// Starts rendering `job` with `scene`, keeping the previous renderer for reuse.
+    /// Shows `a`'s reweighted image (denoised as a raw one would be, from the
+    /// base's noise) in place of its own accumulation.
+    fn show_reweighted(&mut self, a: &mut Active) {
+        let Some((rw, made)) = &mut a.reweighted else { return };
+        let denoised = match self.denoise {
+            Some(v) if rw.frames >= 2 => match made {
+                Some((view, image)) if *view == v => Some((v, image.clone())),
+                _ => {
+                    let variance = rw.accumulation.variance_of_mean();
+                    let run = || crate::denoise::denoise_image(&rw.image, &variance, &v.settings);
+                    let image = Arc::new(match &self.threads {
+                        Some(t) => t.install(run),
+                        None => run(),
+                    });
+                    *made = Some((v, image.clone()));
+                    Some((v, image))
+                }
+            },
+            _ => None,
+        };
+        let rgba = match &denoised {
+            Some((v, d)) if v.split => {
+                display_rgba8(d, &DisplaySettings { compare: CompareMode::Split, ..self.display }, Some(&rw.image))
+            }
+            Some((_, d)) => display_rgba8(d, &self.display, self.reference.as_deref()),
+            None => display_rgba8(&rw.image, &self.display, self.reference.as_deref()),
+        };
+        let (w, h) = (rw.image.width as usize, rw.image.height as usize);
+        self.snapshot.denoised = denoised.map(|(v, _)| DenoisedInfo { frames: rw.frames, ms: None, split: v.split });
+        self.snapshot.reweighted = Some(ReweightedInfo { frames: rw.frames, from_albedo: rw.from.to_array() });
+        self.snapshot.image = Some(ShownImage::Cpu { size: [w, h], rgba: Arc::new(rgba) });
+        self.snapshot.linear = Some(rw.image.clone());
+        self.snapshot.linear_frames = rw.frames;
+        self.snapshot.generation = a.job.generation;
+        self.snapshot.preview = false;
+        self.snapshot.frames = rw.frames;
+        self.snapshot.serial += 1;
+        self.publish();
+    }
+
+    /// Starts rendering `job` with `scene`, keeping the previous renderer for
+    /// reuse (and a full job's order layers as the base of albedo edits).
     pub(super) fn start(&mut self, job: Job, scene: Arc<RenderScene>, previous: Option<Active>) -> Active {
-        if let Some(p) = previous {
+        if let Some(mut p) = previous {
+            if !p.job.preview {
+                self.keep_albedo_base(p.renderer.as_mut(), &p.job.scene);
+            }
             self.retire(p);
         }
         let size = job.render_size();
@@ -224,11 +282,24 @@ impl Worker<'_> {
         };
         // The first frame at the preview size, on the backend that renders; a
         // failure here only skips it (the full renderer reports its own).
+        let mut renderer = renderer;
+        if let Some(cpu) = renderer.as_cpu_mut() {
+            // Order layers for a full volpath job (none costs nothing); a
+            // failure only leaves albedo edits without their instant image.
+            let orders = if job.preview { None } else { super::albedo::viewer_orders(&job.scene, size) };
+            let _ = cpu.set_orders(orders);
+        }
+        let reweighted = self.reweighted_for(&job.scene, &scene, job.size).map(|r| (r, None));
         let small = job.preview_size();
-        let first = (!job.preview && small != size)
+        // No first preview-size frame under a reweighted image: it is better.
+        let first = (!job.preview && small != size && reweighted.is_none())
             .then(|| self.pool.take(renderer.backend(), ctx.as_ref(), scene, small).ok())
             .flatten();
-        Active { renderer, first, job, batch: 1, last_readback: None }
+        let mut a = Active { renderer, first, job, batch: 1, last_readback: None, reweighted };
+        if a.reweighted.is_some() {
+            self.show_reweighted(&mut a);
+        }
+        a
     }
 
     /// Renders `count` frames on `r`. A CPU frame (up to seconds) renders on a

@@ -14,6 +14,7 @@
 mod common;
 
 mod viewer;
+mod viewer_albedo;
 mod viewer_denoise;
 mod viewer_files;
 mod viewer_gpu;

@@ -1,0 +1,94 @@
+//! Instant albedo edits, driven headlessly through egui_kittest on the real
+//! `ViewerApp` and its render worker (CPU): after a volpath render, a held drag
+//! of the albedo slider (the Medium panel as extinction and albedo) shows the
+//! earlier render reweighted to each new albedo, exactly as the library's order
+//! layers give it, without rendering a preview frame; on release the render at
+//! the new albedo accumulates, and once it holds as many frames it is shown, bit
+//! for bit the plain render at that albedo.
+
+use crate::common;
+use egui::Role;
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+use volscope::backend::CpuRenderer;
+use volscope::limits::ORDER_DEFAULT;
+use volscope::order_accumulator::medium_albedo;
+use volscope::viewer::ViewerApp;
+
+type H = Harness<'static, ViewerApp>;
+
+const SIZE: u32 = 40;
+const SPP: u32 = 8;
+
+fn wait_for(h: &mut H, what: &str, cond: impl Fn(&ViewerApp) -> bool) {
+    common::wait_for(h, what, Duration::from_secs(180), cond)
+}
+
+fn slider_at(h: &H, label: &str, f: f32) -> egui::Pos2 {
+    let r = h.get_by_role_and_label(Role::Slider, label).rect();
+    egui::pos2(r.left() + f * r.width(), r.center().y)
+}
+
+#[test]
+fn an_albedo_drag_shows_the_reweighted_render_then_the_render_at_the_new_albedo() {
+    let mut h = common::viewer_harness("ms_cloud", SIZE);
+    h.state_mut().set_max_spp(SPP);
+    wait_for(&mut h, "the first render", |a| a.snapshot().frames == SPP && !a.snapshot().preview);
+    let base_scene = h.state().snapshot().scene.clone().unwrap();
+    // The library's order layers of the same frames (the CPU renderer is
+    // deterministic), to hold the viewer's reweighted images to.
+    let mut base = CpuRenderer::new(base_scene.clone(), SIZE, SIZE);
+    base.set_orders(Some(ORDER_DEFAULT)).unwrap();
+    volscope::backend::render_frames(&mut base, SPP, |_| {}).unwrap();
+    let from = medium_albedo(&base_scene.medium);
+
+    h.get_by_label("extinction, albedo").click_accesskit();
+    h.step();
+    let start = slider_at(&h, "albedo", 0.99);
+    h.hover_at(start);
+    h.step();
+    h.drag_at(start);
+    h.step();
+    // Held: each step moves the pointer left along the slider (albedo falling).
+    let mut seen = 0;
+    let mut latencies_ms = Vec::new();
+    for i in 1..=12 {
+        let f = 0.99 - 0.02 * i as f32;
+        h.hover_at(slider_at(&h, "albedo", f));
+        let moved = Instant::now();
+        h.step();
+        let g = h.state().generation();
+        wait_for(&mut h, "the reweighted image of the new albedo", |a| {
+            a.snapshot().generation == g && a.snapshot().reweighted.is_some()
+        });
+        latencies_ms.push(moved.elapsed().as_secs_f64() * 1e3);
+        let s = h.state().snapshot().clone();
+        assert!(s.reweighted.is_some_and(|r| r.frames == SPP), "reweighted from the first render's frames");
+        assert!(!s.preview, "a full-size image, not a preview frame");
+        let to = medium_albedo(&s.scene.as_ref().unwrap().medium);
+        let expected = base.orders().unwrap().reweighted(from, to).unwrap();
+        assert!(s.linear.as_deref() == Some(&expected), "step {i}: the library's reweighting of the same frames");
+        seen += 1;
+    }
+    assert_eq!(seen, 12);
+    eprintln!("albedo drag: change to reweighted image {latencies_ms:.1?} ms (harness steps, not a timed goal)");
+    h.step();
+    assert!(h.query_by_label_contains(&format!("reweighted from {SPP} spp")).is_some(), "the status bar says so");
+
+    // Release: the render at the last albedo takes over once it has SPP frames.
+    let end = slider_at(&h, "albedo", 0.99 - 0.02 * 12.0);
+    h.drop_at(end);
+    h.step();
+    let g = h.state().generation();
+    wait_for(&mut h, "the render at the new albedo", |a| {
+        let s = a.snapshot();
+        s.generation == g && s.reweighted.is_none() && s.frames == SPP
+    });
+    let s = h.state().snapshot().clone();
+    let scene = s.scene.clone().unwrap();
+    assert_ne!(medium_albedo(&scene.medium), from, "the albedo changed");
+    let fresh = volscope::backend::cpu::render_image(Arc::clone(&scene), SIZE, SIZE, SPP);
+    assert!(s.linear.as_deref() == Some(&fresh), "the plain render at the new albedo, bit for bit");
+}
