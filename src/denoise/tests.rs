@@ -173,23 +173,28 @@ fn on_a_rendered_cloud_the_error_falls_and_the_mean_stays() {
 }
 
 /// The figures of docs/denoise.md: `cargo test --lib denoise::tests::measure --
-/// --ignored --nocapture` (the test profile is opt-level 2).
+/// --ignored --nocapture` (the test profile is opt-level 2) at 128x128 against
+/// 2048 spp; `VOLSCOPE_DENOISE_SIZE=256` for 256x256 against 1024 spp.
 #[test]
 #[ignore = "measurement: prints the figures of docs/denoise.md"]
 fn measure() {
-    let size = 128;
+    let size: u32 = std::env::var("VOLSCOPE_DENOISE_SIZE").ok().and_then(|s| s.parse().ok()).unwrap_or(128);
+    let reference_spp = if size == 128 { 2048 } else { 1024 };
     let t = std::time::Instant::now();
-    let (reference, mask) = render_cloud(size, 2048, 1);
-    eprintln!("reference: {size}x{size}, 2048 spp in {:.1} s", t.elapsed().as_secs_f64());
+    let (reference, mask) = render_cloud(size, reference_spp, 1);
+    eprintln!("reference: {size}x{size}, {reference_spp} spp in {:.1} s", t.elapsed().as_secs_f64());
     for spp in [5, 25] {
         let (acc, _) = render_cloud(size, spp, 2);
         let (raw, raw_bias) = error_against(&acc.mean(), &reference, &mask);
         eprintln!("{spp} spp raw: rmse {raw:.4} bias {raw_bias:+.4}");
-        for iterations in [3, 4, 5, 6] {
-            for strength in [2.0, 3.0, 4.0, 5.0, 6.0] {
+        for iterations in [3, 5, 7] {
+            for strength in [3.0, 4.0, 5.0] {
                 let s = DenoiseSettings { iterations, strength };
                 let (e, b) = error_against(&denoise(&acc, &s), &reference, &mask);
-                eprintln!("{spp} spp it {iterations} k {strength}: rmse {e:.4} bias {b:+.4}");
+                eprintln!(
+                    "{spp} spp it {iterations} k {strength}: rmse {e:.4} bias {b:+.4} shift {:+.4}",
+                    b - raw_bias
+                );
             }
         }
     }

@@ -21,8 +21,9 @@ fn cloud(w: u32, h: u32, frames: u32) -> Box<dyn volscope::backend::ProgressiveR
 fn the_wgsl_denoiser_agrees_with_the_cpu_one() {
     // Both read the GPU's f32 sums (the CPU through read_accumulator, in f64),
     // so they differ by f32 rounding of mean and variance and of the passes'
-    // sums and exp: per pixel and channel within 1e-3 relative to the image's
-    // mean there, or 1e-4 of the pixel's value, whichever is larger. A pixel
+    // sums and exp: per pixel and channel within 1e-5 of the image's mean, or
+    // 1e-5 of the pixel's value, whichever is larger (measured on lavapipe: at
+    // most 6e-7 of the mean, 0.06 of the tolerance). A pixel
     // whose standard error sits right at the exactness threshold (0.1 % of its
     // value) may be exact on one side only; none is at these few frames.
     let ctx = common::gpu();
@@ -39,10 +40,11 @@ fn the_wgsl_denoiser_agrees_with_the_cpu_one() {
         let mut worst = 0.0f32;
         for (a, b) in gpu.pixels.iter().zip(&cpu.pixels) {
             for c in 0..3 {
-                let tol = (1e-3 * mean).max(1e-4 * b[c].abs());
+                let tol = (1e-5 * mean).max(1e-5 * b[c].abs());
                 worst = worst.max((a[c] - b[c]).abs() / tol);
             }
         }
+        eprintln!("{settings:?}: worst difference {worst:.3} tolerances");
         assert!(worst <= 1.0, "{settings:?}: worst difference {worst} tolerances");
     }
     // Below two frames: the mean, as on the CPU.
@@ -86,7 +88,9 @@ fn the_denoised_display_shows_what_the_cpu_shows_of_the_cpu_denoised_image() {
     }
     // A denoiser of another size is refused.
     let other = GpuDenoiser::new(&ctx, w + 1, h).unwrap();
-    assert!(target.resolve_denoised(g.as_gpu().unwrap(), &other, &DisplaySettings::default()).is_err());
+    assert!(
+        target.resolve_denoised(g.as_gpu().unwrap(), &other, &DisplaySettings::plain(0.0, Tonemap::Clamp)).is_err()
+    );
 }
 
 #[test]
