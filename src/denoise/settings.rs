@@ -34,13 +34,14 @@ pub struct DenoiseSettings {
 }
 
 impl Default for DenoiseSettings {
-    /// Tuned on `ms_cloud` at 128x128 (docs/denoise.md has the table): strength
-    /// 4 moves the mean over the cloud by -0.7 % at 5 spp (3 by -1.6 %, for an
-    /// RMSE only 3 % lower); 5 passes (taps up to 16 px apart) because at 512x512
-    /// the cloud's features are 4x wider in pixels than at 128x128, where 3
-    /// passes already did as well as 6.
+    /// Tuned on `ms_cloud` at 128x128 and 256x256 (docs/denoise.md has the
+    /// tables): strength 5 moves the mean over the cloud by -0.2 % (128) and
+    /// -0.5 % (256) at 5 spp, for an RMSE 1.5 to 5 % above the best (strength
+    /// 4, which moves it by -0.7 and -1.0 %); 5 passes (taps up to 16 px apart)
+    /// because at 512x512 the cloud's features are 4x wider in pixels than at
+    /// 128x128, where 3 passes did as well as 6 (within 5 %, 3 the best).
     fn default() -> Self {
-        Self { iterations: 5, strength: 4.0 }
+        Self { iterations: 5, strength: 5.0 }
     }
 }
 

@@ -90,8 +90,8 @@ fn a_hard_edged_box_keeps_its_edges_and_an_exact_background() {
     }
     // Edge contrast: the pixels just inside keep at least 95 % of the square's
     // value on average along each side: the exact black outside is no tap of
-    // theirs (were it one, 5 standard errors away it would weigh ~e^-2 per tap
-    // at strength 4 and darken the rim by ~10 %).
+    // theirs (were it one, 5 standard errors away it would weigh ~e^-1.3 per
+    // tap at strength 5 and darken the rim by 7.5 %, measured).
     let mean_of = |pixels: &mut dyn Iterator<Item = (u32, u32)>| {
         let v: Vec<f32> = pixels.map(|(x, y)| out.at(x, y).element_sum() / 3.0).collect();
         v.iter().sum::<f32>() / v.len() as f32
