@@ -82,12 +82,14 @@ pub const PATH_ROULETTE_AFTER: u32 = 3;
 /// its own (orders above it share one "rest" layer). A layer is an f64 RGB sum,
 /// 24 bytes a pixel, and there are K + 2 of them per kind (light, and emission
 /// where the medium emits): K = 64 is 1.6 KB a pixel for light, 415 MB at
-/// 512x512. 64 is `ms_cloud`'s `render.max_bounces` (TODO-MEASURED).
+/// 512x512. 64 is `ms_cloud`'s `render.max_bounces`, where its rest is empty.
 pub const ORDER_MAX: RangeInclusive<u32> = 0..=64;
 /// The K that viewers and tools use unless told otherwise: the smallest of 4,
-/// 8, 16, 32, 64 whose rest layer holds under 1 % of `ms_cloud`'s light
-/// (measured at 128x128: docs/volpath.md, "Orders and albedo").
-pub const ORDER_DEFAULT: u32 = 16;
+/// 8, 16, 32, 64 whose rest layer holds under 1 % of `ms_cloud`'s light. At
+/// 128x128 and 256 frames its light above order K is 22.2 % (K = 4), 11.9 %
+/// (8), 4.0 % (16), 0.62 % (32): docs/volpath.md, "Orders and albedo". 816
+/// bytes a pixel for light, 214 MB at 512x512.
+pub const ORDER_DEFAULT: u32 = 32;
 /// Largest allocation of order layers accepted (4 GiB): a resolution and K
 /// that ask for more are refused with their sizes in the message rather than
 /// failing in the allocator (4 GiB holds K = 64 at 1646x1646, light only).

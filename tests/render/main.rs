@@ -15,6 +15,7 @@ mod common;
 mod analytic;
 mod extremes;
 mod numerics;
+mod orders;
 mod samplers;
 mod scenes;
 mod vdb;

@@ -1,0 +1,259 @@
+//! Accumulation by scattering order and reweighting to another albedo
+//! (`volscope::order_accumulator`), against the plain accumulation and fresh
+//! renders at the new albedo.
+//!
+//! Albedos here are dyadic fractions at a sigma_t that is one too (sigma_t 4,
+//! albedo 255/256 or 15/16), so that f32(sigma_a) + f32(sigma_s) is the same
+//! sigma_t at every albedo: the paths (which read only sigma_t and g) are then
+//! the same bit for bit, and a reweighted render can be held to a fresh one
+//! with the same seed to rounding.
+
+use crate::common::scene;
+use glam::Vec3;
+use std::sync::Arc;
+use volscope::RenderScene;
+use volscope::accumulator::Accumulator;
+use volscope::backend::cpu::CpuRenderer;
+use volscope::backend::render_frames;
+use volscope::integrator::orders::Contribution;
+use volscope::order_accumulator::{OrderAccumulator, OrderError, medium_albedo};
+use volscope::output::RgbImage;
+
+/// ms_cloud's medium (forward scattering, a noise cloud, sky and sun) given by
+/// extinction and albedo, small and unbaked.
+const CLOUD: &str = r#"
+background = [0.2, 0.32, 0.6]
+background_lights = true
+[medium]
+sigma_t = 4.0
+albedo = 0.99609375
+g = 0.8
+density = { kind = "noise", scale = 4.0, frequency = 1.8, octaves = 4, offset = 0.1, falloff_start = 0.6, falloff_end = 1.0, seed = 3 }
+[light]
+dir_to_light = [0.6, 0.5, -0.6]
+irradiance = [4.0, 3.9, 3.7]
+[render]
+integrator = "volpath"
+max_bounces = 64
+"#;
+
+/// The `emissive` preset's cloud under volpath, at sigma_t 2.
+const EMISSIVE: &str = r#"
+[medium]
+sigma_t = 2.0
+albedo = 0.25
+emission = [3.0, 0.9, 0.15]
+density = { kind = "noise", scale = 3.0, frequency = 2.2, octaves = 5, offset = 0.05, falloff_start = 0.4, falloff_end = 1.0, seed = 5 }
+[light]
+dir_to_light = [-0.5, 1.0, 0.6]
+irradiance = [0.6, 0.8, 1.2]
+[render]
+integrator = "volpath"
+max_bounces = 16
+"#;
+
+/// `frames` frames of `scene` with order layers 0..=`k`: (plain, layers).
+fn render_orders(scene: RenderScene, size: u32, frames: u32, k: u32) -> (Accumulator, OrderAccumulator) {
+    let mut r = CpuRenderer::new(Arc::new(scene), size, size);
+    r.set_orders(Some(k)).unwrap();
+    render_frames(&mut r, frames, |_| {}).unwrap();
+    let orders = r.orders().expect("a volpath scene has order layers").clone();
+    (r.accumulation().clone(), orders)
+}
+
+fn plain(scene: RenderScene, size: u32, frames: u32) -> Accumulator {
+    let mut r = CpuRenderer::new(Arc::new(scene), size, size);
+    render_frames(&mut r, frames, |_| {}).unwrap();
+    r.accumulation().clone()
+}
+
+fn albedo_of(s: &RenderScene) -> Vec3 {
+    medium_albedo(&s.medium)
+}
+
+/// Largest |a - b| relative to max(|b|, floor) over pixels and channels.
+fn max_rel_diff(a: &RgbImage, b: &RgbImage, floor: f32) -> f32 {
+    a.pixels.iter().zip(&b.pixels).map(|(x, y)| ((*x - *y).abs() / y.abs().max(Vec3::splat(floor))).max_element()).fold(0.0, f32::max)
+}
+
+#[test]
+fn order_layers_sum_to_the_plain_accumulation() {
+    // K = 4 below max_bounces = 16: the rest layer holds orders 5..=16.
+    // Tolerance: a plain sample is the f32 sum of its path's contributions, the
+    // layers add each contribution in f64, so they differ by the f32 rounding
+    // of that sum (tens of additions, ~1e-6 relative), and emission by the
+    // rounding of sigma_a against sigma_t (1 - albedo); 1e-5 relative covers
+    // both, while a contribution missing from the layers is far larger.
+    for (name, text, k) in [("cloud", CLOUD, 4), ("emissive", EMISSIVE, 4), ("cloud K=64", CLOUD, 64)] {
+        let s = scene(text, &["render.max_bounces=16"]);
+        let a = albedo_of(&s);
+        let (acc, orders) = render_orders(s, 16, 4, k);
+        assert_eq!(orders.frames(), acc.frames());
+        let sum = orders.reweighted(a, a).unwrap();
+        let d = max_rel_diff(&sum, &acc.mean(), 1e-4);
+        assert!(d < 1e-5, "{name}: layers differ from the plain image by {d:e} relative");
+        let mean = |i: &RgbImage| i.pixels.iter().map(|p| p.element_sum() as f64).sum::<f64>();
+        assert!(mean(&sum) > 0.0, "{name}: a black image proves nothing");
+    }
+}
+
+/// Per 8x8 block (channel sums): (values, standard errors) of `acc`'s mean.
+fn blocks(mean: &RgbImage, se: &RgbImage) -> Vec<(f64, f64)> {
+    let (w, h) = (mean.width as usize, mean.height as usize);
+    let mut out = Vec::new();
+    for by in (0..h).step_by(8) {
+        for bx in (0..w).step_by(8) {
+            let (mut v, mut var) = (0.0, 0.0);
+            for y in by..(by + 8).min(h) {
+                for x in bx..(bx + 8).min(w) {
+                    let i = y * w + x;
+                    v += mean.pixels[i].element_sum() as f64;
+                    // Channels of a pixel are correlated: their errors add (the
+                    // larger bound of |r + g + b|'s error).
+                    var += (se.pixels[i].element_sum() as f64).powi(2);
+                }
+            }
+            out.push((v, var.sqrt()));
+        }
+    }
+    out
+}
+
+/// Renders `text` at its albedo with layers 0..=K (K = max_bounces: exact),
+/// reweights to `albedo_to` (set by `--set medium.albedo`, sigma_t kept), and
+/// compares with fresh renders at that albedo: the same seed (the same paths:
+/// equal to rounding) and another seed (within 4 standard errors per 8x8 block
+/// and in the mean).
+fn reweighting_matches_fresh_renders(name: &str, text: &str, albedo_to: &str, size: u32, frames: u32) {
+    let from = scene(text, &[]);
+    let k = from.settings.max_bounces;
+    let a = albedo_of(&from);
+    let (_, orders) = render_orders(from, size, frames, k);
+    let to = |seed: &str| scene(text, &[&format!("medium.albedo={albedo_to}"), &format!("render.seed={seed}")]);
+    let a_to = albedo_of(&to("0"));
+    let reweighted = orders.reweighted(a, a_to).unwrap();
+
+    let same_seed = plain(to("0"), size, frames);
+    // f32 products of per-collision weights against one f64 power: ~1e-7 per
+    // collision over up to 64 bounces and their null collisions.
+    let d = max_rel_diff(&reweighted, &same_seed.mean(), 1e-3);
+    assert!(d < 1e-3, "{name}: reweighted differs from the same paths at albedo {albedo_to} by {d:e}");
+
+    // The reweighted image follows the same-seed render's paths, so its noise
+    // is that render's; the fresh one is independent. 4 standard errors of the
+    // difference: a false alarm once in 16,000 blocks for Gaussian errors.
+    let other = plain(to("1"), size, frames);
+    let (ours, theirs) = (blocks(&reweighted, &same_seed.std_error()), blocks(&other.mean(), &other.std_error()));
+    let (mut sum, mut var, mut fresh) = (0.0, 0.0, 0.0);
+    for (i, ((x, sx), (y, sy))) in ours.iter().zip(&theirs).enumerate() {
+        let se = (sx * sx + sy * sy).sqrt();
+        assert!((x - y).abs() <= 4.0 * se, "{name} -> {albedo_to}: block {i}: {x} vs fresh {y} (se {se})");
+        (sum, var, fresh) = (sum + x - y, var + se * se, fresh + y);
+    }
+    assert!(sum.abs() <= 4.0 * var.sqrt(), "{name} -> {albedo_to}: mean off by {sum} (se {})", var.sqrt());
+    eprintln!("{name} -> {albedo_to}: image sum {fresh:.3}, reweighted off by {sum:.4} (se {:.4})", var.sqrt());
+}
+
+#[test]
+fn reweighting_a_cloud_matches_fresh_renders_at_the_new_albedo() {
+    // Down (255/256 -> 15/16) and up (-> 1).
+    for to in ["0.9375", "1.0"] {
+        reweighting_matches_fresh_renders("cloud", CLOUD, to, 48, 16);
+    }
+}
+
+#[test]
+fn reweighting_emission_matches_fresh_renders_at_the_new_albedo() {
+    // 1/4 -> 1/2, and from albedo 1, whose render emits nothing, to 1/4.
+    reweighting_matches_fresh_renders("emissive", EMISSIVE, "0.5", 32, 32);
+    let white = EMISSIVE.replace("albedo = 0.25", "albedo = 1.0");
+    reweighting_matches_fresh_renders("emissive at albedo 1", &white, "0.25", 32, 32);
+}
+
+const FURNACE: &str = r#"
+background = 1.0
+background_lights = true
+[medium]
+sigma_t = 4.0
+albedo = 1.0
+density = { kind = "noise", scale = 2.0, offset = 0.3 }
+[light]
+irradiance = 0.0
+[render]
+integrator = "volpath"
+max_bounces = 100000
+"#;
+
+#[test]
+fn the_white_furnace_reweighted_to_albedo_1_stays_1() {
+    // K = 16, far below the bounces allowed (no path is cut short, so no
+    // shadow ray estimates the environment): the rest layer is reweighted by 1^17 = 1.
+    let s = scene(FURNACE, &[]);
+    let (_, orders) = render_orders(s, 16, 32, 16);
+    let image = orders.reweighted(Vec3::ONE, Vec3::ONE).unwrap();
+    for p in &image.pixels {
+        // A furnace sample is beta * 1 with beta = 1 but for the f32 rounding of
+        // each collision's weight (sigma_s / (sigma_bar P_s), ~1e-7) over the
+        // path: 1e-4 leaves room for a thousand collisions.
+        assert!((*p - 1.0).abs().max_element() < 1e-4, "{p}");
+    }
+    // Its orders: the camera rays that miss are order 0; the rest add up to 1.
+    let order0 = orders.layer(Contribution::Light, 0);
+    assert!(order0.pixels.iter().any(|p| p.x < 0.99), "some light must have scattered");
+}
+
+#[test]
+fn bad_orders_and_albedos_are_refused() {
+    let mut r = CpuRenderer::new(Arc::new(scene(CLOUD, &[])), 8, 8);
+    let k = volscope::limits::ORDER_MAX.end() + 1;
+    let e = r.set_orders(Some(k)).unwrap_err();
+    assert_eq!(e, OrderError::MaxOrder { max_order: k });
+    assert!(r.orders().is_none());
+    // A ray-marched scene has no orders (asked for, none kept).
+    let mut m = CpuRenderer::new(Arc::new(scene(CLOUD, &["render.integrator=ray_march"])), 8, 8);
+    m.set_orders(Some(4)).unwrap();
+    assert!(m.orders().is_none());
+    // A render at albedo 0 cannot be reweighted: volpath absorbs there.
+    let (_, orders) = render_orders(scene(CLOUD, &["medium.albedo=0", "render.max_bounces=2"]), 8, 1, 2);
+    let e = orders.reweighted(Vec3::ZERO, Vec3::splat(0.5)).unwrap_err().to_string();
+    assert!(e.contains("albedo_from") && e.contains("absorbs"), "{e}");
+    let e = orders.reweighted(Vec3::splat(0.5), Vec3::splat(1.01)).unwrap_err().to_string();
+    assert!(e.contains("albedo_to") && e.contains("[0, 1]"), "{e}");
+}
+
+#[test]
+fn a_scene_of_sigma_t_and_albedo_renders_as_its_sigma_a_and_sigma_s() {
+    // Not dyadic: the split goes through f64 rounding.
+    let ab = "[medium]\nsigma_a = 0.3\nsigma_s = [0.9, 0.7, 0.2]\ndensity = { kind = \"noise\" }\n";
+    let (t, albedo) = volscope::scene::extinction_of(
+        volscope::scene::Rgb::grey(0.3),
+        volscope::scene::Rgb([0.9, 0.7, 0.2]),
+    );
+    let ta = format!(
+        "[medium]\nsigma_t = {:?}\nalbedo = {:?}\ndensity = {{ kind = \"noise\" }}\n",
+        t.0, albedo.0
+    );
+    for integrator in ["volpath", "ray_march"] {
+        let o = [format!("render.integrator={integrator}")];
+        let o: Vec<&str> = o.iter().map(String::as_str).collect();
+        let (x, y) = (scene(ab, &o), scene(&ta, &o));
+        let ulps = |a: Vec3, b: Vec3| (0..3).map(|c| a[c].to_bits().abs_diff(b[c].to_bits())).max().unwrap_or(0);
+        assert!(ulps(x.medium.sigma_a, y.medium.sigma_a) <= 1 && ulps(x.medium.sigma_s, y.medium.sigma_s) <= 1);
+        let (ix, iy) = (plain(x, 12, 2).mean(), plain(y, 12, 2).mean());
+        let worst = ix.pixels.iter().zip(&iy.pixels).map(|(a, b)| ulps(*a, *b)).max().unwrap_or(0);
+        assert!(worst <= 1, "{integrator}: images differ by {worst} ulps");
+    }
+}
+
+#[test]
+#[ignore = "measurement (minutes): the share of ms_cloud's light above K, for the table in docs/volpath.md"]
+fn share_of_ms_cloud_light_above_k() {
+    let frames = std::env::var("ORDER_FRAMES").ok().and_then(|f| f.parse().ok()).unwrap_or(64);
+    let s = volscope::load_preset("ms_cloud", &[]).unwrap();
+    let start = std::time::Instant::now();
+    let (_, orders) = render_orders(s, 128, frames, 64);
+    eprintln!("ms_cloud 128x128, {frames} frames, {:.1} s", start.elapsed().as_secs_f64());
+    for k in [0, 1, 2, 4, 8, 16, 32, 64] {
+        eprintln!("K = {k}: {:.3} % of the light above K", 100.0 * orders.share_above(k));
+    }
+}
