@@ -275,7 +275,6 @@ impl<D: DensityField + ?Sized, M: MajorantSource> Volpath<'_, D, M> {
 }
 
 /// volpath for `scene`: the density field and the majorant become concrete types.
-#[allow(clippy::too_many_arguments)]
 pub fn trace<O: TrackObserver, S: OrderSink>(
     scene: &RenderScene,
     shared: &SharedFeatures,

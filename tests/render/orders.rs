@@ -73,7 +73,11 @@ fn albedo_of(s: &RenderScene) -> Vec3 {
 
 /// Largest |a - b| relative to max(|b|, floor) over pixels and channels.
 fn max_rel_diff(a: &RgbImage, b: &RgbImage, floor: f32) -> f32 {
-    a.pixels.iter().zip(&b.pixels).map(|(x, y)| ((*x - *y).abs() / y.abs().max(Vec3::splat(floor))).max_element()).fold(0.0, f32::max)
+    a.pixels
+        .iter()
+        .zip(&b.pixels)
+        .map(|(x, y)| ((*x - *y).abs() / y.abs().max(Vec3::splat(floor))).max_element())
+        .fold(0.0, f32::max)
 }
 
 #[test]
@@ -170,25 +174,14 @@ fn reweighting_emission_matches_fresh_renders_at_the_new_albedo() {
     reweighting_matches_fresh_renders("emissive at albedo 1", &white, "0.25", 32, 32);
 }
 
-const FURNACE: &str = r#"
-background = 1.0
-background_lights = true
-[medium]
-sigma_t = 4.0
-albedo = 1.0
-density = { kind = "noise", scale = 2.0, offset = 0.3 }
-[light]
-irradiance = 0.0
-[render]
-integrator = "volpath"
-max_bounces = 100000
-"#;
-
 #[test]
 fn the_white_furnace_reweighted_to_albedo_1_stays_1() {
     // K = 16, far below the bounces allowed (no path is cut short, so no
     // shadow ray estimates the environment): the rest layer is reweighted by 1^17 = 1.
-    let s = scene(FURNACE, &[]);
+    // tests/render/volpath.rs's furnace (sigma_a 0, sigma_s 4), given again by
+    // its albedo through --set: sigma_t 4 kept.
+    let s = scene(crate::volpath::FURNACE_SPHERE, &["medium.albedo=1.0"]);
+    assert_eq!(albedo_of(&s), Vec3::ONE);
     let (_, orders) = render_orders(s, 16, 32, 16);
     let image = orders.reweighted(Vec3::ONE, Vec3::ONE).unwrap();
     for p in &image.pixels {
@@ -225,14 +218,9 @@ fn bad_orders_and_albedos_are_refused() {
 fn a_scene_of_sigma_t_and_albedo_renders_as_its_sigma_a_and_sigma_s() {
     // Not dyadic: the split goes through f64 rounding.
     let ab = "[medium]\nsigma_a = 0.3\nsigma_s = [0.9, 0.7, 0.2]\ndensity = { kind = \"noise\" }\n";
-    let (t, albedo) = volscope::scene::extinction_of(
-        volscope::scene::Rgb::grey(0.3),
-        volscope::scene::Rgb([0.9, 0.7, 0.2]),
-    );
-    let ta = format!(
-        "[medium]\nsigma_t = {:?}\nalbedo = {:?}\ndensity = {{ kind = \"noise\" }}\n",
-        t.0, albedo.0
-    );
+    let (t, albedo) =
+        volscope::scene::extinction_of(volscope::scene::Rgb::grey(0.3), volscope::scene::Rgb([0.9, 0.7, 0.2]));
+    let ta = format!("[medium]\nsigma_t = {:?}\nalbedo = {:?}\ndensity = {{ kind = \"noise\" }}\n", t.0, albedo.0);
     for integrator in ["volpath", "ray_march"] {
         let o = [format!("render.integrator={integrator}")];
         let o: Vec<&str> = o.iter().map(String::as_str).collect();

@@ -60,7 +60,7 @@ fn one_bounce_equals_the_converged_ray_marcher_on_every_preset() {
     }
 }
 
-const FURNACE_SPHERE: &str = r#"
+pub(crate) const FURNACE_SPHERE: &str = r#"
 background = 1.0
 background_lights = true
 [medium]
