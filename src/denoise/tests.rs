@@ -172,12 +172,18 @@ fn on_a_rendered_cloud_the_error_falls_and_the_mean_stays() {
     assert!((den_bias - raw_bias).abs() < 0.01, "the mean moved by {}", den_bias - raw_bias);
 }
 
-/// The figures of docs/denoise.md: `cargo test --lib denoise::tests::measure --
-/// --ignored --nocapture` (the test profile is opt-level 2) at 128x128 against
-/// 2048 spp; `VOLSCOPE_DENOISE_SIZE=256` for 256x256 against 1024 spp.
+/// The figures of docs/denoise.md: `VOLSCOPE_DENOISE_MEASURE=1 cargo test --lib
+/// denoise::tests::measure -- --ignored --nocapture` (the test profile is
+/// opt-level 2) at 128x128 against 2048 spp; `VOLSCOPE_DENOISE_SIZE=256` for
+/// 256x256 against 1024 spp. Minutes of rendering: without the variable (CI
+/// runs ignored tests too) it measures nothing.
 #[test]
-#[ignore = "measurement: prints the figures of docs/denoise.md"]
+#[ignore = "measurement: prints the figures of docs/denoise.md (set VOLSCOPE_DENOISE_MEASURE=1)"]
 fn measure() {
+    if std::env::var_os("VOLSCOPE_DENOISE_MEASURE").is_none() {
+        eprintln!("set VOLSCOPE_DENOISE_MEASURE=1 to measure");
+        return;
+    }
     let size: u32 = std::env::var("VOLSCOPE_DENOISE_SIZE").ok().and_then(|s| s.parse().ok()).unwrap_or(128);
     let reference_spp = if size == 128 { 2048 } else { 1024 };
     let t = std::time::Instant::now();
