@@ -185,5 +185,8 @@ mod tests {
         // Saved and read back the same; a scene without the table writes none.
         assert_eq!(parse_scene_with_overrides(&off.to_toml().unwrap(), "t", &[]).unwrap(), off);
         assert!(!v.to_toml().unwrap().contains("denoise"));
+        // What is shown, not what is rendered: changing it restarts nothing.
+        assert_eq!(off.render_part(), Scene { denoise: None, ..off.clone() }.render_part());
+        assert!(off.render_part().denoise.is_none());
     }
 }
