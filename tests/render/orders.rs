@@ -245,3 +245,45 @@ fn share_of_ms_cloud_light_above_k() {
         eprintln!("K = {k}: {:.3} % of the light above K", 100.0 * orders.share_above(k));
     }
 }
+
+#[test]
+fn order_layers_follow_the_renderer_s_frames_and_scenes() {
+    use volscope::backend::ProgressiveRenderer;
+    let cloud = Arc::new(scene(CLOUD, &["render.max_bounces=4"]));
+    let mut r = CpuRenderer::new(cloud.clone(), 8, 8);
+    assert!(r.orders().is_none(), "off by default");
+    r.set_orders(Some(4)).unwrap();
+    render_frames(&mut r, 2, |_| {}).unwrap();
+    assert_eq!(r.orders().map(OrderAccumulator::frames), Some(2));
+    // Taken out with its frames; the renderer starts both accumulations afresh.
+    let taken = r.take_orders().unwrap();
+    assert_eq!((taken.frames(), r.frames(), r.orders().map(OrderAccumulator::frames)), (2, 0, Some(0)));
+    render_frames(&mut r, 1, |_| {}).unwrap();
+    r.clear().unwrap();
+    assert_eq!(r.orders().map(OrderAccumulator::frames), Some(0));
+    // A ray-marched scene has none; K stays asked for, and a volpath scene
+    // gets fresh layers at its albedo.
+    r.set_scene(Arc::new(scene(CLOUD, &["render.integrator=ray_march"]))).unwrap();
+    assert!(r.orders().is_none());
+    r.set_scene(Arc::new(scene(CLOUD, &["medium.albedo=0.5"]))).unwrap();
+    assert_eq!(r.orders().map(OrderAccumulator::albedo), Some(Vec3::splat(0.5)));
+    r.set_orders(None).unwrap();
+    assert!(r.orders().is_none());
+}
+
+#[test]
+#[ignore = "measurement: how long reweighting a 512x512 image with the default K takes"]
+fn reweighting_time_at_512() {
+    let k = volscope::limits::ORDER_DEFAULT;
+    for emission in [false, true] {
+        let orders = OrderAccumulator::new(512, 512, k, emission, Vec3::splat(0.9975)).unwrap();
+        let mut best = f64::INFINITY;
+        for _ in 0..5 {
+            let start = std::time::Instant::now();
+            let image = orders.reweighted(Vec3::splat(0.9975), Vec3::splat(0.99)).unwrap();
+            best = best.min(start.elapsed().as_secs_f64() * 1e3);
+            assert_eq!(image.pixels.len(), 512 * 512);
+        }
+        eprintln!("512x512, K = {k}, emission {emission}: reweighted in {best:.1} ms (best of 5)");
+    }
+}
