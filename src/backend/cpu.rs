@@ -103,8 +103,9 @@ impl CpuRenderer {
     /// hold the same frames. The layers exist while the scene is volpath
     /// ([`Self::orders`] is `None` for a ray-marched one); K stays asked for
     /// across [`ProgressiveRenderer::set_scene`], which starts them afresh at
-    /// the new scene's albedo. Refused: K out of range, or layers over
-    /// [`crate::limits::ORDER_MAX_BYTES`] at this resolution.
+    /// the new scene's albedo (none, if a new scene's emission layers would
+    /// take them over [`crate::limits::ORDER_MAX_BYTES`]). Refused: K out of
+    /// range, or layers over that limit at this resolution.
     pub fn set_orders(&mut self, max_order: Option<u32>) -> Result<(), OrderError> {
         self.orders = None;
         self.max_order = None;
@@ -222,8 +223,8 @@ impl ProgressiveRenderer for CpuRenderer {
         self.features = KernelFeatures::for_scene(&scene, self.path);
         self.scene = scene;
         self.accum.clear();
-        // The layers asked for fitted this resolution before: only the
-        // scene's kind, emission and albedo change them.
+        // Layers at the new scene's albedo; none beyond ORDER_MAX_BYTES (set_orders
+        // checked the size without emission layers): set_scene cannot refuse.
         self.orders = self.new_orders().ok().flatten();
         Ok(())
     }
