@@ -151,7 +151,7 @@ fn reference(
         a.reference_dir.join(format!("{name}-{}x{}-{}spp-{key:016x}.bin", size.width, size.height, a.reference_frames));
     if path.exists() {
         let r = Reference::load(&path, size.width, size.height)?;
-        println!("reference: {} (cached)", path.display());
+        println!("\nreference: {} (cached)", path.display());
         return Ok(r);
     }
     let start = Instant::now();
@@ -167,7 +167,7 @@ fn reference(
     let [half_a, half_b]: [RgbImage; 2] = halves.try_into().map_err(|_| anyhow::anyhow!("two halves"))?;
     let r = Reference { half_a, half_b, frames_per_half: a.reference_frames };
     r.save(&path)?;
-    println!("reference: {} (rendered in {:.0} s)", path.display(), start.elapsed().as_secs_f64());
+    println!("\nreference: {} (rendered in {:.0} s)", path.display(), start.elapsed().as_secs_f64());
     Ok(r)
 }
 

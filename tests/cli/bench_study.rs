@@ -353,3 +353,46 @@ fn gpu_bench_volpath_prints_a_row_for_every_configuration() {
         }
     }
 }
+
+#[test]
+fn bench_ms_goals_prints_raw_and_denoised_rows_and_caches_its_reference() {
+    let dir = common::temp_dir("ms-goals");
+    let args = [
+        "bench",
+        "--ms-goals",
+        "--preset",
+        "ms_cloud",
+        "--width",
+        "16",
+        "--height",
+        "16",
+        "--reference-frames",
+        "4",
+        "--set",
+        "render.bake_density=32",
+        "--reference-dir",
+        dir.to_str().unwrap(),
+    ];
+    let first = ok(&args);
+    assert!(first.contains("(rendered in"), "the reference is rendered the first time:\n{first}");
+    assert!(first.contains("reference 8 spp (4 per half)"), "{first}");
+    for budget in ["1 s", "2 s", "5 s", "10 s"] {
+        for shown in ["raw", "denoised"] {
+            let cells = row(&first, &format!("| {budget} | {shown} |"));
+            assert_eq!(cells.len(), 10, "{cells:?}");
+            if cells[2] != "0" {
+                // error, bias, rest and the measured RMSE are percentages.
+                for c in &cells[5..9] {
+                    number(c);
+                }
+            }
+        }
+    }
+    assert!(row(&first, "| 2 s | denoised |")[9].contains("<= 10 %"), "the goal is judged at 2 s");
+    let albedo = row(&first, "| ms_cloud |");
+    assert!(number(albedo[2]) >= 0.0 && albedo[3].ends_with('%'), "{albedo:?}");
+    // The second run reads the reference from the cache.
+    let second = ok(&args);
+    assert!(second.contains("(cached)"), "{second}");
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1, "one cached reference file");
+}
