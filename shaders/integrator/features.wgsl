@@ -45,3 +45,6 @@ override ENV: bool = false;
 // volpath.estimator: ESTIMATOR_RATIO, ESTIMATOR_DELTA or ESTIMATOR_RESIDUAL_RATIO
 // (the shadow rays' estimator, tracking.wgsl `transmittance()`).
 override ESTIMATOR: u32 = 0u;
+// volpath.free_flight: FREE_FLIGHT_DELTA or FREE_FLIGHT_DECOMPOSITION (the path
+// segments' free flights, tracking.wgsl `component()`).
+override FREE_FLIGHT: u32 = 0u;

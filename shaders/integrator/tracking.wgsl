@@ -1,6 +1,7 @@
 // Tracking against a majorant, as src/integrator/tracking.rs (read its `//!` doc
-// for the maths): free-flight sampling and the three transmittance estimators of
-// volpath's shadow rays.
+// for the maths): free-flight sampling, the part of the medium a decomposition
+// tracking collision belongs to (src/integrator/decomposition.rs), and the three
+// transmittance estimators of volpath's shadow rays.
 //
 // How it works: Rust's `track` walks the segments of a ray and calls a closure
 // at each tentative collision; WGSL has no closures, so `track()` is one step of
@@ -12,6 +13,37 @@
 // specialised for (`ESTIMATOR`): its branches are `ratio_tracking`,
 // `delta_tracking` and `residual_ratio_tracking` (`ratio_tracking_with` with
 // CONTROL), operation for operation.
+
+// The part of the medium a tentative collision is tracked against
+// (src/integrator/decomposition.rs `Component`): its density (the whole
+// medium's at the point for delta tracking), its rate, and whether it is the
+// minorant's control (decided with no density lookup).
+struct Component {
+    density: f32,
+    sigma_bar: f32,
+    control: bool,
+}
+
+// decomposition.rs `component`: under FREE_FLIGHT_DELTA the density at `x`
+// and `sigma_bar`; under FREE_FLIGHT_DECOMPOSITION the control (the segment's
+// minorant at rate mu_c = min * max sigma_t, chosen with probability
+// mu_c / sigma_bar, no lookup) or the residual above it at rate sigma_bar - mu_c.
+fn component(x: vec3<f32>, seg: MajorantSegment, sigma_bar: f32, rng: ptr<function, Cursor>) -> Component {
+    if FREE_FLIGHT == FREE_FLIGHT_DELTA {
+        return Component(density_at(x), sigma_bar, false);
+    }
+    let mu_c = min(seg.min * max3(scene.sigma_t), sigma_bar);
+    let mu_r = sigma_bar - mu_c;
+    // No number where the choice is certain (as in Rust).
+    var control = false;
+    if mu_c > 0.0 {
+        control = mu_r <= 0.0 || cursor_next(rng) * sigma_bar < mu_c;
+    }
+    if control {
+        return Component(seg.min, mu_c, true);
+    }
+    return Component(max(density_at(x) - seg.min, 0.0), mu_r, false);
+}
 
 // One step of tracking.rs `track` within a segment ending at `t1` with sampling
 // density `sigma`: moves `t` to the next tentative collision and returns true,

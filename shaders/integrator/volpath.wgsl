@@ -68,7 +68,10 @@ fn volpath_trace(camera_ray: Ray, pixel: u32) -> vec3<f32> {
                 var t = seg.t0;
                 while track(&t, &tau, sigma_bar, seg.t1, &rng) {
                     let x = ray.origin + ray.dir * t;
-                    let d = density_at(x);
+                    // The part of the medium tracked: all of it for delta tracking.
+                    let c = component(x, seg, sigma_bar, &rng);
+                    let d = c.density;
+                    let sigma_bar = c.sigma_bar;
                     if EMIT {
                         radiance += beta * (scene.sigma_a * d) * emission_radiance(x) / sigma_bar;
                     }

@@ -14,7 +14,7 @@ use crate::scene::IntegratorKind;
 #[cfg(any(test, feature = "test-support"))]
 use crate::scene::SamplerKind;
 #[cfg(any(test, feature = "test-support"))]
-use crate::scene::{Termination, TransmittanceEstimator};
+use crate::scene::{FreeFlight, Termination, TransmittanceEstimator};
 
 /// The values of the overridable constants in shaders/integrator/features.wgsl
 /// and `SAMPLER` in shaders/rng.wgsl (keep the names in sync with their
@@ -38,6 +38,7 @@ pub fn pipeline_constants(f: &KernelFeatures) -> Vec<(&'static str, f64)> {
         ("VOLPATH", b(f.integrator_kind() == IntegratorKind::Volpath)),
         ("ENV", b(sh.env)),
         constant(v.estimator),
+        constant(v.free_flight),
         constant(sh.sampler),
     ]
 }
@@ -88,14 +89,17 @@ pub fn covering_set() -> Vec<KernelFeatures> {
             }
         }
         // volpath: every estimator with each density, with and without the
-        // environment, emission and HG.
-        for estimator in
+        // environment, emission and HG; each free flight with each estimator.
+        for (k, estimator) in
             [TransmittanceEstimator::Ratio, TransmittanceEstimator::Delta, TransmittanceEstimator::ResidualRatio]
+                .into_iter()
+                .enumerate()
         {
-            for bits in [0u32, 0xFF, 0xAA, 0x55] {
+            for (j, bits) in [0u32, 0xFF, 0xAA, 0x55].into_iter().enumerate() {
+                let free_flight = FreeFlight::ALL[(j + k) % 2];
                 v.push(KernelFeatures {
                     shared: SharedFeatures { scatter: true, ..shared(bits, density, v.len()) },
-                    integrator: IntegratorFeatures::Volpath(VolpathFeatures { estimator }),
+                    integrator: IntegratorFeatures::Volpath(VolpathFeatures { estimator, free_flight }),
                 });
             }
         }

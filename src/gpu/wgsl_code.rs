@@ -14,7 +14,7 @@ use crate::display::CompareMode;
 use crate::emission::EmissionKind;
 use crate::integrator::{DensityKind, LightKind};
 use crate::rng::SamplerKind;
-use crate::scene::{Termination, Tonemap, TransmittanceEstimator};
+use crate::scene::{FreeFlight, Termination, Tonemap, TransmittanceEstimator};
 
 /// An enum a shader branches on.
 pub trait WgslCode: Copy + 'static {
@@ -54,6 +54,7 @@ wgsl_codes!(LightKind, "LIGHT_KIND", [ClosedForm => 0 "CLOSED_FORM", Marched => 
 wgsl_codes!(EmissionKind, "EMISSION_KIND", [Constant => 0 "CONSTANT", Blackbody => 1 "BLACKBODY", GridScale => 2 "GRID_SCALE"]);
 wgsl_codes!(Termination, "TERMINATION", [None => 0 "NONE", Cutoff => 1 "CUTOFF", Roulette => 2 "ROULETTE"]);
 wgsl_codes!(TransmittanceEstimator, "ESTIMATOR", [Ratio => 0 "RATIO", Delta => 1 "DELTA", ResidualRatio => 2 "RESIDUAL_RATIO"]);
+wgsl_codes!(FreeFlight, "FREE_FLIGHT", [Delta => 0 "DELTA", Decomposition => 1 "DECOMPOSITION"]);
 wgsl_codes!(SamplerKind, "SAMPLER", [Independent => 0 "INDEPENDENT", Sobol => 1 "SOBOL", BlueNoise => 2 "BLUE_NOISE"]);
 wgsl_codes!(CompareMode, "COMPARE", [Off => 0 "OFF", Difference => 1 "DIFFERENCE", Split => 2 "SPLIT"]);
 wgsl_codes!(Tonemap, "TONEMAP", [Clamp => 0 "CLAMP", Reinhard => 1 "REINHARD"]);
@@ -73,6 +74,7 @@ pub fn wgsl_constants() -> String {
     constants_of::<EmissionKind>(&mut s);
     constants_of::<Termination>(&mut s);
     constants_of::<TransmittanceEstimator>(&mut s);
+    constants_of::<FreeFlight>(&mut s);
     constants_of::<SamplerKind>(&mut s);
     constants_of::<CompareMode>(&mut s);
     constants_of::<Tonemap>(&mut s);
@@ -96,6 +98,7 @@ mod tests {
         dense::<EmissionKind>();
         dense::<Termination>();
         dense::<TransmittanceEstimator>();
+        dense::<FreeFlight>();
         dense::<SamplerKind>();
         dense::<CompareMode>();
         dense::<Tonemap>();
@@ -109,6 +112,7 @@ mod tests {
         let s = wgsl_constants();
         assert!(s.contains("const DENSITY_KIND_SPARSE: u32 = 3u;\n"), "{s}");
         assert!(s.contains("const ESTIMATOR_RESIDUAL_RATIO: u32 = 2u;\n"), "{s}");
+        assert!(s.contains("const FREE_FLIGHT_DECOMPOSITION: u32 = 1u;\n"), "{s}");
         assert!(s.contains("const TONEMAP_REINHARD: u32 = 1u;\n"), "{s}");
     }
 }

@@ -7,7 +7,7 @@
 //! ([`IntegratorFeatures`]: the ray marcher's light strategy (closed form for a
 //! homogeneous medium, the baked light depth where the scene has one, marched
 //! otherwise), termination, direction, quadrature, jitter and skipping; volpath's
-//! shadow-ray estimator). Both backends specialise on the result and on nothing
+//! shadow-ray estimator and free-flight sampling). Both backends specialise on the result and on nothing
 //! else: the CPU monomorphises its loops on it ([`super::trace`]); the GPU turns
 //! it into pipeline-overridable constants (`gpu::pipeline_constants`) and keys its
 //! pipeline cache with it. With [`KernelPath::General`] it keeps only what changes
@@ -17,7 +17,7 @@
 use crate::density::Density;
 use crate::emission::EmissionKind;
 use crate::render_scene::RenderScene;
-use crate::scene::{IntegratorKind, March, Quadrature, Termination, TransmittanceEstimator};
+use crate::scene::{FreeFlight, IntegratorKind, March, Quadrature, Termination, TransmittanceEstimator};
 
 /// Which kernel runs: the one specialised for the scene, or the general one.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -140,11 +140,14 @@ pub struct VolpathFeatures {
     /// Shadow-ray transmittance estimator (heterogeneous media; else always
     /// `Ratio`, so that it never splits the pipeline cache for nothing).
     pub estimator: TransmittanceEstimator,
+    /// Free-flight sampling of the path segments (heterogeneous media; else
+    /// always `Delta`: a homogeneous medium has no lookup to save).
+    pub free_flight: FreeFlight,
 }
 
 impl VolpathFeatures {
     /// What a ray-marching pipeline sets volpath's constants to.
-    pub const UNUSED: Self = Self { estimator: TransmittanceEstimator::Ratio };
+    pub const UNUSED: Self = Self { estimator: TransmittanceEstimator::Ratio, free_flight: FreeFlight::Delta };
 }
 
 impl KernelFeatures {
@@ -194,6 +197,7 @@ impl KernelFeatures {
                 } else {
                     TransmittanceEstimator::Ratio
                 },
+                free_flight: if density != DensityKind::Constant { s.free_flight } else { FreeFlight::Delta },
             }),
         };
         Self { shared, integrator }
@@ -249,7 +253,13 @@ impl std::fmt::Display for KernelFeatures {
                 if r.backward { "backward" } else { "forward" },
                 if r.energy_conserving { "energy-conserving" } else { "Riemann" },
             ),
-            IntegratorFeatures::Volpath(v) => write!(f, ", {:?} shadow rays", v.estimator),
+            IntegratorFeatures::Volpath(v) => {
+                write!(f, ", {:?} shadow rays", v.estimator)?;
+                match v.free_flight {
+                    FreeFlight::Delta => Ok(()),
+                    FreeFlight::Decomposition => write!(f, ", decomposition tracking"),
+                }
+            }
         }
     }
 }

@@ -1,7 +1,7 @@
 //! The integrators, and the one choice between them: [`ray_march`], the
 //! lessons' single-scattering ray marcher (deterministic steps, bias from the
 //! quadrature), and [`volpath`], null-scattering path tracing with [`tracking`]
-//! (unbiased, noise instead of bias, any number of bounces).
+//! and [`decomposition`] (unbiased, noise instead of bias, any number of bounces).
 //!
 //! How it works: [`KernelFeatures::for_scene`] decides once what a scene needs
 //! ([`features`]): what both integrators share and which integrator runs, with
@@ -16,6 +16,7 @@
 //!
 //! Each integrator's module doc carries its Rust <-> WGSL name table.
 
+pub mod decomposition;
 pub mod features;
 pub mod ray_march;
 pub mod tracking;

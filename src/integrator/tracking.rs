@@ -115,6 +115,9 @@ pub trait TrackObserver {
     fn segment(&mut self, _role: RayRole, _segment: &MajorantSegment, _sigma: f32) {}
     /// A tentative collision at ray parameter `t` (one density lookup).
     fn collision(&mut self, _role: RayRole, _t: f32, _what: Collision) {}
+    /// A tentative collision at `t` that decomposition tracking decided by the
+    /// control alone, with no density lookup ([`super::decomposition`]).
+    fn control(&mut self, _role: RayRole, _t: f32, _what: Collision) {}
 }
 
 impl TrackObserver for () {}

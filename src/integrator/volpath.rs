@@ -20,6 +20,11 @@
 //!      it (only a medium with no scattering at all absorbs, ending the path). A
 //!      null collision goes on along the ray. For a grey medium of albedo 1 every
 //!      weight is 1 and beta never changes.
+//!
+//!    With `render.free_flight = "decomposition"` each tentative collision first
+//!    picks the part of the medium it belongs to, the minorant's control (no
+//!    lookup) or the residual above it, and the step above runs against that part
+//!    and its rate ([`super::decomposition::component`]).
 //! 2. At a scattering vertex (one more bounce, if `max_bounces` allows it):
 //!    next-event estimation toward the directional light, `beta * p(ray_dir,
 //!    dir_to_light) * E * T`, with T from the scene's shadow-ray estimator (ratio
@@ -52,6 +57,7 @@
 //! | `radiance`, `beta`, `ray`, `bounce`, `mean_t`, `scatters` | `radiance`, `beta`, `ray`, `bounce`, `mean_t`, `scatters` |
 //! | [`super::tracking::track`] with the closure at each tentative collision | a loop over `dda_next()` segments, and over `track()` within each, whose body is the closure |
 //! | the closure's `sigma_bar`, `p_real`, `p_a`, `p_s`, `p_n`, `absorbed` | `sigma_bar`, `p_real`, `p_a`, `p_s`, `p_n`, `absorbed` |
+//! | the closure's [`super::decomposition::component`] (`at`, `sigma_bar`) | `component()` (`c.density`, `sigma_bar`), with `FREE_FLIGHT` |
 //! | `vertex` (the scattering point, if any) | `scattered` with `p` |
 //! | [`crate::medium::MediumView::sigma_bar`] | `sigma_bar()` |
 //! | [`crate::medium::sampling::real_collision_probability`] | `real_collision_probability()` |
@@ -63,6 +69,7 @@
 //! | [`crate::rng::path_stream`] | `path_stream()` |
 //! | [`PATH_ROULETTE_AFTER`] | `PATH_ROULETTE_AFTER` |
 
+use super::decomposition::{Component, Observed, component};
 use super::features::{SharedFeatures, VolpathFeatures};
 use super::tracking::{Collision, RayRole, ShadowRay, TrackObserver, track, transmittance};
 use crate::camera::Ray;
@@ -73,7 +80,7 @@ use crate::medium::sampling::real_collision_probability;
 use crate::medium::{Majorant, MediumView};
 use crate::render_scene::RenderScene;
 use crate::rng::{Cursor, PATH_DIRECTION, PATH_ENV, PATH_FLIGHT, PATH_SHADOW, PixelSampler, path_stream};
-use crate::scene::TransmittanceEstimator;
+use crate::scene::{FreeFlight, TransmittanceEstimator};
 use crate::shape::Shape;
 use glam::Vec3;
 
@@ -98,6 +105,8 @@ pub struct Volpath<'a, D: ?Sized, M> {
     pub max_bounces: u32,
     /// Shadow-ray estimator (ignored for a homogeneous medium: closed form).
     pub estimator: TransmittanceEstimator,
+    /// Free-flight sampling of the path segments.
+    pub free_flight: FreeFlight,
 }
 
 impl<D: DensityField + ?Sized, M: MajorantSource> Volpath<'_, D, M> {
@@ -141,9 +150,12 @@ impl<D: DensityField + ?Sized, M: MajorantSource> Volpath<'_, D, M> {
                         role,
                         observer,
                         |_| {},
-                        |t, sigma_bar, _, rng, observer| {
+                        |t, sigma_bar, seg, rng, observer| {
                             let p = ray.at(t);
-                            let at = medium.at(p);
+                            // The part of the medium tracked: all of it for delta tracking.
+                            let Component { at, sigma_bar, control } =
+                                component(self.free_flight, medium, p, seg, sigma_bar, rng);
+                            let observer = &mut Observed { observer, control };
                             if let Some(e) = medium.emission {
                                 radiance += beta * at.sigma_a * e.radiance(p) / sigma_bar;
                             }
@@ -248,6 +260,7 @@ pub fn trace<O: TrackObserver>(
                 background_lights: shared.env,
                 max_bounces: s.max_bounces,
                 estimator: features.estimator,
+                free_flight: features.free_flight,
             }
             .trace(ray, sampler, observer)
         };

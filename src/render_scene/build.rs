@@ -117,6 +117,7 @@ impl RenderScene {
             integrator: r.integrator,
             max_bounces: int_in_range("render.max_bounces", r.max_bounces, &limits::MAX_BOUNCES)?,
             transmittance: r.transmittance,
+            free_flight: r.free_flight,
             majorant_res: int_in_range("render.majorant_res", r.majorant_res, &limits::MAJORANT_RES)?,
         };
         let majorant_scale = in_range("render.majorant_scale", r.majorant_scale, &limits::MAJORANT_SCALE)?;

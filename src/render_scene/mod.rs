@@ -21,7 +21,7 @@ use crate::camera::Camera;
 use crate::density::Grid;
 use crate::limits::MAX_STEPS;
 use crate::medium::{Majorant, Medium};
-use crate::scene::{IntegratorKind, March, Quadrature, Scene, Termination, TransmittanceEstimator};
+use crate::scene::{FreeFlight, IntegratorKind, March, Quadrature, Scene, Termination, TransmittanceEstimator};
 use crate::shape::Shape;
 use glam::Vec3;
 use std::sync::Arc;
@@ -70,6 +70,8 @@ pub struct IntegratorSettings {
     pub max_bounces: u32,
     /// Shadow-ray transmittance estimator (volpath).
     pub transmittance: TransmittanceEstimator,
+    /// Free-flight sampling of volpath's path segments.
+    pub free_flight: FreeFlight,
     /// Majorant cells along the longest axis.
     pub majorant_res: u32,
 }

@@ -233,6 +233,20 @@ pub enum TransmittanceEstimator {
     ResidualRatio,
 }
 
+/// How volpath samples the free flights of its path segments (heterogeneous
+/// media; see `integrator::decomposition`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FreeFlight {
+    /// Delta tracking against the majorant: a density lookup at every tentative
+    /// collision (the default).
+    #[default]
+    Delta,
+    /// Decomposition tracking: the minorant's homogeneous part of the density
+    /// collides with no lookup, only the residual above it is looked up.
+    Decomposition,
+}
+
 /// How PNG output maps radiance (after exposure) into [0, 1].
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -292,6 +306,10 @@ pub struct RenderSettings {
     pub max_bounces: i64,
     /// Shadow-ray transmittance estimator of volpath; default `"ratio"`.
     pub transmittance: TransmittanceEstimator,
+    /// Free-flight sampling of volpath's path segments: `"delta"` (default) or
+    /// `"decomposition"` (the same image in expectation, fewer lookups where the
+    /// minorant is high).
+    pub free_flight: FreeFlight,
     /// Majorant grid cells along the volume's longest axis (volpath); default 32.
     pub majorant_res: i64,
     /// Multiplies every majorant (>= 1): a looser bound, the same image, more null
@@ -327,6 +345,7 @@ impl Default for RenderSettings {
             integrator: IntegratorKind::RayMarch,
             max_bounces: 64,
             transmittance: TransmittanceEstimator::Ratio,
+            free_flight: FreeFlight::Delta,
             majorant_res: 32,
             majorant_scale: 1.0,
             exposure: None,
@@ -404,6 +423,9 @@ impl Scene {
                      closed form"
                         .into(),
                 );
+            }
+            if matches!(self.medium.density, DensityDesc::Constant(_)) && r.free_flight != FreeFlight::default() {
+                out.push("render.free_flight has no effect on a homogeneous medium: it has no lookup to save".into());
             }
         }
         out

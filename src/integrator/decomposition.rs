@@ -1,0 +1,358 @@
+//! Decomposition tracking (Kutz et al. 2017) of volpath's free flights
+//! (`render.free_flight = "decomposition"`): where a majorant segment has a
+//! minorant m > 0, the part of the density below it is homogeneous within the
+//! segment and collides with no density lookup; only the residual above it is
+//! looked up.
+//!
+//! How it works. In a segment with density bounds [m, M] the extinction splits
+//! per channel into the control sigma_c(c) = m sigma_t(c) (constant along the
+//! segment) and the residual sigma_r(x, c) = (d(x) - m) sigma_t(c). Each part is
+//! tracked at its own scalar rate: the control at mu_c = m max_c sigma_t(c), the
+//! residual at mu_r = sigma_bar - mu_c = (M scale - m) max_c sigma_t(c), the bound
+//! residual ratio tracking samples against (`super::tracking`). Kutz et al. draw
+//! the control's distance analytically (exponential in mu_c), run delta tracking
+//! of the residual up to it, and keep the earlier event. Two independent
+//! exponential clocks of rates mu_c and mu_r are, superposed, one clock of rate
+//! mu_c + mu_r = sigma_bar whose events belong to the control with probability
+//! mu_c / sigma_bar, independently of everything before (the superposition and
+//! marking of Poisson processes). That is what is done here, with the same
+//! distribution of events and of lookups: delta tracking's tentative collisions
+//! against sigma_bar ([`super::tracking::track`], unchanged), and at each one
+//! [`component`] draws which part it belongs to (one number, skipped where m = 0
+//! or where the residual's rate is 0). A control collision costs no lookup; a
+//! residual one looks the density up once.
+//!
+//! The estimator. The collision is then volpath's step against the part it
+//! belongs to, as if that part were the medium and its rate the sampling
+//! density: the part's coefficients (m sigma or max(0, d - m) sigma) and rate
+//! (mu_c or mu_r) replace the medium's `at` and `sigma_bar` in volpath's step,
+//! which is otherwise unchanged. Choosing the part with probability mu / sigma_bar
+//! and then an event with the part's probability gives every event the weight
+//! coefficient / (sigma_bar * P(event)), volpath's own, so it stays unbiased:
+//! - real collisions: P_r = mean_c(part sigma_t) / mu, scattering weighted by
+//!   part sigma_s / (mu P_r) = sigma_s / mean_c sigma_t per unit density (the
+//!   same as delta tracking's), absorbing where nothing scatters;
+//! - a control collision is real with probability mean_c sigma_t / max_c
+//!   sigma_t: 1 for a grey medium (a real collision with certainty, no lookup),
+//!   below 1 for a chromatic one, whose control must also carry its null part
+//!   mu_c - m sigma_t(c) >= 0, the weight (max - sigma_t(c)) / (max - mean); with
+//!   sigma_c defined per channel and tracked at the largest channel's rate, every
+//!   channel's null coefficient is non-negative and has a non-zero probability;
+//! - residual null collisions carry (mu_r - (d - m) sigma_t(c)) / (mu_r P_n);
+//! - emission at a tentative collision, volpath's part sigma_a Le / mu: m sigma_a
+//!   Le / mu_c = sigma_a Le / max_c sigma_t (per unit density) when the control
+//!   has it, (d - m) sigma_a Le / mu_r otherwise. Its expectation over the part
+//!   is (m + d - m) sigma_a Le / sigma_bar, delta tracking's. Le(x) is still
+//!   evaluated at control collisions (an emission grid is not the density).
+//!
+//! The minorant must hold (m <= d in the cell, which the majorant grid's build
+//! guarantees, padded for rounding): a density below it would be counted as m.
+//! The residual's max(0, d - m) only absorbs rounding.
+//!
+//! Observers hear a control collision through [`TrackObserver::control`], not
+//! [`TrackObserver::collision`] (which counts a density lookup), by way of
+//! [`Observed`].
+//!
+//! Names are the same in Rust and in `shaders/integrator/tracking.wgsl`:
+//!
+//! | Rust | WGSL |
+//! |---|---|
+//! | [`FreeFlight`] | `FREE_FLIGHT` (`FREE_FLIGHT_DELTA`, `FREE_FLIGHT_DECOMPOSITION`) |
+//! | [`component`], [`Component`] (`at.density`, `sigma_bar`, `control`) | `component()`, `Component` (`density`, `sigma_bar`, `control`) |
+//! | `mu_c`, `mu_r` | `mu_c`, `mu_r` |
+//! | [`Observed`] | none: the GPU has no observer |
+
+use super::tracking::{Collision, RayRole, TrackObserver};
+use crate::density::DensityField;
+use crate::medium::majorant::MajorantSegment;
+use crate::medium::{MediumProperties, MediumView};
+use crate::rng::Cursor;
+use crate::scene::FreeFlight;
+use glam::Vec3;
+
+/// The part of the medium a tentative collision is tracked against.
+#[derive(Clone, Copy, Debug)]
+pub struct Component {
+    /// The part's coefficients (the whole medium's at the point for delta tracking).
+    pub at: MediumProperties,
+    /// The part's rate: its sampling density (sigma_bar for delta tracking).
+    pub sigma_bar: f32,
+    /// The control part: decided with no density lookup.
+    pub control: bool,
+}
+
+/// The part of the medium the tentative collision at `p` against `sigma_bar`
+/// (in segment `seg`) belongs to under `free_flight`: for delta tracking the
+/// whole medium with one lookup; for decomposition the control (drawn from
+/// `rng` with probability mu_c / sigma_bar, no lookup) or the residual.
+#[inline]
+pub fn component<D: DensityField + ?Sized>(
+    free_flight: FreeFlight,
+    medium: &MediumView<D>,
+    p: Vec3,
+    seg: &MajorantSegment,
+    sigma_bar: f32,
+    rng: &mut Cursor,
+) -> Component {
+    if free_flight == FreeFlight::Delta {
+        return Component { at: medium.at(p), sigma_bar, control: false };
+    }
+    // At most sigma_bar (the majorant scale is >= 1 and m <= M); the min keeps
+    // mu_r >= 0 under rounding.
+    let mu_c = (seg.min * medium.sigma_t.max_element()).min(sigma_bar);
+    let mu_r = sigma_bar - mu_c;
+    // No number where the choice is certain: no control (m = 0, every cell at
+    // the cloud's edge) or no residual (a tight homogeneous segment).
+    let control = mu_c > 0.0 && (mu_r <= 0.0 || rng.next() * sigma_bar < mu_c);
+    if control {
+        Component { at: medium.properties(seg.min), sigma_bar: mu_c, control }
+    } else {
+        Component { at: medium.properties((medium.density_at(p) - seg.min).max(0.0)), sigma_bar: mu_r, control }
+    }
+}
+
+/// An observer that hears the collisions of one [`Component`]: a control
+/// collision goes to [`TrackObserver::control`] (no lookup), any other to
+/// [`TrackObserver::collision`].
+pub struct Observed<'o, O> {
+    /// The observer told.
+    pub observer: &'o mut O,
+    /// The collision is the control's.
+    pub control: bool,
+}
+
+impl<O: TrackObserver> TrackObserver for Observed<'_, O> {
+    #[inline]
+    fn segment(&mut self, role: RayRole, segment: &MajorantSegment, sigma: f32) {
+        self.observer.segment(role, segment, sigma);
+    }
+
+    #[inline]
+    fn collision(&mut self, role: RayRole, t: f32, what: Collision) {
+        if self.control {
+            self.observer.control(role, t, what);
+        } else {
+            self.observer.collision(role, t, what);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::tracking::track;
+    use super::*;
+    use crate::camera::Ray;
+    use crate::density::{ConstantDensity, Grid, optical_depth};
+    use crate::medium::majorant::{ConstantMajorant, MajorantGrid, MajorantSource};
+    use crate::medium::sampling::real_collision_probability;
+    use crate::rng::PixelSampler;
+    use crate::shape::Shape;
+    use glam::{DVec3, UVec3};
+    use std::sync::Arc;
+
+    /// A medium of extinction `sigma_t` whose every real collision is counted
+    /// (only the density, sigma_t and the sampling scale matter to a flight).
+    fn tracked<D: DensityField + ?Sized>(density: &D, sigma_t: Vec3, sigma_scale: f32) -> MediumView<'_, D> {
+        MediumView {
+            density,
+            sigma_a: Vec3::ZERO,
+            sigma_s: sigma_t,
+            sigma_t,
+            sigma_scale,
+            phase: crate::medium::phase::PhaseFunction::Isotropic,
+            emission: None,
+        }
+    }
+
+    /// One free flight as volpath's path segments take it, with its real
+    /// collisions weighted by sigma_t (any real event): the distance of the
+    /// real collision (None: escaped), the weight, and the density lookups.
+    fn flight<D: DensityField + ?Sized, M: MajorantSource>(
+        free_flight: FreeFlight,
+        medium: &MediumView<D>,
+        majorant: &M,
+        ray: &Ray,
+        span: (f32, f32),
+        rng: &mut Cursor,
+    ) -> (Option<f32>, Vec3, u32) {
+        let mean_t = medium.sigma_t.element_sum() / 3.0;
+        let (mut real, mut weight, mut lookups) = (None, Vec3::ONE, 0);
+        let role = RayRole::Path { bounce: 0 };
+        let sampling = |s: &MajorantSegment| medium.sigma_bar(s.max);
+        let on_segment = |_: &MajorantSegment| {};
+        track(majorant, ray, span, sampling, rng, role, &mut (), on_segment, |t, sigma_bar, seg, rng, _: &mut ()| {
+            let c = component(free_flight, medium, ray.at(t), seg, sigma_bar, rng);
+            lookups += u32::from(!c.control);
+            let p_real = real_collision_probability(mean_t * c.at.density, c.sigma_bar);
+            if rng.next() < p_real {
+                weight *= c.at.sigma_t / (c.sigma_bar * p_real);
+                real = Some(t);
+                return false;
+            }
+            weight *= (Vec3::splat(c.sigma_bar) - c.at.sigma_t).max(Vec3::ZERO) / (c.sigma_bar * (1.0 - p_real));
+            true
+        });
+        (real, weight, lookups)
+    }
+
+    /// Over `n` flights with independent streams, per distance x in `at`, the
+    /// mean and standard error of weight * [collided before x] (whose exact
+    /// value is 1 - T(t0, x) per channel) and then of weight * [escaped] (T over
+    /// the span); and the mean lookups per flight.
+    fn estimate<D: DensityField + ?Sized, M: MajorantSource>(
+        free_flight: FreeFlight,
+        medium: &MediumView<D>,
+        majorant: &M,
+        ray: &Ray,
+        span: (f32, f32),
+        at: &[f32],
+    ) -> (Vec<(Vec3, Vec3)>, f64) {
+        let n = 100_000u32;
+        let k = at.len() + 1;
+        let (mut sum, mut sq, mut lookups) = (vec![DVec3::ZERO; k], vec![DVec3::ZERO; k], 0u64);
+        for i in 0..n {
+            let mut rng = Cursor::new(PixelSampler::new(i, 3, 11).stream(2));
+            let (real, w, l) = flight(free_flight, medium, majorant, ray, span, &mut rng);
+            lookups += u64::from(l);
+            for j in 0..k {
+                let hit = match (real, at.get(j)) {
+                    (Some(t), Some(&x)) => t < x,
+                    (None, None) => true,
+                    _ => false,
+                };
+                let v = if hit { w.as_dvec3() } else { DVec3::ZERO };
+                sum[j] += v;
+                sq[j] += v * v;
+            }
+        }
+        let nf = n as f64;
+        let stats = (0..k)
+            .map(|j| {
+                let mean = sum[j] / nf;
+                let var = (sq[j] / nf - mean * mean).max(DVec3::ZERO) * (nf / (nf - 1.0));
+                (mean.as_vec3(), (var / nf).map(f64::sqrt).as_vec3())
+            })
+            .collect();
+        (stats, lookups as f64 / nf)
+    }
+
+    /// Checks both free flights against the exact transmittance `tr(x)` from t0
+    /// (4 standard errors per channel: a false alarm about once in 16,000 per
+    /// comparison for Gaussian errors) and returns the lookups per flight
+    /// (delta, decomposition).
+    fn check<D: DensityField + ?Sized, M: MajorantSource>(
+        what: &str,
+        medium: &MediumView<D>,
+        majorant: &M,
+        ray: &Ray,
+        span: (f32, f32),
+        tr: impl Fn(f32) -> Vec3,
+    ) -> (f64, f64) {
+        let at: Vec<f32> = [0.1, 0.3, 0.6, 0.9].iter().map(|f| span.0 + f * (span.1 - span.0)).collect();
+        let exact: Vec<Vec3> = at.iter().map(|&x| Vec3::ONE - tr(x)).chain([tr(span.1)]).collect();
+        let mut lookups = [0.0; 2];
+        for (k, ff) in [FreeFlight::Delta, FreeFlight::Decomposition].into_iter().enumerate() {
+            let (stats, l) = estimate(ff, medium, majorant, ray, span, &at);
+            for (j, ((mean, se), want)) in stats.iter().zip(&exact).enumerate() {
+                for c in 0..3 {
+                    assert!(
+                        (mean[c] - want[c]).abs() < 4.0 * se[c] + 1e-6,
+                        "{what}, {ff:?}, estimate {j} channel {c}: {} vs exact {} (se {})",
+                        mean[c],
+                        want[c],
+                        se[c]
+                    );
+                }
+            }
+            lookups[k] = l;
+        }
+        (lookups[0], lookups[1])
+    }
+
+    fn ray() -> Ray {
+        Ray { origin: Vec3::new(0.1, -0.2, 0.3), dir: Vec3::new(1.0, 2.0, 0.5).normalize() }
+    }
+
+    #[test]
+    fn a_homogeneous_segment_collides_as_its_transmittance_says() {
+        let sigma_t = Vec3::new(0.5, 1.0, 2.0);
+        let d = 0.8;
+        let density = ConstantDensity(d);
+        let span = (0.25, 1.75);
+        let tr = |x: f32| (-sigma_t * d * (x - span.0)).exp();
+        // A majorant twice the density: half the tentative collisions are the
+        // residual's (null ones), half the control's (chromatic: real or null).
+        let medium = tracked(&density, sigma_t, sigma_t.max_element() * 2.0);
+        let (delta, decomposition) =
+            check("homogeneous", &medium, &ConstantMajorant::homogeneous(d), &ray(), span, tr);
+        assert!(decomposition < 0.6 * delta, "lookups: decomposition {decomposition} vs delta {delta}");
+        // A tight grey bound: every collision is the control's, real, no lookup.
+        let grey = tracked(&density, Vec3::splat(1.5), 1.5);
+        let tr = |x: f32| Vec3::splat((-1.5 * d * (x - span.0)).exp());
+        let (delta, decomposition) = check("tight grey", &grey, &ConstantMajorant::homogeneous(d), &ray(), span, tr);
+        assert!(delta > 0.5 && decomposition == 0.0, "lookups: decomposition {decomposition} vs delta {delta}");
+    }
+
+    /// Density a + b s at distance s along `ray` from its origin.
+    struct Linear {
+        ray: Ray,
+        a: f32,
+        b: f32,
+    }
+
+    impl DensityField for Linear {
+        fn density(&self, p: Vec3) -> f32 {
+            self.a + self.b * (p - self.ray.origin).dot(self.ray.dir)
+        }
+    }
+
+    #[test]
+    fn a_density_linear_along_the_ray_collides_as_its_transmittance_says() {
+        let r = ray();
+        let (a, b, len) = (0.3f32, 1.2f32, 2.0f32);
+        let density = Linear { ray: r, a, b };
+        for sigma_t in [Vec3::new(1.0, 0.6, 0.3), Vec3::splat(0.8)] {
+            let medium = tracked(&density, sigma_t, sigma_t.max_element());
+            // exp(-sigma_t (a x + b x^2 / 2)) over [0, x].
+            let tr = |x: f32| (-sigma_t * (a * x + b * x * x / 2.0)).exp();
+            let bound = ConstantMajorant { max: a + b * len, min: a };
+            let (delta, decomposition) = check("linear", &medium, &bound, &r, (0.0, len), tr);
+            assert!(decomposition < delta, "lookups: decomposition {decomposition} vs delta {delta}");
+        }
+    }
+
+    #[test]
+    fn a_grid_through_its_majorant_grid_collides_as_its_transmittance_says() {
+        let res = UVec3::new(12, 9, 10);
+        let s = PixelSampler::new(9, 9, 9).stream(2);
+        // A floor of 0.5 (a minorant for the control) plus bumps.
+        let data = (0..res.x * res.y * res.z).map(|i| 0.5 + 3.0 * s.get(i).powi(3)).collect();
+        let (min, max) = (Vec3::new(-1.0, -1.0, -1.0), Vec3::new(1.0, 1.2, 0.8));
+        let grid = Arc::new(Grid::new(res, data, min, max).unwrap());
+        let shape = Shape::Box { min, max };
+        let majorant = MajorantGrid::build(&crate::density::Density::Grid(grid.clone()), shape, 5).unwrap();
+        let r = Ray { origin: Vec3::new(-0.9, -0.8, -0.7), dir: Vec3::new(1.0, 1.1, 0.9).normalize() };
+        let span = shape.intersect(&r).unwrap();
+        let sigma_t = Vec3::new(0.4, 0.7, 1.0);
+        let tr = |x: f32| {
+            let depth = optical_depth(grid.as_ref(), &r, span.0, x, 50_000, None) as f64;
+            (-sigma_t.as_dvec3() * depth).exp().as_vec3()
+        };
+        let medium = tracked(grid.as_ref(), sigma_t, sigma_t.max_element());
+        let (delta, decomposition) = check("grid", &medium, &&majorant, &r, span, tr);
+        assert!(decomposition < delta, "lookups: decomposition {decomposition} vs delta {delta}");
+    }
+
+    #[test]
+    fn delta_tracking_is_the_whole_medium_with_no_number_drawn() {
+        let density = ConstantDensity(0.7);
+        let medium = tracked(&density, Vec3::new(0.2, 0.4, 0.9), 0.9);
+        let seg = MajorantSegment { t0: 0.0, t1: 1.0, max: 0.7, min: 0.7 };
+        let mut rng = Cursor::new(PixelSampler::new(1, 2, 3).stream(0));
+        let c = component(FreeFlight::Delta, &medium, Vec3::ZERO, &seg, 0.63, &mut rng);
+        assert_eq!((c.at.density, c.sigma_bar, c.control, rng.drawn()), (0.7, 0.63, false, 0));
+        // A tight bound has no residual: the control, and no number either.
+        let c = component(FreeFlight::Decomposition, &medium, Vec3::ZERO, &seg, 0.63, &mut rng);
+        assert_eq!((c.at.density, c.sigma_bar, c.control, rng.drawn()), (0.7, 0.63, true, 0));
+    }
+}
