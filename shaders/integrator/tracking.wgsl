@@ -15,34 +15,55 @@
 // CONTROL), operation for operation.
 
 // The part of the medium a tentative collision is tracked against
-// (src/integrator/decomposition.rs `Component`): its density (the whole
-// medium's at the point for delta tracking), its rate, and whether it is the
-// minorant's control (decided with no density lookup).
+// (src/integrator/decomposition.rs `Component`, whose `at` is the coefficients
+// and `density` here): the whole medium at the point for delta tracking, its
+// rate, and whether it is the minorant's control (decided with no lookup).
 struct Component {
+    sigma_a: vec3<f32>,
+    sigma_s: vec3<f32>,
+    sigma_t: vec3<f32>,
     density: f32,
     sigma_bar: f32,
     control: bool,
 }
 
-// decomposition.rs `component`: under FREE_FLIGHT_DELTA the density at `x`
-// and `sigma_bar`; under FREE_FLIGHT_DECOMPOSITION the control (the segment's
-// minorant at rate mu_c = min * max sigma_t, chosen with probability
-// mu_c / sigma_bar, no lookup) or the residual above it at rate sigma_bar - mu_c.
+// decomposition.rs `component`, operation for operation: under
+// FREE_FLIGHT_DELTA, or without a control (mu_c = min * min_c sigma_t = 0), the
+// medium at `x` against `sigma_bar`; under FREE_FLIGHT_DECOMPOSITION the grey
+// control at rate mu_c (chosen with probability mu_c / sigma_bar, no lookup) or
+// the residual at rate sigma_bar - mu_c, each with the medium's albedo.
 fn component(x: vec3<f32>, seg: MajorantSegment, sigma_bar: f32, rng: ptr<function, Cursor>) -> Component {
-    if FREE_FLIGHT == FREE_FLIGHT_DELTA {
-        return Component(density_at(x), sigma_bar, false);
+    var mu_c = 0.0;
+    if FREE_FLIGHT == FREE_FLIGHT_DECOMPOSITION {
+        mu_c = min(seg.min * min(scene.sigma_t.x, min(scene.sigma_t.y, scene.sigma_t.z)), sigma_bar);
     }
-    let mu_c = min(seg.min * max3(scene.sigma_t), sigma_bar);
+    if mu_c <= 0.0 {
+        let d = density_at(x);
+        return Component(scene.sigma_a * d, scene.sigma_s * d, scene.sigma_t * d, d, sigma_bar, false);
+    }
     let mu_r = sigma_bar - mu_c;
     // No number where the choice is certain (as in Rust).
-    var control = false;
-    if mu_c > 0.0 {
-        control = mu_r <= 0.0 || cursor_next(rng) * sigma_bar < mu_c;
+    let control = mu_r <= 0.0 || cursor_next(rng) * sigma_bar < mu_c;
+    let mean_t = (scene.sigma_t.x + scene.sigma_t.y + scene.sigma_t.z) / 3.0;
+    var sigma_t = vec3<f32>(mu_c);
+    // Padded by 4 ulp (1.1920929e-7 is f32's epsilon): volpath's P_r rounds
+    // to 1 (as in Rust).
+    var density = mu_c / mean_t * (1.0 + 4.0 * 1.1920929e-7);
+    var rate = mu_c;
+    if !control {
+        let d = density_at(x);
+        sigma_t = max(scene.sigma_t * d - vec3<f32>(mu_c), vec3<f32>(0.0));
+        density = max(d - mu_c / mean_t, 0.0);
+        rate = mu_r;
     }
-    if control {
-        return Component(seg.min, mu_c, true);
-    }
-    return Component(max(density_at(x) - seg.min, 0.0), mu_r, false);
+    return Component(
+        sigma_t * (scene.sigma_a / scene.sigma_t),
+        sigma_t * (scene.sigma_s / scene.sigma_t),
+        sigma_t,
+        density,
+        rate,
+        control,
+    );
 }
 
 // One step of tracking.rs `track` within a segment ending at `t1` with sampling

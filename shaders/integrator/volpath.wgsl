@@ -70,13 +70,12 @@ fn volpath_trace(camera_ray: Ray, pixel: u32) -> vec3<f32> {
                     let x = ray.origin + ray.dir * t;
                     // The part of the medium tracked: all of it for delta tracking.
                     let c = component(x, seg, sigma_bar, &rng);
-                    let d = c.density;
                     let sigma_bar = c.sigma_bar;
                     if EMIT {
-                        radiance += beta * (scene.sigma_a * d) * emission_radiance(x) / sigma_bar;
+                        radiance += beta * c.sigma_a * emission_radiance(x) / sigma_bar;
                     }
                     // Real collisions scatter weighted by the albedo (volpath.rs).
-                    let p_real = real_collision_probability(mean_t * d, sigma_bar);
+                    let p_real = real_collision_probability(mean_t * c.density, sigma_bar);
                     var p_a = 0.0;
                     var p_s = p_real;
                     if !scatters {
@@ -90,12 +89,12 @@ fn volpath_trace(camera_ray: Ray, pixel: u32) -> vec3<f32> {
                         break;
                     }
                     if u < p_a + p_s {
-                        beta *= (scene.sigma_s * d) / (sigma_bar * p_s);
+                        beta *= c.sigma_s / (sigma_bar * p_s);
                         p = x;
                         scattered = true;
                         break;
                     }
-                    beta *= max(vec3<f32>(sigma_bar) - scene.sigma_t * d, vec3<f32>(0.0)) / (sigma_bar * p_n);
+                    beta *= max(vec3<f32>(sigma_bar) - c.sigma_t, vec3<f32>(0.0)) / (sigma_bar * p_n);
                 }
             }
         }

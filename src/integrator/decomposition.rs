@@ -1,53 +1,58 @@
 //! Decomposition tracking (Kutz et al. 2017) of volpath's free flights
 //! (`render.free_flight = "decomposition"`): where a majorant segment has a
-//! minorant m > 0, the part of the density below it is homogeneous within the
-//! segment and collides with no density lookup; only the residual above it is
-//! looked up.
+//! minorant m > 0, a homogeneous part of the extinction below it collides with
+//! no density lookup; only the residual above it is looked up.
 //!
 //! How it works. In a segment with density bounds [m, M] the extinction splits
-//! per channel into the control sigma_c(c) = m sigma_t(c) (constant along the
-//! segment) and the residual sigma_r(x, c) = (d(x) - m) sigma_t(c). Each part is
-//! tracked at its own scalar rate: the control at mu_c = m max_c sigma_t(c), the
-//! residual at mu_r = sigma_bar - mu_c = (M scale - m) max_c sigma_t(c), the bound
-//! residual ratio tracking samples against (`super::tracking`). Kutz et al. draw
-//! the control's distance analytically (exponential in mu_c), run delta tracking
-//! of the residual up to it, and keep the earlier event. Two independent
-//! exponential clocks of rates mu_c and mu_r are, superposed, one clock of rate
-//! mu_c + mu_r = sigma_bar whose events belong to the control with probability
-//! mu_c / sigma_bar, independently of everything before (the superposition and
-//! marking of Poisson processes). That is what is done here, with the same
-//! distribution of events and of lookups: delta tracking's tentative collisions
-//! against sigma_bar ([`super::tracking::track`], unchanged), and at each one
-//! [`component`] draws which part it belongs to (one number, skipped where m = 0
-//! or where the residual's rate is 0). A control collision costs no lookup; a
-//! residual one looks the density up once.
+//! into a control sigma_c = m min_c sigma_t(c), grey and constant along the
+//! segment, and the residual sigma_r(x, c) = d(x) sigma_t(c) - sigma_c >= (d(x) -
+//! m) sigma_t(c) >= 0. Each part is tracked at its own scalar rate: the control at
+//! mu_c = sigma_c, the residual at mu_r = sigma_bar - mu_c, which bounds it (M
+//! max_c sigma_t - m min_c sigma_t). Kutz et al. draw the control's distance
+//! analytically (exponential in mu_c), run delta tracking of the residual up to
+//! it, and keep the earlier event. Two independent exponential clocks of rates
+//! mu_c and mu_r are, superposed, one clock of rate mu_c + mu_r = sigma_bar whose
+//! events belong to the control with probability mu_c / sigma_bar, independently
+//! of everything before (the superposition and marking of Poisson processes).
+//! That is what is done here, with the same distribution of events and of
+//! lookups: delta tracking's tentative collisions against sigma_bar
+//! ([`super::tracking::track`], unchanged), and at each one [`component`] draws
+//! which part it belongs to (one number, none where the residual's rate is 0).
+//! A control collision costs no lookup; a residual one looks the density up once.
+//! Where m = 0 (or a channel's sigma_t is 0) there is no control and the
+//! collision is delta tracking's, number for number.
 //!
 //! The estimator. The collision is then volpath's step against the part it
 //! belongs to, as if that part were the medium and its rate the sampling
-//! density: the part's coefficients (m sigma or max(0, d - m) sigma) and rate
-//! (mu_c or mu_r) replace the medium's `at` and `sigma_bar` in volpath's step,
-//! which is otherwise unchanged. Choosing the part with probability mu / sigma_bar
-//! and then an event with the part's probability gives every event the weight
-//! coefficient / (sigma_bar * P(event)), volpath's own, so it stays unbiased:
-//! - real collisions: P_r = mean_c(part sigma_t) / mu, scattering weighted by
-//!   part sigma_s / (mu P_r) = sigma_s / mean_c sigma_t per unit density (the
-//!   same as delta tracking's), absorbing where nothing scatters;
-//! - a control collision is real with probability mean_c sigma_t / max_c
-//!   sigma_t: 1 for a grey medium (a real collision with certainty, no lookup),
-//!   below 1 for a chromatic one, whose control must also carry its null part
-//!   mu_c - m sigma_t(c) >= 0, the weight (max - sigma_t(c)) / (max - mean); with
-//!   sigma_c defined per channel and tracked at the largest channel's rate, every
-//!   channel's null coefficient is non-negative and has a non-zero probability;
-//! - residual null collisions carry (mu_r - (d - m) sigma_t(c)) / (mu_r P_n);
-//! - emission at a tentative collision, volpath's part sigma_a Le / mu: m sigma_a
-//!   Le / mu_c = sigma_a Le / max_c sigma_t (per unit density) when the control
-//!   has it, (d - m) sigma_a Le / mu_r otherwise. Its expectation over the part
-//!   is (m + d - m) sigma_a Le / sigma_bar, delta tracking's. Le(x) is still
-//!   evaluated at control collisions (an emission grid is not the density).
+//! density: the part's coefficients and rate replace the medium's `at` and
+//! `sigma_bar` in volpath's step, which is otherwise unchanged. Both parts keep
+//! the medium's albedo per channel (part sigma_s(c) = part sigma_t(c) sigma_s(c)
+//! / sigma_t(c), the same for sigma_a), so their sum is the medium. Choosing the
+//! part with probability mu / sigma_bar and then an event with the part's
+//! probability gives every event the weight coefficient / (sigma_bar *
+//! P(event)): volpath's estimator, unbiased, with
+//! - the control: grey, so a real collision with certainty (P_r = 1), weighted
+//!   by the albedo sigma_s(c) / sigma_t(c), absorbing where nothing scatters;
+//! - the residual: real with P_r = mean_c sigma_r / mu_r, scattering weighted by
+//!   sigma_s(c) sigma_r(c) / (sigma_t(c) mean_c sigma_r); a null collision by
+//!   (mu_r - sigma_r(c)) / (mu_r - mean_c sigma_r) = (sigma_bar - d sigma_t(c)) /
+//!   (sigma_bar - d mean_c sigma_t), delta tracking's own null weight;
+//! - emission, volpath's part sigma_a Le / mu: (sigma_a(c) / sigma_t(c)) Le at a
+//!   control collision, (sigma_a(c) / sigma_t(c)) sigma_r(c) Le / mu_r at a
+//!   residual one; its expectation over the part is d sigma_a Le / sigma_bar,
+//!   delta tracking's. Le(x) is still evaluated at control collisions (an
+//!   emission grid is not the density).
+//!
+//! Why a grey control for a chromatic medium, not sigma_c(c) = m sigma_t(c) per
+//! channel at the rate m max_c sigma_t: that control has null collisions of its
+//! own, m (max - sigma_t(c)), whose weights (max - sigma_t(c)) / (max - mean)
+//! (2, 1, 0 for sigma_t = 2, 3, 4) multiply along a flight: unbiased, but with
+//! heavy tails (a chromatic white furnace came out 4 standard errors low in 128
+//! frames). The grey control's collisions are all real; the residual's null
+//! weights are delta tracking's. For a grey medium the two choices are one.
 //!
 //! The minorant must hold (m <= d in the cell, which the majorant grid's build
 //! guarantees, padded for rounding): a density below it would be counted as m.
-//! The residual's max(0, d - m) only absorbs rounding.
 //!
 //! Observers hear a control collision through [`TrackObserver::control`], not
 //! [`TrackObserver::collision`] (which counts a density lookup), by way of
@@ -58,8 +63,8 @@
 //! | Rust | WGSL |
 //! |---|---|
 //! | [`FreeFlight`] | `FREE_FLIGHT` (`FREE_FLIGHT_DELTA`, `FREE_FLIGHT_DECOMPOSITION`) |
-//! | [`component`], [`Component`] (`at.density`, `sigma_bar`, `control`) | `component()`, `Component` (`density`, `sigma_bar`, `control`) |
-//! | `mu_c`, `mu_r` | `mu_c`, `mu_r` |
+//! | [`component`], [`Component`] (`at`, `sigma_bar`, `control`) | `component()`, `Component` (`sigma_a`, `sigma_s`, `sigma_t`, `density`, `sigma_bar`, `control`) |
+//! | `mu_c`, `mu_r`, `mean_t` | `mu_c`, `mu_r`, `mean_t` |
 //! | [`Observed`] | none: the GPU has no observer |
 
 use super::tracking::{Collision, RayRole, TrackObserver};
@@ -94,21 +99,41 @@ pub fn component<D: DensityField + ?Sized>(
     sigma_bar: f32,
     rng: &mut Cursor,
 ) -> Component {
-    if free_flight == FreeFlight::Delta {
-        return Component { at: medium.at(p), sigma_bar, control: false };
-    }
     // At most sigma_bar (the majorant scale is >= 1 and m <= M); the min keeps
     // mu_r >= 0 under rounding.
-    let mu_c = (seg.min * medium.sigma_t.max_element()).min(sigma_bar);
-    let mu_r = sigma_bar - mu_c;
-    // No number where the choice is certain: no control (m = 0, every cell at
-    // the cloud's edge) or no residual (a tight homogeneous segment).
-    let control = mu_c > 0.0 && (mu_r <= 0.0 || rng.next() * sigma_bar < mu_c);
-    if control {
-        Component { at: medium.properties(seg.min), sigma_bar: mu_c, control }
-    } else {
-        Component { at: medium.properties((medium.density_at(p) - seg.min).max(0.0)), sigma_bar: mu_r, control }
+    let mu_c = match free_flight {
+        FreeFlight::Delta => 0.0,
+        FreeFlight::Decomposition => (seg.min * medium.sigma_t.min_element()).min(sigma_bar),
+    };
+    if mu_c <= 0.0 {
+        // No control (m = 0: every cell at a cloud's edge): delta tracking.
+        return Component { at: medium.at(p), sigma_bar, control: false };
     }
+    let mu_r = sigma_bar - mu_c;
+    // No number where the choice is certain: no residual (a tight homogeneous
+    // segment) is the control's alone.
+    let control = mu_r <= 0.0 || rng.next() * sigma_bar < mu_c;
+    // volpath's channel mean, the same expression: P_r = mean_t * density / rate.
+    let mean_t = medium.sigma_t.element_sum() / 3.0;
+    let (sigma_t, density, sigma_bar) = if control {
+        // The density padded by 4 ulp so that volpath's P_r = mean_t * density /
+        // mu_c rounds to at least 1 (clamped to 1): real with certainty, never
+        // a null collision whose weight would be 0.
+        (Vec3::splat(mu_c), mu_c / mean_t * (1.0 + 4.0 * f32::EPSILON), mu_c)
+    } else {
+        // At least (d - m) sigma_t(c) >= 0 while the minorant holds; the max
+        // absorbs rounding.
+        let d = medium.density_at(p);
+        ((medium.sigma_t * d - Vec3::splat(mu_c)).max(Vec3::ZERO), (d - mu_c / mean_t).max(0.0), mu_r)
+    };
+    // Each part keeps the medium's albedo per channel (sigma_t(c) >= min > 0 here).
+    let at = MediumProperties {
+        density,
+        sigma_a: sigma_t * (medium.sigma_a / medium.sigma_t),
+        sigma_s: sigma_t * (medium.sigma_s / medium.sigma_t),
+        sigma_t,
+    };
+    Component { at, sigma_bar, control }
 }
 
 /// An observer that hears the collisions of one [`Component`]: a control
@@ -280,12 +305,12 @@ mod tests {
         let density = ConstantDensity(d);
         let span = (0.25, 1.75);
         let tr = |x: f32| (-sigma_t * d * (x - span.0)).exp();
-        // A majorant twice the density: half the tentative collisions are the
-        // residual's (null ones), half the control's (chromatic: real or null).
+        // A majorant twice the density: the control (m min sigma_t) has 1/8 of
+        // the tentative collisions, the residual the rest (real and null ones).
         let medium = tracked(&density, sigma_t, sigma_t.max_element() * 2.0);
         let (delta, decomposition) =
             check("homogeneous", &medium, &ConstantMajorant::homogeneous(d), &ray(), span, tr);
-        assert!(decomposition < 0.6 * delta, "lookups: decomposition {decomposition} vs delta {delta}");
+        assert!(decomposition < 0.95 * delta, "lookups: decomposition {decomposition} vs delta {delta}");
         // A tight grey bound: every collision is the control's, real, no lookup.
         let grey = tracked(&density, Vec3::splat(1.5), 1.5);
         let tr = |x: f32| Vec3::splat((-1.5 * d * (x - span.0)).exp());
@@ -346,13 +371,21 @@ mod tests {
     #[test]
     fn delta_tracking_is_the_whole_medium_with_no_number_drawn() {
         let density = ConstantDensity(0.7);
-        let medium = tracked(&density, Vec3::new(0.2, 0.4, 0.9), 0.9);
         let seg = MajorantSegment { t0: 0.0, t1: 1.0, max: 0.7, min: 0.7 };
         let mut rng = Cursor::new(PixelSampler::new(1, 2, 3).stream(0));
-        let c = component(FreeFlight::Delta, &medium, Vec3::ZERO, &seg, 0.63, &mut rng);
-        assert_eq!((c.at.density, c.sigma_bar, c.control, rng.drawn()), (0.7, 0.63, false, 0));
-        // A tight bound has no residual: the control, and no number either.
-        let c = component(FreeFlight::Decomposition, &medium, Vec3::ZERO, &seg, 0.63, &mut rng);
-        assert_eq!((c.at.density, c.sigma_bar, c.control, rng.drawn()), (0.7, 0.63, true, 0));
+        let chromatic = tracked(&density, Vec3::new(0.2, 0.4, 0.9), 0.9);
+        let c = component(FreeFlight::Delta, &chromatic, Vec3::ZERO, &seg, 0.63, &mut rng);
+        assert_eq!((c.at, c.sigma_bar, c.control, rng.drawn()), (chromatic.at(Vec3::ZERO), 0.63, false, 0));
+        // A tight grey bound has no residual: the control, real for certain
+        // (volpath's P_r rounds to 1), and no number either.
+        let grey = tracked(&density, Vec3::splat(0.9), 0.9);
+        let c = component(FreeFlight::Decomposition, &grey, Vec3::ZERO, &seg, 0.63, &mut rng);
+        assert_eq!((c.sigma_bar, c.control, rng.drawn()), (0.63, true, 0));
+        let mean_t = grey.sigma_t.element_sum() / 3.0;
+        assert_eq!(real_collision_probability(mean_t * c.at.density, c.sigma_bar), 1.0);
+        // A channel of sigma_t 0 leaves no control: delta tracking.
+        let clear = tracked(&density, Vec3::new(0.0, 0.4, 0.9), 0.9);
+        let c = component(FreeFlight::Decomposition, &clear, Vec3::ZERO, &seg, 0.63, &mut rng);
+        assert_eq!((c.at, c.sigma_bar, c.control, rng.drawn()), (clear.at(Vec3::ZERO), 0.63, false, 0));
     }
 }

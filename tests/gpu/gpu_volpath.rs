@@ -3,8 +3,9 @@
 //! statistically, not bit for bit: on every preset, with max_bounces 1 and 8,
 //! image means within 4 standard errors of their difference and a per-pixel RMS
 //! difference within 1.5x the combined noise (see tests/render/volpath.rs for why
-//! these thresholds). The renders use different seeds, so that shared random
-//! numbers cannot make them agree better than their noise.
+//! these thresholds), and with decomposition tracking of the free flights. The
+//! renders use different seeds, so that shared random numbers cannot make them
+//! agree better than their noise.
 
 use crate::common;
 use crate::common::{accumulate, preset_with_small_bakes};
@@ -62,4 +63,21 @@ fn gpu_estimators_environment_and_marcher_environment_agree_with_the_cpu() {
     for name in ["homogeneous_sphere", "scratchapixel_noise"] {
         agree(name, &["background_lights=true".into(), "background=[0.5, 0.7, 1.0]".into()]);
     }
+}
+
+#[test]
+#[ignore = "needs a GPU adapter (lavapipe: mesa-vulkan-drivers); run with --include-ignored"]
+fn gpu_decomposition_tracking_agrees_with_the_cpu() {
+    let set = |rest: &[&str]| {
+        let mut v = vec![
+            "render.integrator=\"volpath\"".to_string(),
+            "render.max_bounces=8".to_string(),
+            "render.free_flight=\"decomposition\"".to_string(),
+        ];
+        v.extend(rest.iter().map(|s| s.to_string()));
+        v
+    };
+    agree("ms_cloud", &set(&[]));
+    // Chromatic: control collisions that are null ones; and a looser majorant.
+    agree("dense_cloud", &set(&["medium.sigma_s=[1.0, 2.0, 3.0]", "render.majorant_scale=2.0"]));
 }
