@@ -24,7 +24,8 @@
 //! (`Stream::get` is `stream_get`, `volpath::trace` is `volpath_trace`). The
 //! Rust <-> WGSL name tables are in the module docs of
 //! `src/integrator/ray_march/mod.rs`, `src/integrator/volpath.rs`,
-//! `src/integrator/tracking.rs` and `src/medium/mod.rs`; a test below holds every
+//! `src/integrator/tracking.rs`, `src/integrator/decomposition.rs` and
+//! `src/medium/mod.rs`; a test below holds every
 //! WGSL name they give to a declaration of the render module.
 
 use std::sync::LazyLock;
@@ -122,10 +123,11 @@ mod tests {
     }
 
     /// The Rust modules whose `//!` docs carry a Rust <-> WGSL name table.
-    const NAME_TABLES: [(&str, &str); 4] = [
+    const NAME_TABLES: [(&str, &str); 5] = [
         ("src/integrator/ray_march/mod.rs", include_str!("../integrator/ray_march/mod.rs")),
         ("src/integrator/volpath.rs", include_str!("../integrator/volpath.rs")),
         ("src/integrator/tracking.rs", include_str!("../integrator/tracking.rs")),
+        ("src/integrator/decomposition.rs", include_str!("../integrator/decomposition.rs")),
         ("src/medium/mod.rs", include_str!("../medium/mod.rs")),
     ];
 

@@ -63,7 +63,7 @@
 //! | Rust | WGSL |
 //! |---|---|
 //! | [`FreeFlight`] | `FREE_FLIGHT` (`FREE_FLIGHT_DELTA`, `FREE_FLIGHT_DECOMPOSITION`) |
-//! | [`component`], [`Component`] (`at`, `sigma_bar`, `control`) | `component()`, `Component` (`sigma_a`, `sigma_s`, `sigma_t`, `density`, `sigma_bar`, `control`) |
+//! | [`component`], [`Component`] (`at`, `sigma_bar`, `control`) | `component()`, `Component` (`Component.sigma_a`, `Component.sigma_s`, `Component.sigma_t`, `Component.density`, `Component.sigma_bar`, `Component.control`) |
 //! | `mu_c`, `mu_r`, `mean_t` | `mu_c`, `mu_r`, `mean_t` |
 //! | [`Observed`] | none: the GPU has no observer |
 
@@ -308,8 +308,7 @@ mod tests {
         // A majorant twice the density: the control (m min sigma_t) has 1/8 of
         // the tentative collisions, the residual the rest (real and null ones).
         let medium = tracked(&density, sigma_t, sigma_t.max_element() * 2.0);
-        let (delta, decomposition) =
-            check("homogeneous", &medium, &ConstantMajorant::homogeneous(d), &ray(), span, tr);
+        let (delta, decomposition) = check("homogeneous", &medium, &ConstantMajorant::homogeneous(d), &ray(), span, tr);
         assert!(decomposition < 0.95 * delta, "lookups: decomposition {decomposition} vs delta {delta}");
         // A tight grey bound: every collision is the control's, real, no lookup.
         let grey = tracked(&density, Vec3::splat(1.5), 1.5);
