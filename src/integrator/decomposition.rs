@@ -164,16 +164,15 @@ impl<O: TrackObserver> TrackObserver for Observed<'_, O> {
 
 #[cfg(test)]
 mod tests {
+    use super::super::tracking::tests::{Linear, floor_grid};
     use super::super::tracking::track;
     use super::*;
     use crate::camera::Ray;
-    use crate::density::{ConstantDensity, Grid, optical_depth};
-    use crate::medium::majorant::{ConstantMajorant, MajorantGrid, MajorantSource};
+    use crate::density::{ConstantDensity, optical_depth};
+    use crate::medium::majorant::{ConstantMajorant, MajorantSource};
     use crate::medium::sampling::real_collision_probability;
     use crate::rng::PixelSampler;
-    use crate::shape::Shape;
-    use glam::{DVec3, UVec3};
-    use std::sync::Arc;
+    use glam::DVec3;
 
     /// A medium of extinction `sigma_t` whose every real collision is counted
     /// (only the density, sigma_t and the sampling scale matter to a flight).
@@ -317,19 +316,6 @@ mod tests {
         assert!(delta > 0.5 && decomposition == 0.0, "lookups: decomposition {decomposition} vs delta {delta}");
     }
 
-    /// Density a + b s at distance s along `ray` from its origin.
-    struct Linear {
-        ray: Ray,
-        a: f32,
-        b: f32,
-    }
-
-    impl DensityField for Linear {
-        fn density(&self, p: Vec3) -> f32 {
-            self.a + self.b * (p - self.ray.origin).dot(self.ray.dir)
-        }
-    }
-
     #[test]
     fn a_density_linear_along_the_ray_collides_as_its_transmittance_says() {
         let r = ray();
@@ -347,16 +333,8 @@ mod tests {
 
     #[test]
     fn a_grid_through_its_majorant_grid_collides_as_its_transmittance_says() {
-        let res = UVec3::new(12, 9, 10);
-        let s = PixelSampler::new(9, 9, 9).stream(2);
         // A floor of 0.5 (a minorant for the control) plus bumps.
-        let data = (0..res.x * res.y * res.z).map(|i| 0.5 + 3.0 * s.get(i).powi(3)).collect();
-        let (min, max) = (Vec3::new(-1.0, -1.0, -1.0), Vec3::new(1.0, 1.2, 0.8));
-        let grid = Arc::new(Grid::new(res, data, min, max).unwrap());
-        let shape = Shape::Box { min, max };
-        let majorant = MajorantGrid::build(&crate::density::Density::Grid(grid.clone()), shape, 5).unwrap();
-        let r = Ray { origin: Vec3::new(-0.9, -0.8, -0.7), dir: Vec3::new(1.0, 1.1, 0.9).normalize() };
-        let span = shape.intersect(&r).unwrap();
+        let (grid, majorant, r, span) = floor_grid();
         let sigma_t = Vec3::new(0.4, 0.7, 1.0);
         let tr = |x: f32| {
             let depth = optical_depth(grid.as_ref(), &r, span.0, x, 50_000, None) as f64;

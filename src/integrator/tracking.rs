@@ -295,7 +295,7 @@ pub fn transmittance<D: DensityField + ?Sized, M: MajorantSource, O: TrackObserv
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::density::{ConstantDensity, Grid, optical_depth};
     use crate::medium::majorant::{ConstantMajorant, MajorantGrid};
@@ -318,11 +318,12 @@ mod tests {
         }
     }
 
-    /// Density a + b s at distance s along `ray` from its origin.
-    struct Linear {
-        ray: Ray,
-        a: f32,
-        b: f32,
+    /// Density a + b s at distance s along `ray` from its origin (decomposition's
+    /// tests use it too).
+    pub(crate) struct Linear {
+        pub(crate) ray: Ray,
+        pub(crate) a: f32,
+        pub(crate) b: f32,
     }
 
     impl DensityField for Linear {
@@ -430,11 +431,12 @@ mod tests {
         assert!(ratio < delta, "ratio {ratio} vs delta {delta}");
     }
 
-    #[test]
-    fn unbiased_on_a_grid_through_its_majorant_grid() {
+    /// A 12 x 9 x 10 grid with a floor of 0.5 (so the minorant control has
+    /// something to remove) plus bumps, its majorant grid, and a ray across it
+    /// with its span (decomposition's tests use it too).
+    pub(crate) fn floor_grid() -> (Arc<Grid>, MajorantGrid, Ray, (f32, f32)) {
         let res = UVec3::new(12, 9, 10);
         let s = PixelSampler::new(9, 9, 9).stream(2);
-        // A floor of 0.5 (so the minorant control has something to remove) plus bumps.
         let data = (0..res.x * res.y * res.z).map(|i| 0.5 + 3.0 * s.get(i).powi(3)).collect();
         let (min, max) = (Vec3::new(-1.0, -1.0, -1.0), Vec3::new(1.0, 1.2, 0.8));
         let grid = Arc::new(Grid::new(res, data, min, max).unwrap());
@@ -442,6 +444,12 @@ mod tests {
         let majorant = MajorantGrid::build(&crate::density::Density::Grid(grid.clone()), shape, 5).unwrap();
         let r = Ray { origin: Vec3::new(-0.9, -0.8, -0.7), dir: Vec3::new(1.0, 1.1, 0.9).normalize() };
         let span = shape.intersect(&r).unwrap();
+        (grid, majorant, r, span)
+    }
+
+    #[test]
+    fn unbiased_on_a_grid_through_its_majorant_grid() {
+        let (grid, majorant, r, span) = floor_grid();
         let depth = optical_depth(grid.as_ref(), &r, span.0, span.1, 200_000, None) as f64;
         let sigma_t = Vec3::new(0.4, 0.7, 1.0);
         let exact = (-sigma_t.as_dvec3() * depth).exp().as_vec3();

@@ -2,35 +2,19 @@
 //! (the default) and the white furnace: decomposition tracking changes which
 //! collisions cost a density lookup, not the image's expectation.
 //!
-//! "Within noise" is `compare_noisy` as in tests/render/volpath.rs: image means
+//! "Within noise" is tests/render/volpath.rs's `assert_within_noise`: image means
 //! within 4 standard errors of their difference and a per-pixel RMS difference
 //! within 1.5x what the two renders' own noise explains; the renders use
 //! different seeds, so shared random numbers cannot hide a bias.
 
 use crate::common;
 use crate::common::{accumulate, preset_with_small_bakes, scene};
+use crate::volpath::{assert_within_noise, build};
 use std::sync::Arc;
+use volscope::RenderScene;
 use volscope::backend::{Backend, ImageSize};
 use volscope::integrator::tracking::{Collision, RayRole, TrackObserver};
 use volscope::integrator::{KernelFeatures, KernelPath};
-use volscope::metrics::compare_noisy;
-use volscope::scene::load::parse_scene_with_overrides;
-use volscope::{AssetSource, RenderScene};
-
-fn build(s: &volscope::scene::Scene, overrides: &[&str]) -> RenderScene {
-    let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
-    let s = parse_scene_with_overrides(&s.to_toml().unwrap(), "test", &o).unwrap();
-    RenderScene::build(&s, &AssetSource::Embedded).unwrap()
-}
-
-fn within_noise(name: &str, a: &volscope::accumulator::Accumulator, b: &volscope::accumulator::Accumulator) {
-    let d = compare_noisy(a, b);
-    if d.z.abs() >= 4.0 || d.rmse_ratio() >= 1.5 {
-        let dir = common::write_failure_images(name, &a.mean(), &b.mean());
-        panic!("{name}: {d:?} (rmse ratio {:.3}); images in {}", d.rmse_ratio(), dir.display());
-    }
-    eprintln!("{name}: z {:.2}, rmse ratio {:.3}, means {:.5} {:.5}", d.z, d.rmse_ratio(), d.mean_a, d.mean_b);
-}
 
 /// A 16^3 grid over [-1, 1]^3 with a floor of 0.6 (a minorant for the control
 /// in every cell) and bumps up to 2.6 (a residual to look up).
@@ -109,7 +93,7 @@ fn decomposition_tracking_agrees_with_delta_tracking() {
     for scale in ["1.0", "3.0"] {
         let set = [r#"render.free_flight="decomposition""#, "render.seed=5", &format!("render.majorant_scale={scale}")];
         let decomposition = accumulate(Backend::Cpu, Arc::new(scene(&text, &set)), 24, 24, 512);
-        within_noise(&format!("decomposition-vs-delta-floor-grid-x{scale}"), &decomposition, &delta);
+        assert_within_noise(&format!("decomposition-vs-delta-floor-grid-x{scale}"), &decomposition, &delta);
     }
     // The presets decomposition is meant for: a baked cloud and multiple scattering.
     for name in ["ms_cloud", "dense_cloud"] {
@@ -118,7 +102,7 @@ fn decomposition_tracking_agrees_with_delta_tracking() {
         let delta = accumulate(Backend::Cpu, Arc::new(build(&s, &vp)), 20, 20, 256);
         let set = [&vp[..], &[r#"render.free_flight="decomposition""#, "render.seed=5"]].concat();
         let decomposition = accumulate(Backend::Cpu, Arc::new(build(&s, &set)), 20, 20, 256);
-        within_noise(&format!("decomposition-vs-delta-{name}"), &decomposition, &delta);
+        assert_within_noise(&format!("decomposition-vs-delta-{name}"), &decomposition, &delta);
     }
 }
 
@@ -177,7 +161,7 @@ fn decomposition_tracking_saves_lookups_where_the_minorant_is_high() {
 #[test]
 fn a_bad_free_flight_is_refused_with_the_key_named() {
     let o = vec![r#"render.free_flight="ratio""#.to_string()];
-    let err = volscope::load_preset("ms_cloud", &o).err().expect("free_flight = \"ratio\" accepted");
+    let Err(err) = volscope::load_preset("ms_cloud", &o) else { panic!("free_flight = \"ratio\" accepted") };
     let msg = format!("{err:#}");
     assert!(msg.contains("free_flight"), "the error should name render.free_flight: {msg}");
     let o = vec![r#"render.free_flight="decomposition""#.to_string()];

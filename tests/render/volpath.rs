@@ -19,14 +19,18 @@ use volscope::metrics::compare_noisy;
 use volscope::scene::load::parse_scene_with_overrides;
 use volscope::{AssetSource, RenderScene};
 
-fn build(s: &volscope::scene::Scene, overrides: &[&str]) -> RenderScene {
+pub(crate) fn build(s: &volscope::scene::Scene, overrides: &[&str]) -> RenderScene {
     let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
     let text = s.to_toml().unwrap();
     let s = parse_scene_with_overrides(&text, "test", &o).unwrap();
     RenderScene::build(&s, &AssetSource::Embedded).unwrap()
 }
 
-fn assert_within_noise(name: &str, a: &volscope::accumulator::Accumulator, b: &volscope::accumulator::Accumulator) {
+pub(crate) fn assert_within_noise(
+    name: &str,
+    a: &volscope::accumulator::Accumulator,
+    b: &volscope::accumulator::Accumulator,
+) {
     let d = compare_noisy(a, b);
     if d.z.abs() >= 4.0 || d.rmse_ratio() >= 1.5 {
         let dir = common::write_failure_images(name, &a.mean(), &b.mean());
