@@ -146,6 +146,10 @@ fn decomposition_tracking_saves_lookups_where_the_minorant_is_high() {
     );
     let delta = count(&scene(&text, &[]), 24, 24);
     let decomposition = count(&scene(&text, &[r#"render.free_flight="decomposition""#]), 24, 24);
+    eprintln!(
+        "path lookups: delta {}, decomposition {} (and {} control collisions)",
+        delta.lookups, decomposition.lookups, decomposition.control
+    );
     assert_eq!(delta.control, 0, "delta tracking has no control collisions");
     // The path lookups fall by the control's share (the floor of 0.6 of a
     // density up to 2.6).
