@@ -47,8 +47,8 @@
 //! channel at the rate m max_c sigma_t: that control has null collisions of its
 //! own, m (max - sigma_t(c)), whose weights (max - sigma_t(c)) / (max - mean)
 //! (2, 1, 0 for sigma_t = 2, 3, 4) multiply along a flight: unbiased, but with
-//! heavy tails (a chromatic white furnace came out 4 standard errors low in 128
-//! frames). The grey control's collisions are all real; the residual's null
+//! heavy tails (a chromatic white furnace came out 3.9 standard errors low in
+//! 128 frames). The grey control's collisions are all real; the residual's null
 //! weights are delta tracking's. For a grey medium the two choices are one.
 //!
 //! The minorant must hold (m <= d in the cell, which the majorant grid's build
@@ -78,7 +78,9 @@ use glam::Vec3;
 /// The part of the medium a tentative collision is tracked against.
 #[derive(Clone, Copy, Debug)]
 pub struct Component {
-    /// The part's coefficients (the whole medium's at the point for delta tracking).
+    /// The part's coefficients (the whole medium's at the point for delta
+    /// tracking); its `density` is the part's mean_c sigma_t over the medium's
+    /// mean_c sigma_t, what volpath's P_r = mean_t * density / rate reads.
     pub at: MediumProperties,
     /// The part's rate: its sampling density (sigma_bar for delta tracking).
     pub sigma_bar: f32,
