@@ -82,6 +82,17 @@ impl TrackObserver for Counter {
             RayRole::Shadow { .. } | RayRole::Environment { .. } => self.counts.shadow_lookups += 1,
         }
     }
+
+    fn control(&mut self, role: RayRole, _t: f32, what: Collision) {
+        // Decided by decomposition tracking's control: no lookup, but a
+        // scattering vertex all the same.
+        if let RayRole::Path { bounce } = role
+            && what == Collision::Scatter
+            && bounce < self.max_bounces
+        {
+            self.counts.vertices += 1;
+        }
+    }
 }
 
 /// The pixels [`count_paths`] traces: a lattice of every `stride`-th pixel in x

@@ -242,7 +242,7 @@ fn row(
     };
     let goal = GOALS.iter().find(|(b, _)| *b == budget).map(|(_, max)| {
         let met = e.error <= *max && (!bias_goal || e.bias.abs() <= BIAS_GOAL);
-        let bias = if bias_goal { format!(", |bias| <= {:.0} %", BIAS_GOAL * 100.0) } else { String::new() };
+        let bias = if bias_goal { format!(", bias within ±{:.0} %", BIAS_GOAL * 100.0) } else { String::new() };
         format!("<= {:.0} %{bias}: {}", max * 100.0, if met { "met" } else { "**not met**" })
     });
     println!(

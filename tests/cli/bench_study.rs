@@ -383,7 +383,7 @@ fn bench_ms_goals_prints_raw_and_denoised_rows_and_caches_its_reference() {
             if cells[2] != "0" {
                 // error, bias, rest and the measured RMSE are percentages.
                 for c in &cells[5..9] {
-                    number(c);
+                    number(c.trim_end_matches('%').trim());
                 }
             }
         }
