@@ -31,6 +31,7 @@ pub const LESSON: Lesson = Lesson {
     controls: &["medium.sigma_a", "medium.sigma_s"],
     compare: None,
     plots: no_plots,
+    images: None,
     figure_pair: None,
 };
 

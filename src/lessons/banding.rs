@@ -57,6 +57,7 @@ pub const LESSON: Lesson = Lesson {
         b: &["render.jitter=true"],
     }),
     plots: no_plots,
+    images: None,
     figure_pair: None,
 };
 

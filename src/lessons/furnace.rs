@@ -50,6 +50,7 @@ pub const LESSON: Lesson = Lesson {
     controls: &["render.max_bounces", "medium.sigma_s", "medium.sigma_a"],
     compare: None,
     plots: no_plots,
+    images: None,
     figure_pair: Some(FigurePair {
         name: "bounces",
         caption: "the bright cloud of `ms_cloud` (albedo 0.9975, g 0.8) with one bounce, single scattering \

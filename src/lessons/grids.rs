@@ -46,6 +46,7 @@ pub const LESSON: Lesson = Lesson {
         b: &["render.skip_empty=true"],
     }),
     plots: no_plots,
+    images: None,
     figure_pair: None,
 };
 

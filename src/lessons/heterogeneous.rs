@@ -57,6 +57,7 @@ pub const LESSON: Lesson = Lesson {
     ],
     compare: None,
     plots: no_plots,
+    images: None,
     figure_pair: None,
 };
 

@@ -43,6 +43,7 @@ pub const LESSON: Lesson = Lesson {
     controls: &["medium.sigma_s", "light.dir_to_light", "light.irradiance"],
     compare: None,
     plots: no_plots,
+    images: None,
     figure_pair: None,
 };
 

@@ -38,6 +38,7 @@ pub const LESSON: Lesson = Lesson {
         b: &["render.march=backward"],
     }),
     plots: no_plots,
+    images: None,
     figure_pair: None,
 };
 

@@ -29,6 +29,7 @@ mod grids;
 mod heterogeneous;
 mod inscattering;
 mod marching;
+mod orders;
 mod phase;
 pub mod plots;
 pub mod session;
@@ -63,6 +64,7 @@ pub static LESSONS: &[Lesson] = &[
     tradeoff::LESSON,
     stochastic::LESSON,
     furnace::LESSON,
+    orders::LESSON,
 ];
 
 /// Every lesson, in order ([`LESSONS`]).
@@ -146,6 +148,23 @@ pub struct Lesson {
     /// The lesson's own figures of its scene (the phase function's polar plot),
     /// beyond the probe plot every lesson with a probe has.
     pub plots: fn(&RenderScene) -> Vec<LessonPlot>,
+    /// Images made from one CPU render of the lesson's scene that `--figures`
+    /// writes beside its picture (lesson 13's order layers), when it has them.
+    pub images: Option<LessonImages>,
+}
+
+/// Images that one CPU render of a lesson's scene gives beyond its plain
+/// picture (the order layers of lesson 13, its raw | denoised split), which
+/// `--figures` writes as `lesson_NN_<name>.png` with the scene's exposure and
+/// tone map.
+#[derive(Clone, Copy, Debug)]
+pub struct LessonImages {
+    /// Each image's name (letters, digits and `_`; it names the file) and
+    /// caption, in the order [`Self::render`] returns them.
+    pub names: &'static [(&'static str, &'static str)],
+    /// Renders the scene at `size_px` x `size_px` for `frames` frames on the
+    /// CPU and returns one linear image per name.
+    pub render: fn(scene: &RenderScene, size_px: u32, frames: u32) -> Vec<RgbImage>,
 }
 
 /// Two settings shown side by side: A on the left half, B on the right, each

@@ -48,6 +48,7 @@ pub const LESSON: Lesson = Lesson {
         b: &["medium.g=0.8"],
     }),
     plots,
+    images: None,
     figure_pair: None,
 };
 

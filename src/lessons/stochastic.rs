@@ -62,6 +62,7 @@ pub const LESSON: Lesson = Lesson {
     controls: &["render.integrator", "render.transmittance", "render.majorant_scale", "render.max_bounces"],
     compare: None,
     plots: no_plots,
+    images: None,
     figure_pair: None,
 };
 

@@ -65,6 +65,7 @@ pub const LESSON: Lesson = Lesson {
         b: &["render.termination=roulette"],
     }),
     plots: no_plots,
+    images: None,
     figure_pair: None,
 };
 

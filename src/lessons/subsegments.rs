@@ -57,6 +57,7 @@ pub const LESSON: Lesson = Lesson {
         b: &["render.quadrature=energy_conserving"],
     }),
     plots: no_plots,
+    images: None,
     figure_pair: None,
 };
 

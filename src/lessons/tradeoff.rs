@@ -48,6 +48,7 @@ pub const LESSON: Lesson = Lesson {
     controls: &["render.steps", "render.jitter", "render.sampler", "convergence"],
     compare: None,
     plots: no_plots,
+    images: None,
     figure_pair: None,
 };
 

@@ -43,6 +43,10 @@ impl ViewerApp {
             Ok(o) => {
                 self.replace_scene(o.scene, o.source);
                 self.probe.pixel = o.probe_pixel;
+                // A lesson that frames the albedo edits the medium as extinction and albedo.
+                let frames_albedo =
+                    crate::lessons::all().get(index).is_some_and(|l| l.controls.contains(&"medium.albedo"));
+                self.edit.coefficients.as_extinction |= frames_albedo;
             }
             Err(e) => self.notice = Some(Notice::error(e.to_string())),
         }

@@ -1,7 +1,8 @@
 //! `volscope lesson [N] --figures DIR` end to end: one run writes every lesson's
 //! figures, and every file the Markdown lists name exists and opens (PNG and
 //! EXR at the asked size, a figure pair twice as wide, plots at their own, SVG
-//! documents with lines), each scene TOML in them parses, and lesson 12's pair
+//! documents with lines), each scene TOML in them parses, lesson 13's order
+//! images are ordered by brightness as its check measures, and lesson 12's pair
 //! shows the cloud darker with one bounce than with many; a second run without
 //! `--overwrite` is refused naming a file and changes nothing; bad values are
 //! refused with a message.
@@ -86,6 +87,13 @@ fn pair_stems() -> Vec<String> {
     pairs.map(|(n, name)| format!("{}_{name}", figures::lesson_stem(n))).collect()
 }
 
+/// The stems of every lesson's images (`lesson_13_order1`): rendered at the asked size.
+fn image_stems() -> Vec<String> {
+    let named =
+        lessons::all().iter().flat_map(|l| l.images.iter().flat_map(|i| i.names.iter().map(|(n, _)| (l.number, *n))));
+    named.map(|(n, name)| format!("{}_{name}", figures::lesson_stem(n))).collect()
+}
+
 /// The size a PNG or EXR `file` must have: a rendered image (a lesson's, or
 /// one side of a figure pair) the asked size, a pair two of them and a
 /// column, a plot its own.
@@ -94,7 +102,10 @@ fn expected_size(file: &str) -> (u32, u32) {
     let pairs = pair_stems();
     if pairs.iter().any(|p| p == stem) {
         (figures::pair_width_px(SIZE), SIZE)
-    } else if is_render(file) || pairs.iter().any(|p| [format!("{p}_a"), format!("{p}_b")].iter().any(|s| s == stem)) {
+    } else if is_render(file)
+        || image_stems().iter().any(|s| s == stem)
+        || pairs.iter().any(|p| [format!("{p}_a"), format!("{p}_b")].iter().any(|s| s == stem))
+    {
         (SIZE, SIZE)
     } else {
         figures::PLOT_SIZE
@@ -182,6 +193,23 @@ fn writes_every_lessons_figures_that_open_and_never_overwrites() {
     let (one, many) = pair_halves_mean(&dir.join(format!("{}.png", pairs[0])));
     eprintln!("lesson 12's pair: mean {one:.1} with one bounce, {many:.1} with 64");
     assert!(one < 0.9 * many, "one bounce {one:.1} should be darker than 64 bounces {many:.1}");
+
+    // Lesson 13's images of one render by order: orders 3+ carry most of the
+    // bright cloud's light (69 % against order 1's 16 % in its check), so
+    // their image is the brighter; the order images leave out the sky (order 0).
+    let images = image_stems();
+    assert_eq!(images.len(), 4, "lesson 13's orders 1, 2, 3+ and its raw | denoised split: {images:?}");
+    for s in &images {
+        assert!(listed.contains(&format!("{s}.png")), "{s}.png is listed");
+    }
+    let mean = |stem: &str| {
+        let img = image::open(dir.join(format!("lesson_13_{stem}.png"))).unwrap().into_rgb8();
+        img.pixels().map(|p| p.0.iter().map(|&c| f64::from(c)).sum::<f64>()).sum::<f64>()
+            / f64::from(img.width() * img.height() * 3)
+    };
+    let (first, high, split) = (mean("order1"), mean("order3plus"), mean("raw_denoised"));
+    eprintln!("lesson 13: mean {first:.1} (order 1), {high:.1} (orders 3+), {split:.1} (raw | denoised)");
+    assert!(first < high && high < split, "order 1 {first:.1} < orders 3+ {high:.1} < everything {split:.1}");
 
     // Nothing unlisted, no temporary files left behind.
     let mut on_disk: Vec<String> = snapshot(&dir).into_keys().collect();

@@ -251,6 +251,13 @@ fn lesson_12_the_white_furnace_is_flat() {
 }
 
 #[test]
+fn lesson_13_orders_three_and_up_carry_most_of_the_cloud_and_the_albedo_is_framed() {
+    let (h, text) = lesson_holds(13);
+    assert!(text.contains("orders 3+") && text.contains("denoising moves"), "{text}");
+    assert!(h.query_by_label("split: raw | denoised").is_some(), "the Denoise section offers the split");
+}
+
+#[test]
 fn opening_another_scene_closes_the_lesson() {
     let mut h = open_lesson(1);
     h.get_by_label("show all controls").click_accesskit();
@@ -265,7 +272,7 @@ fn opening_another_scene_closes_the_lesson() {
 #[test]
 fn every_lesson_has_a_test_here_and_its_text() {
     let numbers: Vec<u32> = lessons::all().iter().map(|l| l.number).collect();
-    assert_eq!(numbers, (1..=12).collect::<Vec<_>>(), "each has a lesson_N test above");
+    assert_eq!(numbers, (1..=13).collect::<Vec<_>>(), "each has a lesson_N test above");
     for l in lessons::all() {
         assert!(!l.title.is_empty() && !l.text.is_empty() && !l.formula.is_empty() && !l.what_to_try.is_empty());
         assert!(!l.controls.is_empty(), "{}: introduces controls", l.label());

@@ -34,6 +34,9 @@
 //!   `lesson_NN_<name>_a.png`, `lesson_NN_<name>_b.png` and the two whole
 //!   images next to each other, `lesson_NN_<name>.png` ([`pair_width_px`]
 //!   wide, a white column between);
+//! - with images ([`super::LessonImages`], lesson 13's order layers and its
+//!   raw | denoised split, all from one CPU render of the lesson's scene at the
+//!   asked size and frames): `lesson_NN_<name>.png` each;
 //! - with a pinned probe that hits the volume: `lesson_NN_probe.png` and `.svg`
 //!   ([`super::plots::probe_plot`]);
 //! - each of the lesson's own plots: `lesson_NN_<name>.png` and `.svg`;
@@ -152,6 +155,14 @@ pub enum FigureError {
         lesson: u32,
         /// The name.
         name: String,
+    },
+    /// The lesson's images came back fewer than it names.
+    #[error("lesson {lesson}: its image {index} was not rendered (its render gave fewer images than it names)")]
+    Images {
+        /// The lesson's number.
+        lesson: u32,
+        /// The missing image's index among its names.
+        index: usize,
     },
     /// Two figures would be written to one file.
     #[error("two figures would both be written to {0}")]

@@ -4,7 +4,8 @@
 //! How it works: [`plan`] parses and builds the lesson's scene and, for an A/B
 //! comparison, each side (one [`BakeCache`] for the three, so a side rebakes
 //! only the grids it changes), then each side of its [`FigurePair`] (its own
-//! preset, both sides through one cache); traces the pinned probe (one ray) for its plot
+//! preset, both sides through one cache); names its images
+//! ([`crate::lessons::LessonImages`], rendered in the last pass); traces the pinned probe (one ray) for its plot
 //! and computes the lesson's own plots, whose names must be file stems; then
 //! names every file with its caption, its scene TOML and, for a rendered image,
 //! the `volscope render` command that makes it again ([`render_command`]), and
@@ -42,6 +43,8 @@ pub(super) enum Source {
     Split,
     /// Shots `i` (left) and `i + 1` (right) next to each other, whole.
     Pair(usize),
+    /// Image `i` of the lesson's [`crate::lessons::LessonImages`], as PNG.
+    Image(usize),
     /// Plot `i` as PNG (`false`) or SVG (`true`).
     Plot(usize, bool),
     /// The list of figures.
@@ -241,6 +244,14 @@ pub(super) fn plan<'l>(lesson: &'l Lesson, options: &FigureOptions) -> Result<Pl
         outputs.push(Planned { figure, source: Source::Pair(pair_at), command: None });
     }
     let main_toml = toml(&scene, &stem)?;
+    for (j, (name, caption)) in lesson.images.iter().flat_map(|i| i.names.iter()).enumerate() {
+        if !valid_name(name) {
+            return Err(FigureError::PlotName { lesson: n, name: name.to_string() });
+        }
+        let caption = format!("Lesson {n}: {caption}, {render_note}, {}.", exposure(&shots[0]));
+        let figure = Figure { file: format!("{stem}_{name}.png"), caption, scene_toml: Some(main_toml.clone()) };
+        outputs.push(Planned { figure, source: Source::Image(j), command: None });
+    }
     for (i, p) in plots.iter().enumerate() {
         for svg in [false, true] {
             let ext = if svg { "svg" } else { "png" };

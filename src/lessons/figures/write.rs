@@ -4,7 +4,8 @@
 //! How it works: [`write_plan`] renders every shot on the CPU at the options'
 //! size and frames, then makes each planned file's bytes (an image encoded with
 //! its scene's exposure and tone map, the A/B [`split`] screen, a figure
-//! pair [`side_by_side`], a plot through
+//! pair [`side_by_side`], one of the lesson's images (all of them rendered
+//! by one call of its [`crate::lessons::LessonImages::render`]), a plot through
 //! [`crate::plot`], the Markdown list of the other files) and writes it with [`write_file`]
 //! ([`write_atomically`]: never half-written, and never over a file that
 //! appeared since the check unless overwriting).
@@ -13,7 +14,7 @@ use super::plan::{Plan, Planned, Source};
 use super::{Figure, FigureError, FigureOptions};
 use crate::display::{CompareMode, display_rgb8, shown_radiance};
 use crate::error::OutputError;
-use crate::output::{RgbImage, encode, encode_png_rgb8, write_atomically};
+use crate::output::{Format, RgbImage, encode, encode_png_rgb8, write_atomically};
 use crate::plot::PlotError;
 use std::path::Path;
 
@@ -33,6 +34,10 @@ pub(super) fn write_plan(plan: &Plan, dir: &Path, options: &FigureOptions) -> Re
         .iter()
         .map(|s| crate::backend::cpu::render_image(s.built.clone(), size, size, options.frames))
         .collect();
+    let extra: Vec<RgbImage> = match (&plan.lesson.images, plan.shots.first()) {
+        (Some(i), Some(s)) => (i.render)(&s.built, size, options.frames),
+        _ => Vec::new(),
+    };
     let mut written = Vec::new();
     for o in &plan.outputs {
         let file = &o.figure.file;
@@ -55,6 +60,11 @@ pub(super) fn write_plan(plan: &Plan, dir: &Path, options: &FigureOptions) -> Re
                 };
                 let (width, bytes) = side_by_side(&shown(i), &shown(i + 1), size, size);
                 encode_png_rgb8(width, size, bytes, &path).map_err(FigureError::Output)?
+            }
+            Source::Image(i) => {
+                let d = &plan.shots[0].scene.display;
+                let image = extra.get(i).ok_or_else(|| FigureError::Images { lesson: plan.lesson.number, index: i })?;
+                encode(image, Format::Png, d.exposure as f32, d.tonemap, &path).map_err(FigureError::Output)?
             }
             Source::Plot(i, false) => crate::plot::png(&plan.plots[i].chart).map_err(plot_err)?,
             Source::Plot(i, true) => crate::plot::svg(&plan.plots[i].chart).map_err(plot_err)?.into_bytes(),
