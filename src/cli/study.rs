@@ -97,7 +97,8 @@ pub fn run(a: StudyArgs) -> Result<()> {
         }
     }
     let sweep = configs.iter().any(|c| c.group == Group::Bounces);
-    let bar = ProgressBar::new(configs.len() as u64 + 2 + sweep as u64);
+    let volpath_scene = scene.render.integrator == volscope::scene::IntegratorKind::Volpath;
+    let bar = ProgressBar::new(configs.len() as u64 + 2 + sweep as u64 + volpath_scene as u64);
     bar.set_style(
         ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} {msg}")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
@@ -126,6 +127,9 @@ pub fn run(a: StudyArgs) -> Result<()> {
         rows.push(study::measure_config(&scene, &assets, c, &o, against, &mut cache)?);
         bar.inc(1);
     }
+    bar.set_message("denoiser");
+    let denoise = study::denoise_rows(&scene, &assets, &o, &mut cache)?;
+    bar.inc(volpath_scene as u64);
     bar.finish_and_clear();
 
     let backend = match &o.gpu {
@@ -150,6 +154,9 @@ pub fn run(a: StudyArgs) -> Result<()> {
     }
     if let Some(b) = &bounce_reference {
         md += &format!("\n{}", study::bounces_markdown(&rows, b, &o));
+    }
+    if let Some(d) = &denoise {
+        md += &format!("\n{}", study::denoise_markdown(d));
     }
     md += "\nDeterministic convergence (pixel centres, no jitter):\n\n| quadrature | fitted order | steps: RMSE |\n|---|---:|---|\n";
     for c in &convergence {

@@ -40,7 +40,7 @@ const SUM_TOLERANCE: f32 = 1e-4;
 const SUM_FLOOR: f32 = 1e-6;
 /// The least share of the scattered light over the cloud that orders 3+ must
 /// carry for the lesson's point (most of a bright cloud's light has scattered
-/// many times). Measured at 32x32, 8 spp: `ms_cloud` gives 0.69; at albedo
+/// many times). Measured at 32x32, 8 spp: the lesson's cloud gives 0.68; at albedo
 /// 0.5 (sigma_a = sigma_s = 2) the share falls to 0.16 and the check fails.
 const MIN_HIGH_SHARE: f64 = 0.5;
 
@@ -64,11 +64,16 @@ pub const LESSON: Lesson = Lesson {
          reweighted by order, then the new render takes over.",
         "Lower the albedo to 0.5: the cloud darkens and the check fails, orders 3+ no longer carry most of \
          the light.",
+        "Set max bounces to 2 (Integrator, under show all controls): orders 3+ are gone, the cloud \
+         turns dark and hard, and the check fails.",
         "In Denoise, tick \"split: raw | denoised\": raw noise on the left, the filtered image on the right.",
         "Turn denoising off and on while the frames accumulate: the filter matters most at few frames.",
     ],
     preset: "ms_cloud",
-    overrides: &[],
+    // sigma_s 3.99 rather than 4: sigma_t = 4 and albedo = 0.9975 exactly,
+    // which the albedo slider (four decimals) shows as it is; ms_cloud's
+    // 4.01 and 0.99751 would be rounded, and so edited, by merely showing it.
+    overrides: &["medium.sigma_s=3.99"],
     probe_at: None,
     check,
     reads_accumulation: false,
@@ -199,8 +204,8 @@ mod tests {
     use crate::AssetSource;
 
     fn built(overrides: &[&str]) -> RenderScene {
-        let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
-        let scene = crate::SceneSource::preset("ms_cloud").describe(&o).unwrap();
+        let o: Vec<String> = LESSON.overrides.iter().chain(overrides).map(|s| s.to_string()).collect();
+        let scene = crate::SceneSource::preset(LESSON.preset).describe(&o).unwrap();
         RenderScene::build(&scene, &AssetSource::Embedded).unwrap()
     }
 

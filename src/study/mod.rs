@@ -35,17 +35,23 @@
 //! slope ([`crate::convergence`]); the sweep's sampler and skip-empty groups
 //! ([`Group::Sampler`], [`Group::SkipEmpty`]) are read mostly through those.
 //!
+//! A volpath scene also gets the denoiser rows ([`denoise_rows`](mod@denoise_rows)):
+//! the raw and the denoised image's error and bias at 2, 4, 8, ... frames
+//! against the bench's two-half reference, with the rendering and denoise times.
+//!
 //! The pieces: [`configs`](mod@configs) (what the sweep tries), [`measure`] (rendering the
 //! reference and each configuration through [`crate::backend`]), [`report`]
 //! (markdown, CSV, the Pareto front), [`plots`] and [`extremes`].
 
 pub mod configs;
+pub mod denoise_rows;
 pub mod extremes;
 pub mod measure;
 pub mod plots;
 pub mod report;
 
 pub use configs::{BOUNCE_REFERENCE, Config, Group, ReferenceKind, configs};
+pub use denoise_rows::{DenoiseRow, DenoiseRows, denoise_markdown, denoise_rows};
 pub use measure::{
     Convergence, MIN_CURVE_FRAMES, Reference, Row, StudyError, StudyOptions, TIME_TO_TARGETS, bounce_reference,
     bounce_reference_overrides, convergence, measure_config, reference, reference_overrides,
