@@ -7,7 +7,8 @@
 //! overrides, parsed as the CLI does), where to pin the ray probe, its text and
 //! "what to try" list, the controls it introduces, an optional A/B comparison,
 //! its figures ([`plots`]), an optional pair of pictures for slides from
-//! another scene ([`FigurePair`]) and a check. A [`LessonSession`] ([`session`]) is
+//! another scene ([`FigurePair`]), optional images made from one render of its
+//! scene ([`LessonImages`]: lesson 13's order layers) and a check. A [`LessonSession`] ([`session`]) is
 //! one open lesson in the viewer: once the latest job has a full-resolution
 //! image (and again for each new probe, or as the frames double for a check
 //! that reads them) it hands the check a [`CheckInput`] (the scene being

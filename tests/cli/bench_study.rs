@@ -1,7 +1,8 @@
 //! `volscope bench --volpath`, `bench --variant`, `bench --volpath-goals` and the study's volpath
 //! groups, end to end through the binary at tiny sizes (rows printed, files
 //! written; no timing is asserted), and the study's handling of volpath scenes:
-//! the reference stays the ray marcher, the bounce sweep has its own.
+//! the reference stays the ray marcher, the bounce sweep has its own, and the
+//! denoiser's raw-against-denoised rows are there (and not for a marched scene).
 
 use crate::common;
 use crate::common::volscope;
@@ -246,6 +247,8 @@ fn study_prints_the_volpath_groups_and_the_bounce_sweep() {
     for label in ["| sampler independent |", "| sampler sobol |", "| sampler blue_noise |", "| skip_empty false |"] {
         assert!(text.contains(label), "study.md lacks {label:?}:\n{text}");
     }
+    // A ray-marched scene has no denoiser rows (the denoiser is tuned for volpath's noise).
+    assert!(!text.contains("### Denoiser"), "{text}");
     let csv = std::fs::read_to_string(dir.join("study.csv")).unwrap();
     assert!(csv.lines().next().unwrap().contains(
         ",reference,reference_mean,mean_std_error,bounces_per_path,lookups_per_sample,shadow_lookups_per_sample,time_1pct_secs,"
@@ -254,6 +257,23 @@ fn study_prints_the_volpath_groups_and_the_bounce_sweep() {
     assert_eq!(bounce_rows.len(), 5, "{csv}");
     assert!(bounce_rows.iter().all(|l| l.contains(",volpath_64,")), "{csv}");
     assert!(csv.lines().filter(|l| l.contains(",steps,")).all(|l| l.contains(",marcher,")), "{csv}");
+}
+
+#[test]
+fn the_study_of_a_volpath_scene_has_the_denoiser_rows() {
+    let dir = common::temp_dir("study-denoise");
+    let d = dir.display().to_string();
+    let args = ["--quick", "--width", "12", "--height", "12", "--reference-frames", "4", "--out", &d, "--force"];
+    let text = ok(&[&["study", "--preset", "ms_cloud"][..], &args[..]].concat());
+    let section = text.split("### Denoiser: raw against denoised volpath").nth(1).unwrap_or_else(|| panic!("{text}"));
+    let section = section.split("\n\n").take(3).collect::<Vec<_>>().join("\n\n");
+    // --quick: 8 frames for the fixed-frame rows, so the denoiser's go to 32.
+    for frames in [2, 4, 8, 16, 32] {
+        let r = row(&section, &format!("| {frames} |"));
+        assert_eq!(r.len(), 9, "a row of nine cells at {frames} frames: {r:?}");
+        assert!(r[3].ends_with('%') && r[6].ends_with('%') && r[7].ends_with('%'), "{r:?}");
+    }
+    assert!(!section.contains("| 64 |"), "{section}");
 }
 
 #[test]
