@@ -63,7 +63,7 @@ pub(super) fn write_plan(plan: &Plan, dir: &Path, options: &FigureOptions) -> Re
             }
             Source::Image(i) => {
                 let d = &plan.shots[0].scene.display;
-                let image = extra.get(i).ok_or_else(|| FigureError::Images { lesson: plan.lesson.number, index: i })?;
+                let image = extra.get(i).ok_or(FigureError::Images { lesson: plan.lesson.number, index: i })?;
                 encode(image, Format::Png, d.exposure as f32, d.tonemap, &path).map_err(FigureError::Output)?
             }
             Source::Plot(i, false) => crate::plot::png(&plan.plots[i].chart).map_err(plot_err)?,
