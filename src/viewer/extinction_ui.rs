@@ -11,9 +11,9 @@
 //! reweighted from its accumulation by scattering order (`worker_albedo.rs`),
 //! while frames at the new value accumulate. Extinction spans decades (a
 //! logarithmic rail fitted around the loaded value); the albedo is linear in
-//! [0, 1] with four decimals (a cloud's 0.999 and 0.99 differ by a factor of
-//! ten in absorption, typed or dragged with Shift for fine steps), grey or one
-//! per channel (the scattering colour).
+//! [0, 1], never rounded (a cloud's 0.999 and 0.99 differ by a factor of ten
+//! in absorption; drawing the slider must not move a loaded 0.997506), grey or
+//! one per channel (the scattering colour).
 
 use super::highlight::mark;
 use super::log_slider::log_slider_ui;
@@ -35,9 +35,10 @@ fn albedo_channels_ui(ui: &mut Ui, albedo: &mut Rgb, rgb: &mut bool) -> egui::Re
         let head = if *rgb {
             ui.label("albedo")
         } else {
-            ui.add(Slider::new(&mut grey, 0.0..=1.0).max_decimals(4).text("albedo")).on_hover_text(ALBEDO_TIP)
+            ui.add(Slider::new(&mut grey, 0.0..=1.0).text("albedo")).on_hover_text(ALBEDO_TIP)
         };
-        if !*rgb && head.changed() {
+        // Only a real edit writes: drawing must not round the scene's value.
+        if !*rgb && head.changed() && grey != albedo.0[0] {
             *albedo = Rgb::grey(grey);
         }
         let toggle = ui.checkbox(rgb, "RGB").on_hover_text("Give each channel its own albedo: the scattering colour");
@@ -48,7 +49,7 @@ fn albedo_channels_ui(ui: &mut Ui, albedo: &mut Rgb, rgb: &mut bool) -> egui::Re
     });
     if *rgb {
         for (c, name) in albedo.0.iter_mut().zip(["r", "g", "b"]) {
-            let r = ui.add(Slider::new(c, 0.0..=1.0).max_decimals(4).text(format!("albedo {name}")));
+            let r = ui.add(Slider::new(c, 0.0..=1.0).text(format!("albedo {name}")));
             row.inner |= r.on_hover_text(ALBEDO_TIP);
         }
     }
@@ -58,7 +59,8 @@ fn albedo_channels_ui(ui: &mut Ui, albedo: &mut Rgb, rgb: &mut bool) -> egui::Re
 /// Extinction (grey; per channel only as the scene holds it) and albedo of `m`,
 /// rails fitted around `loaded`'s; `rgb` edits the albedo per channel.
 pub fn extinction_ui(ui: &mut Ui, m: &mut MediumDesc, loaded: &MediumDesc, rgb: &mut bool) {
-    let (mut sigma_t, mut albedo) = m.extinction();
+    let before = m.extinction();
+    let (mut sigma_t, mut albedo) = before;
     let loaded_t = loaded.extinction().0.max_channel();
     let reference = if loaded_t > 0.0 { loaded_t } else { 1.0 };
     let t = if sigma_t.is_grey() {
@@ -74,11 +76,13 @@ pub fn extinction_ui(ui: &mut Ui, m: &mut MediumDesc, loaded: &MediumDesc, rgb: 
             sigma_t.0[0], sigma_t.0[1], sigma_t.0[2]
         ))
     };
-    mark(ui, "medium.sigma_t", t.clone());
+    mark(ui, "medium.sigma_t", t);
     let a = albedo_channels_ui(ui, &mut albedo, rgb);
-    mark(ui, "medium.albedo", a.clone());
-    // The sliders keep both in range, so the split is always accepted.
-    if (t.changed() || a.changed()) && m.set_extinction(sigma_t, albedo).is_err() {
+    mark(ui, "medium.albedo", a);
+    // Only an edit writes (a split rewritten unchanged could move sigma_a by
+    // an ulp and restart the render); the sliders keep both in range, so the
+    // split is always accepted.
+    if (sigma_t, albedo) != before && m.set_extinction(sigma_t, albedo).is_err() {
         ui.colored_label(ui.visuals().error_fg_color, "extinction or albedo out of range");
     }
 }
