@@ -222,11 +222,7 @@ pub fn record_states(r: &mut dyn ProgressiveRenderer, budget_secs: f64) -> Resul
 /// `extra_secs(state)` more before it can be shown (0 for the raw image, the
 /// processing time for a processed one); `None` when none is ready by then.
 /// `extra_secs` is called on the candidates from the last back.
-pub fn at_budget<'a>(
-    states: &'a [State],
-    budget_secs: f64,
-    mut extra_secs: impl FnMut(&State) -> f64,
-) -> Option<&'a State> {
+pub fn at_budget(states: &[State], budget_secs: f64, mut extra_secs: impl FnMut(&State) -> f64) -> Option<&State> {
     states.iter().rev().filter(|s| s.render_secs <= budget_secs).find(|s| s.render_secs + extra_secs(s) <= budget_secs)
 }
 

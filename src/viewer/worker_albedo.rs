@@ -5,10 +5,12 @@
 //!
 //! How it works: a full CPU job of a volpath scene keeps order layers 0..=K
 //! beside its accumulation ([`crate::backend::CpuRenderer::set_orders`], K from
-//! [`viewer_orders`]). When a job ends ([`Worker::keep_albedo_base`]), its layers
-//! (and a copy of its plain accumulation, for the denoiser's noise estimate)
-//! become the [`AlbedoBase`], unless the base already holds the same scene up to
-//! the albedo with more frames. When a new job's scene differs from the base's
+//! [`viewer_orders`]). Its layers (and a copy of its plain accumulation, for the
+//! denoiser's noise estimate) become the [`AlbedoBase`] at every doubling of its
+//! frames ([`Worker::refresh_albedo_base`]: a newer job abandons the frame in
+//! flight, which clears the accumulation) and when it ends whole
+//! ([`Worker::keep_albedo_base`]), unless the base already holds the same scene
+//! up to the albedo with more frames. When a new job's scene differs from the base's
 //! only in how the same extinction splits into absorption and scattering
 //! ([`albedo_free`] equal), [`Worker::reweighted_for`] makes the base's image at
 //! the new albedo ([`crate::order_accumulator::OrderAccumulator::reweighted`],
@@ -90,8 +92,29 @@ pub(super) struct Reweighted {
 impl Worker<'_> {
     /// Keeps the order layers of `renderer` (the full-size renderer of an ended
     /// `job_scene` job) as the base, unless the base holds the same scene up to
-    /// the albedo with as many frames or more.
+    /// the albedo with as many frames or more. A job ended by a newer one
+    /// usually has none left: abandoning its frame in flight cleared its
+    /// accumulation, layers included; [`Self::refresh_albedo_base`] copied them
+    /// before.
     pub(super) fn keep_albedo_base(&mut self, renderer: &mut dyn ProgressiveRenderer, job_scene: &Scene) {
+        self.store_albedo_base(renderer, job_scene, true);
+    }
+
+    /// After a full-size batch of a job of `job_scene`: at 2, 4, 8, ... frames
+    /// (each doubling), copies `renderer`'s order layers and accumulation into
+    /// the base, so that the base holds at least half of the frames whenever
+    /// an edit abandons the frame in flight, for one copy of the layers
+    /// (milliseconds to tens of them) per doubling.
+    pub(super) fn refresh_albedo_base(&mut self, renderer: &mut dyn ProgressiveRenderer, job_scene: &Scene) {
+        let frames = renderer.frames();
+        if frames >= 2 && frames.is_power_of_two() {
+            self.store_albedo_base(renderer, job_scene, false);
+        }
+    }
+
+    /// The base from `renderer`'s layers, moved out (`take`) or copied, when
+    /// they hold more frames than the base of the same scene up to the albedo.
+    fn store_albedo_base(&mut self, renderer: &mut dyn ProgressiveRenderer, job_scene: &Scene, take: bool) {
         let size = renderer.size();
         let Some(cpu) = renderer.as_cpu_mut() else { return };
         let frames = cpu.orders().map_or(0, |o| o.frames());
@@ -106,7 +129,8 @@ impl Worker<'_> {
         }
         // The CPU's accumulator never fails (only the GPU's read-back can).
         let Ok(accumulation) = ProgressiveRenderer::accumulator(&*cpu).map(|a| a.into_owned()) else { return };
-        if let Some(orders) = cpu.take_orders() {
+        let orders = if take { cpu.take_orders() } else { cpu.orders().cloned() };
+        if let Some(orders) = orders {
             self.albedo_base = Some(AlbedoBase { key, size, orders, accumulation });
         }
     }
@@ -162,7 +186,7 @@ mod tests {
         s.render.integrator = IntegratorKind::Volpath;
         assert_eq!(viewer_orders(&s, ImageSize::new(512, 512)), Some(ORDER_DEFAULT));
         let k = viewer_orders(&s, ImageSize::new(1920, 1080)).unwrap();
-        assert!(k < ORDER_DEFAULT && k >= MIN_ORDERS, "{k}");
+        assert!((MIN_ORDERS..ORDER_DEFAULT).contains(&k), "{k}");
         assert!(1920 * 1080 * OrderAccumulator::bytes_per_pixel(k, false) <= ORDER_BYTES_CAP);
         assert_eq!(viewer_orders(&s, ImageSize::new(8192, 8192)), None, "too large for useful layers");
     }

@@ -38,6 +38,10 @@ const GPU_READBACK_EVERY: Duration = Duration::from_secs(1);
 /// How often the worker looks for a pin command and for the end of a CPU
 /// frame: a millisecond is nothing against a frame, and wakes nobody else.
 const PIN_POLL: Duration = Duration::from_millis(1);
+/// A reweighted image denoised: the settings it was made with, the image and
+/// the milliseconds the denoise took.
+type DenoisedReweight = (DenoiseView, Arc<RgbImage>, f64);
+
 /// The render of the current job.
 pub(super) struct Active {
     /// The full-size renderer.
@@ -53,7 +57,7 @@ pub(super) struct Active {
     /// An albedo edit's image, reweighted from an earlier render, shown until
     /// this job's own accumulation holds as many frames (and its denoised
     /// image, once made, with the settings it was made with).
-    reweighted: Option<(super::albedo::Reweighted, Option<(DenoiseView, Arc<RgbImage>)>)>,
+    reweighted: Option<(super::albedo::Reweighted, Option<DenoisedReweight>)>,
 }
 
 impl Active {
@@ -216,34 +220,41 @@ impl Worker<'_> {
     }
 
     /// Shows `a`'s reweighted image (denoised as a raw one would be, from the
-    /// base's noise) in place of its own accumulation.
+    /// base's noise, once the drag is released) in place of its own accumulation.
     fn show_reweighted(&mut self, a: &mut Active) {
         let Some((rw, made)) = &mut a.reweighted else { return };
-        let denoised = match self.denoise {
+        // While the albedo is dragged (a preview job) the reweighted image is
+        // shown raw: a 512x512 denoise takes about 100 ms, the reweighting a
+        // few, and the drag must follow the mouse; on release it is denoised.
+        let denoise = self.denoise.filter(|_| !a.job.preview);
+        let denoised = match denoise {
             Some(v) if rw.frames >= 2 => match made {
-                Some((view, image)) if *view == v => Some((v, image.clone())),
+                Some((view, image, ms)) if *view == v => Some((v, image.clone(), *ms)),
                 _ => {
+                    let start = Instant::now();
                     let variance = rw.accumulation.variance_of_mean();
                     let run = || crate::denoise::denoise_image(&rw.image, &variance, &v.settings);
                     let image = Arc::new(match &self.threads {
                         Some(t) => t.install(run),
                         None => run(),
                     });
-                    *made = Some((v, image.clone()));
-                    Some((v, image))
+                    let ms = start.elapsed().as_secs_f64() * 1e3;
+                    *made = Some((v, image.clone(), ms));
+                    Some((v, image, ms))
                 }
             },
             _ => None,
         };
         let rgba = match &denoised {
-            Some((v, d)) if v.split => {
+            Some((v, d, _)) if v.split => {
                 display_rgba8(d, &DisplaySettings { compare: CompareMode::Split, ..self.display }, Some(&rw.image))
             }
-            Some((_, d)) => display_rgba8(d, &self.display, self.reference.as_deref()),
+            Some((_, d, _)) => display_rgba8(d, &self.display, self.reference.as_deref()),
             None => display_rgba8(&rw.image, &self.display, self.reference.as_deref()),
         };
         let (w, h) = (rw.image.width as usize, rw.image.height as usize);
-        self.snapshot.denoised = denoised.map(|(v, _)| DenoisedInfo { frames: rw.frames, ms: None, split: v.split });
+        self.snapshot.denoised =
+            denoised.map(|(v, _, ms)| DenoisedInfo { frames: rw.frames, ms: Some(ms), split: v.split });
         self.snapshot.reweighted = Some(ReweightedInfo { frames: rw.frames, from_albedo: rw.from.to_array() });
         self.snapshot.image = Some(ShownImage::Cpu { size: [w, h], rgba: Arc::new(rgba) });
         self.snapshot.linear = Some(rw.image.clone());
@@ -384,6 +395,9 @@ impl Worker<'_> {
                 }
                 if let Err(e) = self.show(a, Some((k, elapsed))) {
                     self.fall_back(a, e);
+                }
+                if !a.job.preview {
+                    self.refresh_albedo_base(a.renderer.as_mut(), &a.job.scene);
                 }
                 if let Some(f) = a.first.take() {
                     self.pool.put(f);
