@@ -114,14 +114,11 @@ fn denoise_load(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     let index = id.y * params.width + id.x;
     let a = accum[index];
-    var mean = vec3<f32>(0.0);
+    let mean = accum_mean(a, params.frames);
     var variance = vec3<f32>(0.0);
-    if params.frames > 0u {
+    if params.frames >= 2u {
         let n = f32(params.frames);
-        mean = (a.sum.xyz - a.compensation.xyz) / n;
-        if params.frames >= 2u {
-            variance = max((a.sum_sq.xyz / n - mean * mean) * (n / (n - 1.0)), vec3<f32>(0.0)) / n;
-        }
+        variance = max((a.sum_sq.xyz / n - mean * mean) * (n / (n - 1.0)), vec3<f32>(0.0)) / n;
     }
     colour_out[index] = vec4<f32>(mean, 0.0);
     variance_out[index] = vec4<f32>(variance, 0.0);

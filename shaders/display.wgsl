@@ -56,12 +56,7 @@ fn resolve_display(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     let index = id.y * display.width + id.x;
-    let a = accum[index];
-    var mean = vec3<f32>(0.0);
-    if display.frames > 0u {
-        mean = (a.sum.xyz - a.compensation.xyz) / f32(display.frames);
-    }
-    store_shown(id, index, mean);
+    store_shown(id, index, accum_mean(accum[index], display.frames));
 }
 
 @compute @workgroup_size(WORKGROUP_SIZE, WORKGROUP_SIZE, 1)
@@ -84,11 +79,7 @@ fn resolve_denoised_split(@builtin(global_invocation_id) id: vec3<u32>) {
     let index = id.y * display.width + id.x;
     var shown = denoised[index].xyz;
     if id.x < display.width / 2u {
-        let a = accum[index];
-        shown = vec3<f32>(0.0);
-        if display.frames > 0u {
-            shown = (a.sum.xyz - a.compensation.xyz) / f32(display.frames);
-        }
+        shown = accum_mean(accum[index], display.frames);
     }
     store_shown(id, index, shown);
 }

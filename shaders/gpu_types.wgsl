@@ -113,3 +113,13 @@ struct AccumPixel {
     compensation: vec4<f32>,
     sum_sq: vec4<f32>,
 }
+
+// The mean of a pixel's `frames` samples, its compensated sum over the count
+// (0 before the first frame): Accumulator::mean, for every pass that reads the
+// accumulation (the display and the denoiser).
+fn accum_mean(a: AccumPixel, frames: u32) -> vec3<f32> {
+    if frames == 0u {
+        return vec3<f32>(0.0);
+    }
+    return (a.sum.xyz - a.compensation.xyz) / f32(frames);
+}

@@ -206,11 +206,7 @@ impl DisplayTarget {
         denoiser: &GpuDenoiser,
         settings: &DisplaySettings,
     ) -> Result<(), GpuError> {
-        if denoiser.size() != self.size() {
-            return Err(self.misfit("denoised image", denoiser.size()));
-        }
-        let source = [(4, denoiser.denoised_buffer())];
-        self.resolve_from(renderer, settings, (&self.denoised_pipeline, &self.denoised_layout), &source)
+        self.resolve_denoised_as(renderer, denoiser, settings, false)
     }
 
     /// The raw mean on the left half (columns x < width / 2), `denoiser`'s
@@ -224,11 +220,31 @@ impl DisplayTarget {
         denoiser: &GpuDenoiser,
         settings: &DisplaySettings,
     ) -> Result<(), GpuError> {
+        self.resolve_denoised_as(renderer, denoiser, settings, true)
+    }
+
+    /// The denoised view, whole or as the raw | denoised split.
+    fn resolve_denoised_as(
+        &self,
+        renderer: &GpuRenderer,
+        denoiser: &GpuDenoiser,
+        settings: &DisplaySettings,
+        split: bool,
+    ) -> Result<(), GpuError> {
         if denoiser.size() != self.size() {
             return Err(self.misfit("denoised image", denoiser.size()));
         }
+        let denoised = (4, denoiser.denoised_buffer());
+        if !split {
+            return self.resolve_from(
+                renderer,
+                settings,
+                (&self.denoised_pipeline, &self.denoised_layout),
+                &[denoised],
+            );
+        }
         let plain = DisplaySettings { compare: crate::display::CompareMode::Off, ..*settings };
-        let sources = [(1, renderer.accum_buffer()), (4, denoiser.denoised_buffer())];
+        let sources = [(1, renderer.accum_buffer()), denoised];
         self.resolve_from(renderer, &plain, (&self.split_pipeline, &self.split_layout), &sources)
     }
 

@@ -73,8 +73,9 @@ pub(super) struct AlbedoBase {
     key: Scene,
     size: ImageSize,
     orders: OrderAccumulator,
-    /// Its plain accumulation (the same frames): the denoiser's noise estimate.
-    accumulation: Accumulator,
+    /// Its plain accumulation (the same frames): the denoiser's noise estimate,
+    /// shared with every job it is shown for (a drag makes one per step).
+    accumulation: Arc<Accumulator>,
 }
 
 /// The image a job shows until its own accumulation catches up.
@@ -128,7 +129,9 @@ impl Worker<'_> {
             return;
         }
         // The CPU's accumulator never fails (only the GPU's read-back can).
-        let Ok(accumulation) = ProgressiveRenderer::accumulator(&*cpu).map(|a| a.into_owned()) else { return };
+        let Ok(accumulation) = ProgressiveRenderer::accumulator(&*cpu).map(|a| Arc::new(a.into_owned())) else {
+            return;
+        };
         let orders = if take { cpu.take_orders() } else { cpu.orders().cloned() };
         if let Some(orders) = orders {
             self.albedo_base = Some(AlbedoBase { key, size, orders, accumulation });
@@ -152,7 +155,7 @@ impl Worker<'_> {
             image: Arc::new(image),
             frames: base.orders.frames(),
             from,
-            accumulation: Arc::new(base.accumulation.clone()),
+            accumulation: base.accumulation.clone(),
         })
     }
 }

@@ -12,9 +12,8 @@ use crate::common::{accumulate, preset_with_small_bakes, scene};
 use crate::volpath::{assert_within_noise, build};
 use std::sync::Arc;
 use volscope::RenderScene;
-use volscope::backend::{Backend, ImageSize};
+use volscope::backend::Backend;
 use volscope::integrator::tracking::{Collision, RayRole, TrackObserver};
-use volscope::integrator::{KernelFeatures, KernelPath};
 
 /// A 16^3 grid over [-1, 1]^3 with a floor of 0.6 (a minorant for the control
 /// in every cell) and bumps up to 2.6 (a residual to look up).
@@ -126,14 +125,8 @@ impl TrackObserver for Lookups {
 }
 
 fn count(s: &RenderScene, w: u32, h: u32) -> Lookups {
-    let f = KernelFeatures::for_scene(s, KernelPath::Specialized);
     let mut count = Lookups::default();
-    for y in 0..h {
-        for x in 0..w {
-            let (ray, sampler) = volscope::backend::cpu::camera_sample(s, x, y, ImageSize::new(w, h), 0);
-            volscope::integrator::trace(s, &f, &ray, &sampler, &mut count);
-        }
-    }
+    crate::volpath::trace_frame(s, w, h, &mut count);
     count
 }
 

@@ -225,15 +225,20 @@ impl TrackObserver for Lookups {
     }
 }
 
-fn count_lookups(s: &RenderScene, w: u32, h: u32) -> u64 {
+/// Frame 0 of every pixel of a `w` x `h` image of `s`, traced for `observer`.
+pub(crate) fn trace_frame<O: volscope::integrator::Observer>(s: &RenderScene, w: u32, h: u32, observer: &mut O) {
     let f = KernelFeatures::for_scene(s, KernelPath::Specialized);
-    let mut count = Lookups::default();
     for y in 0..h {
         for x in 0..w {
             let (ray, sampler) = volscope::backend::cpu::camera_sample(s, x, y, ImageSize::new(w, h), 0);
-            volscope::integrator::trace(s, &f, &ray, &sampler, &mut count);
+            volscope::integrator::trace(s, &f, &ray, &sampler, observer);
         }
     }
+}
+
+fn count_lookups(s: &RenderScene, w: u32, h: u32) -> u64 {
+    let mut count = Lookups::default();
+    trace_frame(s, w, h, &mut count);
     count.0
 }
 
