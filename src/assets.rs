@@ -92,6 +92,41 @@ pub fn load_vdb(
     }
 }
 
+/// The names of the files in `folder` (as written in a scene, "" for the scene's
+/// own folder), for frame patterns: on disk, or among the embedded assets.
+pub fn list_folder(source: &AssetSource, folder: &str) -> Result<Vec<String>, String> {
+    let embedded = matches!(source, AssetSource::Embedded) && !Path::new(folder).is_absolute();
+    if embedded {
+        let key = normalize(&Path::new("assets/scenes").join(folder));
+        let names = EMBEDDED
+            .iter()
+            .filter_map(|(k, _)| k.strip_prefix(key.as_str())?.strip_prefix('/'))
+            .filter(|rest| !rest.contains('/'))
+            .map(str::to_owned)
+            .collect();
+        return Ok(names);
+    }
+    let dir = folder_shown(source, folder);
+    let entries = std::fs::read_dir(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let mut names = Vec::new();
+    for entry in entries {
+        let entry = entry.map_err(|e| format!("{}: {e}", dir.display()))?;
+        if entry.file_type().is_ok_and(|t| t.is_file()) {
+            names.push(entry.file_name().to_string_lossy().into_owned());
+        }
+    }
+    Ok(names)
+}
+
+/// The folder `folder` (as written in a scene) resolves to, for messages.
+pub fn folder_shown(source: &AssetSource, folder: &str) -> PathBuf {
+    match source {
+        _ if Path::new(folder).is_absolute() => PathBuf::from(folder),
+        AssetSource::Dir(dir) => dir.join(folder),
+        AssetSource::Embedded => PathBuf::from(normalize(&Path::new("assets/scenes").join(folder))),
+    }
+}
+
 /// Loads the grid at `path` (as written in the scene) from `source`.
 pub fn load_grid(source: &AssetSource, path: &str) -> Result<Grid, SceneError> {
     match locate(source, path) {

@@ -46,6 +46,7 @@ pub mod rgb_image;
 pub mod rng;
 pub mod scene;
 pub mod scene_source;
+pub mod sequence;
 pub mod shape;
 pub mod stats;
 pub mod study;

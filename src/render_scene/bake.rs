@@ -50,6 +50,9 @@ pub struct BakeCache {
     vdb: Option<((crate::scene::VdbDesc, String), super::vdb::VdbDensity)>,
     /// The grid-driven emission last built, with what it depends on.
     emission: Option<(EmissionKey, crate::emission::Emission)>,
+    /// The last sequence fit (scale, translate), keyed by the sequence's
+    /// description and range (see `sequence::fit_of_frames`).
+    sequence_fit: Option<(String, (glam::DVec3, glam::DVec3))>,
 }
 
 /// What a grid-driven emission depends on: its description, the vdb density
@@ -140,6 +143,32 @@ impl BakeCache {
                 self.light = Some((key, g.clone()));
                 g
             }
+        }
+    }
+
+    /// The fit of a sequence's frames cached under `key`.
+    pub(super) fn sequence_fit(&self, key: &str) -> Option<(glam::DVec3, glam::DVec3)> {
+        self.sequence_fit.as_ref().filter(|(k, _)| k == key).map(|(_, f)| *f)
+    }
+
+    /// Keeps a sequence's fit under `key`.
+    pub(super) fn set_sequence_fit(&mut self, key: String, fit: (glam::DVec3, glam::DVec3)) {
+        self.sequence_fit = Some((key, fit));
+    }
+
+    /// Hands in a frame loaded elsewhere (the viewer's frame cache): the vdb
+    /// density of `desc` and, when given, the emission `emission_desc` builds
+    /// from it, as if the last build had read them.
+    pub fn preload_vdb(
+        &mut self,
+        desc: &crate::scene::VdbDesc,
+        assets: &crate::assets::AssetSource,
+        density: super::vdb::VdbDensity,
+        emission: Option<(&crate::scene::EmissionDesc, crate::emission::Emission)>,
+    ) {
+        self.vdb = Some(((desc.clone(), format!("{assets:?}")), density));
+        if let Some((e, built)) = emission {
+            self.emission = Some(((e.clone(), Some(desc.clone()), format!("{assets:?}")), built));
         }
     }
 

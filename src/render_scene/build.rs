@@ -37,7 +37,15 @@ impl RenderScene {
             )
         })?;
 
-        let vdb = match &scene.medium.density {
+        // A sequence is read as the single file of the frame shown; the caches
+        // below are keyed by that file's description.
+        scene.animation.check()?;
+        let shown = super::sequence::frame_desc(scene, assets, cache)?;
+        let density_desc = match &shown {
+            Some(s) => crate::scene::DensityDesc::Vdb(s.desc.clone()),
+            None => scene.medium.density.clone(),
+        };
+        let vdb = match &density_desc {
             crate::scene::DensityDesc::Vdb(v) => Some(cache.vdb(v, assets)?),
             _ => None,
         };
@@ -151,7 +159,7 @@ impl RenderScene {
         }
         let light_depth = bakes_light.then(|| {
             let light = LightBake { dir_to_light, light_steps: settings.light_steps, res: bake_light };
-            cache.light_depth(&scene.medium.density, bake_density, &density, shape, light)
+            cache.light_depth(&density_desc, bake_density, &density, shape, light)
         });
 
         // Every edit in the viewer rebuilds the scene: the grid is reused while
@@ -159,7 +167,7 @@ impl RenderScene {
         let majorant = match &density {
             Density::Constant(d) => Majorant::Uniform(ConstantMajorant::homogeneous(*d)),
             heterogeneous => {
-                match cache.majorant(&scene.medium.density, bake_density, heterogeneous, shape, settings.majorant_res) {
+                match cache.majorant(&density_desc, bake_density, heterogeneous, shape, settings.majorant_res) {
                     Some(grid) => Majorant::Grid(grid),
                     None => Majorant::Uniform(ConstantMajorant { max: crate::limits::MAX_DENSITY, min: 0.0 }),
                 }
@@ -185,7 +193,11 @@ impl RenderScene {
             background_lights: scene.background_lights,
             settings,
             light_depth,
-            density_report: vdb.map(|v| v.report),
+            density_report: vdb.map(|v| match &shown {
+                Some(s) => format!("frame {} of {} to {}: {}", s.frame, s.timeline.first, s.timeline.last, v.report),
+                None => v.report,
+            }),
+            shown_frame: shown,
         })
     }
 }

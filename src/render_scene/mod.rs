@@ -11,6 +11,7 @@
 mod bake;
 mod build;
 mod checks;
+pub mod sequence;
 mod validate;
 pub mod vdb;
 
@@ -112,6 +113,8 @@ pub struct RenderScene {
     /// For a vdb density: which grid of the file was read and what it holds
     /// (the CLI prints it, the viewer's status bar shows it).
     pub density_report: Option<String>,
+    /// The frame shown, for a sequence density.
+    pub shown_frame: Option<sequence::ShownFrame>,
 }
 
 impl RenderScene {

@@ -6,6 +6,7 @@
 //! [`crate::RenderScene::build`] validates everything and turns it into what the
 //! renderers consume. Unknown keys are rejected everywhere.
 
+mod animation_desc;
 mod density_desc;
 mod emission_desc;
 mod extinction;
@@ -13,6 +14,7 @@ pub mod load;
 mod render_kinds;
 mod rgb;
 
+pub use animation_desc::AnimationDesc;
 pub use density_desc::{DensityDesc, GridDesc, NoiseDesc, TransformDesc, VdbDesc};
 pub use emission_desc::{BlackbodyDesc, EmissionDesc, GridScaleDesc};
 pub use extinction::{extinction_of, split_extinction};
@@ -49,6 +51,9 @@ pub struct Scene {
     /// absent: the defaults of [`crate::denoise::DenoiseDesc`].
     #[serde(skip_serializing_if = "Option::is_none")]
     pub denoise: Option<crate::denoise::DenoiseDesc>,
+    /// `[animation]`: the frames of a sequence and the one shown.
+    #[serde(skip_serializing_if = "AnimationDesc::is_default")]
+    pub animation: AnimationDesc,
 }
 
 /// `[display]`: exposure and tone map, applied to the linear image when it is

@@ -19,6 +19,7 @@ mod numerics;
 mod orders;
 mod samplers;
 mod scenes;
+mod sequence;
 mod vdb;
 mod vdb_render;
 mod volpath;
