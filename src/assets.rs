@@ -106,7 +106,11 @@ pub fn list_folder(source: &AssetSource, folder: &str) -> Result<Vec<String>, St
             .collect();
         return Ok(names);
     }
-    let dir = folder_shown(source, folder);
+    let mut dir = folder_shown(source, folder);
+    if dir.as_os_str().is_empty() {
+        // A scene file given by a bare name lives in the current folder.
+        dir = PathBuf::from(".");
+    }
     let entries = std::fs::read_dir(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let mut names = Vec::new();
     for entry in entries {

@@ -8,6 +8,7 @@ mod bench_vdb;
 mod bench_volpath;
 mod lesson;
 mod render;
+mod render_frames;
 mod study;
 mod vdb;
 mod view;
@@ -59,19 +60,19 @@ pub struct SceneArgs {
     /// Scene file (TOML; grid paths in it are relative to its folder), or a grid
     /// file (.vdb, .vol) rendered by a scene of its own (the volume fitted to the grid).
     #[arg(value_name = "SCENE.toml", conflicts_with = "preset", required_unless_present = "preset")]
-    scene: Option<PathBuf>,
+    pub(super) scene: Option<PathBuf>,
     /// An embedded preset instead of a file (see `volscope presets`).
     #[arg(long, value_name = "NAME")]
     preset: Option<String>,
     /// Override any scene key, e.g. `--set medium.sigma_a=0.3 --set render.march=backward`.
     /// VALUE is TOML (numbers, [r, g, b], true, { kind = "noise" }) or a bare word.
     #[arg(long = "set", value_name = "KEY=VALUE")]
-    overrides: Vec<String>,
+    pub(super) overrides: Vec<String>,
 }
 
 impl SceneArgs {
     /// The scene file, or the preset.
-    fn source(&self) -> Result<SceneSource> {
+    pub(super) fn source(&self) -> Result<SceneSource> {
         match (&self.scene, &self.preset) {
             // A grid file renders through the scene made for it; anything else is read as TOML.
             (Some(path), _) if volscope::grid_scene::GridFormat::of(path).is_some() => {

@@ -16,48 +16,71 @@ use volscope::output::{Format, save_image};
 #[derive(Debug, Args)]
 pub struct RenderArgs {
     #[command(flatten)]
-    scene: SceneArgs,
+    pub(super) scene: SceneArgs,
     /// Output file: .exr (linear float radiance) or .png (exposure, tone map, sRGB, 8 bits).
+    /// With --frames, a pattern whose #### (or %04d) is the frame number, e.g. out/frame_####.png.
     #[arg(long, short, value_name = "FILE")]
-    out: PathBuf,
+    pub(super) out: PathBuf,
     /// Image width in pixels.
     #[arg(long, default_value_t = 512, value_parser = clap::value_parser!(u32).range(1..=16384))]
-    width: u32,
+    pub(super) width: u32,
     /// Image height in pixels.
     #[arg(long, default_value_t = 512, value_parser = clap::value_parser!(u32).range(1..=16384))]
-    height: u32,
+    pub(super) height: u32,
     /// Samples (frames) per pixel.
     #[arg(long, default_value_t = 64, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
-    spp: u32,
+    pub(super) spp: u32,
+    /// Render a range of animation frames, e.g. 1..48 (inclusive), 12 or all: one
+    /// image per frame of a sequence scene, written to the --out pattern.
+    #[arg(long, value_name = "A..B", value_parser = super::render_frames::parse_frames)]
+    pub(super) frames: Option<super::render_frames::FrameRange>,
+    /// With --frames: stop each frame after this many seconds (at least one sample
+    /// per pixel), instead of after --spp samples.
+    #[arg(long, value_name = "SECS", value_parser = super::render_frames::seconds_per_frame)]
+    pub(super) secs_per_frame: Option<f64>,
     /// Random seed (overrides render.seed).
     #[arg(long)]
-    seed: Option<u32>,
+    pub(super) seed: Option<u32>,
     /// PNG exposure in stops, radiance * 2^E (overrides display.exposure).
     #[arg(long, value_parser = exposure_stops, allow_hyphen_values = true)]
-    exposure: Option<f64>,
+    pub(super) exposure: Option<f64>,
     /// Replace FILE if it exists (otherwise an existing file is never touched).
     #[arg(long)]
-    force: bool,
+    pub(super) force: bool,
     /// No progress bar.
     #[arg(long, short)]
-    quiet: bool,
+    pub(super) quiet: bool,
     /// Renderer: cpu (the reference) or gpu (wgpu compute; an error if no adapter).
     #[arg(long, default_value = "cpu", value_parser = parse_backend)]
-    backend: Backend,
+    pub(super) backend: Backend,
     /// Use the general kernel (every work-saving switch off): the same image up to
     /// rounding, slower. For comparisons.
     #[arg(long)]
-    general: bool,
+    pub(super) general: bool,
     /// What to write: raw (the unbiased mean, comparable pixel by pixel with other
     /// renderers), denoised (the scene's `[denoise]` settings), or both (FILE raw,
     /// and STEM.denoised.EXT beside it).
     #[arg(long, value_enum, default_value_t = Written::Raw)]
-    denoise: Written,
+    pub(super) denoise: Written,
+}
+
+impl RenderArgs {
+    /// The overrides the flags stand for (`--seed`, `--exposure`).
+    pub(super) fn extra_overrides(&self) -> Vec<String> {
+        let mut extra = Vec::new();
+        if let Some(s) = self.seed {
+            extra.push(format!("render.seed={s}"));
+        }
+        if let Some(e) = self.exposure {
+            extra.push(format!("display.exposure={e}"));
+        }
+        extra
+    }
 }
 
 /// What `--denoise` writes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-enum Written {
+pub(super) enum Written {
     /// The raw mean.
     Raw,
     /// The denoised image.
@@ -67,27 +90,23 @@ enum Written {
 }
 
 /// Where `--denoise both` writes the denoised image: `STEM.denoised.EXT` beside `out`.
-fn denoised_path(out: &std::path::Path) -> PathBuf {
+pub(super) fn denoised_path(out: &std::path::Path) -> PathBuf {
     let stem = out.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     let ext = out.extension().map(|e| e.to_string_lossy().into_owned()).unwrap_or_default();
     out.with_file_name(format!("{stem}.denoised.{ext}"))
 }
 
 pub fn run(a: RenderArgs) -> Result<()> {
+    if a.frames.is_some() || a.secs_per_frame.is_some() {
+        return super::render_frames::run(&a);
+    }
     // Refuse what would fail at the end before spending the render time.
     Format::from_path(&a.out)?;
     super::check_output(&a.out, a.force, None)?;
     if a.denoise == Written::Both {
         super::check_output(&denoised_path(&a.out), a.force, None)?;
     }
-    let mut extra = Vec::new();
-    if let Some(s) = a.seed {
-        extra.push(format!("render.seed={s}"));
-    }
-    if let Some(e) = a.exposure {
-        extra.push(format!("display.exposure={e}"));
-    }
-    let built = Arc::new(a.scene.load(&extra)?);
+    let built = Arc::new(a.scene.load(&a.extra_overrides())?);
     let path = if a.general { KernelPath::General } else { KernelPath::Specialized };
     let bar = if a.quiet { ProgressBar::hidden() } else { ProgressBar::new(a.spp as u64) };
     bar.set_style(

@@ -14,6 +14,7 @@ mod common;
 
 mod bench_study;
 mod cli;
+mod cli_frames;
 mod cli_lesson_figures;
 mod cli_vdb;
 mod gpu_cli;
