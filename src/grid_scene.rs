@@ -69,9 +69,30 @@ pub fn grid_file_scene(path: &Path, format: GridFormat) -> Result<Scene, crate::
             let dir = AssetSource::Dir(path.parent().map(Path::to_path_buf).unwrap_or_default());
             let vdb = crate::render_scene::vdb::load(&desc, &dir)?;
             let grid = Some(vdb.name.clone());
-            scene.medium.density = DensityDesc::Vdb(VdbDesc { grid, ..desc });
             // A grid without active voxels has no box: the default volume's, as built.
-            vdb.grid.world_bounds().map_or((DVec3::NEG_ONE, DVec3::ONE), |(lo, hi)| (lo.as_dvec3(), hi.as_dvec3()))
+            let own_box =
+                vdb.grid.world_bounds().map_or((DVec3::NEG_ONE, DVec3::ONE), |(lo, hi)| (lo.as_dvec3(), hi.as_dvec3()));
+            match sequence_of(&path, &dir) {
+                Some((pattern, frame, timeline)) => {
+                    // One frame of a sequence: the scene plays the sequence from it,
+                    // in a volume that holds the first, this and the last frame.
+                    let desc = VdbDesc { path: pattern, grid, ..desc };
+                    let lo_hi = sequence_box(&desc, &timeline, frame, &dir, own_box);
+                    scene.medium.density = DensityDesc::Vdb(desc);
+                    scene.animation.frame = Some(frame);
+                    scene.volume = VolumeDesc {
+                        shape: Some(ShapeKind::Box),
+                        min: Some(lo_hi.0.to_array()),
+                        max: Some(lo_hi.1.to_array()),
+                        ..VolumeDesc::default()
+                    };
+                    lo_hi
+                }
+                None => {
+                    scene.medium.density = DensityDesc::Vdb(VdbDesc { grid, ..desc });
+                    own_box
+                }
+            }
         }
         GridFormat::Vol => {
             // The header alone: the voxels are read when the scene is built.
@@ -104,6 +125,49 @@ pub fn grid_file_scene(path: &Path, format: GridFormat) -> Result<Scene, crate::
     // Steps scale with the box: the default count spans it whatever its size.
     scene.render.bake_light = 128;
     Ok(scene)
+}
+
+/// The sequence `path` is a frame of, if its name ends in a frame number
+/// (`fluid_data_0012.vdb`) and another frame of the same pattern lies beside it:
+/// the pattern (absolute, `####` as wide as the number), the frame, the timeline.
+fn sequence_of(path: &Path, dir: &AssetSource) -> Option<(String, i64, crate::sequence::Timeline)> {
+    let stem = path.file_stem()?.to_str()?;
+    let ext = path.extension()?.to_str()?;
+    let digits = stem.bytes().rev().take_while(u8::is_ascii_digit).count();
+    if digits == 0 {
+        return None;
+    }
+    let (base, number) = stem.split_at(stem.len() - digits);
+    let frame: i64 = number.parse().ok()?;
+    let pattern = path.with_file_name(format!("{base}{}.{ext}", "#".repeat(digits)));
+    let pattern = pattern.to_str()?.to_owned();
+    let parsed = crate::sequence::pattern::FramePattern::parse(&pattern).ok()??;
+    let timeline = crate::sequence::Timeline::from_pattern(parsed, &Default::default(), dir).ok()?;
+    (timeline.on_disk.len() >= 2 && timeline.on_disk.contains(&frame)).then_some((pattern, frame, timeline))
+}
+
+/// The box around the active voxels of the first, the opened and the last frame
+/// of a sequence (a plume usually grows, so its ends bound it; reading every
+/// frame to open one would take long for a long cache). Frames that cannot be
+/// read add nothing: the build names them when they are shown.
+fn sequence_box(
+    desc: &VdbDesc,
+    timeline: &crate::sequence::Timeline,
+    frame: i64,
+    dir: &AssetSource,
+    own: (DVec3, DVec3),
+) -> (DVec3, DVec3) {
+    let mut b = own;
+    for f in [timeline.first, timeline.last] {
+        if f == frame || timeline.missing.contains(&f) {
+            continue;
+        }
+        let one = VdbDesc { path: timeline.pattern.path_for(f), ..desc.clone() };
+        if let Some((lo, hi)) = crate::render_scene::vdb::load(&one, dir).ok().and_then(|v| v.grid.world_bounds()) {
+            b = (b.0.min(lo.as_dvec3()), b.1.max(hi.as_dvec3()));
+        }
+    }
+    b
 }
 
 /// The header of the `.vol` file at `path` (its first 48 bytes), checked
@@ -143,6 +207,23 @@ mod tests {
         let sigma_t = scene.medium.sigma_a.0[0] + scene.medium.sigma_s.0[0];
         assert!((sigma_t * (hi - lo).max_element() - OPTICAL_DEPTH).abs() < 1e-9);
         assert!(matches!(scene.medium.density, DensityDesc::Vdb(_)));
+    }
+
+    #[test]
+    fn a_frame_of_a_sequence_opens_the_sequence_at_that_frame() {
+        let file = asset("tests/fixtures/sequence/blob_0002.vdb");
+        let scene = grid_file_scene(&file, GridFormat::Vdb).unwrap();
+        let DensityDesc::Vdb(v) = &scene.medium.density else { panic!("not a vdb") };
+        assert!(v.path.ends_with("blob_####.vdb"), "{}", v.path);
+        assert_eq!(scene.animation.frame, Some(2));
+        let built = RenderScene::build(&scene, &AssetSource::Embedded).unwrap();
+        assert_eq!(built.shown_frame.as_ref().map(|f| (f.frame, f.timeline.last)), Some((2, 4)));
+        // The volume holds the first and the last frame's blobs (0.75 apart in y).
+        let (lo, hi) = built.shape.bounds();
+        assert!(hi.y - lo.y > 0.75 + 0.3, "{lo} {hi}");
+        // A file whose number has no sibling stays a single file.
+        let single = grid_file_scene(&asset("assets/vdb/blob_float.vdb"), GridFormat::Vdb).unwrap();
+        assert_eq!(single.animation.frame, None);
     }
 
     #[test]

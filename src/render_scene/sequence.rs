@@ -114,9 +114,9 @@ pub struct LoadedFrame {
 impl LoadedFrame {
     /// Bytes of the grids held.
     pub fn bytes(&self) -> u64 {
-        let grid = self.density.grid.stats().bytes as u64;
+        let grid = self.density.grid.stats().bytes;
         let emission = match self.emission.as_ref().and_then(|(_, e)| e.grid()) {
-            Some(g) => g.stats().bytes as u64,
+            Some(g) => g.stats().bytes,
             None => 0,
         };
         grid + emission

@@ -32,6 +32,7 @@ use super::probe_ui::probe_ui;
 use super::scene_file_ui::scene_file_ui;
 use super::state::{CompareState, Notice, OutputSettings, ProbeState, SceneEdit, Shown};
 use super::status_ui::{Status, status_ui};
+use super::timeline_ui::{TimelineKeys, TimelineState, advance, timeline_ui};
 use super::worker::{GpuTarget, ShownImage};
 use crate::SceneSource;
 use crate::display::{CompareMode, DisplaySettings};
@@ -65,6 +66,8 @@ pub struct ViewerApp {
     welcome: bool,
     /// Where the image was drawn in the last frame, for overlays.
     image_rect: Option<egui::Rect>,
+    /// The timeline of a sequence scene.
+    timeline: TimelineState,
 }
 
 fn display_of(scene: &Scene, compare: &CompareState) -> DisplaySettings {
@@ -115,6 +118,7 @@ impl ViewerApp {
             highlighted: Vec::new(),
             welcome: o.welcome,
             image_rect: None,
+            timeline: TimelineState::default(),
         };
         if let Some(n) = lesson {
             match crate::lessons::all().iter().position(|l| l.number == n) {
@@ -306,6 +310,22 @@ impl ViewerApp {
         }
     }
 
+    /// The timeline under the image, for a sequence scene; playback and its keys.
+    fn timeline_panel_ui(&mut self, ui: &mut Ui) {
+        let assets = self.edit.assets();
+        let Some(t) = self.timeline.refresh(&self.edit.scene, &assets).cloned() else { return };
+        let keys = TimelineKeys::of(ui.ctx());
+        advance(&mut self.timeline, &t, &mut self.edit.scene, &self.shown.snapshot, keys);
+        let stats = self.link.worker.frame_cache_stats();
+        egui::Panel::bottom("timeline").show(ui, |ui| {
+            timeline_ui(ui, &mut self.timeline, &t, &mut self.edit.scene, &stats);
+        });
+        if self.timeline.playing {
+            // Wake for the next frame's time even when no snapshot arrives.
+            ui.ctx().request_repaint_after(std::time::Duration::from_secs_f64(0.5 / t.fps));
+        }
+    }
+
     /// The texture of the image on screen.
     fn texture_id(&self) -> Option<egui::TextureId> {
         match &self.shown.snapshot.image {
@@ -370,6 +390,7 @@ impl eframe::App for ViewerApp {
             };
             status_ui(ui, &status)
         });
+        self.timeline_panel_ui(ui);
         egui::Panel::left("controls").resizable(true).default_size(340.0).show(ui, |ui| {
             egui::ScrollArea::vertical().show(ui, |ui| self.controls_ui(ui));
         });

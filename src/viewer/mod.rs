@@ -35,6 +35,7 @@ pub mod screenshot;
 mod split_overlay_ui;
 pub mod state;
 mod status_ui;
+pub mod timeline_ui;
 mod volpath_ui;
 mod welcome_ui;
 mod widgets;

@@ -85,13 +85,27 @@ impl SceneEdit {
 /// The grid name the Medium panel offers blackbody emission for.
 pub const TEMPERATURE: &str = "temperature";
 
+/// The file of a vdb density: itself, or for a sequence the frame shown (or the
+/// first on disk, when that frame has no file).
+fn first_file(scene: &Scene, assets: &AssetSource, path: &str) -> String {
+    match crate::sequence::Timeline::of(scene, assets) {
+        Ok(Some(t)) => {
+            let frame = scene.animation.frame.filter(|f| t.on_disk.contains(f)).or(t.on_disk.first().copied());
+            frame.map_or_else(|| path.to_owned(), |f| t.pattern.path_for(f))
+        }
+        _ => path.to_owned(),
+    }
+}
+
 /// The grids of `scene`'s vdb density file (empty for other densities or an
 /// unreadable file: the build reports the error).
 fn vdb_grids_of(scene: &Scene, assets: &AssetSource) -> Vec<GridInfo> {
     match &scene.medium.density {
-        DensityDesc::Vdb(v) => crate::assets::load_vdb(assets, &v.path, "medium.density.path")
-            .map(|(_, f)| f.grids().to_vec())
-            .unwrap_or_default(),
+        DensityDesc::Vdb(v) => {
+            crate::assets::load_vdb(assets, &first_file(scene, assets, &v.path), "medium.density.path")
+                .map(|(_, f)| f.grids().to_vec())
+                .unwrap_or_default()
+        }
         _ => Vec::new(),
     }
 }

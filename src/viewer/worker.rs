@@ -52,6 +52,8 @@ use crate::render_scene::{BakeCache, RenderScene};
 mod albedo;
 #[path = "worker_denoise.rs"]
 mod denoise_stage;
+#[path = "worker_frames.rs"]
+mod frames;
 #[path = "worker_job.rs"]
 mod job;
 #[path = "worker_probe.rs"]
@@ -82,6 +84,7 @@ pub struct RenderWorker {
     latest: Arc<AtomicU64>,
     snapshot: Arc<Mutex<Arc<Snapshot>>>,
     events: Receiver<WorkerEvent>,
+    frames: frames::FrameFeed,
     thread: Option<std::thread::JoinHandle<()>>,
 }
 
@@ -95,6 +98,8 @@ impl RenderWorker {
         let cell = snapshot.clone();
         let latest = Arc::new(AtomicU64::new(0));
         let l = latest.clone();
+        let feed = frames::FrameFeed::default();
+        let frames = feed.clone();
         let thread = std::thread::Builder::new()
             .name("volscope-render".into())
             .spawn(move || {
@@ -121,12 +126,13 @@ impl RenderWorker {
                     gpu_display: GpuDisplay::default(),
                     pool: RendererPool::default(),
                     probe: probe::ProbeTarget::default(),
+                    frames: feed,
                     repaint: &repaint,
                 };
                 w.run(rx, &l);
             })
             .ok();
-        Self { tx: Some(tx), latest, snapshot, events, thread }
+        Self { tx: Some(tx), latest, snapshot, events, frames, thread }
     }
 
     fn send(&self, c: Command) {
@@ -174,6 +180,11 @@ impl RenderWorker {
         self.snapshot.lock().map(|s| s.clone()).unwrap_or_default()
     }
 
+    /// What the frame cache of a sequence holds.
+    pub fn frame_cache_stats(&self) -> crate::sequence::cache::CacheStats {
+        self.frames.stats()
+    }
+
     /// The events that arrived since the last call.
     pub fn events(&self) -> Vec<WorkerEvent> {
         self.events.try_iter().collect()
@@ -213,10 +224,12 @@ struct Worker<'a> {
     gpu_display: GpuDisplay,
     pool: RendererPool,
     probe: probe::ProbeTarget,
+    /// The frames of a sequence scene.
+    frames: frames::FrameFeed,
     repaint: &'a dyn Fn(),
 }
 
-fn build(job: &Job, cache: &mut BakeCache) -> Result<(RenderScene, f64), String> {
+fn build(job: &Job, cache: &mut BakeCache, frames: &frames::FrameFeed) -> Result<(RenderScene, f64), String> {
     let mut scene = job.scene.clone();
     if job.preview {
         let r = &mut scene.render;
@@ -224,6 +237,7 @@ fn build(job: &Job, cache: &mut BakeCache) -> Result<(RenderScene, f64), String>
         r.bake_light = if r.bake_light == 0 { 0 } else { r.bake_light.min(PREVIEW_BAKE_LIGHT) };
     }
     let start = Instant::now();
+    frames.prepare(job, cache)?;
     let built = RenderScene::build_cached(&scene, &job.assets, cache).map_err(|e| e.to_string())?;
     Ok((built, start.elapsed().as_secs_f64() * 1e3))
 }
@@ -324,9 +338,10 @@ impl Worker<'_> {
             }
             if let Some(job) = next_job {
                 let cache = if job.preview { &mut cache_preview } else { &mut cache_full };
+                let feed = &self.frames;
                 let built = match self.threads.clone() {
-                    Some(t) => t.install(|| build(&job, cache)),
-                    None => build(&job, cache),
+                    Some(t) => t.install(|| build(&job, cache, feed)),
+                    None => build(&job, cache, feed),
                 };
                 match built {
                     Ok((scene, build_ms)) => {

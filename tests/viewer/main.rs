@@ -21,6 +21,7 @@ mod viewer_gpu;
 mod viewer_lessons;
 mod viewer_preview;
 mod viewer_sampler;
+mod viewer_sequence;
 mod viewer_sliders;
 mod viewer_vdb;
 mod viewer_volpath;
