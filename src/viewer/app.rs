@@ -387,6 +387,7 @@ impl eframe::App for ViewerApp {
                 },
                 warnings: self.edit.scene.warnings(),
                 notice: self.notice.as_ref(),
+                frame_cache: self.timeline.shown().then(|| self.link.worker.frame_cache_stats()),
             };
             status_ui(ui, &status)
         });

@@ -21,6 +21,8 @@ pub struct Status<'a> {
     pub warnings: Vec<String>,
     /// The current notice.
     pub notice: Option<&'a Notice>,
+    /// What a sequence's frame cache holds, if the scene plays one.
+    pub frame_cache: Option<crate::sequence::cache::CacheStats>,
 }
 
 /// Draws the status bar.
@@ -75,6 +77,20 @@ pub fn status_ui(ui: &mut Ui, s: &Status) {
         }
         ui.separator();
         ui.label(format!("build {:.0} ms", snap.build_ms)).on_hover_text("Validating the scene and baking its grids");
+        if let Some(c) = &s.frame_cache {
+            ui.separator();
+            let load = c.mean_load_ms.map_or_else(String::new, |ms| format!(", {ms:.0} ms a load"));
+            ui.label(format!(
+                "cache {} frames, {:.1} of {:.0} MB{load}",
+                c.frames.len(),
+                c.bytes as f64 / 1e6,
+                c.budget_bytes as f64 / 1e6
+            ))
+            .on_hover_text(
+                "Frames of the sequence loaded ahead of the playhead, within animation.cache_mb; the load time \
+                 is the mean time to read and place one frame",
+            );
+        }
         if let Some(res) = grid_resolution(snap) {
             ui.separator();
             ui.label(format!("grid {} x {} x {}", res[0], res[1], res[2])).on_hover_text("Voxels of the density grid");

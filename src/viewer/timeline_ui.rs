@@ -57,6 +57,11 @@ impl TimelineState {
         self.found.as_ref().and_then(|(_, f)| f.as_ref().ok())
     }
 
+    /// True when the scene plays a sequence (its timeline was found).
+    pub fn shown(&self) -> bool {
+        self.found.as_ref().is_some_and(|(_, f)| f.is_ok())
+    }
+
     /// Frames per second reached by playback over the last second.
     pub fn rate_fps(&self) -> Option<f64> {
         let n = self.steps.len();
@@ -195,22 +200,7 @@ pub fn timeline_ui(ui: &mut Ui, state: &mut TimelineState, t: &Timeline, scene: 
     });
     cache_strip_ui(ui, t, cache, frame);
     ui.horizontal_wrapped(|ui| {
-        let mb = |b: u64| {
-            let mb = b as f64 / 1e6;
-            if mb < 10.0 { format!("{mb:.2}") } else { format!("{mb:.0}") }
-        };
-        ui.label(format!(
-            "{}: frames {} to {}; cache {} frames, {} of {} MB",
-            t.pattern,
-            t.first,
-            t.last,
-            cache.frames.len(),
-            mb(cache.bytes),
-            mb(cache.budget_bytes)
-        ));
-        if let Some(ms) = cache.mean_load_ms {
-            ui.label(format!("load {ms:.0} ms a frame"));
-        }
+        ui.label(format!("{}: frames {} to {}, {} in the cache", t.pattern, t.first, t.last, cache.frames.len()));
         if let Some(fps) = state.rate_fps() {
             ui.label(format!("playing at {fps:.1} fps"));
         }
