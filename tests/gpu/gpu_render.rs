@@ -65,7 +65,7 @@ fn check(name: &str, scene: RenderScene, w: u32, h: u32, frames: u32) {
 
 /// Fails, leaving actual, expected and difference images, unless `gpu` and `cpu`
 /// agree within the limits.
-fn assert_agree(name: &str, gpu: &RgbImage, cpu: &RgbImage) {
+pub(crate) fn assert_agree(name: &str, gpu: &RgbImage, cpu: &RgbImage) {
     let a = agreement(gpu, cpu);
     eprintln!("{name}: mean {:.2e}, p99 {:.2e}, max {:.2e}", a.mean_rel, a.p99_rel, a.max_rel);
     if a.mean_rel >= MEAN_LIMIT || a.p99_rel >= P99_LIMIT {

@@ -16,5 +16,6 @@ mod gpu_denoise;
 mod gpu_denoise_split;
 mod gpu_kernels;
 mod gpu_render;
+mod gpu_sequence;
 mod gpu_volpath;
 mod shaders;
