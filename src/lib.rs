@@ -47,6 +47,7 @@ pub mod rng;
 pub mod scene;
 pub mod scene_source;
 pub mod shape;
+pub mod smoke;
 pub mod stats;
 pub mod study;
 pub mod vdb;

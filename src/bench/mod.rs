@@ -1,6 +1,7 @@
 //! Measurements behind `volscope bench`: frame times of a scene on either
 //! backend, through the one renderer interface; what a volpath sample costs; and
-//! the volpath goals, which time how long an image takes to reach an error.
+//! the volpath goals, which time how long an image takes to reach an error; and
+//! the smoke solver's step time (`smoke`).
 //!
 //! How it works: [`measure`] renders one warm-up frame (on the GPU this compiles
 //! the pipeline), clears, then times `frames` frames one at a time with
@@ -33,6 +34,7 @@
 mod goals;
 pub mod ms_goals;
 mod paths;
+pub mod smoke;
 
 pub use crate::metrics::{image_mean, relative_noise, relative_rmse, two_run_relative_error};
 pub use goals::{

@@ -11,7 +11,7 @@
 //! This file holds the arguments, the dispatch, the ray marcher's table, the
 //! `--variant` table and the bake accuracy; the volpath rows and goals are in
 //! `bench_volpath`, `--time-to-error` in `bench_tte`, `--ms-goals` in `bench_ms`,
-//! `--vdb` in `bench_vdb`.
+//! `--vdb` in `bench_vdb`, `--smoke` in `volscope::bench::smoke`.
 
 use super::bench_volpath::{self, VolpathArgs};
 use super::{context_for, finite_f64, parse_backend, preset_scene, strings};
@@ -115,6 +115,13 @@ pub struct BenchArgs {
     /// Where --ms-goals caches its references (default target/ms-goals).
     #[arg(long, value_name = "DIR", requires = "ms_goals")]
     reference_dir: Option<PathBuf>,
+    /// Instead of frame times, the smoke solver's ms per step (median of 12 after
+    /// 24 warm-up steps) at 64^3 and 128^3, part by part, and its divergence.
+    #[arg(long, conflicts_with_all = ["presets", "goal", "variants", "volpath", "volpath_goals", "time_to_error", "vdb", "ms_goals"])]
+    smoke: bool,
+    /// Grid sizes (cells a side) for --smoke.
+    #[arg(long, value_name = "N", num_args = 1.., default_values_t = [64, 128], requires = "smoke")]
+    smoke_res: Vec<u32>,
 }
 
 fn positive_secs(s: &str) -> Result<f64, String> {
@@ -125,6 +132,12 @@ fn positive_secs(s: &str) -> Result<f64, String> {
 pub fn run(a: BenchArgs) -> Result<()> {
     if let Some(files) = &a.vdb {
         return super::bench_vdb::run(files);
+    }
+    if a.smoke {
+        println!("CPU: {} threads; 24 warm-up steps, 12 timed (median)\n", rayon::current_num_threads());
+        let rows = a.smoke_res.iter().map(|&r| vb::smoke::bench_smoke(r, 24, 12)).collect::<Result<Vec<_>, _>>()?;
+        print!("{}", vb::smoke::smoke_table(&rows));
+        return Ok(());
     }
     if let Some(v) = a.variants.iter().find(|v| v.trim() != "preset" && variant_overrides(v).is_empty()) {
         bail!("--variant {v:?} sets nothing; give KEY=VALUE overrides separated by ';', or `preset`");

@@ -152,5 +152,8 @@ pub(super) fn build_density(scene: &Scene, shape: Shape, assets: &AssetSource) -
             Ok(Density::Grid(Arc::new(grid)))
         }
         DensityDesc::Vdb(v) => Ok(Density::Sparse(super::vdb::load(v, assets)?.grid)),
+        DensityDesc::Smoke(_) => {
+            Err(SceneError::invalid("medium.density", "smoke", "smoke densities are not wired to the renderer yet"))
+        }
     }
 }

@@ -1,6 +1,7 @@
 //! `medium.density` in a scene file: a number (constant density) or a table whose
 //! `kind` is `"noise"` (procedural fBm of Perlin noise), `"grid"` (a `.vol` file)
-//! or `"vdb"` (a grid of an OpenVDB file).
+//! `"vdb"` (a grid of an OpenVDB file) or `"smoke"` (the smoke solver's density,
+//! [`super::SmokeDesc`]).
 //!
 //! How it works: like [`super::Rgb`], a hand-written visitor tells a number from a
 //! table; the table goes to an internally tagged enum whose variants reject unknown
@@ -9,6 +10,8 @@
 use serde::de::{self, MapAccess, Visitor};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use std::fmt;
+
+use super::SmokeDesc;
 
 /// What `medium.density` says.
 #[derive(Clone, Debug, PartialEq)]
@@ -21,6 +24,8 @@ pub enum DensityDesc {
     Grid(GridDesc),
     /// A float grid of an OpenVDB file, see [`VdbDesc`].
     Vdb(VdbDesc),
+    /// The density of the smoke solver filling the box volume, see [`SmokeDesc`].
+    Smoke(SmokeDesc),
 }
 
 impl Default for DensityDesc {
@@ -134,6 +139,7 @@ enum DensityTable {
     Noise(NoiseDesc),
     Grid(GridDesc),
     Vdb(VdbDesc),
+    Smoke(SmokeDesc),
 }
 
 impl Serialize for DensityDesc {
@@ -143,6 +149,7 @@ impl Serialize for DensityDesc {
             Self::Noise(n) => DensityTable::Noise(n.clone()).serialize(s),
             Self::Grid(g) => DensityTable::Grid(g.clone()).serialize(s),
             Self::Vdb(v) => DensityTable::Vdb(v.clone()).serialize(s),
+            Self::Smoke(m) => DensityTable::Smoke(m.clone()).serialize(s),
         }
     }
 }
@@ -153,7 +160,7 @@ impl<'de> Visitor<'de> for DensityVisitor {
     type Value = DensityDesc;
 
     fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-        f.write_str("a number or a table with kind = \"noise\", \"grid\" or \"vdb\"")
+        f.write_str("a number or a table with kind = \"noise\", \"grid\", \"vdb\" or \"smoke\"")
     }
 
     fn visit_f64<E: de::Error>(self, v: f64) -> Result<DensityDesc, E> {
@@ -174,6 +181,7 @@ impl<'de> Visitor<'de> for DensityVisitor {
             DensityTable::Noise(n) => DensityDesc::Noise(n),
             DensityTable::Grid(g) => DensityDesc::Grid(g),
             DensityTable::Vdb(v) => DensityDesc::Vdb(v),
+            DensityTable::Smoke(m) => DensityDesc::Smoke(m),
         })
     }
 }
@@ -209,8 +217,8 @@ mod tests {
     fn rejects_unknown_keys_and_kinds() {
         let e = toml::from_str::<W>("density = { kind = \"noise\", octave = 3 }").err().unwrap();
         assert!(e.to_string().contains("octave"), "{e}");
-        let e = toml::from_str::<W>("density = { kind = \"smoke\" }").err().unwrap();
-        assert!(e.to_string().contains("smoke"), "{e}");
+        let e = toml::from_str::<W>("density = { kind = \"fluid\" }").err().unwrap();
+        assert!(e.to_string().contains("fluid"), "{e}");
         let e = toml::from_str::<W>("density = { kind = \"grid\" }").err().unwrap();
         assert!(e.to_string().contains("path"), "{e}");
     }
@@ -231,6 +239,7 @@ mod tests {
                 }),
                 fit: true,
             }),
+            DensityDesc::Smoke(SmokeDesc::default()),
         ] {
             let s = toml::to_string(&W { density: d.clone() }).unwrap();
             let back: W = toml::from_str(&s).unwrap();

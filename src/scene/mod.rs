@@ -12,12 +12,16 @@ mod extinction;
 pub mod load;
 mod render_kinds;
 mod rgb;
+mod smoke_desc;
 
 pub use density_desc::{DensityDesc, GridDesc, NoiseDesc, TransformDesc, VdbDesc};
 pub use emission_desc::{BlackbodyDesc, EmissionDesc, GridScaleDesc};
 pub use extinction::{extinction_of, split_extinction};
 pub use render_kinds::{FreeFlight, IntegratorKind, March, Quadrature, Termination, Tonemap, TransmittanceEstimator};
 pub use rgb::Rgb;
+pub use smoke_desc::{
+    EmitterDesc, EmitterShape, SMOKE_BYTES_PER_CELL, SMOKE_MAX_CELLS, SMOKE_RES, SmokeAdvection, SmokeBoundary, SmokeDesc,
+};
 
 use serde::{Deserialize, Serialize};
 
@@ -320,7 +324,7 @@ impl Scene {
                 self.render.termination
             ));
         }
-        if matches!(self.medium.density, DensityDesc::Constant(_) | DensityDesc::Grid(_) | DensityDesc::Vdb(_))
+        if matches!(self.medium.density, DensityDesc::Constant(_) | DensityDesc::Grid(_) | DensityDesc::Vdb(_) | DensityDesc::Smoke(_))
             && self.render.bake_density != 0
         {
             out.push("render.bake_density only applies to a noise density; ignored".into());

@@ -182,6 +182,9 @@ fn rest_ui(ui: &mut Ui, m: &mut crate::scene::MediumDesc, l: &crate::scene::Medi
                  whatever units the file was made in",
             );
         }
+        DensityDesc::Smoke(_) => {
+            ui.label("Smoke density: not wired to the viewer yet");
+        }
     }
     let offer_blackbody = matches!(m.density, DensityDesc::Vdb(_))
         && vdb_grids.iter().any(|g| g.name == TEMPERATURE && g.kind != ValueKind::Other)
@@ -212,6 +215,7 @@ fn density_scale(d: &DensityDesc) -> f64 {
         DensityDesc::Noise(n) => n.scale,
         DensityDesc::Grid(g) => g.scale,
         DensityDesc::Vdb(v) => v.scale,
+        DensityDesc::Smoke(_) => 1.0,
     }
 }
 

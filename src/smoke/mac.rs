@@ -1,0 +1,117 @@
+//! The staggered (MAC) velocity: one [`Field`] per axis on the cell faces normal
+//! to it, in world units per second, with the box's walls.
+//!
+//! How it works: component a of cell c's face at its lower side along a is
+//! sample c of `c[a]` (there are res[a] + 1 faces along a). A face's flux
+//! difference over the cell gives the divergence exactly; velocity elsewhere is
+//! each component's trilinear sample at its own staggered positions.
+//!
+//! Walls: with [`Boundary::Closed`] the normal velocity on all six box faces is 0
+//! (nothing crosses them); with [`Boundary::OpenTop`] the top face (+y) is left
+//! free (the pressure beyond it is 0, smoke leaves through it), the other five are
+//! walls.
+
+use super::field::{Field, slabs_mut};
+use crate::scene::SmokeBoundary as Boundary;
+
+/// Velocity components on the cell faces (see the module doc).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Mac {
+    /// Component along x, y, z.
+    pub c: [Field; 3],
+    /// Cell edge per axis, world units.
+    pub h: [f32; 3],
+}
+
+impl Mac {
+    /// Zero velocity over `res` cells of edges `h`.
+    pub fn new(res: [usize; 3], h: [f32; 3]) -> Self {
+        Self { c: std::array::from_fn(|a| Field::faces(res, a)), h }
+    }
+
+    /// Cells per axis.
+    pub fn res(&self) -> [usize; 3] {
+        let n = self.c[1].n;
+        [n[0], n[1] - 1, n[2]]
+    }
+
+    /// Velocity (world units per second) at cell coordinates `p`.
+    #[inline]
+    pub fn sample(&self, p: [f32; 3]) -> [f32; 3] {
+        [self.c[0].sample(p), self.c[1].sample(p), self.c[2].sample(p)]
+    }
+
+    /// Velocity at the centre of cell (i, j, k): each component the mean of the
+    /// cell's two faces along it.
+    #[inline]
+    pub fn centre(&self, i: usize, j: usize, k: usize) -> [f32; 3] {
+        let [u, v, w] = &self.c;
+        [
+            0.5 * (u.at(i, j, k) + u.at(i + 1, j, k)),
+            0.5 * (v.at(i, j, k) + v.at(i, j + 1, k)),
+            0.5 * (w.at(i, j, k) + w.at(i, j, k + 1)),
+        ]
+    }
+
+    /// Divergence of cell (i, j, k), per second.
+    #[inline]
+    pub fn divergence(&self, i: usize, j: usize, k: usize) -> f32 {
+        let [u, v, w] = &self.c;
+        (u.at(i + 1, j, k) - u.at(i, j, k)) / self.h[0]
+            + (v.at(i, j + 1, k) - v.at(i, j, k)) / self.h[1]
+            + (w.at(i, j, k + 1) - w.at(i, j, k)) / self.h[2]
+    }
+
+    /// Largest |component| over all faces (world units per second).
+    pub fn max_abs(&self) -> f32 {
+        self.c.iter().map(Field::max_abs).fold(0.0, f32::max)
+    }
+
+    /// max |div u| * h_min / max |u|: the relative divergence the projection
+    /// drives down (0 for a field at rest).
+    pub fn relative_divergence(&self) -> f32 {
+        use rayon::prelude::*;
+        let [nx, ny, nz] = self.res();
+        // A max is independent of the order it is taken in: no slab partials needed.
+        let max_div = (0..nz)
+            .into_par_iter()
+            .map(|k| {
+                let mut m = 0f32;
+                for j in 0..ny {
+                    for i in 0..nx {
+                        m = m.max(self.divergence(i, j, k).abs());
+                    }
+                }
+                m
+            })
+            .reduce(|| 0.0, f32::max);
+        let u_max = self.max_abs();
+        if u_max == 0.0 { 0.0 } else { max_div * self.h_min() / u_max }
+    }
+
+    /// The smallest cell edge.
+    pub fn h_min(&self) -> f32 {
+        self.h[0].min(self.h[1]).min(self.h[2])
+    }
+
+    /// Sets the normal velocity on the walls to 0 (see the module doc).
+    pub fn enforce_walls(&mut self, boundary: Boundary) {
+        let res = self.res();
+        for a in 0..3 {
+            let f = &mut self.c[a];
+            let (n, sl) = (f.n, f.slab_len());
+            let open_top = a == 1 && boundary == Boundary::OpenTop;
+            slabs_mut(&mut f.data, sl, |k, s| {
+                for j in 0..n[1] {
+                    for i in 0..n[0] {
+                        let c = [i, j, k][a];
+                        let wall = c == 0 || (c == res[a] && !open_top);
+                        if wall {
+                            s[i + n[0] * j] = 0.0;
+                        }
+                    }
+                }
+            });
+        }
+    }
+}
