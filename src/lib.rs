@@ -48,6 +48,7 @@ pub mod scene;
 pub mod scene_source;
 pub mod sequence;
 pub mod shape;
+pub mod smoke;
 pub mod stats;
 pub mod study;
 pub mod vdb;
