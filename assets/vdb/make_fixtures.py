@@ -75,6 +75,20 @@ vector.vdb          error fixture: a Vec3SGrid "velocity" (one active voxel
                     "error_fixtures" in manifest.json, not under "files": this
                     script's byte parser handles only float trees and the
                     scale-translate maps, so they get no "file_layout".)
+velocity.vdb        two Vec3SGrids (background (0,0,0)) with the same values:
+                    "vel_centred" (Tree_vec3s_5_4_3, class unknown, vector
+                    type contravariant relative, as volscope writes a
+                    velocity) and "vel_staggered_half" (saved as half,
+                    Tree_vec3s_5_4_3_HalfFloat, class staggered, vector type
+                    left unset, i.e. invariant).  Every voxel
+                    of the block VEC_ORIGIN + (a, b, c), (a, b, c) < VEC_DIMS,
+                    is active with vec_value(a, b, c) (halves are exact for
+                    these values), the one at (a, b, c) = VEC_ZERO_AT active
+                    with (0, 0, 0); voxel VEC_INACTIVE_AT is inactive holding
+                    VEC_INACTIVE_VALUE.  The block straddles leaf boundaries
+                    in x and z but stays in one upper internal node (each
+                    upper node costs 8 KB of masks: the file stays ~20 KB).  Listed under "vector_fixtures" in
+                    manifest.json (the byte parser handles float trees only).
 manifest.json       for every file and grid, what OpenVDB reports after reading
                     the file back (counts, bounds, transform, min/max, tiles per
                     depth, probe values) and what this script's own parser found
@@ -1088,6 +1102,7 @@ def main():
 
     # 9. error fixtures (not parsed by this script's byte parser)
     error_files = write_error_fixtures()
+    vector_files = write_vector_fixtures()
 
     # ---- read everything back through OpenVDB and check it
     back = {name: read_back(name) for name in files}
@@ -1176,6 +1191,12 @@ def main():
         entry = {"bytes": len(data), "sha256": hashlib.sha256(data).hexdigest()}
         entry.update(error_files[name])
         manifest["error_fixtures"][name] = entry
+    manifest["vector_fixtures"] = {}
+    for name in sorted(vector_files):
+        data = open(path_of(name), "rb").read()
+        entry = {"bytes": len(data), "sha256": hashlib.sha256(data).hexdigest()}
+        entry.update(vector_files[name])
+        manifest["vector_fixtures"][name] = entry
     with open(path_of("manifest.json"), "w") as fp:
         fp.write(compact_json(jsonable(manifest)))
     write_readme(manifest)
@@ -1201,6 +1222,80 @@ def write_raw_vdb(name, grids):
     data = bytearray(open(path, "rb").read())
     data[21:57] = fixed_uuid(name).encode("ascii")
     open(path, "wb").write(data)
+
+
+VEC_ORIGIN = (6, 2, 6)
+VEC_DIMS = (5, 4, 3)
+VEC_ZERO_AT = (1, 1, 1)
+VEC_INACTIVE_AT = (11, 2, 6)
+VEC_INACTIVE_VALUE = (9.0, -9.0, 4.5)
+VEC_XF = (0.1, (0.05, -1.0, 0.25))
+
+
+def vec_value(a, b, c):
+    if (a, b, c) == VEC_ZERO_AT:
+        return (0.0, 0.0, 0.0)
+    return (0.5 + a - 0.25 * b, -1.0 + 0.125 * c * c, 0.75 * a * b - c)
+
+
+def write_vector_fixtures():
+    """velocity.vdb: cell-centred and staggered vec3 grids, float and half."""
+    grids = []
+    for name, cls, vt, half in (("vel_centred", vdb.GridClass.UNKNOWN, vdb.VectorType.CONTRAVARIANT_RELATIVE, False),
+                                ("vel_staggered_half", vdb.GridClass.STAGGERED, None, True)):
+        g = vdb.Vec3SGrid()
+        g.name = name
+        g.gridClass = cls
+        if vt is not None:
+            g.vectorType = vt
+        g.saveFloatAsHalf = half
+        g.transform = uniform_transform(VEC_XF[0], VEC_XF[1])
+        acc = g.getAccessor()
+        for a in range(VEC_DIMS[0]):
+            for b in range(VEC_DIMS[1]):
+                for c in range(VEC_DIMS[2]):
+                    ijk = (VEC_ORIGIN[0] + a, VEC_ORIGIN[1] + b, VEC_ORIGIN[2] + c)
+                    acc.setValueOn(ijk, vec_value(a, b, c))
+        acc.setValueOff(VEC_INACTIVE_AT, VEC_INACTIVE_VALUE)
+        grids.append(g)
+    write_raw_vdb("velocity.vdb", grids)
+    back, _ = read_back("velocity.vdb")
+    entries = []
+    n = VEC_DIMS[0] * VEC_DIMS[1] * VEC_DIMS[2]
+    probes = [(VEC_ORIGIN[0] + a, VEC_ORIGIN[1] + b, VEC_ORIGIN[2] + c)
+              for a, b, c in ((0, 0, 0), (4, 3, 2), (3, 0, 1), (1, 1, 1), (2, 3, 0))]
+    probes += [VEC_INACTIVE_AT, (0, 0, 0), (100, -50, 7), (8, 2, 6)]
+    for g in grids:
+        r = back[g.name]
+        check(r.valueTypeName == "vec3s", g.name + ": type")
+        check(r.activeVoxelCount() == n, g.name + ": active count")
+        acc = r.getAccessor()
+        for a in range(VEC_DIMS[0]):
+            for b in range(VEC_DIMS[1]):
+                for c in range(VEC_DIMS[2]):
+                    ijk = (VEC_ORIGIN[0] + a, VEC_ORIGIN[1] + b, VEC_ORIGIN[2] + c)
+                    check(tuple(acc.probeValue(ijk)[0]) == vec_value(a, b, c), g.name + ": value at %s" % (ijk,))
+        check(tuple(acc.probeValue(VEC_INACTIVE_AT)[0]) == VEC_INACTIVE_VALUE, g.name + ": inactive value")
+        lo, hi = r.evalActiveVoxelBoundingBox()
+        entries.append({
+            "name": r.name,
+            "type": "Tree_vec3s_5_4_3" + (HALF_SUFFIX if r.saveFloatAsHalf else ""),
+            "valueTypeName": r.valueTypeName,
+            "gridClass": r.gridClass,
+            "vectorType": r.vectorType,
+            "saveFloatAsHalf": r.saveFloatAsHalf,
+            "background": list(r.background),
+            "activeVoxelCount": r.activeVoxelCount(),
+            "evalActiveVoxelBoundingBox": [list(lo), list(hi)],
+            "leafCount": r.leafCount(),
+            "metadata": {k: v for k, v in sorted(r.metadata.items())},
+            "transform": {"typeName": r.transform.typeName,
+                          "indexToWorld_000": list(r.transform.indexToWorld((0, 0, 0))),
+                          "indexToWorld_111": list(r.transform.indexToWorld((1, 1, 1)))},
+            "probes": [{"ijk": list(p), "value": list(acc.probeValue(p)[0]), "active": acc.probeValue(p)[1]}
+                       for p in probes],
+        })
+    return {"velocity.vdb": {"grids": entries}}
 
 
 def write_error_fixtures():
@@ -1286,7 +1381,12 @@ def write_readme(manifest):
     erows = ["| `%s` | %s | %s | %d |" % (name, ", ".join("`%s` %s" % (g["name"], g["type"]) for g in e["grids"]),
                                          e["expected_error"], e["bytes"])
              for name, e in manifest.get("error_fixtures", {}).items()]
-    text = README_TEMPLATE.replace("@TABLE@", "\n".join(rows)).replace("@ERROR_TABLE@", "\n".join(erows))
+    vrows = ["| `%s` | `%s` %s | %s | %s | %d | %s | %d |" % (
+        name, g["name"], g["type"], g["gridClass"], g["vectorType"], g["activeVoxelCount"],
+        fmt_box(g["evalActiveVoxelBoundingBox"]), e["bytes"])
+        for name, e in manifest.get("vector_fixtures", {}).items() for g in e["grids"]]
+    text = (README_TEMPLATE.replace("@TABLE@", "\n".join(rows)).replace("@ERROR_TABLE@", "\n".join(erows))
+            .replace("@VECTOR_TABLE@", "\n".join(vrows)))
     with open(path_of("README.md"), "w") as fp:
         fp.write(text)
 
@@ -1332,6 +1432,18 @@ with a clean error; `tests/render/vdb.rs` checks the error variants and messages
 |---|---|---|---|
 @ERROR_TABLE@
 
+Vector fixtures (listed under `vector_fixtures` in `manifest.json`: vec3
+grids, read by `VdbFile::read_vec3_grid`; `tests/render/vdb_vec3.rs` checks
+them):
+
+| file | grid | class | vector type | active voxels | index box | file bytes |
+|---|---|---|---|---|---|---|
+@VECTOR_TABLE@
+
+- `velocity.vdb`: a 5 x 4 x 3 block from (6, 2, 6), value
+  (0.5 + a - b/4, -1 + c^2/8, 3ab/4 - c) at offset (a, b, c), except (0, 0, 0)
+  (active) at offset (1, 1, 1); voxel (11, 2, 6) inactive holding
+  (9, -9, 4.5); `UniformScaleTranslateMap` 0.1, translation (0.05, -1, 0.25).
 - `rotated.vdb`: `AffineMap` (16 doubles, row-vector convention, translation in
   the last row) for a 30 degree rotation about z, voxel size 0.1, translation
   (0.25, -0.5, 0.1); grid "density" is a 2^3 block of 1.0 at (0,0,0)..(1,1,1).

@@ -1,4 +1,5 @@
-//! `volscope info FILE.vdb` (what an OpenVDB file holds) and `volscope convert
+//! `volscope info FILE.vdb` (what an OpenVDB file holds: scalar grids read
+//! whole, vector grids with their class and vector type) and `volscope convert
 //! FILE.vdb --out FILE.vol` (a grid resampled into a Mitsuba `.vol` for other
 //! renderers).
 
@@ -55,7 +56,10 @@ pub fn info(a: InfoArgs) -> Result<()> {
             println!("  instance of {p:?}");
         }
         if g.kind == ValueKind::Other {
-            println!("  not a scalar float grid: not read");
+            match g.vec3_kind() {
+                Some(_) => print_vec3(&f, &g.name),
+                None => println!("  not a scalar float grid: not read"),
+            }
             continue;
         }
         let grid = match f.read_grid(&g.name) {
@@ -87,6 +91,39 @@ pub fn info(a: InfoArgs) -> Result<()> {
         println!("  transform: {} (world = index * {} + {})", t.map_type, t.scale, t.translation);
     }
     Ok(())
+}
+
+/// The `info` lines of a vector grid: class, vector type, counts, bounds, map.
+fn print_vec3(f: &VdbFile, name: &str) {
+    let g = match f.read_vec3_grid(name) {
+        Ok(g) => g,
+        Err(e) => {
+            println!("  not a scalar float grid; a vector grid that cannot be read: {e}");
+            return;
+        }
+    };
+    let staggered = if g.staggered { ", staggered" } else { ", cell-centred" };
+    println!(
+        "  not a scalar float grid: a vector grid of {} components ({}), class {:?}, vector type {:?}{staggered}",
+        g.kind.name(),
+        g.compression.describe(),
+        g.class.name(),
+        g.vector_type.name()
+    );
+    let t = &g.tree;
+    println!(
+        "  active voxels: {} ({} leaves, {} tiles), background {:?}",
+        t.active_voxel_count(),
+        t.leaves.len(),
+        t.tiles.len(),
+        t.background
+    );
+    match t.active_index_bounds() {
+        Some((lo, hi)) => println!("  index bounds: {lo} .. {hi} (inclusive)"),
+        None => println!("  no active voxels"),
+    }
+    let m = g.transform;
+    println!("  transform: {} (world = index * {} + {})", m.map_type, m.scale, m.translation);
 }
 
 pub fn convert(a: ConvertArgs) -> Result<()> {

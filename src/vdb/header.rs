@@ -9,7 +9,8 @@
 //! and its voxel buffers start. Every position is checked against the file,
 //! and each descriptor must end past its start, so a corrupt table is an error
 //! rather than a loop. Metadata tables (here and before each grid) are skipped
-//! ([`skip_metadata`]): volscope reads none of them.
+//! ([`skip_metadata`]), except a grid's string entries (its class and vector
+//! type), which [`string_metadata`] keeps.
 
 use super::bytes::Bytes;
 use super::{GridInfo, ValueKind, VdbError};
@@ -117,4 +118,21 @@ pub(super) fn skip_metadata(r: &mut Bytes) -> Result<(), VdbError> {
         r.take(size, "metadata value")?;
     }
     Ok(())
+}
+
+/// Reads a metadata table, keeping the string-valued entries (name, value) and
+/// skipping the others.
+pub(super) fn string_metadata(r: &mut Bytes) -> Result<Vec<(String, String)>, VdbError> {
+    let n = r.u32("metadata count")?;
+    let mut out = Vec::new();
+    for _ in 0..n {
+        let name = r.string("metadata name")?;
+        let type_name = r.string("metadata type")?;
+        let size = r.u32("metadata size")? as usize;
+        let value = r.take(size, "metadata value")?;
+        if type_name == "string" {
+            out.push((name, String::from_utf8_lossy(value).into_owned()));
+        }
+    }
+    Ok(out)
 }

@@ -1,5 +1,6 @@
 //! Reading OpenVDB files: scalar float grids (32-bit, saved as half, or 64-bit)
-//! with their index-to-world transforms, for densities and temperatures.
+//! with their index-to-world transforms, for densities and temperatures, and
+//! vec3 grids ([`vec3`]: velocities); writing them ([`write`]).
 //!
 //! How it works: the whole file is read into memory and parsed with a
 //! bounds-checked cursor ([`bytes`]): the header (magic, format version, UUID,
@@ -28,23 +29,31 @@
 //! parser under `catch_unwind`, so a bug here becomes an error, not a crash.
 //!
 //! Supported: file format versions 222 to 224 (OpenVDB 3.0 and later), trees
-//! `Tree_float_5_4_3` (optionally `_HalfFloat`) and `Tree_double_5_4_3`,
+//! `Tree_float_5_4_3` (optionally `_HalfFloat`) and `Tree_double_5_4_3`
+//! (and, through [`VdbFile::read_vec3_grid`], `Tree_vec3s_5_4_3`, optionally
+//! `_HalfFloat`, and `Tree_vec3d_5_4_3`: the same tree reader over `[f32; 3]`),
 //! compression none, zlib, Blosc (blosclz, lz4, lz4hc, zlib inside), with or
 //! without active-mask compression, instanced grids, and the maps of
 //! [`transform`]. Everything else is an error naming what was found.
 
 mod blosc;
 mod bytes;
+pub mod classes;
 mod header;
 pub mod transform;
 pub mod tree;
+mod values;
+mod vec3;
+pub mod write;
 
+pub use classes::{GridClass, VectorType};
 pub use header::{MAX_FORMAT_VERSION, MIN_FORMAT_VERSION};
 pub use transform::IndexToWorld;
-pub use tree::{Leaf, Tile, Tree};
+pub use tree::{Leaf, Tile, Tree, VoxelValue};
+pub use vec3::VdbVec3Grid;
 
 use bytes::Bytes;
-use header::{parse_header, skip_metadata};
+use header::{parse_header, skip_metadata, string_metadata};
 use std::path::{Path, PathBuf};
 
 /// Why an OpenVDB file could not be read; the messages name the offending values.
@@ -98,6 +107,14 @@ pub enum VdbError {
     /// A grid whose values are not scalar floats.
     #[error("grid {name:?} is a {type_name}, not a scalar float grid (float, half or double)")]
     NotFloat {
+        /// The grid.
+        name: String,
+        /// Its tree type.
+        type_name: String,
+    },
+    /// A grid that is not a vector grid, asked for as one.
+    #[error("grid {name:?} is a {type_name}, not a vector grid (vec3s, half or vec3d)")]
+    NotVec3 {
         /// The grid.
         name: String,
         /// Its tree type.
@@ -357,17 +374,43 @@ fn contained<T>(f: impl FnOnce() -> Result<T, VdbError>) -> Result<T, VdbError> 
 }
 
 fn read_grid(data: &[u8], info: &GridInfo, tree_of: Option<&GridInfo>) -> Result<VdbGrid, VdbError> {
+    let p = read_parts::<f32>(data, info, tree_of, |g| g.kind)?;
+    Ok(VdbGrid {
+        name: info.name.clone(),
+        kind: info.kind,
+        compression: p.compression,
+        transform: p.transform,
+        tree: p.tree,
+    })
+}
+
+/// What [`read_parts`] reads of a grid.
+struct GridParts<T> {
+    compression: Compression,
+    /// The grid's string-valued metadata (name, value).
+    meta: Vec<(String, String)>,
+    transform: IndexToWorld,
+    tree: Tree<T>,
+}
+
+/// Reads a grid's compression, metadata, transform and tree (the tree of
+/// `tree_of` for an instance); `scalar` gives how a grid's scalars are stored.
+fn read_parts<T: tree::VoxelValue>(
+    data: &[u8],
+    info: &GridInfo,
+    tree_of: Option<&GridInfo>,
+    scalar: impl Fn(&GridInfo) -> ValueKind,
+) -> Result<GridParts<T>, VdbError> {
     let mut r = Bytes::new(data);
     r.seek(info.grid_pos, "grid")?;
     let at = r.pos();
     let compression = Compression::from_bits(r.u32("grid compression")?, at)?;
-    skip_metadata(&mut r)?;
+    let meta = string_metadata(&mut r)?;
     let transform = transform::read_map(&mut r)?;
     let (compression, tree) = match tree_of {
         None => {
-            let enc = tree::Encoding { compression, kind: info.kind };
-            let tree = tree::read_tree(&mut r, enc, info.block_pos)?;
-            (compression, tree)
+            let enc = values::Encoding { compression, kind: scalar(info) };
+            (compression, tree::read_tree(&mut r, enc, info.block_pos)?)
         }
         Some(parent) => {
             let mut p = Bytes::new(data);
@@ -376,11 +419,11 @@ fn read_grid(data: &[u8], info: &GridInfo, tree_of: Option<&GridInfo>) -> Result
             let c = Compression::from_bits(p.u32("grid compression")?, at)?;
             skip_metadata(&mut p)?;
             transform::read_map(&mut p)?;
-            let enc = tree::Encoding { compression: c, kind: parent.kind };
+            let enc = values::Encoding { compression: c, kind: scalar(parent) };
             (c, tree::read_tree(&mut p, enc, parent.block_pos)?)
         }
     };
-    Ok(VdbGrid { name: info.name.clone(), kind: info.kind, compression, transform, tree })
+    Ok(GridParts { compression, meta, transform, tree })
 }
 
 #[cfg(test)]

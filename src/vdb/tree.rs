@@ -1,5 +1,6 @@
-//! A float grid's tree as stored in an OpenVDB file (the standard 5-4-3
-//! configuration), read into a flat list of leaves and tiles.
+//! A grid's tree as stored in an OpenVDB file (the standard 5-4-3
+//! configuration), read into a flat list of leaves and tiles; the values are
+//! scalars (`f32`) or vectors (`[f32; 3]`), see [`VoxelValue`].
 //!
 //! How it works: the tree is stored in two passes. The topology comes first: the
 //! root's background value and its tiles, then, for every root child (an
@@ -9,22 +10,59 @@
 //! come the leaf buffers, in the same order. Inside a node, slot `n` has local
 //! coordinates x = n >> 2L, y = (n >> L) & (2^L - 1), z = n & (2^L - 1) (x slowest).
 //!
-//! Every value buffer goes through [`read_values`]: a per-buffer metadata byte
-//! says which inactive values were left out (mask compression) and how to
-//! restore them (the background, its negative, or one or two stored values with
-//! a selection mask), then the stored values are raw, zlib or Blosc compressed
-//! (the grid's compression flags), as 32-bit floats, 64-bit floats, or 16-bit
-//! halves for a grid saved as half. The root's background and tiles and the
-//! stored inactive values are always at full precision.
+//! Every value buffer goes through [`super::values::read_values`] (mask
+//! compression, then raw, zlib or Blosc data, at full or half precision). The
+//! root's background and tiles are always at full precision.
 //!
 //! What is kept: every leaf (its 512 values, active or not, as a lookup in
 //! OpenVDB returns them) and every tile, active or not, whose value is not the
 //! background or is active (inactive background tiles are the background
 //! anyway).
 
+use super::VdbError;
 use super::bytes::{Bytes, bit, count_ones};
-use super::{Compression, ValueKind, VdbError};
+use super::values::{Encoding, read_values};
 use glam::IVec3;
+
+/// A voxel value type of a tree: a scalar or a 3-vector of 32-bit floats,
+/// stored as `COMPONENTS` consecutive scalars.
+pub trait VoxelValue: Copy + PartialEq + std::fmt::Debug + Send + Sync + 'static {
+    /// Scalars per value (1 or 3).
+    const COMPONENTS: usize;
+    /// The value made of `COMPONENTS` scalars (missing ones read as 0).
+    fn from_components(c: &[f32]) -> Self;
+    /// The components, in order.
+    fn components(&self) -> [f32; 3];
+    /// The value with every component negated (OpenVDB's `-background`).
+    fn negated(self) -> Self;
+}
+
+impl VoxelValue for f32 {
+    const COMPONENTS: usize = 1;
+    fn from_components(c: &[f32]) -> Self {
+        c.first().copied().unwrap_or(0.0)
+    }
+    fn components(&self) -> [f32; 3] {
+        [*self, 0.0, 0.0]
+    }
+    fn negated(self) -> Self {
+        -self
+    }
+}
+
+impl VoxelValue for [f32; 3] {
+    const COMPONENTS: usize = 3;
+    fn from_components(c: &[f32]) -> Self {
+        let at = |i: usize| c.get(i).copied().unwrap_or(0.0);
+        [at(0), at(1), at(2)]
+    }
+    fn components(&self) -> [f32; 3] {
+        *self
+    }
+    fn negated(self) -> Self {
+        self.map(|v| -v)
+    }
+}
 
 /// log2 of a leaf's edge in voxels.
 pub const LEAF_LOG2: u32 = 3;
@@ -37,11 +75,11 @@ pub const UPPER_TOTAL_LOG2: u32 = 12;
 
 /// A leaf of 8^3 voxels.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Leaf {
+pub struct Leaf<T = f32> {
     /// Index coordinates of the leaf's first voxel (multiples of 8).
     pub origin: IVec3,
     /// Values in OpenVDB's order: offset (x << 6) | (y << 3) | z, local coordinates.
-    pub values: Vec<f32>,
+    pub values: Vec<T>,
     /// Number of active voxels.
     pub active: u32,
     /// The value mask: bit n (OpenVDB's order) set for an active voxel.
@@ -50,30 +88,30 @@ pub struct Leaf {
 
 /// A region of constant value: a tile of an internal node or of the root.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Tile {
+pub struct Tile<T = f32> {
     /// Index coordinates of the tile's first voxel.
     pub origin: IVec3,
     /// log2 of the tile's edge in voxels: 3 (lower-node tile), 7 (upper-node
     /// tile) or 12 (root tile).
     pub log2: u32,
     /// The value everywhere in the tile.
-    pub value: f32,
+    pub value: T,
     /// Whether the tile is active.
     pub active: bool,
 }
 
 /// A grid's tree: background, leaves and tiles.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Tree {
+pub struct Tree<T = f32> {
     /// The value everywhere outside leaves and tiles.
-    pub background: f32,
+    pub background: T,
     /// The leaves, in file order.
-    pub leaves: Vec<Leaf>,
+    pub leaves: Vec<Leaf<T>>,
     /// Tiles that are active or not the background.
-    pub tiles: Vec<Tile>,
+    pub tiles: Vec<Tile<T>>,
 }
 
-impl Tree {
+impl<T> Tree<T> {
     /// Active voxels: those of leaves plus the volume of active tiles.
     pub fn active_voxel_count(&self) -> u64 {
         let leaves: u64 = self.leaves.iter().map(|l| l.active as u64).sum();
@@ -101,7 +139,9 @@ impl Tree {
         }
         b
     }
+}
 
+impl Tree<f32> {
     /// The smallest and largest value stored in leaves and tiles (the background
     /// included when the tree has any region left to it, which it always has).
     pub fn value_range(&self) -> (f32, f32) {
@@ -115,48 +155,22 @@ impl Tree {
     }
 }
 
-/// How a grid's values are stored, for [`read_values`].
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct Encoding {
-    pub compression: Compression,
-    pub kind: ValueKind,
-}
-
-impl Encoding {
-    /// Bytes of a full-precision value (background, tiles of the root,
-    /// stored inactive values).
-    fn full_size(&self) -> usize {
-        match self.kind {
-            ValueKind::Double | ValueKind::DoubleAsHalf => 8,
-            _ => 4,
-        }
-    }
-
-    /// Reads one full-precision value.
-    fn full_value(&self, r: &mut Bytes, what: &'static str) -> Result<f32, VdbError> {
-        Ok(match self.kind {
-            ValueKind::Double | ValueKind::DoubleAsHalf => r.f64(what)? as f32,
-            _ => f32::from_le_bytes(r.array(what)?),
-        })
-    }
-}
-
 /// Reads the tree whose topology starts at the cursor and whose buffers start at
 /// `block_pos` (right after the topology in every file OpenVDB writes).
-pub(crate) fn read_tree(r: &mut Bytes, enc: Encoding, block_pos: u64) -> Result<Tree, VdbError> {
+pub(crate) fn read_tree<T: VoxelValue>(r: &mut Bytes, enc: Encoding, block_pos: u64) -> Result<Tree<T>, VdbError> {
     let buffers = r.u32("tree buffer count")?;
     if buffers != 1 {
         return Err(VdbError::Unsupported(format!(
             "a tree with {buffers} buffers per node (only 1 is written by OpenVDB)"
         )));
     }
-    let background = enc.full_value(r, "background value")?;
+    let background: T = enc.full_value(r, "background value")?;
     let n_tiles = r.u32("root tile count")?;
     let n_children = r.u32("root child count")?;
     let mut tree = Tree { background, leaves: Vec::new(), tiles: Vec::new() };
     // Each tile takes 12 + value + 1 bytes: refuse counts the file cannot hold
     // before looping over them.
-    let tile_bytes = 13 + enc.full_size();
+    let tile_bytes = 13 + enc.full_size() * T::COMPONENTS;
     if (n_tiles as usize).saturating_mul(tile_bytes) > r.remaining() {
         return Err(VdbError::Truncated {
             offset: r.pos() as u64,
@@ -212,13 +226,13 @@ pub(crate) fn slot(n: usize, log2: u32) -> IVec3 {
 
 /// Reads an internal node's topology (`log2` = 5: upper node, 4: lower node),
 /// adding its tiles and its children's leaves (without values yet) to `tree`.
-fn read_internal(
+fn read_internal<T: VoxelValue>(
     r: &mut Bytes,
     enc: Encoding,
-    background: f32,
+    background: T,
     log2: u32,
     origin: IVec3,
-    tree: &mut Tree,
+    tree: &mut Tree<T>,
 ) -> Result<(), VdbError> {
     let slots = 1usize << (3 * log2);
     let child_log2 = if log2 == 5 { LOWER_TOTAL_LOG2 } else { LEAF_LOG2 };
@@ -245,157 +259,4 @@ fn read_internal(
         }
     }
     Ok(())
-}
-
-/// Per-buffer metadata of mask compression: which inactive values were left out.
-mod meta {
-    pub const NO_MASK_OR_INACTIVE_VALS: u8 = 0;
-    pub const NO_MASK_AND_MINUS_BG: u8 = 1;
-    pub const NO_MASK_AND_ONE_INACTIVE_VAL: u8 = 2;
-    pub const MASK_AND_NO_INACTIVE_VALS: u8 = 3;
-    pub const MASK_AND_ONE_INACTIVE_VAL: u8 = 4;
-    pub const MASK_AND_TWO_INACTIVE_VALS: u8 = 5;
-    pub const NO_MASK_AND_ALL_VALS: u8 = 6;
-}
-
-/// Reads one value buffer of `count` values whose active ones are `value_mask`'s
-/// set bits (see the module doc).
-pub(crate) fn read_values(
-    r: &mut Bytes,
-    enc: Encoding,
-    background: f32,
-    count: usize,
-    value_mask: &[u64],
-) -> Result<Vec<f32>, VdbError> {
-    use meta::*;
-    let at = r.pos();
-    let metadata = r.u8("value buffer metadata")?;
-    if metadata > NO_MASK_AND_ALL_VALS {
-        return Err(VdbError::Corrupt {
-            offset: at as u64,
-            reason: format!("value buffer metadata {metadata}, expected 0 to 6"),
-        });
-    }
-    // OpenVDB starts the first inactive value at -background for every code but
-    // 0 (NO_MASK_AND_MINUS_BG says exactly that; the others overwrite it or
-    // have no inactive values to restore).
-    let mut inactive0 = match metadata {
-        NO_MASK_OR_INACTIVE_VALS => background,
-        NO_MASK_AND_MINUS_BG => -background,
-        _ => -background,
-    };
-    let mut inactive1 = background;
-    if matches!(metadata, NO_MASK_AND_ONE_INACTIVE_VAL | MASK_AND_ONE_INACTIVE_VAL | MASK_AND_TWO_INACTIVE_VALS) {
-        inactive0 = enc.full_value(r, "inactive value")?;
-        if metadata == MASK_AND_TWO_INACTIVE_VALS {
-            inactive1 = enc.full_value(r, "second inactive value")?;
-        }
-    }
-    let selection =
-        if matches!(metadata, MASK_AND_NO_INACTIVE_VALS | MASK_AND_ONE_INACTIVE_VAL | MASK_AND_TWO_INACTIVE_VALS) {
-            Some(r.mask(count, "inactive value selection mask")?)
-        } else {
-            None
-        };
-    let stored =
-        if enc.compression.active_mask && metadata != NO_MASK_AND_ALL_VALS { count_ones(value_mask) } else { count };
-    let data = read_data(r, enc, stored)?;
-    if stored == count {
-        return Ok(data);
-    }
-    let mut out = Vec::with_capacity(count);
-    let mut next = data.into_iter();
-    for i in 0..count {
-        out.push(if bit(value_mask, i) {
-            // `stored` is the number of set bits, so the iterator cannot run dry.
-            next.next().unwrap_or(background)
-        } else if selection.as_deref().is_some_and(|s| bit(s, i)) {
-            inactive1
-        } else {
-            inactive0
-        });
-    }
-    Ok(out)
-}
-
-/// The Blosc header's 16 bytes are followed by the data; OpenVDB pads buffers
-/// shorter than its minimum with this many bytes before compressing, so a
-/// decompressed buffer may be this much longer than asked for.
-const BLOSC_PAD_BYTES: usize = 128;
-
-/// Reads `n` stored values (raw, zlib or Blosc) as f32.
-fn read_data(r: &mut Bytes, enc: Encoding, n: usize) -> Result<Vec<f32>, VdbError> {
-    let half = matches!(enc.kind, ValueKind::Half | ValueKind::DoubleAsHalf);
-    let size = match enc.kind {
-        ValueKind::Half | ValueKind::DoubleAsHalf => 2,
-        ValueKind::Double => 8,
-        _ => 4,
-    };
-    // OpenVDB's half reader writes and reads nothing at all for an empty
-    // buffer (no size prefix); the float and double paths still have one.
-    if n == 0 && half {
-        return Ok(Vec::new());
-    }
-    let want = n * size;
-    let bytes: std::borrow::Cow<[u8]> = if enc.compression.blosc || enc.compression.zip {
-        let at = r.pos();
-        let len = r.i64("compressed buffer size")?;
-        if len <= 0 {
-            let raw = len.unsigned_abs();
-            if raw != want as u64 {
-                return Err(VdbError::Corrupt {
-                    offset: at as u64,
-                    reason: format!("uncompressed chunk of {raw} bytes, expected {want}"),
-                });
-            }
-            r.take(want, "uncompressed values")?.into()
-        } else {
-            let src = r.take(usize::try_from(len).unwrap_or(usize::MAX), "compressed values")?;
-            if enc.compression.blosc { blosc(src, want, at)?.into() } else { zlib(src, want, at)?.into() }
-        }
-    } else {
-        r.take(want, "values")?.into()
-    };
-    Ok(match enc.kind {
-        ValueKind::Half | ValueKind::DoubleAsHalf => {
-            bytes.chunks_exact(2).map(|c| half::f16::from_le_bytes([c[0], c[1]]).to_f32()).collect()
-        }
-        ValueKind::Double => bytes
-            .chunks_exact(8)
-            .map(|c| f64::from_le_bytes([c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]]) as f32)
-            .collect(),
-        _ => bytes.chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect(),
-    })
-}
-
-/// Decompresses a Blosc buffer that must hold `want` bytes (or `want` plus
-/// OpenVDB's padding).
-fn blosc(src: &[u8], want: usize, at: usize) -> Result<Vec<u8>, VdbError> {
-    let corrupt = |reason: String| VdbError::Corrupt { offset: at as u64, reason };
-    let header_nbytes = src.get(4..8).map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize);
-    let Some(nbytes) = header_nbytes else {
-        return Err(corrupt(format!("Blosc buffer of {} bytes, shorter than its header", src.len())));
-    };
-    if nbytes != want && nbytes != want + BLOSC_PAD_BYTES {
-        return Err(corrupt(format!("Blosc buffer holds {nbytes} bytes, expected {want}")));
-    }
-    let mut out = super::blosc::decompress(src, nbytes).map_err(|e| corrupt(format!("Blosc: {e}")))?;
-    out.truncate(want);
-    Ok(out)
-}
-
-/// Inflates a zlib stream that must hold exactly `want` bytes.
-fn zlib(src: &[u8], want: usize, at: usize) -> Result<Vec<u8>, VdbError> {
-    use std::io::Read;
-    let mut out = Vec::with_capacity(want);
-    // One byte more than expected tells a stream that is too long.
-    let read = flate2::read::ZlibDecoder::new(src).take(want as u64 + 1).read_to_end(&mut out);
-    match read {
-        Ok(n) if n == want => Ok(out),
-        Ok(n) => Err(VdbError::Corrupt {
-            offset: at as u64,
-            reason: format!("zlib stream holds {n} bytes, expected {want}"),
-        }),
-        Err(e) => Err(VdbError::Corrupt { offset: at as u64, reason: format!("zlib: {e}") }),
-    }
 }

@@ -21,4 +21,6 @@ mod samplers;
 mod scenes;
 mod vdb;
 mod vdb_render;
+mod vdb_vec3;
+mod vdb_write;
 mod volpath;

@@ -30,7 +30,7 @@ use volscope::vdb::{Compression, GridChoice, Leaf, Tree, ValueKind, VdbError, Vd
 
 /// A JSON value (object keys in file order).
 #[derive(Clone, Debug)]
-enum Json {
+pub(crate) enum Json {
     Null,
     Bool(bool),
     Num(f64),
@@ -169,7 +169,7 @@ impl JsonParser<'_> {
 }
 
 impl Json {
-    fn parse(text: &str) -> Json {
+    pub(crate) fn parse(text: &str) -> Json {
         let mut p = JsonParser { s: text.as_bytes(), i: 0 };
         let v = p.value();
         p.ws();
@@ -177,45 +177,45 @@ impl Json {
         v
     }
 
-    fn opt(&self, key: &str) -> Option<&Json> {
+    pub(crate) fn opt(&self, key: &str) -> Option<&Json> {
         match self {
             Json::Obj(m) => m.iter().find(|(k, _)| k == key).map(|(_, v)| v),
             _ => panic!("JSON: {key:?} looked up in a non-object"),
         }
     }
 
-    fn get(&self, key: &str) -> &Json {
+    pub(crate) fn get(&self, key: &str) -> &Json {
         self.opt(key).unwrap_or_else(|| panic!("JSON: no key {key:?}"))
     }
 
-    fn num(&self) -> f64 {
+    pub(crate) fn num(&self) -> f64 {
         match self {
             Json::Num(v) => *v,
             other => panic!("JSON: {other:?} is not a number"),
         }
     }
 
-    fn int(&self) -> i64 {
+    pub(crate) fn int(&self) -> i64 {
         let v = self.num();
         assert_eq!(v.fract(), 0.0, "JSON: {v} is not an integer");
         v as i64
     }
 
-    fn str(&self) -> &str {
+    pub(crate) fn str(&self) -> &str {
         match self {
             Json::Str(s) => s,
             other => panic!("JSON: {other:?} is not a string"),
         }
     }
 
-    fn bool(&self) -> bool {
+    pub(crate) fn bool(&self) -> bool {
         match self {
             Json::Bool(b) => *b,
             other => panic!("JSON: {other:?} is not a bool"),
         }
     }
 
-    fn arr(&self) -> &[Json] {
+    pub(crate) fn arr(&self) -> &[Json] {
         match self {
             Json::Arr(a) => a,
             other => panic!("JSON: {other:?} is not an array"),
@@ -229,13 +229,13 @@ impl Json {
         }
     }
 
-    fn ivec3(&self) -> IVec3 {
+    pub(crate) fn ivec3(&self) -> IVec3 {
         let a = self.arr();
         assert_eq!(a.len(), 3);
         IVec3::new(a[0].int() as i32, a[1].int() as i32, a[2].int() as i32)
     }
 
-    fn dvec3(&self) -> DVec3 {
+    pub(crate) fn dvec3(&self) -> DVec3 {
         let a = self.arr();
         assert_eq!(a.len(), 3);
         DVec3::new(a[0].num(), a[1].num(), a[2].num())
@@ -244,7 +244,7 @@ impl Json {
 
 // ------------------------------------------------------------------ fixtures
 
-fn asset(name: &str) -> PathBuf {
+pub(crate) fn asset(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/vdb").join(name)
 }
 
@@ -252,7 +252,7 @@ fn bytes_of(name: &str) -> Vec<u8> {
     std::fs::read(asset(name)).unwrap_or_else(|e| panic!("{name}: {e}"))
 }
 
-fn manifest() -> Json {
+pub(crate) fn manifest() -> Json {
     Json::parse(&std::fs::read_to_string(asset("manifest.json")).unwrap())
 }
 
