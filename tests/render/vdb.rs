@@ -848,6 +848,7 @@ fn error_name(e: &VdbError) -> &'static str {
         VdbError::UnsupportedTransform { .. } => "UnsupportedTransform",
         VdbError::NoSuchGrid { .. } => "NoSuchGrid",
         VdbError::NotFloat { .. } => "NotFloat",
+        VdbError::NotVec3 { .. } => "NotVec3",
         VdbError::NoFloatGrid { .. } => "NoFloatGrid",
         VdbError::Unsupported(_) => "Unsupported",
         VdbError::Read(_) => "Read",

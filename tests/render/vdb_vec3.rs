@@ -22,14 +22,7 @@ fn vec_value(a: i32, b: i32, c: i32) -> [f32; 3] {
 
 /// The value OpenVDB's accessor returns at `p` (leaf values, else the background).
 fn value_at(g: &VdbVec3Grid, p: IVec3) -> ([f32; 3], bool) {
-    for l in &g.tree.leaves {
-        let d = p - l.origin;
-        if d.cmpge(IVec3::ZERO).all() && d.cmplt(IVec3::splat(8)).all() {
-            let n = (d.x << 6 | d.y << 3 | d.z) as usize;
-            return (l.values[n], l.mask[n / 64] >> (n % 64) & 1 == 1);
-        }
-    }
-    (g.tree.background, false)
+    crate::vdb_write::probe(&g.tree, p)
 }
 
 fn open_velocity() -> VdbFile {

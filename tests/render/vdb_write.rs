@@ -115,7 +115,7 @@ fn a_frame_reads_back_exactly_through_our_reader_in_both_compressions() {
     let dir = scratch("roundtrip");
     let grids = grids();
     let GridValues::Scalar(density) = &grids[0].values else { unreachable!() };
-    // Sparse: the blob fills ~22 % of the box; leaves hold only where it is.
+    // Sparse: the blob fills ~11 % of the box; leaves hold only where it is.
     let (_, _, _, mask) = frame();
     let active = mask.iter().filter(|&&m| m).count() as u64;
     assert_eq!(density.active_voxel_count(), active);
@@ -259,6 +259,9 @@ for g in grids:
 print(json.dumps(out))
 "#;
 
+/// A voxel's value (components) and state, by index.
+type Lookup = Box<dyn Fn(IVec3) -> ([f32; 3], bool)>;
+
 fn components(j: &Json) -> [f32; 3] {
     match j {
         Json::Arr(a) => [a[0].num() as f32, a[1].num() as f32, a[2].num() as f32],
@@ -309,30 +312,29 @@ fn openvdb_reads_what_we_write() {
             assert_eq!(o.get("name").str(), name);
             assert_eq!(o.get("gridClass").str(), g.class.name(), "{name}");
             assert_eq!(o.get("mapType").str(), g.transform.map_type, "{name}");
-            let (count, bounds, leaves, lookup): (u64, _, usize, Box<dyn Fn(IVec3) -> ([f32; 3], bool)>) =
-                match &g.values {
-                    GridValues::Scalar(t) => {
-                        assert_eq!(o.get("valueTypeName").str(), "float");
-                        let r = ours.read_grid(name).unwrap();
-                        (
-                            t.active_voxel_count(),
-                            t.active_index_bounds(),
-                            t.leaves.len(),
-                            Box::new(move |p| probe(&r.tree, p)),
-                        )
-                    }
-                    GridValues::Vec3(t) => {
-                        assert_eq!(o.get("valueTypeName").str(), "vec3s");
-                        assert_eq!(o.get("vectorType").str(), "contravariant relative");
-                        let r = ours.read_vec3_grid(name).unwrap();
-                        (
-                            t.active_voxel_count(),
-                            t.active_index_bounds(),
-                            t.leaves.len(),
-                            Box::new(move |p| probe(&r.tree, p)),
-                        )
-                    }
-                };
+            let (count, bounds, leaves, lookup): (u64, _, usize, Lookup) = match &g.values {
+                GridValues::Scalar(t) => {
+                    assert_eq!(o.get("valueTypeName").str(), "float");
+                    let r = ours.read_grid(name).unwrap();
+                    (
+                        t.active_voxel_count(),
+                        t.active_index_bounds(),
+                        t.leaves.len(),
+                        Box::new(move |p| probe(&r.tree, p)),
+                    )
+                }
+                GridValues::Vec3(t) => {
+                    assert_eq!(o.get("valueTypeName").str(), "vec3s");
+                    assert_eq!(o.get("vectorType").str(), "contravariant relative");
+                    let r = ours.read_vec3_grid(name).unwrap();
+                    (
+                        t.active_voxel_count(),
+                        t.active_index_bounds(),
+                        t.leaves.len(),
+                        Box::new(move |p| probe(&r.tree, p)),
+                    )
+                }
+            };
             assert_eq!(o.get("activeVoxelCount").int() as u64, count, "{name}");
             assert_eq!(o.get("leafCount").int() as usize, leaves, "{name}");
             let bb = o.get("bbox").arr();
@@ -350,7 +352,7 @@ fn openvdb_reads_what_we_write() {
 }
 
 /// The value and state of voxel `p` of a leaf tree (background outside leaves).
-fn probe<T: volscope::vdb::VoxelValue>(t: &Tree<T>, p: IVec3) -> ([f32; 3], bool) {
+pub(crate) fn probe<T: volscope::vdb::VoxelValue>(t: &Tree<T>, p: IVec3) -> ([f32; 3], bool) {
     for l in &t.leaves {
         let d = p - l.origin;
         if d.cmpge(IVec3::ZERO).all() && d.cmplt(IVec3::splat(8)).all() {
@@ -361,9 +363,10 @@ fn probe<T: volscope::vdb::VoxelValue>(t: &Tree<T>, p: IVec3) -> ([f32; 3], bool
     (t.background.components(), false)
 }
 
-/// A smoke-like density on an n^3 box: a blob with noise, zero outside a
-/// sphere of radius `radius` (cells), so `1 - (4/3) pi r^3 / n^3` of it is empty.
-fn smoke_density(n: u32, radius: f32) -> DenseVoxels<f32> {
+/// A smoke-like density on an n^3 box: a blob with per-voxel noise of relative
+/// amplitude `noise` (0: smooth; 1: +-50 %), zero outside a sphere of radius
+/// `radius` (cells), so `1 - (4/3) pi r^3 / n^3` of it is empty.
+fn smoke_density(n: u32, radius: f32, noise: f32) -> DenseVoxels<f32> {
     let c = n as f32 / 2.0;
     let mut values = Vec::with_capacity((n * n * n) as usize);
     for z in 0..n as i32 {
@@ -371,7 +374,7 @@ fn smoke_density(n: u32, radius: f32) -> DenseVoxels<f32> {
             for x in 0..n as i32 {
                 let p = IVec3::new(x, y, z);
                 let r2 = (p.as_vec3() - glam::Vec3::splat(c)).length_squared() / (radius * radius);
-                values.push(if r2 < 1.0 { (1.0 - r2) * (0.5 + hash01(p)) } else { 0.0 });
+                values.push(if r2 < 1.0 { (1.0 - r2) * (1.0 + noise * (hash01(p) - 0.5)) } else { 0.0 });
             }
         }
     }
@@ -380,15 +383,16 @@ fn smoke_density(n: u32, radius: f32) -> DenseVoxels<f32> {
 
 /// Figures for docs/vdb.md: bytes and milliseconds to build the sparse tree
 /// and encode it, raw and zlib, alternating (median of 5), for a 64^3 blob
-/// (about half empty) and a 128^3 smoke-like field 90 % empty. Run with
+/// (about half empty) and a 128^3 smoke-like field 90 % empty, each smooth and
+/// with per-voxel noise (the worst case for zlib). Run with
 /// `cargo test --test render vdb_write::write_figures -- --ignored --nocapture`
 /// (the test profile is opt-level 2).
 #[test]
 #[ignore = "prints figures; not a check"]
 fn write_figures() {
     // radius 0.49 n: a sphere of 50 % of the box; 0.2879 n: 10 % of it.
-    for (n, radius_frac) in [(64u32, 0.49f32), (128, 0.2879)] {
-        let dense = smoke_density(n, radius_frac * n as f32);
+    for (n, radius_frac, noise) in [(64u32, 0.49f32, 0.0), (64, 0.49, 1.0), (128, 0.2879, 0.0), (128, 0.2879, 1.0)] {
+        let dense = smoke_density(n, radius_frac * n as f32, noise);
         let empty = dense.values.iter().filter(|&&v| v == 0.0).count() as f64 / dense.values.len() as f64;
         let xf = cell_centred_transform(DVec3::splat(-1.0), DVec3::splat(1.0), UVec3::splat(n));
         let mut times: [Vec<f64>; 3] = Default::default();
@@ -410,7 +414,7 @@ fn write_figures() {
         };
         let [mut s, mut r, mut z] = times;
         println!(
-            "{n}^3, {:.1} % empty: sparse tree {:.1} ms; raw {:.3} MB encode {:.1} ms; zlib {:.3} MB encode {:.1} ms; dense f32 {:.3} MB",
+            "{n}^3, noise {noise}, {:.1} % empty: sparse tree {:.1} ms; raw {:.3} MB encode {:.1} ms; zlib {:.3} MB encode {:.1} ms; dense f32 {:.3} MB",
             100.0 * empty,
             med(&mut s),
             sizes[0] as f64 / 1e6,

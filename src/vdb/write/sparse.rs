@@ -73,26 +73,38 @@ fn dense_leaf<T: VoxelValue>(
     origin: IVec3,
 ) -> Option<Leaf<T>> {
     let d = dense.dims.as_ivec3();
-    let mut leaf =
-        Leaf { origin, values: vec![background; LEAF_VOXELS], active: 0, mask: vec![0u64; LEAF_VOXELS / 64] };
-    for n in 0..LEAF_VOXELS {
-        let p = origin + slot(n, LEAF_LOG2) - dense.origin;
-        if p.cmplt(IVec3::ZERO).any() || p.cmpge(d).any() {
-            continue;
-        }
-        let i = p.x as usize + d.x as usize * (p.y as usize + d.y as usize * p.z as usize);
-        let v = dense.values[i];
-        let on = match mask {
-            Some(m) => m[i],
-            None => v != background,
-        };
-        if on {
-            leaf.values[n] = v;
-            leaf.mask[n / 64] |= 1 << (n % 64);
-            leaf.active += 1;
+    // The leaf's part of the box, in box coordinates (x, y, z ranges).
+    let lo = (origin - dense.origin).max(IVec3::ZERO);
+    let hi = (origin + IVec3::splat(8) - dense.origin).min(d);
+    let mut leaf: Option<Leaf<T>> = None;
+    for z in lo.z..hi.z {
+        for y in lo.y..hi.y {
+            let row = d.x as usize * (y as usize + d.y as usize * z as usize);
+            for x in lo.x..hi.x {
+                let i = row + x as usize;
+                let v = dense.values[i];
+                let on = match mask {
+                    Some(m) => m[i],
+                    None => v != background,
+                };
+                if !on {
+                    continue;
+                }
+                let l = leaf.get_or_insert_with(|| Leaf {
+                    origin,
+                    values: vec![background; LEAF_VOXELS],
+                    active: 0,
+                    mask: vec![0u64; LEAF_VOXELS / 64],
+                });
+                let p = IVec3::new(x, y, z) + dense.origin - origin;
+                let n = (p.x as usize) << 6 | (p.y as usize) << 3 | p.z as usize;
+                l.values[n] = v;
+                l.mask[n / 64] |= 1 << (n % 64);
+                l.active += 1;
+            }
         }
     }
-    (leaf.active > 0).then_some(leaf)
+    leaf
 }
 
 /// Checks a tree the writer is given (see the module doc); `grid` names it in errors.
