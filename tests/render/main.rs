@@ -22,4 +22,6 @@ mod scenes;
 mod sequence;
 mod vdb;
 mod vdb_render;
+mod vdb_vec3;
+mod vdb_write;
 mod volpath;
