@@ -30,6 +30,18 @@ fn info_lists_grids_types_bounds_and_transforms() {
     let o = common::volscope(&["info".as_ref(), fixture("vector.vdb").as_os_str()]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(String::from_utf8_lossy(&o.stdout).contains("not a scalar float grid"));
+    // Vector grids are listed with their class and vector type.
+    let o = common::volscope(&["info".as_ref(), fixture("velocity.vdb").as_os_str()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    for want in [
+        "class \"unknown\", vector type \"contravariant relative\", cell-centred",
+        "vector grid of half components",
+        "class \"staggered\", vector type \"invariant\", staggered",
+        "active voxels: 60 (4 leaves, 0 tiles)",
+    ] {
+        assert!(out.contains(want), "missing {want:?} in\n{out}");
+    }
 }
 
 #[test]

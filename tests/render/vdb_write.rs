@@ -274,7 +274,7 @@ fn components(j: &Json) -> [f32; 3] {
 fn openvdb_reads_what_we_write() {
     let dir = scratch("openvdb");
     let grids = grids();
-    // Probes: every 7th voxel of the box in each axis, plus voxels outside it.
+    // Probes: every 7th voxel in x, 5th in y, 3rd in z (252), and 3 outside the box.
     let mut probes: Vec<IVec3> = Vec::new();
     for z in (0..DIMS.z as i32).step_by(3) {
         for y in (0..DIMS.y as i32).step_by(5) {
