@@ -253,6 +253,8 @@ for g in grids:
         "activeVoxelCount": g.activeVoxelCount(), "leafCount": g.leafCount(),
         "bbox": [list(lo), list(hi)], "background": g.background,
         "mapType": g.transform.typeName,
+        "meta": {k: (list(v) if isinstance(v, tuple) else v) for k, v in g.metadata.items()
+                 if k in ("file_bbox_min", "file_bbox_max", "file_voxel_count", "file_compression", "name")},
         "probes": [{"world": list(g.transform.indexToWorld(tuple(p))),
                     "value": acc.probeValue(tuple(p))[0], "active": acc.probeValue(tuple(p))[1]} for p in probes],
     })
@@ -339,6 +341,16 @@ fn openvdb_reads_what_we_write() {
             assert_eq!(o.get("leafCount").int() as usize, leaves, "{name}");
             let bb = o.get("bbox").arr();
             assert_eq!(Some((bb[0].ivec3(), bb[1].ivec3())), bounds, "{name}");
+            // The metadata we wrote, as OpenVDB reads it, agrees with OpenVDB's own figures.
+            let meta = o.get("meta");
+            assert_eq!(meta.get("name").str(), name);
+            assert_eq!(meta.get("file_voxel_count").int() as u64, count, "{name}");
+            assert_eq!(
+                (meta.get("file_bbox_min").ivec3(), meta.get("file_bbox_max").ivec3()),
+                (bb[0].ivec3(), bb[1].ivec3())
+            );
+            let compression = if c == WriteCompression::Zlib { "zip + active values" } else { "active values" };
+            assert_eq!(meta.get("file_compression").str(), compression, "{name}");
             for (p, op) in probes.iter().zip(o.get("probes").arr()) {
                 let world = g.transform.index_to_world(p.as_dvec3());
                 assert!((op.get("world").dvec3() - world).abs().max_element() < 1e-12, "{name} {p}: {world}");
