@@ -162,7 +162,8 @@ fn sequence_box(
         if f == frame || timeline.missing.contains(&f) {
             continue;
         }
-        let one = VdbDesc { path: timeline.pattern.path_for(f), ..desc.clone() };
+        let Ok(path) = timeline.frame_path(f) else { continue };
+        let one = VdbDesc { path, ..desc.clone() };
         if let Some((lo, hi)) = crate::render_scene::vdb::load(&one, dir).ok().and_then(|v| v.grid.world_bounds()) {
             b = (b.0.min(lo.as_dvec3()), b.1.max(hi.as_dvec3()));
         }

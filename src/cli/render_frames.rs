@@ -84,7 +84,7 @@ fn plan(a: &RenderArgs, timeline: &Timeline) -> Result<Plan> {
             "--frames {first}..{last} is outside the sequence's frames {} to {} ({})",
             timeline.first,
             timeline.last,
-            timeline.pattern
+            timeline.label()
         );
     }
     let missing: Vec<i64> = timeline.missing.iter().copied().filter(|f| (first..=last).contains(f)).collect();
@@ -92,8 +92,8 @@ fn plan(a: &RenderArgs, timeline: &Timeline) -> Result<Plan> {
         bail!(
             "frames {} of {} have no file (e.g. {:?}); render a range without them",
             runs(&missing),
-            timeline.pattern,
-            timeline.pattern.path_for(missing[0])
+            timeline.label(),
+            timeline.files().map(|p| p.path_for(missing[0])).unwrap_or_default()
         );
     }
     let out = a.out.to_string_lossy();

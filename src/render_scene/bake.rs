@@ -23,6 +23,8 @@ struct DensityKey {
 #[derive(Clone, Debug, PartialEq)]
 struct LightKey {
     density: DensityDesc,
+    /// The frame of a sequence or simulation (its density differs per frame).
+    frame: Option<i64>,
     bake_density: u32,
     shape: Shape,
     dir_to_light: [f32; 3],
@@ -34,6 +36,8 @@ struct LightKey {
 #[derive(Clone, Debug, PartialEq)]
 struct MajorantKey {
     density: DensityDesc,
+    /// The frame of a sequence or simulation.
+    frame: Option<i64>,
     bake_density: u32,
     shape: Shape,
     res: u32,
@@ -53,6 +57,8 @@ pub struct BakeCache {
     /// The last sequence fit (scale, translate), keyed by the sequence's
     /// description and range (see `sequence::fit_of_frames`).
     sequence_fit: Option<(String, (glam::DVec3, glam::DVec3))>,
+    /// The smoke solver of a simulation scene, shared by this cache's clones.
+    smoke: super::smoke::SmokeSlot,
 }
 
 /// What a grid-driven emission depends on: its description, the vdb density
@@ -123,6 +129,7 @@ impl BakeCache {
     pub(super) fn light_depth(
         &mut self,
         desc: &DensityDesc,
+        frame: Option<i64>,
         bake_density: u32,
         density: &Density,
         shape: Shape,
@@ -130,6 +137,7 @@ impl BakeCache {
     ) -> Arc<Grid> {
         let key = LightKey {
             density: desc.clone(),
+            frame,
             bake_density,
             shape,
             dir_to_light: light.dir_to_light.to_array(),
@@ -144,6 +152,11 @@ impl BakeCache {
                 g
             }
         }
+    }
+
+    /// The slot of the smoke solver.
+    pub(super) fn smoke_slot(&self) -> super::smoke::SmokeSlot {
+        self.smoke.clone()
     }
 
     /// The fit of a sequence's frames cached under `key`.
@@ -215,12 +228,13 @@ impl BakeCache {
     pub(super) fn majorant(
         &mut self,
         desc: &DensityDesc,
+        frame: Option<i64>,
         bake_density: u32,
         density: &Density,
         shape: Shape,
         res: u32,
     ) -> Option<Arc<MajorantGrid>> {
-        let key = MajorantKey { density: desc.clone(), bake_density, shape, res };
+        let key = MajorantKey { density: desc.clone(), frame, bake_density, shape, res };
         match &self.majorant {
             Some((k, g)) if *k == key => Some(g.clone()),
             _ => {

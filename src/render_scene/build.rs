@@ -91,17 +91,26 @@ impl RenderScene {
             };
             return Err(SceneError::invalid("medium.g", m.g, reason));
         }
-        let emission = match &m.emission {
-            None => None,
-            Some(crate::scene::EmissionDesc::Constant(e)) => {
+        // A smoke simulation, stepped to the frame shown.
+        let smoke = match &scene.medium.density {
+            crate::scene::DensityDesc::Smoke(desc) => Some(super::smoke::smoke_frame(scene, desc, shape, cache)?),
+            _ => None,
+        };
+        let emission = match (&m.emission, &smoke) {
+            (None, _) => None,
+            (Some(crate::scene::EmissionDesc::Constant(e)), _) => {
                 Some(crate::emission::Emission::Constant(rgb("medium.emission", e)?))
             }
-            Some(table) => Some(cache.emission(table, vdb.as_ref(), assets)?),
+            (Some(table), Some(frame)) => Some(super::smoke::smoke_emission(table, frame)?),
+            (Some(table), None) => Some(cache.emission(table, vdb.as_ref(), assets)?),
         };
-        let mut density = match &vdb {
-            Some(v) => Density::Sparse(v.grid.clone()),
-            None => build_density(scene, shape, assets)?,
+        let mut density = match (&vdb, &smoke) {
+            (Some(v), _) => Density::Sparse(v.grid.clone()),
+            (None, Some(frame)) => Density::Sparse(frame.density.clone()),
+            (None, None) => build_density(scene, shape, assets)?,
         };
+        // The caches below tell a sequence's or a simulation's frames apart.
+        let frame = shown.as_ref().map(|s| s.frame).or(smoke.as_ref().map(|s| s.step as i64));
 
         let l = &scene.light;
         let dir = point("light.dir_to_light", l.dir_to_light)?;
@@ -159,7 +168,7 @@ impl RenderScene {
         }
         let light_depth = bakes_light.then(|| {
             let light = LightBake { dir_to_light, light_steps: settings.light_steps, res: bake_light };
-            cache.light_depth(&density_desc, bake_density, &density, shape, light)
+            cache.light_depth(&density_desc, frame, bake_density, &density, shape, light)
         });
 
         // Every edit in the viewer rebuilds the scene: the grid is reused while
@@ -167,7 +176,7 @@ impl RenderScene {
         let majorant = match &density {
             Density::Constant(d) => Majorant::Uniform(ConstantMajorant::homogeneous(*d)),
             heterogeneous => {
-                match cache.majorant(&density_desc, bake_density, heterogeneous, shape, settings.majorant_res) {
+                match cache.majorant(&density_desc, frame, bake_density, heterogeneous, shape, settings.majorant_res) {
                     Some(grid) => Majorant::Grid(grid),
                     None => Majorant::Uniform(ConstantMajorant { max: crate::limits::MAX_DENSITY, min: 0.0 }),
                 }
@@ -198,6 +207,7 @@ impl RenderScene {
                 None => v.report,
             }),
             shown_frame: shown,
+            smoke,
         })
     }
 }

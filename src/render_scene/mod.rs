@@ -12,6 +12,7 @@ mod bake;
 mod build;
 mod checks;
 pub mod sequence;
+pub mod smoke;
 mod validate;
 pub mod vdb;
 
@@ -115,9 +116,16 @@ pub struct RenderScene {
     pub density_report: Option<String>,
     /// The frame shown, for a sequence density.
     pub shown_frame: Option<sequence::ShownFrame>,
+    /// The frame shown, for a smoke simulation.
+    pub smoke: Option<smoke::SmokeFrame>,
 }
 
 impl RenderScene {
+    /// The frame shown: of a sequence, or a simulation's step; `None` for a still scene.
+    pub fn frame(&self) -> Option<i64> {
+        self.shown_frame.as_ref().map(|s| s.frame).or(self.smoke.as_ref().map(|s| s.step as i64))
+    }
+
     /// What is legal but will cost far more than the user may expect, found only
     /// once the scene is built (the description's own are
     /// [`Scene::warnings`]): volpath on a majorant grid whose optical depth

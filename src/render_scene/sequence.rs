@@ -40,6 +40,7 @@ pub fn frame_desc(
 ) -> Result<Option<ShownFrame>, SceneError> {
     let DensityDesc::Vdb(v) = &scene.medium.density else { return Ok(None) };
     let Some(timeline) = Timeline::of(scene, assets)? else { return Ok(None) };
+    timeline.files()?;
     let frame = timeline.frame_of(&scene.animation)?;
     let mut desc = v.clone();
     desc.path = timeline.frame_path(frame)?;
@@ -69,7 +70,7 @@ pub fn fit_of_frames(v: &VdbDesc, timeline: &Timeline, assets: &AssetSource) -> 
     };
     let mut union: Option<(DVec3, DVec3)> = None;
     for frame in timeline.on_disk.iter().copied().filter(|f| (timeline.first..=timeline.last).contains(f)) {
-        let path = timeline.pattern.path_for(frame);
+        let path = timeline.frame_path(frame)?;
         let (resolved, file) = crate::assets::load_vdb(assets, &path, "medium.density.path")?;
         let (g, _) = super::vdb::read_grid(&file, &resolved, v.grid.as_deref(), "medium.density.grid")?;
         let Some((lo, hi)) = g.tree.active_index_bounds() else { continue };
@@ -90,7 +91,9 @@ pub fn fit_of_frames(v: &VdbDesc, timeline: &Timeline, assets: &AssetSource) -> 
             true,
             format!(
                 "no frame of {} from {} to {} has active voxels to fit",
-                timeline.pattern, timeline.first, timeline.last
+                timeline.label(),
+                timeline.first,
+                timeline.last
             ),
         ));
     };
@@ -143,7 +146,7 @@ pub fn frame_source(
 ) -> Result<Option<FrameSource>, SceneError> {
     let Some(shown) = frame_desc(scene, assets, cache)? else { return Ok(None) };
     let mut base = shown.desc.clone();
-    base.path = shown.timeline.pattern.written.clone();
+    base.path = shown.timeline.files()?.written.clone();
     let emission = scene.medium.emission.clone().filter(|e| e.grid().is_some());
     let key = format!("{base:?} {emission:?} {assets:?}");
     let (timeline, assets) = (shown.timeline.clone(), assets.clone());

@@ -20,11 +20,14 @@ use crate::error::SceneError;
 use crate::scene::{AnimationDesc, DensityDesc, Scene};
 use pattern::FramePattern;
 
+/// The last frame of a simulation without `animation.last`: ten seconds at 24 fps.
+pub const SIMULATION_LAST: i64 = 240;
+
 /// The frames of a sequence a scene plays.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Timeline {
-    /// The file pattern.
-    pub pattern: FramePattern,
+    /// The file pattern; `None` for a simulation (its frames are solver steps).
+    pub pattern: Option<FramePattern>,
     /// First frame played.
     pub first: i64,
     /// Last frame played.
@@ -44,6 +47,9 @@ impl Timeline {
     /// Errors: a pattern that matches no file, a folder that cannot be read, a
     /// malformed pattern or `[animation]` value, each naming its key.
     pub fn of(scene: &Scene, assets: &AssetSource) -> Result<Option<Self>, SceneError> {
+        if let DensityDesc::Smoke(_) = &scene.medium.density {
+            return Self::simulation(&scene.animation).map(Some);
+        }
         let DensityDesc::Vdb(v) = &scene.medium.density else { return Ok(None) };
         let pattern = FramePattern::parse(&v.path)
             .map_err(|e| SceneError::invalid("medium.density.path", &v.path, e.to_string()))?;
@@ -89,7 +95,44 @@ impl Timeline {
         // list: the range is bounded by the pattern's frame limit, and only the
         // frames inside it are kept.
         let missing = missing_in(&on_disk, first, last);
-        Ok(Self { pattern, first, last, fps: animation.fps, looping: animation.looping, missing, on_disk })
+        Ok(Self {
+            pattern: Some(pattern),
+            first,
+            last,
+            fps: animation.fps,
+            looping: animation.looping,
+            missing,
+            on_disk,
+        })
+    }
+
+    /// The frames of a simulation: frame n is the solver's state after n steps,
+    /// from `animation.first` (default 1) to `animation.last` (default
+    /// [`SIMULATION_LAST`]).
+    pub fn simulation(animation: &AnimationDesc) -> Result<Self, SceneError> {
+        animation.check()?;
+        let first = animation.first.unwrap_or(1);
+        let last = animation.last.unwrap_or(SIMULATION_LAST.max(first));
+        if first < 0 {
+            return Err(SceneError::invalid("animation.first", first, "a simulation's frames are steps: >= 0"));
+        }
+        if first > last {
+            return Err(SceneError::invalid("animation.last", last, format!("is before animation.first = {first}")));
+        }
+        let (fps, looping) = (animation.fps, animation.looping);
+        Ok(Self { pattern: None, first, last, fps, looping, missing: Vec::new(), on_disk: Vec::new() })
+    }
+
+    /// What plays, for messages: the file pattern, or "the simulation".
+    pub fn label(&self) -> String {
+        self.pattern.as_ref().map_or_else(|| "the simulation".to_owned(), ToString::to_string)
+    }
+
+    /// The file pattern, or an error for a simulation.
+    pub fn files(&self) -> Result<&FramePattern, SceneError> {
+        self.pattern
+            .as_ref()
+            .ok_or_else(|| SceneError::invalid("medium.density", "smoke", "a simulation's frames are not files"))
     }
 
     /// Frames in the range.
@@ -118,12 +161,13 @@ impl Timeline {
     /// The file of `frame`, as the scene would write it; an error naming the file
     /// when it is one of the missing frames.
     pub fn frame_path(&self, frame: i64) -> Result<String, SceneError> {
-        let path = self.pattern.path_for(frame);
+        let pattern = self.files()?;
+        let path = pattern.path_for(frame);
         if self.missing.binary_search(&frame).is_ok() {
             return Err(SceneError::invalid(
                 "animation.frame",
                 frame,
-                format!("frame {frame} of {} has no file {path:?}{}", self.pattern, self.describe_missing()),
+                format!("frame {frame} of {pattern} has no file {path:?}{}", self.describe_missing()),
             ));
         }
         Ok(path)

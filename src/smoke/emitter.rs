@@ -61,7 +61,15 @@ impl Emitter {
     }
 
     /// Emits over `dt` seconds at time `t_secs` (see the module doc).
-    pub fn emit(&self, density: &mut Field, temperature: &mut Field, vel: &mut Mac, ambient_k: f32, t_secs: f64, dt: f32) {
+    pub fn emit(
+        &self,
+        density: &mut Field,
+        temperature: &mut Field,
+        vel: &mut Mac,
+        ambient_k: f32,
+        t_secs: f64,
+        dt: f32,
+    ) {
         let n = density.n;
         let rate = self.desc.density_rate as f32;
         let heat = self.desc.temperature_k as f32 - ambient_k;

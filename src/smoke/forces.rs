@@ -172,7 +172,14 @@ pub fn vorticity_confinement(vel: &mut Mac, epsilon: f32, dt: f32, scratch: &mut
 }
 
 /// Density decay and temperature relaxation over `dt` (see the module doc).
-pub fn dissipate(density: &mut Field, temperature: &mut Field, k_density: f32, k_temperature: f32, ambient_k: f32, dt: f32) {
+pub fn dissipate(
+    density: &mut Field,
+    temperature: &mut Field,
+    k_density: f32,
+    k_temperature: f32,
+    ambient_k: f32,
+    dt: f32,
+) {
     let fd = (-k_density * dt).exp();
     let ft = (-k_temperature * dt).exp();
     if fd != 1.0 {

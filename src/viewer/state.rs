@@ -91,7 +91,10 @@ fn first_file(scene: &Scene, assets: &AssetSource, path: &str) -> String {
     match crate::sequence::Timeline::of(scene, assets) {
         Ok(Some(t)) => {
             let frame = scene.animation.frame.filter(|f| t.on_disk.contains(f)).or(t.on_disk.first().copied());
-            frame.map_or_else(|| path.to_owned(), |f| t.pattern.path_for(f))
+            match (frame, &t.pattern) {
+                (Some(f), Some(p)) => p.path_for(f),
+                _ => path.to_owned(),
+            }
         }
         _ => path.to_owned(),
     }

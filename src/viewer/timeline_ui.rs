@@ -75,7 +75,7 @@ impl TimelineState {
 
 /// The frame shown now (the worker's latest full image), if it is of a sequence.
 fn shown_frame(snap: &Snapshot) -> Option<i64> {
-    snap.scene.as_ref()?.shown_frame.as_ref().map(|s| s.frame)
+    snap.scene.as_ref()?.frame()
 }
 
 /// The timeline's keys pressed this UI frame.
@@ -200,7 +200,7 @@ pub fn timeline_ui(ui: &mut Ui, state: &mut TimelineState, t: &Timeline, scene: 
     });
     cache_strip_ui(ui, t, cache, frame);
     ui.horizontal_wrapped(|ui| {
-        ui.label(format!("{}: frames {} to {}, {} in the cache", t.pattern, t.first, t.last, cache.frames.len()));
+        ui.label(format!("{}: frames {} to {}, {} in the cache", t.label(), t.first, t.last, cache.frames.len()));
         if let Some(fps) = state.rate_fps() {
             ui.label(format!("playing at {fps:.1} fps"));
         }
