@@ -9,6 +9,7 @@ mod bench_volpath;
 mod lesson;
 mod render;
 mod render_frames;
+mod simulate;
 mod study;
 mod vdb;
 mod view;
@@ -36,6 +37,8 @@ enum Command {
     Lesson(lesson::LessonArgs),
     /// Render a scene headless to EXR (linear radiance) or PNG (display-referred).
     Render(render::RenderArgs),
+    /// Run a smoke scene's solver headless and write its frames as an OpenVDB sequence.
+    Simulate(simulate::SimulateArgs),
     /// Bake a scene's density (procedural noise, or any density) into a .vol grid.
     Bake(bake::BakeArgs),
     /// Measure frame time and samples per second of presets or a scene.
@@ -189,6 +192,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::View(a) => view::run(a),
         Command::Lesson(a) => lesson::run(a),
         Command::Render(a) => render::run(a),
+        Command::Simulate(a) => simulate::run(a),
         Command::Bake(a) => bake::run(a),
         Command::Info(a) => vdb::info(a),
         Command::Convert(a) => vdb::convert(a),

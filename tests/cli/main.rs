@@ -16,6 +16,7 @@ mod bench_study;
 mod cli;
 mod cli_frames;
 mod cli_lesson_figures;
+mod cli_simulate;
 mod cli_vdb;
 mod gpu_cli;
 mod study_time_to_error;

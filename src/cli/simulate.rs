@@ -1,0 +1,190 @@
+//! `volscope simulate SCENE --frames N --out DIR/`: runs a smoke scene's solver
+//! headless and writes an OpenVDB sequence other tools read, and a scene that
+//! plays it.
+//!
+//! How it works: the scene's `medium.density` must be a smoke table; its volume
+//! box is the simulation's. Frame n (1..=N) is the state after n steps. Each frame
+//! is a file `DIR/smoke_####.vdb` (or the pattern `--out` names) holding the
+//! float grids `density` and `temperature` (kelvin) and the vec3 grid `velocity`
+//! (world units per second, at the cell centres), active where the density is
+//! not zero, with the transform that puts voxel (i, j, k)'s centre at cell
+//! (i, j, k)'s centre in the scene (scene conventions, "Simulation output").
+//! Beside them goes `smoke.toml`: the same camera, light and medium, its density
+//! the written sequence. Every output is checked before the first step: one that
+//! exists stops the run (without `--force`), so nothing the user had is lost;
+//! each file is written whole or not at all.
+
+use super::SceneArgs;
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::{Path, PathBuf};
+use volscope::scene::{DensityDesc, ShapeKind, VdbDesc};
+use volscope::sequence::pattern::FramePattern;
+use volscope::smoke::Smoke;
+use volscope::vdb::write::{
+    DenseVoxels, GridToWrite, WriteCompression, WriteOptions, cell_centred_transform, sparse_from_dense, write_vdb,
+};
+
+/// The most frames one run writes (at 24 fps, almost seven minutes).
+const MAX_FRAMES: u32 = 10_000;
+
+/// Arguments of `volscope simulate`.
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    #[command(flatten)]
+    scene: SceneArgs,
+    /// Frames to write: 1..=N, frame n being the state after n solver steps.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=MAX_FRAMES as i64))]
+    frames: u32,
+    /// A folder (created if missing) for smoke_####.vdb and smoke.toml, or a
+    /// pattern such as out/plume_####.vdb.
+    #[arg(long, short, value_name = "DIR")]
+    out: PathBuf,
+    /// Store voxels uncompressed (larger files, faster to write and read) instead of zlib.
+    #[arg(long)]
+    raw: bool,
+    /// Replace outputs that exist (otherwise an existing file stops the run before it starts).
+    #[arg(long)]
+    force: bool,
+    /// No progress bar.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+/// Where the frames and the scene go.
+struct Outputs {
+    pattern: FramePattern,
+    scene: PathBuf,
+}
+
+fn outputs(a: &SimulateArgs) -> Result<Outputs> {
+    let out = a.out.to_string_lossy().into_owned();
+    let pattern = match FramePattern::parse(&out).map_err(|e| anyhow::anyhow!("--out: {e}"))? {
+        Some(p) => p,
+        None => {
+            if a.out.exists() && !a.out.is_dir() {
+                bail!("--out {out:?} is a file: give a folder or a pattern such as out/smoke_####.vdb");
+            }
+            let dir = a.out.join("smoke_####.vdb");
+            FramePattern::parse(&dir.to_string_lossy()).ok().flatten().context("the frame pattern in --out")?
+        }
+    };
+    if !pattern.suffix.to_ascii_lowercase().ends_with(".vdb") {
+        bail!("--out {out:?}: the frames are OpenVDB files: end the pattern in .vdb");
+    }
+    let folder = PathBuf::from(if pattern.folder().is_empty() { "." } else { pattern.folder() });
+    std::fs::create_dir_all(&folder).with_context(|| format!("creating the folder {}", folder.display()))?;
+    let stem =
+        pattern.prefix[pattern.prefix.rfind(['/', '\\']).map_or(0, |i| i + 1)..].trim_end_matches(['_', '.', '-']);
+    let scene = folder.join(format!("{}.toml", if stem.is_empty() { "sequence" } else { stem }));
+    Ok(Outputs { pattern, scene })
+}
+
+pub fn run(a: SimulateArgs) -> Result<()> {
+    let source = a.scene.source()?;
+    let scene = source.describe(&a.scene.overrides).with_context(|| format!("loading {}", source.label()))?;
+    let DensityDesc::Smoke(desc) = &scene.medium.density else {
+        bail!("{}: medium.density is not a smoke simulation ({{ kind = \"smoke\", ... }})", source.label());
+    };
+    // The box as the renderer builds it, checked and validated the same way.
+    let built_shape = volscope::render_scene::build_shape(&scene, None)?;
+    let volscope::shape::Shape::Box { min, max } = built_shape else {
+        bail!("a smoke simulation fills a box: give volume.shape = \"box\" with volume.min and volume.max");
+    };
+    desc.validate(min.as_dvec3().to_array(), max.as_dvec3().to_array())?;
+    let out = outputs(&a)?;
+    let frames: Vec<PathBuf> = (1..=a.frames as i64).map(|f| PathBuf::from(out.pattern.path_for(f))).collect();
+    let existing: Vec<&Path> =
+        frames.iter().map(PathBuf::as_path).chain([out.scene.as_path()]).filter(|p| p.exists()).collect();
+    if !a.force && !existing.is_empty() {
+        let shown: Vec<String> = existing.iter().take(3).map(|p| p.display().to_string()).collect();
+        bail!(
+            "{} of the outputs already exist ({}{}); choose another --out or pass --force to replace them",
+            existing.len(),
+            shown.join(", "),
+            if existing.len() > 3 { ", ..." } else { "" }
+        );
+    }
+
+    let mut sim = Smoke::new(desc, min, max)?;
+    let res = sim.resolution();
+    let transform = cell_centred_transform(min.as_dvec3(), max.as_dvec3(), res);
+    let options = WriteOptions {
+        compression: if a.raw { WriteCompression::None } else { WriteCompression::Zlib },
+        overwrite: a.force,
+    };
+    let bar = if a.quiet { ProgressBar::hidden() } else { ProgressBar::new(a.frames as u64) };
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:40} frame {pos}/{len}  {msg}  eta {eta}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let start = std::time::Instant::now();
+    let (mut step_ms, mut worst_divergence) = (0.0, 0.0f64);
+    for path in &frames {
+        let stats = sim.step();
+        step_ms += stats.total_ms();
+        worst_divergence = worst_divergence.max(f64::from(stats.projection.relative_divergence));
+        let active: Vec<bool> = sim.density().iter().map(|&d| d != 0.0).collect();
+        let dense = |values: Vec<f32>| DenseVoxels { origin: glam::IVec3::ZERO, dims: res, values };
+        let density = sparse_from_dense(&dense(sim.density().to_vec()), 0.0, Some(&active))?;
+        let ambient = desc.ambient_temperature_k as f32;
+        let temperature = sparse_from_dense(&dense(sim.temperature().to_vec()), ambient, Some(&active))?;
+        let v = DenseVoxels { origin: glam::IVec3::ZERO, dims: res, values: sim.velocity_at_centres() };
+        let velocity = sparse_from_dense(&v, [0.0; 3], Some(&active))?;
+        let grids = [
+            GridToWrite::fog_volume("density", transform, density),
+            GridToWrite::fog_volume("temperature", transform, temperature),
+            GridToWrite::velocity("velocity", transform, velocity),
+        ];
+        write_vdb(path, &grids, options).with_context(|| format!("writing {}", path.display()))?;
+        bar.set_message(format!(
+            "{:.0} ms a step, divergence {:.1e}",
+            stats.total_ms(),
+            stats.projection.relative_divergence
+        ));
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    write_scene(&scene, &out, a.frames, a.force)?;
+    if !a.quiet {
+        eprintln!(
+            "wrote {} frames of {}x{}x{} to {} and {} in {:.1} s ({:.0} ms a solver step; largest relative divergence {:.1e})",
+            a.frames,
+            res.x,
+            res.y,
+            res.z,
+            out.pattern,
+            out.scene.display(),
+            start.elapsed().as_secs_f64(),
+            step_ms / a.frames as f64,
+            worst_divergence
+        );
+    }
+    Ok(())
+}
+
+/// The scene that plays the written sequence: `scene` with its density the files.
+fn write_scene(scene: &volscope::scene::Scene, out: &Outputs, frames: u32, force: bool) -> Result<()> {
+    let mut s = scene.clone();
+    let name = &out.pattern.written[out.pattern.prefix.rfind(['/', '\\']).map_or(0, |i| i + 1)..];
+    s.medium.density = DensityDesc::Vdb(VdbDesc {
+        path: name.to_owned(),
+        grid: Some("density".into()),
+        scale: 1.0,
+        transform: None,
+        fit: false,
+    });
+    s.volume.shape = Some(ShapeKind::Box);
+    s.animation.first = Some(1);
+    s.animation.last = Some(frames as i64);
+    s.animation.frame = None;
+    let text = format!(
+        "# Written by volscope simulate: plays {} (frames 1 to {frames}).\n{}",
+        out.pattern,
+        s.to_toml().context("writing the sequence's scene")?
+    );
+    volscope::output::write_atomically(&out.scene, text.as_bytes(), force)
+        .with_context(|| format!("writing {}", out.scene.display()))?;
+    Ok(())
+}
