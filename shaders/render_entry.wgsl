@@ -25,6 +25,9 @@
 @group(0) @binding(7) var<storage, read> blue_noise_mask: array<u32>;
 // The density buffer again, as words: the sparse grids' tables (density/sparse.wgsl).
 @group(0) @binding(8) var<storage, read> density_words: array<u32>;
+// volpath's contributions by scattering order, with ORDERS (integrator/orders.wgsl);
+// a placeholder of 4 words without.
+@group(0) @binding(9) var<storage, read_write> order_layers: array<f32>;
 
 // density/grid.wgsl's buffers: 0 the density, 1 the baked light depth.
 fn grid_fetch(which: u32, index: u32) -> f32 {
@@ -50,6 +53,7 @@ fn render_frame(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     let index = id.y * scene.width + id.x;
     let pixel = pixel_sampler(id.xy, index, frame_params.frame, scene.seed);
+    order_pixel = index;
     var u = 0.5;
     var v = 0.5;
     if PIXEL_JITTER {

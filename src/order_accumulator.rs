@@ -214,6 +214,21 @@ impl OrderAccumulator {
         self.frames = 0;
     }
 
+    /// Replaces the sums by those of a render of `frames` frames whose layer
+    /// `layer` (light orders 0..=K, the light rest, then the emission layers
+    /// likewise) of pixel `pixel` (row-major) sums to `sum(pixel, layer)`: how
+    /// layers summed elsewhere come in (the GPU's,
+    /// [`crate::gpu::GpuRenderer::orders`]).
+    pub fn set_sums(&mut self, frames: u32, sum: impl Fn(usize, usize) -> DVec3 + Sync) {
+        let n = self.per_pixel();
+        self.sums.par_chunks_mut(n.max(1)).enumerate().for_each(|(pixel, layers)| {
+            for (layer, s) in layers.iter_mut().enumerate() {
+                *s = sum(pixel, layer);
+            }
+        });
+        self.frames = frames;
+    }
+
     /// Rows of layers for parallel writers, one slice per image row, with the
     /// layout that splits a row into pixels ([`OrderLayout::pixel`]); call
     /// [`Self::finish_frame`] after.

@@ -3,7 +3,8 @@
 // src/rng.rs, number for number. `Volpath::trace` is `volpath_trace()` and
 // `Volpath::shadow` is `volpath_shadow()`; the tracking they do is
 // integrator/tracking.wgsl, the majorant segments medium/dda.wgsl, the medium
-// medium/medium.wgsl and medium/sampling.wgsl.
+// medium/medium.wgsl and medium/sampling.wgsl. With ORDERS, each contribution
+// also goes to `order_add()` (integrator/orders.wgsl) at its scattering order.
 //
 // How it works: a megakernel: one invocation follows its camera path to the end.
 // A wavefront design (queues of rays per stage) pays off where stages have very
@@ -75,6 +76,9 @@ fn volpath_trace(camera_ray: Ray, pixel: u32) -> vec3<f32> {
                     let sigma_bar = c.sigma_bar;
                     if EMIT {
                         radiance += beta * c.sigma_a * emission_radiance(x) / sigma_bar;
+                        if ORDERS {
+                            order_add(bounce, CONTRIBUTION_EMISSION, beta * c.sigma_t * emission_radiance(x) / sigma_bar);
+                        }
                     }
                     // Real collisions scatter weighted by the albedo (volpath.rs).
                     let p_real = real_collision_probability(mean_t * c.density, sigma_bar);
@@ -108,7 +112,11 @@ fn volpath_trace(camera_ray: Ray, pixel: u32) -> vec3<f32> {
         }
         if !scattered {
             if bounce == 0u || ENV {
-                radiance += beta * scene.background;
+                let l = beta * scene.background;
+                radiance += l;
+                if ORDERS {
+                    order_add(bounce, CONTRIBUTION_LIGHT, l);
+                }
             }
             return radiance;
         }
@@ -120,7 +128,11 @@ fn volpath_trace(camera_ray: Ray, pixel: u32) -> vec3<f32> {
         if max3(scene.irradiance) > 0.0 {
             let to_light = Ray(p, scene.dir_to_light);
             let tr = volpath_shadow(to_light, stream_key(pixel, path_stream(b, PATH_SHADOW)));
-            radiance += beta * phase_eval(dot(ray.dir, scene.dir_to_light)) * scene.irradiance * tr;
+            let l = beta * phase_eval(dot(ray.dir, scene.dir_to_light)) * scene.irradiance * tr;
+            radiance += l;
+            if ORDERS {
+                order_add(bounce, CONTRIBUTION_LIGHT, l);
+            }
         }
         if bounce == scene.max_bounces && !ENV {
             return radiance;
@@ -131,8 +143,11 @@ fn volpath_trace(camera_ray: Ray, pixel: u32) -> vec3<f32> {
         if bounce == scene.max_bounces {
             let key = stream_key(pixel, path_stream(b, PATH_ENV));
             let env = Ray(p, dir);
-            radiance += beta * scene.background * volpath_shadow(env, key);
-            return radiance;
+            let l = beta * scene.background * volpath_shadow(env, key);
+            if ORDERS {
+                order_add(bounce, CONTRIBUTION_LIGHT, l);
+            }
+            return radiance + l;
         }
         if bounce >= PATH_ROULETTE_AFTER {
             let q = min(max3(beta_free), 1.0);

@@ -285,6 +285,21 @@ impl ProgressiveRenderer for CpuRenderer {
     fn mean(&self) -> Result<RgbImage, BackendError> {
         Ok(self.accum.mean())
     }
+    fn set_orders(&mut self, max_order: Option<u32>) -> Result<(), BackendError> {
+        Ok(CpuRenderer::set_orders(self, max_order)?)
+    }
+
+    fn has_orders(&self) -> bool {
+        self.orders.is_some()
+    }
+
+    fn order_layers(&self) -> Result<Option<OrderAccumulator>, BackendError> {
+        Ok(self.orders.clone())
+    }
+
+    fn take_order_layers(&mut self) -> Result<Option<OrderAccumulator>, BackendError> {
+        Ok(self.take_orders())
+    }
 }
 
 /// Renders `frames` frames of `scene` at `width` x `height` on the CPU and

@@ -1,11 +1,12 @@
 //! [`ProgressiveRenderer`] for the GPU renderer: batches are submitted as one
-//! command buffer of up to [`FRAME_SLOTS`] frames and waited for; the sums are
-//! copied back on request.
+//! command buffer of up to [`FRAME_SLOTS`] frames and waited for; the sums and
+//! the order layers are copied back on request.
 
 use super::{Backend, BackendError, Cancel, FrameTiming, ImageSize, ProgressiveRenderer};
 use crate::accumulator::Accumulator;
 use crate::gpu::{FRAME_SLOTS, GpuRenderer};
 use crate::integrator::{KernelFeatures, KernelPath};
+use crate::order_accumulator::OrderAccumulator;
 use crate::render_scene::RenderScene;
 use std::borrow::Cow;
 use std::sync::Arc;
@@ -65,6 +66,22 @@ impl ProgressiveRenderer for GpuRenderer {
 
     fn accumulator(&self) -> Result<Cow<'_, Accumulator>, BackendError> {
         Ok(Cow::Owned(self.read_accumulator()?))
+    }
+
+    fn set_orders(&mut self, max_order: Option<u32>) -> Result<(), BackendError> {
+        Ok(GpuRenderer::set_orders(self, max_order)?)
+    }
+
+    fn has_orders(&self) -> bool {
+        GpuRenderer::has_orders(self)
+    }
+
+    fn order_layers(&self) -> Result<Option<OrderAccumulator>, BackendError> {
+        Ok(self.orders()?)
+    }
+
+    fn take_order_layers(&mut self) -> Result<Option<OrderAccumulator>, BackendError> {
+        Ok(self.take_orders()?)
     }
 
     fn as_gpu(&self) -> Option<&GpuRenderer> {

@@ -19,6 +19,7 @@ use crate::accumulator::Accumulator;
 pub use crate::frame::{FrameTiming, ImageSize, RunInputs};
 use crate::gpu::{GpuContext, GpuError, GpuRenderer};
 use crate::integrator::{KernelFeatures, KernelPath};
+use crate::order_accumulator::{OrderAccumulator, OrderError};
 use crate::output::RgbImage;
 use crate::render_scene::RenderScene;
 use std::borrow::Cow;
@@ -82,6 +83,9 @@ pub enum BackendError {
     /// The GPU backend failed.
     #[error(transparent)]
     Gpu(#[from] GpuError),
+    /// Order layers refused (K out of range, or too large).
+    #[error(transparent)]
+    Orders(#[from] OrderError),
 }
 
 /// Checked before each row of a CPU frame: true abandons the frame.
@@ -140,6 +144,23 @@ pub trait ProgressiveRenderer: Send {
     fn mean(&self) -> Result<RgbImage, BackendError> {
         Ok(self.accumulator()?.mean())
     }
+
+    /// Keeps order layers 0..=K (`Some(K)`) beside the accumulation from the
+    /// next frame, or none (`None`, the default, which costs nothing); clears.
+    /// The layers exist while the scene is volpath. Refused: K out of
+    /// [`crate::limits::ORDER_MAX`] or layers too large for this resolution
+    /// (the CPU's [`crate::limits::ORDER_MAX_BYTES`], the GPU's buffer limit).
+    fn set_orders(&mut self, max_order: Option<u32>) -> Result<(), BackendError>;
+
+    /// Order layers are kept for the current scene (holding [`Self::frames`]).
+    fn has_orders(&self) -> bool;
+
+    /// A copy of the order layers (read back from the GPU), when kept.
+    fn order_layers(&self) -> Result<Option<OrderAccumulator>, BackendError>;
+
+    /// The order layers moved out (read back from the GPU), starting afresh
+    /// with the plain accumulation cleared.
+    fn take_order_layers(&mut self) -> Result<Option<OrderAccumulator>, BackendError>;
 
     /// The GPU renderer behind this, for the display pass that keeps the image on
     /// the GPU; `None` on the CPU.

@@ -1,13 +1,14 @@
 //! The render pipeline's bindings: the bind group layout (what each binding
-//! number holds), the bind group over a renderer's eight buffers, and the
+//! number holds), the bind group over a renderer's nine buffers, and the
 //! upload of the majorant cells, one of those buffers.
 //!
 //! How it works: the layout has the scene uniforms at binding 0, the frame
 //! uniforms at 1 (read through a dynamic offset, one slot per frame), the
 //! accumulation at 2 (read-write) and the read-only storage buffers after it:
 //! density 3, light depth 4, noise permutation 5, majorant cells 6, blue-noise
-//! ranks 7, and at 8 the density buffer again (its second view in the shader,
-//! `density_words`). [`bind_group`] binds the buffers in that order; a renderer
+//! ranks 7, at 8 the density buffer again (its second view in the shader,
+//! `density_words`), and at 9 the order layers (read-write; a placeholder
+//! without them: `orders.rs`). [`bind_group`] binds the buffers in that order; a renderer
 //! calls it again whenever it replaces one of them.
 
 use super::gpu_types::{FrameParams, SceneParams};
@@ -34,16 +35,18 @@ pub(super) fn bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout 
             storage_entry(6, true),
             storage_entry(7, true),
             storage_entry(8, true),
+            storage_entry(9, false),
         ],
     })
 }
 
 /// The bind group over `b`: scene, frame, accumulation, density, light depth,
-/// permutation, majorant and blue-noise buffers, in binding order.
+/// permutation, majorant, blue-noise and order-layer buffers, in binding order
+/// (the density buffer again at 8).
 pub(super) fn bind_group(
     device: &wgpu::Device,
     layout: &wgpu::BindGroupLayout,
-    b: [&wgpu::Buffer; 8],
+    b: [&wgpu::Buffer; 9],
 ) -> wgpu::BindGroup {
     let frame = wgpu::BufferBinding { buffer: b[1], offset: 0, size: NonZeroU64::new(size_of::<FrameParams>() as u64) };
     device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -60,6 +63,7 @@ pub(super) fn bind_group(
             wgpu::BindGroupEntry { binding: 7, resource: b[7].as_entire_binding() },
             // The density buffer's second view (`density_words`).
             wgpu::BindGroupEntry { binding: 8, resource: b[3].as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 9, resource: b[8].as_entire_binding() },
         ],
     })
 }

@@ -30,6 +30,7 @@ mod display;
 pub mod gpu_types;
 #[cfg(any(test, feature = "test-support"))]
 pub mod kernels;
+mod orders;
 mod pipeline;
 mod prelude;
 mod renderer;
@@ -44,6 +45,7 @@ pub use denoise::GpuDenoiser;
 pub use display::DisplayTarget;
 #[cfg(any(test, feature = "test-support"))]
 pub use pipeline::covering_set;
+pub use orders::{layer_bytes, order_constants};
 pub use pipeline::pipeline_constants;
 pub use renderer::{FRAME_SLOTS, GpuRenderer};
 #[cfg(any(test, feature = "test-support"))]
@@ -124,6 +126,9 @@ pub enum GpuError {
         /// The device's `max_compute_workgroups_per_dimension`.
         max_workgroups: u32,
     },
+    /// Order layers refused (K out of range: [`GpuRenderer::set_orders`]).
+    #[error(transparent)]
+    Orders(#[from] crate::order_accumulator::OrderError),
     /// The device was lost (driver reset, GPU removed, timeout).
     #[error("the GPU device was lost: {0}")]
     DeviceLost(String),

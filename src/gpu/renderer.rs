@@ -12,7 +12,7 @@
 //! [`super::pipeline_constants`]) and kept, so switching a scene's features back
 //! and forth does not recompile. Changing the scene re-uploads only what changed
 //! (the uniforms always, grids when they are other grids) and clears the
-//! accumulation. The renderer is driven through
+//! accumulation (and the order layers of `orders.rs`, when asked for). The renderer is driven through
 //! [`crate::backend::ProgressiveRenderer`] (implemented in `backend/gpu.rs`).
 //!
 //! Where the pieces are: this file holds the buffers and the pipeline cache of
@@ -27,7 +27,8 @@ use super::gpu_types::{AccumPixel, FrameParams};
 use super::resources::{check_size, copy_back, create_module, density_buffer, grid_buffer};
 use super::scene_params::scene_params;
 use super::timestamps::Timestamps;
-use super::{GpuContext, GpuError, pipeline_constants, shaders};
+use super::orders::GpuOrders;
+use super::{GpuContext, GpuError, order_constants, pipeline_constants, shaders};
 use crate::accumulator::Accumulator;
 use crate::density::{Density, Grid};
 use crate::frame::FrameTiming;
@@ -48,13 +49,13 @@ const FRAME_SLOT_STRIDE: u64 = 256;
 
 /// A scene on the GPU with its accumulation.
 pub struct GpuRenderer {
-    ctx: GpuContext,
-    scene: Arc<RenderScene>,
+    pub(super) ctx: GpuContext,
+    pub(super) scene: Arc<RenderScene>,
     path: KernelPath,
-    features: KernelFeatures,
-    width: u32,
-    height: u32,
-    frames: u32,
+    pub(super) features: KernelFeatures,
+    pub(super) width: u32,
+    pub(super) height: u32,
+    pub(super) frames: u32,
     scene_buf: wgpu::Buffer,
     frame_buf: wgpu::Buffer,
     accum_buf: wgpu::Buffer,
@@ -66,10 +67,17 @@ pub struct GpuRenderer {
     majorant_buf: (Option<Arc<MajorantGrid>>, wgpu::Buffer),
     /// The blue-noise mask's ranks (`render.sampler = "blue_noise"`).
     blue_noise_buf: wgpu::Buffer,
+    /// K of the order layers asked for (`orders.rs`: `set_orders`).
+    pub(super) max_order: Option<u32>,
+    /// The layers, while K is asked for and the scene is volpath.
+    pub(super) orders: Option<GpuOrders>,
+    /// Bound at binding 9 while `orders` is `None`.
+    order_placeholder: wgpu::Buffer,
     layout: wgpu::BindGroupLayout,
     pipeline_layout: wgpu::PipelineLayout,
     module: wgpu::ShaderModule,
-    pipelines: HashMap<KernelFeatures, wgpu::ComputePipeline>,
+    /// Keyed by the features and K of the order layers (`None`: none).
+    pipelines: HashMap<(KernelFeatures, Option<u32>), wgpu::ComputePipeline>,
     bind_group: wgpu::BindGroup,
     timestamps: Option<Timestamps>,
 }
@@ -153,6 +161,7 @@ impl GpuRenderer {
             usage: wgpu::BufferUsages::STORAGE,
         });
         let timestamps = Timestamps::new(ctx);
+        let order_placeholder = super::orders::placeholder(device);
         let bind_group = bindings::bind_group(
             device,
             &layout,
@@ -165,6 +174,7 @@ impl GpuRenderer {
                 &perm_buf,
                 &majorant_buf.1,
                 &blue_noise_buf,
+                &order_placeholder,
             ],
         );
         let features = KernelFeatures::for_scene(&scene, KernelPath::Specialized);
@@ -184,6 +194,9 @@ impl GpuRenderer {
             perm_buf,
             majorant_buf,
             blue_noise_buf,
+            max_order: None,
+            orders: None,
+            order_placeholder,
             layout,
             pipeline_layout,
             module,
@@ -195,7 +208,7 @@ impl GpuRenderer {
         Ok(r)
     }
 
-    fn rebind(&mut self) {
+    pub(super) fn rebind(&mut self) {
         self.bind_group = bindings::bind_group(
             &self.ctx.device,
             &self.layout,
@@ -208,15 +221,19 @@ impl GpuRenderer {
                 &self.perm_buf,
                 &self.majorant_buf.1,
                 &self.blue_noise_buf,
+                self.orders.as_ref().map_or(&self.order_placeholder, |o| &o.buffer),
             ],
         );
     }
 
-    /// The pipeline for `features`, compiled on first use.
-    fn pipeline(&mut self, features: KernelFeatures) -> Result<&wgpu::ComputePipeline, GpuError> {
-        let features = pipeline_key(features);
-        if !self.pipelines.contains_key(&features) {
-            let constants = pipeline_constants(&features);
+    /// The pipeline for `features` (with the order layers in use), compiled on
+    /// first use.
+    pub(super) fn pipeline(&mut self, features: KernelFeatures) -> Result<&wgpu::ComputePipeline, GpuError> {
+        let key = (pipeline_key(features), self.order_key());
+        let features = key.0;
+        if !self.pipelines.contains_key(&key) {
+            let mut constants = pipeline_constants(&features);
+            constants.extend(order_constants(key.1));
             let p = self
                 .ctx
                 .scoped("creating the render pipeline", || {
@@ -237,10 +254,10 @@ impl GpuRenderer {
                     features: features.to_string(),
                     message: e.to_string(),
                 })?;
-            self.pipelines.insert(features, p);
+            self.pipelines.insert(key, p);
         }
         self.pipelines
-            .get(&features)
+            .get(&key)
             .ok_or(GpuError::Operation { operation: "pipeline cache", message: "missing".into() })
     }
 
@@ -283,6 +300,7 @@ impl GpuRenderer {
     pub(crate) fn set_path(&mut self, path: KernelPath) -> Result<(), GpuError> {
         self.path = path;
         self.features = KernelFeatures::for_scene(&self.scene, path);
+        self.sync_orders()?;
         self.pipeline(self.features)?;
         self.clear()
     }
@@ -326,10 +344,13 @@ impl GpuRenderer {
         self.set_path(self.path)
     }
 
-    /// Zeroes the accumulation.
+    /// Zeroes the accumulation and the order layers.
     pub(crate) fn clear(&mut self) -> Result<(), GpuError> {
         let mut enc = self.ctx.device.create_command_encoder(&Default::default());
         enc.clear_buffer(&self.accum_buf, 0, None);
+        if let Some(o) = &self.orders {
+            enc.clear_buffer(&o.buffer, 0, None);
+        }
         self.ctx.queue.submit([enc.finish()]);
         self.frames = 0;
         Ok(())
@@ -349,7 +370,7 @@ impl GpuRenderer {
         self.ctx.queue.write_buffer(&self.frame_buf, 0, &slots);
         let features = self.features;
         self.pipeline(features)?;
-        let pipeline = &self.pipelines[&pipeline_key(features)];
+        let pipeline = &self.pipelines[&(pipeline_key(features), self.order_key())];
         let (gx, gy) = (self.width.div_ceil(WORKGROUP_SIZE), self.height.div_ceil(WORKGROUP_SIZE));
         let ts = self.timestamps.as_ref().filter(|_| timed);
         self.ctx.scoped("rendering a frame", || {

@@ -10,7 +10,8 @@
 //!
 //! The pieces under `shaders/` are laid out like the Rust modules they port, with
 //! the same names: `integrator/ray_march.wgsl` is `src/integrator/ray_march/`,
-//! `integrator/volpath.wgsl` and `integrator/tracking.wgsl` are their namesakes,
+//! `integrator/volpath.wgsl`, `integrator/tracking.wgsl` and
+//! `integrator/orders.wgsl` are their namesakes,
 //! `integrator/features.wgsl` holds the pipeline constants of
 //! `src/integrator/features.rs`, `medium/{medium,phase,sampling,dda}.wgsl` are
 //! `src/medium/{mod,phase,sampling}.rs` and `src/medium/majorant/dda.rs`,
@@ -56,9 +57,9 @@ const MARCHER_PIECES: [&str; 5] = [
 
 /// The render module's own pieces after [`MARCHER_PIECES`], in order: the
 /// density fields, the camera and emission, the medium, the integrators
-/// (features, the ray marcher, tracking, volpath), then the entry point and
+/// (features, the ray marcher, tracking, orders, volpath), then the entry point and
 /// bindings.
-const RENDER_PIECES: [&str; 12] = [
+const RENDER_PIECES: [&str; 13] = [
     shader!("density/grid.wgsl"),
     shader!("density/sparse.wgsl"),
     shader!("camera.wgsl"),
@@ -69,6 +70,7 @@ const RENDER_PIECES: [&str; 12] = [
     shader!("integrator/features.wgsl"),
     shader!("integrator/ray_march.wgsl"),
     shader!("integrator/tracking.wgsl"),
+    shader!("integrator/orders.wgsl"),
     shader!("integrator/volpath.wgsl"),
     shader!("render_entry.wgsl"),
 ];

@@ -15,8 +15,8 @@
 //! the arithmetic that feeds them (the pattern of
 //! [`super::tracking::TrackObserver`]).
 //!
-//! The GPU has no sink yet: `shaders/integrator/volpath.wgsl` returns only the
-//! radiance.
+//! The GPU's sink is `order_add()` in `shaders/integrator/orders.wgsl`, behind
+//! the pipeline constant `ORDERS` (see [`crate::gpu::GpuRenderer::set_orders`]).
 
 use glam::Vec3;
 

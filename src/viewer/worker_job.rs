@@ -191,8 +191,7 @@ impl Worker<'_> {
 
     /// Replaces a failed GPU renderer by the CPU renderer for the same job.
     pub(super) fn fall_back(&mut self, a: &mut Active, e: BackendError) {
-        let BackendError::Gpu(g) = &e;
-        let gpu_gone = matches!(g, GpuError::DeviceLost(_));
+        let gpu_gone = matches!(&e, BackendError::Gpu(GpuError::DeviceLost(_)));
         if gpu_gone {
             self.gpu = None;
             self.pool.drop_gpu();

@@ -12,6 +12,8 @@
 //! missing adapter fails them ([`gpu`] panics).
 #![allow(dead_code)]
 
+pub mod orders;
+
 use std::path::PathBuf;
 use std::process::{Command, Output};
 use std::sync::Arc;

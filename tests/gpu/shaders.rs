@@ -32,9 +32,11 @@ fn every_specialisation_of_the_render_shader_validates() {
     for kind in volscope::emission::EmissionKind::ALL {
         assert!(set.iter().any(|f| f.shared.emit && f.shared.emission == kind), "{kind:?}");
     }
-    for f in set {
+    for (i, f) in set.into_iter().enumerate() {
         let mut constants = naga::back::PipelineConstants::default();
-        for (k, v) in volscope::gpu::pipeline_constants(&f) {
+        // Order layers (K = 4) on every other specialisation, off on the rest.
+        let orders = volscope::gpu::order_constants((i % 2 == 1).then_some(4));
+        for (k, v) in volscope::gpu::pipeline_constants(&f).into_iter().chain(orders) {
             constants.insert(k.to_string(), v);
         }
         // Every constant the Rust side sets exists in the shader, and vice versa.

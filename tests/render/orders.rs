@@ -8,6 +8,7 @@
 //! the same bit for bit, and a reweighted render can be held to a fresh one
 //! with the same seed to rounding.
 
+use crate::common::orders::{CLOUD, EMISSIVE, blocks_agree, max_rel_diff};
 use crate::common::scene;
 use glam::Vec3;
 use std::sync::Arc;
@@ -18,39 +19,6 @@ use volscope::backend::render_frames;
 use volscope::integrator::orders::Contribution;
 use volscope::order_accumulator::{OrderAccumulator, OrderError, medium_albedo};
 use volscope::output::RgbImage;
-
-/// ms_cloud's medium (forward scattering, a noise cloud, sky and sun) given by
-/// extinction and albedo, small and unbaked.
-const CLOUD: &str = r#"
-background = [0.2, 0.32, 0.6]
-background_lights = true
-[medium]
-sigma_t = 4.0
-albedo = 0.99609375
-g = 0.8
-density = { kind = "noise", scale = 4.0, frequency = 1.8, octaves = 4, offset = 0.1, falloff_start = 0.6, falloff_end = 1.0, seed = 3 }
-[light]
-dir_to_light = [0.6, 0.5, -0.6]
-irradiance = [4.0, 3.9, 3.7]
-[render]
-integrator = "volpath"
-max_bounces = 64
-"#;
-
-/// The `emissive` preset's cloud under volpath, at sigma_t 2.
-const EMISSIVE: &str = r#"
-[medium]
-sigma_t = 2.0
-albedo = 0.25
-emission = [3.0, 0.9, 0.15]
-density = { kind = "noise", scale = 3.0, frequency = 2.2, octaves = 5, offset = 0.05, falloff_start = 0.4, falloff_end = 1.0, seed = 5 }
-[light]
-dir_to_light = [-0.5, 1.0, 0.6]
-irradiance = [0.6, 0.8, 1.2]
-[render]
-integrator = "volpath"
-max_bounces = 16
-"#;
 
 /// `frames` frames of `scene` with order layers 0..=`k`: (plain, layers).
 fn render_orders(scene: RenderScene, size: u32, frames: u32, k: u32) -> (Accumulator, OrderAccumulator) {
@@ -69,15 +37,6 @@ fn plain(scene: RenderScene, size: u32, frames: u32) -> Accumulator {
 
 fn albedo_of(s: &RenderScene) -> Vec3 {
     medium_albedo(&s.medium)
-}
-
-/// Largest |a - b| relative to max(|b|, floor) over pixels and channels.
-fn max_rel_diff(a: &RgbImage, b: &RgbImage, floor: f32) -> f32 {
-    a.pixels
-        .iter()
-        .zip(&b.pixels)
-        .map(|(x, y)| ((*x - *y).abs() / y.abs().max(Vec3::splat(floor))).max_element())
-        .fold(0.0, f32::max)
 }
 
 #[test]
@@ -99,28 +58,6 @@ fn order_layers_sum_to_the_plain_accumulation() {
         let mean = |i: &RgbImage| i.pixels.iter().map(|p| p.element_sum() as f64).sum::<f64>();
         assert!(mean(&sum) > 0.0, "{name}: a black image proves nothing");
     }
-}
-
-/// Per 8x8 block (channel sums): (values, standard errors) of `acc`'s mean.
-fn blocks(mean: &RgbImage, se: &RgbImage) -> Vec<(f64, f64)> {
-    let (w, h) = (mean.width as usize, mean.height as usize);
-    let mut out = Vec::new();
-    for by in (0..h).step_by(8) {
-        for bx in (0..w).step_by(8) {
-            let (mut v, mut var) = (0.0, 0.0);
-            for y in by..(by + 8).min(h) {
-                for x in bx..(bx + 8).min(w) {
-                    let i = y * w + x;
-                    v += mean.pixels[i].element_sum() as f64;
-                    // Channels of a pixel are correlated: their errors add (the
-                    // larger bound of |r + g + b|'s error).
-                    var += (se.pixels[i].element_sum() as f64).powi(2);
-                }
-            }
-            out.push((v, var.sqrt()));
-        }
-    }
-    out
 }
 
 /// Renders `text` at its albedo with layers 0..=K (K = max_bounces: exact),
@@ -147,15 +84,8 @@ fn reweighting_matches_fresh_renders(name: &str, text: &str, albedo_to: &str, si
     // is that render's; the fresh one is independent. 4 standard errors of the
     // difference: a false alarm once in 16,000 blocks for Gaussian errors.
     let other = plain(to("1"), size, frames);
-    let (ours, theirs) = (blocks(&reweighted, &same_seed.std_error()), blocks(&other.mean(), &other.std_error()));
-    let (mut sum, mut var, mut fresh) = (0.0, 0.0, 0.0);
-    for (i, ((x, sx), (y, sy))) in ours.iter().zip(&theirs).enumerate() {
-        let se = (sx * sx + sy * sy).sqrt();
-        assert!((x - y).abs() <= 4.0 * se, "{name} -> {albedo_to}: block {i}: {x} vs fresh {y} (se {se})");
-        (sum, var, fresh) = (sum + x - y, var + se * se, fresh + y);
-    }
-    assert!(sum.abs() <= 4.0 * var.sqrt(), "{name} -> {albedo_to}: mean off by {sum} (se {})", var.sqrt());
-    eprintln!("{name} -> {albedo_to}: image sum {fresh:.3}, reweighted off by {sum:.4} (se {:.4})", var.sqrt());
+    let label = format!("{name} -> {albedo_to}: reweighted vs fresh");
+    blocks_agree(&label, (&reweighted, &same_seed.std_error()), (&other.mean(), &other.std_error()));
 }
 
 #[test]
