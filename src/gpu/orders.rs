@@ -86,17 +86,20 @@ impl GpuRenderer {
     /// buffer limit at this resolution (checked without emission layers for a
     /// scene that does not use them now).
     pub fn set_orders(&mut self, max_order: Option<u32>) -> Result<(), GpuError> {
-        self.orders = None;
-        self.max_order = None;
-        if let Some(k) = max_order {
-            // The CPU's range check, and the same bound on bytes.
-            OrderAccumulator::new(0, 0, k, false, glam::Vec3::ONE)?;
-            self.check_layers(k, false)?;
-        }
-        self.max_order = max_order;
+        let checked = match max_order {
+            // The CPU's range check, then the device's limit.
+            Some(k) => OrderAccumulator::new(0, 0, k, false, glam::Vec3::ONE)
+                .map_err(GpuError::from)
+                .and_then(|_| self.check_layers(k, false)),
+            None => Ok(()),
+        };
+        // Refused: none. Layers of the same K and kind are kept (zeroed below):
+        // a viewer asks again for every job.
+        self.max_order = max_order.filter(|_| checked.is_ok());
         self.sync_orders()?;
         self.pipeline(self.features)?;
-        self.clear()
+        self.clear()?;
+        checked
     }
 
     /// The layers are kept for the current scene (they then hold

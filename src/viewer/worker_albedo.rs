@@ -3,9 +3,11 @@
 //! (reweighted order by order) while frames at the new albedo render. A child
 //! module of `worker`.
 //!
-//! How it works: a full CPU job of a volpath scene keeps order layers 0..=K
-//! beside its accumulation ([`crate::backend::CpuRenderer::set_orders`], K from
-//! [`viewer_orders`]). Its layers (and a copy of its plain accumulation, for the
+//! How it works: a full job of a volpath scene, on either backend, keeps order
+//! layers 0..=K beside its accumulation
+//! ([`crate::backend::ProgressiveRenderer::set_orders`], K from
+//! [`viewer_orders`]; on the GPU the layers are read back only when copied
+//! here, see `src/gpu/orders.rs`). Its layers (and a copy of its plain accumulation, for the
 //! denoiser's noise estimate) become the [`AlbedoBase`] at every doubling of its
 //! frames ([`Worker::refresh_albedo_base`]: a newer job abandons the frame in
 //! flight, which clears the accumulation) and when it ends whole
@@ -117,8 +119,8 @@ impl Worker<'_> {
     /// they hold more frames than the base of the same scene up to the albedo.
     fn store_albedo_base(&mut self, renderer: &mut dyn ProgressiveRenderer, job_scene: &Scene, take: bool) {
         let size = renderer.size();
-        let Some(cpu) = renderer.as_cpu_mut() else { return };
-        let frames = cpu.orders().map_or(0, |o| o.frames());
+        // The layers hold the renderer's frames (both are cleared together).
+        let frames = if renderer.has_orders() { renderer.frames() } else { 0 };
         if frames == 0 {
             return;
         }
@@ -128,12 +130,13 @@ impl Worker<'_> {
         if !better {
             return;
         }
-        // The CPU's accumulator never fails (only the GPU's read-back can).
-        let Ok(accumulation) = ProgressiveRenderer::accumulator(&*cpu).map(|a| Arc::new(a.into_owned())) else {
+        // Only the GPU's read-backs can fail: then no base (a lost device
+        // surfaces at the next batch).
+        let Ok(accumulation) = renderer.accumulator().map(|a| Arc::new(a.into_owned())) else {
             return;
         };
-        let orders = if take { cpu.take_orders() } else { cpu.orders().cloned() };
-        if let Some(orders) = orders {
+        let orders = if take { renderer.take_order_layers() } else { renderer.order_layers() };
+        if let Ok(Some(orders)) = orders {
             self.albedo_base = Some(AlbedoBase { key, size, orders, accumulation });
         }
     }

@@ -293,12 +293,11 @@ impl Worker<'_> {
         // The first frame at the preview size, on the backend that renders; a
         // failure here only skips it (the full renderer reports its own).
         let mut renderer = renderer;
-        if let Some(cpu) = renderer.as_cpu_mut() {
-            // Order layers for a full volpath job (none costs nothing); a
-            // failure only leaves albedo edits without their instant image.
-            let orders = if job.preview { None } else { super::albedo::viewer_orders(&job.scene, size) };
-            let _ = cpu.set_orders(orders);
-        }
+        // Order layers for a full volpath job (none costs nothing); a failure
+        // (a GPU whose buffers are too small for them) only leaves albedo
+        // edits without their instant image.
+        let orders = if job.preview { None } else { super::albedo::viewer_orders(&job.scene, size) };
+        let _ = renderer.set_orders(orders);
         let reweighted = self.reweighted_for(&job.scene, &scene, job.size).map(|r| (r, None));
         let small = job.preview_size();
         // No first preview-size frame under a reweighted image: it is better.

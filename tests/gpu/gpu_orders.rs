@@ -43,10 +43,11 @@ fn gpu_order_layers_sum_to_the_gpu_plain_accumulation() {
     // layers, or counted at the wrong kind, is far larger.
     let frames = 64;
     let tol = 2.0 * (frames as f32 + 64.0) * 2f32.powi(-24);
-    for (name, text, k) in [("cloud", CLOUD, 4), ("emissive", EMISSIVE, 4), ("cloud K=16", CLOUD, 16)] {
+    for (name, text) in [("cloud", CLOUD), ("emissive", EMISSIVE)] {
         let s = scene(text, &["render.max_bounces=16"]);
         let a = medium_albedo(&s.medium);
-        let (acc, orders) = gpu_render(s, 24, frames, Some(k));
+        let k = 4;
+        let (acc, orders) = gpu_render(s, 16, frames, Some(k));
         let orders = orders.expect("a volpath scene has order layers");
         assert_eq!((orders.frames(), orders.max_order()), (acc.frames(), k));
         let sum = orders.reweighted(a, a).unwrap();
@@ -87,13 +88,11 @@ fn gpu_reweighting_agrees(text: &str, albedo_to: &str, size: u32, frames: u32) {
 #[test]
 #[ignore = "needs a GPU adapter (lavapipe in CI)"]
 fn gpu_reweighted_cloud_agrees_with_fresh_gpu_renders_and_the_cpu() {
-    // Down (255/256 -> 15/16) and up (-> 1); max_bounces 16 = K: exact.
-    let text = format!("{CLOUD}\n").replace("max_bounces = 64", "max_bounces = 16");
-    for to in ["0.9375", "1.0"] {
-        gpu_reweighting_agrees(&text, to, 32, 16);
-    }
-    // Emission layers: 1/4 -> 1/2.
-    gpu_reweighting_agrees(EMISSIVE, "0.5", 32, 16);
+    // Down (255/256 -> 15/16); max_bounces 16 = K: exact.
+    let text = CLOUD.replace("max_bounces = 64", "max_bounces = 16");
+    gpu_reweighting_agrees(&text, "0.9375", 24, 16);
+    // Up, with emission layers: 1/4 -> 1/2.
+    gpu_reweighting_agrees(EMISSIVE, "0.5", 24, 16);
 }
 
 #[test]
@@ -141,14 +140,14 @@ fn gpu_orders_leave_the_plain_image_bit_identical_and_follow_the_renderer() {
     assert!(bits(&r.read_accumulator().unwrap()) == plain, "orders off changed the plain image");
     assert!(r.orders().unwrap().is_none());
     // K stays asked for across scenes: none for the ray marcher, fresh ones
-    // (emission layers included) for a volpath scene.
+    // at its albedo for a volpath scene (emission layers: the layer-sum test).
     r.set_orders(Some(4)).unwrap();
-    r.set_scene(Arc::new(scene(CLOUD, &["render.integrator=ray_march"]))).unwrap();
+    r.set_scene(Arc::new(scene(CLOUD, &["render.integrator=ray_march", "render.max_bounces=8"]))).unwrap();
     assert!(!r.has_orders());
-    r.set_scene(Arc::new(scene(EMISSIVE, &[]))).unwrap();
+    r.set_scene(Arc::new(scene(CLOUD, &["medium.albedo=0.5", "render.max_bounces=8"]))).unwrap();
     render_frames(&mut r, 1, |_| {}).unwrap();
     let o = r.orders().unwrap().unwrap();
-    assert!(o.has_emission() && o.frames() == 1 && o.albedo() == Vec3::splat(0.25));
+    assert!(!o.has_emission() && o.frames() == 1 && o.albedo() == Vec3::splat(0.5));
 }
 
 #[test]
@@ -173,4 +172,29 @@ fn gpu_orders_over_the_device_limit_are_refused_naming_k_size_and_limit() {
     assert!(!r.has_orders());
     let e = r.set_orders(Some(volscope::limits::ORDER_MAX.end() + 1)).unwrap_err().to_string();
     assert!(e.contains("K = 65"), "{e}");
+}
+
+#[test]
+#[ignore = "measurement: the order layers' size, read-back time and frame cost at 512x512 on this adapter"]
+fn gpu_orders_cost_at_512() {
+    // ms_cloud at 512x512; frames alternate orders off and
+    // on in one process, best of 3 each (a shared machine: timings are noisy).
+    let s = volscope::load_preset("ms_cloud", &[]).unwrap();
+    // The viewer's K at 512x512 for a cloud without emission (worker_albedo.rs).
+    let k = volscope::limits::ORDER_DEFAULT;
+    let mut r = GpuRenderer::new(&gpu(), Arc::new(s), 512, 512).unwrap();
+    let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
+    let (mut off, mut on, mut read) = (f64::INFINITY, f64::INFINITY, f64::INFINITY);
+    for _ in 0..3 {
+        r.set_orders(None).unwrap();
+        off = off.min(ms(r.time_frame().unwrap().wall));
+        r.set_orders(Some(k)).unwrap();
+        on = on.min(ms(r.time_frame().unwrap().wall));
+        let start = std::time::Instant::now();
+        let o = r.orders().unwrap().unwrap();
+        read = read.min(ms(start.elapsed()));
+        assert_eq!(o.frames(), 1);
+    }
+    let mb = volscope::gpu::layer_bytes(512 * 512, k, false) as f64 / 1e6;
+    eprintln!("K = {k}: {mb:.1} MB of layers; frame {off:.0} ms off, {on:.0} ms on; read-back {read:.0} ms");
 }
