@@ -168,8 +168,8 @@ pub trait ProgressiveRenderer: Send {
         None
     }
 
-    /// The CPU renderer behind this, for what only it has (order layers);
-    /// `None` on the GPU.
+    /// The CPU renderer behind this, for what only it has; `None` on the GPU
+    /// (order layers are on both: [`Self::set_orders`]).
     fn as_cpu_mut(&mut self) -> Option<&mut CpuRenderer> {
         None
     }

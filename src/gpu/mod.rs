@@ -43,9 +43,9 @@ pub mod wgsl_code;
 pub use context::{GpuContext, device_descriptor};
 pub use denoise::GpuDenoiser;
 pub use display::DisplayTarget;
+pub use orders::{layer_bytes, order_constants};
 #[cfg(any(test, feature = "test-support"))]
 pub use pipeline::covering_set;
-pub use orders::{layer_bytes, order_constants};
 pub use pipeline::pipeline_constants;
 pub use renderer::{FRAME_SLOTS, GpuRenderer};
 #[cfg(any(test, feature = "test-support"))]

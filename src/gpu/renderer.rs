@@ -24,10 +24,10 @@
 use super::bindings::{self, majorant_buffer};
 use super::density_data::DensitySources;
 use super::gpu_types::{AccumPixel, FrameParams};
+use super::orders::GpuOrders;
 use super::resources::{check_size, copy_back, create_module, density_buffer, grid_buffer};
 use super::scene_params::scene_params;
 use super::timestamps::Timestamps;
-use super::orders::GpuOrders;
 use super::{GpuContext, GpuError, order_constants, pipeline_constants, shaders};
 use crate::accumulator::Accumulator;
 use crate::density::{Density, Grid};
@@ -256,9 +256,7 @@ impl GpuRenderer {
                 })?;
             self.pipelines.insert(key, p);
         }
-        self.pipelines
-            .get(&key)
-            .ok_or(GpuError::Operation { operation: "pipeline cache", message: "missing".into() })
+        self.pipelines.get(&key).ok_or(GpuError::Operation { operation: "pipeline cache", message: "missing".into() })
     }
 
     /// The context this renders with.

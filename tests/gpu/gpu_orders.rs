@@ -101,10 +101,7 @@ fn gpu_white_furnace_reweighted_to_albedo_1_stays_1() {
     // The cloud at albedo 1 under a background of 1 and no sun, bounces
     // unlimited (no path is cut short): every pixel is 1. K = 16 is far below
     // the paths' orders: the rest layer gets 1^17 = 1.
-    let s = scene(
-        CLOUD,
-        &["medium.albedo=1.0", "background=1.0", "light.irradiance=0.0", "render.max_bounces=100000"],
-    );
+    let s = scene(CLOUD, &["medium.albedo=1.0", "background=1.0", "light.irradiance=0.0", "render.max_bounces=100000"]);
     assert_eq!(medium_albedo(&s.medium), Vec3::ONE);
     let (_, orders) = gpu_render(s, 16, 16, Some(16));
     let orders = orders.unwrap();
@@ -122,7 +119,8 @@ fn gpu_white_furnace_reweighted_to_albedo_1_stays_1() {
 #[ignore = "needs a GPU adapter (lavapipe in CI)"]
 fn gpu_orders_leave_the_plain_image_bit_identical_and_follow_the_renderer() {
     let cloud = Arc::new(scene(CLOUD, &["render.max_bounces=8"]));
-    let bits = |a: &Accumulator| a.mean().pixels.iter().flat_map(|p| p.to_array()).map(f32::to_bits).collect::<Vec<_>>();
+    let bits =
+        |a: &Accumulator| a.mean().pixels.iter().flat_map(|p| p.to_array()).map(f32::to_bits).collect::<Vec<_>>();
     let mut r = GpuRenderer::new(&gpu(), cloud.clone(), 16, 16).unwrap();
     render_frames(&mut r, 8, |_| {}).unwrap();
     let plain = bits(&r.read_accumulator().unwrap());

@@ -29,7 +29,9 @@ fn wait_for(h: &mut H, what: &str, cond: impl Fn(&ViewerApp) -> bool) {
     common::wait_for(h, what, Duration::from_secs(180), cond)
 }
 
-fn slider_at(h: &H, label: &str, f: f32) -> egui::Pos2 {
+/// The point at fraction `f` along the slider labelled `label` (also used by
+/// viewer_gpu.rs's GPU drag).
+pub(crate) fn slider_at(h: &H, label: &str, f: f32) -> egui::Pos2 {
     let r = h.get_by_role_and_label(Role::Slider, label).rect();
     egui::pos2(r.left() + f * r.width(), r.center().y)
 }

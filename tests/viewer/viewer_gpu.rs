@@ -1,6 +1,7 @@
 //! The viewer's GPU backend driven headlessly through egui_kittest with a wgpu
 //! renderer (lavapipe in CI): the image comes straight from the GPU's texture, the
-//! backend switches live, and a GPU failure falls back to the CPU with a notice.
+//! backend switches live, a GPU failure falls back to the CPU with a notice, and
+//! an albedo drag shows the GPU render's order layers reweighted at once.
 
 use crate::common;
 use egui::Role;
@@ -139,4 +140,50 @@ fn auto_renders_on_the_cpu_when_the_only_adapter_is_a_software_one() {
         assert_eq!(h.state().backend(), Backend::Gpu, "a hardware adapter: the GPU");
         assert!(h.query_by_label_contains("GPU: hardware adapter").is_some());
     }
+}
+
+#[test]
+#[ignore = "needs a GPU adapter (lavapipe: mesa-vulkan-drivers); run with --include-ignored"]
+fn a_gpu_albedo_drag_shows_the_gpu_render_reweighted() {
+    // viewer_albedo.rs's drag on the GPU backend: the reweighted image comes
+    // from the GPU renderer's order layers (read back at a doubling of its
+    // frames), equal to the library's GPU layers of the same frames reweighted.
+    use crate::viewer_albedo::slider_at;
+    use volscope::order_accumulator::medium_albedo;
+    let (size, spp) = (32, 4);
+    let mut h = harness("ms_cloud", size, size, &[]);
+    h.state_mut().set_max_spp(1_000_000);
+    wait_for(&mut h, "the first GPU render", |a| a.snapshot().frames >= spp && !a.snapshot().preview);
+    assert_eq!(h.state().backend(), Backend::Gpu);
+    let base_scene = h.state().snapshot().scene.clone().unwrap();
+    let from = medium_albedo(&base_scene.medium);
+    h.get_by_label("extinction, albedo").click_accesskit();
+    h.step();
+    let start = slider_at(&h, "albedo", 0.99);
+    h.hover_at(start);
+    h.step();
+    h.drag_at(start);
+    h.step();
+    for i in 1..=3 {
+        h.hover_at(slider_at(&h, "albedo", 0.99 - 0.03 * i as f32));
+        h.step();
+        let g = h.state().generation();
+        wait_for(&mut h, "the reweighted image of the new albedo", |a| {
+            a.snapshot().generation == g && a.snapshot().reweighted.is_some()
+        });
+        let s = h.state().snapshot().clone();
+        let frames = s.reweighted.unwrap().frames;
+        assert!(frames >= spp && !s.preview, "the GPU render's {frames} frames, full size");
+        let mut r = volscope::gpu::GpuRenderer::new(&common::gpu(), base_scene.clone(), size, size).unwrap();
+        r.set_orders(Some(volscope::limits::ORDER_DEFAULT)).unwrap();
+        volscope::backend::render_frames(&mut r, frames, |_| {}).unwrap();
+        let to = medium_albedo(&s.scene.as_ref().unwrap().medium);
+        let expected = r.orders().unwrap().unwrap().reweighted(from, to).unwrap();
+        // The same shader and frames on another device of the same driver:
+        // equal but for the order of float operations the driver may pick.
+        let d = common::orders::max_rel_diff(s.linear.as_deref().unwrap(), &expected, 1e-3);
+        assert!(d < 1e-5, "step {i}: the GPU layers of the same frames reweighted, off by {d:e}");
+    }
+    h.drop_at(slider_at(&h, "albedo", 0.9));
+    h.step();
 }
