@@ -76,7 +76,7 @@
 //! | `Volpath::shadow` | `volpath_shadow()` |
 //! | `radiance`, `beta`, `beta_free`, `ray`, `bounce`, `mean_t`, `scatters` | `radiance`, `beta`, `beta_free`, `ray`, `bounce`, `mean_t`, `scatters` |
 //! | the null weight `w` | `w` |
-//! | [`OrderSink`] (`sink.add(...)` beside each `radiance +=`), [`Contribution`] | `order_add()` behind `if ORDERS` (integrator/orders.wgsl), `CONTRIBUTION_LIGHT`, `CONTRIBUTION_EMISSION` |
+//! | [`OrderSink`] (`sink.add(...)` beside each `radiance +=`), [`Contribution`] | `order_add()` behind the constant `ORDERS` (integrator/orders.wgsl), `CONTRIBUTION_LIGHT`, `CONTRIBUTION_EMISSION` |
 //! | [`super::tracking::track`] with the closure at each tentative collision | a loop over `dda_next()` segments, and over `track()` within each, whose body is the closure |
 //! | the closure's `sigma_bar`, `p_real`, `p_a`, `p_s`, `p_n`, `absorbed` | `sigma_bar`, `p_real`, `p_a`, `p_s`, `p_n`, `absorbed` |
 //! | the closure's [`super::decomposition::component`] (`at`, `sigma_bar`) | `component()` (`c.density`, `sigma_bar`), with `FREE_FLIGHT` |
