@@ -36,6 +36,18 @@ pub(crate) fn slider_at(h: &H, label: &str, f: f32) -> egui::Pos2 {
     egui::pos2(r.left() + f * r.width(), r.center().y)
 }
 
+/// Shows the Medium panel as extinction and albedo and presses the pointer on
+/// the albedo slider near its right end (albedo 0.99), held.
+pub(crate) fn grab_albedo_slider(h: &mut H) {
+    h.get_by_label("extinction, albedo").click_accesskit();
+    h.step();
+    let start = slider_at(h, "albedo", 0.99);
+    h.hover_at(start);
+    h.step();
+    h.drag_at(start);
+    h.step();
+}
+
 #[test]
 fn an_albedo_drag_shows_the_reweighted_render_then_the_render_at_the_new_albedo() {
     let mut h = common::viewer_harness("ms_cloud", SIZE);
@@ -45,13 +57,7 @@ fn an_albedo_drag_shows_the_reweighted_render_then_the_render_at_the_new_albedo(
     let from = medium_albedo(&base_scene.medium);
     let mut base: Option<(u32, CpuRenderer)> = None;
 
-    h.get_by_label("extinction, albedo").click_accesskit();
-    h.step();
-    let start = slider_at(&h, "albedo", 0.99);
-    h.hover_at(start);
-    h.step();
-    h.drag_at(start);
-    h.step();
+    grab_albedo_slider(&mut h);
     // Held: each step moves the pointer left along the slider (albedo falling).
     let mut seen = 0;
     let mut latencies_ms = Vec::new();

@@ -148,7 +148,7 @@ fn a_gpu_albedo_drag_shows_the_gpu_render_reweighted() {
     // viewer_albedo.rs's drag on the GPU backend: the reweighted image comes
     // from the GPU renderer's order layers (read back at a doubling of its
     // frames), equal to the library's GPU layers of the same frames reweighted.
-    use crate::viewer_albedo::slider_at;
+    use crate::viewer_albedo::{grab_albedo_slider, slider_at};
     use volscope::order_accumulator::medium_albedo;
     let (size, spp) = (32, 4);
     let mut h = harness("ms_cloud", size, size, &[]);
@@ -157,13 +157,7 @@ fn a_gpu_albedo_drag_shows_the_gpu_render_reweighted() {
     assert_eq!(h.state().backend(), Backend::Gpu);
     let base_scene = h.state().snapshot().scene.clone().unwrap();
     let from = medium_albedo(&base_scene.medium);
-    h.get_by_label("extinction, albedo").click_accesskit();
-    h.step();
-    let start = slider_at(&h, "albedo", 0.99);
-    h.hover_at(start);
-    h.step();
-    h.drag_at(start);
-    h.step();
+    grab_albedo_slider(&mut h);
     for i in 1..=3 {
         h.hover_at(slider_at(&h, "albedo", 0.99 - 0.03 * i as f32));
         h.step();
