@@ -285,6 +285,7 @@ impl ProgressiveRenderer for CpuRenderer {
     fn mean(&self) -> Result<RgbImage, BackendError> {
         Ok(self.accum.mean())
     }
+
     fn set_orders(&mut self, max_order: Option<u32>) -> Result<(), BackendError> {
         Ok(CpuRenderer::set_orders(self, max_order)?)
     }

@@ -155,7 +155,10 @@ impl GpuRenderer {
     /// scene change cannot fail for them.
     pub(super) fn sync_orders(&mut self) -> Result<(), GpuError> {
         let volpath = matches!(self.features.integrator, IntegratorFeatures::Volpath(_));
-        let emission = self.scene.medium.emission.is_some();
+        // Emission layers wherever the shader reports emission (`EMIT`): the
+        // general kernel has it on for every medium (its emission layers then
+        // stay black), and a write past a buffer without them would race.
+        let emission = self.features.shared.emit;
         let wanted = self.max_order.filter(|_| volpath);
         let same = match (&self.orders, wanted) {
             (Some(o), Some(k)) => o.max_order == k && o.emission == emission,

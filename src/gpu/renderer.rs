@@ -12,8 +12,9 @@
 //! [`super::pipeline_constants`]) and kept, so switching a scene's features back
 //! and forth does not recompile. Changing the scene re-uploads only what changed
 //! (the uniforms always, grids when they are other grids) and clears the
-//! accumulation (and the order layers of `orders.rs`, when asked for). The renderer is driven through
-//! [`crate::backend::ProgressiveRenderer`] (implemented in `backend/gpu.rs`).
+//! accumulation (and the order layers of `orders.rs`, when asked for). The
+//! renderer is driven through [`crate::backend::ProgressiveRenderer`]
+//! (implemented in `backend/gpu.rs`).
 //!
 //! Where the pieces are: this file holds the buffers and the pipeline cache of
 //! one renderer, which change together; the bind group layout, the bind group

@@ -13,12 +13,25 @@ use volscope::RenderScene;
 use volscope::accumulator::Accumulator;
 use volscope::backend::{ProgressiveRenderer, render_frames};
 use volscope::gpu::GpuRenderer;
+use volscope::integrator::KernelPath;
 use volscope::order_accumulator::{OrderAccumulator, medium_albedo};
 
 /// `frames` GPU frames of `scene` at `size` x `size` with layers 0..=`k`
 /// (`None`: none): (plain accumulation, layers).
 fn gpu_render(scene: RenderScene, size: u32, frames: u32, k: Option<u32>) -> (Accumulator, Option<OrderAccumulator>) {
+    gpu_render_on(KernelPath::Specialized, scene, size, frames, k)
+}
+
+/// [`gpu_render`] on the kernel `path`.
+fn gpu_render_on(
+    path: KernelPath,
+    scene: RenderScene,
+    size: u32,
+    frames: u32,
+    k: Option<u32>,
+) -> (Accumulator, Option<OrderAccumulator>) {
     let mut r = GpuRenderer::new(&gpu(), Arc::new(scene), size, size).unwrap();
+    r.set_kernel_path(path).unwrap();
     ProgressiveRenderer::set_orders(&mut r, k).unwrap();
     render_frames(&mut r, frames, |_| {}).unwrap();
     (r.read_accumulator().unwrap(), r.order_layers().unwrap())
@@ -43,11 +56,18 @@ fn gpu_order_layers_sum_to_the_gpu_plain_accumulation() {
     // layers, or counted at the wrong kind, is far larger.
     let frames = 64;
     let tol = 2.0 * (frames as f32 + 64.0) * 2f32.powi(-24);
-    for (name, text) in [("cloud", CLOUD), ("emissive", EMISSIVE)] {
+    // The general kernel reports (black) emission for every medium: it gets
+    // emission layers too.
+    let general = KernelPath::General;
+    for (name, text, path) in [
+        ("cloud", CLOUD, KernelPath::Specialized),
+        ("emissive", EMISSIVE, KernelPath::Specialized),
+        ("cloud, general kernel", CLOUD, general),
+    ] {
         let s = scene(text, &["render.max_bounces=16"]);
         let a = medium_albedo(&s.medium);
         let k = 4;
-        let (acc, orders) = gpu_render(s, 16, frames, Some(k));
+        let (acc, orders) = gpu_render_on(path, s, 16, frames, Some(k));
         let orders = orders.expect("a volpath scene has order layers");
         assert_eq!((orders.frames(), orders.max_order()), (acc.frames(), k));
         let sum = orders.reweighted(a, a).unwrap();
