@@ -3,8 +3,9 @@
 //! the GPU backend is reweighted at once as on the CPU.
 //!
 //! How it works: [`GpuRenderer::set_orders`] asks for layers 0..=K and the
-//! rest (K + 2 per kind, light and, where the medium emits, emission: the
-//! CPU's layout) for volpath scenes. The renderer then keeps a storage buffer
+//! rest (K + 2 per kind, light and, where the shader reports emission,
+//! emission: the CPU's layout; the general kernel reports it, black, for every
+//! medium) for volpath scenes. The renderer then keeps a storage buffer
 //! (binding 9 of the render pipeline; a 16-byte placeholder without) of f32
 //! RGB planes, one per layer, pixels fastest, and compiles its pipelines with
 //! the constants of [`order_constants`] (`ORDERS`, `ORDER_LAYERS` in
