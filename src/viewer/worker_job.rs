@@ -191,8 +191,7 @@ impl Worker<'_> {
 
     /// Replaces a failed GPU renderer by the CPU renderer for the same job.
     pub(super) fn fall_back(&mut self, a: &mut Active, e: BackendError) {
-        let BackendError::Gpu(g) = &e;
-        let gpu_gone = matches!(g, GpuError::DeviceLost(_));
+        let gpu_gone = matches!(&e, BackendError::Gpu(GpuError::DeviceLost(_)));
         if gpu_gone {
             self.gpu = None;
             self.pool.drop_gpu();
@@ -294,12 +293,11 @@ impl Worker<'_> {
         // The first frame at the preview size, on the backend that renders; a
         // failure here only skips it (the full renderer reports its own).
         let mut renderer = renderer;
-        if let Some(cpu) = renderer.as_cpu_mut() {
-            // Order layers for a full volpath job (none costs nothing); a
-            // failure only leaves albedo edits without their instant image.
-            let orders = if job.preview { None } else { super::albedo::viewer_orders(&job.scene, size) };
-            let _ = cpu.set_orders(orders);
-        }
+        // Order layers for a full volpath job (none costs nothing); a failure
+        // (a GPU whose buffers are too small for them) only leaves albedo
+        // edits without their instant image.
+        let orders = if job.preview { None } else { super::albedo::viewer_orders(&job.scene, size) };
+        let _ = renderer.set_orders(orders);
         let reweighted = self.reweighted_for(&job.scene, &scene, job.size).map(|r| (r, None));
         let small = job.preview_size();
         // No first preview-size frame under a reweighted image: it is better.
