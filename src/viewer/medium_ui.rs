@@ -81,7 +81,10 @@ pub fn medium_ui(ui: &mut Ui, scene: &mut Scene, loaded: &Scene, edit: &mut Coef
     } else {
         absorption_scattering_ui(ui, m, l, &mut edit.rgb_a, &mut edit.rgb_s);
     }
-    rest_ui(ui, m, l, vdb_grids);
+    if rest_ui(ui, m, l, vdb_grids) {
+        // A changed simulation starts again from rest, at the first frame.
+        scene.animation.frame = Some(scene.animation.first.unwrap_or(1));
+    }
 }
 
 /// sigma_a and sigma_s on their logarithmic rails.
@@ -117,7 +120,14 @@ fn absorption_scattering_ui(
 }
 
 /// g, the density and its parameters, emission.
-fn rest_ui(ui: &mut Ui, m: &mut crate::scene::MediumDesc, l: &crate::scene::MediumDesc, vdb_grids: &[GridInfo]) {
+/// Returns true when a smoke control asks for the simulation to restart.
+fn rest_ui(
+    ui: &mut Ui,
+    m: &mut crate::scene::MediumDesc,
+    l: &crate::scene::MediumDesc,
+    vdb_grids: &[GridInfo],
+) -> bool {
+    let mut smoke_restart = false;
     // Linear: g is a mean cosine in (-1, 1), and its sign matters as much as its size.
     let g = ui.add(Slider::new(&mut m.g, -panel::G_ABS_MAX..=panel::G_ABS_MAX).text("g")).on_hover_text(
         "g: Henyey-Greenstein asymmetry, the mean cosine of the scattering angle. 0 is isotropic, \
@@ -182,9 +192,7 @@ fn rest_ui(ui: &mut Ui, m: &mut crate::scene::MediumDesc, l: &crate::scene::Medi
                  whatever units the file was made in",
             );
         }
-        DensityDesc::Smoke(_) => {
-            ui.label("Smoke density: not wired to the viewer yet");
-        }
+        DensityDesc::Smoke(s) => smoke_restart = super::smoke_ui::smoke_ui(ui, s),
     }
     let offer_blackbody = matches!(m.density, DensityDesc::Vdb(_))
         && vdb_grids.iter().any(|g| g.name == TEMPERATURE && g.kind != ValueKind::Other)
@@ -205,6 +213,7 @@ fn rest_ui(ui: &mut Ui, m: &mut crate::scene::MediumDesc, l: &crate::scene::Medi
     }
     emission_ui(ui, &mut m.emission, l.emission.as_ref());
     phase_plot_ui(ui, m.g as f32);
+    smoke_restart
 }
 
 /// The density's scale (a constant density's value), around which its rail is

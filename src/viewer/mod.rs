@@ -32,6 +32,7 @@ mod ray_march_ui;
 mod sampler_ui;
 mod scene_file_ui;
 pub mod screenshot;
+mod smoke_ui;
 mod split_overlay_ui;
 pub mod state;
 mod status_ui;
