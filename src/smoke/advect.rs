@@ -14,22 +14,27 @@
 //! clamped to the range of the old samples the forward lookup blended, which keeps
 //! it from creating new extrema (without the clamp it is not stable).
 //!
+//! Cost: the first RK2 stage reads the velocity at a lattice point from the MAC
+//! samples around it ([`Mac::at_lattice`]), not by three trilinear lookups;
+//! density and temperature share their traces (both are cell-centred); the
+//! velocity itself is always advected semi-Lagrangian (see
+//! [`advect_velocity`]), MacCormack applies to density and temperature.
+//!
 //! Every sample's new value depends only on the old fields, so slabs run in
 //! parallel with no ordering effect.
 
-use super::field::{Field, slabs_mut};
+use super::field::{Field, slabs_mut, slabs2_mut};
 use super::mac::Mac;
 pub use crate::scene::SmokeAdvection as Advection;
 
-/// The RK2 back-trace of cell coordinates `p` over `dt` seconds (negative `dt`
-/// traces forward).
+/// The RK2 trace of cell coordinates `p` over `dt` seconds (negative `dt`
+/// traces forward), `u0` the velocity at `p`.
 #[inline]
-pub fn trace(vel: &Mac, p: [f32; 3], dt: f32) -> [f32; 3] {
-    let inv_h = [1.0 / vel.h[0], 1.0 / vel.h[1], 1.0 / vel.h[2]];
-    let u0 = vel.sample(p);
-    let mid: [f32; 3] = std::array::from_fn(|a| p[a] - 0.5 * dt * u0[a] * inv_h[a]);
+fn trace_from(vel: &Mac, p: [f32; 3], u0: [f32; 3], dt: f32) -> [f32; 3] {
+    let s: [f32; 3] = std::array::from_fn(|a| dt / vel.h[a]);
+    let mid: [f32; 3] = std::array::from_fn(|a| p[a] - 0.5 * s[a] * u0[a]);
     let u1 = vel.sample(mid);
-    std::array::from_fn(|a| p[a] - dt * u1[a] * inv_h[a])
+    std::array::from_fn(|a| p[a] - s[a] * u1[a])
 }
 
 /// The position (cell coordinates) of sample (i, j, k) of `f`.
@@ -38,47 +43,78 @@ fn position(f: &Field, i: usize, j: usize, k: usize) -> [f32; 3] {
     [i as f32 + f.offset[0], j as f32 + f.offset[1], k as f32 + f.offset[2]]
 }
 
-/// One semi-Lagrangian step of `src` along `vel` over `dt`, into `out` (same
-/// layout as `src`).
-pub fn semi_lagrangian(src: &Field, vel: &Mac, dt: f32, out: &mut Field) {
-    let n = src.n;
-    slabs_mut(&mut out.data, src.slab_len(), |k, s| {
+/// One semi-Lagrangian step of the velocity along itself, into `out`. The
+/// velocity is always advected semi-Lagrangian: its smearing is what vorticity
+/// confinement restores, and it keeps the step within its time budget.
+pub fn advect_velocity(vel: &Mac, dt: f32, out: &mut Mac) {
+    for a in 0..3 {
+        let src = &vel.c[a];
+        let n = src.n;
+        slabs_mut(&mut out.c[a].data, src.slab_len(), |k, s| {
+            for j in 0..n[1] {
+                for i in 0..n[0] {
+                    let q = trace_from(vel, position(src, i, j, k), vel.at_lattice(Some(a), i, j, k), dt);
+                    s[i + n[0] * j] = src.sample(q);
+                }
+            }
+        });
+    }
+}
+
+/// One advection step of the cell-centred pair `src` (density and temperature:
+/// one trace serves both) by `mode`, into `out`; `hat` holds MacCormack's
+/// `phi_hat` (untouched by semi-Lagrangian).
+pub fn advect_scalars(src: [&Field; 2], vel: &Mac, dt: f32, mode: Advection, out: [&mut Field; 2], hat: [&mut Field; 2]) {
+    let [d, t] = src;
+    let n = d.n;
+    let sl = d.slab_len();
+    let back = |i: usize, j: usize, k: usize| trace_from(vel, position(d, i, j, k), vel.centre(i, j, k), dt);
+    let [out_d, out_t] = out;
+    let [hat_d, hat_t] = hat;
+    let first = match mode {
+        Advection::SemiLagrangian => [&mut *out_d, &mut *out_t],
+        Advection::MacCormack => [&mut *hat_d, &mut *hat_t],
+    };
+    let [fd, ft] = first;
+    slabs2_mut(&mut fd.data, &mut ft.data, sl, |k, sd, st| {
         for j in 0..n[1] {
             for i in 0..n[0] {
-                s[i + n[0] * j] = src.sample(trace(vel, position(src, i, j, k), dt));
+                let q = back(i, j, k);
+                sd[i + n[0] * j] = d.sample(q);
+                st[i + n[0] * j] = t.sample(q);
+            }
+        }
+    });
+    if mode == Advection::SemiLagrangian {
+        return;
+    }
+    let (hd, ht) = (&*hat_d, &*hat_t);
+    slabs2_mut(&mut out_d.data, &mut out_t.data, sl, |k, sd, st| {
+        for j in 0..n[1] {
+            for i in 0..n[0] {
+                let o = d.idx(i, j, k);
+                let q = back(i, j, k);
+                let fwd = trace_from(vel, position(d, i, j, k), vel.centre(i, j, k), -dt);
+                for (f, h, s) in [(d, hd, &mut *sd), (t, ht, &mut *st)] {
+                    let corrected = h.data[o] + 0.5 * (f.data[o] - h.sample(fwd));
+                    let (lo, hi) = f.neighbour_range(q);
+                    s[i + n[0] * j] = corrected.clamp(lo, hi);
+                }
             }
         }
     });
 }
 
-/// One advection step of `src` by `mode` into `out`; `scratch` is a field of the
-/// same layout that MacCormack uses for `phi_hat`.
-pub fn advect(src: &Field, vel: &Mac, dt: f32, mode: Advection, out: &mut Field, scratch: &mut Field) {
-    match mode {
-        Advection::SemiLagrangian => semi_lagrangian(src, vel, dt, out),
-        Advection::MacCormack => {
-            semi_lagrangian(src, vel, dt, scratch);
-            let hat = &*scratch;
-            let n = src.n;
-            slabs_mut(&mut out.data, src.slab_len(), |k, s| {
-                for j in 0..n[1] {
-                    for i in 0..n[0] {
-                        let p = position(src, i, j, k);
-                        let back = hat.sample(trace(vel, p, -dt));
-                        let o = src.idx(i, j, k);
-                        let corrected = hat.data[o] + 0.5 * (src.data[o] - back);
-                        let (lo, hi) = src.neighbour_range(trace(vel, p, dt));
-                        s[i + n[0] * j] = corrected.clamp(lo, hi);
-                    }
-                }
-            });
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// One step of `src` (as both fields of the pair) by `mode`.
+    fn advect(src: &Field, vel: &Mac, dt: f32, mode: Advection, out: &mut Field, scratch: &mut Field) {
+        let (mut out_t, mut hat_t) = (src.clone(), src.clone());
+        advect_scalars([src, src], vel, dt, mode, [out, &mut out_t], [scratch, &mut hat_t]);
+        assert_eq!(out.data, out_t.data, "one trace, the same result for both fields");
+    }
 
     fn uniform_velocity(res: [usize; 3], h: f32, v: [f32; 3]) -> Mac {
         let mut m = Mac::new(res, [h; 3]);

@@ -141,6 +141,11 @@ pub fn slabs_mut<T: Send>(data: &mut [T], slab_len: usize, f: impl Fn(usize, &mu
     data.par_chunks_mut(slab_len).enumerate().for_each(|(k, s)| f(k, s));
 }
 
+/// [`slabs_mut`] over two arrays of the same layout at once: `f(k, slab_a, slab_b)`.
+pub fn slabs2_mut<T: Send>(a: &mut [T], b: &mut [T], slab_len: usize, f: impl Fn(usize, &mut [T], &mut [T]) + Sync + Send) {
+    a.par_chunks_mut(slab_len).zip(b.par_chunks_mut(slab_len)).enumerate().for_each(|(k, (sa, sb))| f(k, sa, sb));
+}
+
 /// `sum_{k < slabs} partial(k)`, the partials computed in parallel and added in
 /// slab order on one thread (bit-identical on any number of threads).
 pub fn sum_slabs(slabs: usize, partial: impl Fn(usize) -> f64 + Sync + Send) -> f64 {

@@ -53,6 +53,39 @@ impl Mac {
         ]
     }
 
+    /// Velocity at a lattice sample, from the MAC samples around it without a
+    /// trilinear lookup: `face = None` is the centre of cell (i, j, k)
+    /// ([`Mac::centre`]); `Some(a)` is face (i, j, k) of component a, where
+    /// component a is exact and each other one the mean of its 4 samples around
+    /// the face (clamped to the box, as [`Field::sample`]).
+    #[inline]
+    pub fn at_lattice(&self, face: Option<usize>, i: usize, j: usize, k: usize) -> [f32; 3] {
+        let Some(a) = face else {
+            return self.centre(i, j, k);
+        };
+        let res = self.res();
+        let c = [i, j, k];
+        std::array::from_fn(|b| {
+            if b == a {
+                return self.c[a].at(i, j, k);
+            }
+            // Along a: the cells on either side of the face (clamped at the box);
+            // along b: the two faces of the cell.
+            let a_lo = c[a].saturating_sub(1);
+            let a_hi = c[a].min(res[a] - 1);
+            let mut sum = 0.0;
+            for ca in [a_lo, a_hi] {
+                for cb in [c[b], c[b] + 1] {
+                    let mut q = c;
+                    q[a] = ca;
+                    q[b] = cb;
+                    sum += self.c[b].at(q[0], q[1], q[2]);
+                }
+            }
+            0.25 * sum
+        })
+    }
+
     /// Divergence of cell (i, j, k), per second.
     #[inline]
     pub fn divergence(&self, i: usize, j: usize, k: usize) -> f32 {

@@ -13,8 +13,9 @@
 //! 1. **emit** ([`emitter`]): density `+= rate * m * dt`, temperature up to the
 //!    emitter's, m seeded Perlin noise;
 //! 2. **advect** ([`advect`]): velocity, density and temperature carried along the
-//!    old velocity, `d phi / dt + (u . grad) phi = 0`, by MacCormack (default) or
-//!    semi-Lagrangian steps;
+//!    old velocity, `d phi / dt + (u . grad) phi = 0`: the velocity by
+//!    semi-Lagrangian steps, density and temperature by MacCormack (default) or
+//!    semi-Lagrangian ones;
 //! 3. **dissipate** ([`forces::dissipate`]): `d *= exp(-k_d dt)`,
 //!    `T = T_amb + (T - T_amb) exp(-k_T dt)`;
 //! 4. **forces** ([`forces`]): buoyancy `f = (-alpha d + beta (T - T_amb)) * up`
@@ -70,10 +71,10 @@ pub struct Smoke {
     vel_next: Mac,
     density: Field,
     temperature: Field,
-    /// Advection output of the cell-centred fields.
-    cell_out: Field,
-    /// MacCormack's `phi_hat`, reshaped to each field in turn.
-    scratch: Field,
+    /// Advected density and temperature.
+    next: [Field; 2],
+    /// MacCormack's `phi_hat` of density and temperature.
+    hat: [Field; 2],
     pressure: pressure::Pressure,
     vorticity: forces::VorticityScratch,
     emitter: emitter::Emitter,
@@ -102,9 +103,8 @@ impl Smoke {
             vel_next: Mac::new(res, h),
             density: Field::cells(res, 0.0),
             temperature: Field::cells(res, ambient),
-            cell_out: Field::cells(res, 0.0),
-            // The largest field (a face component) fits; reshaped per use.
-            scratch: Field::faces(res, 0),
+            next: [Field::cells(res, 0.0), Field::cells(res, ambient)],
+            hat: [Field::cells(res, 0.0), Field::cells(res, ambient)],
             pressure: pressure::Pressure::new(res, h, desc.boundary == SmokeBoundary::OpenTop),
             vorticity: forces::VorticityScratch::new(cells),
             emitter: emitter::Emitter::new(desc.emitter.clone(), desc.seed, min.to_array(), h),
@@ -140,8 +140,7 @@ impl Smoke {
             + mac(&self.vel_next)
             + self.density.data.len()
             + self.temperature.data.len()
-            + self.cell_out.data.len()
-            + self.scratch.data.capacity()
+            + self.next.iter().chain(&self.hat).map(|f| f.data.len()).sum::<usize>()
             + self.pressure.floats()
             + self.vorticity.floats();
         floats * std::mem::size_of::<f32>()

@@ -25,6 +25,7 @@ use super::field::slabs_mut;
 use super::mac::Mac;
 use super::multigrid::Multigrid;
 use super::poisson::Level;
+use rayon::prelude::*;
 
 /// What one projection did.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -90,7 +91,8 @@ impl Pressure {
         let u_max = vel.max_abs();
         let h_min = vel.h_min();
         let rel = |r: &[f32]| {
-            let m = r.iter().fold(0f32, |m, v| m.max(v.abs()));
+            // A max is independent of the order it is taken in.
+            let m = r.par_iter().map(|v| v.abs()).reduce(|| 0.0, f32::max);
             if u_max == 0.0 { 0.0 } else { m * h_min / u_max }
         };
         l.residual(&self.q, &self.b, &mut self.r);

@@ -1,16 +1,15 @@
 //! One time step of the smoke solver, in the order of [`super`]'s module doc,
 //! timed part by part.
 //!
-//! How it works: emit, advect (each velocity component into `vel_next` along the
-//! old velocity, then density and temperature, each through the one output buffer
-//! and a swap), dissipate, swap the advected velocity in, add buoyancy and
+//! How it works: emit, advect (the velocity into `vel_next` along the old
+//! velocity, density and temperature into `next`, swapped in), dissipate, swap the advected velocity in, add buoyancy and
 //! vorticity confinement, zero the walls' normal velocity, project. The timings
 //! are wall-clock milliseconds of each part (they do not change the state).
 
-use super::advect::advect;
+use super::advect::{advect_scalars, advect_velocity};
 use super::forces;
 use super::pressure::ProjectionStats;
-use super::{Smoke, field::Field};
+use super::Smoke;
 use std::time::Instant;
 
 /// What one step did and cost.
@@ -33,14 +32,6 @@ impl StepStats {
     }
 }
 
-/// `scratch` reshaped to `like`'s layout (no reallocation: it was made for the
-/// largest field).
-fn reshape(scratch: &mut Field, like: &Field) {
-    scratch.n = like.n;
-    scratch.offset = like.offset;
-    scratch.data.resize(like.data.len(), 0.0);
-}
-
 impl Smoke {
     /// Advances the state by `dt_secs` (see the module doc).
     pub fn step(&mut self) -> StepStats {
@@ -50,15 +41,12 @@ impl Smoke {
         let d = &self.desc;
         let t0 = Instant::now();
         self.emitter.emit(&mut self.density, &mut self.temperature, &mut self.vel, ambient, t_secs, dt);
-        for a in 0..3 {
-            reshape(&mut self.scratch, &self.vel.c[a]);
-            advect(&self.vel.c[a], &self.vel, dt, d.advection, &mut self.vel_next.c[a], &mut self.scratch);
-        }
-        for field in [&mut self.density, &mut self.temperature] {
-            reshape(&mut self.scratch, field);
-            advect(field, &self.vel, dt, d.advection, &mut self.cell_out, &mut self.scratch);
-            std::mem::swap(field, &mut self.cell_out);
-        }
+        advect_velocity(&self.vel, dt, &mut self.vel_next);
+        let [nd, nt] = &mut self.next;
+        let [hd, ht] = &mut self.hat;
+        advect_scalars([&self.density, &self.temperature], &self.vel, dt, d.advection, [nd, nt], [hd, ht]);
+        std::mem::swap(&mut self.density, nd);
+        std::mem::swap(&mut self.temperature, nt);
         let t1 = Instant::now();
         forces::dissipate(
             &mut self.density,
