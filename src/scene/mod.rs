@@ -20,7 +20,8 @@ pub use extinction::{extinction_of, split_extinction};
 pub use render_kinds::{FreeFlight, IntegratorKind, March, Quadrature, Termination, Tonemap, TransmittanceEstimator};
 pub use rgb::Rgb;
 pub use smoke_desc::{
-    EmitterDesc, EmitterShape, SMOKE_BYTES_PER_CELL, SMOKE_MAX_CELLS, SMOKE_RES, SmokeAdvection, SmokeBoundary, SmokeDesc,
+    EmitterDesc, EmitterShape, SMOKE_BYTES_PER_CELL, SMOKE_MAX_CELLS, SMOKE_RES, SmokeAdvection, SmokeBoundary,
+    SmokeDesc,
 };
 
 use serde::{Deserialize, Serialize};
@@ -324,8 +325,10 @@ impl Scene {
                 self.render.termination
             ));
         }
-        if matches!(self.medium.density, DensityDesc::Constant(_) | DensityDesc::Grid(_) | DensityDesc::Vdb(_) | DensityDesc::Smoke(_))
-            && self.render.bake_density != 0
+        if matches!(
+            self.medium.density,
+            DensityDesc::Constant(_) | DensityDesc::Grid(_) | DensityDesc::Vdb(_) | DensityDesc::Smoke(_)
+        ) && self.render.bake_density != 0
         {
             out.push("render.bake_density only applies to a noise density; ignored".into());
         }

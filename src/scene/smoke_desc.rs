@@ -248,7 +248,11 @@ impl EmitterDesc {
                 point(&key("min"), self.min, LIMIT)?;
                 point(&key("max"), self.max, LIMIT)?;
                 if (0..3).any(|a| self.max[a] <= self.min[a]) {
-                    return Err(SceneError::invalid(&key("max"), self.max, format!("must exceed min = {:?}", self.min)));
+                    return Err(SceneError::invalid(
+                        &key("max"),
+                        self.max,
+                        format!("must exceed min = {:?}", self.min),
+                    ));
                 }
                 key("min")
             }

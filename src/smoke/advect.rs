@@ -64,7 +64,14 @@ pub fn advect_velocity(vel: &Mac, dt: f32, out: &mut Mac) {
 /// One advection step of the cell-centred pair `src` (density and temperature:
 /// one trace serves both) by `mode`, into `out`; `hat` holds MacCormack's
 /// `phi_hat` (untouched by semi-Lagrangian).
-pub fn advect_scalars(src: [&Field; 2], vel: &Mac, dt: f32, mode: Advection, out: [&mut Field; 2], hat: [&mut Field; 2]) {
+pub fn advect_scalars(
+    src: [&Field; 2],
+    vel: &Mac,
+    dt: f32,
+    mode: Advection,
+    out: [&mut Field; 2],
+    hat: [&mut Field; 2],
+) {
     let [d, t] = src;
     let n = d.n;
     let sl = d.slab_len();
@@ -118,8 +125,8 @@ mod tests {
 
     fn uniform_velocity(res: [usize; 3], h: f32, v: [f32; 3]) -> Mac {
         let mut m = Mac::new(res, [h; 3]);
-        for a in 0..3 {
-            m.c[a].data.iter_mut().for_each(|x| *x = v[a]);
+        for (c, va) in m.c.iter_mut().zip(v) {
+            c.data.iter_mut().for_each(|x| *x = va);
         }
         m
     }

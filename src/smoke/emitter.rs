@@ -13,7 +13,7 @@
 //! lies in the region. Perlin noise is a pure function of its inputs, so the
 //! emitter is the same on any number of threads.
 
-use super::field::{Field, slabs_mut};
+use super::field::{Field, slabs2_mut};
 use super::mac::Mac;
 use crate::scene::{EmitterDesc, EmitterShape};
 use noise::{NoiseFn, Perlin};
@@ -61,7 +61,15 @@ impl Emitter {
     }
 
     /// Emits over `dt` seconds at time `t_secs` (see the module doc).
-    pub fn emit(&self, density: &mut Field, temperature: &mut Field, vel: &mut Mac, ambient_k: f32, t_secs: f64, dt: f32) {
+    pub fn emit(
+        &self,
+        density: &mut Field,
+        temperature: &mut Field,
+        vel: &mut Mac,
+        ambient_k: f32,
+        t_secs: f64,
+        dt: f32,
+    ) {
         let n = density.n;
         let rate = self.desc.density_rate as f32;
         let heat = self.desc.temperature_k as f32 - ambient_k;
@@ -69,21 +77,13 @@ impl Emitter {
             let x = self.world([i as f32 + 0.5, j as f32 + 0.5, k as f32 + 0.5]);
             if self.contains(x) { Some(self.weight(x, t_secs)) } else { None }
         };
-        slabs_mut(&mut density.data, density.n[0] * density.n[1], |k, s| {
+        slabs2_mut(&mut density.data, &mut temperature.data, n[0] * n[1], |k, sd, st| {
             for j in 0..n[1] {
                 for i in 0..n[0] {
                     if let Some(m) = cell(i, j, k) {
-                        s[i + n[0] * j] += rate * m * dt;
-                    }
-                }
-            }
-        });
-        slabs_mut(&mut temperature.data, n[0] * n[1], |k, s| {
-            for j in 0..n[1] {
-                for i in 0..n[0] {
-                    if let Some(m) = cell(i, j, k) {
-                        let t = &mut s[i + n[0] * j];
-                        *t = t.max(ambient_k + heat * m);
+                        let o = i + n[0] * j;
+                        sd[o] += rate * m * dt;
+                        st[o] = st[o].max(ambient_k + heat * m);
                     }
                 }
             }
@@ -92,19 +92,10 @@ impl Emitter {
         if v == [0.0; 3] {
             return;
         }
-        for a in 0..3 {
-            let f = &mut vel.c[a];
-            let (fn_, off, sl) = (f.n, f.offset, f.slab_len());
-            slabs_mut(&mut f.data, sl, |k, s| {
-                for j in 0..fn_[1] {
-                    for i in 0..fn_[0] {
-                        let p = [i as f32 + off[0], j as f32 + off[1], k as f32 + off[2]];
-                        if self.contains(self.world(p)) {
-                            s[i + fn_[0] * j] = v[a];
-                        }
-                    }
-                }
-            });
-        }
+        let off = |a: usize, c: usize, axis: usize| c as f32 + if axis == a { 0.0 } else { 0.5 };
+        vel.map_faces(|a, c, value| {
+            let p = [off(a, c[0], 0), off(a, c[1], 1), off(a, c[2], 2)];
+            if self.contains(self.world(p)) { v[a] } else { value }
+        });
     }
 }

@@ -70,7 +70,9 @@ impl Field {
     }
 
     /// Trilinear value at cell coordinates `p`, clamped to the outermost samples.
-    #[inline]
+    // Inlined into each caller: the advection's hot loop (60 % of a step in
+    // `perf` when it was a call).
+    #[inline(always)]
     pub fn sample(&self, p: [f32; 3]) -> f32 {
         let mut base = [0usize; 3];
         let mut frac = [0f32; 3];
@@ -142,7 +144,12 @@ pub fn slabs_mut<T: Send>(data: &mut [T], slab_len: usize, f: impl Fn(usize, &mu
 }
 
 /// [`slabs_mut`] over two arrays of the same layout at once: `f(k, slab_a, slab_b)`.
-pub fn slabs2_mut<T: Send>(a: &mut [T], b: &mut [T], slab_len: usize, f: impl Fn(usize, &mut [T], &mut [T]) + Sync + Send) {
+pub fn slabs2_mut<T: Send>(
+    a: &mut [T],
+    b: &mut [T],
+    slab_len: usize,
+    f: impl Fn(usize, &mut [T], &mut [T]) + Sync + Send,
+) {
     a.par_chunks_mut(slab_len).zip(b.par_chunks_mut(slab_len)).enumerate().for_each(|(k, (sa, sb))| f(k, sa, sb));
 }
 

@@ -150,29 +150,26 @@ pub fn vorticity_confinement(vel: &mut Mac, epsilon: f32, dt: f32, scratch: &mut
         }
     });
     let force = &*force;
-    for a in 0..3 {
-        let f = &mut vel.c[a];
-        let (n, sl) = (f.n, f.slab_len());
-        slabs_mut(&mut f.data, sl, |k, s| {
-            for j in 0..n[1] {
-                for i in 0..n[0] {
-                    let c = [i, j, k];
-                    // Faces on the box's faces are walls (or the open top): leave them.
-                    if c[a] == 0 || c[a] == res[a] {
-                        continue;
-                    }
-                    let mut lower = c;
-                    lower[a] -= 1;
-                    let fa = 0.5 * (force[at(lower[0], lower[1], lower[2])][a] + force[at(c[0], c[1], c[2])][a]);
-                    s[i + n[0] * j] += dt * fa;
-                }
-            }
-        });
-    }
+    vel.map_faces(|a, c, v| {
+        // Faces on the box's faces are walls (or the open top): leave them.
+        if c[a] == 0 || c[a] == res[a] {
+            return v;
+        }
+        let mut lower = c;
+        lower[a] -= 1;
+        v + dt * 0.5 * (force[at(lower[0], lower[1], lower[2])][a] + force[at(c[0], c[1], c[2])][a])
+    });
 }
 
 /// Density decay and temperature relaxation over `dt` (see the module doc).
-pub fn dissipate(density: &mut Field, temperature: &mut Field, k_density: f32, k_temperature: f32, ambient_k: f32, dt: f32) {
+pub fn dissipate(
+    density: &mut Field,
+    temperature: &mut Field,
+    k_density: f32,
+    k_temperature: f32,
+    ambient_k: f32,
+    dt: f32,
+) {
     let fd = (-k_density * dt).exp();
     let ft = (-k_temperature * dt).exp();
     if fd != 1.0 {

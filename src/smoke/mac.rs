@@ -127,24 +127,30 @@ impl Mac {
         self.h[0].min(self.h[1]).min(self.h[2])
     }
 
-    /// Sets the normal velocity on the walls to 0 (see the module doc).
-    pub fn enforce_walls(&mut self, boundary: Boundary) {
-        let res = self.res();
+    /// Replaces every face value by `f(axis, face index, value)`, slab-parallel
+    /// (f must depend only on its arguments and shared reads).
+    pub fn map_faces(&mut self, f: impl Fn(usize, [usize; 3], f32) -> f32 + Sync + Send) {
         for a in 0..3 {
-            let f = &mut self.c[a];
-            let (n, sl) = (f.n, f.slab_len());
-            let open_top = a == 1 && boundary == Boundary::OpenTop;
-            slabs_mut(&mut f.data, sl, |k, s| {
+            let field = &mut self.c[a];
+            let (n, sl) = (field.n, field.slab_len());
+            slabs_mut(&mut field.data, sl, |k, s| {
                 for j in 0..n[1] {
                     for i in 0..n[0] {
-                        let c = [i, j, k][a];
-                        let wall = c == 0 || (c == res[a] && !open_top);
-                        if wall {
-                            s[i + n[0] * j] = 0.0;
-                        }
+                        let v = &mut s[i + n[0] * j];
+                        *v = f(a, [i, j, k], *v);
                     }
                 }
             });
         }
+    }
+
+    /// Sets the normal velocity on the walls to 0 (see the module doc).
+    pub fn enforce_walls(&mut self, boundary: Boundary) {
+        let res = self.res();
+        self.map_faces(|a, c, v| {
+            let open_top = a == 1 && boundary == Boundary::OpenTop;
+            let wall = c[a] == 0 || (c[a] == res[a] && !open_top);
+            if wall { 0.0 } else { v }
+        });
     }
 }

@@ -160,30 +160,20 @@ fn subtract_gradient(vel: &mut Mac, q: &[f32], open_top: bool) {
     let [nx, ny, _] = res;
     let h = vel.h;
     let cell = |c: [usize; 3]| q[c[0] + nx * (c[1] + ny * c[2])];
-    for a in 0..3 {
-        let f = &mut vel.c[a];
-        let (n, sl) = (f.n, f.slab_len());
-        slabs_mut(&mut f.data, sl, |k, s| {
-            for j in 0..n[1] {
-                for i in 0..n[0] {
-                    let c = [i, j, k];
-                    if c[a] == 0 {
-                        continue;
-                    }
-                    let mut lower = c;
-                    lower[a] -= 1;
-                    let g = if c[a] < res[a] {
-                        cell(c) - cell(lower)
-                    } else if a == 1 && open_top {
-                        -cell(lower)
-                    } else {
-                        continue;
-                    };
-                    s[i + n[0] * j] -= g / h[a];
-                }
-            }
-        });
-    }
+    vel.map_faces(|a, c, v| {
+        if c[a] == 0 {
+            return v;
+        }
+        let mut lower = c;
+        lower[a] -= 1;
+        if c[a] < res[a] {
+            v - (cell(c) - cell(lower)) / h[a]
+        } else if a == 1 && open_top {
+            v + cell(lower) / h[a]
+        } else {
+            v
+        }
+    });
 }
 
 #[cfg(test)]

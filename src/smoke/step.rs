@@ -6,10 +6,10 @@
 //! vorticity confinement, zero the walls' normal velocity, project. The timings
 //! are wall-clock milliseconds of each part (they do not change the state).
 
+use super::Smoke;
 use super::advect::{advect_scalars, advect_velocity};
 use super::forces;
 use super::pressure::ProjectionStats;
-use super::Smoke;
 use std::time::Instant;
 
 /// What one step did and cost.
@@ -147,7 +147,7 @@ mod tests {
         // The whole solver on a hot puff: no sources, no dissipation, walls all
         // round, 24 steps (1 s). Advection is not conservative (see advect's
         // test); the puff's sharp edges and the buoyant flow through it cost
-        // more (measured: semi-Lagrangian -7.7 %, MacCormack -6.5 %). 10 % is the
+        // more (measured: semi-Lagrangian -7.7 %, MacCormack -4.6 %). 10 % is the
         // stated bound.
         for mode in [crate::scene::SmokeAdvection::SemiLagrangian, crate::scene::SmokeAdvection::MacCormack] {
             let mut s = puff(true);
