@@ -53,6 +53,39 @@ impl Mac {
         ]
     }
 
+    /// Velocity at a lattice sample, from the MAC samples around it without a
+    /// trilinear lookup: `face = None` is the centre of cell (i, j, k)
+    /// ([`Mac::centre`]); `Some(a)` is face (i, j, k) of component a, where
+    /// component a is exact and each other one the mean of its 4 samples around
+    /// the face (clamped to the box, as [`Field::sample`]).
+    #[inline]
+    pub fn at_lattice(&self, face: Option<usize>, i: usize, j: usize, k: usize) -> [f32; 3] {
+        let Some(a) = face else {
+            return self.centre(i, j, k);
+        };
+        let res = self.res();
+        let c = [i, j, k];
+        std::array::from_fn(|b| {
+            if b == a {
+                return self.c[a].at(i, j, k);
+            }
+            // Along a: the cells on either side of the face (clamped at the box);
+            // along b: the two faces of the cell.
+            let a_lo = c[a].saturating_sub(1);
+            let a_hi = c[a].min(res[a] - 1);
+            let mut sum = 0.0;
+            for ca in [a_lo, a_hi] {
+                for cb in [c[b], c[b] + 1] {
+                    let mut q = c;
+                    q[a] = ca;
+                    q[b] = cb;
+                    sum += self.c[b].at(q[0], q[1], q[2]);
+                }
+            }
+            0.25 * sum
+        })
+    }
+
     /// Divergence of cell (i, j, k), per second.
     #[inline]
     pub fn divergence(&self, i: usize, j: usize, k: usize) -> f32 {
@@ -94,24 +127,30 @@ impl Mac {
         self.h[0].min(self.h[1]).min(self.h[2])
     }
 
-    /// Sets the normal velocity on the walls to 0 (see the module doc).
-    pub fn enforce_walls(&mut self, boundary: Boundary) {
-        let res = self.res();
+    /// Replaces every face value by `f(axis, face index, value)`, slab-parallel
+    /// (f must depend only on its arguments and shared reads).
+    pub fn map_faces(&mut self, f: impl Fn(usize, [usize; 3], f32) -> f32 + Sync + Send) {
         for a in 0..3 {
-            let f = &mut self.c[a];
-            let (n, sl) = (f.n, f.slab_len());
-            let open_top = a == 1 && boundary == Boundary::OpenTop;
-            slabs_mut(&mut f.data, sl, |k, s| {
+            let field = &mut self.c[a];
+            let (n, sl) = (field.n, field.slab_len());
+            slabs_mut(&mut field.data, sl, |k, s| {
                 for j in 0..n[1] {
                     for i in 0..n[0] {
-                        let c = [i, j, k][a];
-                        let wall = c == 0 || (c == res[a] && !open_top);
-                        if wall {
-                            s[i + n[0] * j] = 0.0;
-                        }
+                        let v = &mut s[i + n[0] * j];
+                        *v = f(a, [i, j, k], *v);
                     }
                 }
             });
         }
+    }
+
+    /// Sets the normal velocity on the walls to 0 (see the module doc).
+    pub fn enforce_walls(&mut self, boundary: Boundary) {
+        let res = self.res();
+        self.map_faces(|a, c, v| {
+            let open_top = a == 1 && boundary == Boundary::OpenTop;
+            let wall = c[a] == 0 || (c[a] == res[a] && !open_top);
+            if wall { 0.0 } else { v }
+        });
     }
 }
