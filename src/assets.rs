@@ -22,6 +22,19 @@ pub enum AssetSource {
 pub const EMBEDDED: &[(&str, &[u8])] = &[
     ("assets/grids/cloud64.vol", include_bytes!("../assets/grids/cloud64.vol")),
     ("assets/vdb/plume.vdb", include_bytes!("../assets/vdb/plume.vdb")),
+    // The smoke_sequence preset: twelve frames written by `volscope simulate`.
+    ("assets/vdb/smoke_seq/smoke_0001.vdb", include_bytes!("../assets/vdb/smoke_seq/smoke_0001.vdb")),
+    ("assets/vdb/smoke_seq/smoke_0002.vdb", include_bytes!("../assets/vdb/smoke_seq/smoke_0002.vdb")),
+    ("assets/vdb/smoke_seq/smoke_0003.vdb", include_bytes!("../assets/vdb/smoke_seq/smoke_0003.vdb")),
+    ("assets/vdb/smoke_seq/smoke_0004.vdb", include_bytes!("../assets/vdb/smoke_seq/smoke_0004.vdb")),
+    ("assets/vdb/smoke_seq/smoke_0005.vdb", include_bytes!("../assets/vdb/smoke_seq/smoke_0005.vdb")),
+    ("assets/vdb/smoke_seq/smoke_0006.vdb", include_bytes!("../assets/vdb/smoke_seq/smoke_0006.vdb")),
+    ("assets/vdb/smoke_seq/smoke_0007.vdb", include_bytes!("../assets/vdb/smoke_seq/smoke_0007.vdb")),
+    ("assets/vdb/smoke_seq/smoke_0008.vdb", include_bytes!("../assets/vdb/smoke_seq/smoke_0008.vdb")),
+    ("assets/vdb/smoke_seq/smoke_0009.vdb", include_bytes!("../assets/vdb/smoke_seq/smoke_0009.vdb")),
+    ("assets/vdb/smoke_seq/smoke_0010.vdb", include_bytes!("../assets/vdb/smoke_seq/smoke_0010.vdb")),
+    ("assets/vdb/smoke_seq/smoke_0011.vdb", include_bytes!("../assets/vdb/smoke_seq/smoke_0011.vdb")),
+    ("assets/vdb/smoke_seq/smoke_0012.vdb", include_bytes!("../assets/vdb/smoke_seq/smoke_0012.vdb")),
 ];
 
 fn normalize(p: &Path) -> String {

@@ -20,6 +20,8 @@ pub const PRESETS: &[(&str, &str)] = &[
     ("backlit_cloud", include_str!("../assets/scenes/backlit_cloud.toml")),
     ("white_furnace", include_str!("../assets/scenes/white_furnace.toml")),
     ("vdb_plume", include_str!("../assets/scenes/vdb_plume.toml")),
+    ("smoke_plume", include_str!("../assets/scenes/smoke_plume.toml")),
+    ("smoke_sequence", include_str!("../assets/scenes/smoke_sequence.toml")),
 ];
 
 /// The TOML text of a preset.

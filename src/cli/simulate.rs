@@ -9,6 +9,7 @@
 //! (world units per second, at the cell centres), active where the density is
 //! not zero, with the transform that puts voxel (i, j, k)'s centre at cell
 //! (i, j, k)'s centre in the scene (scene conventions, "Simulation output").
+//! With `--steps-per-frame K`, frame n is the state after n K steps.
 //! Beside them goes `smoke.toml`: the same camera, light and medium, its density
 //! the written sequence. Every output is checked before the first step: one that
 //! exists stops the run (without `--force`), so nothing the user had is lost;
@@ -34,13 +35,20 @@ const MAX_FRAMES: u32 = 10_000;
 pub struct SimulateArgs {
     #[command(flatten)]
     scene: SceneArgs,
-    /// Frames to write: 1..=N, frame n being the state after n solver steps.
+    /// Frames to write: 1..=N, frame n being the state after n solver steps (times --steps-per-frame).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=MAX_FRAMES as i64))]
     frames: u32,
     /// A folder (created if missing) for smoke_####.vdb and smoke.toml, or a
     /// pattern such as out/plume_####.vdb.
     #[arg(long, short, value_name = "DIR")]
     out: PathBuf,
+    /// Solver steps between written frames (frame n is then the state after n x K steps).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    steps_per_frame: u32,
+    /// Voxels whose density is below this are written inactive (density 0): smaller,
+    /// sparser files at the cost of the faintest wisps; default 0 (every voxel with smoke).
+    #[arg(long, default_value_t = 0.0, value_parser = min_density)]
+    min_density: f64,
     /// Store voxels uncompressed (larger files, faster to write and read) instead of zlib.
     #[arg(long)]
     raw: bool,
@@ -50,6 +58,15 @@ pub struct SimulateArgs {
     /// No progress bar.
     #[arg(long, short)]
     quiet: bool,
+}
+
+/// Parses `--min-density`: finite and >= 0.
+fn min_density(s: &str) -> Result<f64, String> {
+    let v = super::finite_f64(s)?;
+    if v < 0.0 {
+        return Err(format!("{v}: give a density >= 0"));
+    }
+    Ok(v)
 }
 
 /// Where the frames and the scene go.
@@ -122,12 +139,19 @@ pub fn run(a: SimulateArgs) -> Result<()> {
     let start = std::time::Instant::now();
     let (mut step_ms, mut worst_divergence) = (0.0, 0.0f64);
     for path in &frames {
-        let stats = sim.step();
+        let mut stats = sim.step();
         step_ms += stats.total_ms();
         worst_divergence = worst_divergence.max(f64::from(stats.projection.relative_divergence));
-        let active: Vec<bool> = sim.density().iter().map(|&d| d != 0.0).collect();
+        for _ in 1..a.steps_per_frame {
+            stats = sim.step();
+            step_ms += stats.total_ms();
+            worst_divergence = worst_divergence.max(f64::from(stats.projection.relative_divergence));
+        }
+        let cut = a.min_density as f32;
+        let active: Vec<bool> = sim.density().iter().map(|&d| d != 0.0 && d >= cut).collect();
         let dense = |values: Vec<f32>| DenseVoxels { origin: glam::IVec3::ZERO, dims: res, values };
-        let density = sparse_from_dense(&dense(sim.density().to_vec()), 0.0, Some(&active))?;
+        let kept: Vec<f32> = sim.density().iter().zip(&active).map(|(&d, &on)| if on { d } else { 0.0 }).collect();
+        let density = sparse_from_dense(&dense(kept), 0.0, Some(&active))?;
         let ambient = desc.ambient_temperature_k as f32;
         let temperature = sparse_from_dense(&dense(sim.temperature().to_vec()), ambient, Some(&active))?;
         let v = DenseVoxels { origin: glam::IVec3::ZERO, dims: res, values: sim.velocity_at_centres() };
@@ -157,7 +181,7 @@ pub fn run(a: SimulateArgs) -> Result<()> {
             out.pattern,
             out.scene.display(),
             start.elapsed().as_secs_f64(),
-            step_ms / a.frames as f64,
+            step_ms / (a.frames as f64 * a.steps_per_frame as f64),
             worst_divergence
         );
     }
