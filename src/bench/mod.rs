@@ -34,6 +34,7 @@
 mod goals;
 pub mod ms_goals;
 mod paths;
+pub mod playback;
 pub mod smoke;
 
 pub use crate::metrics::{image_mean, relative_noise, relative_rmse, two_run_relative_error};

@@ -122,6 +122,18 @@ pub struct BenchArgs {
     /// Grid sizes (cells a side) for --smoke.
     #[arg(long, value_name = "N", num_args = 1.., default_values_t = [64, 128], requires = "smoke")]
     smoke_res: Vec<u32>,
+    /// Instead of frame times, how fast a simulated OpenVDB sequence plays from the
+    /// viewer's frame cache (fps at --width x --height, default 256x256), on the CPU
+    /// and, with --backend gpu, on the GPU too (the sequence is written once under
+    /// target/playback-bench).
+    #[arg(long, conflicts_with_all = ["presets", "goal", "variants", "volpath", "volpath_goals", "time_to_error", "vdb", "ms_goals", "smoke"])]
+    playback: bool,
+    /// Cells on the sequence's short sides for --playback (the tall side is 1.5x).
+    #[arg(long, default_value_t = 128, value_parser = clap::value_parser!(u32).range(8..=256), requires = "playback")]
+    playback_res: u32,
+    /// Frames of the sequence for --playback.
+    #[arg(long, default_value_t = 48, value_parser = clap::value_parser!(u32).range(2..=1000), requires = "playback")]
+    playback_frames: u32,
 }
 
 fn positive_secs(s: &str) -> Result<f64, String> {
@@ -132,6 +144,9 @@ fn positive_secs(s: &str) -> Result<f64, String> {
 pub fn run(a: BenchArgs) -> Result<()> {
     if let Some(files) = &a.vdb {
         return super::bench_vdb::run(files);
+    }
+    if a.playback {
+        return super::bench_playback::run(&a, a.playback_res, a.playback_frames);
     }
     if a.smoke {
         println!("CPU: {} threads; 24 warm-up steps, 12 timed (median)\n", rayon::current_num_threads());

@@ -22,10 +22,9 @@ use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
 use volscope::scene::{DensityDesc, ShapeKind, VdbDesc};
 use volscope::sequence::pattern::FramePattern;
+use volscope::sequence::write::write_smoke_frame;
 use volscope::smoke::Smoke;
-use volscope::vdb::write::{
-    DenseVoxels, GridToWrite, WriteCompression, WriteOptions, cell_centred_transform, sparse_from_dense, write_vdb,
-};
+use volscope::vdb::write::{WriteCompression, WriteOptions};
 
 /// The most frames one run writes (at 24 fps, almost seven minutes).
 const MAX_FRAMES: u32 = 10_000;
@@ -126,7 +125,6 @@ pub fn run(a: SimulateArgs) -> Result<()> {
 
     let mut sim = Smoke::new(desc, min, max)?;
     let res = sim.resolution();
-    let transform = cell_centred_transform(min.as_dvec3(), max.as_dvec3(), res);
     let options = WriteOptions {
         compression: if a.raw { WriteCompression::None } else { WriteCompression::Zlib },
         overwrite: a.force,
@@ -147,21 +145,8 @@ pub fn run(a: SimulateArgs) -> Result<()> {
             step_ms += stats.total_ms();
             worst_divergence = worst_divergence.max(f64::from(stats.projection.relative_divergence));
         }
-        let cut = a.min_density as f32;
-        let active: Vec<bool> = sim.density().iter().map(|&d| d != 0.0 && d >= cut).collect();
-        let dense = |values: Vec<f32>| DenseVoxels { origin: glam::IVec3::ZERO, dims: res, values };
-        let kept: Vec<f32> = sim.density().iter().zip(&active).map(|(&d, &on)| if on { d } else { 0.0 }).collect();
-        let density = sparse_from_dense(&dense(kept), 0.0, Some(&active))?;
-        let ambient = desc.ambient_temperature_k as f32;
-        let temperature = sparse_from_dense(&dense(sim.temperature().to_vec()), ambient, Some(&active))?;
-        let v = DenseVoxels { origin: glam::IVec3::ZERO, dims: res, values: sim.velocity_at_centres() };
-        let velocity = sparse_from_dense(&v, [0.0; 3], Some(&active))?;
-        let grids = [
-            GridToWrite::fog_volume("density", transform, density),
-            GridToWrite::fog_volume("temperature", transform, temperature),
-            GridToWrite::velocity("velocity", transform, velocity),
-        ];
-        write_vdb(path, &grids, options).with_context(|| format!("writing {}", path.display()))?;
+        write_smoke_frame(&sim, min, max, path, options, a.min_density as f32)
+            .with_context(|| format!("writing {}", path.display()))?;
         bar.set_message(format!(
             "{:.0} ms a step, divergence {:.1e}",
             stats.total_ms(),

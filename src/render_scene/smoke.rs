@@ -89,7 +89,7 @@ pub fn smoke_frame(
     while run.sim.steps() < target {
         run.last_step = Some(run.sim.step());
     }
-    let shown = frame_of(&run.sim, desc, min, max, run.last_step.clone())?;
+    let shown = frame_of(&run.sim, desc, min, max, run.last_step)?;
     run.shown = Some(shown.clone());
     Ok(shown)
 }

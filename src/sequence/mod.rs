@@ -14,6 +14,7 @@
 
 pub mod cache;
 pub mod pattern;
+pub mod write;
 
 use crate::assets::AssetSource;
 use crate::error::SceneError;
