@@ -22,6 +22,7 @@ mod viewer_lessons;
 mod viewer_preview;
 mod viewer_sampler;
 mod viewer_sequence;
+mod viewer_smoke;
 mod viewer_sliders;
 mod viewer_vdb;
 mod viewer_volpath;
