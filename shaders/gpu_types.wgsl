@@ -60,6 +60,10 @@ struct SceneParams {
     blackbody_entries_per_kelvin: f32,
     temperature_scale: f32,
     temperature_offset: f32,
+    octave_a: f32,
+    octave_b: f32,
+    octave_c: f32,
+    _pad_octaves: u32,
 }
 
 // A sparse brick grid in the density buffer (see gpu_types.rs).

@@ -47,6 +47,12 @@ pub const NOISE_OFFSET: RangeInclusive<f64> = -16.0..=16.0;
 /// Normalised radii of the falloff.
 pub const NOISE_FALLOFF: RangeInclusive<f64> = 0.0..=16.0;
 
+/// Most octaves of the ray marcher's multiple-scattering approximation
+/// (`render.octaves`). Each is one more exponential per sample and one more
+/// phase value per ray, kept in a fixed array on both backends (WGSL arrays in
+/// a function need a constant size); with the fitted a < 1 an octave beyond
+/// the eighth weighs a^8 < 1 % of the first, below what the fit can tell.
+pub const MAX_OCTAVES: usize = 8;
 /// `render.max_bounces` accepted (volpath). A path this long is ended by
 /// roulette long before; the bound only keeps the counter far from overflow.
 pub const MAX_BOUNCES: std::ops::RangeInclusive<i64> = 0..=1_000_000;

@@ -42,6 +42,9 @@ override PIXEL_JITTER: bool = true;
 override VOLPATH: bool = false;
 // shared.env: the background lights the medium (`background_lights`).
 override ENV: bool = false;
+// ray_march.octaves: octaves of the multiple-scattering approximation (1:
+// single scattering; at most MAX_OCTAVES).
+override OCTAVES: u32 = 1u;
 // volpath.estimator: ESTIMATOR_RATIO, ESTIMATOR_DELTA or ESTIMATOR_RESIDUAL_RATIO
 // (the shadow rays' estimator, tracking.wgsl `transmittance()`).
 override ESTIMATOR: u32 = 0u;

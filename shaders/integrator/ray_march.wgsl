@@ -4,7 +4,8 @@
 // `factors()`, `energy_conserving_weight()`), the light transmittance (light.rs:
 // `light_transmittance()`, by the strategy `LIGHT_KIND` names), the march
 // (march.rs: `MarchInputs`, `subsegment()`, `MarchState`, `forward_step()`,
-// `backward_step()`, `env_transmittance()`) and `ray_march_trace()` (mod.rs
+// `backward_step()`, `env_depth()`), the octaves (octaves.rs: `octave_sum()`,
+// `set_octave_weights()`) and `ray_march_trace()` (mod.rs
 // `trace`, with the loops of `Marcher::march`).
 //
 // How it works: [t0, t1] of the camera ray is cut into n equal subsegments, one
@@ -47,18 +48,20 @@ fn light_sample(p: vec3<f32>, dir: vec3<f32>, t0: f32, dl: f32, stream: u32, j: 
     return density_at(p + dir * (t0 + (f32(j) + u) * dl));
 }
 
-fn light_transmittance(p: vec3<f32>, step: u32, pixel: u32) -> vec3<f32> {
+// Optical depth toward the light (sigma_t times the density integral), by the
+// strategy LIGHT_KIND names (light.rs `LightTransmittance::depth`).
+fn light_depth(p: vec3<f32>, step: u32, pixel: u32) -> vec3<f32> {
     let dir = scene.dir_to_light;
     if LIGHT_KIND == LIGHT_KIND_BAKED {
-        return exp(-(scene.sigma_t * grid_lookup(scene.light_depth, 1u, p)));
+        return scene.sigma_t * grid_lookup(scene.light_depth, 1u, p);
     }
     let t = intersect_shape(scene, SHAPE_BOX, p, dir);
     if LIGHT_KIND == LIGHT_KIND_CLOSED_FORM {
         let chord = select(0.0, t.y - t.x, t.y > t.x);
-        return exp(-((scene.sigma_t * scene.density) * chord));
+        return (scene.sigma_t * scene.density) * chord;
     }
     if !(t.y > t.x) {
-        return vec3<f32>(1.0);
+        return vec3<f32>(0.0);
     }
     let dl = (t.y - t.x) / f32(scene.light_steps);
     let stream = stream_key(pixel, STREAM_LIGHT_BASE + step);
@@ -76,12 +79,16 @@ fn light_transmittance(p: vec3<f32>, step: u32, pixel: u32) -> vec3<f32> {
             depth += light_sample(p, dir, t.x, dl, stream, j + 3u);
         }
     }
-    return exp(-(scene.sigma_t * min(depth * dl, MAX_DENSITY)));
+    return scene.sigma_t * min(depth * dl, MAX_DENSITY);
 }
 
-// Transmittance from `p` (density `d`) along the environment direction of
-// camera sample i (march.rs `env_transmittance`).
-fn env_transmittance(ray: Ray, p: vec3<f32>, d: f32, i: u32, pixel: u32) -> vec3<f32> {
+fn light_transmittance(p: vec3<f32>, step: u32, pixel: u32) -> vec3<f32> {
+    return exp(-light_depth(p, step, pixel));
+}
+
+// Optical depth from `p` (density `d`) along the environment direction of
+// camera sample i (march.rs `env_depth`); its transmittance is exp(-depth).
+fn env_depth(ray: Ray, p: vec3<f32>, d: f32, i: u32, pixel: u32) -> vec3<f32> {
     let dirs = stream_key(pixel, STREAM_ENV_DIR);
     var g = 0.0;
     if HG {
@@ -92,10 +99,10 @@ fn env_transmittance(ray: Ray, p: vec3<f32>, d: f32, i: u32, pixel: u32) -> vec3
     let t = intersect_shape(scene, SHAPE_BOX, p, w);
     if DENSITY_KIND == DENSITY_KIND_CONSTANT {
         let chord = select(0.0, t.y - t.x, t.y > t.x);
-        return exp(-(scene.sigma_t * (d * chord)));
+        return scene.sigma_t * (d * chord);
     }
     if !(t.y > t.x) {
-        return vec3<f32>(1.0);
+        return vec3<f32>(0.0);
     }
     let dl = (t.y - t.x) / f32(scene.light_steps);
     let stream = stream_key(pixel, STREAM_ENV_LIGHT_BASE + i);
@@ -113,7 +120,42 @@ fn env_transmittance(ray: Ray, p: vec3<f32>, d: f32, i: u32, pixel: u32) -> vec3
             depth += light_sample(p, w, t.x, dl, stream, j + 3u);
         }
     }
-    return exp(-(scene.sigma_t * min(depth * dl, MAX_DENSITY)));
+    return scene.sigma_t * min(depth * dl, MAX_DENSITY);
+}
+
+// The octaves of multiple scattering (octaves.rs), where OCTAVES > 1: per ray,
+// a^i p(g c^i, cos theta) E (`MarchInputs.octave_sun`) and a^i background
+// (`OctaveSet.env_weights`), set by `ray_march_trace()`.
+var<private> octave_sun: array<vec3<f32>, MAX_OCTAVES>;
+var<private> octave_env: array<vec3<f32>, MAX_OCTAVES>;
+
+// sum over the octaves of weight_i exp(-b^i depth), the weights of the
+// environment or of the sun (octaves.rs `octave_sum`).
+fn octave_sum(env: bool, depth: vec3<f32>) -> vec3<f32> {
+    var sum = vec3<f32>(0.0);
+    var b_pow = 1.0;
+    for (var i = 0u; i < OCTAVES; i++) {
+        sum += select(octave_sun[i], octave_env[i], env) * attenuation(b_pow * depth);
+        b_pow *= scene.octave_b;
+    }
+    return sum;
+}
+
+// The per-ray octave weights (octaves.rs `OctaveSet::sun_weights`, and
+// `env_weights`).
+fn set_octave_weights(cos_theta: f32) {
+    var a_pow = 1.0;
+    var g = scene.g;
+    for (var i = 0u; i < OCTAVES; i++) {
+        var phase = INV_4PI;
+        if HG {
+            phase = henyey_greenstein(g, cos_theta);
+        }
+        octave_sun[i] = (a_pow * phase) * scene.irradiance;
+        octave_env[i] = a_pow * scene.background;
+        a_pow *= scene.octave_a;
+        g *= scene.octave_c;
+    }
 }
 
 fn step_count(length: f32) -> u32 {
@@ -165,12 +207,20 @@ fn subsegment(ray: Ray, t0: f32, dx: f32, i: u32, constant: Factors, phase_irrad
     }
     var src = vec3<f32>(0.0);
     if SCATTER {
-        let light_t = light_transmittance(p, i, pixel);
         // (w * d sigma_s) <= 1 first, so huge coefficients never meet a huge
         // phase value in one product.
-        src += (f.weight * (scene.sigma_s * d)) * phase_irradiance * light_t;
-        if ENV {
-            src += (f.weight * (scene.sigma_s * d)) * scene.background * env_transmittance(ray, p, d, i, pixel);
+        let scattered = f.weight * (scene.sigma_s * d);
+        if OCTAVES > 1u {
+            src += scattered * octave_sum(false, light_depth(p, i, pixel));
+            if ENV {
+                src += scattered * octave_sum(true, env_depth(ray, p, d, i, pixel));
+            }
+        } else {
+            let light_t = light_transmittance(p, i, pixel);
+            src += scattered * phase_irradiance * light_t;
+            if ENV {
+                src += scattered * scene.background * exp(-env_depth(ray, p, d, i, pixel));
+            }
         }
     }
     if EMIT {
@@ -246,6 +296,9 @@ fn ray_march_trace(ray: Ray, pixel: u32) -> vec3<f32> {
             phase = henyey_greenstein(scene.g, dot(ray.dir, scene.dir_to_light));
         }
         phase_irradiance = phase * scene.irradiance;
+        if OCTAVES > 1u {
+            set_octave_weights(dot(ray.dir, scene.dir_to_light));
+        }
     }
     let n = step_count(t1 - t0);
     let dx = (t1 - t0) / f32(n);

@@ -32,6 +32,7 @@
 
 mod goals;
 pub mod ms_goals;
+pub mod octave_fit;
 mod paths;
 
 pub use crate::metrics::{image_mean, relative_noise, relative_rmse, two_run_relative_error};

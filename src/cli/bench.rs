@@ -11,7 +11,7 @@
 //! This file holds the arguments, the dispatch, the ray marcher's table, the
 //! `--variant` table and the bake accuracy; the volpath rows and goals are in
 //! `bench_volpath`, `--time-to-error` in `bench_tte`, `--ms-goals` in `bench_ms`,
-//! `--vdb` in `bench_vdb`.
+//! `--octave-fit` and `--octave-preview` in `bench_octaves`, `--vdb` in `bench_vdb`.
 
 use super::bench_volpath::{self, VolpathArgs};
 use super::{context_for, finite_f64, parse_backend, preset_scene, strings};
@@ -112,6 +112,16 @@ pub struct BenchArgs {
     /// at 512x512).
     #[arg(long, conflicts_with_all = ["goal", "no_general", "bake_accuracy", "volpath", "no_marcher", "volpath_goals", "time_to_error", "vdb"])]
     ms_goals: bool,
+    /// Instead of frame times, fit the ray marcher's octave constants (a, b, c)
+    /// for N = 2, 3, 4 against volpath on the --ms-goals scenes, at 128x128
+    /// against their 512x512 references (`bench_octaves`).
+    #[arg(long, conflicts_with_all = ["goal", "no_general", "bake_accuracy", "volpath", "no_marcher", "volpath_goals", "time_to_error", "vdb", "ms_goals"])]
+    octave_fit: bool,
+    /// Instead of frame times, the octave preview against volpath at 512x512:
+    /// bias, error and frame time per octave count, and against denoised
+    /// volpath at equal time.
+    #[arg(long, conflicts_with_all = ["goal", "no_general", "bake_accuracy", "volpath", "no_marcher", "volpath_goals", "time_to_error", "vdb", "ms_goals", "octave_fit"])]
+    octave_preview: bool,
     /// Where --ms-goals caches its references (default target/ms-goals).
     #[arg(long, value_name = "DIR", requires = "ms_goals")]
     reference_dir: Option<PathBuf>,
@@ -142,13 +152,19 @@ pub fn run(a: BenchArgs) -> Result<()> {
     if a.volpath_goals {
         return bench_volpath::volpath_goals(&volpath, gpu.as_ref());
     }
+    let ms = super::bench_ms::MsGoalsArgs {
+        common: &volpath,
+        presets: &a.presets,
+        reference_frames: a.reference_frames.unwrap_or(128),
+        reference_dir: a.reference_dir.clone().unwrap_or_else(|| PathBuf::from("target/ms-goals")),
+    };
+    if a.octave_fit {
+        return super::bench_octaves::fit(&ms);
+    }
+    if a.octave_preview {
+        return super::bench_octaves::preview(&ms);
+    }
     if a.ms_goals {
-        let ms = super::bench_ms::MsGoalsArgs {
-            common: &volpath,
-            presets: &a.presets,
-            reference_frames: a.reference_frames.unwrap_or(128),
-            reference_dir: a.reference_dir.clone().unwrap_or_else(|| PathBuf::from("target/ms-goals")),
-        };
         // The denoiser at its defaults: what the viewer shows for volpath.
         let settings = volscope::denoise::DenoiseSettings::default();
         let denoised = super::bench_ms::Processor {

@@ -136,7 +136,7 @@ fn albedo_edit_row(name: &str, overrides: &[String], size: ImageSize) -> Result<
 }
 
 /// The reference of `name` with `overrides`: cached, or rendered and cached.
-fn reference(
+pub(super) fn reference(
     a: &MsGoalsArgs,
     name: &str,
     overrides: &[String],

@@ -3,6 +3,7 @@
 mod bake;
 mod bench;
 mod bench_ms;
+mod bench_octaves;
 mod bench_tte;
 mod bench_vdb;
 mod bench_volpath;

@@ -129,6 +129,8 @@ pub fn run(a: StudyArgs) -> Result<()> {
     }
     bar.set_message("denoiser");
     let denoise = study::denoise_rows(&scene, &assets, &o, &mut cache)?;
+    bar.set_message("octave preview");
+    let octave_rows = study::octave_rows(&scene, &assets, &o, &mut cache)?;
     bar.inc(volpath_scene as u64);
     bar.finish_and_clear();
 
@@ -157,6 +159,9 @@ pub fn run(a: StudyArgs) -> Result<()> {
     }
     if let Some(d) = &denoise {
         md += &format!("\n{}", study::denoise_markdown(d));
+    }
+    if let Some(rows) = &octave_rows {
+        md += &format!("\n{}", study::octave_markdown(rows, (o.width, o.height), o.frames));
     }
     md += "\nDeterministic convergence (pixel centres, no jitter):\n\n| quadrature | fitted order | steps: RMSE |\n|---|---:|---|\n";
     for c in &convergence {

@@ -134,6 +134,14 @@ pub struct SceneParams {
     pub temperature_scale: f32,
     /// Subtracted from the temperature grid's value before the scale.
     pub temperature_offset: f32,
+    /// The ray marcher's octaves (`OCTAVES` > 1): sigma_s scale per octave.
+    pub octave_a: f32,
+    /// Scale per octave of the extinction toward the light.
+    pub octave_b: f32,
+    /// g scale per octave.
+    pub octave_c: f32,
+    /// Padding to 16 bytes.
+    pub _pad_octaves: u32,
 }
 
 /// A sparse brick grid in the density buffer (src/density/sparse.rs): index
@@ -285,7 +293,9 @@ const _: () = {
     assert!(offset_of!(SceneParams, emission_grid) == 464);
     assert!(offset_of!(SceneParams, blackbody_offset) == 528);
     assert!(offset_of!(SceneParams, temperature_offset) == 540);
-    assert!(size_of::<SceneParams>() == 544);
+    assert!(offset_of!(SceneParams, octave_a) == 544);
+    assert!(offset_of!(SceneParams, octave_c) == 552);
+    assert!(size_of::<SceneParams>() == 560);
     assert!(size_of::<SparseParams>() == 64);
 
     assert!(size_of::<FrameParams>() == 16);
@@ -330,7 +340,8 @@ field_offsets! {
         roulette_threshold, irradiance, roulette_d, background, noise_octaves, noise_frequency, noise_lacunarity,
         noise_gain, noise_offset, noise_scale, noise_falloff_start, noise_falloff_end, _pad0, density_grid,
         light_depth, majorant, max_bounces, sigma_scale, majorant_max, majorant_min, sparse, emission_grid,
-        blackbody_offset, blackbody_entries_per_kelvin, temperature_scale, temperature_offset,
+        blackbody_offset, blackbody_entries_per_kelvin, temperature_scale, temperature_offset, octave_a, octave_b,
+        octave_c, _pad_octaves,
     }
     SparseParams {
         index_scale, background, index_offset, top_offset, chunk_origin, chunk_offset, chunk_dims, brick_offset

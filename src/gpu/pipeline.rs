@@ -37,6 +37,7 @@ pub fn pipeline_constants(f: &KernelFeatures) -> Vec<(&'static str, f64)> {
         ("PIXEL_JITTER", b(sh.pixel_jitter)),
         ("VOLPATH", b(f.integrator_kind() == IntegratorKind::Volpath)),
         ("ENV", b(sh.env)),
+        ("OCTAVES", f64::from(r.octaves)),
         constant(v.estimator),
         constant(v.free_flight),
         constant(sh.sampler),
@@ -83,6 +84,7 @@ pub fn covering_set() -> Vec<KernelFeatures> {
                             jitter: bit(6),
                             // Not a pipeline constant: the GPU never skips.
                             skip_empty: false,
+                            octaves: if bit(5) { 3 } else { 1 },
                         }),
                     });
                 }

@@ -30,6 +30,7 @@ pub fn wgsl_prelude() -> String {
          const BLACKBODY_ENTRIES: u32 = {}u;\n\
          const SERIES_BELOW: f32 = {};\n\
          const MAX_STEPS: u32 = {MAX_STEPS}u;\n\
+         const MAX_OCTAVES: u32 = {MAX_OCTAVES}u;\n\
          const WORKGROUP_SIZE: u32 = {WORKGROUP_SIZE}u;\n\
          const KERNEL_WORKGROUP_SIZE: u32 = {KERNEL_WORKGROUP_SIZE}u;\n\
          const STREAM_PIXEL: u32 = {STREAM_PIXEL}u;\n\

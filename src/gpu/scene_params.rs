@@ -57,6 +57,9 @@ pub fn scene_params(scene: &RenderScene, width: u32, height: u32) -> SceneParams
         irradiance: scene.light.irradiance.to_array(),
         roulette_d: s.roulette_d,
         background: scene.background.to_array(),
+        octave_a: s.octaves.a,
+        octave_b: s.octaves.b,
+        octave_c: s.octaves.c,
         ..SceneParams::default()
     };
     match &m.density {

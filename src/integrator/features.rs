@@ -114,6 +114,10 @@ pub struct RayMarchFeatures {
     /// majorant grid has enough empty cells; the CPU only, the GPU marches
     /// every subsegment, for the same image).
     pub skip_empty: bool,
+    /// Octaves of the multiple-scattering approximation (`render.octaves`;
+    /// 1, today's single scattering, wherever the medium does not scatter):
+    /// above 1 the marcher sums them (`ray_march::octaves`).
+    pub octaves: u32,
 }
 
 impl RayMarchFeatures {
@@ -131,6 +135,7 @@ impl RayMarchFeatures {
         energy_conserving: true,
         jitter: true,
         skip_empty: false,
+        octaves: 1,
     };
 }
 
@@ -190,6 +195,8 @@ impl KernelFeatures {
                 skip_empty: s.skip_empty
                     && matches!(&m.majorant, crate::medium::Majorant::Grid(g)
                         if g.empty_fraction() >= crate::limits::SKIP_EMPTY_MIN_FRACTION),
+                // What nothing scatters has no octave to add.
+                octaves: if shared.scatter { s.octaves.count } else { 1 },
             }),
             IntegratorKind::Volpath => IntegratorFeatures::Volpath(VolpathFeatures {
                 estimator: if density != DensityKind::Constant {
@@ -252,7 +259,8 @@ impl std::fmt::Display for KernelFeatures {
                 r.termination,
                 if r.backward { "backward" } else { "forward" },
                 if r.energy_conserving { "energy-conserving" } else { "Riemann" },
-            ),
+            )
+            .and_then(|()| if r.octaves > 1 { write!(f, ", {} octaves", r.octaves) } else { Ok(()) }),
             IntegratorFeatures::Volpath(v) => {
                 write!(f, ", {:?} shadow rays", v.estimator)?;
                 match v.free_flight {

@@ -8,6 +8,7 @@ use crate::assets::AssetSource;
 use crate::camera::Camera;
 use crate::density::Density;
 use crate::error::SceneError;
+use crate::integrator::ray_march::octaves::Octaves;
 use crate::limits;
 use crate::medium::majorant::ConstantMajorant;
 use crate::medium::phase::PhaseFunction;
@@ -129,6 +130,7 @@ impl RenderScene {
             transmittance: r.transmittance,
             free_flight: r.free_flight,
             majorant_res: int_in_range("render.majorant_res", r.majorant_res, &limits::MAJORANT_RES)?,
+            octaves: Octaves::from_keys(r.octaves, r.octave_a, r.octave_b, r.octave_c, r.integrator)?,
         };
         let majorant_scale = in_range("render.majorant_scale", r.majorant_scale, &limits::MAJORANT_SCALE)?;
         in_range("display.exposure", scene.display.exposure, &limits::EXPOSURE_STOPS)?;

@@ -74,6 +74,8 @@ pub struct IntegratorSettings {
     pub free_flight: FreeFlight,
     /// Majorant cells along the longest axis.
     pub majorant_res: u32,
+    /// The ray marcher's octaves of multiple scattering (1: single scattering).
+    pub octaves: crate::integrator::ray_march::octaves::Octaves,
 }
 
 impl IntegratorSettings {

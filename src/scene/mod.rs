@@ -241,6 +241,17 @@ pub struct RenderSettings {
     /// `"decomposition"` (the same image in expectation, fewer lookups where the
     /// minorant is high).
     pub free_flight: FreeFlight,
+    /// Ray marcher: octaves of Wrenninge's multiple-scattering approximation,
+    /// 1 (default: single scattering) to `limits::MAX_OCTAVES`. Signed so that
+    /// a negative value is refused with the key named.
+    pub octaves: i64,
+    /// Octave i scales sigma_s by `octave_a`^i, in (0, 1]; default fitted
+    /// against volpath (`integrator::ray_march::octaves`).
+    pub octave_a: f64,
+    /// Octave i scales the extinction toward the light by `octave_b`^i, in (0, 1].
+    pub octave_b: f64,
+    /// Octave i scales g by `octave_c`^i, in (0, 1].
+    pub octave_c: f64,
     /// Majorant grid cells along the volume's longest axis (volpath); default 32.
     pub majorant_res: i64,
     /// Multiplies every majorant (>= 1): a looser bound, the same image, more null
@@ -277,6 +288,10 @@ impl Default for RenderSettings {
             max_bounces: 64,
             transmittance: TransmittanceEstimator::Ratio,
             free_flight: FreeFlight::Delta,
+            octaves: 1,
+            octave_a: crate::integrator::ray_march::octaves::DEFAULT_A,
+            octave_b: crate::integrator::ray_march::octaves::DEFAULT_B,
+            octave_c: crate::integrator::ray_march::octaves::DEFAULT_C,
             majorant_res: 32,
             majorant_scale: 1.0,
             exposure: None,

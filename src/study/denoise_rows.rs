@@ -64,6 +64,21 @@ pub struct DenoiseRows {
     pub rows: Vec<DenoiseRow>,
 }
 
+/// The bench's two-half reference of `built` at `o`'s size on the CPU: two
+/// other seeds ([`REFERENCE_SEEDS`]), [`StudyOptions::reference_frames`] each.
+pub(super) fn two_half_reference(built: &RenderScene, o: &StudyOptions) -> Reference {
+    let half = |offset: u32| {
+        let mut s = built.clone();
+        s.settings.seed = s.settings.seed.wrapping_add(offset);
+        crate::backend::cpu::render_image(Arc::new(s), o.width, o.height, o.reference_frames)
+    };
+    Reference {
+        half_a: half(REFERENCE_SEEDS[0]),
+        half_b: half(REFERENCE_SEEDS[1]),
+        frames_per_half: o.reference_frames,
+    }
+}
+
 /// The frames the rows go up to for `o`: [`FRAMES_FACTOR`] x `o.frames`, at least 2.
 pub fn frames_for(o: &StudyOptions) -> u32 {
     (FRAMES_FACTOR * o.frames).max(2)
@@ -84,16 +99,7 @@ pub fn denoise_rows(
     let settings = settings_for(scene).map_err(crate::error::SceneError::from)?;
     let built = RenderScene::build_cached(scene, assets, cache)?;
     let (w, h) = (o.width, o.height);
-    let half = |offset: u32| {
-        let mut s = built.clone();
-        s.settings.seed = s.settings.seed.wrapping_add(offset);
-        crate::backend::cpu::render_image(Arc::new(s), w, h, o.reference_frames)
-    };
-    let reference = Reference {
-        half_a: half(REFERENCE_SEEDS[0]),
-        half_b: half(REFERENCE_SEEDS[1]),
-        frames_per_half: o.reference_frames,
-    };
+    let reference = two_half_reference(&built, o);
     let mask = crate::bench::signal_mask(&built, ImageSize::new(w, h));
     let mut r = CpuRenderer::new(Arc::new(built), w, h);
     let (mut render_secs, mut rows) = (0.0, Vec::new());

@@ -39,6 +39,10 @@
 //! the raw and the denoised image's error and bias at 2, 4, 8, ... frames
 //! against the bench's two-half reference, with the rendering and denoise times.
 //!
+//! A volpath scene also gets the octave-preview rows ([`octave_rows`](mod@octave_rows)):
+//! the ray marcher with 1 and with each fitted count of Wrenninge's octaves,
+//! its bias and error against volpath and its frame time.
+//!
 //! The pieces: [`configs`](mod@configs) (what the sweep tries), [`measure`] (rendering the
 //! reference and each configuration through [`crate::backend`]), [`report`]
 //! (markdown, CSV, the Pareto front), [`plots`] and [`extremes`].
@@ -47,6 +51,7 @@ pub mod configs;
 pub mod denoise_rows;
 pub mod extremes;
 pub mod measure;
+pub mod octave_rows;
 pub mod plots;
 pub mod report;
 
@@ -56,4 +61,5 @@ pub use measure::{
     Convergence, MIN_CURVE_FRAMES, Reference, Row, StudyError, StudyOptions, TIME_TO_TARGETS, bounce_reference,
     bounce_reference_overrides, convergence, measure_config, reference, reference_overrides,
 };
+pub use octave_rows::{OctaveRow, octave_markdown, octave_rows};
 pub use report::{bounces_markdown, csv, markdown, pareto_front, time_to_cell, volpath_markdown};

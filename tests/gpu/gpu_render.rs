@@ -134,6 +134,26 @@ fn integrator_variants_render_the_same_on_both_backends() {
 
 #[test]
 #[ignore = "needs a GPU adapter (lavapipe: mesa-vulkan-drivers); run with --include-ignored"]
+fn octaves_render_the_same_on_both_backends() {
+    // Three octaves of multiple scattering: every light strategy (closed form,
+    // marched, baked), HG and isotropic, and the environment light (ms_cloud).
+    let three = ["render.integrator=ray_march", "render.octaves=3", "render.octave_a=0.7", "render.octave_b=0.4"];
+    let cases: &[(&str, &[&str])] = &[
+        ("homogeneous_sphere", &[]),
+        ("scratchapixel_noise", &["render.steps=32", "render.light_steps=8"]),
+        ("baked_cloud", &["render.octave_c=0.6"]),
+        ("backlit_anisotropic", &["medium.g=0"]),
+        ("ms_cloud", &["render.bake_density=32", "render.steps=32", "render.light_steps=8"]),
+        ("ms_cloud", &["render.bake_density=32", "render.bake_light=16", "render.steps=32"]),
+    ];
+    for (preset, extra) in cases {
+        let o: Vec<&str> = three.iter().chain(extra.iter()).copied().collect();
+        check(&format!("{preset}, 3 octaves, {extra:?}"), common::preset(preset, &o), 40, 30, 2);
+    }
+}
+
+#[test]
+#[ignore = "needs a GPU adapter (lavapipe: mesa-vulkan-drivers); run with --include-ignored"]
 fn general_and_specialised_gpu_kernels_agree() {
     for name in ["homogeneous_sphere", "scratchapixel_noise", "emissive"] {
         let scene = Arc::new(common::preset(name, &[]));

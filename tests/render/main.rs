@@ -16,6 +16,7 @@ mod analytic;
 mod decomposition;
 mod extremes;
 mod numerics;
+mod octaves;
 mod orders;
 mod samplers;
 mod scenes;

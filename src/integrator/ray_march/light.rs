@@ -7,7 +7,9 @@
 //! [`crate::density::optical_depth`] ([`MarchedLight`], jittered by the stream of
 //! the camera step, so each camera sample has its own light samples), or looks up
 //! the baked optical depth per unit extinction ([`BakedLight`]). A medium that does
-//! not scatter never asks ([`NoLight`]).
+//! not scatter never asks ([`NoLight`]). Each gives the optical depth tau
+//! ([`LightTransmittance::depth`]) and T_light is `attenuation(tau)`, so the
+//! octaves (`super::octaves`) exponentiate the same tau N times.
 
 use crate::camera::Ray;
 use crate::density::chunk::{CHUNK, PointChunk};
@@ -19,15 +21,23 @@ use glam::Vec3;
 
 /// How the transmittance from a sample point toward the light is obtained.
 pub trait LightTransmittance: Sync {
-    /// T_light at `p` for camera step `step` (which picks the jitter stream).
-    fn transmittance(&self, p: Vec3, step: u32, sampler: &PixelSampler) -> Vec3;
+    /// The optical depth toward the light at `p` (sigma_t times the density
+    /// integral, per channel) for camera step `step` (which picks the jitter
+    /// stream): what the octaves exponentiate (`super::octaves`).
+    fn depth(&self, p: Vec3, step: u32, sampler: &PixelSampler) -> Vec3;
 
-    /// [`Self::transmittance`] of the first `len` points of a chunk, camera
-    /// steps `first_step..`, where their density is above 0, and 1 where it is
-    /// not (nothing scatters there, so the value is never used); the same
-    /// values point by point. A strategy with a vector path overrides it.
+    /// T_light at `p`: `attenuation` of [`Self::depth`].
     #[inline]
-    fn transmittance_chunk(
+    fn transmittance(&self, p: Vec3, step: u32, sampler: &PixelSampler) -> Vec3 {
+        attenuation(self.depth(p, step, sampler))
+    }
+
+    /// [`Self::depth`] of the first `len` points of a chunk, camera steps
+    /// `first_step..`, where their density is above 0, and 0 where it is not
+    /// (nothing scatters there, so the value is never used); the same values
+    /// point by point. A strategy with a vector path overrides it.
+    #[inline]
+    fn depth_chunk(
         &self,
         points: &PointChunk,
         densities: &[f32; CHUNK],
@@ -35,16 +45,16 @@ pub trait LightTransmittance: Sync {
         sampler: &PixelSampler,
         out: &mut [Vec3; CHUNK],
     ) {
-        where_dense(densities, len, out, |k| self.transmittance(points.get(k), first_step + k as u32, sampler));
+        where_dense(densities, len, out, |k| self.depth(points.get(k), first_step + k as u32, sampler));
     }
 }
 
 /// `f(k)` for each of the first `len` points of a chunk whose density is above
-/// 0, and 1 for the others (nothing scatters there).
+/// 0, and 0 for the others (nothing scatters there).
 #[inline(always)]
 fn where_dense(densities: &[f32; CHUNK], len: usize, out: &mut [Vec3; CHUNK], f: impl Fn(usize) -> Vec3) {
     for (k, (o, &d)) in out.iter_mut().zip(densities).enumerate().take(len) {
-        *o = if d > 0.0 { f(k) } else { Vec3::ONE };
+        *o = if d > 0.0 { f(k) } else { Vec3::ZERO };
     }
 }
 
@@ -60,8 +70,8 @@ pub struct ClosedFormLight {
 
 impl LightTransmittance for ClosedFormLight {
     #[inline]
-    fn transmittance(&self, p: Vec3, _step: u32, _s: &PixelSampler) -> Vec3 {
-        attenuation(self.sigma_t * self.shape.exit_distance(p, self.dir))
+    fn depth(&self, p: Vec3, _step: u32, _s: &PixelSampler) -> Vec3 {
+        self.sigma_t * self.shape.exit_distance(p, self.dir)
     }
 }
 
@@ -83,14 +93,14 @@ pub struct MarchedLight<'a, D: ?Sized> {
 
 impl<D: DensityField + ?Sized> LightTransmittance for MarchedLight<'_, D> {
     #[inline]
-    fn transmittance(&self, p: Vec3, step: u32, sampler: &PixelSampler) -> Vec3 {
+    fn depth(&self, p: Vec3, step: u32, sampler: &PixelSampler) -> Vec3 {
         let ray = Ray { origin: p, dir: self.dir };
         let Some((t0, t1)) = self.shape.intersect(&ray) else {
-            return Vec3::ONE;
+            return Vec3::ZERO;
         };
         let stream = sampler.stream(STREAM_LIGHT_BASE.wrapping_add(step));
         let depth = optical_depth(self.density, &ray, t0, t1, self.steps, self.jitter.then_some(&stream));
-        attenuation(self.sigma_t * depth)
+        self.sigma_t * depth
     }
 }
 
@@ -104,14 +114,14 @@ pub struct BakedLight<'a> {
 
 impl LightTransmittance for BakedLight<'_> {
     #[inline]
-    fn transmittance(&self, p: Vec3, _step: u32, _s: &PixelSampler) -> Vec3 {
-        attenuation(self.sigma_t * self.light_depth.lookup(p))
+    fn depth(&self, p: Vec3, _step: u32, _s: &PixelSampler) -> Vec3 {
+        self.sigma_t * self.light_depth.lookup(p)
     }
 
-    /// The chunk's depths in one vector lookup ([`Grid::lookup_chunk`]), then
-    /// the exponentials where they are used.
+    /// The chunk's depths in one vector lookup ([`Grid::lookup_chunk`]), scaled
+    /// by sigma_t where they are used.
     #[inline]
-    fn transmittance_chunk(
+    fn depth_chunk(
         &self,
         points: &PointChunk,
         densities: &[f32; CHUNK],
@@ -121,16 +131,16 @@ impl LightTransmittance for BakedLight<'_> {
     ) {
         let mut depth = [0.0; CHUNK];
         self.light_depth.lookup_chunk(points, len, &mut depth);
-        where_dense(densities, len, out, |k| attenuation(self.sigma_t * depth[k]));
+        where_dense(densities, len, out, |k| self.sigma_t * depth[k]);
     }
 }
 
-/// No scattering: nothing to compute (1, never multiplied into anything).
+/// No scattering: nothing to compute (depth 0, never multiplied into anything).
 pub struct NoLight;
 
 impl LightTransmittance for NoLight {
     #[inline]
-    fn transmittance(&self, _p: Vec3, _step: u32, _s: &PixelSampler) -> Vec3 {
-        Vec3::ONE
+    fn depth(&self, _p: Vec3, _step: u32, _s: &PixelSampler) -> Vec3 {
+        Vec3::ZERO
     }
 }

@@ -12,12 +12,14 @@
 //! every subsegment: they are computed once per ray.
 
 use super::light::LightTransmittance;
+use super::octaves::{OctaveSet, octave_sum};
 use super::quadrature::{Factors, factors};
 use super::skip::Occupancy;
 use crate::camera::Ray;
 use crate::density::DensityField;
 use crate::density::chunk::{CHUNK, PointChunk};
 use crate::integrator::features::RayMarchFeatures;
+use crate::limits::MAX_OCTAVES;
 use crate::medium::MediumView;
 use crate::medium::majorant::MajorantGrid;
 use crate::render_scene::IntegratorSettings;
@@ -98,6 +100,9 @@ pub struct Marcher<'a, D: ?Sized, L> {
     /// The majorant grid whose empty cells the march skips
     /// (`KernelFeatures::skip_empty`), else `None`.
     pub skip: Option<&'a MajorantGrid>,
+    /// The octaves of multiple scattering where `features.octaves` > 1
+    /// (`super::octaves`), else `None`: single scattering.
+    pub octaves: Option<OctaveSet>,
 }
 
 /// What every subsegment of one ray shares.
@@ -113,6 +118,9 @@ pub struct MarchInputs<'r> {
     pub constant: ConstantSubsegment,
     /// phase(cos theta) * E for this ray.
     pub phase_irradiance: Vec3,
+    /// The octaves' a^i p(g c^i, cos theta) E for this ray
+    /// ([`OctaveSet::sun_weights`]; zero without octaves).
+    pub octave_sun: [Vec3; MAX_OCTAVES],
     /// The pixel's random numbers.
     pub sampler: &'r PixelSampler,
     /// Jitter of the camera samples.
@@ -152,15 +160,15 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Marcher<'_, D, L> {
     pub fn subsegment<const SCATTER: bool, const EMIT: bool>(&self, m: &MarchInputs, i: u32) -> Subsegment {
         let (t, p) = self.sample_point(m, i);
         let d = if D::CONSTANT { m.constant.density } else { self.medium.density_at(p) };
-        let light_t = self.light_at::<SCATTER>(m, i, p, d);
-        self.subsegment_at::<SCATTER, EMIT>(m, i, t, p, d, light_t)
+        let light_depth = self.light_depth_at::<SCATTER>(m, i, p, d);
+        self.subsegment_at::<SCATTER, EMIT>(m, i, t, p, d, light_depth)
     }
 
-    /// The transmittance toward the light of sample `i` at `p` (density `d`):
-    /// only where the sample scatters (1 elsewhere, never used).
+    /// The optical depth toward the light of sample `i` at `p` (density `d`):
+    /// only where the sample scatters (0 elsewhere, never used).
     #[inline(always)]
-    fn light_at<const SCATTER: bool>(&self, m: &MarchInputs, i: u32, p: Vec3, d: f32) -> Vec3 {
-        if SCATTER && d > 0.0 { self.light.transmittance(p, i, m.sampler) } else { Vec3::ONE }
+    fn light_depth_at<const SCATTER: bool>(&self, m: &MarchInputs, i: u32, p: Vec3, d: f32) -> Vec3 {
+        if SCATTER && d > 0.0 { self.light.depth(p, i, m.sampler) } else { Vec3::ZERO }
     }
 
     /// Subsegment `i` where the occupancy says it is empty: no lookup; its sample
@@ -208,7 +216,7 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Marcher<'_, D, L> {
     }
 
     /// Subsegment `i`, its sample at `t` (point `p`) of density `d` (clamped),
-    /// with `light_t` from [`Self::light_at`].
+    /// with `light_depth` from [`Self::light_depth_at`].
     #[inline(always)]
     fn subsegment_at<const SCATTER: bool, const EMIT: bool>(
         &self,
@@ -217,7 +225,7 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Marcher<'_, D, L> {
         t: f32,
         p: Vec3,
         d: f32,
-        light_t: Vec3,
+        light_depth: Vec3,
     ) -> Subsegment {
         let empty = Subsegment {
             index: i,
@@ -236,12 +244,24 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Marcher<'_, D, L> {
             factors(self.medium.sigma_t, d, m.dx, self.features.quadrature())
         };
         let mut src = Vec3::ZERO;
+        let light_t = if SCATTER { crate::medium::attenuation(light_depth) } else { Vec3::ONE };
         if SCATTER {
             // (w * d sigma_s) <= 1 first, so huge coefficients never meet a
             // huge phase value in one product.
-            src += (f.weight * (self.medium.sigma_s * d)) * m.phase_irradiance * light_t;
-            if let Some(env) = &self.env {
-                src += (f.weight * (self.medium.sigma_s * d)) * env.radiance * self.env_transmittance(env, m, p, d, i);
+            let scattered = f.weight * (self.medium.sigma_s * d);
+            match &self.octaves {
+                None => {
+                    src += scattered * m.phase_irradiance * light_t;
+                    if let Some(env) = &self.env {
+                        src += scattered * env.radiance * crate::medium::attenuation(self.env_depth(env, m, p, d, i));
+                    }
+                }
+                Some(o) => {
+                    src += scattered * octave_sum(o, &m.octave_sun, light_depth);
+                    if let Some(env) = &self.env {
+                        src += scattered * octave_sum(o, &o.env_weights, self.env_depth(env, m, p, d, i));
+                    }
+                }
             }
         }
         if EMIT {
@@ -261,19 +281,19 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Marcher<'_, D, L> {
         }
     }
 
-    /// Transmittance from `p` (density `d`) along the environment direction of
-    /// camera sample `i`.
+    /// Optical depth from `p` (density `d`) along the environment direction of
+    /// camera sample `i` (its transmittance is `attenuation` of it).
     #[inline]
-    fn env_transmittance(&self, env: &EnvLight, m: &MarchInputs, p: Vec3, d: f32, i: u32) -> Vec3 {
+    fn env_depth(&self, env: &EnvLight, m: &MarchInputs, p: Vec3, d: f32, i: u32) -> Vec3 {
         let dirs = m.sampler.stream(STREAM_ENV_DIR);
         let (u1, u2) = dirs.get_2d(i);
         let w = self.medium.phase.sample(m.ray.dir, u1, u2);
         if D::CONSTANT {
-            return crate::medium::attenuation(self.medium.sigma_t * (d * env.shape.exit_distance(p, w)));
+            return self.medium.sigma_t * (d * env.shape.exit_distance(p, w));
         }
         let ray = Ray { origin: p, dir: w };
         let Some((t0, t1)) = env.shape.intersect(&ray) else {
-            return Vec3::ONE;
+            return Vec3::ZERO;
         };
         let s = self.settings;
         let stream = m.sampler.stream(STREAM_ENV_LIGHT_BASE.wrapping_add(i));
@@ -285,7 +305,7 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Marcher<'_, D, L> {
             s.light_steps,
             self.features.jitter.then_some(&stream),
         );
-        crate::medium::attenuation(self.medium.sigma_t * depth)
+        self.medium.sigma_t * depth
     }
 
     /// Marches [t0, t1] of `ray`, reporting every subsegment to `observer`.
@@ -308,7 +328,9 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Marcher<'_, D, L> {
         } else {
             ConstantSubsegment { density: 0.0, factors: Factors { attenuation: Vec3::ONE, weight: Vec3::ZERO } }
         };
-        let m = MarchInputs { ray, t0, dx, constant, phase_irradiance, sampler, cam: sampler.stream(STREAM_CAMERA) };
+        let octave_sun = self.octaves.map_or([Vec3::ZERO; MAX_OCTAVES], |o| o.sun_weights(ray.dir));
+        let cam = sampler.stream(STREAM_CAMERA);
+        let m = MarchInputs { ray, t0, dx, constant, phase_irradiance, octave_sun, sampler, cam };
         let mut occupancy = self.skip.map(|g| Occupancy::new(g, ray, (t0, t1), dx, n, self.features.backward));
         let mut st = MarchState { radiance: Vec3::ZERO, transmittance: Vec3::ONE };
         match self.features.backward {
@@ -327,7 +349,7 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Marcher<'_, D, L> {
                 let mut ts = [0.0f32; CHUNK];
                 let mut points = PointChunk::default();
                 let mut densities = [0.0f32; CHUNK];
-                let mut light = [Vec3::ONE; CHUNK];
+                let mut light_depth = [Vec3::ZERO; CHUNK];
                 let mut i0 = 0;
                 'march: while i0 < n {
                     let len = (n - i0).min(CHUNK as u32) as usize;
@@ -345,15 +367,15 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Marcher<'_, D, L> {
                     if occupancy.as_mut().is_none_or(|o| o.any_occupied(i0, i0 + len as u32)) {
                         self.medium.density_chunk(&points, len, &mut densities);
                         if SCATTER {
-                            self.light.transmittance_chunk(&points, &densities, (i0, len), sampler, &mut light);
+                            self.light.depth_chunk(&points, &densities, (i0, len), sampler, &mut light_depth);
                         }
                     } else {
                         densities[..len].fill(0.0);
                     }
                     for k in 0..len {
                         let i = i0 + k as u32;
-                        let sub =
-                            self.subsegment_at::<SCATTER, EMIT>(&m, i, ts[k], points.get(k), densities[k], light[k]);
+                        let (p, d) = (points.get(k), densities[k]);
+                        let sub = self.subsegment_at::<SCATTER, EMIT>(&m, i, ts[k], p, d, light_depth[k]);
                         observer.subsegment(&sub);
                         if !forward_step(&mut st, &sub, self.features.termination, s, &roulette, i) {
                             break 'march;

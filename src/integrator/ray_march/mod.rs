@@ -32,8 +32,13 @@
 //! The GPU turns the same features into pipeline constants
 //! (`gpu::pipeline_constants`).
 //!
+//! With `render.octaves` above 1 the source's light term is the sum of
+//! Wrenninge's octaves of multiple scattering ([`octaves`]): one optical depth
+//! toward the light per sample, exponentiated once per octave.
+//!
 //! The pieces, each in its own file: [`quadrature`] (the quadrature weights),
 //! [`light`] (transmittance toward the light: closed form, marched, baked),
+//! [`octaves`] (the multiple-scattering approximation),
 //! [`march`] (the loop over subsegments) and [`skip`] (which subsegments
 //! empty-space skipping may leave out, from the majorant grid).
 //!
@@ -47,7 +52,7 @@
 //! | Rust | WGSL |
 //! |---|---|
 //! | [`march::Marcher`] (coefficients, settings) | `scene: SceneParams` |
-//! | [`super::RayMarchFeatures`] (`light`, `termination`, `backward`, `energy_conserving`, `jitter`; `skip_empty` is CPU-only) | `LIGHT_KIND`, `TERMINATION`, `BACKWARD`, `ENERGY_CONSERVING`, `JITTER` |
+//! | [`super::RayMarchFeatures`] (`light`, `termination`, `backward`, `energy_conserving`, `jitter`, `octaves`; `skip_empty` is CPU-only) | `LIGHT_KIND`, `TERMINATION`, `BACKWARD`, `ENERGY_CONSERVING`, `JITTER`, `OCTAVES` |
 //! | [`march::MarchInputs`] (what every subsegment of one ray shares) | `MarchInputs` (`MarchInputs.ray`, `MarchInputs.t0`, `MarchInputs.dx`, `MarchInputs.phase_irradiance`, `MarchInputs.cam`; the sampler is `MarchInputs.pixel`, the roulette stream `MarchInputs.roulette`) |
 //! | [`march::ConstantSubsegment`] (`density`, `factors`) | `MarchInputs.constant` (the factors; the density is `scene.density` clamped to `MAX_DENSITY`) |
 //! | [`march::Marcher::subsegment`] | `subsegment()` |
@@ -56,15 +61,20 @@
 //! | [`quadrature::energy_conserving_weight`] and its `ec_weight_1` (`factors` calls `energy_conserving_weight_from`, which reuses the attenuation: the same bits) | `energy_conserving_weight()`, `ec_weight_1()` |
 //! | [`march::MarchState`], `forward_step`, `backward_step` (which returns false when the ray is terminated) | `MarchState`, `forward_step()`, `backward_step()` (`MarchState.done`: terminated) |
 //! | [`crate::medium::attenuation`] | `attenuation()` |
-//! | [`light::LightTransmittance::transmittance`] ([`light::ClosedFormLight`], [`light::MarchedLight`], [`light::BakedLight`]) | `light_transmittance()` (`LIGHT_KIND_CLOSED_FORM`, `LIGHT_KIND_MARCHED`, `LIGHT_KIND_BAKED`) |
-//! | [`crate::density::optical_depth`] | the `LIGHT_KIND_MARCHED` loop of `light_transmittance()` and the loop of `env_transmittance()`, over `light_sample()` |
-//! | `Marcher::env_transmittance`, [`march::EnvLight`] | `env_transmittance()`, with `ENV` |
+//! | [`light::LightTransmittance::depth`] ([`light::ClosedFormLight`], [`light::MarchedLight`], [`light::BakedLight`]) | `light_depth()` (`LIGHT_KIND_CLOSED_FORM`, `LIGHT_KIND_MARCHED`, `LIGHT_KIND_BAKED`) |
+//! | [`light::LightTransmittance::transmittance`] | `light_transmittance()` |
+//! | [`crate::density::optical_depth`] | the `LIGHT_KIND_MARCHED` loop of `light_depth()` and the loop of `env_depth()`, over `light_sample()` |
+//! | `Marcher::env_depth`, [`march::EnvLight`] | `env_depth()`, with `ENV` |
+//! | [`octaves::Octaves`] (`a`, `b`, `c`; `count` is `RayMarchFeatures::octaves`) | `scene.octave_a`, `scene.octave_b`, `scene.octave_c` |
+//! | [`octaves::OctaveSet::sun_weights`] (into `MarchInputs::octave_sun`) and `OctaveSet::env_weights` | `set_octave_weights()` (into the private `octave_sun` and `octave_env`) |
+//! | [`octaves::octave_sum`] | `octave_sum()` |
 //! | [`crate::render_scene::IntegratorSettings::step_count`] | `step_count()` |
 //! | [`march::Marcher::march`] | the loops of `ray_march_trace()`, unrolled `UNROLL` times |
 //! | [`trace`] | `ray_march_trace()` |
 
 pub mod light;
 pub mod march;
+pub mod octaves;
 pub mod quadrature;
 pub mod skip;
 
@@ -106,6 +116,12 @@ pub fn trace<O: MarchObserver>(
         _ => None,
     };
     let env = sh.env.then_some(EnvLight { radiance: scene.background, shape: scene.shape });
+    let octaves = if f.octaves > 1 {
+        let env_radiance = env.map_or(Vec3::ZERO, |e| e.radiance);
+        s.octaves.set(sh.hg.then(|| m.phase.g()), dir, scene.light.irradiance, env_radiance)
+    } else {
+        None
+    };
     macro_rules! go {
         ($density:expr, $light:expr) => {
             run(
@@ -116,6 +132,7 @@ pub fn trace<O: MarchObserver>(
                     features: *f,
                     env,
                     skip,
+                    octaves,
                 },
                 sh,
                 ray,
