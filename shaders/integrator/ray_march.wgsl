@@ -4,7 +4,7 @@
 // `factors()`, `energy_conserving_weight()`), the light transmittance (light.rs:
 // `light_transmittance()`, by the strategy `LIGHT_KIND` names), the march
 // (march.rs: `MarchInputs`, `subsegment()`, `MarchState`, `forward_step()`,
-// `backward_step()`, `env_depth()`), the octaves (octaves.rs: `octave_sum()`,
+// `backward_step()`, `env_transmittance()`, `env_depth()`), the octaves (octaves.rs: `octave_sum()`,
 // `set_octave_weights()`) and `ray_march_trace()` (mod.rs
 // `trace`, with the loops of `Marcher::march`).
 //
@@ -82,20 +82,46 @@ fn light_depth(p: vec3<f32>, step: u32, pixel: u32) -> vec3<f32> {
     return scene.sigma_t * min(depth * dl, MAX_DENSITY);
 }
 
+// exp(-light_depth()), and 1 where a marched light ray misses the volume (a
+// grazing sample): exactly 1, as the marcher had it before the depth was
+// split out, whatever the driver's exp(-0) gives.
 fn light_transmittance(p: vec3<f32>, step: u32, pixel: u32) -> vec3<f32> {
+    if LIGHT_KIND == LIGHT_KIND_MARCHED {
+        let t = intersect_shape(scene, SHAPE_BOX, p, scene.dir_to_light);
+        if !(t.y > t.x) {
+            return vec3<f32>(1.0);
+        }
+    }
     return exp(-light_depth(p, step, pixel));
 }
 
-// Optical depth from `p` (density `d`) along the environment direction of
-// camera sample i (march.rs `env_depth`); its transmittance is exp(-depth).
-fn env_depth(ray: Ray, p: vec3<f32>, d: f32, i: u32, pixel: u32) -> vec3<f32> {
+// The environment direction of camera sample i, drawn from the phase function.
+fn env_direction(ray: Ray, i: u32, pixel: u32) -> vec3<f32> {
     let dirs = stream_key(pixel, STREAM_ENV_DIR);
     var g = 0.0;
     if HG {
         g = scene.g;
     }
     let u = stream_get_2d(dirs, i);
-    let w = sample_henyey_greenstein(ray.dir, g, u.x, u.y);
+    return sample_henyey_greenstein(ray.dir, g, u.x, u.y);
+}
+
+// Transmittance from `p` (density `d`) along the environment direction `w`
+// of camera sample i: exp(-env_depth()), and exactly 1 where a marched ray
+// misses the volume (as `light_transmittance()`).
+fn env_transmittance(p: vec3<f32>, w: vec3<f32>, d: f32, i: u32, pixel: u32) -> vec3<f32> {
+    if DENSITY_KIND != DENSITY_KIND_CONSTANT {
+        let t = intersect_shape(scene, SHAPE_BOX, p, w);
+        if !(t.y > t.x) {
+            return vec3<f32>(1.0);
+        }
+    }
+    return exp(-env_depth(p, w, d, i, pixel));
+}
+
+// Optical depth from `p` (density `d`) along the environment direction `w`
+// of camera sample i (march.rs `env_depth`).
+fn env_depth(p: vec3<f32>, w: vec3<f32>, d: f32, i: u32, pixel: u32) -> vec3<f32> {
     let t = intersect_shape(scene, SHAPE_BOX, p, w);
     if DENSITY_KIND == DENSITY_KIND_CONSTANT {
         let chord = select(0.0, t.y - t.x, t.y > t.x);
@@ -213,13 +239,13 @@ fn subsegment(ray: Ray, t0: f32, dx: f32, i: u32, constant: Factors, phase_irrad
         if OCTAVES > 1u {
             src += scattered * octave_sum(false, light_depth(p, i, pixel));
             if ENV {
-                src += scattered * octave_sum(true, env_depth(ray, p, d, i, pixel));
+                src += scattered * octave_sum(true, env_depth(p, env_direction(ray, i, pixel), d, i, pixel));
             }
         } else {
             let light_t = light_transmittance(p, i, pixel);
             src += scattered * phase_irradiance * light_t;
             if ENV {
-                src += scattered * scene.background * exp(-env_depth(ray, p, d, i, pixel));
+                src += scattered * scene.background * env_transmittance(p, env_direction(ray, i, pixel), d, i, pixel);
             }
         }
     }

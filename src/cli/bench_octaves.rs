@@ -82,10 +82,16 @@ pub fn fit(a: &MsGoalsArgs) -> Result<()> {
         })
         .collect();
     let grid = FitGrid::standard(FIT_FRAMES);
+    let list = |v: &[f32]| v.iter().map(|x| format!("{x:.2}")).collect::<Vec<_>>().join(", ");
     println!(
         "\nOctave fit at {}x{} (the 512x512 references box-filtered {FIT_DIVISOR}x per axis), {FIT_FRAMES} frames \
-         per render; a in {:?}, b and c in {:?}; error: relative RMSE against volpath, its noise subtracted.\n",
-        fit_size.width, fit_size.height, grid.a, grid.b
+         per render; a in {{{}}}, b in {{{}}}, c in {{{}}}; error: relative RMSE against volpath, its noise \
+         subtracted.\n",
+        fit_size.width,
+        fit_size.height,
+        list(&grid.a),
+        list(&grid.b),
+        list(&grid.c)
     );
     for t in &targets {
         let e = ErrorSplit::of(&t.reference.image(), &t.reference, &t.mask);

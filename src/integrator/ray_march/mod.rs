@@ -64,7 +64,7 @@
 //! | [`light::LightTransmittance::depth`] ([`light::ClosedFormLight`], [`light::MarchedLight`], [`light::BakedLight`]) | `light_depth()` (`LIGHT_KIND_CLOSED_FORM`, `LIGHT_KIND_MARCHED`, `LIGHT_KIND_BAKED`) |
 //! | [`light::LightTransmittance::transmittance`] | `light_transmittance()` |
 //! | [`crate::density::optical_depth`] | the `LIGHT_KIND_MARCHED` loop of `light_depth()` and the loop of `env_depth()`, over `light_sample()` |
-//! | `Marcher::env_depth`, [`march::EnvLight`] | `env_depth()`, with `ENV` |
+//! | `Marcher::env_depth`, [`march::EnvLight`] | `env_depth()` (and `env_transmittance()`, `env_direction()`), with `ENV` |
 //! | [`octaves::Octaves`] (`a`, `b`, `c`; `count` is `RayMarchFeatures::octaves`) | `scene.octave_a`, `scene.octave_b`, `scene.octave_c` |
 //! | [`octaves::OctaveSet::sun_weights`] (into `MarchInputs::octave_sun`) and `OctaveSet::env_weights` | `set_octave_weights()` (into the private `octave_sun` and `octave_env`) |
 //! | [`octaves::octave_sum`] | `octave_sum()` |

@@ -34,9 +34,10 @@ use glam::Vec3;
 /// The constants fitted against volpath per octave count: (N, a, b, c), the
 /// joint best of `volscope bench --octave-fit` over ms_cloud, vdb_plume and
 /// backlit_cloud (docs/benchmarks.md "Octave preview").
-pub const FITTED: [(u32, f64, f64, f64); 3] = [(2, 0.5, 0.5, 0.5), (3, 0.5, 0.5, 0.5), (4, 0.5, 0.5, 0.5)];
-/// Which of [`FITTED`] the preview uses.
-const PREVIEW: usize = 1;
+pub const FITTED: [(u32, f64, f64, f64); 3] = [(2, 0.9, 0.1, 0.7), (3, 0.55, 0.1, 0.8), (4, 0.5, 0.1, 0.8)];
+/// Which of [`FITTED`] the preview uses: 4 octaves, the least joint error
+/// (31.2 % against 32.0 % with 3), for one more exponential per sample.
+const PREVIEW: usize = 2;
 /// The octave count the preview uses ([`octave_preview_of`]; the scene's
 /// default is 1, single scattering).
 pub const FITTED_COUNT: u32 = FITTED[PREVIEW].0;
