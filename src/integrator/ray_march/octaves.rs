@@ -182,8 +182,8 @@ impl OctaveSet {
 #[inline]
 pub fn octave_sum(set: &OctaveSet, weights: &[Vec3; MAX_OCTAVES], depth: Vec3) -> Vec3 {
     let mut sum = Vec3::ZERO;
-    for i in 0..set.count {
-        sum += weights[i] * attenuation(set.b_pow[i] * depth);
+    for (w, b) in weights.iter().zip(&set.b_pow).take(set.count) {
+        sum += *w * attenuation(*b * depth);
     }
     sum
 }
