@@ -33,6 +33,7 @@
 
 mod goals;
 pub mod ms_goals;
+pub mod octave_fit;
 mod paths;
 pub mod playback;
 pub mod smoke;

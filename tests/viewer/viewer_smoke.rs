@@ -20,9 +20,7 @@ fn harness() -> Harness {
     o.scene.animation.frame = Some(4);
     o.scene.render.steps = 16;
     o.scene.render.bake_light = 16;
-    egui_kittest::Harness::builder()
-        .with_size(egui::vec2(1300.0, 1200.0))
-        .build_eframe(move |cc| ViewerApp::new(cc, o))
+    egui_kittest::Harness::builder().with_size(egui::vec2(1300.0, 1200.0)).build_eframe(move |cc| ViewerApp::new(cc, o))
 }
 
 /// The simulation step of the latest full-size image on screen.
