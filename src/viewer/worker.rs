@@ -13,7 +13,9 @@
 //! fallback to the CPU) come back as [`WorkerEvent`]s on a second channel.
 //!
 //! A preview job (sent while a slider is being dragged) renders one
-//! quarter-resolution frame with small bakes and stops there until the next job.
+//! quarter-resolution frame with small bakes and stops there until the next job;
+//! a volpath scene's preview is the ray marcher with Wrenninge's octaves
+//! (`octave_preview_of`), noise-free, while volpath takes over on release.
 //! That frame is never abandoned: during a drag a newer job arrives with nearly
 //! every UI frame, and abandoning each preview for the next left the old image on
 //! screen until the pointer was released. A full job first renders one frame at the
@@ -231,6 +233,13 @@ struct Worker<'a> {
 
 fn build(job: &Job, cache: &mut BakeCache, frames: &frames::FrameFeed) -> Result<(RenderScene, f64), String> {
     let mut scene = job.scene.clone();
+    if job.preview && scene.render.integrator == crate::scene::IntegratorKind::Volpath {
+        // While a control is held, a volpath scene is previewed by the ray
+        // marcher with the octave approximation of multiple scattering: one
+        // noise-free frame at 27 to 40 % error against volpath's 131 to 150 %
+        // at the same size (docs/benchmarks.md, "Octave preview").
+        scene = crate::integrator::ray_march::octaves::octave_preview_of(&scene);
+    }
     if job.preview {
         let r = &mut scene.render;
         r.bake_density = if r.bake_density == 0 { 0 } else { r.bake_density.min(PREVIEW_BAKE_DENSITY) };

@@ -200,3 +200,28 @@ fn a_pin_is_probed_at_once_even_in_the_middle_of_a_long_cpu_frame() {
         "the probe came {probe_ms:.0} ms after the click, with frames of {frame_ms:.0} ms: it waited for the frame"
     );
 }
+
+#[test]
+fn a_volpath_scene_is_previewed_by_the_octave_marcher_while_a_slider_is_held() {
+    let mut h = common::viewer_harness("ms_cloud", 64);
+    wait_for(&mut h, "a full volpath frame", |a| a.shown().frames >= 1 && !a.shown().preview);
+    let integrator = |a: &volscope::viewer::ViewerApp| {
+        let s = a.snapshot().scene.clone().unwrap();
+        (s.settings.integrator, s.settings.octaves.count, a.shown().preview)
+    };
+    assert_eq!(integrator(h.state()).0, volscope::scene::IntegratorKind::Volpath);
+    let start = slider_at(&h, "g", 0.6);
+    h.hover_at(start);
+    h.step();
+    h.drag_at(start);
+    h.step();
+    h.hover_at(slider_at(&h, "g", 0.7));
+    h.step();
+    wait_for(&mut h, "a preview", |a| a.shown().preview);
+    let (kind, octaves, _) = integrator(h.state());
+    assert_eq!(kind, volscope::scene::IntegratorKind::RayMarch, "the held drag's preview is the ray marcher");
+    assert_eq!(octaves, volscope::integrator::ray_march::octaves::FITTED_COUNT, "with the fitted octaves");
+    h.drop_at(slider_at(&h, "g", 0.7));
+    wait_for(&mut h, "the full image", |a| a.shown().frames >= 1 && !a.shown().preview);
+    assert_eq!(integrator(h.state()).0, volscope::scene::IntegratorKind::Volpath, "volpath on release");
+}
