@@ -4,22 +4,9 @@
 use crate::common::{temp_dir, volscope};
 use std::path::Path;
 
-/// A scene of the fixture sequence `tests/fixtures/sequence/blob_####.vdb`
-/// (four frames), written into `dir` with the frames copied beside it.
+/// The fixture sequence's scene in `dir` (see `common::sequence_scene`).
 fn sequence_scene(dir: &Path) -> std::path::PathBuf {
-    let fixtures = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/sequence");
-    for f in 1..=4 {
-        let name = format!("blob_{f:04}.vdb");
-        std::fs::copy(fixtures.join(&name), dir.join(&name)).unwrap();
-    }
-    let scene = dir.join("seq.toml");
-    std::fs::write(
-        &scene,
-        "[volume]\nshape = \"box\"\nmin = [-1, -1, -1]\nmax = [1, 1, 1]\n[render]\nsteps = 32\nlight_steps = 8\n\
-         [medium.density]\nkind = \"vdb\"\npath = \"blob_####.vdb\"\n",
-    )
-    .unwrap();
-    scene
+    crate::common::sequence_scene(dir, 32, 8, "")
 }
 
 fn stderr(o: &std::process::Output) -> String {

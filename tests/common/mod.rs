@@ -117,6 +117,25 @@ pub fn temp_dir(name: &str) -> PathBuf {
     d
 }
 
+/// A scene file `seq.toml` in `dir` playing the fixture sequence
+/// `tests/fixtures/sequence/blob_####.vdb` (four frames, copied beside it) in
+/// the box [-1, 1]^3, with `steps` camera steps, `light_steps` light steps and
+/// `extra` TOML after the density table.
+pub fn sequence_scene(dir: &std::path::Path, steps: u32, light_steps: u32, extra: &str) -> PathBuf {
+    let fixtures = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/sequence");
+    for f in 1..=4 {
+        let name = format!("blob_{f:04}.vdb");
+        std::fs::copy(fixtures.join(&name), dir.join(&name)).unwrap();
+    }
+    let scene = dir.join("seq.toml");
+    let text = format!(
+        "[volume]\nshape = \"box\"\nmin = [-1, -1, -1]\nmax = [1, 1, 1]\n[render]\nsteps = {steps}\n\
+         light_steps = {light_steps}\n[medium.density]\nkind = \"vdb\"\npath = \"blob_####.vdb\"\n{extra}"
+    );
+    std::fs::write(&scene, text).unwrap();
+    scene
+}
+
 /// The viewer's options for `preset` at `size` x `size`, with small bakes (which
 /// keep noise scenes quick to (re)build in tests).
 pub fn viewer_options(preset: &str, size: u32) -> volscope::viewer::ViewerOptions {

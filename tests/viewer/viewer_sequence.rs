@@ -8,7 +8,6 @@
 use crate::common;
 use egui::Role;
 use egui_kittest::kittest::Queryable;
-use std::path::Path;
 use std::time::Duration;
 use volscope::density::DensityField;
 use volscope::viewer::ViewerApp;
@@ -17,18 +16,7 @@ type Harness = egui_kittest::Harness<'static, ViewerApp>;
 
 fn harness() -> Harness {
     let dir = common::temp_dir("viewer-sequence");
-    let fixtures = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/sequence");
-    for f in 1..=4 {
-        let name = format!("blob_{f:04}.vdb");
-        std::fs::copy(fixtures.join(&name), dir.join(&name)).unwrap();
-    }
-    let scene = dir.join("seq.toml");
-    std::fs::write(
-        &scene,
-        "[volume]\nshape = \"box\"\nmin = [-1, -1, -1]\nmax = [1, 1, 1]\n[render]\nsteps = 16\nlight_steps = 4\n\
-         [medium.density]\nkind = \"vdb\"\npath = \"blob_####.vdb\"\n[animation]\nfps = 30\n",
-    )
-    .unwrap();
+    let scene = common::sequence_scene(&dir, 16, 4, "[animation]\nfps = 30\n");
     let mut o = volscope::viewer::ViewerOptions::new(volscope::SceneSource::File(scene)).unwrap();
     (o.width, o.height) = (32, 32);
     egui_kittest::Harness::builder().with_size(egui::vec2(1300.0, 1200.0)).build_eframe(move |cc| ViewerApp::new(cc, o))
