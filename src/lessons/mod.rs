@@ -34,6 +34,7 @@ mod orders;
 mod phase;
 pub mod plots;
 pub mod session;
+mod simulation;
 mod stochastic;
 mod stopping;
 mod subsegments;
@@ -66,6 +67,7 @@ pub static LESSONS: &[Lesson] = &[
     stochastic::LESSON,
     furnace::LESSON,
     orders::LESSON,
+    simulation::LESSON,
 ];
 
 /// Every lesson, in order ([`LESSONS`]).

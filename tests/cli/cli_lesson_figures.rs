@@ -198,9 +198,17 @@ fn writes_every_lessons_figures_that_open_and_never_overwrites() {
     // bright cloud's light (69 % against order 1's 16 % in its check), so
     // their image is the brighter; the order images leave out the sky (order 0).
     let images = image_stems();
-    assert_eq!(images.len(), 4, "lesson 13's orders 1, 2, 3+ and its raw | denoised split: {images:?}");
     for s in &images {
         assert!(listed.contains(&format!("{s}.png")), "{s}.png is listed");
+    }
+    let of = |n: u32| images.iter().filter(|s| s.starts_with(&format!("{}_", figures::lesson_stem(n)))).count();
+    assert_eq!(of(13), 4, "lesson 13's orders 1, 2, 3+ and its raw | denoised split: {images:?}");
+    // Lesson 14's plume at three frames, and its check's mass and divergence per step.
+    assert_eq!(of(14), 3, "lesson 14's plume at frames 8, 16, 32: {images:?}");
+    for plot in ["mass", "divergence"] {
+        for ext in ["png", "svg"] {
+            assert!(listed.contains(&format!("lesson_14_{plot}.{ext}")), "lesson 14's {plot} plot ({ext})");
+        }
     }
     let mean = |stem: &str| {
         let img = image::open(dir.join(format!("lesson_13_{stem}.png"))).unwrap().into_rgb8();

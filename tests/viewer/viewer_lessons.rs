@@ -258,6 +258,13 @@ fn lesson_13_orders_three_and_up_carry_most_of_the_cloud_and_the_albedo_is_frame
 }
 
 #[test]
+fn lesson_14_the_simulation_keeps_its_mass_and_buoyancy_lifts_the_smoke() {
+    let (h, text) = lesson_holds(14);
+    assert!(text.contains("advection changed its mass") && text.contains("buoyancy lifted"), "{text}");
+    assert!(matches!(h.state().scene().medium.density, volscope::scene::DensityDesc::Smoke(_)), "a smoke scene");
+}
+
+#[test]
 fn opening_another_scene_closes_the_lesson() {
     let mut h = open_lesson(1);
     h.get_by_label("show all controls").click_accesskit();
@@ -272,7 +279,7 @@ fn opening_another_scene_closes_the_lesson() {
 #[test]
 fn every_lesson_has_a_test_here_and_its_text() {
     let numbers: Vec<u32> = lessons::all().iter().map(|l| l.number).collect();
-    assert_eq!(numbers, (1..=13).collect::<Vec<_>>(), "each has a lesson_N test above");
+    assert_eq!(numbers, (1..=14).collect::<Vec<_>>(), "each has a lesson_N test above");
     for l in lessons::all() {
         assert!(!l.title.is_empty() && !l.text.is_empty() && !l.formula.is_empty() && !l.what_to_try.is_empty());
         assert!(!l.controls.is_empty(), "{}: introduces controls", l.label());
