@@ -54,8 +54,8 @@ pub const MIN_RISE_CELLS: f64 = 1.0;
 /// goal of the solver's issue (and its own tests' bound). The projection stops
 /// at the scene's `tolerance` (default 1e-4) measured against the velocity
 /// entering it; measured again on the projected velocity, whose largest
-/// component is smaller, it can sit a little above that (measured: 1.0e-4 at
-/// the default), so the check holds the goal rather than the stopping value.
+/// component differs, it need not stay below that (measured: at most 1.0e-4 at
+/// the default, as high as the stopping value), so the check holds the goal.
 pub const DIVERGENCE_BOUND: f64 = 1e-3;
 /// How far above the ambient the check's puff is heated, kelvin.
 const PUFF_HEAT_K: f32 = 900.0;
