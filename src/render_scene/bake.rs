@@ -154,6 +154,12 @@ impl BakeCache {
         }
     }
 
+    /// Uses `other`'s smoke solver from now on (the viewer's preview and full
+    /// caches step one solver: a frame is the same whatever the render settings).
+    pub fn share_smoke_with(&mut self, other: &BakeCache) {
+        self.smoke = other.smoke.clone();
+    }
+
     /// The slot of the smoke solver.
     pub(super) fn smoke_slot(&self) -> super::smoke::SmokeSlot {
         self.smoke.clone()

@@ -410,7 +410,10 @@ impl eframe::App for ViewerApp {
 
         let measuring_drag = self.measure.as_ref().is_some_and(Measure::holds_pointer);
         let pointer_down = ui.input(|i| i.pointer.any_down()) || measuring_drag;
-        self.sync(pointer_down);
+        // While a sequence or simulation plays, each frame is a preview (a
+        // quarter of the size per axis, small bakes): playback follows the
+        // frame rate; paused, the frame converges at full size.
+        self.sync(pointer_down || self.timeline.playing);
         self.measure_step(&ctx);
         let ms = start.elapsed().as_secs_f64() * 1e3;
         self.ui_ms = ms;

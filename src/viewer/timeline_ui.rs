@@ -7,9 +7,11 @@
 //! what it depends on changes (the density and `[animation]`), so listing the
 //! sequence's folder is not a per-frame cost. The playhead is the scene's own
 //! `animation.frame`: moving it is a scene edit like any other, and the worker
-//! link sends the job. Playback plays every frame, at most `fps` a second: it
-//! advances once the frame shown is the playhead's at full size (or its build
-//! failed), and a second of frames per `fps` has passed; so on a machine too slow
+//! link sends the job; while playing, as a preview job (a quarter of the size
+//! per axis, as while a control is held), and at full size once paused.
+//! Playback plays every frame, at most `fps` a second: it advances once the
+//! frame shown is the playhead's (or its build failed), and a second of
+//! frames per `fps` has passed; so on a machine too slow
 //! for the rate it plays slower instead of skipping frames, and the status shows
 //! the rate reached. Space plays and pauses, the arrow keys step, Home and End go
 //! to the ends (when no text field has the keyboard).
@@ -140,7 +142,9 @@ pub fn advance(
     }
     if state.playing && to == frame {
         let period = Duration::from_secs_f64(1.0 / t.fps);
-        let shown = (shown_frame(snap) == Some(frame) && !snap.preview && snap.frames > 0) || snap.error.is_some();
+        // Playing, the frames are previews (the link sends them as while a
+        // control is held); the first one of the playhead's frame moves it on.
+        let shown = (shown_frame(snap) == Some(frame) && snap.frames > 0) || snap.error.is_some();
         let due = state.last_step.is_none_or(|at| at.elapsed() >= period);
         if shown && due {
             to = t.next(frame);

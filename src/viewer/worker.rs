@@ -301,6 +301,9 @@ impl Worker<'_> {
         let mut deferred = Vec::new();
         // Full-size and preview bakes are kept apart so a drag does not evict the full one.
         let (mut cache_full, mut cache_preview) = (BakeCache::default(), BakeCache::default());
+        // One smoke solver for both: playback previews and the full frame on
+        // pause show the same simulation without stepping it twice.
+        cache_preview.share_smoke_with(&cache_full);
         loop {
             let busy = active.as_ref().is_some_and(Active::wants_frames);
             // Newest command wins; block only when there is nothing to render.

@@ -22,10 +22,11 @@ fn harness() -> Harness {
     egui_kittest::Harness::builder().with_size(egui::vec2(1300.0, 1200.0)).build_eframe(move |cc| ViewerApp::new(cc, o))
 }
 
-/// The frame of the latest full-size image on screen.
+/// The frame of the latest image on screen (full size when paused, a preview
+/// while playing).
 fn shown(a: &ViewerApp) -> Option<i64> {
     let s = a.snapshot();
-    if s.preview || s.frames == 0 || s.generation != a.generation() {
+    if s.frames == 0 || s.generation != a.generation() {
         return None;
     }
     s.scene.as_ref()?.shown_frame.as_ref().map(|f| f.frame)
@@ -84,4 +85,8 @@ fn stepping_keys_and_playback_change_the_frame_shown() {
         std::thread::sleep(Duration::from_millis(5));
     }
     assert_eq!(h.state().scene().animation.frame, paused_at, "paused: the playhead stays");
+    // Paused, the frame converges at full size.
+    common::wait_for(&mut h, "the full-size image", Duration::from_secs(30), |a| {
+        !a.snapshot().preview && a.snapshot().frames >= 2
+    });
 }
