@@ -18,14 +18,17 @@
 //! samples around it ([`Mac::at_lattice`]), not by three trilinear lookups;
 //! density and temperature share their traces (both are cell-centred); the
 //! velocity itself is always advected semi-Lagrangian (see
-//! [`advect_velocity`]), MacCormack applies to density and temperature.
+//! [`advect_velocity`]), MacCormack applies to density and temperature; its
+//! first pass keeps each back-traced position, so the second pass's clamp reads
+//! the same 8 samples without tracing again.
 //!
 //! Every sample's new value depends only on the old fields, so slabs run in
 //! parallel with no ordering effect.
 
-use super::field::{Field, slabs_mut, slabs2_mut};
+use super::field::{Field, min_slabs, slabs_mut, slabs2_mut};
 use super::mac::Mac;
 pub use crate::scene::SmokeAdvection as Advection;
+use rayon::prelude::*;
 
 /// The RK2 trace of cell coordinates `p` over `dt` seconds (negative `dt`
 /// traces forward), `u0` the velocity at `p`.
@@ -63,7 +66,8 @@ pub fn advect_velocity(vel: &Mac, dt: f32, out: &mut Mac) {
 
 /// One advection step of the cell-centred pair `src` (density and temperature:
 /// one trace serves both) by `mode`, into `out`; `hat` holds MacCormack's
-/// `phi_hat` (untouched by semi-Lagrangian).
+/// `phi_hat` and `traces` (one per cell) its back-traced positions, kept from the
+/// first pass for the clamp of the second (both untouched by semi-Lagrangian).
 pub fn advect_scalars(
     src: [&Field; 2],
     vel: &Mac,
@@ -71,40 +75,53 @@ pub fn advect_scalars(
     mode: Advection,
     out: [&mut Field; 2],
     hat: [&mut Field; 2],
+    traces: &mut [[f32; 3]],
 ) {
     let [d, t] = src;
     let n = d.n;
     let sl = d.slab_len();
     let back = |i: usize, j: usize, k: usize| trace_from(vel, position(d, i, j, k), vel.centre(i, j, k), dt);
     let [out_d, out_t] = out;
-    let [hat_d, hat_t] = hat;
-    let first = match mode {
-        Advection::SemiLagrangian => [&mut *out_d, &mut *out_t],
-        Advection::MacCormack => [&mut *hat_d, &mut *hat_t],
-    };
-    let [fd, ft] = first;
-    slabs2_mut(&mut fd.data, &mut ft.data, sl, |k, sd, st| {
-        for j in 0..n[1] {
-            for i in 0..n[0] {
-                let q = back(i, j, k);
-                sd[i + n[0] * j] = d.sample(q);
-                st[i + n[0] * j] = t.sample(q);
-            }
-        }
-    });
     if mode == Advection::SemiLagrangian {
+        slabs2_mut(&mut out_d.data, &mut out_t.data, sl, |k, sd, st| {
+            for j in 0..n[1] {
+                for i in 0..n[0] {
+                    let q = back(i, j, k);
+                    sd[i + n[0] * j] = d.sample(q);
+                    st[i + n[0] * j] = t.sample(q);
+                }
+            }
+        });
         return;
     }
-    let (hd, ht) = (&*hat_d, &*hat_t);
+    let [hat_d, hat_t] = hat;
+    hat_d
+        .data
+        .par_chunks_mut(sl)
+        .zip(hat_t.data.par_chunks_mut(sl))
+        .zip(traces.par_chunks_mut(sl))
+        .enumerate()
+        .with_min_len(min_slabs(sl))
+        .for_each(|(k, ((sd, st), tr))| {
+            for j in 0..n[1] {
+                for i in 0..n[0] {
+                    let q = back(i, j, k);
+                    sd[i + n[0] * j] = d.sample(q);
+                    st[i + n[0] * j] = t.sample(q);
+                    tr[i + n[0] * j] = q;
+                }
+            }
+        });
+    let (hd, ht, traces) = (&*hat_d, &*hat_t, &*traces);
     slabs2_mut(&mut out_d.data, &mut out_t.data, sl, |k, sd, st| {
         for j in 0..n[1] {
             for i in 0..n[0] {
                 let o = d.idx(i, j, k);
-                let q = back(i, j, k);
+                let corners = d.corners(traces[o]);
                 let fwd = trace_from(vel, position(d, i, j, k), vel.centre(i, j, k), -dt);
                 for (f, h, s) in [(d, hd, &mut *sd), (t, ht, &mut *st)] {
                     let corrected = h.data[o] + 0.5 * (f.data[o] - h.sample(fwd));
-                    let (lo, hi) = f.neighbour_range(q);
+                    let (lo, hi) = f.range_at(&corners);
                     s[i + n[0] * j] = corrected.clamp(lo, hi);
                 }
             }
@@ -119,7 +136,8 @@ mod tests {
     /// One step of `src` (as both fields of the pair) by `mode`.
     fn advect(src: &Field, vel: &Mac, dt: f32, mode: Advection, out: &mut Field, scratch: &mut Field) {
         let (mut out_t, mut hat_t) = (src.clone(), src.clone());
-        advect_scalars([src, src], vel, dt, mode, [out, &mut out_t], [scratch, &mut hat_t]);
+        let mut traces = vec![[0.0; 3]; src.data.len()];
+        advect_scalars([src, src], vel, dt, mode, [out, &mut out_t], [scratch, &mut hat_t], &mut traces);
         assert_eq!(out.data, out_t.data, "one trace, the same result for both fields");
     }
 

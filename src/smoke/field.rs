@@ -74,24 +74,19 @@ impl Field {
     // `perf` when it was a call).
     #[inline(always)]
     pub fn sample(&self, p: [f32; 3]) -> f32 {
-        let mut base = [0usize; 3];
-        let mut frac = [0f32; 3];
-        for a in 0..3 {
-            // The clamp keeps the base index and its upper neighbour in range;
-            // at the upper end the fraction is 1 on the last pair.
-            let hi = (self.n[a] - 1) as f32;
-            let g = (p[a] - self.offset[a]).clamp(0.0, hi);
-            let b = (g as usize).min(self.n[a].saturating_sub(2));
-            base[a] = b;
-            frac[a] = g - b as f32;
-        }
-        let [i, j, k] = base;
+        self.trilinear(std::array::from_fn(|a| axis_weight(p[a] - self.offset[a], self.n[a])))
+    }
+
+    /// The trilinear blend of the 2x2x2 samples from base (i, j, k), fractions
+    /// (fx, fy, fz), as [`axis_weight`] gives them per axis.
+    #[inline(always)]
+    pub fn trilinear(&self, w: [(usize, f32); 3]) -> f32 {
+        let [(i, fx), (j, fy), (k, fz)] = w;
         let di = usize::from(self.n[0] > 1);
         let dj = if self.n[1] > 1 { self.n[0] } else { 0 };
         let dk = if self.n[2] > 1 { self.slab_len() } else { 0 };
         let o = self.idx(i, j, k);
         let d = &self.data;
-        let [fx, fy, fz] = frac;
         let lerp = |a: f32, b: f32, t: f32| a + (b - a) * t;
         let x00 = lerp(d[o], d[o + di], fx);
         let x10 = lerp(d[o + dj], d[o + dj + di], fx);
@@ -100,27 +95,33 @@ impl Field {
         lerp(lerp(x00, x10, fy), lerp(x01, x11, fy), fz)
     }
 
-    /// The smallest and largest of the (up to 8) samples a trilinear lookup at
-    /// `p` blends: the MacCormack clamp's bounds.
-    pub fn neighbour_range(&self, p: [f32; 3]) -> (f32, f32) {
-        let mut lo_hi = [[0usize; 2]; 3];
-        for a in 0..3 {
+    /// The linear indices of the (up to 8, repeated at the edges) samples a
+    /// trilinear lookup at `p` blends, weight 0 ones included.
+    #[inline(always)]
+    pub fn corners(&self, p: [f32; 3]) -> [usize; 8] {
+        let lo_hi: [[usize; 2]; 3] = std::array::from_fn(|a| {
             let hi = (self.n[a] - 1) as f32;
             let g = (p[a] - self.offset[a]).clamp(0.0, hi);
             let b = g as usize;
-            lo_hi[a] = [b.min(self.n[a] - 1), (b + 1).min(self.n[a] - 1)];
-        }
-        let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
-        for k in lo_hi[2] {
-            for j in lo_hi[1] {
-                for i in lo_hi[0] {
-                    let v = self.at(i, j, k);
-                    lo = lo.min(v);
-                    hi = hi.max(v);
-                }
-            }
-        }
-        (lo, hi)
+            [b.min(self.n[a] - 1), (b + 1).min(self.n[a] - 1)]
+        });
+        std::array::from_fn(|c| self.idx(lo_hi[0][c & 1], lo_hi[1][(c >> 1) & 1], lo_hi[2][c >> 2]))
+    }
+
+    /// The smallest and largest of the samples at `corners` (from
+    /// [`Field::corners`]): the MacCormack clamp's bounds.
+    #[inline(always)]
+    pub fn range_at(&self, corners: &[usize; 8]) -> (f32, f32) {
+        corners.iter().fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &o| {
+            let v = self.data[o];
+            (lo.min(v), hi.max(v))
+        })
+    }
+
+    /// The smallest and largest of the (up to 8) samples a trilinear lookup at
+    /// `p` blends: the MacCormack clamp's bounds.
+    pub fn neighbour_range(&self, p: [f32; 3]) -> (f32, f32) {
+        self.range_at(&self.corners(p))
     }
 
     /// Sum of all samples (f64, deterministic: see the module doc).
@@ -137,10 +138,32 @@ impl Field {
     }
 }
 
+/// The base sample and fraction along one axis of a trilinear lookup at lattice
+/// coordinate `g` (cell coordinates minus the field's offset) over `n` samples.
+// The clamp keeps the base index and its upper neighbour in range; at the upper
+// end the fraction is 1 on the last pair.
+#[inline(always)]
+pub fn axis_weight(g: f32, n: usize) -> (usize, f32) {
+    let g = g.clamp(0.0, (n - 1) as f32);
+    let b = (g as usize).min(n.saturating_sub(2));
+    (b, g - b as f32)
+}
+
+/// The fewest samples one parallel task gets: on 2 cores, tasks much smaller
+/// than this (a 4^3 multigrid level's 16-sample slabs) cost more in scheduling
+/// than they compute. Slabs are grouped, never split, so results do not change.
+const MIN_TASK_SAMPLES: usize = 16 * 1024;
+
+/// Slabs per parallel task at least, for slabs of `slab_len` samples.
+#[inline]
+pub fn min_slabs(slab_len: usize) -> usize {
+    (MIN_TASK_SAMPLES / slab_len.max(1)).max(1)
+}
+
 /// Runs `f(k, slab)` on every z-slab of `data` (slabs of `slab_len` values), in
 /// parallel; `f` must depend only on k and its inputs.
 pub fn slabs_mut<T: Send>(data: &mut [T], slab_len: usize, f: impl Fn(usize, &mut [T]) + Sync + Send) {
-    data.par_chunks_mut(slab_len).enumerate().for_each(|(k, s)| f(k, s));
+    data.par_chunks_mut(slab_len).enumerate().with_min_len(min_slabs(slab_len)).for_each(|(k, s)| f(k, s));
 }
 
 /// [`slabs_mut`] over two arrays of the same layout at once: `f(k, slab_a, slab_b)`.
@@ -150,7 +173,11 @@ pub fn slabs2_mut<T: Send>(
     slab_len: usize,
     f: impl Fn(usize, &mut [T], &mut [T]) + Sync + Send,
 ) {
-    a.par_chunks_mut(slab_len).zip(b.par_chunks_mut(slab_len)).enumerate().for_each(|(k, (sa, sb))| f(k, sa, sb));
+    a.par_chunks_mut(slab_len)
+        .zip(b.par_chunks_mut(slab_len))
+        .enumerate()
+        .with_min_len(min_slabs(slab_len))
+        .for_each(|(k, (sa, sb))| f(k, sa, sb));
 }
 
 /// `sum_{k < slabs} partial(k)`, the partials computed in parallel and added in

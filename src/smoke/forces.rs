@@ -59,6 +59,12 @@ impl VorticityScratch {
         Self { centre: vec![[0.0; 3]; cells], curl: vec![[0.0; 3]; cells], mag: vec![0.0; cells] }
     }
 
+    /// The per-cell 3-vector buffer, free between vorticity passes: the
+    /// advection keeps its back-traced positions there (no buffer of its own).
+    pub fn cell_scratch(&mut self) -> &mut [[f32; 3]] {
+        &mut self.curl
+    }
+
     /// Floats held.
     pub fn floats(&self) -> usize {
         3 * self.centre.len() + 3 * self.curl.len() + self.mag.len()

@@ -11,7 +11,7 @@
 //! free (the pressure beyond it is 0, smoke leaves through it), the other five are
 //! walls.
 
-use super::field::{Field, slabs_mut};
+use super::field::{Field, axis_weight, slabs_mut};
 use crate::scene::SmokeBoundary as Boundary;
 
 /// Velocity components on the cell faces (see the module doc).
@@ -35,10 +35,17 @@ impl Mac {
         [n[0], n[1] - 1, n[2]]
     }
 
-    /// Velocity (world units per second) at cell coordinates `p`.
-    #[inline]
+    /// Velocity (world units per second) at cell coordinates `p`: each
+    /// component's [`Field::sample`], the same bits, with the per-axis weights
+    /// worked out once for the face lattice (offset 0) and once for the centred one
+    /// (offset 0.5), six instead of nine.
+    #[inline(always)]
     pub fn sample(&self, p: [f32; 3]) -> [f32; 3] {
-        [self.c[0].sample(p), self.c[1].sample(p), self.c[2].sample(p)]
+        let n = self.c[1].n;
+        let res = [n[0], n[1] - 1, n[2]];
+        let face: [(usize, f32); 3] = std::array::from_fn(|a| axis_weight(p[a], res[a] + 1));
+        let centred: [(usize, f32); 3] = std::array::from_fn(|a| axis_weight(p[a] - 0.5, res[a]));
+        std::array::from_fn(|c| self.c[c].trilinear(std::array::from_fn(|a| if a == c { face[a] } else { centred[a] })))
     }
 
     /// Velocity at the centre of cell (i, j, k): each component the mean of the

@@ -73,46 +73,74 @@ impl Level {
         (ax, diag)
     }
 
+    /// Calls `f(c, ax, diag)` for every cell of z-slab k (c its index in the
+    /// slab), `(ax, diag)` as [`Level::row`] gives them. Cells with all six
+    /// neighbours inside take a branch-free path with the same operations in the
+    /// same order (so the same bits): most of a level's cells.
+    #[inline(always)]
+    fn slab_rows(&self, x: &[f32], k: usize, mut f: impl FnMut(usize, f32, f32)) {
+        let [nx, ny, nz] = self.n;
+        let sl = nx * ny;
+        let [wx, wy, wz] = self.w;
+        let diag_inner = 0.0 + wx + wx + wy + wy + wz + wz;
+        for j in 0..ny {
+            // The open top only touches the top layer (j + 1 == ny): never interior.
+            let interior_row = nx > 2 && j > 0 && j + 1 < ny && k > 0 && k + 1 < nz;
+            if !interior_row {
+                for i in 0..nx {
+                    let (ax, diag) = self.row(x, i, j, k);
+                    f(i + nx * j, ax, diag);
+                }
+                continue;
+            }
+            let o = nx * (j + ny * k);
+            // The five rows the stencil reads, each nx long (one bounds check each).
+            let c = &x[o..o + nx];
+            let (ym, yp) = (&x[o - nx..o], &x[o + nx..o + 2 * nx]);
+            let (zm, zp) = (&x[o - sl..o - sl + nx], &x[o + sl..o + sl + nx]);
+            let (ax, diag) = self.row(x, 0, j, k);
+            f(nx * j, ax, diag);
+            for i in 1..nx - 1 {
+                let xc = c[i];
+                let mut ax = 0.0;
+                ax += wx * (xc - c[i - 1]);
+                ax += wx * (xc - c[i + 1]);
+                ax += wy * (xc - ym[i]);
+                ax += wy * (xc - yp[i]);
+                ax += wz * (xc - zm[i]);
+                ax += wz * (xc - zp[i]);
+                f(i + nx * j, ax, diag_inner);
+            }
+            let (ax, diag) = self.row(x, nx - 1, j, k);
+            f(nx - 1 + nx * j, ax, diag);
+        }
+    }
+
     /// `out = A x`.
     pub fn apply(&self, x: &[f32], out: &mut [f32]) {
-        let [nx, ny, _] = self.n;
-        slabs_mut(out, self.slab_len(), |k, s| {
-            for j in 0..ny {
-                for i in 0..nx {
-                    s[i + nx * j] = self.row(x, i, j, k).0;
-                }
-            }
-        });
+        slabs_mut(out, self.slab_len(), |k, s| self.slab_rows(x, k, |c, ax, _| s[c] = ax));
     }
 
     /// `out = b - A x`.
     pub fn residual(&self, x: &[f32], b: &[f32], out: &mut [f32]) {
-        let [nx, ny, _] = self.n;
         let sl = self.slab_len();
         slabs_mut(out, sl, |k, s| {
-            for j in 0..ny {
-                for i in 0..nx {
-                    s[i + nx * j] = b[i + nx * j + sl * k] - self.row(x, i, j, k).0;
-                }
-            }
+            let bk = &b[sl * k..sl * (k + 1)];
+            self.slab_rows(x, k, |c, ax, _| s[c] = bk[c] - ax);
         });
     }
 
     /// `sweeps` damped Jacobi sweeps on `A x = b`, `tmp` a scratch vector.
     pub fn jacobi(&self, x: &mut Vec<f32>, b: &[f32], tmp: &mut Vec<f32>, sweeps: u32) {
-        let [nx, ny, _] = self.n;
         let sl = self.slab_len();
         for _ in 0..sweeps {
             let xr = &**x;
             slabs_mut(tmp, sl, |k, s| {
-                for j in 0..ny {
-                    for i in 0..nx {
-                        let o = i + nx * j + sl * k;
-                        let (ax, diag) = self.row(xr, i, j, k);
-                        // A 1-cell level with walls all round has no row: keep x.
-                        s[i + nx * j] = if diag > 0.0 { xr[o] + OMEGA * (b[o] - ax) / diag } else { xr[o] };
-                    }
-                }
+                let (bk, xk) = (&b[sl * k..sl * (k + 1)], &xr[sl * k..sl * (k + 1)]);
+                self.slab_rows(xr, k, |c, ax, diag| {
+                    // A 1-cell level with walls all round has no row: keep x.
+                    s[c] = if diag > 0.0 { xk[c] + OMEGA * (bk[c] - ax) / diag } else { xk[c] };
+                });
             });
             std::mem::swap(x, tmp);
         }

@@ -44,7 +44,8 @@ impl Smoke {
         advect_velocity(&self.vel, dt, &mut self.vel_next);
         let [nd, nt] = &mut self.next;
         let [hd, ht] = &mut self.hat;
-        advect_scalars([&self.density, &self.temperature], &self.vel, dt, d.advection, [nd, nt], [hd, ht]);
+        let traces = self.vorticity.cell_scratch();
+        advect_scalars([&self.density, &self.temperature], &self.vel, dt, d.advection, [nd, nt], [hd, ht], traces);
         std::mem::swap(&mut self.density, nd);
         std::mem::swap(&mut self.temperature, nt);
         let t1 = Instant::now();
