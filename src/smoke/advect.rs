@@ -34,10 +34,11 @@ use rayon::prelude::*;
 /// traces forward), `u0` the velocity at `p`.
 #[inline]
 fn trace_from(vel: &Mac, p: [f32; 3], u0: [f32; 3], dt: f32) -> [f32; 3] {
-    let s: [f32; 3] = std::array::from_fn(|a| dt / vel.h[a]);
-    let mid: [f32; 3] = std::array::from_fn(|a| p[a] - 0.5 * s[a] * u0[a]);
+    let h = vel.h;
+    let s = [dt / h[0], dt / h[1], dt / h[2]];
+    let mid = [p[0] - 0.5 * s[0] * u0[0], p[1] - 0.5 * s[1] * u0[1], p[2] - 0.5 * s[2] * u0[2]];
     let u1 = vel.sample(mid);
-    std::array::from_fn(|a| p[a] - s[a] * u1[a])
+    [p[0] - s[0] * u1[0], p[1] - s[1] * u1[1], p[2] - s[2] * u1[2]]
 }
 
 /// The position (cell coordinates) of sample (i, j, k) of `f`.

@@ -74,7 +74,10 @@ impl Field {
     // `perf` when it was a call).
     #[inline(always)]
     pub fn sample(&self, p: [f32; 3]) -> f32 {
-        self.trilinear(std::array::from_fn(|a| axis_weight(p[a] - self.offset[a], self.n[a])))
+        // Written out, not `array::from_fn`: that one was not inlined here
+        // (callgrind: a sixth of the advection's instructions in its wrapper).
+        let (n, o) = (self.n, self.offset);
+        self.trilinear([axis_weight(p[0] - o[0], n[0]), axis_weight(p[1] - o[1], n[1]), axis_weight(p[2] - o[2], n[2])])
     }
 
     /// The trilinear blend of the 2x2x2 samples from base (i, j, k), fractions
@@ -99,23 +102,37 @@ impl Field {
     /// trilinear lookup at `p` blends, weight 0 ones included.
     #[inline(always)]
     pub fn corners(&self, p: [f32; 3]) -> [usize; 8] {
-        let lo_hi: [[usize; 2]; 3] = std::array::from_fn(|a| {
+        let lo_hi = |a: usize| {
             let hi = (self.n[a] - 1) as f32;
             let g = (p[a] - self.offset[a]).clamp(0.0, hi);
             let b = g as usize;
             [b.min(self.n[a] - 1), (b + 1).min(self.n[a] - 1)]
-        });
-        std::array::from_fn(|c| self.idx(lo_hi[0][c & 1], lo_hi[1][(c >> 1) & 1], lo_hi[2][c >> 2]))
+        };
+        let ([i0, i1], [j0, j1], [k0, k1]) = (lo_hi(0), lo_hi(1), lo_hi(2));
+        let idx = |i, j, k| self.idx(i, j, k);
+        [
+            idx(i0, j0, k0),
+            idx(i1, j0, k0),
+            idx(i0, j1, k0),
+            idx(i1, j1, k0),
+            idx(i0, j0, k1),
+            idx(i1, j0, k1),
+            idx(i0, j1, k1),
+            idx(i1, j1, k1),
+        ]
     }
 
     /// The smallest and largest of the samples at `corners` (from
     /// [`Field::corners`]): the MacCormack clamp's bounds.
     #[inline(always)]
     pub fn range_at(&self, corners: &[usize; 8]) -> (f32, f32) {
-        corners.iter().fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &o| {
+        let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
+        for &o in corners {
             let v = self.data[o];
-            (lo.min(v), hi.max(v))
-        })
+            lo = lo.min(v);
+            hi = hi.max(v);
+        }
+        (lo, hi)
     }
 
     /// The smallest and largest of the (up to 8) samples a trilinear lookup at

@@ -125,7 +125,7 @@ pub fn vorticity_confinement(vel: &mut Mac, epsilon: f32, dt: f32, scratch: &mut
     slabs_mut(force, nx * ny, |k, s| {
         for j in 0..ny {
             for i in 0..nx {
-                let g: [f32; 3] = std::array::from_fn(|axis| {
+                let grad = |axis: usize| {
                     let p = [i, j, k][axis];
                     diff(
                         |q| {
@@ -136,7 +136,8 @@ pub fn vorticity_confinement(vel: &mut Mac, epsilon: f32, dt: f32, scratch: &mut
                         p,
                         res[axis],
                     ) / h[axis]
-                });
+                };
+                let g = [grad(0), grad(1), grad(2)];
                 let len = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt();
                 // Below this the gradient has no direction worth following (flat
                 // |w|); 1e-20 is far under any real gradient in units per second

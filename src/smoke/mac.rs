@@ -43,9 +43,14 @@ impl Mac {
     pub fn sample(&self, p: [f32; 3]) -> [f32; 3] {
         let n = self.c[1].n;
         let res = [n[0], n[1] - 1, n[2]];
-        let face: [(usize, f32); 3] = std::array::from_fn(|a| axis_weight(p[a], res[a] + 1));
-        let centred: [(usize, f32); 3] = std::array::from_fn(|a| axis_weight(p[a] - 0.5, res[a]));
-        std::array::from_fn(|c| self.c[c].trilinear(std::array::from_fn(|a| if a == c { face[a] } else { centred[a] })))
+        // Written out, not `array::from_fn` (not inlined here: see Field::sample).
+        let f = [axis_weight(p[0], res[0] + 1), axis_weight(p[1], res[1] + 1), axis_weight(p[2], res[2] + 1)];
+        let c = [axis_weight(p[0] - 0.5, res[0]), axis_weight(p[1] - 0.5, res[1]), axis_weight(p[2] - 0.5, res[2])];
+        [
+            self.c[0].trilinear([f[0], c[1], c[2]]),
+            self.c[1].trilinear([c[0], f[1], c[2]]),
+            self.c[2].trilinear([c[0], c[1], f[2]]),
+        ]
     }
 
     /// Velocity at the centre of cell (i, j, k): each component the mean of the
@@ -72,7 +77,7 @@ impl Mac {
         };
         let res = self.res();
         let c = [i, j, k];
-        std::array::from_fn(|b| {
+        let component = |b: usize| {
             if b == a {
                 return self.c[a].at(i, j, k);
             }
@@ -90,7 +95,9 @@ impl Mac {
                 }
             }
             0.25 * sum
-        })
+        };
+        // Three calls, not `array::from_fn` (not inlined here: see Field::sample).
+        [component(0), component(1), component(2)]
     }
 
     /// Divergence of cell (i, j, k), per second.
