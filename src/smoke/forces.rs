@@ -59,6 +59,12 @@ impl VorticityScratch {
         Self { centre: vec![[0.0; 3]; cells], curl: vec![[0.0; 3]; cells], mag: vec![0.0; cells] }
     }
 
+    /// The per-cell 3-vector buffer, free between vorticity passes: the
+    /// advection keeps its back-traced positions there (no buffer of its own).
+    pub fn cell_scratch(&mut self) -> &mut [[f32; 3]] {
+        &mut self.curl
+    }
+
     /// Floats held.
     pub fn floats(&self) -> usize {
         3 * self.centre.len() + 3 * self.curl.len() + self.mag.len()
@@ -119,7 +125,7 @@ pub fn vorticity_confinement(vel: &mut Mac, epsilon: f32, dt: f32, scratch: &mut
     slabs_mut(force, nx * ny, |k, s| {
         for j in 0..ny {
             for i in 0..nx {
-                let g: [f32; 3] = std::array::from_fn(|axis| {
+                let grad = |axis: usize| {
                     let p = [i, j, k][axis];
                     diff(
                         |q| {
@@ -130,7 +136,8 @@ pub fn vorticity_confinement(vel: &mut Mac, epsilon: f32, dt: f32, scratch: &mut
                         p,
                         res[axis],
                     ) / h[axis]
-                });
+                };
+                let g = [grad(0), grad(1), grad(2)];
                 let len = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt();
                 // Below this the gradient has no direction worth following (flat
                 // |w|); 1e-20 is far under any real gradient in units per second

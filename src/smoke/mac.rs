@@ -11,7 +11,7 @@
 //! free (the pressure beyond it is 0, smoke leaves through it), the other five are
 //! walls.
 
-use super::field::{Field, slabs_mut};
+use super::field::{Field, axis_weight, slabs_mut};
 use crate::scene::SmokeBoundary as Boundary;
 
 /// Velocity components on the cell faces (see the module doc).
@@ -35,10 +35,22 @@ impl Mac {
         [n[0], n[1] - 1, n[2]]
     }
 
-    /// Velocity (world units per second) at cell coordinates `p`.
-    #[inline]
+    /// Velocity (world units per second) at cell coordinates `p`: each
+    /// component's [`Field::sample`], the same bits, with the per-axis weights
+    /// worked out once for the face lattice (offset 0) and once for the centred one
+    /// (offset 0.5), six instead of nine.
+    #[inline(always)]
     pub fn sample(&self, p: [f32; 3]) -> [f32; 3] {
-        [self.c[0].sample(p), self.c[1].sample(p), self.c[2].sample(p)]
+        let n = self.c[1].n;
+        let res = [n[0], n[1] - 1, n[2]];
+        // Written out, not `array::from_fn` (not inlined here: see Field::sample).
+        let f = [axis_weight(p[0], res[0] + 1), axis_weight(p[1], res[1] + 1), axis_weight(p[2], res[2] + 1)];
+        let c = [axis_weight(p[0] - 0.5, res[0]), axis_weight(p[1] - 0.5, res[1]), axis_weight(p[2] - 0.5, res[2])];
+        [
+            self.c[0].trilinear([f[0], c[1], c[2]]),
+            self.c[1].trilinear([c[0], f[1], c[2]]),
+            self.c[2].trilinear([c[0], c[1], f[2]]),
+        ]
     }
 
     /// Velocity at the centre of cell (i, j, k): each component the mean of the
@@ -65,7 +77,7 @@ impl Mac {
         };
         let res = self.res();
         let c = [i, j, k];
-        std::array::from_fn(|b| {
+        let component = |b: usize| {
             if b == a {
                 return self.c[a].at(i, j, k);
             }
@@ -83,7 +95,9 @@ impl Mac {
                 }
             }
             0.25 * sum
-        })
+        };
+        // Three calls, not `array::from_fn` (not inlined here: see Field::sample).
+        [component(0), component(1), component(2)]
     }
 
     /// Divergence of cell (i, j, k), per second.
