@@ -63,11 +63,8 @@ fn the_timeline_steps_the_solver_and_the_controls_restart_it() {
     h.run_steps(2);
     assert_eq!(resolution(h.state()), [24, 32, 24], "the scene's proportions kept");
     wait_shown(&mut h, 1);
-    assert_eq!(
-        h.state().snapshot().scene.as_ref().unwrap().smoke.as_ref().unwrap().density.stats().active_voxels > 0,
-        true,
-        "the emitter's first step put smoke in"
-    );
+    let active = h.state().snapshot().scene.as_ref().unwrap().smoke.as_ref().unwrap().density.stats().active_voxels;
+    assert!(active > 0, "the emitter's first step put smoke in");
 }
 
 #[test]
