@@ -387,7 +387,7 @@ impl eframe::App for ViewerApp {
                 },
                 warnings: self.edit.scene.warnings(),
                 notice: self.notice.as_ref(),
-                frame_cache: self.timeline.shown().then(|| self.link.worker.frame_cache_stats()),
+                frame_cache: self.timeline.plays_files().then(|| self.link.worker.frame_cache_stats()),
             };
             status_ui(ui, &status)
         });

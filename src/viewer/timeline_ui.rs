@@ -59,9 +59,10 @@ impl TimelineState {
         self.found.as_ref().and_then(|(_, f)| f.as_ref().ok())
     }
 
-    /// True when the scene plays a sequence (its timeline was found).
-    pub fn shown(&self) -> bool {
-        self.found.as_ref().is_some_and(|(_, f)| f.is_ok())
+    /// True when the scene plays files (a sequence, whose frames go through the
+    /// frame cache), not a simulation.
+    pub fn plays_files(&self) -> bool {
+        self.found.as_ref().is_some_and(|(_, f)| f.as_ref().is_ok_and(|t| t.pattern.is_some()))
     }
 
     /// Frames per second reached by playback over the last second.
@@ -204,7 +205,8 @@ pub fn timeline_ui(ui: &mut Ui, state: &mut TimelineState, t: &Timeline, scene: 
     });
     cache_strip_ui(ui, t, cache, frame);
     ui.horizontal_wrapped(|ui| {
-        ui.label(format!("{}: frames {} to {}, {} in the cache", t.label(), t.first, t.last, cache.frames.len()));
+        let cached = if t.pattern.is_some() { format!(", {} in the cache", cache.frames.len()) } else { String::new() };
+        ui.label(format!("{}: frames {} to {}{cached}", t.label(), t.first, t.last));
         if let Some(fps) = state.rate_fps() {
             ui.label(format!("playing at {fps:.1} fps"));
         }
