@@ -1,6 +1,7 @@
 //! The timeline of an OpenVDB sequence driven headlessly through egui_kittest:
-//! stepping, the keys, playback (with its wrap) and pausing change the frame the
-//! worker shows, and the frame shown holds that frame's density (CPU rendering).
+//! stepping, the keys, playback (with its wrap), pausing and the scrub slider
+//! change the frame the worker shows, and the frame shown holds that frame's
+//! density (CPU rendering).
 //!
 //! The fixture `tests/fixtures/sequence/blob_####.vdb` (four frames) holds a blob
 //! whose centre rises 0.25 world units per frame from y = -0.375.
@@ -89,4 +90,12 @@ fn stepping_keys_and_playback_change_the_frame_shown() {
     common::wait_for(&mut h, "the full-size image", Duration::from_secs(30), |a| {
         !a.snapshot().preview && a.snapshot().frames >= 2
     });
+    // The scrub slider jumps to a frame (one that is not the paused one), and
+    // that frame's density is shown; a second scrub goes back.
+    let target = if paused_at == Some(2) { 4 } else { 2 };
+    h.get_by_role_and_label(Role::Slider, "frame").set_value_accesskit(target as f64);
+    wait_shown(&mut h, target);
+    assert_eq!(h.state().scene().animation.frame, Some(target), "the scrub moved the playhead");
+    h.get_by_role_and_label(Role::Slider, "frame").set_value_accesskit(1.0);
+    wait_shown(&mut h, 1);
 }
