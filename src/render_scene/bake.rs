@@ -43,12 +43,23 @@ struct MajorantKey {
     res: u32,
 }
 
+/// What the dense copy of a sparse grid depends on (`auto_bake`).
+#[derive(Clone, Debug, PartialEq)]
+struct DenseKey {
+    density: DensityDesc,
+    /// The frame of a sequence.
+    frame: Option<i64>,
+    shape: Shape,
+}
+
 /// Grids baked by earlier builds, reused by [`RenderScene::build_cached`].
 #[derive(Clone, Debug, Default)]
 pub struct BakeCache {
     density: Option<(DensityKey, Arc<Grid>)>,
     light: Option<(LightKey, Arc<Grid>)>,
     majorant: Option<(MajorantKey, Arc<MajorantGrid>)>,
+    /// The dense copy of a sparse grid (None inside: too large to make).
+    dense: Option<(DenseKey, Option<Arc<Grid>>)>,
     /// The vdb density last read, with its description and the asset source
     /// (debug-printed) it was resolved against.
     vdb: Option<((crate::scene::VdbDesc, String), super::vdb::VdbDensity)>,
@@ -119,6 +130,27 @@ impl BakeCache {
                 let (lo, hi) = shape.bounds();
                 let g = Arc::new(density::bake_grid(noise, lo, hi, res));
                 self.density = Some((key, g.clone()));
+                g
+            }
+        }
+    }
+
+    /// The dense copy of `sparse` (the scene's `desc` at `frame`) over
+    /// `shape`, or None where none is made ([`super::auto_bake::dense_copy`]),
+    /// reused when the same was asked last.
+    pub(super) fn dense_copy(
+        &mut self,
+        desc: &DensityDesc,
+        frame: Option<i64>,
+        sparse: &crate::density::SparseGrid,
+        shape: Shape,
+    ) -> Option<Arc<Grid>> {
+        let key = DenseKey { density: desc.clone(), frame, shape };
+        match &self.dense {
+            Some((k, g)) if *k == key => g.clone(),
+            _ => {
+                let g = super::auto_bake::dense_copy(sparse, shape).map(Arc::new);
+                self.dense = Some((key, g.clone()));
                 g
             }
         }

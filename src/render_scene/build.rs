@@ -168,10 +168,24 @@ impl RenderScene {
         if let (Density::Noise(n), true) = (&density, bakes_density) {
             density = Density::Grid(cache.density_grid(n, shape, bake_density));
         }
+        // An OpenVDB density under the ray marcher: its own bakes (auto_bake.rs).
+        let mut auto_light = None;
+        let mut auto_dense = None;
+        if let (Density::Sparse(sparse), true) = (&density, scene.auto_bakes()) {
+            auto_dense = cache.dense_copy(&density_desc, frame, sparse, shape);
+            if bakes_light && bake_light == 0 {
+                auto_light = Some(super::auto_bake::light_res(sparse, shape));
+            }
+            if let Some(grid) = &auto_dense {
+                density = Density::Grid(grid.clone());
+            }
+        }
         let light_depth = bakes_light.then(|| {
-            let light = LightBake { dir_to_light, light_steps: settings.light_steps, res: bake_light };
+            let res = auto_light.unwrap_or(bake_light);
+            let light = LightBake { dir_to_light, light_steps: settings.light_steps, res };
             cache.light_depth(&density_desc, frame, bake_density, &density, shape, light)
         });
+        let auto_report = super::auto_bake::describe(auto_dense.as_deref(), auto_light);
 
         // Every edit in the viewer rebuilds the scene: the grid is reused while
         // the density and the resolution stay the same.
@@ -205,8 +219,10 @@ impl RenderScene {
             settings,
             light_depth,
             density_report: vdb.map(|v| match &shown {
-                Some(s) => format!("frame {} of {} to {}: {}", s.frame, s.timeline.first, s.timeline.last, v.report),
-                None => v.report,
+                Some(s) => {
+                    format!("frame {} of {} to {}: {}{auto_report}", s.frame, s.timeline.first, s.timeline.last, v.report)
+                }
+                None => format!("{}{auto_report}", v.report),
             }),
             shown_frame: shown,
             smoke,

@@ -8,6 +8,7 @@
 //! scene asks for it, and bakes the optical depth toward the light when asked
 //! (`bake`, reusing earlier bakes through a [`BakeCache`]).
 
+pub mod auto_bake;
 mod bake;
 mod build;
 mod checks;

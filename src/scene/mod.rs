@@ -114,7 +114,8 @@ pub enum ShapeKind {
 /// The bakes a scene's build makes ([`Scene::bakes`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Bakes {
-    /// The noise density is baked into a grid.
+    /// A density grid is baked: a noise density's `render.bake_density`, or
+    /// the dense copy of an OpenVDB grid that `render.auto_bake` makes.
     pub density: bool,
     /// The optical depth toward the light is baked into a grid.
     pub light: bool,
@@ -237,8 +238,14 @@ pub struct RenderSettings {
     /// axis of the volume's bounds before rendering (0: evaluate noise directly).
     pub bake_density: u32,
     /// Bake the optical depth toward the light into a grid of this resolution
-    /// (0: march `light_steps` per sample). Only for heterogeneous media.
+    /// (0: march `light_steps` per sample, unless `auto_bake` chooses a bake).
+    /// Only for heterogeneous media.
     pub bake_light: u32,
+    /// The ray marcher bakes an OpenVDB density by itself: a dense copy of the
+    /// grid and, where `bake_light` is 0, the light depth at a resolution from
+    /// the grid's voxels (`render_scene::auto_bake`); default true. False
+    /// marches the sparse grid and the light as the keys say.
+    pub auto_bake: bool,
     /// `"ray_march"` (default) or `"volpath"`.
     pub integrator: IntegratorKind,
     /// Scattering events per path (volpath): 0 emission and background only, 1
@@ -294,6 +301,7 @@ impl Default for RenderSettings {
             skip_empty: true,
             bake_density: 0,
             bake_light: 0,
+            auto_bake: true,
             integrator: IntegratorKind::RayMarch,
             max_bounces: 64,
             transmittance: TransmittanceEstimator::Ratio,
@@ -325,13 +333,24 @@ impl Scene {
     /// the viewer's "building and baking" mark says it before the build starts.
     pub fn bakes(&self) -> Bakes {
         let (m, r) = (&self.medium, &self.render);
+        let auto = self.auto_bakes();
         Bakes {
-            density: matches!(m.density, DensityDesc::Noise(_)) && r.bake_density > 0,
+            density: (matches!(m.density, DensityDesc::Noise(_)) && r.bake_density > 0) || auto,
             // As f32, the renderer's precision: a sigma_s below f32's range is 0 there.
-            light: r.bake_light > 0
+            light: (r.bake_light > 0 || auto)
                 && !matches!(m.density, DensityDesc::Constant(_))
                 && (m.sigma_s.max_channel() as f32) > 0.0,
         }
+    }
+
+    /// Whether the build chooses bakes by itself (`render.auto_bake`): for an
+    /// OpenVDB density (a file or a sequence) under the ray marcher. The
+    /// density copy may still be left out where it would be too large
+    /// (`render_scene::auto_bake::DENSE_MAX_CELLS`).
+    pub fn auto_bakes(&self) -> bool {
+        self.render.auto_bake
+            && self.render.integrator == IntegratorKind::RayMarch
+            && matches!(self.medium.density, DensityDesc::Vdb(_))
     }
 
     /// Things the scene asks for that the renderer cannot honour, said plainly
@@ -415,6 +434,23 @@ mod tests {
             assert_eq!(s.bakes(), Bakes { density: true, light: false }, "sigma_s {sigma_s}");
         }
         s.render.bake_density = 0;
+        assert_eq!(s.bakes(), Bakes { density: false, light: false });
+        // An OpenVDB density under the ray marcher bakes by itself, unless told
+        // not to or rendered by volpath.
+        s.medium.sigma_s = Rgb::grey(1.0);
+        (s.render.bake_density, s.render.bake_light) = (0, 0);
+        s.medium.density = DensityDesc::Vdb(VdbDesc {
+            path: "a.vdb".into(),
+            grid: None,
+            scale: 1.0,
+            transform: None,
+            fit: false,
+        });
+        assert_eq!(s.bakes(), Bakes { density: true, light: true });
+        s.render.integrator = IntegratorKind::Volpath;
+        assert_eq!(s.bakes(), Bakes { density: false, light: false });
+        s.render.integrator = IntegratorKind::RayMarch;
+        s.render.auto_bake = false;
         assert_eq!(s.bakes(), Bakes { density: false, light: false });
     }
 }
