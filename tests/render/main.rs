@@ -13,6 +13,7 @@
 mod common;
 
 mod analytic;
+mod blender;
 mod decomposition;
 mod extremes;
 mod numerics;
