@@ -41,7 +41,8 @@ fn open_frame_12() -> VdbFile {
 const VOXEL: f64 = (2.0f32 / 48.0) as f64;
 
 /// One probe: the voxel, OpenVDB's value there and whether it is active.
-type Probe = ([i32; 3], f32, bool);
+/// (f64: the halves' exact decimals, which f32 literals would round.)
+type Probe = ([i32; 3], f64, bool);
 
 /// A scalar grid of frame 12 as pyopenvdb reported it.
 struct Expected {
@@ -100,7 +101,7 @@ const SCALARS: [Expected; 3] = [
 ];
 
 /// The velocity at some of the same voxels (pyopenvdb `probeValue`).
-const VELOCITY_PROBES: [([i32; 3], [f32; 3], bool); 5] = [
+const VELOCITY_PROBES: [([i32; 3], [f64; 3], bool); 5] = [
     ([22, 22, 12], [3.482421875, 3.482421875, 31.515625], true),
     ([24, 24, 10], [-0.006320953369140625, -0.006320953369140625, 23.421875], true),
     ([23, 25, 21], [-1.6552734375, -0.368408203125, 67.3125], true), // the fastest voxel
@@ -140,7 +141,7 @@ fn blender_grids_read_with_openvdbs_counts_bounds_and_values() {
         assert_eq!(g.tree.active_index_bounds(), Some(bounds), "{}", e.name);
         for &(p, v, active) in e.probes {
             let (value, is_active) = value_at(&g.tree, IVec3::from(p));
-            assert_eq!((value[0], is_active), (v, active), "{} at {p:?}", e.name);
+            assert_eq!((f64::from(value[0]), is_active), (v, active), "{} at {p:?}", e.name);
         }
     }
     // Blender's light cache: no leaves, 216 active 8^3 tiles of -1 over the
@@ -172,7 +173,8 @@ fn blender_velocity_reads_as_a_staggered_half_vec3_grid() {
     assert_eq!((g.tree.active_voxel_count(), g.tree.leaves.len()), (4760, 32));
     assert_eq!(g.tree.active_index_bounds(), Some((IVec3::new(14, 14, 5), IVec3::new(33, 33, 28))));
     for (p, v, active) in VELOCITY_PROBES {
-        assert_eq!(value_at(&g.tree, IVec3::from(p)), (v, active), "velocity at {p:?}");
+        let (value, is_active) = value_at(&g.tree, IVec3::from(p));
+        assert_eq!((value.map(f64::from), is_active), (v, active), "velocity at {p:?}");
     }
     // The plume rises along +z (Blender's up): every probed active voxel moves up.
     assert!(VELOCITY_PROBES.iter().filter(|p| p.2).all(|p| value_at(&g.tree, IVec3::from(p.0)).0[2] > 5.0));
