@@ -26,7 +26,11 @@ pub fn run(a: BakeArgs) -> Result<()> {
     super::check_output(&a.out, a.force, Some("vol"))?;
     // Bake the procedural density itself, not a grid the scene may already bake to.
     // Nor a light bake, which only rendering uses.
-    let built = a.scene.load(&["render.bake_density=0".into(), "render.bake_light=0".into()])?;
+    let built = a.scene.load(&[
+        "render.bake_density=0".into(),
+        "render.bake_light=0".into(),
+        "render.auto_bake=false".into(),
+    ])?;
     let (lo, hi) = built.shape.bounds();
     super::check_vol_size(bake_resolution(lo, hi, a.res), &format!("--res {}", a.res))?;
     let start = std::time::Instant::now();

@@ -34,7 +34,8 @@ pub const LESSON: Lesson = Lesson {
         "Raise the density scale: the plume goes opaque and the glow is hidden inside it.",
     ],
     preset: "vdb_plume",
-    overrides: &[],
+    // The lesson is the sparse grid's lookup: no dense copy by the auto bake.
+    overrides: &["render.auto_bake=false"],
     probe_at: Some((0.5, 0.5)),
     check,
     reads_accumulation: false,

@@ -220,7 +220,10 @@ impl RenderScene {
             light_depth,
             density_report: vdb.map(|v| match &shown {
                 Some(s) => {
-                    format!("frame {} of {} to {}: {}{auto_report}", s.frame, s.timeline.first, s.timeline.last, v.report)
+                    format!(
+                        "frame {} of {} to {}: {}{auto_report}",
+                        s.frame, s.timeline.first, s.timeline.last, v.report
+                    )
                 }
                 None => format!("{}{auto_report}", v.report),
             }),

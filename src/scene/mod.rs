@@ -439,13 +439,8 @@ mod tests {
         // not to or rendered by volpath.
         s.medium.sigma_s = Rgb::grey(1.0);
         (s.render.bake_density, s.render.bake_light) = (0, 0);
-        s.medium.density = DensityDesc::Vdb(VdbDesc {
-            path: "a.vdb".into(),
-            grid: None,
-            scale: 1.0,
-            transform: None,
-            fit: false,
-        });
+        s.medium.density =
+            DensityDesc::Vdb(VdbDesc { path: "a.vdb".into(), grid: None, scale: 1.0, transform: None, fit: false });
         assert_eq!(s.bakes(), Bakes { density: true, light: true });
         s.render.integrator = IntegratorKind::Volpath;
         assert_eq!(s.bakes(), Bakes { density: false, light: false });

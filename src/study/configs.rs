@@ -192,6 +192,7 @@ fn cubic_bounds(scene: &Scene) -> bool {
 fn marcher_configs(scene: &Scene, quick: bool) -> Vec<Config> {
     let heterogeneous = !matches!(scene.medium.density, DensityDesc::Constant(_));
     let noise = matches!(scene.medium.density, DensityDesc::Noise(_));
+    let vdb = matches!(scene.medium.density, DensityDesc::Vdb(_));
     let steps: Vec<u32> = if quick { vec![1, 4, 16, 64, 256] } else { (0..=10).map(|k| 1 << k).collect() };
     let mut v = Vec::new();
     for q in ["riemann", "energy_conserving"] {
@@ -226,8 +227,23 @@ fn marcher_configs(scene: &Scene, quick: bool) -> Vec<Config> {
                 overrides: vec![
                     format!("render.light_steps={n}"),
                     "render.bake_light=0".into(),
+                    "render.auto_bake=false".into(),
                     "render.termination=none".into(),
                 ],
+            });
+        }
+        if vdb {
+            // What the auto bake chooses, against the sparse grid with the
+            // light baked by hand at the old default of an opened file.
+            v.push(Config {
+                label: "auto bake (dense copy, light at 2x the voxels)".into(),
+                group: Group::Bake,
+                overrides: strings(&["render.auto_bake=true", "render.bake_light=0", "render.termination=none"]),
+            });
+            v.push(Config {
+                label: "sparse grid, light baked at 128 by hand".into(),
+                group: Group::Bake,
+                overrides: strings(&["render.auto_bake=false", "render.bake_light=128", "render.termination=none"]),
             });
         }
         for res in [32, 64, 128] {

@@ -199,6 +199,8 @@ pub fn reference_overrides(scene: &Scene, o: &StudyOptions) -> Vec<String> {
     if !matches!(scene.medium.density, DensityDesc::Constant(_)) {
         v.push(format!("render.light_steps={}", o.reference_light_steps));
         v.push("render.bake_light=0".into());
+        // The sparse grid itself, the light marched: no bake of any kind.
+        v.push("render.auto_bake=false".into());
     }
     v
 }

@@ -46,7 +46,12 @@ pub fn integrator_ui(ui: &mut Ui, scene: &mut Scene, loaded: &Scene) {
     .on_hover_text("Which estimator renders the scene; each option's tooltip says what it costs and buys");
     mark(ui, "render.integrator", integrator);
     match scene.render.integrator {
-        IntegratorKind::RayMarch => ray_march_ui(ui, &mut scene.render, &loaded.render, heterogeneous),
+        IntegratorKind::RayMarch => {
+            ray_march_ui(ui, &mut scene.render, &loaded.render, heterogeneous);
+            if matches!(scene.medium.density, crate::scene::DensityDesc::Vdb(_)) {
+                super::ray_march_ui::auto_bake_ui(ui, &mut scene.render);
+            }
+        }
         IntegratorKind::Volpath => volpath_ui(ui, &mut scene.render, heterogeneous),
     }
     let r = &mut scene.render;

@@ -1,7 +1,7 @@
 //! The ray marcher's controls in the Integrator panel: steps (or a fixed step
 //! length), empty-space
 //! skipping, light steps, jitter, marching direction, quadrature, termination and
-//! the light bake.
+//! the light bake, and for an OpenVDB density the auto bake.
 //!
 //! How it works: drawn by `integrator_ui` only while `render.integrator` is the
 //! ray marcher. Empty-space skipping, light steps and the light bake appear only
@@ -76,6 +76,19 @@ pub fn ray_march_ui(ui: &mut Ui, r: &mut RenderSettings, loaded: &RenderSettings
             "Bake the optical depth toward the light into a grid (off: march light steps per sample)",
         );
         mark(ui, "render.bake_light", bake);
+    }
+}
+
+/// The auto bake of an OpenVDB density (`render.auto_bake`), shown for a vdb
+/// density only: what the build then bakes by itself is in the status bar's
+/// density line.
+pub fn auto_bake_ui(ui: &mut Ui, r: &mut RenderSettings) {
+    let auto = ui.checkbox(&mut r.auto_bake, "auto bake").on_hover_text(
+        "Bake the OpenVDB grid by itself: a dense copy of the voxels (the same image, cheaper lookups) and,          while \"bake light\" is off, the light depth at twice the grid's voxels. Off: the sparse grid is          looked up and the light marched as set above",
+    );
+    mark(ui, "render.auto_bake", auto);
+    if r.auto_bake && r.bake_light == 0 {
+        ui.weak("light bake chosen from the grid's voxels (status bar)");
     }
 }
 

@@ -70,7 +70,8 @@ fn a_fitted_sequence_has_one_placement_for_every_frame() {
     // the four boxes is, so the blob still rises from frame to frame.
     let ys: Vec<f32> = (1..=4)
         .map(|f| {
-            let rs = scene_at(&format!("fit = true\n[animation]\nframe = {f}")).unwrap();
+            // The sparse grid as placed (no auto bake's dense copy).
+            let rs = scene_at(&format!("fit = true\n[animation]\nframe = {f}\n[render]\nauto_bake = false")).unwrap();
             let (lo, hi) = match &rs.medium.density {
                 volscope::density::Density::Sparse(g) => g.world_bounds().unwrap(),
                 other => panic!("{other:?}"),

@@ -88,15 +88,32 @@ const TWIN_TOL: f32 = 1e-5;
 /// Half floats keep 11 bits: values within 2^-11 relative, images within 1e-3.
 const HALF_TOL: f32 = 1e-3;
 
+/// The sparse grid itself, as the reader made it, light marched: no bake.
+const SPARSE: &str = "render.auto_bake=false";
+
 #[test]
 fn vdb_twin_matches_vol_on_the_cpu() {
     let reference = render(Backend::Cpu, vol_twin_scene(&[]));
     assert!(reference.pixels.iter().any(|p| p.max_element() > 0.05), "the twin renders something");
-    check("vdb-twin-cpu", &render(Backend::Cpu, twin_scene(&vdb("blob_float.vdb"), &[])), &reference, TWIN_TOL);
-    check("vdb-twin-half-cpu", &render(Backend::Cpu, twin_scene(&vdb("blob_half.vdb"), &[])), &reference, HALF_TOL);
+    let sparse = |file: &str| render(Backend::Cpu, twin_scene(&vdb(file), &[SPARSE]));
+    check("vdb-twin-cpu", &sparse("blob_float.vdb"), &reference, TWIN_TOL);
+    check("vdb-twin-half-cpu", &sparse("blob_half.vdb"), &reference, HALF_TOL);
     for codec in ["blob_zip.vdb", "blob_raw.vdb", "blob_mask.vdb"] {
-        check(codec, &render(Backend::Cpu, twin_scene(&vdb(codec), &[])), &reference, TWIN_TOL);
+        check(codec, &sparse(codec), &reference, TWIN_TOL);
     }
+}
+
+#[test]
+fn the_auto_bakes_dense_copy_renders_as_the_sparse_grid() {
+    // The same light bake by hand on both sides: what differs is the dense copy
+    // of the voxels, which blends the same values with weights equal to float
+    // rounding (the twin's tolerance).
+    let light = "render.bake_light=64";
+    let sparse = render(Backend::Cpu, twin_scene(&vdb("blob_float.vdb"), &[SPARSE, light]));
+    let auto = twin_scene(&vdb("blob_float.vdb"), &[light]);
+    assert!(matches!(auto.medium.density, volscope::density::Density::Grid(_)), "the auto bake made a dense copy");
+    assert!(auto.density_report.as_deref().is_some_and(|r| r.contains("auto bake: density dense")));
+    check("vdb-auto-dense-cpu", &render(Backend::Cpu, auto), &sparse, TWIN_TOL);
 }
 
 #[test]
