@@ -15,10 +15,19 @@
 //! other tools keep densities near [0, 1] but boxes of any size), with albedo
 //! [`ALBEDO`]. The light comes from above, in front and to the left, with
 //! irradiance [`IRRADIANCE`].
+//!
+//! An OpenVDB file's grids get the roles [`crate::vdb::roles`] guesses from
+//! their names: the density grid, and blackbody emission from the emission
+//! grid, mapped to kelvin by [`guessed_blackbody`]: a flame mask as Blender
+//! shows its flame (3000 K at 1), a temperature whose hottest value is above
+//! [`KELVIN_ABOVE`] as kelvin, any other temperature as Blender's Principled
+//! Volume reads a temperature attribute (1000 K per unit); the intensity is
+//! the one Blender's Quick Smoke sets (1).
 
 use crate::assets::AssetSource;
 use crate::density::vol_file::{HEADER_BYTES, VolHeader, parse_header};
-use crate::scene::{DensityDesc, GridDesc, Rgb, Scene, ShapeKind, VdbDesc, VolumeDesc};
+use crate::scene::{BlackbodyDesc, DensityDesc, EmissionDesc, GridDesc, Rgb, Scene, ShapeKind, VdbDesc, VolumeDesc};
+use crate::vdb::roles::{EmissionGuess, RoleGuess, guess_roles};
 use glam::DVec3;
 use std::path::Path;
 
@@ -33,6 +42,44 @@ pub const IRRADIANCE: f64 = 8.0;
 const VIEW_DIR: [f64; 3] = [0.0, 0.35, 1.0];
 /// The bounding sphere fills this fraction of the field of view's height.
 const FILL: f64 = 0.85;
+/// A temperature grid whose hottest value is above this is in kelvin: a fire
+/// in kelvin is far hotter (and below 100 K nothing glows anyway), and the
+/// normalised temperatures Blender and Houdini write stay below about 10.
+pub const KELVIN_ABOVE: f32 = 100.0;
+
+/// The blackbody a guessed emission grid gets, from whether it is a flame
+/// mask and from its hottest value (see the module doc).
+pub fn guessed_blackbody(guess: &EmissionGuess, hottest: f32) -> BlackbodyDesc {
+    if guess.flame {
+        BlackbodyDesc::blender_flame(&guess.grid)
+    } else if hottest > KELVIN_ABOVE {
+        BlackbodyDesc::kelvin(&guess.grid)
+    } else {
+        BlackbodyDesc::blender_attribute(&guess.grid)
+    }
+}
+
+/// The roles guessed for the OpenVDB file at `path` (resolved in `dir`), and
+/// the emission they give: the guess's grid read for its hottest value.
+pub fn guessed_roles(
+    path: &str,
+    dir: &AssetSource,
+) -> Result<(RoleGuess, Option<BlackbodyDesc>), crate::error::SceneError> {
+    let (resolved, file) = crate::assets::load_vdb(dir, path, "medium.density.path")?;
+    let guess = guess_roles(file.grids());
+    let emission = match &guess.emission {
+        Some(e) => {
+            let grid = file.read_grid(&e.grid).map_err(|source| crate::error::SceneError::Vdb {
+                key: "medium.emission.grid",
+                path: resolved.clone(),
+                source,
+            })?;
+            Some(guessed_blackbody(e, grid.tree.value_range().1))
+        }
+        None => None,
+    };
+    Ok((guess, emission))
+}
 
 /// Which grid file format `path` names by its extension, if any.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -63,11 +110,14 @@ pub fn grid_file_scene(path: &Path, format: GridFormat) -> Result<Scene, crate::
     let grid_error = |message: String| crate::LoadError::GridFile { path: path.clone(), message };
     let (lo, hi) = match format {
         GridFormat::Vdb => {
-            // Read once, as the build reads it: the grid named now (the chooser
-            // shows it: "density", else the first float grid) and its world box.
-            let desc = VdbDesc { path: file, grid: None, scale: 1.0, transform: None, fit: false };
+            // The roles from the names, then the density read as the build
+            // reads it, for its world box.
             let dir = AssetSource::Dir(path.parent().map(Path::to_path_buf).unwrap_or_default());
+            let (guess, emission) = guessed_roles(&file, &dir)?;
+            let density = guess.density().map(str::to_owned);
+            let desc = VdbDesc { path: file, grid: density, scale: 1.0, transform: None, fit: false };
             let vdb = crate::render_scene::vdb::load(&desc, &dir)?;
+            scene.medium.emission = emission.map(EmissionDesc::Blackbody);
             let grid = Some(vdb.name.clone());
             // A grid without active voxels has no box: the default volume's, as built.
             let own_box =

@@ -1,5 +1,6 @@
 //! `volscope info FILE.vdb` (what an OpenVDB file holds: scalar grids read
-//! whole, vector grids with their class and vector type) and `volscope convert
+//! whole, vector grids with their class and vector type, and the roles
+//! guessed from the names, [`volscope::vdb::roles`]) and `volscope convert
 //! FILE.vdb --out FILE.vol` (a grid resampled into a Mitsuba `.vol` for other
 //! renderers).
 
@@ -8,7 +9,7 @@ use clap::Args;
 use glam::UVec3;
 use std::path::PathBuf;
 use volscope::density::{SparseGrid, vol_file};
-use volscope::vdb::{ValueKind, VdbFile};
+use volscope::vdb::{ValueKind, VdbFile, roles};
 
 /// Arguments of `volscope info`.
 #[derive(Debug, Args)]
@@ -90,7 +91,30 @@ pub fn info(a: InfoArgs) -> Result<()> {
         println!("  value range: {lo} .. {hi}");
         println!("  transform: {} (world = index * {} + {})", t.map_type, t.scale, t.translation);
     }
+    print_roles(&f);
     Ok(())
+}
+
+/// The `info` lines of the roles guessed from the grids' names (what `volscope
+/// view FILE.vdb` applies), and the emission's mapping to kelvin.
+fn print_roles(f: &VdbFile) {
+    let guess = roles::guess_roles(f.grids());
+    let writer = match guess.writer {
+        roles::Writer::Blender => " (Blender's Mantaflow: the file has a \"shadow\" grid)",
+        roles::Writer::Other => "",
+    };
+    println!("roles guessed from the names{writer}:");
+    for line in guess.lines() {
+        println!("  {line}");
+    }
+    if let Some(e) = &guess.emission {
+        let hottest = f.read_grid(&e.grid).map_or(0.0, |g| g.tree.value_range().1);
+        let b = volscope::grid_scene::guessed_blackbody(e, hottest);
+        println!(
+            "  emission: blackbody from {:?}, T = (value - {}) * {} K, intensity {}",
+            b.grid, b.offset, b.scale, b.intensity
+        );
+    }
 }
 
 /// The `info` lines of a vector grid: class, vector type, counts, bounds, map.

@@ -15,7 +15,7 @@ use crate::emission::Emission;
 use crate::error::SceneError;
 use crate::limits::MAX_VALUE;
 use crate::scene::{EmissionDesc, VdbDesc};
-use crate::vdb::{GridChoice, VdbFile};
+use crate::vdb::{GridChoice, ValueKind, VdbFile};
 use glam::DVec3;
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -149,7 +149,23 @@ pub fn load_emission(
             ));
         }
     };
-    let (g, _) = read_grid(&file, &file_path, Some(grid), "medium.emission.grid")?;
+    // A vector grid (a velocity) cannot drive an emission: say which grids can.
+    let (g, _) = read_grid(&file, &file_path, Some(grid), "medium.emission.grid").map_err(|e| match e {
+        SceneError::Vdb { source: crate::vdb::VdbError::NotFloat { name, type_name }, path, .. } => {
+            let scalar: Vec<String> =
+                file.grids().iter().filter(|g| g.kind != ValueKind::Other).map(|g| format!("{:?}", g.name)).collect();
+            SceneError::invalid(
+                "medium.emission.grid",
+                name,
+                format!(
+                    "is a {type_name} in {}, not a scalar float grid; the file's scalar grids are: {}",
+                    path.display(),
+                    if scalar.is_empty() { "none".into() } else { scalar.join(", ") }
+                ),
+            )
+        }
+        other => other,
+    })?;
     let (s, t) = density.map_or((DVec3::ONE, DVec3::ZERO), |d| d.placement);
     let sparse = SparseGrid::from_tree(&g.tree, g.transform.then(s, t))
         .map_err(|source| SceneError::Sparse { path: file_path.clone(), source })?;

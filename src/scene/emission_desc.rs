@@ -5,7 +5,10 @@
 //!
 //! How it works: as for [`super::DensityDesc`], a visitor tells a number or an
 //! array (an [`Rgb`]) from a table, which goes to an internally tagged enum
-//! whose variants reject unknown keys.
+//! whose variants reject unknown keys. [`BlackbodyDesc`]'s constructors give
+//! the mappings a grid file opened alone takes ([`crate::grid_scene`]):
+//! Blender's Principled Volume defaults (its Temperature 1000 K, Quick Smoke's
+//! blackbody intensity 1), Blender's flame, and kelvin.
 
 use super::Rgb;
 use serde::de::{self, MapAccess, SeqAccess, Visitor};
@@ -58,6 +61,47 @@ pub struct GridScaleDesc {
     pub path: Option<String>,
     /// Emitted radiance where the grid's value is 1.
     pub color: Rgb,
+}
+
+impl BlackbodyDesc {
+    /// Blender's Principled Volume's default Temperature: kelvin per unit of its
+    /// temperature attribute (Blender 3.4.1's node defaults, read in Blender).
+    pub const BLENDER_TEMPERATURE_K: f64 = 1000.0;
+    /// The Blackbody Intensity Blender's Quick Smoke ("Fire + Smoke") sets; the
+    /// node's own default is 0, no glow (Blender 3.4's `object_quick_effects.py`).
+    pub const BLENDER_QUICK_SMOKE_INTENSITY: f64 = 1.0;
+    /// Blender's default fluid domain "Maximum" flame temperature, in units of
+    /// [`Self::BLENDER_TEMPERATURE_K`]: where the flame is 1 its Principled Volume sees
+    /// temperature 3, 3000 K (Blender 3.4.1's `flame_max_temp`, read in Blender).
+    pub const BLENDER_FLAME_MAX_TEMP: f64 = 3.0;
+
+    /// A temperature grid as Blender's Principled Volume reads a temperature
+    /// attribute: `T = value * 1000 K`, intensity as Quick Smoke sets it.
+    pub fn blender_attribute(grid: &str) -> Self {
+        Self {
+            grid: grid.into(),
+            path: None,
+            scale: Self::BLENDER_TEMPERATURE_K,
+            offset: 0.0,
+            intensity: Self::BLENDER_QUICK_SMOKE_INTENSITY,
+        }
+    }
+
+    /// A flame mask (0 to about 1) as Blender shows a smoke domain's flame:
+    /// `T = flame * 3000 K`, intensity as Quick Smoke sets it. Blender's own
+    /// map is `(1.5 + 1.5 * flame) * 1000 K` where flame > 0.01 and 0 K below
+    /// (ignition 1.5, maximum 3.0): an affine map with a cut, which
+    /// `(value - offset) * scale` can only hold by glowing at 1500 K in all the
+    /// smoke without flame. This one agrees at flame 0 (no glow) and 1
+    /// (3000 K) and is cooler between (1500 K at 0.5, Blender 2250 K).
+    pub fn blender_flame(grid: &str) -> Self {
+        Self { scale: Self::BLENDER_TEMPERATURE_K * Self::BLENDER_FLAME_MAX_TEMP, ..Self::blender_attribute(grid) }
+    }
+
+    /// A temperature grid in kelvin: `T = value`, intensity 1.
+    pub fn kelvin(grid: &str) -> Self {
+        Self { scale: 1.0, intensity: 1.0, ..Self::blender_attribute(grid) }
+    }
 }
 
 fn temperature() -> String {

@@ -40,6 +40,7 @@ mod blosc;
 mod bytes;
 pub mod classes;
 mod header;
+pub mod roles;
 pub mod transform;
 pub mod tree;
 mod values;

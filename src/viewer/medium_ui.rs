@@ -14,12 +14,12 @@
 use super::extinction_ui::extinction_ui;
 use super::highlight::mark;
 use super::log_slider::{NO_REFERENCE, log_slider_ui};
-use super::state::{CoefficientEdit, TEMPERATURE};
+use super::state::CoefficientEdit;
 use super::widgets::colour_strength_ui;
 use crate::limits::panel;
 use crate::medium::phase::henyey_greenstein;
 use crate::scene::{BlackbodyDesc, DensityDesc, EmissionDesc, Rgb, Scene, VdbDesc};
-use crate::vdb::{GridInfo, ValueKind};
+use crate::vdb::GridInfo;
 use egui::{DragValue, Slider, Ui};
 
 /// A positive reference for a rail: `v` when it is one, else `fallback` (a
@@ -183,7 +183,7 @@ fn rest_ui(
             let grid = v.grid.as_deref().unwrap_or("density");
             ui.label(format!("OpenVDB density: {} [{grid}]", v.path))
                 .on_hover_text("A float grid of an OpenVDB file, placed by the file's own transform");
-            vdb_grid_ui(ui, v, vdb_grids);
+            vdb_grid_ui(ui, v, &mut m.emission, vdb_grids);
             let tip = "Multiplies every voxel value";
             let scale = log_slider_ui(ui, &mut v.scale, "density scale", &panel::VALUE, loaded_scale, tip);
             mark(ui, "medium.density.scale", scale);
@@ -193,23 +193,6 @@ fn rest_ui(
             );
         }
         DensityDesc::Smoke(s) => smoke_restart = super::smoke_ui::smoke_ui(ui, s),
-    }
-    let offer_blackbody = matches!(m.density, DensityDesc::Vdb(_))
-        && vdb_grids.iter().any(|g| g.name == TEMPERATURE && g.kind != ValueKind::Other)
-        && !matches!(m.emission, Some(EmissionDesc::Blackbody(_)));
-    if offer_blackbody
-        && ui
-            .button("Emit blackbody from \"temperature\"")
-            .on_hover_text("The file has a temperature grid: make it glow (blackbody emission, T = value kelvin)")
-            .clicked()
-    {
-        m.emission = Some(EmissionDesc::Blackbody(BlackbodyDesc {
-            grid: TEMPERATURE.into(),
-            path: None,
-            scale: 1.0,
-            offset: 0.0,
-            intensity: 1.0,
-        }));
     }
     emission_ui(ui, &mut m.emission, l.emission.as_ref());
     phase_plot_ui(ui, m.g as f32);
@@ -228,37 +211,17 @@ fn density_scale(d: &DensityDesc) -> f64 {
     }
 }
 
-/// The grid chooser of a vdb density: the file's float grids (others are
-/// listed disabled with their type), setting [`VdbDesc::grid`].
-pub fn vdb_grid_ui(ui: &mut Ui, v: &mut VdbDesc, grids: &[GridInfo]) {
-    if grids.is_empty() {
-        return;
-    }
-    let current = v.grid.clone().unwrap_or_else(|| "density".into());
-    egui::ComboBox::from_label("density grid")
-        .selected_text(current.clone())
-        .show_ui(ui, |ui| {
-            for g in grids {
-                if g.kind == ValueKind::Other {
-                    ui.add_enabled(false, egui::Button::selectable(false, format!("{} ({})", g.name, g.type_name)))
-                        .on_disabled_hover_text("Not a scalar float grid: it cannot be a density");
-                } else if ui
-                    .selectable_label(g.name == current, &g.name)
-                    .on_hover_text(format!("{} grid ({})", g.kind.name(), g.type_name))
-                    .clicked()
-                {
-                    v.grid = Some(g.name.clone());
-                }
-            }
-        })
-        .response
-        .on_hover_text("Which grid of the file is the density");
+/// The grid chooser of a vdb density: every grid of the file with its type
+/// and role, the emission's grid chosen there too (see
+/// [`super::grid_roles_ui`]).
+pub fn vdb_grid_ui(ui: &mut Ui, v: &mut VdbDesc, emission: &mut Option<EmissionDesc>, grids: &[GridInfo]) {
+    super::grid_roles_ui::grid_roles_ui(ui, v, emission, grids);
 }
 
 /// Emission's controls: a colour and strength for constant emission and for a
 /// grid's colour, sliders for blackbody emission; the rails are fitted around
-/// `loaded` (the loaded scene's emission; without one, around the values the
-/// blackbody button sets).
+/// `loaded` (the loaded scene's emission; without one, around Blender's
+/// Principled Volume's values, which the grid table's blackbody sets).
 pub fn emission_ui(ui: &mut Ui, emission: &mut Option<EmissionDesc>, loaded: Option<&EmissionDesc>) {
     let loaded_strength = match loaded {
         Some(EmissionDesc::Constant(e)) => e.max_channel(),
@@ -282,8 +245,8 @@ pub fn emission_ui(ui: &mut Ui, emission: &mut Option<EmissionDesc>, loaded: Opt
         Some(EmissionDesc::Blackbody(b)) => {
             let (intensity, kelvin) = match loaded {
                 Some(EmissionDesc::Blackbody(l)) => (l.intensity, l.scale),
-                // What the "Emit blackbody" button sets.
-                _ => (1.0, 1.0),
+                // Blender's values, which the grid table's blackbody starts from.
+                _ => (BlackbodyDesc::BLENDER_QUICK_SMOKE_INTENSITY, BlackbodyDesc::BLENDER_TEMPERATURE_K),
             };
             ui.label(format!("blackbody emission from grid {:?}", b.grid)).on_hover_text(
                 "Emitted radiance from the temperature T = (value - offset) * scale kelvin through the \

@@ -13,6 +13,7 @@ mod convergence_ui;
 mod denoise_ui;
 mod extinction_ui;
 mod gpu_display;
+mod grid_roles_ui;
 mod highlight;
 mod image_ui;
 mod integrator_ui;
