@@ -261,20 +261,18 @@ fn guess(grids: &[Entry]) -> RoleGuess {
         (Writer::Other, None, Some((i, w))) => Some((i, RoleReason::FlameName(w), true)),
         (Writer::Other, None, None) => None,
     };
+    if writer == Writer::Blender {
+        for (i, _, _) in &temperature {
+            out[*i].reason = RoleReason::BlenderHeat;
+            open[*i] = false;
+        }
+    }
     let emission = emission.map(|(i, reason, is_flame)| {
         assign(&mut out, &mut open, i, GridRole::Blackbody, reason);
         outranked(&mut out, &mut open, &temperature, i);
         outranked(&mut out, &mut open, &flame, i);
         EmissionGuess { grid: grids[i].name.to_owned(), flame: is_flame }
     });
-    if writer == Writer::Blender {
-        for (i, _, _) in &temperature {
-            if open[*i] {
-                out[*i].reason = RoleReason::BlenderHeat;
-                open[*i] = false;
-            }
-        }
-    }
     // No density named: the first scalar grid left.
     if !out.iter().any(|g| g.role == GridRole::Density)
         && let Some(i) = (0..grids.len()).find(|i| open[*i])

@@ -20,6 +20,7 @@ mod viewer_files;
 mod viewer_gpu;
 mod viewer_lessons;
 mod viewer_preview;
+mod viewer_roles;
 mod viewer_sampler;
 mod viewer_sequence;
 mod viewer_sliders;

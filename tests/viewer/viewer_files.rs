@@ -43,7 +43,7 @@ fn grid_files_open_as_scenes_of_their_own() {
     assert_eq!(scene, SceneSource::GridFile(asset("assets/vdb/two_grids.vdb")).describe(&[]).unwrap());
     let names: Vec<&str> = h.state().vdb_grids().iter().map(|g| g.name.as_str()).collect();
     assert_eq!(names, ["density", "temperature"], "the grid chooser lists the file's grids");
-    assert!(h.query_by_role_and_label(Role::ComboBox, "density grid").is_some(), "the grid chooser is shown");
+    assert!(h.query_by_role_and_label(Role::ComboBox, "density").is_some(), "the grid table is shown");
     common::wait_for(&mut h, "a frame of the vdb scene", Duration::from_secs(60), |a| {
         a.shown().frames >= 1 && a.snapshot().scene.as_ref().is_some_and(|s| s.density_report.is_some())
     });

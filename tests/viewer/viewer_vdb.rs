@@ -35,8 +35,9 @@ fn opening_a_vdb_lists_its_grids_and_shows_its_voxels() {
     assert_ne!(h.state().scene().camera, camera, "a scene of its own: the camera frames the grid");
     let names: Vec<&str> = h.state().vdb_grids().iter().map(|g| g.name.as_str()).collect();
     assert_eq!(names, ["density", "temperature"]);
-    // The file has a temperature grid: blackbody emission is offered.
-    assert!(h.query_by_role_and_label(Role::Button, "Emit blackbody from \"temperature\"").is_some());
+    // The file has a temperature grid (in kelvin: up to 2000): it glows by blackbody.
+    let kelvin = volscope::scene::BlackbodyDesc::kelvin("temperature");
+    assert_eq!(h.state().scene().medium.emission, Some(volscope::scene::EmissionDesc::Blackbody(kelvin)));
 
     // The status bar shows the sparse grid's active voxels once it is built.
     common::wait_for(&mut h, "the vdb scene built", Duration::from_secs(60), |a| {
@@ -45,12 +46,13 @@ fn opening_a_vdb_lists_its_grids_and_shows_its_voxels() {
     h.step();
     assert!(h.query_by_label_contains("7208 active voxels").is_some(), "the status bar shows the voxel count");
 
-    // The grid chooser lists both float grids; picking one sets VdbDesc::grid.
-    h.get_by_role_and_label(Role::ComboBox, "density grid").click_accesskit();
+    // The grid table gives each float grid a role; making one the density sets VdbDesc::grid.
+    h.get_by_role_and_label(Role::ComboBox, "temperature").click_accesskit();
     h.run_steps(2);
-    assert!(h.query_by_role_and_label(Role::Button, "density").is_some());
-    assert!(h.query_by_role_and_label(Role::Button, "temperature").is_some());
-    common::choose(&mut h, "density grid", "temperature");
+    for role in ["density", "emission by blackbody", "emission by colour", "unused"] {
+        assert!(h.query_by_role_and_label(Role::Button, role).is_some(), "{role}");
+    }
+    common::choose(&mut h, "temperature", "density");
     h.step();
     assert_eq!(vdb_grid(h.state()).as_deref(), Some("temperature"));
 }
@@ -63,9 +65,7 @@ fn blackbody_emission_gets_its_sliders() {
     h.step();
     h.get_by_role_and_label(Role::Button, "Open").click_accesskit();
     h.run_steps(2);
-    assert!(h.query_by_role_and_label(Role::Slider, "intensity").is_none());
-    h.get_by_role_and_label(Role::Button, "Emit blackbody from \"temperature\"").click_accesskit();
-    h.run_steps(2);
+    // The guessed blackbody from "temperature" (see the test above) has its sliders.
     assert!(matches!(h.state().scene().medium.emission, Some(volscope::scene::EmissionDesc::Blackbody(_))));
     for label in ["intensity", "kelvin scale", "kelvin offset"] {
         assert!(h.query_by_role_and_label(Role::Slider, label).is_some(), "{label}");
