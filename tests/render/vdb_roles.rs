@@ -1,8 +1,8 @@
 //! Grid roles guessed from names (`volscope::vdb::roles`) for the grid name sets
 //! Blender's Mantaflow, Houdini and EmberGen write, what a `.vdb` opened alone
 //! takes from them (`grid_file_scene`: density, blackbody emission and its
-//! mapping to kelvin), and the refusals of an emission naming a missing or a
-//! vector grid.
+//! mapping to kelvin), what `volscope info` prints of them, and the refusals of
+//! an emission naming a missing or a vector grid.
 //!
 //! The files are written here with volscope's writer: every scalar grid the
 //! same 8^3 blob (values up to `peak`), vector grids a constant velocity, in a
@@ -226,5 +226,23 @@ fn an_emission_naming_a_missing_or_a_vector_grid_is_refused_naming_the_key_and_t
         "\"density\", \"shadow\", \"temperature\", \"flame\"",
     ] {
         assert!(e.contains(part), "{part} missing from: {e}");
+    }
+}
+
+#[test]
+fn info_prints_the_roles_and_the_emission_mapping() {
+    let path = write_file("info", "frame.vdb", &blender());
+    let o = crate::common::volscope(&["info".as_ref(), path.as_os_str()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = String::from_utf8_lossy(&o.stdout);
+    for want in [
+        "roles guessed from the names (Blender's Mantaflow: the file has a \"shadow\" grid):",
+        "\"density\": density (named like a density (\"density\"))",
+        "\"shadow\": unused (Blender's light cache, not a density)",
+        "\"temperature\": unused (Blender's normalised heat",
+        "\"flame\": emission by blackbody (Blender's flame",
+        "emission: blackbody from \"flame\", T = (value - 0) * 3000 K, intensity 1",
+    ] {
+        assert!(out.contains(want), "missing {want:?} in\n{out}");
     }
 }
