@@ -173,7 +173,8 @@ pub fn grid_file_scene(path: &Path, format: GridFormat) -> Result<Scene, crate::
     // single scattering: 0.5 at E = 8, a bright cloud rather than a grey one.
     scene.light.irradiance = Rgb::grey(IRRADIANCE);
     // Steps scale with the box: the default count spans it whatever its size.
-    scene.render.bake_light = 128;
+    // The bakes are the auto bake's (render_scene::auto_bake): a dense copy of
+    // the voxels and the light depth at twice their count.
     Ok(scene)
 }
 

@@ -97,6 +97,15 @@ impl SceneArgs {
         if let Some(r) = &built.density_report {
             eprintln!("{r}");
         }
+        if let (SceneSource::GridFile(_), Some(volscope::scene::EmissionDesc::Blackbody(b))) =
+            (&source, &built.scene.medium.emission)
+        {
+            // The grid roles guessed from the names (vdb::roles) chose this.
+            eprintln!(
+                "emission guessed from the grid names: blackbody from {:?}, T = (value - {}) * {} K, intensity {}",
+                b.grid, b.offset, b.scale, b.intensity
+            );
+        }
         for w in built.scene.warnings().into_iter().chain(built.warnings()) {
             eprintln!("volscope: warning: {w}");
         }

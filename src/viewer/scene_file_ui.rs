@@ -2,7 +2,7 @@
 //! `.vol`, shown by a scene of its own),
 //! save the current parameters as a new file (never overwriting one).
 
-use super::state::{Notice, SceneEdit, TEMPERATURE};
+use super::state::{Notice, SceneEdit};
 use crate::SceneSource;
 use crate::scene::DensityDesc;
 use egui::Ui;
@@ -93,8 +93,12 @@ pub fn open_path(edit: &mut SceneEdit, path: &Path) -> SceneFileOutcome {
         && matches!(edit.source, SceneSource::GridFile(_))
     {
         text.push_str(&format!(" (grid {:?})", v.grid.as_deref().unwrap_or("density")));
-        if edit.vdb_grids.iter().any(|g| g.name == TEMPERATURE) {
-            text.push_str("; it has a \"temperature\" grid: blackbody emission is offered in the Medium panel");
+        if let Some(crate::scene::EmissionDesc::Blackbody(b)) = &edit.scene.medium.emission {
+            text.push_str(&format!(
+                "; blackbody emission from {:?}, guessed from the grid names (the Medium panel's grid table \
+                 changes it)",
+                b.grid
+            ));
         }
     }
     SceneFileOutcome { loaded: true, notice: Some(Notice::info(text)) }

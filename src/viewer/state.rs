@@ -82,9 +82,6 @@ impl SceneEdit {
     }
 }
 
-/// The grid name the Medium panel offers blackbody emission for.
-pub const TEMPERATURE: &str = "temperature";
-
 /// The file of a vdb density: itself, or for a sequence the frame shown (or the
 /// first on disk, when that frame has no file).
 fn first_file(scene: &Scene, assets: &AssetSource, path: &str) -> String {

@@ -33,7 +33,8 @@ fn grid_files_open_as_scenes_of_their_own() {
     open(&mut h, &asset("assets/vdb/two_grids.vdb"));
     let notice = h.state().notice().cloned();
     assert_eq!(notice.as_ref().map(|n| n.error), Some(false), "{notice:?}");
-    assert!(notice.unwrap().text.contains("blackbody emission is offered"));
+    // two_grids.vdb holds a "temperature" grid: the guessed roles make it the emission.
+    assert!(notice.unwrap().text.contains("blackbody emission from \"temperature\""));
     let scene = h.state().scene().clone();
     let DensityDesc::Vdb(v) = &scene.medium.density else { panic!("not a vdb density: {:?}", scene.medium.density) };
     assert_eq!(v.grid.as_deref(), Some("density"), "the file's first choice of grid");
