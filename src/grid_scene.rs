@@ -174,7 +174,7 @@ pub fn grid_file_scene(path: &Path, format: GridFormat) -> Result<Scene, crate::
     scene.light.irradiance = Rgb::grey(IRRADIANCE);
     // Steps scale with the box: the default count spans it whatever its size.
     // The bakes are the auto bake's (render_scene::auto_bake): a dense copy of
-    // the voxels and the light depth at twice their count.
+    // the voxels and the light depth at 4 cells a voxel.
     Ok(scene)
 }
 

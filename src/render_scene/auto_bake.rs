@@ -20,12 +20,11 @@
 //!   than the lookups it saves in the first frame (a 256x256 frame of 64 steps
 //!   is 4.2 million lookups; a 48^3 Blender cache is 12 thousand cells).
 //! - **Light.** With no `render.bake_light` given, the optical depth toward the
-//!   light is baked at twice the grid's voxel count along the volume's longest
-//!   axis (the light varies no faster than the density it crosses; twice the
-//!   voxels keeps the trilinear error of the baked depth below the voxel
-//!   scale), within [`LIGHT_RES`]. The bake marches `light_steps` from each of
-//!   its cells, the work one frame's light rays do from that many samples, so
-//!   the range's top, 160^3 = 4.1 million cells, pays within one 256x256 frame.
+//!   light is baked at [`LIGHT_CELLS_PER_VOXEL`] cells per voxel along the
+//!   volume's longest axis, within [`LIGHT_RES`]. The bake marches
+//!   `light_steps` from each of its cells, the work one frame's light rays do
+//!   from that many samples, so the range's top, 160^3 = 4.1 million cells,
+//!   pays within one 256x256 frame.
 //!
 //! Empty-space skipping needs no choice here: the marcher turns it on where
 //! enough of the majorant grid is empty (`KernelFeatures::skip_empty`), for a
@@ -40,6 +39,15 @@ use std::ops::RangeInclusive;
 /// The largest dense copy made by itself: 2^24 cells, 64 MiB of float32, the
 /// size of a 256^3 light bake.
 pub const DENSE_MAX_CELLS: u64 = 1 << 24;
+
+/// Light-bake cells per voxel of the grid. The baked depth is interpolated
+/// trilinearly, and its error is a bias that frames do not average away:
+/// measured by the study on Blender's frame 12 (`tests/fixtures/blender`, 25
+/// voxels across, 64x64), 2 cells per voxel (51) left 0.13 % relative error and
+/// needed 484 ms (extrapolated) to reach 0.1 %; 2.5 (64) reached it in 58 ms and
+/// 5 (128) in 53 ms, at 9.5 to 11.5 ms a frame alike. 4 sits among the ones
+/// that pay.
+pub const LIGHT_CELLS_PER_VOXEL: f64 = 4.0;
 
 /// Resolutions of the light bake chosen by itself, along the volume's longest
 /// axis: at least 32 (a grid of a few voxels still gets a smooth shadow), at
@@ -77,13 +85,15 @@ pub fn dense_copy(sparse: &SparseGrid, shape: Shape) -> Option<Grid> {
     Some(Grid::from_fn(res, min, max, |p| sparse.voxel(sparse.index_of(p).round().as_ivec3())))
 }
 
-/// The light bake's resolution for `sparse` in `shape`: twice the voxels along
-/// the volume's longest axis, within [`LIGHT_RES`].
+/// The light bake's resolution for `sparse` in `shape`:
+/// [`LIGHT_CELLS_PER_VOXEL`] times the voxels along the volume's longest axis,
+/// within [`LIGHT_RES`].
 pub fn light_res(sparse: &SparseGrid, shape: Shape) -> u32 {
     let (lo, hi) = shape.bounds();
     let voxels = (hi - lo).as_dvec3() / sparse.transform().scale.abs();
     let longest = voxels.max_element();
-    let res = if longest.is_finite() { (2.0 * longest).ceil().min(f64::from(u32::MAX)) as u32 } else { 0 };
+    let res =
+        if longest.is_finite() { (LIGHT_CELLS_PER_VOXEL * longest).ceil().min(f64::from(u32::MAX)) as u32 } else { 0 };
     res.clamp(*LIGHT_RES.start(), *LIGHT_RES.end())
 }
 
@@ -158,9 +168,13 @@ mod tests {
     #[test]
     fn the_light_bake_follows_the_voxels_within_its_range() {
         let g = grid(DVec3::splat(0.1));
-        // 10 voxels across the box (8 active + 2): 20, raised to the floor of 32.
-        assert_eq!(light_res(&g, volume(&g)), 32);
-        let wide = Shape::Box { min: Vec3::splat(-3.0), max: Vec3::splat(3.0) };
+        // The volume spans 9 voxel lengths (centres 7 to 16: the 8 active
+        // voxels widened by one on each side): 36 cells.
+        assert_eq!(light_res(&g, volume(&g)), 36);
+        // 4 voxels: 16, raised to the floor of 32; 30 voxels: 120.
+        let small = Shape::Box { min: Vec3::splat(-0.2), max: Vec3::splat(0.2) };
+        assert_eq!(light_res(&g, small), 32);
+        let wide = Shape::Box { min: Vec3::splat(-1.5), max: Vec3::splat(1.5) };
         assert_eq!(light_res(&g, wide), 120);
         let huge = Shape::Box { min: Vec3::splat(-30.0), max: Vec3::splat(30.0) };
         assert_eq!(light_res(&g, huge), 160);

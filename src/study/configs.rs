@@ -236,7 +236,7 @@ fn marcher_configs(scene: &Scene, quick: bool) -> Vec<Config> {
             // What the auto bake chooses, against the sparse grid with the
             // light baked by hand at the old default of an opened file.
             v.push(Config {
-                label: "auto bake (dense copy, light at 2x the voxels)".into(),
+                label: "auto bake (dense copy, light at 4 cells a voxel)".into(),
                 group: Group::Bake,
                 overrides: strings(&["render.auto_bake=true", "render.bake_light=0", "render.termination=none"]),
             });

@@ -244,6 +244,11 @@ fn build(job: &Job, cache: &mut BakeCache, frames: &frames::FrameFeed) -> Result
         let r = &mut scene.render;
         r.bake_density = if r.bake_density == 0 { 0 } else { r.bake_density.min(PREVIEW_BAKE_DENSITY) };
         r.bake_light = if r.bake_light == 0 { 0 } else { r.bake_light.min(PREVIEW_BAKE_LIGHT) };
+        if scene.auto_bakes() && scene.render.bake_light == 0 {
+            // The auto bake's light depth (4 cells a voxel) is for the image
+            // that converges; a preview bakes at the preview's size.
+            scene.render.bake_light = PREVIEW_BAKE_LIGHT;
+        }
     }
     let start = Instant::now();
     frames.prepare(job, cache)?;
