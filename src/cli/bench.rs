@@ -63,6 +63,11 @@ pub struct BenchArgs {
     /// preset --variant render.sampler=independent`.
     #[arg(long = "variant", value_name = "KEY=VALUE;...", conflicts_with_all = ["goal", "no_general", "bake_accuracy", "volpath", "no_marcher", "volpath_goals", "time_to_error", "vdb"])]
     variants: Vec<String>,
+    /// Measure this scene file, or a grid file (.vdb, .vol) as `volscope view`
+    /// opens it, instead of presets: one row per --variant (default: the scene
+    /// as it is), their frames alternating.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["presets", "goal", "volpath", "bake_accuracy", "vdb"])]
+    scene: Option<PathBuf>,
     /// Skip the general-kernel comparison.
     #[arg(long)]
     no_general: bool,
@@ -234,7 +239,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
         ),
         None => println!("CPU: {} threads, {} timed frames each (median)\n", rayon::current_num_threads(), a.frames),
     }
-    if !a.variants.is_empty() {
+    if !a.variants.is_empty() || a.scene.is_some() {
         return variant_table(&a, &names, &sizes, gpu.as_ref());
     }
     if !a.no_marcher {
@@ -321,23 +326,46 @@ fn variant_table(a: &BenchArgs, names: &[String], sizes: &[ImageSize], gpu: Opti
     println!("Frames of the variants alternate, {} rounds (after a warm-up frame each).{set}\n", a.frames);
     println!("| scene | variant | size | prepare (ms) | min ms/frame | median ms/frame |");
     println!("|---|---|---|---:|---:|---:|");
+    // --scene: that file alone, its variants (none given: the scene as it is).
+    let as_is = vec!["preset".to_string()];
+    let variants = if a.variants.is_empty() { &as_is } else { &a.variants };
+    let file = a.scene.as_ref().map(|p| {
+        let source = match volscope::grid_scene::GridFormat::of(p) {
+            Some(_) => volscope::SceneSource::GridFile(p.clone()),
+            None => volscope::SceneSource::File(p.clone()),
+        };
+        (p.file_name().map_or_else(|| p.display().to_string(), |n| n.to_string_lossy().into_owned()), source)
+    });
+    let names = match &file {
+        Some((label, _)) => std::slice::from_ref(label),
+        None => names,
+    };
     for name in names {
         let mut scenes = Vec::new();
-        for variant in &a.variants {
-            let overrides: Vec<String> = marcher_overrides(name)?
-                .into_iter()
-                .chain(a.overrides.iter().cloned())
-                .chain(variant_overrides(variant))
-                .collect();
+        for variant in variants {
             let start = Instant::now();
-            let built = volscope::load_preset(name, &overrides)
-                .with_context(|| format!("preset {name}, variant {variant:?}"))?;
+            let built = match &file {
+                Some((_, source)) => {
+                    let overrides: Vec<String> =
+                        a.overrides.iter().cloned().chain(variant_overrides(variant)).collect();
+                    source.load(&overrides).with_context(|| format!("{}, variant {variant:?}", source.label()))?
+                }
+                None => {
+                    let overrides: Vec<String> = marcher_overrides(name)?
+                        .into_iter()
+                        .chain(a.overrides.iter().cloned())
+                        .chain(variant_overrides(variant))
+                        .collect();
+                    volscope::load_preset(name, &overrides)
+                        .with_context(|| format!("preset {name}, variant {variant:?}"))?
+                }
+            };
             scenes.push((Arc::new(built), start.elapsed().as_secs_f64() * 1e3));
         }
         for &size in sizes {
             let mut renderers = Vec::new();
             let mut prepare = Vec::new();
-            for ((scene, build_ms), variant) in scenes.iter().zip(&a.variants) {
+            for ((scene, build_ms), variant) in scenes.iter().zip(variants) {
                 let t = Instant::now();
                 renderers.push(
                     backend::open(a.backend, gpu, scene.clone(), size)
@@ -346,7 +374,7 @@ fn variant_table(a: &BenchArgs, names: &[String], sizes: &[ImageSize], gpu: Opti
                 prepare.push(build_ms + t.elapsed().as_secs_f64() * 1e3);
             }
             let times = vb::measure_alternating(&mut renderers, a.frames)?;
-            for ((variant, t), prepare_ms) in a.variants.iter().zip(times).zip(prepare) {
+            for ((variant, t), prepare_ms) in variants.iter().zip(times).zip(prepare) {
                 println!(
                     "| {name} | {variant} | {}x{} | {prepare_ms:.0} | {:.2} | {:.2} |",
                     size.width, size.height, t.min_ms, t.median_ms
