@@ -107,6 +107,24 @@ fn bench_variants_alternate_and_print_one_row_each() {
 }
 
 #[test]
+fn bench_scene_measures_a_grid_file_and_its_variants() {
+    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/blender/fluid_data_0012.vdb");
+    let args = ["bench", "--scene", file, "--width", "8", "--height", "8", "--frames", "1"];
+    // Without --variant: one row, the scene as it is.
+    let text = ok(&args);
+    assert_eq!(text.matches("| fluid_data_0012.vdb |").count(), 1, "{text}");
+    let text = ok(&[&args[..], &["--variant", "preset", "--variant", "render.auto_bake=false"]].concat());
+    for variant in ["preset", "render.auto_bake=false"] {
+        let cells = row(&text, &format!("| fluid_data_0012.vdb | {variant} | 8x8 |"));
+        assert!(number(cells[4]) > 0.0, "{cells:?}");
+    }
+    // A missing file names itself.
+    let out = volscope(&["bench", "--scene", "no_such.vdb", "--frames", "1"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("no_such.vdb") && !err.contains("panicked"), "{err}");
+}
+
+#[test]
 fn bench_refuses_flags_that_leave_nothing_or_mix_the_goals_with_rows() {
     for (args, needle) in [
         (vec!["bench", "--no-marcher"], "nothing to measure"),
