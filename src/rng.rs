@@ -39,6 +39,7 @@
 //! | [`STREAM_CAMERA`] | i: jitter of camera-ray sample i (ray marcher) |
 //! | [`STREAM_ROULETTE`] | i: roulette after camera sample i (ray marcher) |
 //! | [`STREAM_ENV_DIR`] | pair i: the phase-sampled environment direction of camera sample i (ray marcher) |
+//! | [`STREAM_TIME`] | 0: the sample's time in the shutter (only with `render.shutter` > 0, both integrators) |
 //! | [`STREAM_LIGHT_BASE`] + i | j: jitter of light sample j for camera sample i |
 //! | [`STREAM_ENV_LIGHT_BASE`] + i | j: jitter of environment-ray sample j for camera sample i |
 //! | [`path_stream`]`(b, PATH_FLIGHT)` | 2k: the exponential step to tentative collision k of path segment b (b scattering events so far); 2k + 1: the event chosen there |
@@ -114,6 +115,8 @@ pub const STREAM_CAMERA: u32 = 1;
 pub const STREAM_ROULETTE: u32 = 2;
 /// Phase-sampled environment directions of the ray marcher, two per camera step.
 pub const STREAM_ENV_DIR: u32 = 3;
+/// The time in the shutter of a camera sample (motion blur), one number.
+pub const STREAM_TIME: u32 = 4;
 /// First light-march stream.
 pub const STREAM_LIGHT_BASE: u32 = 16;
 /// First environment-march stream of the ray marcher (+ camera step index); far

@@ -14,6 +14,7 @@ mod grid;
 mod grid_avx2;
 mod noise;
 mod sparse;
+pub mod velocity;
 pub mod vol_file;
 
 pub use grid::Grid;
@@ -35,6 +36,15 @@ pub trait DensityField: Sync {
 
     /// Density at `p` (world); finite and >= 0.
     fn density(&self, p: Vec3) -> f32;
+
+    /// The point whose stored values a lookup at `p` reads: `p` itself, or
+    /// under motion blur the point the medium moved from
+    /// ([`crate::medium::motion::Moved`]). Emission lookups go through it so
+    /// that they move with the density.
+    #[inline(always)]
+    fn read_point(&self, p: Vec3) -> Vec3 {
+        p
+    }
 
     /// [`Self::density`] at the first `len` points of a chunk, the same values
     /// (entries from `len` on are left unspecified: a vector path computes

@@ -17,6 +17,7 @@ pub fn wgsl_prelude() -> String {
     use crate::rng::{
         PATH_DIRECTION, PATH_ENV, PATH_FLIGHT, PATH_SHADOW, PATH_STREAMS, STREAM_CAMERA, STREAM_ENV_DIR,
         STREAM_ENV_LIGHT_BASE, STREAM_LIGHT_BASE, STREAM_PATH_BASE, STREAM_PIXEL, STREAM_ROULETTE,
+        STREAM_TIME,
     };
     let blue_noise_log2 = blue_noise::LOG2_SIZE;
     let f = |v: f32| {
@@ -38,6 +39,7 @@ pub fn wgsl_prelude() -> String {
          const STREAM_ROULETTE: u32 = {STREAM_ROULETTE}u;\n\
          const STREAM_LIGHT_BASE: u32 = {STREAM_LIGHT_BASE}u;\n\
          const STREAM_ENV_DIR: u32 = {STREAM_ENV_DIR}u;\n\
+         const STREAM_TIME: u32 = {STREAM_TIME}u;\n\
          const STREAM_ENV_LIGHT_BASE: u32 = {STREAM_ENV_LIGHT_BASE}u;\n\
          const STREAM_PATH_BASE: u32 = {STREAM_PATH_BASE}u;\n\
          const SOBOL_SALT: u32 = {SOBOL_SALT}u;\n\

@@ -100,6 +100,7 @@ use crate::density::{ConstantDensity, Density, DensityField};
 use crate::limits::PATH_ROULETTE_AFTER;
 use crate::medium::majorant::{ConstantMajorant, MajorantSource};
 use crate::medium::sampling::real_collision_probability;
+use crate::medium::motion::Moved;
 use crate::medium::{Majorant, MediumView};
 use crate::render_scene::RenderScene;
 use crate::rng::{Cursor, PATH_DIRECTION, PATH_ENV, PATH_FLIGHT, PATH_SHADOW, PixelSampler, path_stream};
@@ -189,13 +190,11 @@ impl<D: DensityField + ?Sized, M: MajorantSource> Volpath<'_, D, M> {
                                 component(self.free_flight, medium, p, seg, sigma_bar, rng);
                             let observer = &mut Observed { observer, control };
                             if let Some(e) = medium.emission {
-                                radiance += beta * at.sigma_a * e.radiance(p) / sigma_bar;
+                                // Le where the density was read (moved by motion blur, else p).
+                                let le = e.radiance(medium.density.read_point(p));
+                                radiance += beta * at.sigma_a * le / sigma_bar;
                                 if S::ACTIVE {
-                                    sink.add(
-                                        bounce,
-                                        Contribution::Emission,
-                                        beta * at.sigma_t * e.radiance(p) / sigma_bar,
-                                    );
+                                    sink.add(bounce, Contribution::Emission, beta * at.sigma_t * le / sigma_bar);
                                 }
                             }
                             // Real collisions scatter, weighted by the albedo, rather
@@ -314,6 +313,14 @@ pub fn trace<O: TrackObserver, S: OrderSink>(
                 free_flight: features.free_flight,
             }
             .trace(ray, sampler, observer, sink)
+        };
+    }
+    if let (Some(motion), Density::Sparse(g)) = (&m.motion, &m.density) {
+        // Motion blur: the sample's density at its time in the shutter.
+        let moved = Moved { density: g.as_ref(), velocity: &motion.velocity, dt_secs: motion.time(sampler) };
+        return match &m.majorant {
+            Majorant::Grid(mg) => go!(&moved, mg.as_ref()),
+            Majorant::Uniform(c) => go!(&moved, *c),
         };
     }
     match (&m.density, &m.majorant) {

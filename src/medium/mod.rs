@@ -43,6 +43,7 @@
 //! | [`majorant::ConstantMajorant`] (`max`, `min`) | `scene.majorant_max`, `scene.majorant_min` |
 
 pub mod majorant;
+pub mod motion;
 pub mod phase;
 pub mod sampling;
 
@@ -95,6 +96,9 @@ pub struct Medium {
     pub majorant: Majorant,
     /// Factor on every majorant (>= 1, `render.majorant_scale`).
     pub majorant_scale: f32,
+    /// Motion blur (`render.shutter` > 0): the velocity and the shutter; the
+    /// majorant then bounds the moved density ([`motion`]).
+    pub motion: Option<motion::Motion>,
 }
 
 impl Medium {

@@ -41,6 +41,8 @@ struct MajorantKey {
     bake_density: u32,
     shape: Shape,
     res: u32,
+    /// How far motion blur widens each cell (bits of the three f32s).
+    reach: [u32; 3],
 }
 
 /// Grids baked by earlier builds, reused by [`RenderScene::build_cached`].
@@ -52,6 +54,9 @@ pub struct BakeCache {
     /// The vdb density last read, with its description and the asset source
     /// (debug-printed) it was resolved against.
     vdb: Option<((crate::scene::VdbDesc, String), super::vdb::VdbDensity)>,
+    /// The velocity field last read, keyed by its density's description
+    /// and asset source (debug-printed), like `vdb`.
+    velocity: Option<((crate::scene::VdbDesc, String), Arc<crate::density::velocity::VelocityField>)>,
     /// The grid-driven emission last built, with what it depends on.
     emission: Option<(EmissionKey, crate::emission::Emission)>,
     /// The last sequence fit (scale, translate), keyed by the sequence's
@@ -208,6 +213,25 @@ impl BakeCache {
         }
     }
 
+    /// The velocity field of the vdb density `density` (described by
+    /// `desc`), reused when the same was read last.
+    pub(super) fn velocity(
+        &mut self,
+        desc: &crate::scene::VdbDesc,
+        density: &super::vdb::VdbDensity,
+        assets: &crate::assets::AssetSource,
+    ) -> Result<Arc<crate::density::velocity::VelocityField>, crate::error::SceneError> {
+        let key = (desc.clone(), format!("{assets:?}"));
+        match &self.velocity {
+            Some((k, v)) if *k == key => Ok(v.clone()),
+            _ => {
+                let v = Arc::new(super::velocity::load_velocity(density, assets)?);
+                self.velocity = Some((key, v.clone()));
+                Ok(v)
+            }
+        }
+    }
+
     /// The grid-driven emission `desc` (placed like `density`), reused when the
     /// same was built last.
     pub(super) fn emission(
@@ -239,12 +263,14 @@ impl BakeCache {
         density: &Density,
         shape: Shape,
         res: u32,
+        reach: Vec3,
     ) -> Option<Arc<MajorantGrid>> {
-        let key = MajorantKey { density: desc.clone(), frame, bake_density, shape, res };
+        let reach_bits = reach.to_array().map(f32::to_bits);
+        let key = MajorantKey { density: desc.clone(), frame, bake_density, shape, res, reach: reach_bits };
         match &self.majorant {
             Some((k, g)) if *k == key => Some(g.clone()),
             _ => {
-                let g = Arc::new(MajorantGrid::build(density, shape, res)?);
+                let g = Arc::new(MajorantGrid::build_widened(density, shape, res, reach)?);
                 self.majorant = Some((key, g.clone()));
                 Some(g)
             }

@@ -150,6 +150,13 @@ impl RenderScene {
             octaves: Octaves::from_keys(r.octaves, r.octave_a, r.octave_b, r.octave_c, r.integrator)?,
         };
         let majorant_scale = in_range("render.majorant_scale", r.majorant_scale, &limits::MAJORANT_SCALE)?;
+        let shutter = super::velocity::shutter(r.shutter)?;
+        let velocity = match (&density_desc, &vdb) {
+            (crate::scene::DensityDesc::Vdb(desc), Some(v)) if shutter > 0.0 => Some(cache.velocity(desc, v, assets)?),
+            _ => None,
+        };
+        let motion = super::velocity::motion(shutter, scene.animation.fps, velocity)?;
+        let reach = motion.as_ref().map_or(glam::Vec3::ZERO, |m| m.reach());
         in_range("display.exposure", scene.display.exposure, &limits::EXPOSURE_STOPS)?;
         crate::denoise::settings_for(scene)?;
         let bake_density = bake_res("render.bake_density", r.bake_density)?;
@@ -178,7 +185,7 @@ impl RenderScene {
         let majorant = match &density {
             Density::Constant(d) => Majorant::Uniform(ConstantMajorant::homogeneous(*d)),
             heterogeneous => {
-                match cache.majorant(&density_desc, frame, bake_density, heterogeneous, shape, settings.majorant_res) {
+                match cache.majorant(&density_desc, frame, bake_density, heterogeneous, shape, settings.majorant_res, reach) {
                     Some(grid) => Majorant::Grid(grid),
                     None => Majorant::Uniform(ConstantMajorant { max: crate::limits::MAX_DENSITY, min: 0.0 }),
                 }
@@ -198,6 +205,7 @@ impl RenderScene {
                 density,
                 majorant,
                 majorant_scale,
+                motion,
             },
             light: DirectionalLight { dir_to_light, irradiance },
             background,

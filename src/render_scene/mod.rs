@@ -15,6 +15,7 @@ pub mod sequence;
 pub mod smoke;
 mod validate;
 pub mod vdb;
+mod velocity;
 
 pub use bake::{BakeCache, bake_light_depth};
 pub use validate::build_shape;

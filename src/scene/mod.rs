@@ -267,6 +267,12 @@ pub struct RenderSettings {
     /// Multiplies every majorant (>= 1): a looser bound, the same image, more null
     /// collisions. A teaching and testing knob; default 1.
     pub majorant_scale: f64,
+    /// Motion blur: the shutter's length as a fraction of a frame, in [0, 1],
+    /// centred on the frame; each camera sample reads the medium moved back
+    /// along the density file's `velocity` grid to its time. Default 0: none
+    /// (no velocity is read, the image is unchanged).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub shutter: f64,
     /// The old name of `display.exposure`, still read (and moved there when
     /// the scene is loaded, so it is `None` in every loaded scene).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -304,10 +310,16 @@ impl Default for RenderSettings {
             octave_c: crate::integrator::ray_march::octaves::DEFAULT_C,
             majorant_res: 32,
             majorant_scale: 1.0,
+            shutter: 0.0,
             exposure: None,
             tonemap: None,
         }
     }
+}
+
+/// For `skip_serializing_if`: a key at its default 0 is left out of saved scenes.
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 impl Scene {
@@ -328,7 +340,10 @@ impl Scene {
         Bakes {
             density: matches!(m.density, DensityDesc::Noise(_)) && r.bake_density > 0,
             // As f32, the renderer's precision: a sigma_s below f32's range is 0 there.
+            // The bake is of one time: with a shutter the light moves with the
+            // medium, so it is marched instead (correct rather than fast).
             light: r.bake_light > 0
+                && r.shutter == 0.0
                 && !matches!(m.density, DensityDesc::Constant(_))
                 && (m.sigma_s.max_channel() as f32) > 0.0,
         }
@@ -356,6 +371,15 @@ impl Scene {
             out.push(
                 "render.bake_light is not needed for a homogeneous medium (closed-form \
                  transmittance); ignored"
+                    .into(),
+            );
+        }
+        if self.render.shutter > 0.0
+            && self.render.bake_light != 0
+            && !matches!(self.medium.density, DensityDesc::Constant(_))
+        {
+            out.push(
+                "render.bake_light is not used with render.shutter > 0: the bake holds one time, so the light                  is marched at each sample's time"
                     .into(),
             );
         }

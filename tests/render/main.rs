@@ -15,6 +15,7 @@ mod common;
 mod analytic;
 mod decomposition;
 mod extremes;
+mod motion_blur;
 mod numerics;
 mod octaves;
 mod orders;

@@ -268,7 +268,8 @@ impl<D: DensityField + ?Sized, L: LightTransmittance> Marcher<'_, D, L> {
             // The general kernel runs this for a medium that emits nothing: Le
             // is then zero, which adds nothing.
             if let Some(e) = self.medium.emission {
-                src += (f.weight * (self.medium.sigma_a * d)) * e.radiance(p);
+                // Where the density was read (moved by motion blur, else p).
+                src += (f.weight * (self.medium.sigma_a * d)) * e.radiance(self.medium.density.read_point(p));
             }
         }
         Subsegment {

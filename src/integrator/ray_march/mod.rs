@@ -81,6 +81,7 @@ pub mod skip;
 use super::features::{LightKind, RayMarchFeatures, SharedFeatures};
 use crate::camera::Ray;
 use crate::density::{ConstantDensity, Density, DensityField};
+use crate::medium::motion::Moved;
 use crate::render_scene::RenderScene;
 use crate::rng::PixelSampler;
 use glam::Vec3;
@@ -156,6 +157,13 @@ pub fn trace<O: MarchObserver>(
         };
     }
     let baked = scene.light_depth.as_deref().filter(|_| f.light == LightKind::Baked);
+    if let (Some(motion), Density::Sparse(g)) = (&m.motion, &m.density) {
+        // Motion blur: the sample's density at its time in the shutter (never
+        // baked: a bake holds one time, `Scene::bakes`).
+        let moved = Moved { density: g.as_ref(), velocity: &motion.velocity, dt_secs: motion.time(sampler) };
+        let r = if sh.scatter { go!(&moved, marched!(&moved)) } else { go!(&moved, NoLight) };
+        return scene.background * r.transmittance + r.radiance;
+    }
     let r = match (&m.density, sh.scatter) {
         (Density::Constant(d), false) => go!(&ConstantDensity(*d), NoLight),
         (Density::Constant(d), true) => {

@@ -95,6 +95,14 @@ impl MajorantGrid {
     /// Bounds of `density` over `res_longest` cells along the longest axis of
     /// `shape`'s bounds. `None` for a constant density (use [`ConstantMajorant`]).
     pub fn build(density: &Density, shape: Shape, res_longest: u32) -> Option<Self> {
+        Self::build_widened(density, shape, res_longest, Vec3::ZERO)
+    }
+
+    /// [`Self::build`] with each cell's bounds taken over its box widened by
+    /// `reach` on every side (motion blur: a lookup in the cell may read the
+    /// field up to `reach` away, [`super::motion::Motion::reach`]). A zero
+    /// reach is [`Self::build`] to the bit.
+    pub fn build_widened(density: &Density, shape: Shape, res_longest: u32, reach: Vec3) -> Option<Self> {
         let (min, max) = shape.bounds();
         let res = cells_for(min, max, res_longest);
         let f = |cell_min: Vec3, cell_max: Vec3| match density {
@@ -114,7 +122,7 @@ impl MajorantGrid {
                     } else {
                         (min + (UVec3::new(x, y, z) + 1).as_vec3() * cell).min(max)
                     };
-                    let [hi_d, lo_d] = f(lo, hi)?;
+                    let [hi_d, lo_d] = f(lo - reach, hi + reach)?;
                     bounds.push([pad_up(hi_d), pad_down(lo_d)]);
                 }
             }

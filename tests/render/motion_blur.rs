@@ -1,0 +1,245 @@
+//! Motion blur from a velocity grid (`render.shutter`): a blob moving at a
+//! constant velocity renders as its analytic streak, the box-filtered average
+//! of the blob moved across the shutter; shutter 0 is the render without
+//! motion to the bit; a staggered and a cell-centred velocity of the same field
+//! blur alike; the widened majorant bounds the moved density.
+//!
+//! The files are written in the test with volscope's own writer: a 24^3
+//! `density` (a Gaussian blob of radius 0.12 at the centre of [-1, 1]^3, every
+//! voxel active so that the default volume is the whole box) and a `velocity`
+//! over a larger 40^3 index box (8 voxels beyond the density's on every side,
+//! so that the trilinear blend toward the background never reaches the
+//! volume).
+
+use crate::common;
+use glam::{DVec3, IVec3, UVec3, Vec3};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use volscope::RenderScene;
+use volscope::accumulator::Accumulator;
+use volscope::backend::Backend;
+use volscope::density::DensityField;
+use volscope::medium::motion::Moved;
+use volscope::vdb::GridClass;
+use volscope::vdb::write::{
+    DenseVoxels, GridToWrite, WriteOptions, cell_centred_transform, sparse_from_dense, write_vdb,
+};
+
+const RES: u32 = 24;
+/// World units per second along +x: over a 0.5-frame shutter at 24 fps the
+/// blob moves 0.5 units, four times its radius.
+const SPEED: f32 = 24.0;
+const SHUTTER: f32 = 0.5;
+const FPS: f32 = 24.0;
+const SIZE: u32 = 40;
+
+/// The velocity at voxel centre `p` (world) of the field a file holds.
+type VelocityFn = fn(Vec3) -> Vec3;
+
+fn constant(_: Vec3) -> Vec3 {
+    Vec3::new(SPEED, 0.0, 0.0)
+}
+
+/// Linear in x (what a staggered grid must be read right for: a half-voxel
+/// error is a speed error of 4 * h / 2).
+fn linear(p: Vec3) -> Vec3 {
+    Vec3::new(SPEED + 4.0 * SPEED * p.x, -0.5 * SPEED, 0.0)
+}
+
+/// Writes `name` in `dir`: the blob and a velocity grid of `field`, stored
+/// staggered (component c at the voxel's -c face) or cell-centred.
+fn write_file(dir: &Path, name: &str, field: VelocityFn, staggered: bool) -> PathBuf {
+    let xf = cell_centred_transform(DVec3::splat(-1.0), DVec3::splat(1.0), UVec3::splat(RES));
+    let centre = |i: IVec3| (xf.index_to_world(i.as_dvec3())).as_vec3();
+    let n = (RES * RES * RES) as usize;
+    let mut d = Vec::with_capacity(n);
+    for z in 0..RES as i32 {
+        for y in 0..RES as i32 {
+            for x in 0..RES as i32 {
+                let r2 = centre(IVec3::new(x, y, z)).length_squared();
+                d.push((-r2 / (2.0 * 0.12 * 0.12)).exp());
+            }
+        }
+    }
+    let density = DenseVoxels { origin: IVec3::ZERO, dims: UVec3::splat(RES), values: d };
+    let all = vec![true; n];
+    let vres = RES + 16;
+    let mut v = Vec::with_capacity((vres * vres * vres) as usize);
+    let h = xf.scale.as_vec3();
+    for z in -8..(RES as i32 + 8) {
+        for y in -8..(RES as i32 + 8) {
+            for x in -8..(RES as i32 + 8) {
+                let c = centre(IVec3::new(x, y, z));
+                let value = if staggered {
+                    // Component c at the -c face centre.
+                    let at = |axis: Vec3| field(c - 0.5 * h * axis);
+                    [at(Vec3::X).x, at(Vec3::Y).y, at(Vec3::Z).z]
+                } else {
+                    field(c).to_array()
+                };
+                v.push(value);
+            }
+        }
+    }
+    let velocity = DenseVoxels { origin: IVec3::splat(-8), dims: UVec3::splat(vres), values: v };
+    let vmask = vec![true; velocity.values.len()];
+    let vel = GridToWrite::velocity("velocity", xf, sparse_from_dense(&velocity, [0.0; 3], Some(&vmask)).unwrap());
+    let vel = if staggered { GridToWrite { class: GridClass::Staggered, ..vel } } else { vel };
+    let grids = vec![GridToWrite::fog_volume("density", xf, sparse_from_dense(&density, 0.0, Some(&all)).unwrap()), vel];
+    let path = dir.join(name);
+    write_vdb(&path, &grids, WriteOptions { overwrite: true, ..Default::default() }).unwrap();
+    path
+}
+
+/// An absorbing blob in front of a white background, seen by the canonical
+/// camera: each pixel is exp(-tau), deterministic at every time (no jitter
+/// along the ray or in the pixel), so the only randomness is the time.
+fn scene_text(path: &Path, integrator: &str, extra: &str) -> String {
+    format!(
+        "background = [1, 1, 1]\n\
+         [volume]\nshape = \"box\"\nmin = [-1, -1, -1]\nmax = [1, 1, 1]\n\
+         [medium]\nsigma_a = 4.0\nsigma_s = 0.0\n\
+         density = {{ kind = \"vdb\", path = {path:?}{extra} }}\n\
+         [light]\nirradiance = [0, 0, 0]\n\
+         [render]\nintegrator = \"{integrator}\"\nsteps = 96\njitter = false\npixel_jitter = false\n\
+         sampler = \"independent\"\n",
+        path = path.display().to_string()
+    )
+}
+
+fn build(text: &str, overrides: &[&str]) -> RenderScene {
+    common::scene(text, overrides)
+}
+
+fn accumulate(scene: RenderScene, frames: u32) -> Accumulator {
+    common::accumulate(Backend::Cpu, Arc::new(scene), SIZE, SIZE, frames)
+}
+
+#[test]
+fn a_moving_blob_renders_as_its_box_filtered_streak() {
+    let dir = common::temp_dir("motion_blur_streak");
+    let path = write_file(&dir, "blob.vdb", constant, false);
+    let text = scene_text(&path, "ray_march", "");
+    let shutter = format!("render.shutter={SHUTTER}");
+    let blurred = accumulate(build(&text, &[&shutter]), 512);
+    // The reference: the blob moved to K positions evenly across the shutter
+    // (midpoints of K equal parts), rendered without motion, averaged. The
+    // midpoint rule's error is below (dx)^2 / 24 * max|f''| with dx = 0.5 / K:
+    // 1e-4 at K = 48 for this blob's curvature; it is in the threshold.
+    const K: usize = 48;
+    let mut reference = vec![Vec3::ZERO; (SIZE * SIZE) as usize];
+    for k in 0..K {
+        let t_secs = ((k as f32 + 0.5) / K as f32 - 0.5) * SHUTTER / FPS;
+        let dx = SPEED * t_secs;
+        let moved = scene_text(&path, "ray_march", &format!(", transform = {{ translate = [{dx}, 0, 0] }}"));
+        let img = accumulate(build(&moved, &[]), 1).mean();
+        for (r, p) in reference.iter_mut().zip(&img.pixels) {
+            *r += *p / K as f32;
+        }
+    }
+    let mean = blurred.mean();
+    let se = blurred.std_error();
+    let sharp = accumulate(build(&text, &[]), 1).mean();
+    // 5 standard errors per pixel (1600 pixels: a false alarm of about 1e-3 for
+    // normal errors) plus the midpoint rule's 1e-4.
+    let (mut worst, mut streak_pixels) = (0.0f32, 0);
+    for i in 0..mean.pixels.len() {
+        let (m, r, s) = (mean.pixels[i].x, reference[i].x, se.pixels[i].x);
+        let z = (m - r).abs() - 5.0 * s - 1e-4;
+        worst = worst.max(z);
+        assert!(z <= 0.0, "pixel {i}: blurred {m} vs streak {r}, standard error {s}");
+        // Power: where the streak differs from the sharp blob by far more than
+        // the noise, a render without blur would fail the test.
+        if (sharp.pixels[i].x - r).abs() > 10.0 * s + 1e-3 {
+            streak_pixels += 1;
+        }
+    }
+    assert!(streak_pixels > 40, "only {streak_pixels} pixels tell the streak from the sharp blob");
+    eprintln!("streak: worst excess {worst}, {streak_pixels} pixels differ from the sharp blob");
+}
+
+#[test]
+fn shutter_0_is_the_render_without_motion_to_the_bit() {
+    let dir = common::temp_dir("motion_blur_zero");
+    let path = write_file(&dir, "blob.vdb", constant, false);
+    for integrator in ["ray_march", "volpath"] {
+        let text = scene_text(&path, integrator, "");
+        let zero = build(&text, &["render.shutter=0"]);
+        assert!(zero.medium.motion.is_none());
+        let a = accumulate(zero, 4).mean();
+        let b = accumulate(build(&text, &[]), 4).mean();
+        let bits = |img: &volscope::output::RgbImage| {
+            img.pixels.iter().flat_map(|p| p.to_array().map(f32::to_bits)).collect::<Vec<_>>()
+        };
+        assert_eq!(bits(&a), bits(&b), "{integrator}");
+        let blurred = accumulate(build(&text, &["render.shutter=0.5"]), 4).mean();
+        assert_ne!(bits(&a), bits(&blurred), "{integrator}: the shutter must change the image");
+    }
+}
+
+#[test]
+fn staggered_and_cell_centred_velocity_blur_alike() {
+    let dir = common::temp_dir("motion_blur_staggered");
+    let centred = write_file(&dir, "centred.vdb", linear, false);
+    let staggered = write_file(&dir, "staggered.vdb", linear, true);
+    let s = ["render.shutter=0.5"];
+    for integrator in ["ray_march", "volpath"] {
+        let a = build(&scene_text(&centred, integrator, ""), &s);
+        let b = build(&scene_text(&staggered, integrator, ""), &s);
+        // The two fields agree at every point of the volume (trilinear blends
+        // of a linear field are exact) up to f32 rounding.
+        let (va, vb) = (&a.medium.motion.as_ref().unwrap().velocity, &b.medium.motion.as_ref().unwrap().velocity);
+        assert!(vb.staggered() && !va.staggered());
+        for k in 0..200 {
+            let p = Vec3::new(hash(k, 1), hash(k, 2), hash(k, 3)) * 2.0 - 1.0;
+            let (x, y) = (va.at(p), vb.at(p));
+            assert!((x - y).abs().max_element() < 1e-4 * SPEED, "{p}: {x} vs {y}");
+            assert!((x - linear(p)).abs().max_element() < 1e-4 * SPEED, "{p}: {x} vs {}", linear(p));
+        }
+        let (ia, ib) = (accumulate(a, 8).mean(), accumulate(b, 8).mean());
+        // The same seed: the same times; the images differ by the rounding.
+        let d = ia.pixels.iter().zip(&ib.pixels).map(|(x, y)| (*x - *y).abs().max_element()).fold(0.0, f32::max);
+        assert!(d < 1e-4, "{integrator}: staggered and cell-centred differ by {d}");
+    }
+}
+
+/// A hash in [0, 1) of (k, salt).
+fn hash(k: u32, salt: u32) -> f32 {
+    volscope::rng::unit_f32(volscope::rng::pcg_hash(k.wrapping_mul(0x9E37_79B9) ^ volscope::rng::pcg_hash(salt)))
+}
+
+#[test]
+fn the_widened_majorant_bounds_the_moved_density_along_random_rays() {
+    let dir = common::temp_dir("motion_blur_majorant");
+    let path = write_file(&dir, "blob.vdb", constant, false);
+    let text = scene_text(&path, "volpath", "");
+    let scene = build(&text, &["render.shutter=1", "render.majorant_res=48"]);
+    let still = build(&text, &["render.majorant_res=48"]);
+    let motion = scene.medium.motion.as_ref().unwrap();
+    let (volscope::medium::Majorant::Grid(widened), volscope::medium::Majorant::Grid(narrow)) =
+        (&scene.medium.majorant, &still.medium.majorant)
+    else {
+        panic!("a vdb density has a majorant grid");
+    };
+    let volscope::density::Density::Sparse(grid) = &scene.medium.density else { panic!("a vdb density is sparse") };
+    let (mut checked, mut above_narrow) = (0, 0);
+    for k in 0..2000 {
+        // A random ray through the box, a random point on it, a random time.
+        let o = Vec3::new(hash(k, 4), hash(k, 5), hash(k, 6)) * 2.0 - 1.0;
+        let dir = (Vec3::new(hash(k, 7), hash(k, 8), hash(k, 9)) * 2.0 - 1.0).normalize_or(Vec3::X);
+        let dt_secs = (hash(k, 10) - 0.5) * motion.shutter_secs;
+        let moved = Moved { density: grid.as_ref(), velocity: &motion.velocity, dt_secs };
+        for j in 0..64 {
+            let p = o + dir * (j as f32 / 64.0 * 2.0);
+            if p.abs().max_element() > 1.0 {
+                continue;
+            }
+            let d = moved.density(p);
+            checked += 1;
+            assert!(d <= widened.majorant_at(p), "{p} at {dt_secs} s: density {d} above {}", widened.majorant_at(p));
+            above_narrow += (d > narrow.majorant_at(p)) as u32;
+        }
+    }
+    // Power: the unwidened grid is exceeded somewhere, so the widening matters.
+    assert!(checked > 10_000 && above_narrow > 0, "{checked} points, {above_narrow} above the still majorant");
+}
