@@ -8,8 +8,9 @@
 // (4 floats an entry, linear in T, as src/blackbody.rs); a grid-scale emission
 // multiplies the colour by its grid's value.
 
-// Le at world point p.
-fn emission_radiance(p: vec3<f32>) -> vec3<f32> {
+// Le at world point p (read where the density is read: `read_point()`).
+fn emission_radiance(p_frame: vec3<f32>) -> vec3<f32> {
+    let p = read_point(p_frame);
     if EMISSION_KIND == EMISSION_KIND_BLACKBODY {
         let t = (sparse_lookup(scene.emission_grid, p) - scene.temperature_offset) * scene.temperature_scale;
         // As BlackbodyTable::lookup: 0 below MIN_TEMPERATURE_K (and NaN), linear in T.

@@ -78,6 +78,19 @@ struct SparseParams {
     brick_offset: u32,
 }
 
+// Motion blur's velocity and shutter (see gpu_types.rs).
+struct MotionParams {
+    velocity_x: SparseParams,
+    velocity_y: SparseParams,
+    velocity_z: SparseParams,
+    linear_x: vec3<f32>,
+    offset: f32,
+    linear_y: vec3<f32>,
+    shutter_secs: f32,
+    linear_z: vec3<f32>,
+    _pad0: u32,
+}
+
 // What changes every frame (see gpu_types.rs).
 struct FrameParams {
     frame: u32,

@@ -28,6 +28,8 @@
 // volpath's contributions by scattering order, with ORDERS (integrator/orders.wgsl);
 // a placeholder of 4 words without.
 @group(0) @binding(9) var<storage, read_write> order_layers: array<f32>;
+// Motion blur's velocity and shutter, with MOTION (medium/medium.wgsl).
+@group(0) @binding(10) var<uniform> motion: MotionParams;
 
 // density/grid.wgsl's buffers: 0 the density, 1 the baked light depth.
 fn grid_fetch(which: u32, index: u32) -> f32 {
@@ -62,6 +64,9 @@ fn render_frame(@builtin(global_invocation_id) id: vec3<u32>) {
         v = uv.y;
     }
     let ray = camera_ray(f32(id.x) + u, f32(id.y) + v);
+    if MOTION {
+        dt_secs = sample_time(pixel);
+    }
     // integrator::trace: the integrator the features name.
     var radiance: vec3<f32>;
     if VOLPATH {

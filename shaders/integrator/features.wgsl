@@ -45,6 +45,9 @@ override ENV: bool = false;
 // ray_march.octaves: octaves of the multiple-scattering approximation (1:
 // single scattering; at most MAX_OCTAVES).
 override OCTAVES: u32 = 1u;
+// shared.motion: motion blur, each camera sample at its time in the shutter
+// (medium.wgsl `read_point()`).
+override MOTION: bool = false;
 // volpath.estimator: ESTIMATOR_RATIO, ESTIMATOR_DELTA or ESTIMATOR_RESIDUAL_RATIO
 // (the shadow rays' estimator, tracking.wgsl `transmittance()`).
 override ESTIMATOR: u32 = 0u;

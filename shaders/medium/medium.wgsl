@@ -14,7 +14,39 @@
 // `phase_eval()` is the kernel's phase function (`Medium::phase_for(HG)`,
 // medium/phase.wgsl) evaluated.
 
-fn density_at(p: vec3<f32>) -> f32 {
+// Motion blur (src/medium/motion.rs): the sample's time in the shutter,
+// seconds from the frame (`Motion::time`), set by `sample_time()` before the
+// integrator runs; 0 elsewhere (the test kernels).
+var<private> dt_secs: f32 = 0.0;
+
+// `Motion::time`: (xi - 1/2) * shutter_secs with xi number 0 of STREAM_TIME.
+fn sample_time(pixel: u32) -> f32 {
+    return (stream_get(stream_key(pixel, STREAM_TIME), 0u) - 0.5) * motion.shutter_secs;
+}
+
+// `VelocityField::at`: the three component grids less their offset, through
+// the grid-to-world matrix.
+fn velocity_at(p: vec3<f32>) -> vec3<f32> {
+    let o = motion.offset;
+    let raw = vec3<f32>(
+        sparse_lookup(motion.velocity_x, p) - o,
+        sparse_lookup(motion.velocity_y, p) - o,
+        sparse_lookup(motion.velocity_z, p) - o,
+    );
+    return motion.linear_x * raw.x + motion.linear_y * raw.y + motion.linear_z * raw.z;
+}
+
+// `DensityField::read_point` (`Moved`): where a lookup at p reads the medium,
+// moved back along the velocity to the sample's time; p without MOTION.
+fn read_point(p: vec3<f32>) -> vec3<f32> {
+    if MOTION {
+        return p - velocity_at(p) * dt_secs;
+    }
+    return p;
+}
+
+fn density_at(p_frame: vec3<f32>) -> f32 {
+    let p = read_point(p_frame);
     if DENSITY_KIND == DENSITY_KIND_SPARSE {
         return min(sparse_lookup(scene.sparse, p), MAX_DENSITY);
     } else if DENSITY_KIND == DENSITY_KIND_NOISE {

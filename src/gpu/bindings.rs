@@ -8,10 +8,11 @@
 //! density 3, light depth 4, noise permutation 5, majorant cells 6, blue-noise
 //! ranks 7, at 8 the density buffer again (its second view in the shader,
 //! `density_words`), and at 9 the order layers (read-write; a placeholder
-//! without them: `orders.rs`). [`bind_group`] binds the buffers in that order; a renderer
+//! without them: `orders.rs`), and at 10 motion blur's uniform (`motion.rs`).
+//! [`bind_group`] binds the buffers in that order; a renderer
 //! calls it again whenever it replaces one of them.
 
-use super::gpu_types::{FrameParams, SceneParams};
+use super::gpu_types::{FrameParams, MotionParams, SceneParams};
 use super::resources::{check_size, storage_entry, uniform_entry};
 use super::{GpuContext, GpuError};
 use crate::medium::Majorant;
@@ -36,17 +37,18 @@ pub(super) fn bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout 
             storage_entry(7, true),
             storage_entry(8, true),
             storage_entry(9, false),
+            uniform_entry(10, false, size_of::<MotionParams>() as u64),
         ],
     })
 }
 
 /// The bind group over `b`: scene, frame, accumulation, density, light depth,
-/// permutation, majorant, blue-noise and order-layer buffers, in binding order
-/// (the density buffer again at 8).
+/// permutation, majorant, blue-noise, order-layer and motion buffers, in binding
+/// order (the density buffer again at 8).
 pub(super) fn bind_group(
     device: &wgpu::Device,
     layout: &wgpu::BindGroupLayout,
-    b: [&wgpu::Buffer; 9],
+    b: [&wgpu::Buffer; 10],
 ) -> wgpu::BindGroup {
     let frame = wgpu::BufferBinding { buffer: b[1], offset: 0, size: NonZeroU64::new(size_of::<FrameParams>() as u64) };
     device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -64,6 +66,7 @@ pub(super) fn bind_group(
             // The density buffer's second view (`density_words`).
             wgpu::BindGroupEntry { binding: 8, resource: b[3].as_entire_binding() },
             wgpu::BindGroupEntry { binding: 9, resource: b[8].as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 10, resource: b[9].as_entire_binding() },
         ],
     })
 }

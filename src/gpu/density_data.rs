@@ -6,12 +6,15 @@
 //! sparse density, an emission grid, a blackbody table); [`layout`] decides
 //! where each goes, in this order: the dense grid at offset 0 (x fastest, as
 //! `density/grid.wgsl` reads it), then each sparse grid's top table, chunk table and
-//! bricks (`density/sparse.wgsl`), then the table's `[r, g, b, 0]` entries. The scene
+//! bricks (`density/sparse.wgsl`), then the table's `[r, g, b, 0]` entries, then
+//! motion blur's three velocity component grids (last, so that a scene without
+//! motion has the layout it always had). The scene
 //! uniform ([`super::scene_params`]) takes its offsets from the same layout,
 //! so the two cannot disagree.
 
 use super::gpu_types::SparseParams;
 use crate::blackbody::BlackbodyTable;
+use crate::density::velocity::VelocityField;
 use crate::density::{Density, Grid, SparseGrid};
 use crate::emission::Emission;
 use crate::render_scene::RenderScene;
@@ -24,6 +27,8 @@ pub(crate) struct DensitySources {
     sparse: Option<Arc<SparseGrid>>,
     emission: Option<Arc<SparseGrid>>,
     table: Option<Arc<BlackbodyTable>>,
+    /// Motion blur's velocity: its three component grids, after the table.
+    velocity: Option<Arc<VelocityField>>,
 }
 
 fn same<T>(a: &Option<Arc<T>>, b: &Option<Arc<T>>) -> bool {
@@ -54,6 +59,7 @@ impl DensitySources {
             },
             emission,
             table,
+            velocity: m.motion.as_ref().map(|mo| mo.velocity.clone()),
         }
     }
 
@@ -63,6 +69,7 @@ impl DensitySources {
             && same(&self.sparse, &other.sparse)
             && same(&self.emission, &other.emission)
             && same(&self.table, &other.table)
+            && same(&self.velocity, &other.velocity)
     }
 
     /// A short description for size errors.
@@ -90,6 +97,8 @@ pub(crate) struct Layout {
     pub emission: SparseParams,
     /// The blackbody table.
     pub table_offset: u32,
+    /// The velocity's component grids (motion blur).
+    pub velocity: [SparseParams; 3],
     /// Words in all.
     pub words: u64,
 }
@@ -126,8 +135,14 @@ pub(crate) fn layout(sources: &DensitySources) -> Layout {
     if let Some(t) = &sources.table {
         at += 4 * t.entries().len() as u64;
     }
+    let mut velocity = [SparseParams::default(); 3];
+    if let Some(v) = &sources.velocity {
+        for (p, g) in velocity.iter_mut().zip(v.parts().0) {
+            *p = sparse_params(g, &mut at);
+        }
+    }
     // A buffer is never empty (wgpu refuses zero-sized bindings).
-    Layout { sparse, emission, table_offset, words: at.max(4) }
+    Layout { sparse, emission, table_offset, velocity, words: at.max(4) }
 }
 
 /// The buffer's contents, laid out as [`layout`] says.
@@ -147,6 +162,11 @@ pub(crate) fn pack(sources: &DensitySources) -> Vec<f32> {
     }
     if let Some(t) = &sources.table {
         out.extend(t.entries().iter().flatten());
+    }
+    for g in sources.velocity.iter().flat_map(|v| v.parts().0) {
+        let (top, chunks, bricks) = g.arrays();
+        out.extend(top.iter().chain(chunks).map(|&w| f32::from_bits(w)));
+        out.extend_from_slice(bricks);
     }
     out.resize(l.words as usize, 0.0);
     out

@@ -170,6 +170,34 @@ pub struct SparseParams {
     pub brick_offset: u32,
 }
 
+/// Motion blur (`render.shutter` > 0, the `MOTION` constant): the velocity's
+/// three component grids in the density buffer (each stored plus `offset`),
+/// the grid-to-world matrix's columns, and the shutter in seconds
+/// (src/medium/motion.rs, src/density/velocity.rs). Zeroed without motion.
+/// Keep in sync with `MotionParams` in shaders/gpu_types.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct MotionParams {
+    /// Component x of the velocity.
+    pub velocity_x: SparseParams,
+    /// Component y.
+    pub velocity_y: SparseParams,
+    /// Component z.
+    pub velocity_z: SparseParams,
+    /// First column of the grid-to-world matrix of the vectors.
+    pub linear_x: [f32; 3],
+    /// Added to every stored component (`VelocityField` stores v + offset >= 0).
+    pub offset: f32,
+    /// Second column.
+    pub linear_y: [f32; 3],
+    /// The shutter's length in seconds (`Motion::shutter_secs`).
+    pub shutter_secs: f32,
+    /// Third column.
+    pub linear_z: [f32; 3],
+    /// Padding to 16 bytes.
+    pub _pad0: u32,
+}
+
 /// What changes every frame.
 /// Keep in sync with `FrameParams` in shaders/gpu_types.wgsl.
 #[repr(C)]
@@ -297,6 +325,9 @@ const _: () = {
     assert!(offset_of!(SceneParams, octave_c) == 552);
     assert!(size_of::<SceneParams>() == 560);
     assert!(size_of::<SparseParams>() == 64);
+    assert!(size_of::<MotionParams>() == 240);
+    assert!(offset_of!(MotionParams, linear_x) == 192);
+    assert!(offset_of!(MotionParams, shutter_secs) == 220);
 
     assert!(size_of::<FrameParams>() == 16);
     assert!(size_of::<DisplayParams>() == 32);
@@ -311,10 +342,11 @@ const _: () = {
 };
 
 /// Sizes of the shared structs, which the naga test compares with the WGSL side.
-pub const SHARED_STRUCT_SIZES: [(&str, usize); 7] = [
+pub const SHARED_STRUCT_SIZES: [(&str, usize); 8] = [
     ("GridParams", size_of::<GridParams>()),
     ("SparseParams", size_of::<SparseParams>()),
     ("SceneParams", size_of::<SceneParams>()),
+    ("MotionParams", size_of::<MotionParams>()),
     ("FrameParams", size_of::<FrameParams>()),
     ("DisplayParams", size_of::<DisplayParams>()),
     ("DenoiseParams", size_of::<DenoiseParams>()),
@@ -346,6 +378,7 @@ field_offsets! {
     SparseParams {
         index_scale, background, index_offset, top_offset, chunk_origin, chunk_offset, chunk_dims, brick_offset
     }
+    MotionParams { velocity_x, velocity_y, velocity_z, linear_x, offset, linear_y, shutter_secs, linear_z, _pad0 }
     FrameParams { frame, _pad0, _pad1, _pad2 }
     DisplayParams { exposure_scale, tonemap, compare, difference_gain, width, height, frames, has_reference }
     DenoiseParams { width, height, frames, step_px, inv_strength_sq, _pad0, _pad1, _pad2 }

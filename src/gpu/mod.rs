@@ -30,6 +30,7 @@ mod display;
 pub mod gpu_types;
 #[cfg(any(test, feature = "test-support"))]
 pub mod kernels;
+mod motion;
 mod orders;
 mod pipeline;
 mod prelude;

@@ -38,6 +38,7 @@ pub fn pipeline_constants(f: &KernelFeatures) -> Vec<(&'static str, f64)> {
         ("VOLPATH", b(f.integrator_kind() == IntegratorKind::Volpath)),
         ("ENV", b(sh.env)),
         ("OCTAVES", f64::from(r.octaves)),
+        ("MOTION", b(sh.motion)),
         constant(v.estimator),
         constant(v.free_flight),
         constant(sh.sampler),
@@ -67,6 +68,7 @@ pub fn covering_set() -> Vec<KernelFeatures> {
             pixel_jitter: bit(7),
             env: bit(1),
             sampler: SamplerKind::ALL[n % 3],
+            motion: bit(6),
         }
     };
     for density in [DensityKind::Constant, DensityKind::Noise, DensityKind::Grid, DensityKind::Sparse] {

@@ -58,6 +58,8 @@ pub struct GpuRenderer {
     pub(super) height: u32,
     pub(super) frames: u32,
     scene_buf: wgpu::Buffer,
+    /// Motion blur's uniform (`motion.rs`).
+    motion_buf: wgpu::Buffer,
     frame_buf: wgpu::Buffer,
     accum_buf: wgpu::Buffer,
     /// The density buffer (`density_data`), with what it holds.
@@ -127,6 +129,7 @@ impl GpuRenderer {
             contents: bytemuck::bytes_of(&params),
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
         });
+        let motion_buf = super::motion::motion_buffer(device, &scene);
         let frame_buf = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("frame params"),
             size: FRAME_SLOTS as u64 * FRAME_SLOT_STRIDE,
@@ -176,6 +179,7 @@ impl GpuRenderer {
                 &majorant_buf.1,
                 &blue_noise_buf,
                 &order_placeholder,
+                &motion_buf,
             ],
         );
         let features = KernelFeatures::for_scene(&scene, KernelPath::Specialized);
@@ -188,6 +192,7 @@ impl GpuRenderer {
             height,
             frames: 0,
             scene_buf,
+            motion_buf,
             frame_buf,
             accum_buf,
             density_buf,
@@ -223,6 +228,7 @@ impl GpuRenderer {
                 &self.majorant_buf.1,
                 &self.blue_noise_buf,
                 self.orders.as_ref().map_or(&self.order_placeholder, |o| &o.buffer),
+                &self.motion_buf,
             ],
         );
     }
@@ -339,6 +345,8 @@ impl GpuRenderer {
         }
         let params = scene_params(&scene, self.width, self.height);
         self.ctx.queue.write_buffer(&self.scene_buf, 0, bytemuck::bytes_of(&params));
+        let motion = super::motion::motion_params(&scene);
+        self.ctx.queue.write_buffer(&self.motion_buf, 0, bytemuck::bytes_of(&motion));
         self.scene = scene;
         self.set_path(self.path)
     }

@@ -133,12 +133,13 @@ mod tests {
     }
 
     /// The Rust modules whose `//!` docs carry a Rust <-> WGSL name table.
-    const NAME_TABLES: [(&str, &str); 5] = [
+    const NAME_TABLES: [(&str, &str); 6] = [
         ("src/integrator/ray_march/mod.rs", include_str!("../integrator/ray_march/mod.rs")),
         ("src/integrator/volpath.rs", include_str!("../integrator/volpath.rs")),
         ("src/integrator/tracking.rs", include_str!("../integrator/tracking.rs")),
         ("src/integrator/decomposition.rs", include_str!("../integrator/decomposition.rs")),
         ("src/medium/mod.rs", include_str!("../medium/mod.rs")),
+        ("src/medium/motion.rs", include_str!("../medium/motion.rs")),
     ];
 
     /// The WGSL cells of the `| Rust | WGSL |` table in the `//!` doc of `source`

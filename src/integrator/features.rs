@@ -86,6 +86,9 @@ pub struct SharedFeatures {
     pub env: bool,
     /// How the random numbers relate across frames and pixels.
     pub sampler: crate::rng::SamplerKind,
+    /// Motion blur (`render.shutter` > 0): each camera sample draws a time
+    /// and reads the medium moved to it (`medium::motion`).
+    pub motion: bool,
 }
 
 /// The integrator, with the features only it reads.
@@ -180,6 +183,7 @@ impl KernelFeatures {
             // Nothing to light, or nothing lit: the environment costs nothing.
             env: scene.background_lights && (!specialized || (m.scatters() && scene.background.max_element() > 0.0)),
             sampler: s.sampler,
+            motion: m.motion.is_some(),
         };
         let integrator = match s.integrator {
             IntegratorKind::RayMarch => IntegratorFeatures::RayMarch(RayMarchFeatures {
@@ -251,6 +255,9 @@ impl std::fmt::Display for KernelFeatures {
             if s.hg { ", HG" } else { ", isotropic" },
             if s.env { ", environment" } else { "" },
         )?;
+        if s.motion {
+            write!(f, ", motion blur")?;
+        }
         match self.integrator {
             IntegratorFeatures::RayMarch(r) => write!(
                 f,

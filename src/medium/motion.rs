@@ -18,12 +18,17 @@
 //! their box widened by that reach (a conservative bound: it is the box every
 //! moved lookup from the cell lands in, whatever the velocity does inside it).
 //!
+//! On the GPU (`shaders/medium/medium.wgsl`) the same: the `motion` uniform
+//! (`gpu::gpu_types::MotionParams`) behind the pipeline constant `MOTION`
+//! (`SharedFeatures::motion`), the time drawn once per camera sample in
+//! `render_frame()`:
+//!
 //! | Rust | WGSL |
 //! |---|---|
-//! | [`Motion`] (`shutter_secs`) | `scene.shutter_secs` behind the constant `MOTION` |
-//! | [`Motion::time`] (`dt_secs`) | `sample_time()` into the private `dt_secs` |
-//! | [`Moved`], [`crate::density::DensityField::read_point`] | `read_point()`, called by `density_at()` and the emission lookups |
-//! | [`VelocityField::at`] | `velocity_at()` over `velocity_lookup()` |
+//! | [`Motion`] (`shutter_secs`), with `SharedFeatures::motion` | `MotionParams` (`MotionParams.shutter_secs`), with `MOTION` |
+//! | [`Motion::time`] (the `dt_secs` of [`Moved`]) | `sample_time()` into the private `dt_secs` |
+//! | [`Moved`], [`crate::density::DensityField::read_point`] | `read_point()`, called by `density_at()` and `emission_radiance()` |
+//! | [`VelocityField::at`] (`VelocityField::parts`: grids, offset, matrix) | `velocity_at()` over `sparse_lookup()` (`MotionParams.velocity_x`, `MotionParams.offset`, `MotionParams.linear_x`) |
 
 use crate::density::DensityField;
 use crate::density::velocity::VelocityField;

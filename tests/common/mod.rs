@@ -12,6 +12,7 @@
 //! missing adapter fails them ([`gpu`] panics).
 #![allow(dead_code)]
 
+pub mod motion_blur;
 pub mod orders;
 
 use std::path::PathBuf;

@@ -15,6 +15,7 @@ mod common;
 mod gpu_denoise;
 mod gpu_denoise_split;
 mod gpu_kernels;
+mod gpu_motion_blur;
 mod gpu_orders;
 mod gpu_render;
 mod gpu_sequence;
