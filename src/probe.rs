@@ -15,7 +15,9 @@
 //! the first [`VOLPATH_PROBE_FRAMES`] frames instead (`probe/volpath.rs`) and
 //! records the camera ray's tentative collisions and majorant segments
 //! ([`VolpathProbe`]). The fine density and transmittance
-//! curves are the same for both integrators.
+//! curves are the same for both integrators; with motion blur the curve also
+//! carries the velocity along the ray (the density is shown at the frame's
+//! time, the centre of the shutter).
 
 mod volpath;
 
@@ -72,6 +74,10 @@ pub struct CurvePoint {
     /// Transmittance from t0 to t, by a midpoint sum of one subsegment per
     /// 1/256 of the chord.
     pub transmittance: Vec3,
+    /// With motion blur (`render.shutter` > 0): the velocity's component along
+    /// the ray, v(x) . dir, world units per second (positive: moving away from
+    /// the eye).
+    pub speed_along_ray: Option<f32>,
 }
 
 /// A probed camera ray.
@@ -169,6 +175,7 @@ fn fine_curve(scene: &RenderScene, ray: &Ray, t0: f32, t1: f32) -> Vec<CurvePoin
                 t,
                 density: density.density(ray.at(t)),
                 transmittance: (-(scene.medium.sigma_t * depth)).exp(),
+                speed_along_ray: scene.medium.motion.as_ref().map(|m| m.velocity.at(ray.at(t)).dot(ray.dir)),
             };
             // Accumulate the next interval's optical depth (its midpoint): one
             // lookup per point, not a fresh integral from t0 each time.
@@ -220,6 +227,7 @@ mod tests {
         assert_eq!(mid.curve[0].transmittance, Vec3::ONE);
         assert!(mid.curve.last().unwrap().transmittance.x < 0.5);
         assert!(mid.volpath.is_none(), "the ray marcher has no volpath collisions");
+        assert!(mid.curve.iter().all(|c| c.speed_along_ray.is_none()), "no motion, no speed");
     }
 
     #[test]

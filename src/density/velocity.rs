@@ -175,7 +175,11 @@ mod tests {
             class: GridClass::from_name(Some(if staggered { "staggered" } else { "unknown" })),
             vector_type: VectorType::from_name(None),
             staggered,
-            tree: Tree { background: [0.0; 3], leaves: vec![Leaf { origin: glam::IVec3::ZERO, values, active: 512, mask: vec![u64::MAX; 8] }], tiles: vec![] },
+            tree: Tree {
+                background: [0.0; 3],
+                leaves: vec![Leaf { origin: glam::IVec3::ZERO, values, active: 512, mask: vec![u64::MAX; 8] }],
+                tiles: vec![],
+            },
         }
     }
 

@@ -185,7 +185,15 @@ impl RenderScene {
         let majorant = match &density {
             Density::Constant(d) => Majorant::Uniform(ConstantMajorant::homogeneous(*d)),
             heterogeneous => {
-                match cache.majorant(&density_desc, frame, bake_density, heterogeneous, shape, settings.majorant_res, reach) {
+                match cache.majorant(
+                    &density_desc,
+                    frame,
+                    bake_density,
+                    heterogeneous,
+                    shape,
+                    settings.majorant_res,
+                    reach,
+                ) {
                     Some(grid) => Majorant::Grid(grid),
                     None => Majorant::Uniform(ConstantMajorant { max: crate::limits::MAX_DENSITY, min: 0.0 }),
                 }

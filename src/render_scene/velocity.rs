@@ -44,9 +44,11 @@ pub(super) fn load_velocity(density: &VdbDensity, assets: &AssetSource) -> Resul
             ),
         ));
     };
-    let grid = file
-        .read_vec3_grid(name)
-        .map_err(|source| SceneError::Vdb { key: "render.shutter", path: path.clone(), source })?;
+    let grid = file.read_vec3_grid(name).map_err(|source| SceneError::Vdb {
+        key: "render.shutter",
+        path: path.clone(),
+        source,
+    })?;
     let field =
         VelocityField::from_vdb(&grid, density.placement).map_err(|source| SceneError::Sparse { path, source })?;
     if !field.max_speed().is_finite() {

@@ -1,6 +1,7 @@
 //! The ray probe panel: its heading and unpin button, and plots of the pinned
-//! ray along t from t0 to t1: density, transmittance T(t), light transmittance
-//! at each sample, and each sample's contribution with the running sum. The
+//! ray along t from t0 to t1: density, transmittance T(t), with motion blur the
+//! speed along the ray, light transmittance at each sample, and each sample's
+//! contribution with the running sum. The
 //! fine curves show what the samples estimate; the markers show where the
 //! current settings put the samples. The render worker computes the probe; while
 //! the one on hand belongs to the scene loaded before, the panel greys it and
@@ -65,6 +66,13 @@ fn probe_plots_ui(ui: &mut Ui, p: &Probe) {
             pu.points(Points::new("T before sample", PlotPoints::from(samp_t)).radius(3.0));
         }
     });
+    let speed: Vec<[f64; 2]> =
+        p.curve.iter().filter_map(|c| c.speed_along_ray.map(|v| [c.t as f64, v as f64])).collect();
+    if !speed.is_empty() {
+        plot(ui, "probe_speed", "speed along the ray v . dir (units/s; motion blur)", move |pu| {
+            pu.line(Line::new("v . dir", PlotPoints::from(speed)));
+        });
+    }
     if let Some(v) = &p.volpath {
         volpath_probe_ui(ui, p, v);
         return;

@@ -18,8 +18,8 @@ pub const RES: u32 = 24;
 /// World units per second along +x: over a 0.5-frame shutter at 24 fps the
 /// blob moves 0.5 units, four times its radius.
 pub const SPEED: f32 = 24.0;
-pub /// The shutter the tests blur with, frames.
-const SHUTTER: f32 = 0.5;
+/// The shutter the tests blur with, frames.
+pub const SHUTTER: f32 = 0.5;
 /// `animation.fps`'s default.
 pub const FPS: f32 = 24.0;
 /// The image's width and height, pixels.
@@ -78,7 +78,8 @@ pub fn write_file(dir: &Path, name: &str, field: VelocityFn, staggered: bool) ->
     let vmask = vec![true; velocity.values.len()];
     let vel = GridToWrite::velocity("velocity", xf, sparse_from_dense(&velocity, [0.0; 3], Some(&vmask)).unwrap());
     let vel = if staggered { GridToWrite { class: GridClass::Staggered, ..vel } } else { vel };
-    let grids = vec![GridToWrite::fog_volume("density", xf, sparse_from_dense(&density, 0.0, Some(&all)).unwrap()), vel];
+    let grids =
+        vec![GridToWrite::fog_volume("density", xf, sparse_from_dense(&density, 0.0, Some(&all)).unwrap()), vel];
     let path = dir.join(name);
     write_vdb(&path, &grids, WriteOptions { overwrite: true, ..Default::default() }).unwrap();
     path
@@ -99,4 +100,3 @@ pub fn scene_text(path: &Path, integrator: &str, extra: &str) -> String {
         path = path.display().to_string()
     )
 }
-

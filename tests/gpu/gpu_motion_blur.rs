@@ -21,7 +21,13 @@ fn gpu_motion_blur_agrees_with_the_cpu() {
     let path = write_file(&dir, "blob.vdb", constant, false);
     for integrator in ["ray_march", "volpath"] {
         let text = scene_text(&path, integrator, "");
-        let cpu = accumulate(Backend::Cpu, Arc::new(common::scene(&text, &["render.shutter=0.5", "render.seed=7"])), SIZE, SIZE, 256);
+        let cpu = accumulate(
+            Backend::Cpu,
+            Arc::new(common::scene(&text, &["render.shutter=0.5", "render.seed=7"])),
+            SIZE,
+            SIZE,
+            256,
+        );
         let gpu = accumulate(Backend::Gpu, Arc::new(common::scene(&text, &["render.shutter=0.5"])), SIZE, SIZE, 256);
         let d = compare_noisy(&gpu, &cpu);
         if d.z.abs() >= 4.0 || d.rmse_ratio() >= 1.5 {
