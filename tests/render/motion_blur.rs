@@ -153,3 +153,32 @@ fn the_widened_majorant_bounds_the_moved_density_along_random_rays() {
     // Power: the unwidened grid is exceeded somewhere, so the widening matters.
     assert!(checked > 10_000 && above_narrow > 0, "{checked} points, {above_narrow} above the still majorant");
 }
+
+#[test]
+fn bad_shutters_and_files_without_velocity_are_refused_naming_the_key() {
+    use volscope::scene::load::parse_scene_with_overrides;
+    let dir = common::temp_dir("motion_blur_refusals");
+    let path = write_file(&dir, "blob.vdb", constant, false);
+    let build_err = |text: &str, o: &str| {
+        let s = parse_scene_with_overrides(text, "test", &[o.to_string()]).unwrap();
+        RenderScene::build(&s, &volscope::AssetSource::Dir(dir.clone())).err().map(|e| e.to_string())
+    };
+    let text = scene_text(&path, "ray_march", "");
+    for bad in ["nan", "-0.1", "1.5", "inf"] {
+        let e = build_err(&text, &format!("render.shutter={bad}")).unwrap_or_else(|| panic!("{bad} accepted"));
+        assert!(e.contains("render.shutter"), "{bad}: {e}");
+    }
+    // A file with no vector grid: refused, naming the key and the grids it has.
+    let no_velocity = dir.join("density_only.vdb");
+    let f = volscope::vdb::VdbFile::open(&path).unwrap();
+    let g = f.read_grid("density").unwrap();
+    let grid = volscope::vdb::write::GridToWrite::fog_volume("density", g.transform, g.tree);
+    volscope::vdb::write::write_vdb(&no_velocity, &[grid], Default::default()).unwrap();
+    let e = build_err(&scene_text(&no_velocity, "volpath", ""), "render.shutter=0.5").unwrap();
+    assert!(e.contains("render.shutter") && e.contains("\"density\""), "{e}");
+    // A density that is not a vdb has no velocity to read.
+    let e = build_err("[render]\nshutter = 0.5\n", "render.seed=1").unwrap();
+    assert!(e.contains("render.shutter"), "{e}");
+    // The same file at shutter 0 builds, reading no velocity.
+    assert!(build_err(&scene_text(&no_velocity, "volpath", ""), "render.shutter=0").is_none());
+}
