@@ -5,9 +5,9 @@
 //! How it works: the three components are kept as three [`SparseGrid`]s with
 //! the density's brick layout, so that the CPU and the GPU read them with the
 //! density's own sparse lookup. A sparse grid stores values >= 0 (it is a
-//! density store), so each component is stored shifted by [`VelocityField::
-//! offset`] (the largest |component| of the grid: every stored value is then
-//! >= 0) and the lookup subtracts it again; trilinear blending is linear, so
+//! density store), so each component is stored shifted by an offset, the
+//! largest |component| of the grid (every stored value is then at least 0),
+//! and the lookup subtracts it again; trilinear blending is linear, so
 //! `lookup(v + o) - o` is the blend of `v` up to the f32 rounding of `o`
 //! (relative 6e-8 of the grid's largest speed). The background (0 velocity)
 //! is stored as `o`, so empty space reads 0.

@@ -253,8 +253,10 @@ impl BakeCache {
     }
 
     /// The majorant grid of `density` (built from the scene's `desc` and
-    /// `bake_density`) with `res` cells along the longest axis, reused when the
-    /// same grid was built last; `None` for a constant density.
+    /// `bake_density`) with `cells.0` cells along the longest axis, each
+    /// widened by the motion-blur reach `cells.1`
+    /// ([`MajorantGrid::build_widened`]), reused when the same grid was built
+    /// last; `None` for a constant density.
     pub(super) fn majorant(
         &mut self,
         desc: &DensityDesc,
@@ -262,8 +264,7 @@ impl BakeCache {
         bake_density: u32,
         density: &Density,
         shape: Shape,
-        res: u32,
-        reach: Vec3,
+        (res, reach): (u32, Vec3),
     ) -> Option<Arc<MajorantGrid>> {
         let reach_bits = reach.to_array().map(f32::to_bits);
         let key = MajorantKey { density: desc.clone(), frame, bake_density, shape, res, reach: reach_bits };

@@ -191,8 +191,7 @@ impl RenderScene {
                     bake_density,
                     heterogeneous,
                     shape,
-                    settings.majorant_res,
-                    reach,
+                    (settings.majorant_res, reach),
                 ) {
                     Some(grid) => Majorant::Grid(grid),
                     None => Majorant::Uniform(ConstantMajorant { max: crate::limits::MAX_DENSITY, min: 0.0 }),

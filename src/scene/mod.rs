@@ -379,7 +379,8 @@ impl Scene {
             && !matches!(self.medium.density, DensityDesc::Constant(_))
         {
             out.push(
-                "render.bake_light is not used with render.shutter > 0: the bake holds one time, so the light                  is marched at each sample's time"
+                "render.bake_light is not used with render.shutter > 0: the bake holds one time, so the light \
+                 is marched at each sample's time"
                     .into(),
             );
         }

@@ -53,8 +53,8 @@ fn a_moving_blob_renders_as_its_box_filtered_streak() {
     // 5 standard errors per pixel (1600 pixels: a false alarm of about 1e-3 for
     // normal errors) plus the midpoint rule's 1e-4.
     let (mut worst, mut streak_pixels) = (0.0f32, 0);
-    for i in 0..mean.pixels.len() {
-        let (m, r, s) = (mean.pixels[i].x, reference[i].x, se.pixels[i].x);
+    for (i, reference) in reference.iter().enumerate() {
+        let (m, r, s) = (mean.pixels[i].x, reference.x, se.pixels[i].x);
         let z = (m - r).abs() - 5.0 * s - 1e-4;
         worst = worst.max(z);
         assert!(z <= 0.0, "pixel {i}: blurred {m} vs streak {r}, standard error {s}");
