@@ -16,6 +16,7 @@ mod analytic;
 mod blender;
 mod decomposition;
 mod extremes;
+mod motion_blur;
 mod numerics;
 mod octaves;
 mod orders;
