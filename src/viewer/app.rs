@@ -217,7 +217,7 @@ impl ViewerApp {
         if shows(Section::Integrator) {
             egui::CollapsingHeader::new("Integrator")
                 .default_open(true)
-                .show(ui, |ui| integrator_ui(ui, &mut e.scene, &e.initial_scene));
+                .show(ui, |ui| integrator_ui(ui, &mut e.scene, &e.initial_scene, &e.vdb_grids));
         }
         if shows(Section::Integrator) && denoise_shown_for(&e.scene) {
             let split = &mut self.denoise_split;

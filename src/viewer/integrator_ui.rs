@@ -1,6 +1,7 @@
 //! The Integrator panel: which integrator renders (the ray marcher or volpath),
 //! then the controls of that one only, then what both share (the sampler, pixel
-//! jitter, the seed, the density bake).
+//! jitter, the seed, the density bake, and the shutter of a file with a
+//! velocity grid).
 //!
 //! How it works: the integrator combo edits `render.integrator`; the panel then
 //! draws [`ray_march_ui`] or [`volpath_ui`], so a control that the chosen
@@ -16,11 +17,13 @@ use super::sampler_ui::sampler_ui;
 use super::volpath_ui::volpath_ui;
 use super::widgets::{bake_ui, choice_ui};
 use crate::scene::{DensityDesc, IntegratorKind, Scene};
+use crate::vdb::GridInfo;
 use egui::{DragValue, Ui};
 
 /// Integrator settings; `loaded` is the scene as loaded (around whose values
-/// the logarithmic rails that depend on the scene are fitted).
-pub fn integrator_ui(ui: &mut Ui, scene: &mut Scene, loaded: &Scene) {
+/// the logarithmic rails that depend on the scene are fitted), `vdb_grids` the
+/// grids of a vdb density's file (a velocity grid there brings the shutter).
+pub fn integrator_ui(ui: &mut Ui, scene: &mut Scene, loaded: &Scene, vdb_grids: &[GridInfo]) {
     let heterogeneous = !matches!(scene.medium.density, DensityDesc::Constant(_));
     let integrator = choice_ui(
         ui,
@@ -65,6 +68,13 @@ pub fn integrator_ui(ui: &mut Ui, scene: &mut Scene, loaded: &Scene) {
         let l = ui.label("seed");
         ui.add(DragValue::new(&mut r.seed)).labelled_by(l.id).on_hover_text("Seed of all random numbers");
     });
+    if matches!(scene.medium.density, DensityDesc::Vdb(_)) && has_velocity(vdb_grids) {
+        let shutter = ui.add(egui::Slider::new(&mut r.shutter, 0.0..=1.0).text("shutter")).on_hover_text(
+            "Motion blur from the file's velocity grid: each sample's time spreads over this fraction of a \
+             frame, centred on it, and the density moves back along the velocity (0: none)",
+        );
+        mark(ui, "render.shutter", shutter);
+    }
     if matches!(scene.medium.density, DensityDesc::Noise(_)) {
         let bake = bake_ui(
             ui,
@@ -74,4 +84,10 @@ pub fn integrator_ui(ui: &mut Ui, scene: &mut Scene, loaded: &Scene) {
         );
         mark(ui, "render.bake_density", bake);
     }
+}
+
+/// Whether the file has the vector grid motion blur reads (`velocity`, `vel`).
+fn has_velocity(grids: &[GridInfo]) -> bool {
+    use crate::density::velocity::VELOCITY_GRID_NAMES;
+    grids.iter().any(|g| g.vec3_kind().is_some() && VELOCITY_GRID_NAMES.contains(&g.name.as_str()))
 }
