@@ -68,14 +68,18 @@ struct SceneParams {
 
 // A sparse brick grid in the density buffer (see gpu_types.rs).
 struct SparseParams {
-    index_scale: vec3<f32>,
+    index_row_x: vec3<f32>,
     background: f32,
-    index_offset: vec3<f32>,
+    index_row_y: vec3<f32>,
     top_offset: u32,
-    chunk_origin: vec3<i32>,
+    index_row_z: vec3<f32>,
     chunk_offset: u32,
-    chunk_dims: vec3<u32>,
+    index_offset: vec3<f32>,
     brick_offset: u32,
+    chunk_origin: vec3<i32>,
+    _pad0: u32,
+    chunk_dims: vec3<u32>,
+    _pad1: u32,
 }
 
 // What changes every frame (see gpu_types.rs).

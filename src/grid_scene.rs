@@ -65,7 +65,8 @@ pub fn grid_file_scene(path: &Path, format: GridFormat) -> Result<Scene, crate::
         GridFormat::Vdb => {
             // Read once, as the build reads it: the grid named now (the chooser
             // shows it: "density", else the first float grid) and its world box.
-            let desc = VdbDesc { path: file, grid: None, scale: 1.0, transform: None, fit: false };
+            let desc =
+                VdbDesc { path: file, grid: None, scale: 1.0, up: Default::default(), transform: None, fit: false };
             let dir = AssetSource::Dir(path.parent().map(Path::to_path_buf).unwrap_or_default());
             let vdb = crate::render_scene::vdb::load(&desc, &dir)?;
             let grid = Some(vdb.name.clone());

@@ -1,5 +1,6 @@
-// Sparse brick grid lookup, as src/density/sparse.rs (read its `//!` doc): index
-// coordinates g = p * index_scale + index_offset with a voxel's value at its
+// Sparse brick grid lookup, as src/density/sparse/mod.rs (read its `//!` doc):
+// index coordinates g = M * p + index_offset (M's rows index_row_x, _y, _z: the
+// world-to-index matrix, any turn of the grid) with a voxel's value at its
 // integer coordinate; a top table of chunk numbers (128^3 voxels each), chunks
 // of 4096 brick numbers (x fastest), bricks of 512 values (x fastest); chunk 0 and
 // brick 0 are the background. SparseParams: see gpu_types.rs.
@@ -9,7 +10,7 @@
 // views of the density buffer.
 
 // Continuous index coordinates beyond this are outside any top table (as
-// INDEX_LIMIT in sparse.rs): the background, and no i32 overflow in floor + 1.
+// INDEX_LIMIT in sparse/mod.rs): the background, and no i32 overflow in floor + 1.
 const SPARSE_INDEX_LIMIT: f32 = 1073741824.0;
 
 fn sparse_brick(sp: SparseParams, ijk: vec3<i32>) -> u32 {
@@ -36,7 +37,7 @@ fn sparse_lerp(a: f32, b: f32, t: f32) -> f32 {
 }
 
 fn sparse_lookup(sp: SparseParams, p: vec3<f32>) -> f32 {
-    let g = p * sp.index_scale + sp.index_offset;
+    let g = vec3<f32>(dot(sp.index_row_x, p), dot(sp.index_row_y, p), dot(sp.index_row_z, p)) + sp.index_offset;
     // Every axis compared, so that a NaN on any of them fails the test too.
     if !all(abs(g) < vec3<f32>(SPARSE_INDEX_LIMIT)) {
         return sp.background;

@@ -182,6 +182,7 @@ fn write_scene(scene: &volscope::scene::Scene, out: &Outputs, frames: u32, force
         grid: Some("density".into()),
         scale: 1.0,
         transform: None,
+        up: Default::default(),
         fit: false,
     });
     s.volume.shape = Some(ShapeKind::Box);

@@ -18,7 +18,7 @@ pub mod vol_file;
 
 pub use grid::Grid;
 pub use noise::{NoiseDensity, smoothstep};
-pub use sparse::{SparseError, SparseGrid, SparseStats};
+pub use sparse::{Placement, SparseError, SparseGrid, SparseStats, rotation_xyz_deg};
 
 use crate::camera::Ray;
 use crate::limits::MAX_DENSITY;

@@ -98,7 +98,7 @@ pub(crate) struct Layout {
 fn sparse_params(g: &SparseGrid, at: &mut u64) -> SparseParams {
     let (top, chunks, bricks) = g.arrays();
     let (origin, dims) = g.table_box();
-    let (scale, offset) = g.index_from_world();
+    let (m, offset) = g.index_from_world();
     let top_offset = *at;
     let chunk_offset = top_offset + top.len() as u64;
     let brick_offset = chunk_offset + chunks.len() as u64;
@@ -106,14 +106,17 @@ fn sparse_params(g: &SparseGrid, at: &mut u64) -> SparseParams {
     // Offsets beyond u32 are refused by the size check before any upload (the
     // buffer limit is far below 16 GiB), so the truncation never shows.
     SparseParams {
-        index_scale: scale.to_array(),
+        index_row_x: m.row(0).to_array(),
         background: g.background(),
-        index_offset: offset.to_array(),
+        index_row_y: m.row(1).to_array(),
         top_offset: top_offset as u32,
-        chunk_origin: origin.to_array(),
+        index_row_z: m.row(2).to_array(),
         chunk_offset: chunk_offset as u32,
-        chunk_dims: dims.to_array(),
+        index_offset: offset.to_array(),
         brick_offset: brick_offset as u32,
+        chunk_origin: origin.to_array(),
+        chunk_dims: dims.to_array(),
+        ..SparseParams::default()
     }
 }
 

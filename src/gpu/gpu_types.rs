@@ -144,30 +144,42 @@ pub struct SceneParams {
     pub _pad_octaves: u32,
 }
 
-/// A sparse brick grid in the density buffer (src/density/sparse.rs): index
-/// coordinates `p * index_scale + index_offset`, a top table of chunk numbers,
-/// chunks of 4096 brick numbers, bricks of 512 values, each at its offset (in
-/// 4-byte words) in the buffer.
+/// A sparse brick grid in the density buffer (src/density/sparse/mod.rs):
+/// index coordinates `(dot(index_row_x, p), dot(index_row_y, p),
+/// dot(index_row_z, p)) + index_offset` (the rows of the world-to-index
+/// matrix: any turn of the grid), a top table of chunk numbers, chunks of 4096
+/// brick numbers, bricks of 512 values, each at its offset (in 4-byte words) in
+/// the buffer.
 /// Keep in sync with `SparseParams` in shaders/gpu_types.wgsl.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct SparseParams {
-    /// 1 / voxel size per axis.
-    pub index_scale: [f32; 3],
+    /// Row x of the world-to-index matrix (1 / voxel size on the diagonal of
+    /// an unturned grid).
+    pub index_row_x: [f32; 3],
     /// The value outside the bricks.
     pub background: f32,
-    /// -translation / voxel size.
-    pub index_offset: [f32; 3],
+    /// Row y of the world-to-index matrix.
+    pub index_row_y: [f32; 3],
     /// Offset of the top table.
     pub top_offset: u32,
-    /// Chunk coordinates of the top table's first entry.
-    pub chunk_origin: [i32; 3],
+    /// Row z of the world-to-index matrix.
+    pub index_row_z: [f32; 3],
     /// Offset of the chunk table.
     pub chunk_offset: u32,
-    /// Top-table size in chunks.
-    pub chunk_dims: [u32; 3],
+    /// Index coordinates of the world origin (-translation / voxel size
+    /// unturned).
+    pub index_offset: [f32; 3],
     /// Offset of the bricks.
     pub brick_offset: u32,
+    /// Chunk coordinates of the top table's first entry.
+    pub chunk_origin: [i32; 3],
+    /// Padding to 16 bytes.
+    pub _pad0: u32,
+    /// Top-table size in chunks.
+    pub chunk_dims: [u32; 3],
+    /// Padding to 16 bytes.
+    pub _pad1: u32,
 }
 
 /// What changes every frame.
@@ -290,13 +302,16 @@ const _: () = {
     assert!(offset_of!(SceneParams, max_bounces) == 384);
     assert!(offset_of!(SceneParams, majorant_min) == 396);
     assert!(offset_of!(SceneParams, sparse) == 400);
-    assert!(offset_of!(SceneParams, emission_grid) == 464);
-    assert!(offset_of!(SceneParams, blackbody_offset) == 528);
-    assert!(offset_of!(SceneParams, temperature_offset) == 540);
-    assert!(offset_of!(SceneParams, octave_a) == 544);
-    assert!(offset_of!(SceneParams, octave_c) == 552);
-    assert!(size_of::<SceneParams>() == 560);
-    assert!(size_of::<SparseParams>() == 64);
+    assert!(offset_of!(SceneParams, emission_grid) == 496);
+    assert!(offset_of!(SceneParams, blackbody_offset) == 592);
+    assert!(offset_of!(SceneParams, temperature_offset) == 604);
+    assert!(offset_of!(SceneParams, octave_a) == 608);
+    assert!(offset_of!(SceneParams, octave_c) == 616);
+    assert!(size_of::<SceneParams>() == 624);
+    assert!(size_of::<SparseParams>() == 96);
+    assert!(offset_of!(SparseParams, index_offset) == 48);
+    assert!(offset_of!(SparseParams, chunk_origin) == 64);
+    assert!(offset_of!(SparseParams, chunk_dims) == 80);
 
     assert!(size_of::<FrameParams>() == 16);
     assert!(size_of::<DisplayParams>() == 32);
@@ -344,7 +359,8 @@ field_offsets! {
         octave_c, _pad_octaves,
     }
     SparseParams {
-        index_scale, background, index_offset, top_offset, chunk_origin, chunk_offset, chunk_dims, brick_offset
+        index_row_x, background, index_row_y, top_offset, index_row_z, chunk_offset, index_offset, brick_offset,
+        chunk_origin, _pad0, chunk_dims, _pad1
     }
     FrameParams { frame, _pad0, _pad1, _pad2 }
     DisplayParams { exposure_scale, tonemap, compare, difference_gain, width, height, frames, has_reference }

@@ -55,8 +55,12 @@ pub fn frame_desc(
             }
         };
         desc.fit = false;
-        desc.transform =
-            Some(TransformDesc { scale: crate::scene::Rgb(scale.to_array()), translate: translate.to_array() });
+        // The turn (`up`, `rotate`) stays; the fit folds into scale and translate.
+        desc.transform = Some(TransformDesc {
+            scale: crate::scene::Rgb(scale.to_array()),
+            translate: translate.to_array(),
+            ..v.transform.clone().unwrap_or_default()
+        });
     }
     Ok(Some(ShownFrame { frame, timeline, desc }))
 }
@@ -68,18 +72,17 @@ pub fn fit_of_frames(v: &VdbDesc, timeline: &Timeline, assets: &AssetSource) -> 
         Some(t) => (DVec3::from_array(t.scale.0), DVec3::from_array(t.translate)),
         None => (DVec3::ONE, DVec3::ZERO),
     };
+    let placement = super::vdb::placement(v)?;
     let mut union: Option<(DVec3, DVec3)> = None;
     for frame in timeline.on_disk.iter().copied().filter(|f| (timeline.first..=timeline.last).contains(f)) {
         let path = timeline.frame_path(frame)?;
         let (resolved, file) = crate::assets::load_vdb(assets, &path, "medium.density.path")?;
         let (g, _) = super::vdb::read_grid(&file, &resolved, v.grid.as_deref(), "medium.density.grid")?;
         let Some((lo, hi)) = g.tree.active_index_bounds() else { continue };
-        let transform = g.transform.then(scale0, translate0);
         // The same box a sparse grid reports: the active voxels widened by the
-        // trilinear blend's one-voxel reach.
-        let a = transform.index_to_world(lo.as_dvec3() - 1.0);
-        let b = transform.index_to_world(hi.as_dvec3() + 1.0);
-        let (lo, hi) = (a.min(b), a.max(b));
+        // trilinear blend's one-voxel reach, turned and placed by its corners.
+        let transform = crate::density::Placement::from(g.transform).then(&placement);
+        let (lo, hi) = transform.box_of(lo.as_dvec3() - 1.0, hi.as_dvec3() + 1.0);
         union = Some(match union {
             Some((ulo, uhi)) => (ulo.min(lo), uhi.max(hi)),
             None => (lo, hi),

@@ -3,20 +3,24 @@
 //! of anything else does not read the file again.
 //!
 //! How it works: the grid is placed by the file's own index-to-world map, then
-//! by the scene's `transform` (`world' = world * scale + translate`), then, with
-//! `fit = true`, scaled uniformly and centred so that the active voxels' box (as
-//! [`SparseGrid::world_bounds`] gives it) fills [-1, 1]^3 along its longest axis.
-//! `scale` multiplies the values last.
+//! by the scene's [`placement`]: `up` (a Z-up file turned by -90 degrees about
+//! x), then `transform` (`world' = translate + scale * (R_rotate * world)`,
+//! `R_rotate = Rz * Ry * Rx`, Blender's "XYZ Euler"), then, with `fit = true`,
+//! scaled uniformly and centred so that the active voxels' box (as
+//! [`SparseGrid::world_bounds`] gives it, the box around the turned box) fills
+//! [-1, 1]^3 along its longest axis. `scale` multiplies the values last. The
+//! steps compose as affine maps ([`Placement`]); without a turn they are the
+//! per-axis products and sums they always were, bit for bit.
 
 use crate::assets::AssetSource;
 use crate::blackbody::BlackbodyTable;
-use crate::density::SparseGrid;
+use crate::density::{Placement, SparseGrid, rotation_xyz_deg};
 use crate::emission::Emission;
 use crate::error::SceneError;
 use crate::limits::MAX_VALUE;
-use crate::scene::{EmissionDesc, VdbDesc};
+use crate::scene::{EmissionDesc, UpAxis, VdbDesc};
 use crate::vdb::{GridChoice, VdbFile};
-use glam::DVec3;
+use glam::{DMat3, DVec3};
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -33,10 +37,40 @@ pub struct VdbDensity {
     pub name: String,
     /// One line: which grid was chosen and why, and what it holds.
     pub report: String,
-    /// What the scene's `transform` and `fit` do after the file's map
-    /// (`world' = world * scale + translate`): applied to the emission's grid
-    /// too, so that it stays where the density is.
-    pub placement: (DVec3, DVec3),
+    /// What the scene's `up`, `transform` and `fit` do after the file's map:
+    /// applied to the emission's grid too, so that it stays where the density
+    /// is (and, by [`Placement::vector`], to a velocity's vectors).
+    pub placement: Placement,
+}
+
+/// What a vdb density's `up` and `transform` do after the file's map, before
+/// `fit`: `world' = translate + scale * (R_rotate * (R_up * world))`. Refuses
+/// rotations that are not finite, and scales that are zero or not finite,
+/// naming the key and the value.
+pub fn placement(desc: &VdbDesc) -> Result<Placement, SceneError> {
+    let up = match desc.up {
+        UpAxis::Y => DMat3::IDENTITY,
+        UpAxis::Z => rotation_xyz_deg([-90.0, 0.0, 0.0]),
+    };
+    let Some(t) = &desc.transform else { return Ok(Placement::rotation(up)) };
+    if !t.rotate.iter().all(|d| d.is_finite()) {
+        return Err(SceneError::invalid(
+            "medium.density.transform.rotate",
+            t.rotate,
+            "must be finite degrees about x, y and z",
+        ));
+    }
+    let scale = DVec3::from_array(t.scale.0);
+    let translate = DVec3::from_array(t.translate);
+    if !scale.is_finite() || !translate.is_finite() || scale.cmpeq(DVec3::ZERO).any() {
+        return Err(SceneError::invalid(
+            "medium.density.transform",
+            (t.scale.0, t.translate),
+            "scale must be finite and non-zero, translate finite",
+        ));
+    }
+    let turn = Placement::rotation(rotation_xyz_deg(t.rotate) * up);
+    Ok(turn.then(&Placement::scale_translate(scale, translate)))
 }
 
 /// Reads the grid a vdb density names (`key` is the scene key of the grid
@@ -58,21 +92,8 @@ pub(crate) fn read_grid(
 pub fn load(desc: &VdbDesc, assets: &AssetSource) -> Result<VdbDensity, SceneError> {
     let (path, file) = crate::assets::load_vdb(assets, &desc.path, "medium.density.path")?;
     let (g, choice) = read_grid(&file, &path, desc.grid.as_deref(), "medium.density.grid")?;
-    let mut transform = g.transform;
-    let mut placement = (DVec3::ONE, DVec3::ZERO);
-    if let Some(t) = &desc.transform {
-        let scale = DVec3::from_array(t.scale.0);
-        let translate = DVec3::from_array(t.translate);
-        if !scale.is_finite() || !translate.is_finite() || scale.cmpeq(DVec3::ZERO).any() {
-            return Err(SceneError::invalid(
-                "medium.density.transform",
-                (t.scale.0, t.translate),
-                "scale must be finite and non-zero, translate finite",
-            ));
-        }
-        transform = transform.then(scale, translate);
-        placement = (scale, translate);
-    }
+    let mut placement = placement(desc)?;
+    let transform = Placement::from(g.transform).then(&placement);
     let sparse = SparseGrid::from_tree(&g.tree, transform)
         .map_err(|source| SceneError::Sparse { path: path.clone(), source })?;
     let sparse = if desc.fit {
@@ -86,9 +107,11 @@ pub fn load(desc: &VdbDesc, assets: &AssetSource) -> Result<VdbDensity, SceneErr
         let (lo, hi) = (lo.as_dvec3(), hi.as_dvec3());
         let s = 2.0 / (hi - lo).max_element();
         let t = -(lo + hi) * 0.5 * s;
-        let fitted = transform.then(DVec3::splat(s), t);
-        placement = (placement.0 * s, placement.1 * s + t);
-        sparse.with_transform(fitted).map_err(|source| SceneError::Sparse { path: path.clone(), source })?
+        let fit = Placement::scale_translate(DVec3::splat(s), t);
+        placement = placement.then(&fit);
+        sparse
+            .with_placement(transform.then(&fit))
+            .map_err(|source| SceneError::Sparse { path: path.clone(), source })?
     } else {
         sparse
     };
@@ -150,8 +173,8 @@ pub fn load_emission(
         }
     };
     let (g, _) = read_grid(&file, &file_path, Some(grid), "medium.emission.grid")?;
-    let (s, t) = density.map_or((DVec3::ONE, DVec3::ZERO), |d| d.placement);
-    let sparse = SparseGrid::from_tree(&g.tree, g.transform.then(s, t))
+    let placement = density.map_or(Placement::IDENTITY, |d| d.placement);
+    let sparse = SparseGrid::from_tree(&g.tree, Placement::from(g.transform).then(&placement))
         .map_err(|source| SceneError::Sparse { path: file_path.clone(), source })?;
     if !sparse.max_value().is_finite() {
         return Err(SceneError::invalid("medium.emission.grid", grid, "holds infinite values"));

@@ -96,7 +96,9 @@ fn one() -> f64 {
 }
 
 /// A float grid of an OpenVDB file, placed in the world by the file's own
-/// transform (then by `transform`, or fitted into the canonical volume).
+/// transform, then turned by `up`, then by `transform` (rotate, scale,
+/// translate), then fitted into the canonical volume with `fit`:
+/// `world' = translate + scale * (R_rotate * (R_up * world_file))`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct VdbDesc {
@@ -108,7 +110,11 @@ pub struct VdbDesc {
     /// Multiplies every voxel value.
     #[serde(default = "one")]
     pub scale: f64,
-    /// Moves the grid further: `world' = world * scale + translate`.
+    /// Which axis of the file points up: `z` turns a Z-up file (Blender) so
+    /// that its +z is the world's +y; applied first, before `transform`.
+    #[serde(default, skip_serializing_if = "UpAxis::is_y")]
+    pub up: UpAxis,
+    /// Moves the grid further: `world' = translate + scale * (R_rotate * world)`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub transform: Option<TransformDesc>,
     /// Scales and centres the active voxels' box into [-1, 1]^3 (the canonical
@@ -117,10 +123,35 @@ pub struct VdbDesc {
     pub fit: bool,
 }
 
-/// `transform = { scale = ..., translate = ... }` of a vdb density.
+/// The up axis of a vdb file (`medium.density.up`). The world is Y-up (the
+/// scene conventions); Blender writes Z-up, Houdini and EmberGen Y-up.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum UpAxis {
+    /// The file's +y is up: no turn.
+    #[default]
+    Y,
+    /// The file's +z is up: turned by -90 degrees about x, `(x, y, z) -> (x, z, -y)`.
+    Z,
+}
+
+impl UpAxis {
+    /// Whether this is the default (Y up), for serialization.
+    pub fn is_y(&self) -> bool {
+        *self == Self::Y
+    }
+}
+
+/// `transform = { rotate = ..., scale = ..., translate = ... }` of a vdb
+/// density: `world' = translate + scale * (R_rotate * world)`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TransformDesc {
+    /// Degrees about x, y and z, applied in that order (Blender's "XYZ Euler":
+    /// the matrix `Rz * Ry * Rx`) about the world origin, before the scale;
+    /// default [0, 0, 0].
+    #[serde(default, skip_serializing_if = "is_zero3")]
+    pub rotate: [f64; 3],
     /// A number or [x, y, z]; default 1.
     #[serde(default = "unit_scale")]
     pub scale: super::Rgb,
@@ -129,8 +160,19 @@ pub struct TransformDesc {
     pub translate: [f64; 3],
 }
 
+impl Default for TransformDesc {
+    /// No turn, scale 1, no offset.
+    fn default() -> Self {
+        Self { rotate: [0.0; 3], scale: unit_scale(), translate: [0.0; 3] }
+    }
+}
+
 fn unit_scale() -> super::Rgb {
     super::Rgb::grey(1.0)
+}
+
+fn is_zero3(v: &[f64; 3]) -> bool {
+    *v == [0.0; 3]
 }
 
 #[derive(Serialize, Deserialize)]
@@ -221,6 +263,9 @@ mod tests {
         assert!(e.to_string().contains("fluid"), "{e}");
         let e = toml::from_str::<W>("density = { kind = \"grid\" }").err().unwrap();
         assert!(e.to_string().contains("path"), "{e}");
+        // An unknown up axis, named with the key's line and the choices.
+        let e = toml::from_str::<W>("density = { kind = \"vdb\", path = \"a.vdb\", up = \"x\" }").err().unwrap();
+        assert!(e.to_string().contains("up = \"x\"") && e.to_string().contains("`y` or `z`"), "{e}");
     }
 
     #[test]
@@ -233,11 +278,21 @@ mod tests {
                 path: "x.vdb".into(),
                 grid: Some("smoke".into()),
                 scale: 0.5,
+                up: UpAxis::Z,
                 transform: Some(TransformDesc {
+                    rotate: [10.0, -20.0, 30.0],
                     scale: crate::scene::Rgb([1.0, 2.0, 3.0]),
                     translate: [0.0, 1.0, 0.0],
                 }),
                 fit: true,
+            }),
+            DensityDesc::Vdb(VdbDesc {
+                path: "y.vdb".into(),
+                grid: None,
+                scale: 1.0,
+                up: UpAxis::Y,
+                transform: Some(TransformDesc::default()),
+                fit: false,
             }),
             DensityDesc::Smoke(SmokeDesc::default()),
         ] {

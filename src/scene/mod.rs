@@ -16,7 +16,7 @@ mod rgb;
 mod smoke_desc;
 
 pub use animation_desc::AnimationDesc;
-pub use density_desc::{DensityDesc, GridDesc, NoiseDesc, TransformDesc, VdbDesc};
+pub use density_desc::{DensityDesc, GridDesc, NoiseDesc, TransformDesc, UpAxis, VdbDesc};
 pub use emission_desc::{BlackbodyDesc, EmissionDesc, GridScaleDesc};
 pub use extinction::{extinction_of, split_extinction};
 pub use render_kinds::{FreeFlight, IntegratorKind, March, Quadrature, Termination, Tonemap, TransmittanceEstimator};

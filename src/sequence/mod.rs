@@ -247,6 +247,7 @@ mod tests {
             grid: None,
             scale: 1.0,
             transform: None,
+            up: Default::default(),
             fit: false,
         });
         s.animation = animation;

@@ -184,6 +184,7 @@ fn rest_ui(
             ui.label(format!("OpenVDB density: {} [{grid}]", v.path))
                 .on_hover_text("A float grid of an OpenVDB file, placed by the file's own transform");
             vdb_grid_ui(ui, v, vdb_grids);
+            super::up_axis_ui::up_axis_ui(ui, v);
             let tip = "Multiplies every voxel value";
             let scale = log_slider_ui(ui, &mut v.scale, "density scale", &panel::VALUE, loaded_scale, tip);
             mark(ui, "medium.density.scale", scale);

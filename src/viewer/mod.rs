@@ -37,6 +37,7 @@ mod split_overlay_ui;
 pub mod state;
 mod status_ui;
 pub mod timeline_ui;
+mod up_axis_ui;
 mod volpath_ui;
 mod welcome_ui;
 mod widgets;

@@ -18,5 +18,6 @@ mod gpu_kernels;
 mod gpu_orders;
 mod gpu_render;
 mod gpu_sequence;
+mod gpu_vdb_rotate;
 mod gpu_volpath;
 mod shaders;

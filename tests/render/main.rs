@@ -23,6 +23,7 @@ mod scenes;
 mod sequence;
 mod vdb;
 mod vdb_render;
+mod vdb_rotate;
 mod vdb_vec3;
 mod vdb_write;
 mod volpath;

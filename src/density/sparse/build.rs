@@ -14,9 +14,9 @@
 
 use super::{
     BRICK_LOG2, BRICK_VALUES, CHUNK_BRICKS, CHUNK_LOG2, CHUNK_VOXELS_LOG2, INDEX_LIMIT, MAX_CONSTANT_VALUES,
-    MAX_TOP_ENTRIES, SparseError, SparseGrid, SparseStats, check_transform, local,
+    MAX_TOP_ENTRIES, Placement, SparseError, SparseGrid, SparseStats, local, world_to_index,
 };
-use crate::vdb::{IndexToWorld, Tree};
+use crate::vdb::Tree;
 use glam::{IVec3, UVec3};
 use std::collections::HashMap;
 
@@ -105,9 +105,11 @@ impl Builder {
 }
 
 impl SparseGrid {
-    /// The grid of `tree` placed by `transform`.
-    pub fn from_tree(tree: &Tree, transform: IndexToWorld) -> Result<Self, SparseError> {
-        check_transform(&transform)?;
+    /// The grid of `tree` placed by `placement` (index to world: a file's
+    /// [`crate::vdb::IndexToWorld`], or that followed by a scene's placement).
+    pub fn from_tree(tree: &Tree, placement: impl Into<Placement>) -> Result<Self, SparseError> {
+        let placement = placement.into();
+        let (index_from_world, index_offset) = world_to_index(&placement)?;
         let mut clamped = 0u64;
         let background = clean(tree.background, &mut clamped);
         // The index box the leaves and tiles reach.
@@ -213,7 +215,6 @@ impl SparseGrid {
             bytes: (b.top.len() * 4 + b.chunks.len() * 4 + b.bricks.len() * 4) as u64,
             clamped_values: b.clamped,
         };
-        let scale = transform.scale.as_vec3();
         Ok(Self {
             chunk_origin,
             chunk_dims,
@@ -223,9 +224,9 @@ impl SparseGrid {
             brick_range,
             chunk_range,
             background,
-            inv_scale: 1.0 / scale,
-            index_offset: (-transform.translation / transform.scale).as_vec3(),
-            transform,
+            index_from_world,
+            index_offset,
+            placement,
             active_bounds: tree.active_index_bounds(),
             stats,
         })

@@ -12,8 +12,10 @@
 //! too. A tile of the lower internal node (8^3) is one shared constant brick; a
 //! tile of the upper internal node (128^3) or of the root (4096^3) is a shared
 //! constant chunk (one per value), so tiles cost no memory per voxel. A lookup
-//! maps the world point to continuous index coordinates (the inverse of
-//! `world = index * scale + translation`), takes the eight voxels around it
+//! maps the world point to continuous index coordinates by the inverse of the
+//! grid's [`Placement`] (any affine map: a turned grid renders exactly, with no
+//! resampling; a scale-translate map inverts per axis, `1 / scale`, as it always
+//! did, so its lookups keep their bits), takes the eight voxels around it
 //! (`floor`, `floor + 1`) through the two tables and blends them trilinearly;
 //! when all eight lie in one brick (7 lookups in 8 per axis) the brick is found
 //! once. The GPU backend uploads the same three arrays.
@@ -21,14 +23,20 @@
 //! Densities are >= 0 by the conventions: negative and NaN values (a level set's
 //! inside, a broken file) are stored as 0, and counted in [`SparseStats`].
 //!
+//! Boxes cross between world and index space by their eight corners
+//! ([`Placement::box_of`]), so [`SparseGrid::world_bounds`] and
+//! [`SparseGrid::bounds_in`] stay conservative under any turn.
+//!
 //! Where the pieces are: this file holds the storage, the lookups and the
 //! bounds the majorant grid reads; `build` makes the tables from an OpenVDB
-//! tree ([`SparseGrid::from_tree`]).
+//! tree ([`SparseGrid::from_tree`]); `placement` the affine map.
 
 mod build;
+mod placement;
 
-use crate::vdb::IndexToWorld;
-use glam::{IVec3, UVec3, Vec3};
+pub use placement::{Placement, rotation_xyz_deg};
+
+use glam::{DMat3, DVec3, IVec3, Mat3, UVec3, Vec3};
 
 /// log2 of a brick's edge in voxels (OpenVDB's leaf).
 pub const BRICK_LOG2: u32 = 3;
@@ -95,13 +103,13 @@ pub enum SparseError {
     /// More distinct tile values than constant bricks are kept for.
     #[error("more than {MAX_CONSTANT_VALUES} distinct tile values (a constant brick and chunk each)")]
     TooManyTileValues,
-    /// An index-to-world map that f32 cannot hold.
-    #[error("the transform (scale {scale}, translation {translation}) is not representable in 32-bit floats")]
+    /// An index-to-world map that f32 cannot hold, or that cannot be inverted.
+    #[error("the transform (matrix {linear}, offset {offset}) is singular or not representable in 32-bit floats")]
     BadTransform {
-        /// Voxel size.
-        scale: glam::DVec3,
-        /// Translation.
-        translation: glam::DVec3,
+        /// The 3x3 part of the index-to-world map (voxel size and turn).
+        linear: DMat3,
+        /// Where index (0, 0, 0) lies.
+        offset: DVec3,
     },
     /// More bricks than 32-bit brick numbers address.
     #[error("{0} bricks exceed the 2^32 that brick numbers address")]
@@ -129,27 +137,26 @@ pub struct SparseGrid {
     /// The value outside the bricks (>= 0).
     background: f32,
     /// Index to world.
-    transform: IndexToWorld,
-    /// 1 / scale and -translation / scale: index = world * inv_scale + index_offset.
-    inv_scale: Vec3,
+    placement: Placement,
+    /// The inverse of `placement` in f32: index = index_from_world * world + index_offset.
+    index_from_world: Mat3,
     index_offset: Vec3,
     /// Inclusive index bounds of the active voxels (None: no active voxel).
     active_bounds: Option<(IVec3, IVec3)>,
     stats: SparseStats,
 }
 
-/// Refuses maps whose f32 form (1 / scale, -translation / scale, as lookups use
-/// it) is zero, infinite or NaN: the grid would silently vanish.
-fn check_transform(t: &IndexToWorld) -> Result<(), SparseError> {
-    let inv = (1.0 / t.scale).as_vec3();
-    let offset = (-t.translation / t.scale).as_vec3();
-    let scale = t.scale.as_vec3();
-    let ok = inv.is_finite()
-        && offset.is_finite()
-        && scale.is_finite()
-        && !scale.cmpeq(Vec3::ZERO).any()
-        && !inv.cmpeq(Vec3::ZERO).any();
-    if ok { Ok(()) } else { Err(SparseError::BadTransform { scale: t.scale, translation: t.translation }) }
+/// The f32 world-to-index map lookups use (the inverse of `p`), refusing maps
+/// that are singular, or whose f32 form is infinite, NaN or has a zero row or
+/// column (an f64 scale that f32 rounds to 0 or infinity): the grid would
+/// silently vanish.
+fn world_to_index(p: &Placement) -> Result<(Mat3, Vec3), SparseError> {
+    let bad = || SparseError::BadTransform { linear: p.linear, offset: p.offset };
+    let inv = p.inverse().ok_or_else(bad)?;
+    let (m, offset, forward) = (inv.linear.as_mat3(), inv.offset.as_vec3(), p.linear.as_mat3());
+    let rows_nonzero = (0..3).all(|r| m.row(r) != Vec3::ZERO && forward.col(r) != Vec3::ZERO);
+    let ok = m.is_finite() && offset.is_finite() && forward.is_finite() && rows_nonzero;
+    if ok { Ok((m, offset)) } else { Err(bad()) }
 }
 
 /// Offset of local coordinates `l` in a cube of 2^log2 per axis, x fastest.
@@ -165,16 +172,15 @@ impl SparseGrid {
     }
 
     /// Index to world.
-    pub fn transform(&self) -> IndexToWorld {
-        self.transform
+    pub fn placement(&self) -> Placement {
+        self.placement
     }
 
-    /// The same values placed by another map (the scene's own transform, `fit`).
-    pub fn with_transform(mut self, transform: IndexToWorld) -> Result<Self, SparseError> {
-        check_transform(&transform)?;
-        self.inv_scale = 1.0 / transform.scale.as_vec3();
-        self.index_offset = (-transform.translation / transform.scale).as_vec3();
-        self.transform = transform;
+    /// The same values placed by another index-to-world map (the scene's own
+    /// transform, `fit`).
+    pub fn with_placement(mut self, placement: Placement) -> Result<Self, SparseError> {
+        (self.index_from_world, self.index_offset) = world_to_index(&placement)?;
+        self.placement = placement;
         Ok(self)
     }
 
@@ -190,12 +196,13 @@ impl SparseGrid {
 
     /// The world box where the grid can differ from its background: the
     /// active voxels' index box widened by one voxel on every side (the reach
-    /// of the trilinear blend), mapped to the world. None without active voxels.
+    /// of the trilinear blend), mapped to the world by its eight corners (a
+    /// turned grid's box is the box around the turned one). None without
+    /// active voxels.
     pub fn world_bounds(&self) -> Option<(Vec3, Vec3)> {
         let (lo, hi) = self.active_bounds?;
-        let a = self.transform.index_to_world(lo.as_dvec3() - 1.0);
-        let b = self.transform.index_to_world(hi.as_dvec3() + 1.0);
-        Some((a.min(b).as_vec3(), a.max(b).as_vec3()))
+        let (a, b) = self.placement.box_of(lo.as_dvec3() - 1.0, hi.as_dvec3() + 1.0);
+        Some((a.as_vec3(), b.as_vec3()))
     }
 
     /// The value of voxel `ijk` (index space).
@@ -221,7 +228,9 @@ impl SparseGrid {
     /// Continuous index coordinates of the world point `p`.
     #[inline]
     pub fn index_of(&self, p: Vec3) -> Vec3 {
-        p * self.inv_scale + self.index_offset
+        // A diagonal matrix gives p * (1 / scale) + offset bit for bit: the
+        // off-diagonal terms add exact zeros (glam multiplies without fma).
+        self.index_from_world * p + self.index_offset
     }
 
     /// Trilinear lookup at world point `p` between voxel values at integer
@@ -278,8 +287,15 @@ impl SparseGrid {
     /// blend: the bricks reached by the voxels around the box's index range,
     /// the background where they are missing. For the majorant grid.
     pub fn bounds_in(&self, lo: Vec3, hi: Vec3) -> [f32; 2] {
-        let (a, b) = (self.index_of(lo), self.index_of(hi));
-        let (gmin, gmax) = (a.min(b), a.max(b));
+        // The index box around the eight corners' images, each mapped as a
+        // lookup maps it (f32), so a lookup inside the box lies inside it up to
+        // the rounding the one-voxel margin below absorbs.
+        let (mut gmin, mut gmax) = (Vec3::INFINITY, Vec3::NEG_INFINITY);
+        for n in 0..8 {
+            let corner = Vec3::select(glam::BVec3::new(n & 1 != 0, n & 2 != 0, n & 4 != 0), hi, lo);
+            let g = self.index_of(corner);
+            (gmin, gmax) = (gmin.min(g), gmax.max(g));
+        }
         let clamp = |v: Vec3| v.clamp(Vec3::splat(-INDEX_LIMIT), Vec3::splat(INDEX_LIMIT));
         // A lookup at g blends voxels floor(g) and floor(g) + 1; one voxel more on
         // each side absorbs the f32 rounding of the world-to-index map.
@@ -342,10 +358,10 @@ impl SparseGrid {
         (self.chunk_origin, self.chunk_dims)
     }
 
-    /// The continuous index coordinates are `p * inv_scale + offset`: the two
-    /// vectors, for the GPU.
-    pub fn index_from_world(&self) -> (Vec3, Vec3) {
-        (self.inv_scale, self.index_offset)
+    /// The continuous index coordinates are `matrix * p + offset`: the two,
+    /// for the GPU.
+    pub fn index_from_world(&self) -> (Mat3, Vec3) {
+        (self.index_from_world, self.index_offset)
     }
 
     /// Largest value (for limits and normalisation).
@@ -374,8 +390,7 @@ impl SparseGrid {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::vdb::{Leaf, Tile, Tree};
-    use glam::DVec3;
+    use crate::vdb::{IndexToWorld, Leaf, Tile, Tree};
 
     fn unit_map() -> IndexToWorld {
         IndexToWorld { scale: DVec3::ONE, translation: DVec3::ZERO, map_type: "ScaleMap" }
