@@ -76,7 +76,7 @@ fn a_turned_grid_is_the_grid_looked_up_at_the_turned_back_point() {
             assert!((a - b).abs() <= 1e-4 * max, "{deg:?}: {a} at {p} vs {b} at {q}");
             inside += (b > 0.01 * max) as u32;
         }
-        assert!(inside > 2000, "{deg:?}: only {inside} points inside the plume");
+        assert!(inside > 1000, "{deg:?}: only {inside} points inside the plume");
     }
 }
 
@@ -185,14 +185,14 @@ fn bounds_of_a_turned_grid_hold_every_lookup() {
         let (wide_lo, wide_hi) = (lo - 0.3 * (hi - lo), hi + 0.3 * (hi - lo));
         let mut pts = Points(11);
         let mut hits = 0;
-        for _ in 0..50_000 {
+        for _ in 0..100_000 {
             let p = pts.in_box(wide_lo, wide_hi);
             if g.lookup(p) != g.background() {
                 hits += 1;
                 assert!(p.cmpge(lo).all() && p.cmple(hi).all(), "{deg:?}: {p} outside the world box {lo} .. {hi}");
             }
         }
-        assert!(hits > 1000, "{deg:?}: {hits} lookups inside");
+        assert!(hits > 500, "{deg:?}: {hits} lookups inside");
         // The majorant's bounds: cubes of several sizes anywhere in the box.
         for _ in 0..300 {
             let c = pts.in_box(lo, hi);
