@@ -24,6 +24,7 @@ mod viewer_sampler;
 mod viewer_sequence;
 mod viewer_sliders;
 mod viewer_smoke;
+mod viewer_up_axis;
 mod viewer_vdb;
 mod viewer_volpath;
 mod window;

@@ -36,7 +36,7 @@ mod placement;
 
 pub use placement::{Placement, rotation_xyz_deg};
 
-use glam::{DMat3, DVec3, IVec3, Mat3, UVec3, Vec3};
+use glam::{IVec3, Mat3, UVec3, Vec3};
 
 /// log2 of a brick's edge in voxels (OpenVDB's leaf).
 pub const BRICK_LOG2: u32 = 3;
@@ -104,12 +104,14 @@ pub enum SparseError {
     #[error("more than {MAX_CONSTANT_VALUES} distinct tile values (a constant brick and chunk each)")]
     TooManyTileValues,
     /// An index-to-world map that f32 cannot hold, or that cannot be inverted.
-    #[error("the transform (matrix {linear}, offset {offset}) is singular or not representable in 32-bit floats")]
+    #[error(
+        "the transform (matrix {}, offset {}) is singular or not representable in 32-bit floats",
+        .placement.linear,
+        .placement.offset
+    )]
     BadTransform {
-        /// The 3x3 part of the index-to-world map (voxel size and turn).
-        linear: DMat3,
-        /// Where index (0, 0, 0) lies.
-        offset: DVec3,
+        /// The index-to-world map (boxed: a matrix would make every error large).
+        placement: Box<Placement>,
     },
     /// More bricks than 32-bit brick numbers address.
     #[error("{0} bricks exceed the 2^32 that brick numbers address")]
@@ -151,7 +153,7 @@ pub struct SparseGrid {
 /// column (an f64 scale that f32 rounds to 0 or infinity): the grid would
 /// silently vanish.
 fn world_to_index(p: &Placement) -> Result<(Mat3, Vec3), SparseError> {
-    let bad = || SparseError::BadTransform { linear: p.linear, offset: p.offset };
+    let bad = || SparseError::BadTransform { placement: Box::new(*p) };
     let inv = p.inverse().ok_or_else(bad)?;
     let (m, offset, forward) = (inv.linear.as_mat3(), inv.offset.as_vec3(), p.linear.as_mat3());
     let rows_nonzero = (0..3).all(|r| m.row(r) != Vec3::ZERO && forward.col(r) != Vec3::ZERO);
@@ -391,6 +393,7 @@ impl SparseGrid {
 mod tests {
     use super::*;
     use crate::vdb::{IndexToWorld, Leaf, Tile, Tree};
+    use glam::DVec3;
 
     fn unit_map() -> IndexToWorld {
         IndexToWorld { scale: DVec3::ONE, translation: DVec3::ZERO, map_type: "ScaleMap" }
