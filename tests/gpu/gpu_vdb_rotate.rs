@@ -3,18 +3,9 @@
 //! world-to-index matrix (`SparseParams::index_row_x/_y/_z`) as `SparseGrid`.
 
 use crate::common;
+use crate::common::orders::max_rel_diff as max_rel;
 use std::sync::Arc;
 use volscope::backend::Backend;
-use volscope::output::RgbImage;
-
-/// Largest |a - b| / max(|b|, floor) over pixels and channels.
-fn max_rel(a: &RgbImage, b: &RgbImage, floor: f32) -> f32 {
-    a.pixels
-        .iter()
-        .zip(&b.pixels)
-        .map(|(x, y)| ((*x - *y).abs() / y.abs().max(glam::Vec3::splat(floor))).max_element())
-        .fold(0.0, f32::max)
-}
 
 /// No jitter and the independent sampler: one frame is a deterministic march.
 const DETERMINISTIC: [&str; 3] = ["render.jitter=false", "render.pixel_jitter=false", "render.sampler=\"independent\""];

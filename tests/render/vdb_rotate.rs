@@ -258,3 +258,32 @@ fn rotations_that_are_not_numbers_and_unknown_up_axes_are_refused() {
     .unwrap();
     let _ = Arc::new(RenderScene::build(&s, &AssetSource::Dir(assets())).unwrap());
 }
+
+#[test]
+fn an_unturned_grid_keeps_the_per_axis_index_map() {
+    // What lookups used before placements were affine: index = p * (1 / scale)
+    // + (-translation / scale), per axis: the reciprocal in f32 of the f32
+    // scale, the offset in f64 rounded to f32.
+    for name in ["plume.vdb", "blob_float.vdb", "nonuniform_scale.vdb", "tiles.vdb"] {
+        let file = volscope::vdb::VdbFile::open(&assets().join(name)).unwrap();
+        let g = file.read_grid(&file.choose(None).unwrap().0.name.clone()).unwrap();
+        let t = g.transform;
+        let d = load(&desc(name, UpAxis::Y, None), &AssetSource::Dir(assets())).unwrap().grid;
+        let (m, offset) = d.index_from_world();
+        assert_eq!(m, glam::Mat3::from_diagonal(1.0 / t.scale.as_vec3()), "{name}");
+        assert_eq!(offset, (-t.translation / t.scale).as_vec3(), "{name}");
+        let (inv, off) = (1.0 / t.scale.as_vec3(), (-t.translation / t.scale).as_vec3());
+        let mut pts = Points(5);
+        for _ in 0..10_000 {
+            let p = pts.in_box(Vec3::splat(-3.0), Vec3::splat(3.0));
+            assert_eq!(
+                d.index_of(p).to_array().map(f32::to_bits),
+                (p * inv + off).to_array().map(f32::to_bits),
+                "{name} at {p}"
+            );
+        }
+        let (lo, hi) = d.active_index_bounds().unwrap();
+        let (a, b) = (t.index_to_world(lo.as_dvec3() - 1.0), t.index_to_world(hi.as_dvec3() + 1.0));
+        assert_eq!(d.world_bounds().unwrap(), (a.min(b).as_vec3(), a.max(b).as_vec3()), "{name}");
+    }
+}

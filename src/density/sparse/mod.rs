@@ -151,11 +151,21 @@ pub struct SparseGrid {
 /// The f32 world-to-index map lookups use (the inverse of `p`), refusing maps
 /// that are singular, or whose f32 form is infinite, NaN or has a zero row or
 /// column (an f64 scale that f32 rounds to 0 or infinity): the grid would
-/// silently vanish.
+/// silently vanish. A map with one non-zero entry per row and column (a scale,
+/// maybe after quarter turns) takes the f32 reciprocals of its f32 entries,
+/// `1.0f32 / scale as f32`, as scale-translate maps always did (the f64
+/// reciprocal rounded to f32 can differ by an ulp, which changes images).
 fn world_to_index(p: &Placement) -> Result<(Mat3, Vec3), SparseError> {
     let bad = || SparseError::BadTransform { placement: Box::new(*p) };
     let inv = p.inverse().ok_or_else(bad)?;
-    let (m, offset, forward) = (inv.linear.as_mat3(), inv.offset.as_vec3(), p.linear.as_mat3());
+    let forward = p.linear.as_mat3();
+    // Invertible with three non-zero entries: one per row and column.
+    let m = if forward.to_cols_array().iter().filter(|v| **v != 0.0).count() == 3 {
+        Mat3::from_cols_array(&forward.transpose().to_cols_array().map(|v| if v != 0.0 { 1.0 / v } else { 0.0 }))
+    } else {
+        inv.linear.as_mat3()
+    };
+    let offset = inv.offset.as_vec3();
     let rows_nonzero = (0..3).all(|r| m.row(r) != Vec3::ZERO && forward.col(r) != Vec3::ZERO);
     let ok = m.is_finite() && offset.is_finite() && forward.is_finite() && rows_nonzero;
     if ok { Ok((m, offset)) } else { Err(bad()) }

@@ -87,9 +87,8 @@ impl Placement {
     /// The map back (`None` when the 3x3 part is singular or not finite). A
     /// map whose 3x3 part has one non-zero entry per row and column (a scale,
     /// maybe after quarter turns) inverts entry by entry, `1 / scale` and
-    /// `-translate / scale`, as scale-translate maps always did: an unturned
-    /// grid's lookups keep their bits, and a quarter-turned grid looks up
-    /// exactly what the unturned one does at the turned point.
+    /// `-translate / scale`, as scale-translate maps always did, so a
+    /// quarter-turned grid's inverse is the unturned one's, permuted.
     pub fn inverse(&self) -> Option<Self> {
         let m = self.linear.to_cols_array_2d();
         // The non-zero entry's row in each column, if it is the only one.
