@@ -115,7 +115,12 @@ pub fn grid_file_scene(path: &Path, format: GridFormat) -> Result<Scene, crate::
             let dir = AssetSource::Dir(path.parent().map(Path::to_path_buf).unwrap_or_default());
             let (guess, emission) = guessed_roles(&file, &dir)?;
             let density = guess.density().map(str::to_owned);
-            let desc = VdbDesc { path: file, grid: density, scale: 1.0, transform: None, fit: false };
+            // Blender's caches are Z-up (docs/vdb.md): stood upright in volscope's Y-up world.
+            let up = match guess.writer {
+                crate::vdb::roles::Writer::Blender => crate::scene::UpAxis::Z,
+                crate::vdb::roles::Writer::Other => crate::scene::UpAxis::Y,
+            };
+            let desc = VdbDesc { path: file, grid: density, scale: 1.0, up, transform: None, fit: false };
             let vdb = crate::render_scene::vdb::load(&desc, &dir)?;
             scene.medium.emission = emission.map(EmissionDesc::Blackbody);
             let grid = Some(vdb.name.clone());

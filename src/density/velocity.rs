@@ -27,7 +27,7 @@
 //! [`place_vector`], the one function that maps a velocity into the scene's
 //! world (a displacement per second moves like a displacement).
 
-use super::sparse::{SparseError, SparseGrid};
+use super::sparse::{Placement, SparseError, SparseGrid};
 use crate::vdb::{IndexToWorld, Leaf, Tile, Tree, VdbVec3Grid};
 use glam::{DVec3, Mat3, Vec3};
 
@@ -53,12 +53,11 @@ pub struct VelocityField {
 }
 
 /// A velocity `v` in the file's world mapped into the scene's world by the
-/// density's placement `(scale, translate)` (`world' = world * scale +
-/// translate`): a velocity moves like a displacement, by the scale alone.
-/// The one place where a velocity is placed (with a rotating placement this
-/// becomes its linear part).
-pub fn place_vector(placement: (DVec3, DVec3), v: DVec3) -> DVec3 {
-    v * placement.0
+/// density's placement (its `up`, `transform` and `fit` after the file's map):
+/// a velocity moves like a displacement, by the linear part alone (turned and
+/// scaled, never translated). The one place where a velocity is placed.
+pub fn place_vector(placement: &Placement, v: DVec3) -> DVec3 {
+    placement.vector(v)
 }
 
 /// The component `c` of every value of `tree`, plus `offset`.
@@ -105,7 +104,7 @@ impl VelocityField {
     /// `placement` after the file's own map. Infinite components are refused
     /// by the caller (they would move density without bound): see
     /// [`Self::max_speed`].
-    pub fn from_vdb(grid: &VdbVec3Grid, placement: (DVec3, DVec3)) -> Result<Self, SparseError> {
+    pub fn from_vdb(grid: &VdbVec3Grid, placement: &Placement) -> Result<Self, SparseError> {
         let offset = largest_component(&grid.tree);
         let map = |c: usize| {
             let mut t: IndexToWorld = grid.transform;
@@ -115,7 +114,7 @@ impl VelocityField {
                 shift[c] = -0.5;
                 t.translation += shift * t.scale;
             }
-            t.then(placement.0, placement.1)
+            Placement::from(t).then(placement)
         };
         let grid_of = |c: usize| SparseGrid::from_tree(&component_tree(&grid.tree, c, offset), map(c));
         let components = [grid_of(0)?, grid_of(1)?, grid_of(2)?];
@@ -187,11 +186,11 @@ mod tests {
     fn a_staggered_grid_reads_the_face_average_at_cell_centres() {
         // Component x grows with i: faces i and i + 1 average to i + 1/2.
         let g = grid(true, |ijk| [ijk.x as f32, -2.0 * ijk.y as f32, 3.0]);
-        let f = VelocityField::from_vdb(&g, (DVec3::ONE, DVec3::ZERO)).unwrap();
+        let f = VelocityField::from_vdb(&g, &Placement::IDENTITY).unwrap();
         let v = f.at(Vec3::new(3.0, 3.0, 3.0) * 0.5);
         assert!((v - Vec3::new(3.5, -7.0, 3.0)).abs().max_element() < 1e-5, "{v}");
         let c = grid(false, |ijk| [ijk.x as f32, -2.0 * ijk.y as f32, 3.0]);
-        let f = VelocityField::from_vdb(&c, (DVec3::ONE, DVec3::ZERO)).unwrap();
+        let f = VelocityField::from_vdb(&c, &Placement::IDENTITY).unwrap();
         let v = f.at(Vec3::new(3.0, 3.0, 3.0) * 0.5);
         assert!((v - Vec3::new(3.0, -6.0, 3.0)).abs().max_element() < 1e-5, "{v}");
     }
@@ -199,7 +198,8 @@ mod tests {
     #[test]
     fn placement_scales_the_vectors_and_the_bound_holds() {
         let g = grid(false, |_| [1.0, -4.0, 2.0]);
-        let f = VelocityField::from_vdb(&g, (DVec3::new(2.0, 0.5, 1.0), DVec3::splat(7.0))).unwrap();
+        let f = VelocityField::from_vdb(&g, &Placement::scale_translate(DVec3::new(2.0, 0.5, 1.0), DVec3::splat(7.0)))
+            .unwrap();
         let p = (Vec3::splat(3.0) * 0.5) * Vec3::new(2.0, 0.5, 1.0) + 7.0;
         assert!((f.at(p) - Vec3::new(2.0, -2.0, 2.0)).abs().max_element() < 1e-5, "{}", f.at(p));
         // Empty space reads 0, not the stored offset.

@@ -15,7 +15,9 @@
 //!   sparse lookup (equal to float rounding, tested), so the image is the
 //!   sparse grid's. That holds only when voxel centres line up with the world
 //!   axes, which they do for every map the reader accepts (scale and
-//!   translation per axis); the copy is made when it holds at most
+//!   translation per axis) and after quarter turns (`up = "z"`, rotations by
+//!   multiples of 90 degrees); another turn keeps the sparse grid. The copy is
+//!   made when it holds at most
 //!   [`DENSE_MAX_CELLS`], and filling it costs one voxel read per cell, less
 //!   than the lookups it saves in the first frame (a 256x256 frame of 64 steps
 //!   is 4.2 million lookups; a 48^3 Blender cache is 12 thousand cells).
@@ -31,9 +33,9 @@
 //! dense copy as for the sparse grid. The study's rows (`render.auto_bake =
 //! false`, and each bake by hand) measure what each choice costs and buys.
 
-use crate::density::{Grid, SparseGrid};
+use crate::density::{Grid, Placement, SparseGrid};
 use crate::shape::Shape;
-use glam::{IVec3, UVec3, Vec3};
+use glam::{DVec3, UVec3, Vec3};
 use std::ops::RangeInclusive;
 
 /// The largest dense copy made by itself: 2^24 cells, 64 MiB of float32, the
@@ -59,21 +61,37 @@ pub const LIGHT_RES: RangeInclusive<u32> = 32..=160;
 /// [`DENSE_MAX_CELLS`] or the grid has no active voxels.
 pub fn dense_layout(sparse: &SparseGrid, shape: Shape) -> Option<(UVec3, Vec3, Vec3)> {
     sparse.active_index_bounds()?;
-    let t = sparse.transform();
+    let world_from_index = sparse.placement();
+    // Voxel centres line up with the world axes only where each index axis
+    // maps onto one world axis (a scale, maybe after quarter turns).
+    let axis_of_column = world_from_index.linear.to_cols_array_2d().map(|c| {
+        let nonzero: Vec<usize> = (0..3).filter(|&r| c[r] != 0.0).collect();
+        (nonzero.len() == 1).then(|| nonzero[0])
+    });
+    let [Some(_), Some(_), Some(_)] = axis_of_column else { return None };
+    let index_from_world = world_from_index.inverse()?;
     let (lo, hi) = shape.bounds();
-    let (a, b) = (t.world_to_index(lo.as_dvec3()), t.world_to_index(hi.as_dvec3()));
+    let (a, b) = index_from_world.box_of(lo.as_dvec3(), hi.as_dvec3());
     // One voxel beyond the volume's bounds on each side: a lookup anywhere in
     // the volume blends voxels whose cells are all in the copy, and none falls
     // in its outer half cell, where a dense grid clamps to the edge.
-    let i0 = (a.min(b).floor() - 1.0).as_ivec3();
-    let i1 = (a.max(b).ceil() + 1.0).as_ivec3();
-    let res = (i1 - i0 + IVec3::ONE).as_uvec3();
-    let cells = res.as_u64vec3().element_product();
-    if cells > DENSE_MAX_CELLS {
+    let i0 = a.floor() - 1.0;
+    let i1 = b.ceil() + 1.0;
+    if !(i0.is_finite() && i1.is_finite()) {
         return None;
     }
-    let (w0, w1) = (t.index_to_world(i0.as_dvec3() - 0.5), t.index_to_world(i1.as_dvec3() + 0.5));
-    Some((res, w0.min(w1).as_vec3(), w0.max(w1).as_vec3()))
+    let (w0, w1) = world_from_index.box_of(i0 - 0.5, i1 + 0.5);
+    // Cells per world axis: the voxels of the index axis that maps onto it.
+    let index_res = i1 - i0 + DVec3::ONE;
+    let mut res = DVec3::ZERO;
+    for (c, axis) in axis_of_column.iter().enumerate() {
+        res[axis.unwrap_or(c)] = index_res[c];
+    }
+    let cells = res.x * res.y * res.z;
+    if cells > DENSE_MAX_CELLS as f64 {
+        return None;
+    }
+    Some((res.as_uvec3(), w0.as_vec3(), w1.as_vec3()))
 }
 
 /// The dense copy of `sparse` over `shape` (see the module doc), or None where
@@ -90,7 +108,10 @@ pub fn dense_copy(sparse: &SparseGrid, shape: Shape) -> Option<Grid> {
 /// within [`LIGHT_RES`].
 pub fn light_res(sparse: &SparseGrid, shape: Shape) -> u32 {
     let (lo, hi) = shape.bounds();
-    let voxels = (hi - lo).as_dvec3() / sparse.transform().scale.abs();
+    // A voxel's extent along each world axis (its turned and scaled box).
+    let p = sparse.placement();
+    let voxel = Placement::rotation(p.linear).box_of(DVec3::ZERO, DVec3::ONE);
+    let voxels = (hi - lo).as_dvec3() / (voxel.1 - voxel.0);
     let longest = voxels.max_element();
     let res =
         if longest.is_finite() { (LIGHT_CELLS_PER_VOXEL * longest).ceil().min(f64::from(u32::MAX)) as u32 } else { 0 };
@@ -116,7 +137,7 @@ mod tests {
     use super::*;
     use crate::density::DensityField;
     use crate::vdb::{IndexToWorld, Leaf, Tree};
-    use glam::DVec3;
+    use glam::IVec3;
 
     /// A leaf of varied values at index (8, 0, -8), voxel size 0.1, shifted.
     fn grid(scale: DVec3) -> SparseGrid {
@@ -138,8 +159,19 @@ mod tests {
     #[test]
     fn the_dense_copy_looks_up_as_the_sparse_grid_does_in_the_volume() {
         // A mirrored axis (negative scale) too: the copy's box is the same box.
-        for scale in [DVec3::splat(0.1), DVec3::new(0.1, -0.05, 0.2)] {
-            let g = grid(scale);
+        let turned = |g: SparseGrid, deg: [f64; 3]| {
+            let p = g.placement().then(&Placement::rotation(crate::density::rotation_xyz_deg(deg)));
+            g.with_placement(p).unwrap()
+        };
+        let grids = [
+            grid(DVec3::splat(0.1)),
+            grid(DVec3::new(0.1, -0.05, 0.2)),
+            // Quarter turns (Blender's Z-up stood upright, and a turn about y).
+            turned(grid(DVec3::new(0.1, -0.05, 0.2)), [-90.0, 0.0, 0.0]),
+            turned(grid(DVec3::new(0.1, 0.05, 0.2)), [0.0, 90.0, 0.0]),
+        ];
+        for g in grids {
+            let scale = g.placement().linear;
             let shape = volume(&g);
             let d = dense_copy(&g, shape).unwrap();
             let (lo, hi) = shape.bounds();
@@ -154,6 +186,14 @@ mod tests {
             // rounding of the weights, a few 1e-7 relative.
             assert!(worst < 1e-5, "scale {scale}: largest difference {worst}");
         }
+    }
+
+    #[test]
+    fn a_turn_off_the_axes_keeps_the_sparse_grid() {
+        let g = grid(DVec3::splat(0.1));
+        let p = g.placement().then(&Placement::rotation(crate::density::rotation_xyz_deg([30.0, 0.0, 0.0])));
+        let g = g.with_placement(p).unwrap();
+        assert!(dense_layout(&g, volume(&g)).is_none());
     }
 
     #[test]

@@ -50,7 +50,7 @@ pub(super) fn load_velocity(density: &VdbDensity, assets: &AssetSource) -> Resul
         source,
     })?;
     let field =
-        VelocityField::from_vdb(&grid, density.placement).map_err(|source| SceneError::Sparse { path, source })?;
+        VelocityField::from_vdb(&grid, &density.placement).map_err(|source| SceneError::Sparse { path, source })?;
     if !field.max_speed().is_finite() {
         return Err(SceneError::invalid("render.shutter", name, "the velocity grid's speed overflows f32"));
     }

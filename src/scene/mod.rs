@@ -16,7 +16,7 @@ mod rgb;
 mod smoke_desc;
 
 pub use animation_desc::AnimationDesc;
-pub use density_desc::{DensityDesc, GridDesc, NoiseDesc, TransformDesc, VdbDesc};
+pub use density_desc::{DensityDesc, GridDesc, NoiseDesc, TransformDesc, UpAxis, VdbDesc};
 pub use emission_desc::{BlackbodyDesc, EmissionDesc, GridScaleDesc};
 pub use extinction::{extinction_of, split_extinction};
 pub use render_kinds::{FreeFlight, IntegratorKind, March, Quadrature, Termination, Tonemap, TransmittanceEstimator};
@@ -464,8 +464,14 @@ mod tests {
         // not to or rendered by volpath.
         s.medium.sigma_s = Rgb::grey(1.0);
         (s.render.bake_density, s.render.bake_light) = (0, 0);
-        s.medium.density =
-            DensityDesc::Vdb(VdbDesc { path: "a.vdb".into(), grid: None, scale: 1.0, transform: None, fit: false });
+        s.medium.density = DensityDesc::Vdb(VdbDesc {
+            path: "a.vdb".into(),
+            grid: None,
+            scale: 1.0,
+            up: UpAxis::Y,
+            transform: None,
+            fit: false,
+        });
         assert_eq!(s.bakes(), Bakes { density: true, light: true });
         s.render.integrator = IntegratorKind::Volpath;
         assert_eq!(s.bakes(), Bakes { density: false, light: false });

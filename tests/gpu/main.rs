@@ -19,5 +19,6 @@ mod gpu_motion_blur;
 mod gpu_orders;
 mod gpu_render;
 mod gpu_sequence;
+mod gpu_vdb_rotate;
 mod gpu_volpath;
 mod shaders;

@@ -26,6 +26,7 @@ mod sequence;
 mod vdb;
 mod vdb_render;
 mod vdb_roles;
+mod vdb_rotate;
 mod vdb_vec3;
 mod vdb_write;
 mod volpath;
