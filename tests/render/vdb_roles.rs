@@ -204,6 +204,7 @@ fn emission_error(path: &Path, density: &str, grid: &str) -> String {
         path: path.display().to_string(),
         grid: Some(density.into()),
         scale: 1.0,
+        up: Default::default(),
         transform: None,
         fit: false,
     });
