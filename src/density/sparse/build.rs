@@ -14,7 +14,7 @@
 
 use super::{
     BRICK_LOG2, BRICK_VALUES, CHUNK_BRICKS, CHUNK_LOG2, CHUNK_VOXELS_LOG2, INDEX_LIMIT, MAX_CONSTANT_VALUES,
-    MAX_TOP_ENTRIES, Placement, SparseError, SparseGrid, SparseStats, local, world_to_index,
+    MAX_TOP_ENTRIES, Placement, SparseError, SparseGrid, SparseStats, diagonal, local, world_to_index,
 };
 use crate::vdb::Tree;
 use glam::{IVec3, UVec3};
@@ -110,6 +110,7 @@ impl SparseGrid {
     pub fn from_tree(tree: &Tree, placement: impl Into<Placement>) -> Result<Self, SparseError> {
         let placement = placement.into();
         let (index_from_world, index_offset) = world_to_index(&placement)?;
+        let (index_scale, axis_aligned) = diagonal(&index_from_world);
         let mut clamped = 0u64;
         let background = clean(tree.background, &mut clamped);
         // The index box the leaves and tiles reach.
@@ -226,6 +227,8 @@ impl SparseGrid {
             background,
             index_from_world,
             index_offset,
+            index_scale,
+            axis_aligned,
             placement,
             active_bounds: tree.active_index_bounds(),
             stats,

@@ -143,6 +143,11 @@ pub struct SparseGrid {
     /// The inverse of `placement` in f32: index = index_from_world * world + index_offset.
     index_from_world: Mat3,
     index_offset: Vec3,
+    /// `index_from_world`'s diagonal, and whether it is all there is: an
+    /// unturned grid's lookup then takes 3 multiplies, not 9 (a vdb_plume frame
+    /// took 9% longer with the full matrix, release, shared machine).
+    index_scale: Vec3,
+    axis_aligned: bool,
     /// Inclusive index bounds of the active voxels (None: no active voxel).
     active_bounds: Option<(IVec3, IVec3)>,
     stats: SparseStats,
@@ -171,6 +176,12 @@ fn world_to_index(p: &Placement) -> Result<(Mat3, Vec3), SparseError> {
     if ok { Ok((m, offset)) } else { Err(bad()) }
 }
 
+/// The diagonal of `m`, and whether its off-diagonal entries are all zero.
+fn diagonal(m: &Mat3) -> (Vec3, bool) {
+    let d = Vec3::new(m.x_axis.x, m.y_axis.y, m.z_axis.z);
+    (d, *m == Mat3::from_diagonal(d))
+}
+
 /// Offset of local coordinates `l` in a cube of 2^log2 per axis, x fastest.
 #[inline(always)]
 fn local(l: IVec3, log2: u32) -> usize {
@@ -192,6 +203,7 @@ impl SparseGrid {
     /// transform, `fit`).
     pub fn with_placement(mut self, placement: Placement) -> Result<Self, SparseError> {
         (self.index_from_world, self.index_offset) = world_to_index(&placement)?;
+        (self.index_scale, self.axis_aligned) = diagonal(&self.index_from_world);
         self.placement = placement;
         Ok(self)
     }
@@ -240,9 +252,12 @@ impl SparseGrid {
     /// Continuous index coordinates of the world point `p`.
     #[inline]
     pub fn index_of(&self, p: Vec3) -> Vec3 {
-        // A diagonal matrix gives p * (1 / scale) + offset bit for bit: the
-        // off-diagonal terms add exact zeros (glam multiplies without fma).
-        self.index_from_world * p + self.index_offset
+        // The branch goes one way for the whole grid (well predicted).
+        if self.axis_aligned {
+            p * self.index_scale + self.index_offset
+        } else {
+            self.index_from_world * p + self.index_offset
+        }
     }
 
     /// Trilinear lookup at world point `p` between voxel values at integer
