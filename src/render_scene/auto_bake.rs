@@ -28,6 +28,9 @@
 //!   from that many samples, so the range's top, 160^3 = 4.1 million cells,
 //!   pays within one 256x256 frame.
 //!
+//! With motion blur (`render.shutter` > 0) neither bake is made: the shutter
+//! moves the sparse grid's lookups in time, and a bake holds one time.
+//!
 //! Empty-space skipping needs no choice here: the marcher turns it on where
 //! enough of the majorant grid is empty (`KernelFeatures::skip_empty`), for a
 //! dense copy as for the sparse grid. The study's rows (`render.auto_bake =

@@ -359,11 +359,13 @@ impl Scene {
     }
 
     /// Whether the build chooses bakes by itself (`render.auto_bake`): for an
-    /// OpenVDB density (a file or a sequence) under the ray marcher. The
-    /// density copy may still be left out where it would be too large
-    /// (`render_scene::auto_bake::DENSE_MAX_CELLS`).
+    /// OpenVDB density (a file or a sequence) under the ray marcher, without
+    /// motion blur (a shutter moves the sparse grid's lookups, and a bake
+    /// holds one time). The density copy may still be left out where it would
+    /// be too large (`render_scene::auto_bake::DENSE_MAX_CELLS`).
     pub fn auto_bakes(&self) -> bool {
         self.render.auto_bake
+            && self.render.shutter == 0.0
             && self.render.integrator == IntegratorKind::RayMarch
             && matches!(self.medium.density, DensityDesc::Vdb(_))
     }

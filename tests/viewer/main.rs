@@ -15,6 +15,7 @@ mod common;
 
 mod viewer;
 mod viewer_albedo;
+mod viewer_blender;
 mod viewer_denoise;
 mod viewer_files;
 mod viewer_gpu;

@@ -26,7 +26,12 @@ fn built_turned(a: &volscope::viewer::ViewerApp) -> Option<bool> {
 
 #[test]
 fn z_up_turns_a_vdb_density_and_y_up_turns_it_back() {
-    let mut h = common::viewer_harness("vdb_plume", 32);
+    // The sparse grid itself (the auto bake's dense copy would hide its map).
+    let mut o = common::viewer_options("vdb_plume", 32);
+    o.scene.render.auto_bake = false;
+    let mut h = egui_kittest::Harness::builder()
+        .with_size(egui::vec2(1300.0, 1200.0))
+        .build_eframe(move |cc| volscope::viewer::ViewerApp::new(cc, o));
     h.run_steps(2);
     assert_eq!(up(h.state()), UpAxis::Y);
     h.get_by_role_and_label(Role::Button, "Z up").click_accesskit();
