@@ -81,7 +81,24 @@ pub(crate) fn read_grid(
     grid: Option<&str>,
     key: &'static str,
 ) -> Result<(crate::vdb::VdbGrid, GridChoice), SceneError> {
-    let vdb_err = |source| SceneError::Vdb { key, path: path.to_owned(), source };
+    let vdb_err = |source| match source {
+        // A vector grid (a velocity) is neither a density nor an emission:
+        // say which grids can be.
+        crate::vdb::VdbError::NotFloat { name, type_name } => {
+            let scalar: Vec<String> =
+                file.grids().iter().filter(|g| g.kind != ValueKind::Other).map(|g| format!("{:?}", g.name)).collect();
+            SceneError::invalid(
+                key,
+                name,
+                format!(
+                    "is a {type_name} in {}, not a scalar float grid; the file's scalar grids are: {}",
+                    path.display(),
+                    if scalar.is_empty() { "none".into() } else { scalar.join(", ") }
+                ),
+            )
+        }
+        source => SceneError::Vdb { key, path: path.to_owned(), source },
+    };
     let (info, choice) = file.choose(grid).map_err(vdb_err)?;
     let name = info.name.clone();
     let g = file.read_grid(&name).map_err(vdb_err)?;
@@ -172,23 +189,7 @@ pub fn load_emission(
             ));
         }
     };
-    // A vector grid (a velocity) cannot drive an emission: say which grids can.
-    let (g, _) = read_grid(&file, &file_path, Some(grid), "medium.emission.grid").map_err(|e| match e {
-        SceneError::Vdb { source: crate::vdb::VdbError::NotFloat { name, type_name }, path, .. } => {
-            let scalar: Vec<String> =
-                file.grids().iter().filter(|g| g.kind != ValueKind::Other).map(|g| format!("{:?}", g.name)).collect();
-            SceneError::invalid(
-                "medium.emission.grid",
-                name,
-                format!(
-                    "is a {type_name} in {}, not a scalar float grid; the file's scalar grids are: {}",
-                    path.display(),
-                    if scalar.is_empty() { "none".into() } else { scalar.join(", ") }
-                ),
-            )
-        }
-        other => other,
-    })?;
+    let (g, _) = read_grid(&file, &file_path, Some(grid), "medium.emission.grid")?;
     let placement = density.map_or(Placement::IDENTITY, |d| d.placement);
     let sparse = SparseGrid::from_tree(&g.tree, Placement::from(g.transform).then(&placement))
         .map_err(|source| SceneError::Sparse { path: file_path.clone(), source })?;

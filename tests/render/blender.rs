@@ -214,3 +214,32 @@ fn a_render_of_frame_12_is_finite_and_lit() {
     let lit = image.pixels.iter().filter(|p| (**p - background).max_element() > 0.02).count();
     assert!(lit >= 16, "{lit} of {} pixels lit above the background", image.pixels.len());
 }
+
+#[test]
+fn frame_12_stands_upright_glows_from_its_flame_and_bakes_by_itself() {
+    let (scene, built) = opened_scene();
+    let DensityDesc::Vdb(desc) = &scene.medium.density else { panic!("{:?}", scene.medium.density) };
+    // Blender's Z-up, told from its "shadow" grid, stood upright.
+    assert_eq!(desc.up, volscope::scene::UpAxis::Z);
+    // The plume rises along the file's +z (active k 5..28, 24 voxels; 20 across
+    // in i and j): in the scene its long side is y.
+    let (lo, hi) = built.shape.bounds();
+    let e = hi - lo;
+    assert!(e.y > e.x && e.y > e.z, "the volume's extent {e}");
+    let emission = scene.medium.emission.as_ref().and_then(|e| e.grid()).map(|(g, _)| g.to_owned());
+    assert_eq!(emission.as_deref(), Some("flame"), "Blender's glow comes from its flame");
+    let report = built.density_report.as_deref().unwrap_or_default();
+    assert!(report.contains("auto bake: density dense") && report.contains("light depth at"), "{report}");
+}
+
+#[test]
+fn a_vector_grid_named_as_the_density_is_refused_with_the_scalar_grids() {
+    let (mut scene, _) = opened_scene();
+    let DensityDesc::Vdb(desc) = &mut scene.medium.density else { panic!() };
+    desc.grid = Some("velocity".into());
+    let e = RenderScene::build(&scene, &AssetSource::Dir(fixture_dir())).unwrap_err().to_string();
+    assert!(e.contains("medium.density.grid") && e.contains("Tree_vec3s_5_4_3_HalfFloat"), "{e}");
+    for grid in ["\"density\"", "\"shadow\"", "\"temperature\"", "\"flame\""] {
+        assert!(e.contains(grid), "{grid} in {e}");
+    }
+}
