@@ -40,6 +40,9 @@ fn the_written_sequence_plays_back_as_the_live_simulation_renders() {
     let played = std::fs::read_to_string(dir.join("sim/smoke.toml")).unwrap();
     let mut seq = parse_scene(&played, "smoke.toml").unwrap();
     seq.animation.frame = Some(3);
+    // The sparse grid as written, compared bit for bit (the auto bake's dense
+    // copy agrees only to float rounding).
+    seq.render.auto_bake = false;
     let seq = RenderScene::build(&seq, &AssetSource::Dir(dir.join("sim"))).unwrap();
     let mut live = parse_scene(SMOKE, "live").unwrap();
     live.animation.frame = Some(3);
