@@ -46,12 +46,12 @@ use std::ops::RangeInclusive;
 pub const DENSE_MAX_CELLS: u64 = 1 << 24;
 
 /// Light-bake cells per voxel of the grid. The baked depth is interpolated
-/// trilinearly, and its error is a bias that frames do not average away:
-/// measured by the study on Blender's frame 12 (`tests/fixtures/blender`, 25
-/// voxels across, 64x64), 2 cells per voxel (51) left 0.13 % relative error and
-/// needed 484 ms (extrapolated) to reach 0.1 %; 2.5 (64) reached it in 58 ms and
-/// 5 (128) in 53 ms, at 9.5 to 11.5 ms a frame alike. 4 sits among the ones
-/// that pay.
+/// trilinearly, and its error is a bias that frames do not average away.
+/// Measured by the study on Blender's frame 12 (`tests/fixtures/blender`,
+/// upright, 64x64, docs/benchmarks.md "Files from Blender"): bakes at 32 and
+/// 64 cells (1.3 and 2.5 a voxel) never reached 0.1 % relative error; 4 a
+/// voxel (101 cells) reached it in 12.2 ms, 128 cells in 9.5 ms, at 2.3 to 2.4
+/// ms a frame alike.
 pub const LIGHT_CELLS_PER_VOXEL: f64 = 4.0;
 
 /// Resolutions of the light bake chosen by itself, along the volume's longest
