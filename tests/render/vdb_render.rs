@@ -207,8 +207,14 @@ fn the_non_uniform_scale_renders_the_reference_placement() {
 #[ignore = "needs a GPU adapter (lavapipe: apt-get install mesa-vulkan-drivers); CI runs it with --include-ignored"]
 fn vdb_twin_matches_vol_on_the_gpu() {
     let reference = render(Backend::Cpu, vol_twin_scene(&[]));
-    check("vdb-twin-gpu", &render(Backend::Gpu, twin_scene(&vdb("blob_float.vdb"), &[])), &reference, TWIN_TOL);
-    check("vdb-twin-half-gpu", &render(Backend::Gpu, twin_scene(&vdb("blob_half.vdb"), &[])), &reference, HALF_TOL);
+    let sparse = |file: &str| render(Backend::Gpu, twin_scene(&vdb(file), &[SPARSE]));
+    check("vdb-twin-gpu", &sparse("blob_float.vdb"), &reference, TWIN_TOL);
+    check("vdb-twin-half-gpu", &sparse("blob_half.vdb"), &reference, HALF_TOL);
+    // The auto bake's dense copy on the GPU against the sparse grid on the CPU,
+    // the light baked by hand alike on both.
+    let light = "render.bake_light=64";
+    let cpu = render(Backend::Cpu, twin_scene(&vdb("blob_float.vdb"), &[SPARSE, light]));
+    check("vdb-auto-dense-gpu", &render(Backend::Gpu, twin_scene(&vdb("blob_float.vdb"), &[light])), &cpu, TWIN_TOL);
 }
 
 /// Two leaves 20000 voxels apart on every axis: a dense box of 20008^3 floats
