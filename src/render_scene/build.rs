@@ -175,6 +175,10 @@ impl RenderScene {
         if let (Density::Noise(n), true) = (&density, bakes_density) {
             density = Density::Grid(cache.density_grid(n, shape, bake_density));
         }
+        let sparse_stats = match &density {
+            Density::Sparse(g) => Some(g.stats()),
+            _ => None,
+        };
         // An OpenVDB density under the ray marcher: its own bakes (auto_bake.rs).
         let mut auto_light = None;
         let mut auto_dense = None;
@@ -242,6 +246,7 @@ impl RenderScene {
                 }
                 None => format!("{}{auto_report}", v.report),
             }),
+            sparse_stats,
             shown_frame: shown,
             smoke,
         })

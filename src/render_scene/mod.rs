@@ -118,6 +118,9 @@ pub struct RenderScene {
     /// For a vdb density: which grid of the file was read and what it holds
     /// (the CLI prints it, the viewer's status bar shows it).
     pub density_report: Option<String>,
+    /// For a vdb density: what its sparse grid holds (kept when the auto bake
+    /// renders a dense copy of it instead).
+    pub sparse_stats: Option<crate::density::SparseStats>,
     /// The frame shown, for a sequence density.
     pub shown_frame: Option<sequence::ShownFrame>,
     /// The frame shown, for a smoke simulation.

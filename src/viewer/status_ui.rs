@@ -139,8 +139,8 @@ fn grid_resolution(snap: &Snapshot) -> Option<[u32; 3]> {
 /// and its density report (file, grid and why) for the tooltip.
 fn sparse_summary(snap: &Snapshot) -> Option<(String, Option<String>)> {
     let scene = snap.scene.as_ref()?;
-    let crate::density::Density::Sparse(g) = &scene.medium.density else { return None };
-    let st = g.stats();
+    // The file's sparse grid, also where the auto bake renders a dense copy.
+    let st = scene.sparse_stats?;
     let text = format!("{} active voxels, {} bricks, {:.2} MB", st.active_voxels, st.bricks, st.bytes as f64 / 1e6);
     Some((text, scene.density_report.clone()))
 }

@@ -60,7 +60,11 @@ fn stepping_keys_and_playback_change_the_frame_shown() {
     let (mut heads, mut images) = (vec![3], vec![3]);
     let start = std::time::Instant::now();
     while heads.len() < 4 {
-        assert!(start.elapsed() < Duration::from_secs(60), "playback stalled: playheads {heads:?}, shown {images:?}");
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "playback stalled: playheads {heads:?}, shown {images:?}, error {:?}",
+            h.state().snapshot().error
+        );
         h.step();
         let a = h.state();
         if let Some(f) = a.scene().animation.frame
@@ -75,7 +79,7 @@ fn stepping_keys_and_playback_change_the_frame_shown() {
         }
         std::thread::sleep(Duration::from_millis(2));
     }
-    assert_eq!(heads, [3, 4, 1, 2], "every frame in order, wrapping");
+    assert_eq!(heads, [3, 4, 1, 2], "every frame in order, wrapping (error {:?})", h.state().snapshot().error);
     assert_eq!(&images[..3], [3, 4, 1], "each frame was on screen before the playhead left it");
     // Space again pauses: the frame then stays.
     h.key_press(egui::Key::Space);
