@@ -20,6 +20,9 @@ fn harness() -> Harness {
     let scene = common::sequence_scene(&dir, 16, 4, "[animation]\nfps = 30\n");
     let mut o = volscope::viewer::ViewerOptions::new(volscope::SceneSource::File(scene)).unwrap();
     (o.width, o.height) = (32, 32);
+    // The timeline is under test, not the bakes: each frame's build stays as
+    // cheap as the sparse grid's, so playback keeps pace on a loaded machine.
+    o.scene.render.auto_bake = false;
     egui_kittest::Harness::builder().with_size(egui::vec2(1300.0, 1200.0)).build_eframe(move |cc| ViewerApp::new(cc, o))
 }
 
