@@ -15,9 +15,10 @@
 //! the first [`VOLPATH_PROBE_FRAMES`] frames instead (`probe/volpath.rs`) and
 //! records the camera ray's tentative collisions and majorant segments
 //! ([`VolpathProbe`]). The fine density and transmittance
-//! curves are the same for both integrators; with motion blur the curve also
-//! carries the velocity along the ray (the density is shown at the frame's
-//! time, the centre of the shutter).
+//! curves are the same for both integrators; where the density's file has a
+//! velocity grid the curve also carries the velocity along the ray (read on
+//! the first probe, with or without motion blur; the density is shown at the
+//! frame's time, the centre of any shutter).
 
 mod volpath;
 
@@ -74,9 +75,9 @@ pub struct CurvePoint {
     /// Transmittance from t0 to t, by a midpoint sum of one subsegment per
     /// 1/256 of the chord.
     pub transmittance: Vec3,
-    /// With motion blur (`render.shutter` > 0): the velocity's component along
-    /// the ray, v(x) . dir, world units per second (positive: moving away from
-    /// the eye).
+    /// Where the density's file has a velocity grid: the velocity's component
+    /// along the ray, v(x) . dir, world units per second (positive: moving
+    /// away from the eye).
     pub speed_along_ray: Option<f32>,
 }
 
@@ -167,6 +168,7 @@ fn fine_curve(scene: &RenderScene, ray: &Ray, t0: f32, t1: f32) -> Vec<CurvePoin
     let n = 256u32;
     let dt = (t1 - t0) / n as f32;
     let density = &scene.medium.density;
+    let velocity = scene.velocity.as_ref().and_then(|v| v.get());
     let mut depth = 0.0f32;
     (0..=n)
         .map(|i| {
@@ -175,7 +177,7 @@ fn fine_curve(scene: &RenderScene, ray: &Ray, t0: f32, t1: f32) -> Vec<CurvePoin
                 t,
                 density: density.density(ray.at(t)),
                 transmittance: (-(scene.medium.sigma_t * depth)).exp(),
-                speed_along_ray: scene.medium.motion.as_ref().map(|m| m.velocity.at(ray.at(t)).dot(ray.dir)),
+                speed_along_ray: velocity.map(|v| v.at(ray.at(t)).dot(ray.dir)),
             };
             // Accumulate the next interval's optical depth (its midpoint): one
             // lookup per point, not a fresh integral from t0 each time.

@@ -65,9 +65,9 @@ pub struct BakeCache {
     /// The vdb density last read, with its description and the asset source
     /// (debug-printed) it was resolved against.
     vdb: Option<((crate::scene::VdbDesc, String), super::vdb::VdbDensity)>,
-    /// The velocity field last read, keyed by its density's description
-    /// and asset source (debug-printed), like `vdb`.
-    velocity: Option<((crate::scene::VdbDesc, String), Arc<crate::density::velocity::VelocityField>)>,
+    /// The velocity of the vdb density last built (read or not yet), keyed
+    /// by its density's description and asset source (debug-printed), like `vdb`.
+    velocity: Option<((crate::scene::VdbDesc, String), super::LazyVelocity)>,
     /// The grid-driven emission last built, with what it depends on.
     emission: Option<(EmissionKey, crate::emission::Emission)>,
     /// The last sequence fit (scale, translate), keyed by the sequence's
@@ -245,21 +245,21 @@ impl BakeCache {
         }
     }
 
-    /// The velocity field of the vdb density `density` (described by
-    /// `desc`), reused when the same was read last.
+    /// The velocity of the vdb density `density` (described by `desc`), read
+    /// on first use; the same one (read or not) when the same was asked last.
     pub(super) fn velocity(
         &mut self,
         desc: &crate::scene::VdbDesc,
         density: &super::vdb::VdbDensity,
         assets: &crate::assets::AssetSource,
-    ) -> Result<Arc<crate::density::velocity::VelocityField>, crate::error::SceneError> {
+    ) -> super::LazyVelocity {
         let key = (desc.clone(), format!("{assets:?}"));
         match &self.velocity {
-            Some((k, v)) if *k == key => Ok(v.clone()),
+            Some((k, v)) if *k == key => v.clone(),
             _ => {
-                let v = Arc::new(super::velocity::load_velocity(density, assets)?);
+                let v = super::LazyVelocity::new(density, assets);
                 self.velocity = Some((key, v.clone()));
-                Ok(v)
+                v
             }
         }
     }

@@ -152,10 +152,10 @@ impl RenderScene {
         let majorant_scale = in_range("render.majorant_scale", r.majorant_scale, &limits::MAJORANT_SCALE)?;
         let shutter = super::velocity::shutter(r.shutter)?;
         let velocity = match (&density_desc, &vdb) {
-            (crate::scene::DensityDesc::Vdb(desc), Some(v)) if shutter > 0.0 => Some(cache.velocity(desc, v, assets)?),
+            (crate::scene::DensityDesc::Vdb(desc), Some(v)) => Some(cache.velocity(desc, v, assets)),
             _ => None,
         };
-        let motion = super::velocity::motion(shutter, scene.animation.fps, velocity)?;
+        let motion = super::velocity::motion(shutter, scene.animation.fps, velocity.as_ref())?;
         let reach = motion.as_ref().map_or(glam::Vec3::ZERO, |m| m.reach());
         in_range("display.exposure", scene.display.exposure, &limits::EXPOSURE_STOPS)?;
         crate::denoise::settings_for(scene)?;
@@ -247,6 +247,7 @@ impl RenderScene {
                 None => format!("{}{auto_report}", v.report),
             }),
             sparse_stats,
+            velocity,
             shown_frame: shown,
             smoke,
         })

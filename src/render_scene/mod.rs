@@ -20,6 +20,7 @@ mod velocity;
 
 pub use bake::{BakeCache, bake_light_depth};
 pub use validate::build_shape;
+pub use velocity::LazyVelocity;
 
 use crate::camera::Camera;
 use crate::density::Grid;
@@ -121,6 +122,10 @@ pub struct RenderScene {
     /// For a vdb density: what its sparse grid holds (kept when the auto bake
     /// renders a dense copy of it instead).
     pub sparse_stats: Option<crate::density::SparseStats>,
+    /// For a vdb density: its file's velocity (a vector grid `velocity` or
+    /// `vel`), read on first use: by the build with motion blur, else only
+    /// when the ray probe shows the speed along the ray.
+    pub velocity: Option<LazyVelocity>,
     /// The frame shown, for a sequence density.
     pub shown_frame: Option<sequence::ShownFrame>,
     /// The frame shown, for a smoke simulation.

@@ -1,5 +1,5 @@
 //! The ray probe panel: its heading and unpin button, and plots of the pinned
-//! ray along t from t0 to t1: density, transmittance T(t), with motion blur the
+//! ray along t from t0 to t1: density, transmittance T(t), where the file has a velocity grid the
 //! speed along the ray, light transmittance at each sample, and each sample's
 //! contribution with the running sum. The
 //! fine curves show what the samples estimate; the markers show where the
@@ -69,7 +69,7 @@ fn probe_plots_ui(ui: &mut Ui, p: &Probe) {
     let speed: Vec<[f64; 2]> =
         p.curve.iter().filter_map(|c| c.speed_along_ray.map(|v| [c.t as f64, v as f64])).collect();
     if !speed.is_empty() {
-        plot(ui, "probe_speed", "speed along the ray v . dir (units/s; motion blur)", move |pu| {
+        plot(ui, "probe_speed", "speed along the ray v . dir (units/s, from the velocity grid)", move |pu| {
             pu.line(Line::new("v . dir", PlotPoints::from(speed)));
         });
     }

@@ -182,3 +182,41 @@ fn bad_shutters_and_files_without_velocity_are_refused_naming_the_key() {
     // The same file at shutter 0 builds, reading no velocity.
     assert!(build_err(&scene_text(&no_velocity, "volpath", ""), "render.shutter=0").is_none());
 }
+
+#[test]
+fn the_probe_reads_the_speed_along_the_ray_without_a_shutter_and_only_when_asked() {
+    let dir = common::temp_dir("motion_blur_probe");
+    let path = write_file(&dir, "shear.vdb", linear, true);
+    let scene = build(&scene_text(&path, "ray_march", ""), &["render.shutter=0"]);
+    assert!(scene.medium.motion.is_none());
+    let velocity = scene.velocity.as_ref().expect("a vdb density has a lazy velocity");
+    assert!(!velocity.is_read(), "a build at shutter 0 reads no velocity");
+    let (x, y) = (SIZE / 2, SIZE / 2);
+    let p = volscope::probe::probe_pixel(&scene, x, y, SIZE, SIZE).expect("the centre ray hits the volume");
+    assert!(velocity.is_read(), "the probe read it");
+    let ray = scene.camera.ray(x as f32 + 0.5, y as f32 + 0.5, SIZE, SIZE);
+    // The field is linear, so its trilinear reading is exact wherever the
+    // staggered faces are read right: f32 rounding only (speeds up to ~3 * SPEED).
+    let mut checked = 0;
+    for c in &p.curve {
+        let at = ray.at(c.t);
+        if at.abs().max_element() > 0.9 {
+            continue; // near the box's faces the density's default volume ends
+        }
+        let want = linear(at).dot(ray.dir);
+        let got = c.speed_along_ray.expect("the file has a velocity grid");
+        assert!((got - want).abs() < 1e-3 * SPEED, "t {}: {got} vs {want}", c.t);
+        checked += 1;
+    }
+    assert!(checked > 100, "{checked} points checked");
+
+    // A file without a vector grid: no speed, and nothing refused.
+    let only = dir.join("density_only.vdb");
+    let f = volscope::vdb::VdbFile::open(&path).unwrap();
+    let g = f.read_grid("density").unwrap();
+    let grid = volscope::vdb::write::GridToWrite::fog_volume("density", g.transform, g.tree);
+    volscope::vdb::write::write_vdb(&only, &[grid], Default::default()).unwrap();
+    let scene = build(&scene_text(&only, "volpath", ""), &[]);
+    let p = volscope::probe::probe_pixel(&scene, x, y, SIZE, SIZE).unwrap();
+    assert!(p.curve.iter().all(|c| c.speed_along_ray.is_none()));
+}

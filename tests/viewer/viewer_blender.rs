@@ -63,3 +63,22 @@ fn a_blender_cache_opens_upright_glowing_and_with_a_shutter() {
     h.run_steps(2);
     assert!(h.query_by_label("shutter").is_none(), "no velocity grid, no shutter");
 }
+
+#[test]
+fn the_probe_plots_the_blender_velocity_along_the_ray_without_a_shutter() {
+    let mut h = common::viewer_harness("homogeneous_sphere", 24);
+    h.step();
+    open(&mut h, &fixture("tests/fixtures/blender/fluid_data_0012.vdb"));
+    assert_eq!(h.state().scene().render.shutter, 0.0);
+    common::wait_for(&mut h, "a full frame of the Blender file", Duration::from_secs(60), |a| {
+        a.snapshot().frames >= 1 && !a.snapshot().preview && a.snapshot().generation == a.generation()
+    });
+    h.get_by_role(Role::Image).click();
+    common::wait_for(&mut h, "the probe", Duration::from_secs(60), |a| a.probe().is_some());
+    h.step();
+    let p = h.state().probe().unwrap();
+    let speeds: Vec<f32> = p.curve.iter().filter_map(|c| c.speed_along_ray).collect();
+    assert_eq!(speeds.len(), p.curve.len(), "every point carries the speed along the ray");
+    assert!(speeds.iter().any(|v| v.abs() > 1e-3), "the plume moves: {speeds:?}");
+    assert!(h.query_by_label("speed along the ray v . dir (units/s, from the velocity grid)").is_some());
+}
