@@ -122,6 +122,9 @@ pub fn grid_file_scene(path: &Path, format: GridFormat) -> Result<Scene, crate::
             };
             let desc = VdbDesc { path: file, grid: density, scale: 1.0, up, transform: None, fit: false };
             let vdb = crate::render_scene::vdb::load(&desc, &dir)?;
+            if guess.writer == crate::vdb::roles::Writer::Blender {
+                scene.render.velocity_scale = blender_velocity_scale(&vdb);
+            }
             scene.medium.emission = emission.map(EmissionDesc::Blackbody);
             let grid = Some(vdb.name.clone());
             // A grid without active voxels has no box: the default volume's, as built.
@@ -182,6 +185,23 @@ pub fn grid_file_scene(path: &Path, format: GridFormat) -> Result<Scene, crate::
     // the voxels and the light depth at 4 cells a voxel.
     Ok(scene)
 }
+
+/// `render.velocity_scale` for a Blender (Mantaflow) cache: its velocity is
+/// in cells per Mantaflow time unit, and a frame lasts 0.1 * 25 / fps *
+/// time_scale of those (Blender's `DT_DEFAULT`), so one unit is 2.5 voxels
+/// per second whatever the fps, at the domain's default time scale of 1
+/// (measured in Blender 3.4: docs/vdb.md). The voxel size is the density's,
+/// in the file's world units (Mantaflow's cells are cubes); `up` turns it
+/// without changing its length.
+fn blender_velocity_scale(vdb: &crate::render_scene::vdb::VdbDensity) -> f64 {
+    let linear = vdb.grid.placement().linear;
+    let voxel = (linear.x_axis.length() + linear.y_axis.length() + linear.z_axis.length()) / 3.0;
+    BLENDER_VOXELS_PER_SECOND * voxel
+}
+
+/// Voxels per second of one unit of a Blender (Mantaflow) velocity at time
+/// scale 1: 1 / (0.1 * 25) time units a second.
+pub const BLENDER_VOXELS_PER_SECOND: f64 = 2.5;
 
 /// The sequence `path` is a frame of, if its name ends in a frame number
 /// (`fluid_data_0012.vdb`) and another frame of the same pattern lies beside it:

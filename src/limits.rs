@@ -71,6 +71,11 @@ pub const MAJORANT_RES: std::ops::RangeInclusive<i64> = 1..=256;
 pub const SKIP_EMPTY_MIN_FRACTION: f32 = 0.25;
 /// `render.majorant_scale`: the factor applied to every majorant.
 pub const MAJORANT_SCALE: RangeInclusive<f64> = 1.0..=1e6;
+/// `render.velocity_scale`: the file's velocity unit in world units per
+/// second; wide enough for any tool's unit (Blender's is 2.5 voxels: 1e-2 to
+/// 1e-1 for common domains; per frame at 24 fps is 24), and > 0 (a zero
+/// scale is shutter 0's job).
+pub const VELOCITY_SCALE: RangeInclusive<f64> = 1e-9..=1e9;
 /// volpath warns (it does not refuse: the image is right, only slow) above this
 /// majorant optical depth across the volume: about that many tentative
 /// collisions, each a density lookup, on a ray through loose majorant cells.
@@ -226,6 +231,9 @@ pub mod panel {
     pub const MAJORANT_RES: LogRail = LogRail { min_positive: 1.0, max: 128.0, zero: false, decades: f64::INFINITY };
     /// Majorant scale slider.
     pub const MAJORANT_SCALE: LogRail = LogRail { min_positive: 1.0, max: 100.0, zero: false, decades: f64::INFINITY };
+    /// Velocity scale slider: Blender's 2.5 voxels (about 0.005 to 0.5) to
+    /// per frame at high frame rates (120).
+    pub const VELOCITY_SCALE: LogRail = LogRail { min_positive: 1e-3, max: 1e3, zero: false, decades: DECADES_SHOWN };
     /// Gain of the difference view.
     pub const DIFFERENCE_GAIN: LogRail =
         LogRail { min_positive: 1.0, max: 1000.0, zero: false, decades: f64::INFINITY };
@@ -266,6 +274,7 @@ mod tests {
             ("max bounces", panel::MAX_BOUNCES, bounces),
             ("majorant resolution", panel::MAJORANT_RES, majorant_res),
             ("majorant scale", panel::MAJORANT_SCALE, MAJORANT_SCALE),
+            ("velocity scale", panel::VELOCITY_SCALE, VELOCITY_SCALE),
             ("difference gain", panel::DIFFERENCE_GAIN, 0.0..=f64::from(f32::MAX)),
         ];
         for (name, rail, accepted) in rails {

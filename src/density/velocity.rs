@@ -87,7 +87,8 @@ fn component_tree(tree: &Tree<[f32; 3]>, c: usize, offset: f32) -> Tree<f32> {
     }
 }
 
-/// The largest finite |component| of any value of `tree` (0 for none).
+/// The largest |component| of any value of `tree` (0 for none), infinite
+/// when one is (so that the field's bound says so); NaN is read as 0.
 fn largest_component(tree: &Tree<[f32; 3]>) -> f32 {
     let leaves = tree.leaves.iter().flat_map(|l| l.values.iter());
     let tiles = tree.tiles.iter().map(|t| &t.value);
@@ -95,16 +96,17 @@ fn largest_component(tree: &Tree<[f32; 3]>) -> f32 {
         .chain(leaves)
         .chain(tiles)
         .flat_map(|v| v.iter())
-        .filter(|x| x.is_finite())
+        .filter(|x| !x.is_nan())
         .fold(0.0f32, |m, x| m.max(x.abs()))
 }
 
 impl VelocityField {
-    /// The field of the vector grid `grid`, placed by the density's
+    /// The field of the vector grid `grid`, its values times `scale` (the
+    /// file's unit in its world units per second), placed by the density's
     /// `placement` after the file's own map. Infinite components are refused
-    /// by the caller (they would move density without bound): see
-    /// [`Self::max_speed`].
-    pub fn from_vdb(grid: &VdbVec3Grid, placement: &Placement) -> Result<Self, SparseError> {
+    /// by the caller (they would move density without bound): they make
+    /// [`Self::max_speed`] infinite.
+    pub fn from_vdb(grid: &VdbVec3Grid, placement: &Placement, scale: f32) -> Result<Self, SparseError> {
         let offset = largest_component(&grid.tree);
         let map = |c: usize| {
             let mut t: IndexToWorld = grid.transform;
@@ -119,7 +121,7 @@ impl VelocityField {
         let grid_of = |c: usize| SparseGrid::from_tree(&component_tree(&grid.tree, c, offset), map(c));
         let components = [grid_of(0)?, grid_of(1)?, grid_of(2)?];
         let col = |axis: DVec3| place_vector(placement, axis).as_vec3();
-        let linear = Mat3::from_cols(col(DVec3::X), col(DVec3::Y), col(DVec3::Z));
+        let linear = Mat3::from_cols(col(DVec3::X), col(DVec3::Y), col(DVec3::Z)) * scale;
         let abs = Mat3::from_cols(linear.x_axis.abs(), linear.y_axis.abs(), linear.z_axis.abs());
         let max_abs = abs * Vec3::splat(offset);
         Ok(Self { components, offset, linear, max_abs, staggered: grid.staggered })
@@ -186,11 +188,11 @@ mod tests {
     fn a_staggered_grid_reads_the_face_average_at_cell_centres() {
         // Component x grows with i: faces i and i + 1 average to i + 1/2.
         let g = grid(true, |ijk| [ijk.x as f32, -2.0 * ijk.y as f32, 3.0]);
-        let f = VelocityField::from_vdb(&g, &Placement::IDENTITY).unwrap();
+        let f = VelocityField::from_vdb(&g, &Placement::IDENTITY, 1.0).unwrap();
         let v = f.at(Vec3::new(3.0, 3.0, 3.0) * 0.5);
         assert!((v - Vec3::new(3.5, -7.0, 3.0)).abs().max_element() < 1e-5, "{v}");
         let c = grid(false, |ijk| [ijk.x as f32, -2.0 * ijk.y as f32, 3.0]);
-        let f = VelocityField::from_vdb(&c, &Placement::IDENTITY).unwrap();
+        let f = VelocityField::from_vdb(&c, &Placement::IDENTITY, 1.0).unwrap();
         let v = f.at(Vec3::new(3.0, 3.0, 3.0) * 0.5);
         assert!((v - Vec3::new(3.0, -6.0, 3.0)).abs().max_element() < 1e-5, "{v}");
     }
@@ -198,12 +200,31 @@ mod tests {
     #[test]
     fn placement_scales_the_vectors_and_the_bound_holds() {
         let g = grid(false, |_| [1.0, -4.0, 2.0]);
-        let f = VelocityField::from_vdb(&g, &Placement::scale_translate(DVec3::new(2.0, 0.5, 1.0), DVec3::splat(7.0)))
-            .unwrap();
+        let f =
+            VelocityField::from_vdb(&g, &Placement::scale_translate(DVec3::new(2.0, 0.5, 1.0), DVec3::splat(7.0)), 1.0)
+                .unwrap();
         let p = (Vec3::splat(3.0) * 0.5) * Vec3::new(2.0, 0.5, 1.0) + 7.0;
         assert!((f.at(p) - Vec3::new(2.0, -2.0, 2.0)).abs().max_element() < 1e-5, "{}", f.at(p));
         // Empty space reads 0, not the stored offset.
         assert_eq!(f.at(Vec3::splat(-100.0)), Vec3::ZERO);
         assert!(f.max_abs().cmpge(Vec3::new(2.0, 2.0, 2.0)).all(), "{}", f.max_abs());
+    }
+
+    #[test]
+    fn the_unit_scale_multiplies_velocity_and_bound_and_an_infinite_component_shows() {
+        let g = grid(false, |_| [1.0, -4.0, 2.0]);
+        let p = Vec3::splat(1.5);
+        let f = VelocityField::from_vdb(&g, &Placement::IDENTITY, 0.25).unwrap();
+        assert!((f.at(p) - Vec3::new(0.25, -1.0, 0.5)).abs().max_element() < 1e-6, "{}", f.at(p));
+        assert!((f.max_abs() - Vec3::splat(1.0)).abs().max_element() < 1e-6, "{}", f.max_abs());
+        for bad in [f32::INFINITY, f32::NEG_INFINITY] {
+            let g = grid(false, move |ijk| if ijk.x == 2 { [0.0, bad, 0.0] } else { [1.0, 0.0, 0.0] });
+            let speed = VelocityField::from_vdb(&g, &Placement::IDENTITY, 1.0).map(|f| f.max_speed());
+            assert!(!matches!(speed, Ok(s) if s.is_finite()), "{bad}: {speed:?}");
+        }
+        // NaN reads as 0 speed, and leaves the bound finite.
+        let g = grid(false, |ijk| if ijk.x == 2 { [f32::NAN, 0.0, 0.0] } else { [1.0, 0.0, 0.0] });
+        let f = VelocityField::from_vdb(&g, &Placement::IDENTITY, 1.0).unwrap();
+        assert_eq!(f.max_speed(), 1.0);
     }
 }

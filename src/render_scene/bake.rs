@@ -18,13 +18,25 @@ struct DensityKey {
     res: u32,
 }
 
+/// Which density a bake is of: the scene's description, the frame of a
+/// sequence or simulation (its density differs per frame), and the asset
+/// source (debug-printed) that a relative path is resolved against (two scene
+/// folders may both name `smoke.vdb`).
+#[derive(Clone, Debug, PartialEq)]
+pub(super) struct DensityId {
+    /// The density as the scene describes it (a sequence's frame file).
+    pub desc: DensityDesc,
+    /// The frame shown, for a sequence or a simulation.
+    pub frame: Option<i64>,
+    /// The asset source, debug-printed.
+    pub assets: String,
+}
+
 /// What a baked light-depth grid depends on (not sigma: it stores optical depth
 /// per unit extinction).
 #[derive(Clone, Debug, PartialEq)]
 struct LightKey {
-    density: DensityDesc,
-    /// The frame of a sequence or simulation (its density differs per frame).
-    frame: Option<i64>,
+    density: DensityId,
     bake_density: u32,
     shape: Shape,
     dir_to_light: [f32; 3],
@@ -35,9 +47,7 @@ struct LightKey {
 /// What a majorant grid depends on (not sigma: it bounds the density).
 #[derive(Clone, Debug, PartialEq)]
 struct MajorantKey {
-    density: DensityDesc,
-    /// The frame of a sequence or simulation.
-    frame: Option<i64>,
+    density: DensityId,
     bake_density: u32,
     shape: Shape,
     res: u32,
@@ -48,9 +58,7 @@ struct MajorantKey {
 /// What the dense copy of a sparse grid depends on (`auto_bake`).
 #[derive(Clone, Debug, PartialEq)]
 struct DenseKey {
-    density: DensityDesc,
-    /// The frame of a sequence.
-    frame: Option<i64>,
+    density: DensityId,
     shape: Shape,
 }
 
@@ -66,8 +74,9 @@ pub struct BakeCache {
     /// (debug-printed) it was resolved against.
     vdb: Option<((crate::scene::VdbDesc, String), super::vdb::VdbDensity)>,
     /// The velocity of the vdb density last built (read or not yet), keyed
-    /// by its density's description and asset source (debug-printed), like `vdb`.
-    velocity: Option<((crate::scene::VdbDesc, String), super::LazyVelocity)>,
+    /// by its density's description and asset source (debug-printed), like
+    /// `vdb`, and the bits of `render.velocity_scale`.
+    velocity: Option<((crate::scene::VdbDesc, String, u32), super::LazyVelocity)>,
     /// The grid-driven emission last built, with what it depends on.
     emission: Option<(EmissionKey, crate::emission::Emission)>,
     /// The last sequence fit (scale, translate), keyed by the sequence's
@@ -140,17 +149,16 @@ impl BakeCache {
         }
     }
 
-    /// The dense copy of `sparse` (the scene's `desc` at `frame`) over
-    /// `shape`, or None where none is made ([`super::auto_bake::dense_copy`]),
-    /// reused when the same was asked last.
+    /// The dense copy of `sparse` (the density `id`) over `shape`, or None
+    /// where none is made ([`super::auto_bake::dense_copy`]), reused when the
+    /// same was asked last.
     pub(super) fn dense_copy(
         &mut self,
-        desc: &DensityDesc,
-        frame: Option<i64>,
+        id: &DensityId,
         sparse: &crate::density::SparseGrid,
         shape: Shape,
     ) -> Option<Arc<Grid>> {
-        let key = DenseKey { density: desc.clone(), frame, shape };
+        let key = DenseKey { density: id.clone(), shape };
         match &self.dense {
             Some((k, g)) if *k == key => g.clone(),
             _ => {
@@ -161,20 +169,18 @@ impl BakeCache {
         }
     }
 
-    /// The light depth of `density` (built from the scene's `desc` and
+    /// The light depth of `density` (built from the density `id` and
     /// `bake_density`), reused when the same bake was made last.
     pub(super) fn light_depth(
         &mut self,
-        desc: &DensityDesc,
-        frame: Option<i64>,
+        id: &DensityId,
         bake_density: u32,
         density: &Density,
         shape: Shape,
         light: LightBake,
     ) -> Arc<Grid> {
         let key = LightKey {
-            density: desc.clone(),
-            frame,
+            density: id.clone(),
             bake_density,
             shape,
             dir_to_light: light.dir_to_light.to_array(),
@@ -245,19 +251,21 @@ impl BakeCache {
         }
     }
 
-    /// The velocity of the vdb density `density` (described by `desc`), read
-    /// on first use; the same one (read or not) when the same was asked last.
+    /// The velocity of the vdb density `density` (described by `desc`), its
+    /// values times `scale`, read on first use; the same one (read or not)
+    /// when the same was asked last.
     pub(super) fn velocity(
         &mut self,
         desc: &crate::scene::VdbDesc,
         density: &super::vdb::VdbDensity,
         assets: &crate::assets::AssetSource,
+        scale: f32,
     ) -> super::LazyVelocity {
-        let key = (desc.clone(), format!("{assets:?}"));
+        let key = (desc.clone(), format!("{assets:?}"), scale.to_bits());
         match &self.velocity {
             Some((k, v)) if *k == key => v.clone(),
             _ => {
-                let v = super::LazyVelocity::new(density, assets);
+                let v = super::LazyVelocity::new(density, assets, scale);
                 self.velocity = Some((key, v.clone()));
                 v
             }
@@ -284,22 +292,21 @@ impl BakeCache {
         }
     }
 
-    /// The majorant grid of `density` (built from the scene's `desc` and
+    /// The majorant grid of `density` (built from the density `id` and
     /// `bake_density`) with `cells.0` cells along the longest axis, each
     /// widened by the motion-blur reach `cells.1`
     /// ([`MajorantGrid::build_widened`]), reused when the same grid was built
     /// last; `None` for a constant density.
     pub(super) fn majorant(
         &mut self,
-        desc: &DensityDesc,
-        frame: Option<i64>,
+        id: &DensityId,
         bake_density: u32,
         density: &Density,
         shape: Shape,
         (res, reach): (u32, Vec3),
     ) -> Option<Arc<MajorantGrid>> {
         let reach_bits = reach.to_array().map(f32::to_bits);
-        let key = MajorantKey { density: desc.clone(), frame, bake_density, shape, res, reach: reach_bits };
+        let key = MajorantKey { density: id.clone(), bake_density, shape, res, reach: reach_bits };
         match &self.majorant {
             Some((k, g)) if *k == key => Some(g.clone()),
             _ => {

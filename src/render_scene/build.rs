@@ -50,8 +50,21 @@ impl RenderScene {
             crate::scene::DensityDesc::Vdb(v) => Some(cache.vdb(v, assets)?),
             _ => None,
         };
+        // Motion blur: the velocity, read now, and how far it moves a lookup.
+        let shutter = super::velocity::shutter(scene.render.shutter)?;
+        let velocity_scale =
+            in_range("render.velocity_scale", scene.render.velocity_scale, &limits::VELOCITY_SCALE)? as f32;
+        let velocity = match (&density_desc, &vdb) {
+            (crate::scene::DensityDesc::Vdb(desc), Some(v)) => Some(cache.velocity(desc, v, assets, velocity_scale)),
+            _ => None,
+        };
+        let motion = super::velocity::motion(shutter, scene.animation.fps, velocity.as_ref())?;
+        let reach = motion.as_ref().map_or(glam::Vec3::ZERO, |m| m.reach());
         // A grid without active voxels has no box of its own: the default volume.
-        let grid_box = vdb.as_ref().and_then(|v| v.grid.world_bounds());
+        // With a shutter the density is seen up to `reach` beyond its voxels
+        // (a lookup at p reads p - v dt), so the default volume grows by it:
+        // else the streak's leading edge would be cut at the grid's box.
+        let grid_box = vdb.as_ref().and_then(|v| v.grid.world_bounds()).map(|(lo, hi)| (lo - reach, hi + reach));
         if let Some((lo, hi)) = grid_box {
             for (key, p) in [("volume.min", lo), ("volume.max", hi)] {
                 point(key, p.as_dvec3().to_array()).map_err(|_| {
@@ -112,6 +125,7 @@ impl RenderScene {
         };
         // The caches below tell a sequence's or a simulation's frames apart.
         let frame = shown.as_ref().map(|s| s.frame).or(smoke.as_ref().map(|s| s.step as i64));
+        let density_id = super::bake::DensityId { desc: density_desc.clone(), frame, assets: format!("{assets:?}") };
 
         let l = &scene.light;
         let dir = point("light.dir_to_light", l.dir_to_light)?;
@@ -150,13 +164,6 @@ impl RenderScene {
             octaves: Octaves::from_keys(r.octaves, r.octave_a, r.octave_b, r.octave_c, r.integrator)?,
         };
         let majorant_scale = in_range("render.majorant_scale", r.majorant_scale, &limits::MAJORANT_SCALE)?;
-        let shutter = super::velocity::shutter(r.shutter)?;
-        let velocity = match (&density_desc, &vdb) {
-            (crate::scene::DensityDesc::Vdb(desc), Some(v)) => Some(cache.velocity(desc, v, assets)),
-            _ => None,
-        };
-        let motion = super::velocity::motion(shutter, scene.animation.fps, velocity.as_ref())?;
-        let reach = motion.as_ref().map_or(glam::Vec3::ZERO, |m| m.reach());
         in_range("display.exposure", scene.display.exposure, &limits::EXPOSURE_STOPS)?;
         crate::denoise::settings_for(scene)?;
         let bake_density = bake_res("render.bake_density", r.bake_density)?;
@@ -183,7 +190,7 @@ impl RenderScene {
         let mut auto_light = None;
         let mut auto_dense = None;
         if let (Density::Sparse(sparse), true) = (&density, scene.auto_bakes()) {
-            auto_dense = cache.dense_copy(&density_desc, frame, sparse, shape);
+            auto_dense = cache.dense_copy(&density_id, sparse, shape);
             if bakes_light && bake_light == 0 {
                 auto_light = Some(super::auto_bake::light_res(sparse, shape));
             }
@@ -194,7 +201,7 @@ impl RenderScene {
         let light_depth = bakes_light.then(|| {
             let res = auto_light.unwrap_or(bake_light);
             let light = LightBake { dir_to_light, light_steps: settings.light_steps, res };
-            cache.light_depth(&density_desc, frame, bake_density, &density, shape, light)
+            cache.light_depth(&density_id, bake_density, &density, shape, light)
         });
         let auto_report = super::auto_bake::describe(auto_dense.as_deref(), auto_light);
 
@@ -203,14 +210,7 @@ impl RenderScene {
         let majorant = match &density {
             Density::Constant(d) => Majorant::Uniform(ConstantMajorant::homogeneous(*d)),
             heterogeneous => {
-                match cache.majorant(
-                    &density_desc,
-                    frame,
-                    bake_density,
-                    heterogeneous,
-                    shape,
-                    (settings.majorant_res, reach),
-                ) {
+                match cache.majorant(&density_id, bake_density, heterogeneous, shape, (settings.majorant_res, reach)) {
                     Some(grid) => Majorant::Grid(grid),
                     None => Majorant::Uniform(ConstantMajorant { max: crate::limits::MAX_DENSITY, min: 0.0 }),
                 }

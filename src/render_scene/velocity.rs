@@ -33,6 +33,8 @@ pub struct LazyVelocity {
     scene_path: String,
     /// How the density is placed (the velocity's vectors turn with it).
     placement: Placement,
+    /// `render.velocity_scale`: the file's unit in its world units per second.
+    scale: f32,
     /// Where the scene's assets come from.
     assets: AssetSource,
     /// The field once read; `None` inside: the file has no readable velocity.
@@ -40,11 +42,12 @@ pub struct LazyVelocity {
 }
 
 impl LazyVelocity {
-    /// The velocity of `density`'s file, not read yet.
-    pub(super) fn new(density: &VdbDensity, assets: &AssetSource) -> Self {
+    /// The velocity of `density`'s file, its values times `scale`, not read yet.
+    pub(super) fn new(density: &VdbDensity, assets: &AssetSource, scale: f32) -> Self {
         Self {
             scene_path: density.scene_path.clone(),
             placement: density.placement,
+            scale,
             assets: assets.clone(),
             field: Arc::new(OnceLock::new()),
         }
@@ -75,7 +78,7 @@ impl LazyVelocity {
     }
 
     fn read(&self) -> Result<VelocityField, SceneError> {
-        load_velocity(&self.scene_path, &self.placement, &self.assets)
+        load_velocity(&self.scene_path, &self.placement, self.scale, &self.assets)
     }
 }
 
@@ -88,9 +91,14 @@ pub(super) fn shutter(value: f64) -> Result<f32, SceneError> {
     }
 }
 
-/// The velocity field of the file `scene_path`, placed by the density's
-/// `placement`.
-fn load_velocity(scene_path: &str, placement: &Placement, assets: &AssetSource) -> Result<VelocityField, SceneError> {
+/// The velocity field of the file `scene_path`, its values times `scale`,
+/// placed by the density's `placement`.
+fn load_velocity(
+    scene_path: &str,
+    placement: &Placement,
+    scale: f32,
+    assets: &AssetSource,
+) -> Result<VelocityField, SceneError> {
     let (path, file) = crate::assets::load_vdb(assets, scene_path, "medium.density.path")?;
     let is_vector = |name: &str| file.grids().iter().any(|g| g.name == name && g.vec3_kind().is_some());
     let Some(name) = VELOCITY_GRID_NAMES.into_iter().find(|n| is_vector(n)) else {
@@ -110,9 +118,14 @@ fn load_velocity(scene_path: &str, placement: &Placement, assets: &AssetSource) 
         path: path.clone(),
         source,
     })?;
-    let field = VelocityField::from_vdb(&grid, placement).map_err(|source| SceneError::Sparse { path, source })?;
+    let field =
+        VelocityField::from_vdb(&grid, placement, scale).map_err(|source| SceneError::Sparse { path, source })?;
     if !field.max_speed().is_finite() {
-        return Err(SceneError::invalid("render.shutter", name, "the velocity grid's speed overflows f32"));
+        return Err(SceneError::invalid(
+            "render.shutter",
+            name,
+            "the velocity grid holds an infinite component, or its speed times render.velocity_scale overflows f32",
+        ));
     }
     Ok(field)
 }

@@ -280,6 +280,14 @@ pub struct RenderSettings {
     /// (no velocity is read, the image is unchanged).
     #[serde(skip_serializing_if = "is_zero")]
     pub shutter: f64,
+    /// What the velocity grid's values are multiplied by to be the file's
+    /// world units per second (before the density's placement turns and
+    /// scales them). Default 1: the file stores world units per second, as
+    /// `volscope simulate`, Houdini and EmberGen do; a Blender (Mantaflow)
+    /// cache stores cells per Mantaflow time unit, 2.5 * voxel size * its
+    /// domain's time scale (docs/vdb.md), which opening such a file sets.
+    #[serde(skip_serializing_if = "is_one")]
+    pub velocity_scale: f64,
     /// The old name of `display.exposure`, still read (and moved there when
     /// the scene is loaded, so it is `None` in every loaded scene).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -319,6 +327,7 @@ impl Default for RenderSettings {
             majorant_res: 32,
             majorant_scale: 1.0,
             shutter: 0.0,
+            velocity_scale: 1.0,
             exposure: None,
             tonemap: None,
         }
@@ -326,6 +335,10 @@ impl Default for RenderSettings {
 }
 
 /// For `skip_serializing_if`: a key at its default 0 is left out of saved scenes.
+fn is_one(v: &f64) -> bool {
+    *v == 1.0
+}
+
 fn is_zero(v: &f64) -> bool {
     *v == 0.0
 }

@@ -1,7 +1,7 @@
 //! The Integrator panel: which integrator renders (the ray marcher or volpath),
 //! then the controls of that one only, then what both share (the sampler, pixel
-//! jitter, the seed, the density bake, and the shutter of a file with a
-//! velocity grid).
+//! jitter, the seed, the density bake, and the shutter and velocity unit of a
+//! file with a velocity grid).
 //!
 //! How it works: the integrator combo edits `render.integrator`; the panel then
 //! draws [`ray_march_ui`] or [`volpath_ui`], so a control that the chosen
@@ -74,6 +74,18 @@ pub fn integrator_ui(ui: &mut Ui, scene: &mut Scene, loaded: &Scene, vdb_grids: 
              frame, centred on it, and the density moves back along the velocity (0: none)",
         );
         mark(ui, "render.shutter", shutter);
+        let scale = super::log_slider::log_slider_ui(
+            ui,
+            &mut r.velocity_scale,
+            "velocity scale",
+            &crate::limits::panel::VELOCITY_SCALE,
+            loaded.render.velocity_scale,
+            "The file's velocity unit in its world units per second: 1 where it stores units per second \
+             (volscope simulate, Houdini, EmberGen), 2.5 voxel sizes for a Blender (Mantaflow) cache (set \
+             when one is opened; times the domain's time scale if it was changed), the frame rate where \
+             it stores units per frame. It sets how far the shutter moves the density, and the probe's speed",
+        );
+        mark(ui, "render.velocity_scale", scale);
     }
     if matches!(scene.medium.density, DensityDesc::Noise(_)) {
         let bake = bake_ui(

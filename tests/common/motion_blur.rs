@@ -42,6 +42,19 @@ pub fn linear(p: Vec3) -> Vec3 {
 /// Writes `name` in `dir`: the blob and a velocity grid of `field`, stored
 /// staggered (component c at the voxel's -c face) or cell-centred.
 pub fn write_file(dir: &Path, name: &str, field: VelocityFn, staggered: bool) -> PathBuf {
+    write_file_active_above(dir, name, field, staggered, None)
+}
+
+/// [`write_file`] with only the density's voxels above `min_density` active
+/// (so that the grid's own box, the default volume, hugs the blob); every
+/// voxel when `None`.
+pub fn write_file_active_above(
+    dir: &Path,
+    name: &str,
+    field: VelocityFn,
+    staggered: bool,
+    min_density: Option<f32>,
+) -> PathBuf {
     let xf = cell_centred_transform(DVec3::splat(-1.0), DVec3::splat(1.0), UVec3::splat(RES));
     let centre = |i: IVec3| (xf.index_to_world(i.as_dvec3())).as_vec3();
     let n = (RES * RES * RES) as usize;
@@ -55,7 +68,7 @@ pub fn write_file(dir: &Path, name: &str, field: VelocityFn, staggered: bool) ->
         }
     }
     let density = DenseVoxels { origin: IVec3::ZERO, dims: UVec3::splat(RES), values: d };
-    let all = vec![true; n];
+    let all: Vec<bool> = density.values.iter().map(|&d| min_density.is_none_or(|m| d > m)).collect();
     let vres = RES + 16;
     let mut v = Vec::with_capacity((vres * vres * vres) as usize);
     let h = xf.scale.as_vec3();

@@ -243,3 +243,34 @@ fn a_vector_grid_named_as_the_density_is_refused_with_the_scalar_grids() {
         assert!(e.contains(grid), "{grid} in {e}");
     }
 }
+
+#[test]
+fn blenders_velocity_unit_is_guessed_and_moves_the_plume_as_fast_as_its_front_rises() {
+    let (scene, built) = opened_scene();
+    // Mantaflow's cells per time unit: 2.5 voxels (2 m / 48) per second.
+    let voxel_m = 2.0 / 48.0;
+    // (The file's map is f32: its voxel size is 2/48 to 1e-7 relative.)
+    assert!((scene.render.velocity_scale / (2.5 * voxel_m) - 1.0).abs() < 1e-6, "{}", scene.render.velocity_scale);
+    let velocity = built.velocity.as_ref().expect("a vdb density").get().expect("the file's velocity grid");
+    // The density-weighted mean vertical speed (scene +y: Blender's +z) over a
+    // lattice through the volume. The front rises 2 voxels (0.083 m) a frame,
+    // 2.0 m/s at 24 fps (fixture README); the smoke behind it moves faster
+    // (25 to 31 cells per time unit, 2.6 to 3.2 m/s). Read as world units per
+    // second, the raw values would give about 27.
+    let (lo, hi) = built.shape.bounds();
+    let n = 32;
+    let (mut weight, mut sum) = (0.0f64, 0.0f64);
+    for k in 0..n {
+        for j in 0..n {
+            for i in 0..n {
+                let f = (glam::UVec3::new(i, j, k).as_vec3() + 0.5) / n as f32;
+                let p = lo + (hi - lo) * f;
+                let d = f64::from(volscope::density::DensityField::density(&built.medium.density, p));
+                weight += d;
+                sum += d * f64::from(velocity.at(p).y);
+            }
+        }
+    }
+    let mean_m_per_s = sum / weight;
+    assert!((1.5..4.0).contains(&mean_m_per_s), "mean rise {mean_m_per_s} m/s");
+}

@@ -8,7 +8,9 @@
 //! (`tests/common/motion_blur.rs`).
 
 use crate::common;
-use crate::common::motion_blur::{FPS, SHUTTER, SIZE, SPEED, constant, linear, scene_text, write_file};
+use crate::common::motion_blur::{
+    FPS, SHUTTER, SIZE, SPEED, constant, linear, scene_text, write_file, write_file_active_above,
+};
 use glam::Vec3;
 use std::sync::Arc;
 use volscope::RenderScene;
@@ -219,4 +221,68 @@ fn the_probe_reads_the_speed_along_the_ray_without_a_shutter_and_only_when_asked
     let scene = build(&scene_text(&only, "volpath", ""), &[]);
     let p = volscope::probe::probe_pixel(&scene, x, y, SIZE, SIZE).unwrap();
     assert!(p.curve.iter().all(|c| c.speed_along_ray.is_none()));
+}
+
+#[test]
+fn the_default_volume_grows_by_the_shutters_reach_so_the_streak_is_not_cut() {
+    let dir = common::temp_dir("motion_blur_reach");
+    // Active only where the blob is above 1e-3 (radius ~0.45): the grid's own
+    // box, the default volume, hugs it, while the shutter moves it +-0.25.
+    let path = write_file_active_above(&dir, "tight.vdb", constant, false, Some(1e-3));
+    let boxed = scene_text(&path, "ray_march", "");
+    let unboxed = boxed.replace("[volume]\nshape = \"box\"\nmin = [-1, -1, -1]\nmax = [1, 1, 1]\n", "");
+    assert_ne!(boxed, unboxed);
+    let sharp = build(&unboxed, &[]);
+    let (lo, hi) = sharp.shape.bounds();
+    assert!(hi.x < 0.6, "the grid's box hugs the blob: {lo} {hi}");
+    // A fine fixed step, so that the two volumes' different chords march to
+    // the same integral (midpoint rule error well below 5e-4 at h = 0.004
+    // for a Gaussian of sigma 0.12); the times are the same random numbers in
+    // both (no other jitter), so only the quadrature differs.
+    let o = [format!("render.shutter={SHUTTER}"), "render.step_length=0.004".to_owned()];
+    let o: Vec<&str> = o.iter().map(String::as_str).collect();
+    let default_volume = build(&unboxed, &o);
+    let (dlo, dhi) = default_volume.shape.bounds();
+    let reach = SPEED * SHUTTER / FPS / 2.0;
+    assert!((dhi.x - hi.x - reach).abs() < 1e-3 && (lo.x - dlo.x - reach).abs() < 1e-3, "{dlo} {dhi}");
+    let frames = 48;
+    let got = accumulate(default_volume, frames).mean();
+    let want = accumulate(build(&boxed, &o), frames).mean();
+    let worst = got.pixels.iter().zip(&want.pixels).map(|(a, b)| (*a - *b).abs().max_element()).fold(0.0, f32::max);
+    // Measured 1.3e-5: the midpoint rule's error, with room.
+    assert!(worst < 5e-4, "the default volume's blur differs from the whole box's by {worst}");
+    // Power: the volume clipped at the grid's box (what it was before) cuts
+    // the streak by several times that (measured 0.023).
+    let clipped = format!("{unboxed}[volume]\nshape = \"box\"\nmin = {:?}\nmax = {:?}\n", lo.to_array(), hi.to_array());
+    let cut = accumulate(build(&clipped, &o), frames).mean();
+    let cut_worst = cut.pixels.iter().zip(&want.pixels).map(|(a, b)| (*a - *b).abs().max_element()).fold(0.0, f32::max);
+    assert!(cut_worst > 10.0 * 5e-4, "clipping at the grid's box changes only {cut_worst}");
+    eprintln!("reach: default volume within {worst} of the whole box; clipped at the grid's box: {cut_worst}");
+}
+
+#[test]
+fn the_velocity_scale_multiplies_the_motion_and_bad_scales_are_refused() {
+    let dir = common::temp_dir("motion_blur_scale");
+    let path = write_file(&dir, "blob.vdb", constant, false);
+    let text = scene_text(&path, "ray_march", "");
+    // Twice the unit over half the shutter moves every lookup as far.
+    let a = accumulate(build(&text, &["render.shutter=0.5"]), 16).mean();
+    let b = accumulate(build(&text, &["render.shutter=0.25", "render.velocity_scale=2"]), 16).mean();
+    let worst = a.pixels.iter().zip(&b.pixels).map(|(x, y)| (*x - *y).abs().max_element()).fold(0.0, f32::max);
+    // The same times (the same random numbers); only f32 rounding differs.
+    assert!(worst < 1e-4, "{worst}");
+    let c = accumulate(build(&text, &["render.shutter=0.25"]), 16).mean();
+    let apart = a.pixels.iter().zip(&c.pixels).map(|(x, y)| (*x - *y).abs().max_element()).fold(0.0, f32::max);
+    assert!(apart > 0.01, "half the shutter at the same unit must differ: {apart}");
+    // The probe's speed follows the unit too.
+    let s = build(&text, &["render.velocity_scale=0.5"]);
+    let v = s.velocity.as_ref().unwrap().get().unwrap().at(Vec3::ZERO);
+    assert!((v - Vec3::new(0.5 * SPEED, 0.0, 0.0)).abs().max_element() < 1e-3, "{v}");
+    for bad in ["nan", "0", "-1", "inf", "1e12"] {
+        let scene =
+            volscope::scene::load::parse_scene_with_overrides(&text, "test", &[format!("render.velocity_scale={bad}")])
+                .unwrap();
+        let e = RenderScene::build(&scene, &volscope::AssetSource::Dir(dir.clone())).err().map(|e| e.to_string());
+        assert!(e.as_deref().is_some_and(|e| e.contains("render.velocity_scale")), "{bad}: {e:?}");
+    }
 }
