@@ -35,6 +35,13 @@ use glam::{DVec3, Mat3, Vec3};
 /// Houdini and `volscope simulate`; `vel` by EmberGen and older Houdini files).
 pub const VELOCITY_GRID_NAMES: [&str; 2] = ["velocity", "vel"];
 
+/// The velocity grid of a file with `grids`: the first of
+/// [`VELOCITY_GRID_NAMES`] that is a vector grid (what motion blur and the
+/// probe read, and what brings the viewer's shutter).
+pub fn velocity_grid_name(grids: &[crate::vdb::GridInfo]) -> Option<&'static str> {
+    VELOCITY_GRID_NAMES.into_iter().find(|n| grids.iter().any(|g| g.name == *n && g.vec3_kind().is_some()))
+}
+
 /// A velocity field: three sparse component grids and the map into the scene.
 #[derive(Clone, Debug)]
 pub struct VelocityField {
@@ -87,17 +94,15 @@ fn component_tree(tree: &Tree<[f32; 3]>, c: usize, offset: f32) -> Tree<f32> {
     }
 }
 
-/// The largest |component| of any value of `tree` (0 for none), infinite
-/// when one is (so that the field's bound says so); NaN is read as 0.
-fn largest_component(tree: &Tree<[f32; 3]>) -> f32 {
+/// Each component's largest |value| over `tree` (0 for none), infinite where
+/// one is (so that the field's bound says so); NaN is read as 0.
+fn largest_components(tree: &Tree<[f32; 3]>) -> Vec3 {
     let leaves = tree.leaves.iter().flat_map(|l| l.values.iter());
     let tiles = tree.tiles.iter().map(|t| &t.value);
-    std::iter::once(&tree.background)
-        .chain(leaves)
-        .chain(tiles)
-        .flat_map(|v| v.iter())
-        .filter(|x| !x.is_nan())
-        .fold(0.0f32, |m, x| m.max(x.abs()))
+    std::iter::once(&tree.background).chain(leaves).chain(tiles).fold(Vec3::ZERO, |m, v| {
+        // f32::max ignores a NaN operand: NaN leaves the bound as it was.
+        Vec3::new(m.x.max(v[0].abs()), m.y.max(v[1].abs()), m.z.max(v[2].abs()))
+    })
 }
 
 impl VelocityField {
@@ -107,7 +112,10 @@ impl VelocityField {
     /// by the caller (they would move density without bound): they make
     /// [`Self::max_speed`] infinite.
     pub fn from_vdb(grid: &VdbVec3Grid, placement: &Placement, scale: f32) -> Result<Self, SparseError> {
-        let offset = largest_component(&grid.tree);
+        // Each component's largest |value| bounds that component; the largest
+        // of the three is the storage offset (one for all: the GPU reads one).
+        let largest = largest_components(&grid.tree);
+        let offset = largest.max_element();
         let map = |c: usize| {
             let mut t: IndexToWorld = grid.transform;
             if grid.staggered {
@@ -123,7 +131,13 @@ impl VelocityField {
         let col = |axis: DVec3| place_vector(placement, axis).as_vec3();
         let linear = Mat3::from_cols(col(DVec3::X), col(DVec3::Y), col(DVec3::Z)) * scale;
         let abs = Mat3::from_cols(linear.x_axis.abs(), linear.y_axis.abs(), linear.z_axis.abs());
-        let max_abs = abs * Vec3::splat(offset);
+        // Per component, so that a plume rising fast along one axis does not
+        // widen the majorant along the others by its speed.
+        // Each stored value is shifted by `offset` and shifted back after the
+        // blend: f32 rounding of that is about 1.2e-7 * offset, so a
+        // component that never moves may read as moving by that much (1e-6
+        // * offset covers it with room).
+        let max_abs = abs * (largest + Vec3::splat(offset * 1e-6));
         Ok(Self { components, offset, linear, max_abs, staggered: grid.staggered })
     }
 

@@ -67,11 +67,7 @@ pub fn dense_layout(sparse: &SparseGrid, shape: Shape) -> Option<(UVec3, Vec3, V
     let world_from_index = sparse.placement();
     // Voxel centres line up with the world axes only where each index axis
     // maps onto one world axis (a scale, maybe after quarter turns).
-    let axis_of_column = world_from_index.linear.to_cols_array_2d().map(|c| {
-        let nonzero: Vec<usize> = (0..3).filter(|&r| c[r] != 0.0).collect();
-        (nonzero.len() == 1).then(|| nonzero[0])
-    });
-    let [Some(_), Some(_), Some(_)] = axis_of_column else { return None };
+    let axes = world_from_index.axis_permutation()?;
     let index_from_world = world_from_index.inverse()?;
     let (lo, hi) = shape.bounds();
     let (a, b) = index_from_world.box_of(lo.as_dvec3(), hi.as_dvec3());
@@ -87,8 +83,8 @@ pub fn dense_layout(sparse: &SparseGrid, shape: Shape) -> Option<(UVec3, Vec3, V
     // Cells per world axis: the voxels of the index axis that maps onto it.
     let index_res = i1 - i0 + DVec3::ONE;
     let mut res = DVec3::ZERO;
-    for (c, axis) in axis_of_column.iter().enumerate() {
-        res[axis.unwrap_or(c)] = index_res[c];
+    for (c, (axis, _)) in axes.iter().enumerate() {
+        res[*axis] = index_res[c];
     }
     let cells = res.x * res.y * res.z;
     if cells > DENSE_MAX_CELLS as f64 {

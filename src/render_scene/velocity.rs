@@ -10,7 +10,7 @@
 //! ray), so a scene that never probes never reads its velocity. Above 0 the
 //! build asks at once, and a read that fails is an error. A read opens the
 //! file again (the density's read keeps no file), reads the first of
-//! [`VELOCITY_GRID_NAMES`] that is a vector grid, and
+//! [`crate::density::velocity::VELOCITY_GRID_NAMES`] that is a vector grid, and
 //! [`VelocityField::from_vdb`] places it by the density's placement. A file without one is refused naming `render.shutter` and every
 //! grid the file has. A smoke simulation's in-memory velocity is not used
 //! (its scenes are refused the same way): a simulation written with
@@ -19,7 +19,7 @@
 use super::vdb::VdbDensity;
 use crate::assets::AssetSource;
 use crate::density::Placement;
-use crate::density::velocity::{VELOCITY_GRID_NAMES, VelocityField};
+use crate::density::velocity::{VelocityField, velocity_grid_name};
 use crate::error::SceneError;
 use crate::medium::motion::Motion;
 use std::sync::{Arc, OnceLock};
@@ -100,8 +100,7 @@ fn load_velocity(
     assets: &AssetSource,
 ) -> Result<VelocityField, SceneError> {
     let (path, file) = crate::assets::load_vdb(assets, scene_path, "medium.density.path")?;
-    let is_vector = |name: &str| file.grids().iter().any(|g| g.name == name && g.vec3_kind().is_some());
-    let Some(name) = VELOCITY_GRID_NAMES.into_iter().find(|n| is_vector(n)) else {
+    let Some(name) = velocity_grid_name(file.grids()) else {
         let grids: Vec<String> = file.grids().iter().map(|g| format!("{:?} ({})", g.name, g.type_name)).collect();
         return Err(SceneError::invalid(
             "render.shutter",

@@ -68,7 +68,9 @@ pub fn integrator_ui(ui: &mut Ui, scene: &mut Scene, loaded: &Scene, vdb_grids: 
         let l = ui.label("seed");
         ui.add(DragValue::new(&mut r.seed)).labelled_by(l.id).on_hover_text("Seed of all random numbers");
     });
-    if matches!(scene.medium.density, DensityDesc::Vdb(_)) && has_velocity(vdb_grids) {
+    if matches!(scene.medium.density, DensityDesc::Vdb(_))
+        && crate::density::velocity::velocity_grid_name(vdb_grids).is_some()
+    {
         let shutter = ui.add(egui::Slider::new(&mut r.shutter, 0.0..=1.0).text("shutter")).on_hover_text(
             "Motion blur from the file's velocity grid: each sample's time spreads over this fraction of a \
              frame, centred on it, and the density moves back along the velocity (0: none)",
@@ -96,10 +98,4 @@ pub fn integrator_ui(ui: &mut Ui, scene: &mut Scene, loaded: &Scene, vdb_grids: 
         );
         mark(ui, "render.bake_density", bake);
     }
-}
-
-/// Whether the file has the vector grid motion blur reads (`velocity`, `vel`).
-fn has_velocity(grids: &[GridInfo]) -> bool {
-    use crate::density::velocity::VELOCITY_GRID_NAMES;
-    grids.iter().any(|g| g.vec3_kind().is_some() && VELOCITY_GRID_NAMES.contains(&g.name.as_str()))
 }

@@ -53,7 +53,10 @@ fn a_blender_cache_opens_upright_glowing_and_with_a_shutter() {
     );
     // Blender's velocity unit, guessed, and its slider beside the shutter.
     assert!((scene.render.velocity_scale - 2.5 * 2.0 / 48.0).abs() < 1e-6, "{}", scene.render.velocity_scale);
-    assert!(h.query_all_by_label("velocity scale").next().is_some(), "the velocity unit is shown for a file with a velocity");
+    assert!(
+        h.query_all_by_label("velocity scale").next().is_some(),
+        "the velocity unit is shown for a file with a velocity"
+    );
     // The shutter slider, for the file's velocity: it sets render.shutter.
     h.get_by_role_and_label(Role::Slider, "shutter").set_value_accesskit(0.5);
     h.run_steps(2);

@@ -164,8 +164,7 @@ fn world_to_index(p: &Placement) -> Result<(Mat3, Vec3), SparseError> {
     let bad = || SparseError::BadTransform { placement: Box::new(*p) };
     let inv = p.inverse().ok_or_else(bad)?;
     let forward = p.linear.as_mat3();
-    // Invertible with three non-zero entries: one per row and column.
-    let m = if forward.to_cols_array().iter().filter(|v| **v != 0.0).count() == 3 {
+    let m = if p.axis_permutation().is_some() {
         Mat3::from_cols_array(&forward.transpose().to_cols_array().map(|v| if v != 0.0 { 1.0 / v } else { 0.0 }))
     } else {
         inv.linear.as_mat3()

@@ -67,8 +67,22 @@ impl Placement {
 
     /// Whether the 3x3 part has no off-diagonal term (a scale, no turn or shear).
     pub fn is_diagonal(&self) -> bool {
+        self.axis_permutation().is_some_and(|axes| axes.iter().enumerate().all(|(c, (r, _))| c == *r))
+    }
+
+    /// Where each index axis goes when the 3x3 part has one non-zero entry
+    /// per row and column (a scale, maybe after quarter turns): for column c,
+    /// the world axis it maps onto and the entry. `None` for any other map
+    /// (a turn by other angles, a shear, a singular map).
+    pub fn axis_permutation(&self) -> Option<[(usize, f64); 3]> {
         let m = self.linear.to_cols_array_2d();
-        (0..3).all(|c| (0..3).all(|r| r == c || m[c][r] == 0.0))
+        // The non-zero entry's row in each column, if it is the only one.
+        let rows = m.map(|col| match col.iter().filter(|v| **v != 0.0).count() {
+            1 => col.iter().position(|v| *v != 0.0),
+            _ => None,
+        });
+        let [Some(r0), Some(r1), Some(r2)] = rows else { return None };
+        (r0 != r1 && r1 != r2 && r0 != r2).then(|| [(r0, m[0][r0]), (r1, m[1][r1]), (r2, m[2][r2])])
     }
 
     /// The smallest axis-aligned box holding the image of the box [`lo`, `hi`]:
@@ -90,22 +104,12 @@ impl Placement {
     /// `-translate / scale`, as scale-translate maps always did, so a
     /// quarter-turned grid's inverse is the unturned one's, permuted.
     pub fn inverse(&self) -> Option<Self> {
-        let m = self.linear.to_cols_array_2d();
-        // The non-zero entry's row in each column, if it is the only one.
-        let rows = m.map(|col| match col.iter().filter(|v| **v != 0.0).count() {
-            1 => col.iter().position(|v| *v != 0.0),
-            _ => None,
-        });
-        if let [Some(r0), Some(r1), Some(r2)] = rows
-            && r0 != r1
-            && r1 != r2
-            && r0 != r2
-        {
-            // y_r = m[c][r] * x_c + t_r, so x_c = y_r * (1 / m[c][r]) - t_r / m[c][r].
+        if let Some(axes) = self.axis_permutation() {
+            // y_r = m_cr * x_c + t_r, so x_c = y_r * (1 / m_cr) - t_r / m_cr.
             let (mut inv, mut offset) = ([[0.0f64; 3]; 3], DVec3::ZERO);
-            for (c, r) in [r0, r1, r2].into_iter().enumerate() {
-                inv[r][c] = 1.0 / m[c][r];
-                offset[c] = -self.offset[r] / m[c][r];
+            for (c, (r, m_cr)) in axes.into_iter().enumerate() {
+                inv[r][c] = 1.0 / m_cr;
+                offset[c] = -self.offset[r] / m_cr;
             }
             let inv = Self { linear: DMat3::from_cols_array_2d(&inv), offset };
             return (inv.linear.is_finite() && offset.is_finite()).then_some(inv);
