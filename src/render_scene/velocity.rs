@@ -9,12 +9,14 @@
 //! until asked: at shutter 0 only the probe asks (to show the speed along the
 //! ray), so a scene that never probes never reads its velocity. Above 0 the
 //! build asks at once, and a read that fails is an error. A read opens the
-//! file again (the density's read keeps no file), reads the first of
-//! [`crate::density::velocity::VELOCITY_GRID_NAMES`] that is a vector grid, and
-//! [`VelocityField::from_vdb`] places it by the density's placement. A file without one is refused naming `render.shutter` and every
-//! grid the file has. A smoke simulation's in-memory velocity is not used
-//! (its scenes are refused the same way): a simulation written with
-//! `volscope simulate` has its `velocity` in every frame file.
+//! file again (the density's read keeps no file), reads its velocity grid
+//! ([`velocity_grid_name`]), and [`VelocityField::from_vdb`] places it by the
+//! density's placement. A file without one is refused naming
+//! `render.shutter` and every grid the file has. The values are multiplied
+//! by `render.velocity_scale` (the file's unit: Blender's is not per second).
+//! A smoke simulation's in-memory velocity is not used (its scenes are
+//! refused the same way): a simulation written with `volscope simulate` has
+//! its `velocity` in every frame file.
 
 use super::vdb::VdbDensity;
 use crate::assets::AssetSource;
