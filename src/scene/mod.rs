@@ -335,6 +335,15 @@ impl Default for RenderSettings {
 }
 
 /// For `skip_serializing_if`: a key at its default 0 is left out of saved scenes.
+impl RenderSettings {
+    /// Whether the shutter is open (motion blur), decided in f32 as the
+    /// renderer decides it: a shutter that rounds to 0 there is none, and the
+    /// bakes are made as without one.
+    pub fn has_shutter(&self) -> bool {
+        self.shutter as f32 > 0.0
+    }
+}
+
 fn is_one(v: &f64) -> bool {
     *v == 1.0
 }
@@ -365,7 +374,7 @@ impl Scene {
             // The bake is of one time: with a shutter the light moves with the
             // medium, so it is marched instead (correct rather than fast).
             light: (r.bake_light > 0 || auto)
-                && r.shutter == 0.0
+                && !r.has_shutter()
                 && !matches!(m.density, DensityDesc::Constant(_))
                 && (m.sigma_s.max_channel() as f32) > 0.0,
         }
@@ -378,7 +387,7 @@ impl Scene {
     /// be too large (`render_scene::auto_bake::DENSE_MAX_CELLS`).
     pub fn auto_bakes(&self) -> bool {
         self.render.auto_bake
-            && self.render.shutter == 0.0
+            && !self.render.has_shutter()
             && self.render.integrator == IntegratorKind::RayMarch
             && matches!(self.medium.density, DensityDesc::Vdb(_))
     }
@@ -408,7 +417,7 @@ impl Scene {
                     .into(),
             );
         }
-        if self.render.shutter > 0.0
+        if self.render.has_shutter()
             && self.render.bake_light != 0
             && !matches!(self.medium.density, DensityDesc::Constant(_))
         {

@@ -121,8 +121,9 @@ pub fn grid_roles_ui(ui: &mut Ui, v: &mut VdbDesc, emission: &mut Option<Emissio
                 .selected_text(role.name())
                 .show_ui(ui, |ui| {
                     for r in GridRole::ALL {
-                        // The density needs a grid: it loses its role only to another.
-                        let allowed = !(role == GridRole::Density && r == GridRole::Unused);
+                        // The density needs a grid: its row changes role only by
+                        // another row taking the density (each grid has one role).
+                        let allowed = role != GridRole::Density || r == GridRole::Density;
                         let item = ui.add_enabled(allowed, egui::Button::selectable(r == role, r.name()));
                         if item.clicked() && r != role {
                             set_role(&g.name, r, v, emission);

@@ -84,7 +84,9 @@ pub fn ray_march_ui(ui: &mut Ui, r: &mut RenderSettings, loaded: &RenderSettings
 /// density line.
 pub fn auto_bake_ui(ui: &mut Ui, r: &mut RenderSettings) {
     let auto = ui.checkbox(&mut r.auto_bake, "auto bake").on_hover_text(
-        "Bake the OpenVDB grid by itself: a dense copy of the voxels (the same image, cheaper lookups) and,          while \"bake light\" is off, the light depth at 4 cells a voxel. Off: the sparse grid is          looked up and the light marched as set above",
+        "Bake the OpenVDB grid by itself: a dense copy of the voxels (the same image, cheaper lookups) and, \
+         while \"bake light\" is off, the light depth at 4 cells a voxel. Off: the sparse grid is looked up \
+         and the light marched as set above",
     );
     mark(ui, "render.auto_bake", auto);
     if r.auto_bake && r.bake_light == 0 {
