@@ -6,9 +6,11 @@
 //! How it works: the density points at the file by its absolute path. An
 //! OpenVDB grid places itself by the file's transform and, with no volume key,
 //! the volume is the box around its active voxels; a `.vol` grid fills the
-//! volume, which is set to the box the file's header records. Only what
-//! places the grid is read here (the `.vdb`'s grid, as the build reads it; the
-//! `.vol`'s header); the voxels are read when the scene is built. The camera looks at the box's
+//! volume, which is set to the box the file's header records. What places
+//! the grid and chooses its mapping is read here (the `.vdb`'s density grid,
+//! as the build reads it, and its emission grid for its hottest value; the
+//! `.vol`'s header alone); the build reads them again (it keeps no scene
+//! opened elsewhere). The camera looks at the box's
 //! centre from the front and a little above, at the distance where the box's
 //! bounding sphere fits the field of view. The coefficients give an optical
 //! depth of [`OPTICAL_DEPTH`] across the longest side at density 1 (files from
@@ -22,7 +24,9 @@
 //! shows its flame (3000 K at 1), a temperature whose hottest value is above
 //! [`KELVIN_ABOVE`] as kelvin, any other temperature as Blender's Principled
 //! Volume reads a temperature attribute (1000 K per unit); the intensity is
-//! the one Blender's Quick Smoke sets (1).
+//! the one Blender's Quick Smoke sets (1). A Blender file is also turned
+//! upright (`up = "z"`) and given Blender's velocity unit
+//! (`render.velocity_scale`, [`BLENDER_VOXELS_PER_SECOND`] voxels a second).
 
 use crate::assets::AssetSource;
 use crate::density::vol_file::{HEADER_BYTES, VolHeader, parse_header};
