@@ -162,7 +162,7 @@ pub fn play(
         s.animation.frame = Some(frame);
         let f = cache.get_or_load(frame).ok_or("no source")??;
         let emission = f.emission.as_ref().map(|(d, e)| (d, e.clone()));
-        bake.preload_vdb(&f.desc, &assets, f.density.clone(), emission);
+        bake.preload_vdb(&f.desc, &assets, f.density.clone(), emission, f.velocity.clone());
         Ok(RenderScene::build_cached(&s, &assets, bake)?)
     };
     let first = std::sync::Arc::new(build(t.first, bake)?);

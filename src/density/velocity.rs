@@ -230,7 +230,10 @@ mod tests {
         let p = Vec3::splat(1.5);
         let f = VelocityField::from_vdb(&g, &Placement::IDENTITY, 0.25).unwrap();
         assert!((f.at(p) - Vec3::new(0.25, -1.0, 0.5)).abs().max_element() < 1e-6, "{}", f.at(p));
-        assert!((f.max_abs() - Vec3::splat(1.0)).abs().max_element() < 1e-6, "{}", f.max_abs());
+        // Per component (not the largest of the three on every axis), padded
+        // for the f32 rounding of the stored offset.
+        let want = Vec3::new(0.25, 1.0, 0.5);
+        assert!(f.max_abs().cmpge(want).all() && (f.max_abs() - want).abs().max_element() < 1e-5, "{}", f.max_abs());
         for bad in [f32::INFINITY, f32::NEG_INFINITY] {
             let g = grid(false, move |ijk| if ijk.x == 2 { [0.0, bad, 0.0] } else { [1.0, 0.0, 0.0] });
             let speed = VelocityField::from_vdb(&g, &Placement::IDENTITY, 1.0).map(|f| f.max_speed());
@@ -239,6 +242,6 @@ mod tests {
         // NaN reads as 0 speed, and leaves the bound finite.
         let g = grid(false, |ijk| if ijk.x == 2 { [f32::NAN, 0.0, 0.0] } else { [1.0, 0.0, 0.0] });
         let f = VelocityField::from_vdb(&g, &Placement::IDENTITY, 1.0).unwrap();
-        assert_eq!(f.max_speed(), 1.0);
+        assert!((f.max_speed() - 1.0).abs() < 1e-5, "{}", f.max_speed());
     }
 }

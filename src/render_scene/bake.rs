@@ -220,15 +220,20 @@ impl BakeCache {
 
     /// Hands in a frame loaded elsewhere (the viewer's frame cache): the vdb
     /// density of `desc` and, when given, the emission `emission_desc` builds
-    /// from it, as if the last build had read them.
+    /// from it and the velocity read at a `render.velocity_scale`, as if the
+    /// last build had read them.
     pub fn preload_vdb(
         &mut self,
         desc: &crate::scene::VdbDesc,
         assets: &crate::assets::AssetSource,
         density: super::vdb::VdbDensity,
         emission: Option<(&crate::scene::EmissionDesc, crate::emission::Emission)>,
+        velocity: Option<(f32, super::LazyVelocity)>,
     ) {
         self.vdb = Some(((desc.clone(), format!("{assets:?}")), density));
+        if let Some((scale, v)) = velocity {
+            self.velocity = Some(((desc.clone(), format!("{assets:?}"), scale.to_bits()), v));
+        }
         if let Some((e, built)) = emission {
             self.emission = Some(((e.clone(), Some(desc.clone()), format!("{assets:?}")), built));
         }

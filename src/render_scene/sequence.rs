@@ -115,6 +115,10 @@ pub struct LoadedFrame {
     pub density: super::vdb::VdbDensity,
     /// The scene's grid emission of this frame, if it has one.
     pub emission: Option<(crate::scene::EmissionDesc, crate::emission::Emission)>,
+    /// With motion blur: the frame's velocity, read (with the
+    /// `render.velocity_scale` it was read at), so that playback with a
+    /// shutter does not read each file again on the build's thread.
+    pub velocity: Option<(f32, super::LazyVelocity)>,
 }
 
 impl LoadedFrame {
@@ -125,7 +129,11 @@ impl LoadedFrame {
             Some(g) => g.stats().bytes,
             None => 0,
         };
-        grid + emission
+        let velocity = match self.velocity.as_ref().and_then(|(_, v)| v.get()) {
+            Some(v) => v.parts().0.iter().map(|g| g.stats().bytes).sum(),
+            None => 0,
+        };
+        grid + emission + velocity
     }
 }
 
@@ -151,7 +159,12 @@ pub fn frame_source(
     let mut base = shown.desc.clone();
     base.path = shown.timeline.files()?.written.clone();
     let emission = scene.medium.emission.clone().filter(|e| e.grid().is_some());
-    let key = format!("{base:?} {emission:?} {assets:?}");
+    // The velocity is read with the frame only with a shutter and a unit the
+    // build accepts (else the build says what is wrong with the key).
+    let r = &scene.render;
+    let velocity_scale = (r.has_shutter() && crate::limits::VELOCITY_SCALE.contains(&r.velocity_scale))
+        .then_some(r.velocity_scale as f32);
+    let key = format!("{base:?} {emission:?} {velocity_scale:?} {assets:?}");
     let (timeline, assets) = (shown.timeline.clone(), assets.clone());
     let t = timeline.clone();
     let loader: crate::sequence::cache::Loader<LoadedFrame> = Arc::new(move |frame| {
@@ -163,7 +176,15 @@ pub fn frame_source(
                 Some(e) => Some((e.clone(), super::vdb::load_emission(e, Some(&density), &assets)?)),
                 None => None,
             };
-            Ok(LoadedFrame { desc, density, emission })
+            let velocity = match velocity_scale {
+                Some(s) => {
+                    let v = super::LazyVelocity::new(&density, &assets, s);
+                    v.load()?;
+                    Some((s, v))
+                }
+                None => None,
+            };
+            Ok(LoadedFrame { desc, density, emission, velocity })
         };
         load()
             .map(|f| {

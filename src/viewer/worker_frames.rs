@@ -7,7 +7,8 @@
 //! whose density is a sequence it finds the frame source (the sequence, its
 //! placement, its emission: [`frame_source`]), makes it the cache's source, sets
 //! the budget from `animation.cache_mb` and the playhead from the job's frame,
-//! and preloads that frame into the [`BakeCache`]. A frame that fails to load
+//! and preloads that frame (its velocity too, with a shutter) into the
+//! [`BakeCache`]. A frame that fails to load
 //! fails the build with its message, so the image of the last good frame stays
 //! on screen under the error.
 
@@ -51,7 +52,7 @@ impl FrameFeed {
         match self.cache.get_or_load(frame) {
             Some(Ok(f)) => {
                 let emission = f.emission.as_ref().map(|(d, e)| (d, e.clone()));
-                bake.preload_vdb(&f.desc, &job.assets, f.density.clone(), emission);
+                bake.preload_vdb(&f.desc, &job.assets, f.density.clone(), emission, f.velocity.clone());
                 Ok(())
             }
             Some(Err(e)) => Err(format!("frame {frame}: {e}")),

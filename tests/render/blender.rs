@@ -274,3 +274,29 @@ fn blenders_velocity_unit_is_guessed_and_moves_the_plume_as_fast_as_its_front_ri
     let mean_m_per_s = sum / weight;
     assert!((1.5..4.0).contains(&mean_m_per_s), "mean rise {mean_m_per_s} m/s");
 }
+
+#[test]
+fn with_a_shutter_a_loaded_frame_brings_its_velocity_and_the_build_uses_it() {
+    use volscope::render_scene::BakeCache;
+    use volscope::render_scene::sequence::frame_source;
+    let (mut scene, _) = opened_scene();
+    let assets = AssetSource::Dir(fixture_dir());
+    let mut cache = BakeCache::default();
+    // Without a shutter the frame cache reads no velocity.
+    let source = frame_source(&scene, &assets, &mut cache).unwrap().expect("a sequence");
+    let (frame, _) = (source.loader)(11).unwrap();
+    assert!(frame.velocity.is_none());
+    scene.render.shutter = 0.5;
+    let source = frame_source(&scene, &assets, &mut cache).unwrap().expect("a sequence");
+    let (frame, bytes) = (source.loader)(12).unwrap();
+    let (scale, lazy) = frame.velocity.clone().expect("the frame's velocity, read with it");
+    assert_eq!(scale, scene.render.velocity_scale as f32);
+    assert!(lazy.is_read());
+    assert!(bytes > frame.density.grid.stats().bytes, "the velocity's bytes are counted: {bytes}");
+    // Handed to the bake cache, the build moves the density by that very field.
+    let emission = frame.emission.as_ref().map(|(d, e)| (d, e.clone()));
+    cache.preload_vdb(&frame.desc, &assets, frame.density.clone(), emission, frame.velocity.clone());
+    let built = RenderScene::build_cached(&scene, &assets, &mut cache).unwrap_or_else(|e| panic!("{e}"));
+    let motion = built.medium.motion.as_ref().expect("motion blur");
+    assert!(Arc::ptr_eq(&motion.velocity, lazy.get().unwrap()), "the build read the file again");
+}
