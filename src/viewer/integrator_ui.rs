@@ -73,7 +73,9 @@ pub fn integrator_ui(ui: &mut Ui, scene: &mut Scene, loaded: &Scene, vdb_grids: 
     {
         let shutter = ui.add(egui::Slider::new(&mut r.shutter, 0.0..=1.0).text("shutter")).on_hover_text(
             "Motion blur from the file's velocity grid: each sample's time spreads over this fraction of a \
-             frame, centred on it, and the density moves back along the velocity (0: none)",
+             frame, centred on it, and the density moves back along the velocity (0: none). The ray \
+             marcher then bakes nothing (the light is marched at each sample's time: some 25 times \
+             slower); volpath blurs at less than twice its unblurred cost",
         );
         mark(ui, "render.shutter", shutter);
         let scale = super::log_slider::log_slider_ui(
