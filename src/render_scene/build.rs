@@ -52,8 +52,7 @@ impl RenderScene {
         };
         // Motion blur: the velocity, read now, and how far it moves a lookup.
         let shutter = super::velocity::shutter(scene.render.shutter)?;
-        let velocity_scale =
-            in_range("render.velocity_scale", scene.render.velocity_scale, &limits::VELOCITY_SCALE)? as f32;
+        let velocity_scale = in_range("render.velocity_scale", scene.render.velocity_scale, &limits::VELOCITY_SCALE)?;
         let velocity = match (&density_desc, &vdb) {
             (crate::scene::DensityDesc::Vdb(desc), Some(v)) => Some(cache.velocity(desc, v, assets, velocity_scale)),
             _ => None,
