@@ -110,7 +110,7 @@ impl SparseGrid {
     pub fn from_tree(tree: &Tree, placement: impl Into<Placement>) -> Result<Self, SparseError> {
         let placement = placement.into();
         let (index_from_world, index_offset) = world_to_index(&placement)?;
-        let (index_scale, axis_aligned) = diagonal(&index_from_world);
+        let (index_scale, axis_aligned) = diagonal(&index_from_world, &placement);
         let mut clamped = 0u64;
         let background = clean(tree.background, &mut clamped);
         // The index box the leaves and tiles reach.

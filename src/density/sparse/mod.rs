@@ -175,10 +175,11 @@ fn world_to_index(p: &Placement) -> Result<(Mat3, Vec3), SparseError> {
     if ok { Ok((m, offset)) } else { Err(bad()) }
 }
 
-/// The diagonal of `m`, and whether its off-diagonal entries are all zero.
-fn diagonal(m: &Mat3) -> (Vec3, bool) {
-    let d = Vec3::new(m.x_axis.x, m.y_axis.y, m.z_axis.z);
-    (d, *m == Mat3::from_diagonal(d))
+/// The diagonal of the world-to-index matrix `m` of the placement `p`, and
+/// whether it is all of `m`: where `p` is a scale with no turn
+/// ([`Placement::is_diagonal`]; `m` is then its entrywise reciprocal).
+fn diagonal(m: &Mat3, p: &Placement) -> (Vec3, bool) {
+    (Vec3::new(m.x_axis.x, m.y_axis.y, m.z_axis.z), p.is_diagonal())
 }
 
 /// Offset of local coordinates `l` in a cube of 2^log2 per axis, x fastest.
@@ -202,7 +203,7 @@ impl SparseGrid {
     /// transform, `fit`).
     pub fn with_placement(mut self, placement: Placement) -> Result<Self, SparseError> {
         (self.index_from_world, self.index_offset) = world_to_index(&placement)?;
-        (self.index_scale, self.axis_aligned) = diagonal(&self.index_from_world);
+        (self.index_scale, self.axis_aligned) = diagonal(&self.index_from_world, &placement);
         self.placement = placement;
         Ok(self)
     }
